@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.25)
+project(kickoff VERSION 0.1.0 LANGUAGES CXX)
+
+# Everything comes from the system (Debian packages): find_package only,
+# nothing is downloaded during a build.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(KICKOFF_BUILD_TESTS "Build the unit and integration tests" ON)
+option(KICKOFF_BUILD_BENCH "Build the Google Benchmark programs" ON)
+set(KICKOFF_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
+
+include(cmake/KickoffFlags.cmake)
+include(cmake/EmbedMigrations.cmake)
+
+find_package(Threads REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(db)
+add_subdirectory(cli)
+
+if(KICKOFF_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(KICKOFF_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

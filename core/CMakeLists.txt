@@ -1,0 +1,13 @@
+add_library(kickoff_core STATIC
+  batch_spec.cc
+  enums.cc
+  match_spec.cc
+  names.cc
+  server_spec.cc
+  status.cc
+  strict_json.cc
+  team_spec.cc
+)
+target_include_directories(kickoff_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(kickoff_core PUBLIC nlohmann_json::nlohmann_json)
+kickoff_set_defaults(kickoff_core)

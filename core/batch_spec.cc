@@ -1,0 +1,376 @@
+#include "core/batch_spec.h"
+
+#include <algorithm>
+#include <set>
+
+#include "core/names.h"
+#include "core/strict_json.h"
+
+namespace kickoff {
+namespace {
+
+using nlohmann::json;
+
+constexpr std::string_view kNameRule = "must be 1-64 characters of [A-Za-z0-9_.-]";
+
+std::string_view ReportKindName(ReportKind k) {
+  switch (k) {
+    case ReportKind::kNone: return "none";
+    case ReportKind::kTable3: return "table3";
+    case ReportKind::kTable2: return "table2";
+  }
+  return "none";
+}
+
+// Reads a "teams" list: non-empty, valid names, no duplicates.
+void ReadTeamList(ObjectReader& r, Diagnostics& diag, std::vector<std::string>* out) {
+  if (!r.StringArray("teams", out, true)) {
+    return;
+  }
+  if (out->empty()) {
+    diag.Add(r.PointerOf("teams"), "must list at least one team");
+  }
+  std::set<std::string> seen;
+  for (size_t i = 0; i < out->size(); ++i) {
+    const std::string& t = (*out)[i];
+    std::string p = JsonPointerAppend(r.PointerOf("teams"), i);
+    if (!IsValidConfigName(t)) {
+      diag.Add(p, std::string(kNameRule));
+    } else if (!seen.insert(t).second) {
+      diag.Add(p, "team \"" + t + "\" is listed twice");
+    }
+  }
+}
+
+void ReadLevels(ObjectReader& r, Diagnostics& diag, std::vector<FeatureLevel>* out) {
+  std::vector<std::string> names;
+  if (!r.StringArray("levels", &names, true)) {
+    return;
+  }
+  if (names.empty()) {
+    diag.Add(r.PointerOf("levels"), "must list at least one of \"low\", \"mid\", \"high\"");
+  }
+  for (size_t i = 0; i < names.size(); ++i) {
+    std::string p = JsonPointerAppend(r.PointerOf("levels"), i);
+    auto level = ParseFeatureLevel(names[i]);
+    if (!level) {
+      diag.Add(p, "unknown level \"" + names[i] + "\" (low, mid or high)");
+    } else if (std::find(out->begin(), out->end(), *level) != out->end()) {
+      diag.Add(p, "level \"" + names[i] + "\" is listed twice");
+    } else {
+      out->push_back(*level);
+    }
+  }
+}
+
+void ReadMatchups(const json& value, Diagnostics& diag, std::vector<MatchupSpec>* out) {
+  if (!value.is_array()) {
+    diag.Add("/matchups", "must be an array of matchups");
+    return;
+  }
+  if (value.empty()) {
+    diag.Add("/matchups", "must list at least one matchup");
+  }
+  std::set<std::pair<std::string, std::string>> seen;
+  for (size_t i = 0; i < value.size(); ++i) {
+    std::string p = JsonPointerAppend("/matchups", i);
+    ObjectReader r(value[i], p, diag);
+    MatchupSpec m;
+    bool have_left = r.String("left", &m.left, true);
+    bool have_right = r.String("right", &m.right, true);
+    if (have_left && !IsValidConfigName(m.left)) {
+      diag.Add(r.PointerOf("left"), std::string(kNameRule));
+    }
+    if (have_right && !IsValidConfigName(m.right)) {
+      diag.Add(r.PointerOf("right"), std::string(kNameRule));
+    }
+    if (r.PositiveInt("rounds", &m.rounds, true) && m.rounds > kMaxBatchMatches) {
+      diag.Add(r.PointerOf("rounds"), "must be at most " + std::to_string(kMaxBatchMatches));
+      m.rounds = 0;
+    }
+    r.Bool("swap_sides", &m.swap_sides, false);
+    r.Finish();
+    if (have_left && have_right) {
+      auto key = std::minmax(m.left, m.right);
+      if (!seen.insert({key.first, key.second}).second) {
+        diag.Add(p, "pairing " + m.left + " vs " + m.right +
+                        " appears twice (merge the two into one matchup)");
+      }
+    }
+    out->push_back(std::move(m));
+  }
+}
+
+std::set<std::string> MatchupTeams(const BatchSpec& spec) {
+  std::set<std::string> teams;
+  for (const auto& m : spec.matchups) {
+    teams.insert(m.left);
+    teams.insert(m.right);
+  }
+  return teams;
+}
+
+void CheckTeamsPlay(const std::vector<std::string>& teams, const std::set<std::string>& playing,
+                    const std::string& pointer, Diagnostics& diag) {
+  for (size_t i = 0; i < teams.size(); ++i) {
+    if (playing.count(teams[i]) == 0) {
+      diag.Add(JsonPointerAppend(pointer, i),
+               "team \"" + teams[i] + "\" plays in none of the matchups");
+    }
+  }
+}
+
+json LevelNames(const std::vector<FeatureLevel>& levels) {
+  json a = json::array();
+  for (auto l : levels) {
+    a.push_back(std::string(Name(l)));
+  }
+  return a;
+}
+
+}  // namespace
+
+int64_t BatchSpec::MatchCount() const {
+  int64_t n = 0;
+  for (const auto& m : matchups) {
+    n += m.MatchCount();
+  }
+  return n;
+}
+
+json BatchSpec::ToJson() const {
+  json j;
+  j["name"] = name;
+  if (!description.empty()) {
+    j["description"] = description;
+  }
+  if (!server_profile.empty() || !server_options.empty()) {
+    json s = json::object();
+    if (!server_profile.empty()) {
+      s["profile"] = server_profile;
+    }
+    if (!server_options.empty()) {
+      s["options"] = json::object();
+      for (const auto& [k, v] : server_options) {
+        s["options"][k] = v;
+      }
+    }
+    j["server"] = s;
+  }
+  j["seed"] = seed;
+  j["priority"] = priority;
+  j["matchups"] = json::array();
+  for (const auto& m : matchups) {
+    j["matchups"].push_back(
+        {{"left", m.left}, {"right", m.right}, {"rounds", m.rounds}, {"swap_sides", m.swap_sides}});
+  }
+  j["limits"] = {{"attempts", limits.attempts},
+                 {"match_seconds", limits.match_seconds},
+                 {"stall_seconds", limits.stall_seconds}};
+  if (extract) {
+    j["extract"] = {{"teams", extract->teams}, {"levels", LevelNames(extract->levels)}};
+  }
+  if (train) {
+    j["train"] = {{"teams", train->teams},   {"levels", LevelNames(train->levels)},
+                  {"hidden", train->hidden}, {"epochs", train->epochs},
+                  {"seed", train->seed}};
+  }
+  if (report.kind != ReportKind::kNone) {
+    json r = {{"kind", std::string(ReportKindName(report.kind))}};
+    if (!report.baseline.empty()) {
+      r["baseline"] = report.baseline;
+    }
+    if (!report.candidate.empty()) {
+      r["candidate"] = report.candidate;
+    }
+    j["report"] = r;
+  }
+  return j;
+}
+
+Result<BatchSpec> ParseBatchSpec(const json& doc, const std::string& source) {
+  Diagnostics diag(source);
+  BatchSpec spec;
+  ObjectReader top(doc, "", diag);
+  if (top.String("name", &spec.name, true) && !IsValidConfigName(spec.name)) {
+    diag.Add("/name", std::string(kNameRule));
+  }
+  top.String("description", &spec.description, false);
+
+  if (const json* server = top.Member("server", false)) {
+    ObjectReader r(*server, "/server", diag);
+    if (r.String("profile", &spec.server_profile, false) &&
+        !IsValidConfigName(spec.server_profile)) {
+      diag.Add("/server/profile", std::string(kNameRule));
+    }
+    if (const json* opts = r.Member("options", false)) {
+      ReadServerOptions(*opts, "/server/options", diag, &spec.server_options);
+    }
+    r.Finish();
+  }
+
+  int64_t seed = 1;
+  if (top.Int("seed", &seed, false)) {
+    if (seed < 0) {
+      diag.Add("/seed", "must be a non-negative integer");
+    }
+    spec.seed = static_cast<uint64_t>(seed);
+  }
+  top.Int("priority", &spec.priority, false);
+
+  if (const json* matchups = top.Member("matchups", true)) {
+    ReadMatchups(*matchups, diag, &spec.matchups);
+  }
+
+  if (const json* limits = top.Member("limits", false)) {
+    ObjectReader r(*limits, "/limits", diag);
+    r.PositiveInt("attempts", &spec.limits.attempts, false);
+    if (r.Int("match_seconds", &spec.limits.match_seconds, false) &&
+        spec.limits.match_seconds < 0) {
+      diag.Add("/limits/match_seconds", "must be 0 (derived) or a positive number of seconds");
+    }
+    r.PositiveInt("stall_seconds", &spec.limits.stall_seconds, false);
+    r.Finish();
+  }
+
+  if (const json* extract = top.Member("extract", false)) {
+    ObjectReader r(*extract, "/extract", diag);
+    ExtractSpec e;
+    ReadTeamList(r, diag, &e.teams);
+    ReadLevels(r, diag, &e.levels);
+    r.Finish();
+    spec.extract = std::move(e);
+  }
+
+  if (const json* train = top.Member("train", false)) {
+    ObjectReader r(*train, "/train", diag);
+    TrainSpec t;
+    ReadTeamList(r, diag, &t.teams);
+    ReadLevels(r, diag, &t.levels);
+    if (const json* hidden = r.Member("hidden", false)) {
+      t.hidden.clear();
+      if (!hidden->is_array() || hidden->empty()) {
+        diag.Add("/train/hidden", "must be a non-empty array of layer widths");
+      } else {
+        for (size_t i = 0; i < hidden->size(); ++i) {
+          const json& w = (*hidden)[i];
+          if (!w.is_number_integer() || w.get<int64_t>() < 1 || w.get<int64_t>() > 4096) {
+            diag.Add(JsonPointerAppend("/train/hidden", i), "must be an integer from 1 to 4096");
+          } else {
+            t.hidden.push_back(w.get<int64_t>());
+          }
+        }
+      }
+    }
+    r.PositiveInt("epochs", &t.epochs, false);
+    r.Int("seed", &t.seed, false);
+    r.Finish();
+    spec.train = std::move(t);
+  }
+
+  if (const json* report = top.Member("report", false)) {
+    ObjectReader r(*report, "/report", diag);
+    std::string kind;
+    if (r.String("kind", &kind, true)) {
+      if (kind == "table3") {
+        spec.report.kind = ReportKind::kTable3;
+      } else if (kind == "table2") {
+        spec.report.kind = ReportKind::kTable2;
+      } else if (kind == "none") {
+        spec.report.kind = ReportKind::kNone;
+      } else {
+        diag.Add("/report/kind", "unknown report kind \"" + kind + "\" (table3, table2 or none)");
+      }
+    }
+    bool needs_pair = spec.report.kind == ReportKind::kTable3;
+    r.String("baseline", &spec.report.baseline, needs_pair);
+    r.String("candidate", &spec.report.candidate, needs_pair);
+    r.Finish();
+  }
+  top.Finish();
+
+  // Cross-field checks, only on what parsed.
+  int64_t total = 0;
+  for (const auto& m : spec.matchups) {
+    total += m.MatchCount();
+  }
+  if (total > kMaxBatchMatches) {
+    diag.Add("/matchups", "the batch has " + std::to_string(total) + " matches or more; the limit is " +
+                              std::to_string(kMaxBatchMatches) + " (split it into several batches)");
+  }
+  std::set<std::string> playing = MatchupTeams(spec);
+  if (spec.extract) {
+    CheckTeamsPlay(spec.extract->teams, playing, "/extract/teams", diag);
+  }
+  if (spec.train) {
+    if (!spec.extract) {
+      diag.Add("/train", "needs an \"extract\" section that produces its datasets");
+    } else {
+      for (size_t i = 0; i < spec.train->teams.size(); ++i) {
+        const auto& et = spec.extract->teams;
+        if (std::find(et.begin(), et.end(), spec.train->teams[i]) == et.end()) {
+          diag.Add(JsonPointerAppend("/train/teams", i),
+                   "team \"" + spec.train->teams[i] + "\" is not in /extract/teams");
+        }
+      }
+      for (size_t i = 0; i < spec.train->levels.size(); ++i) {
+        const auto& el = spec.extract->levels;
+        if (std::find(el.begin(), el.end(), spec.train->levels[i]) == el.end()) {
+          diag.Add(JsonPointerAppend("/train/levels", i),
+                   "level \"" + std::string(Name(spec.train->levels[i])) +
+                       "\" is not in /extract/levels");
+        }
+      }
+    }
+  }
+  if (spec.report.kind == ReportKind::kTable3) {
+    for (const char* key : {"baseline", "candidate"}) {
+      const std::string& team = key[0] == 'b' ? spec.report.baseline : spec.report.candidate;
+      if (!team.empty() && playing.count(team) == 0) {
+        diag.Add(std::string("/report/") + key, "team \"" + team + "\" plays in none of the matchups");
+      }
+    }
+    if (!spec.report.baseline.empty() && spec.report.baseline == spec.report.candidate) {
+      diag.Add("/report/candidate", "must differ from the baseline");
+    }
+  }
+  if (spec.report.kind == ReportKind::kTable2 && !spec.train) {
+    diag.Add("/report/kind", "table2 needs a \"train\" section");
+  }
+
+  if (!diag.empty()) {
+    return diag.ToStatus();
+  }
+  return spec;
+}
+
+Result<BatchSpec> LoadBatchSpec(const std::string& path) {
+  KICKOFF_ASSIGN_OR_RETURN(json doc, ReadStrictJsonFile(path));
+  return ParseBatchSpec(doc, path);
+}
+
+Status ValidateBatch(const BatchSpec& spec, const std::string& source, const TeamRegistry& teams) {
+  Diagnostics diag(source);
+  auto unknown = [&](const std::string& team, const std::string& pointer) {
+    diag.Add(pointer, "unknown team \"" + team + "\" (not in " + teams.source() + ")");
+  };
+  for (size_t i = 0; i < spec.matchups.size(); ++i) {
+    const MatchupSpec& m = spec.matchups[i];
+    std::string p = JsonPointerAppend("/matchups", i);
+    const TeamSpec* left = teams.Find(m.left);
+    const TeamSpec* right = teams.Find(m.right);
+    if (left == nullptr) {
+      unknown(m.left, p + "/left");
+    }
+    if (right == nullptr) {
+      unknown(m.right, p + "/right");
+    }
+    if (left != nullptr && right != nullptr && left->team_name == right->team_name) {
+      diag.Add(p, "both teams use the rcssserver name \"" + left->team_name +
+                      "\": the server would put them on one side (give one a different team_name)");
+    }
+  }
+  return diag.ToStatus();
+}
+
+}  // namespace kickoff

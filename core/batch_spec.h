@@ -1,0 +1,109 @@
+// BatchSpec: a matchup batch (configs/matchups/*.json), what to play and what
+// follows the matches. See README.md "Configs" for the full format.
+//
+//   {
+//     "name": "table3-cyrus2017-vs-cyrus2018",
+//     "description": "...",                                    // optional
+//     "server": {"profile": "minisim", "options": {...}},      // optional
+//     "seed": 2018,                                            // optional (1)
+//     "priority": 0,                                           // optional (0), higher runs first
+//     "matchups": [{"left": "Cyrus2017", "right": "Helios2017",
+//                   "rounds": 25, "swap_sides": true}],
+//     "limits": {"attempts": 3, "match_seconds": 0, "stall_seconds": 60},   // optional
+//     "extract": {"teams": ["Helios2017"], "levels": ["low", "mid", "high"]},  // optional
+//     "train": {"teams": ["Helios2017"], "levels": ["low"],                  // optional
+//               "hidden": [256, 64], "epochs": 60, "seed": 1},
+//     "report": {"kind": "table3", "baseline": "Cyrus2017", "candidate": "Cyrus2018"}  // optional
+//   }
+//
+// A matchup plays `rounds` matches, or 2 x `rounds` with swap_sides (one with
+// each team on the left per round). Parsing checks the file on its own;
+// ValidateBatch() checks it against a team registry.
+#ifndef KICKOFF_CORE_BATCH_SPEC_H_
+#define KICKOFF_CORE_BATCH_SPEC_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/enums.h"
+#include "core/server_spec.h"
+#include "core/status.h"
+#include "core/team_spec.h"
+
+namespace kickoff {
+
+// Upper bound on the matches of one batch (a week of a large cluster).
+inline constexpr int64_t kMaxBatchMatches = 1'000'000;
+
+struct MatchupSpec {
+  std::string left;
+  std::string right;
+  int64_t rounds = 0;
+  bool swap_sides = false;
+
+  int64_t MatchCount() const { return swap_sides ? 2 * rounds : rounds; }
+};
+
+struct LimitsSpec {
+  int64_t attempts = 3;       // runs of one task before it is failed
+  int64_t match_seconds = 0;  // wall-clock deadline; 0 = derived by the worker
+  int64_t stall_seconds = 60; // no log progress for this long = stalled
+};
+
+struct ExtractSpec {
+  std::vector<std::string> teams;
+  std::vector<FeatureLevel> levels;
+};
+
+struct TrainSpec {
+  std::vector<std::string> teams;
+  std::vector<FeatureLevel> levels;
+  std::vector<int64_t> hidden = {256, 64};
+  int64_t epochs = 60;
+  int64_t seed = 1;
+};
+
+enum class ReportKind { kNone, kTable3, kTable2 };
+
+struct ReportSpec {
+  ReportKind kind = ReportKind::kNone;
+  std::string baseline;
+  std::string candidate;
+};
+
+struct BatchSpec {
+  std::string name;
+  std::string description;
+  std::string server_profile;  // "" when the batch does not name one
+  ServerOptions server_options;
+  uint64_t seed = 1;
+  int64_t priority = 0;
+  std::vector<MatchupSpec> matchups;
+  LimitsSpec limits;
+  std::optional<ExtractSpec> extract;
+  std::optional<TrainSpec> train;
+  ReportSpec report;
+
+  int64_t MatchCount() const;
+  // The spec in its file format (a parse of it gives the same spec).
+  nlohmann::json ToJson() const;
+};
+
+// Parses a batch file's document. Errors are "<source>: <pointer>: <message>"
+// lines, every problem of the file at once.
+Result<BatchSpec> ParseBatchSpec(const nlohmann::json& doc, const std::string& source);
+Result<BatchSpec> LoadBatchSpec(const std::string& path);
+
+// Checks team names against the registry: every matchup team exists, and the
+// two teams of a matchup have different rcssserver names. Errors name the
+// batch source and the JSON pointer. (A batch names its server profile only
+// as a default: the same batch runs on minisim and on rcssserver.)
+Status ValidateBatch(const BatchSpec& spec, const std::string& source, const TeamRegistry& teams);
+
+}  // namespace kickoff
+
+#endif  // KICKOFF_CORE_BATCH_SPEC_H_

@@ -1,0 +1,49 @@
+// Closed sets shared by every layer: task kinds and states, match outcomes,
+// feature levels. Each has a fixed name that is what the database and the
+// wire store; names are never changed or reused.
+#ifndef KICKOFF_CORE_ENUMS_H_
+#define KICKOFF_CORE_ENUMS_H_
+
+#include <optional>
+#include <string_view>
+
+namespace kickoff {
+
+enum class TaskKind { kMatch, kExtract, kTrain };
+enum class TaskState { kQueued, kLeased, kDone, kFailed, kCancelled };
+
+// How a match ended (architecture.md §6 step 5).
+enum class MatchOutcome {
+  kCompleted,     // played to time_over with both sides present
+  kInvalid,       // finished, but a side was missing players (validity evidence says which)
+  kTimeout,       // the wall-clock deadline passed
+  kStalled,       // the log stopped growing
+  kServerFailed,  // the server exited early or never listened
+  kTeamFailed,    // a team process failed to start or to connect
+  kSpawnFailed,   // a program could not be started at all
+  kCancelled,     // the batch was cancelled or the worker stopped
+};
+
+enum class FeatureLevel { kLow, kMid, kHigh };
+
+std::string_view Name(TaskKind v);
+std::string_view Name(TaskState v);
+std::string_view Name(MatchOutcome v);
+std::string_view Name(FeatureLevel v);
+
+std::optional<TaskKind> ParseTaskKind(std::string_view s);
+std::optional<TaskState> ParseTaskState(std::string_view s);
+std::optional<MatchOutcome> ParseMatchOutcome(std::string_view s);
+std::optional<FeatureLevel> ParseFeatureLevel(std::string_view s);
+
+// done, failed and cancelled never change again.
+inline bool IsTerminal(TaskState s) {
+  return s == TaskState::kDone || s == TaskState::kFailed || s == TaskState::kCancelled;
+}
+
+// Number of features of a level: 92, 352, 385 (dataset-spec.md).
+int FeatureCount(FeatureLevel level);
+
+}  // namespace kickoff
+
+#endif  // KICKOFF_CORE_ENUMS_H_

@@ -1,0 +1,59 @@
+// ServerSpec: a server profile (configs/servers/*.json), which simulator
+// binary to run and its base options, plus the option map type shared by
+// profiles, team entries and batch overrides.
+//
+// File format:
+//   {
+//     "name": "rcssserver",                 // [A-Za-z0-9_.-]{1,64}
+//     "description": "...",                 // optional
+//     "binary": "rcssserver",               // path, or a name looked up on PATH
+//     "options": {"server::auto_mode": true, ...}   // optional
+//   }
+// Option names are "namespace::name" (server::, player::, CSVSaver:: for
+// rcssserver; minisim:: is minisim's own); values are booleans, numbers or
+// strings. The options a worker sets for every match (ports, log directories,
+// CSV file, team start commands, player::random_seed) may not be set here.
+#ifndef KICKOFF_CORE_SERVER_SPEC_H_
+#define KICKOFF_CORE_SERVER_SPEC_H_
+
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/status.h"
+#include "core/strict_json.h"
+
+namespace kickoff {
+
+// Option name -> scalar JSON value, in name order.
+using ServerOptions = std::map<std::string, nlohmann::json>;
+
+// Reads an options object at pointer into *out, reporting bad names, non-scalar
+// values and options the worker owns.
+void ReadServerOptions(const nlohmann::json& value, const std::string& pointer, Diagnostics& diag,
+                       ServerOptions* out);
+
+// "server::port=7000"; strings are single-quoted so that rcssserver never reads
+// them as numbers or booleans (rcssserver-reference.md §1.1).
+std::string FormatServerArg(const std::string& name, const nlohmann::json& value);
+
+// True when value is true, 1, "true" or "on" (rcssserver's boolean forms).
+bool OptionIsTrue(const nlohmann::json& value);
+
+struct ServerSpec {
+  std::string name;
+  std::string description;
+  std::string binary;
+  ServerOptions options;
+
+  nlohmann::json ToJson() const;
+};
+
+// Parses a profile; errors are "<source>: <pointer>: <message>" lines.
+Result<ServerSpec> ParseServerSpec(const nlohmann::json& doc, const std::string& source);
+Result<ServerSpec> LoadServerSpec(const std::string& path);
+
+}  // namespace kickoff
+
+#endif  // KICKOFF_CORE_SERVER_SPEC_H_

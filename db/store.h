@@ -1,0 +1,217 @@
+// Store: the kickoff database's API (batches, tasks, results, artifacts,
+// dataset shards, models) on top of one Database.
+//
+// Every state change is one transaction: it happens entirely or not at all.
+// Times are Unix milliseconds handed in by the caller (the store has no
+// clock), so tests drive leases and expiry directly. A completion, heartbeat
+// or release is accepted only with the task's current attempt id; anything
+// else is FailedPrecondition ("stale attempt") and changes nothing. Only the
+// coordinator owns a Store; it is used from one thread at a time.
+#ifndef KICKOFF_DB_STORE_H_
+#define KICKOFF_DB_STORE_H_
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/enums.h"
+#include "core/status.h"
+#include "db/database.h"
+
+namespace kickoff::db {
+
+struct NewTask {
+  TaskKind kind = TaskKind::kMatch;
+  int64_t seq = 0;  // unique per batch and kind: the order tasks are leased in
+  int64_t priority = 0;
+  std::string payload = "{}";
+  int64_t max_attempts = 3;
+};
+
+struct NewBatch {
+  std::string name;
+  std::optional<std::string> label;
+  std::string spec = "{}";    // JSON as submitted
+  std::string teams = "{}";   // JSON of the registry it was validated against
+  std::string server = "{}";  // JSON of the server profile
+  std::vector<NewTask> tasks;
+};
+
+struct BatchRow {
+  int64_t id = 0;
+  std::string name;
+  std::optional<std::string> label;
+  std::string spec;
+  std::string teams;
+  std::string server;
+  int64_t created_at = 0;
+  std::optional<int64_t> finished_at;
+  std::optional<int64_t> cancelled_at;
+};
+
+struct TaskRow {
+  int64_t id = 0;
+  int64_t batch_id = 0;
+  int64_t seq = 0;
+  TaskKind kind = TaskKind::kMatch;
+  TaskState state = TaskState::kQueued;
+  int64_t priority = 0;
+  std::string payload;
+  int64_t attempts = 0;
+  int64_t max_attempts = 0;
+  std::optional<std::string> lease_owner;
+  std::optional<std::string> attempt_id;
+  std::optional<int64_t> lease_expires_at;
+  std::optional<std::string> last_error;
+  int64_t created_at = 0;
+  int64_t updated_at = 0;
+  std::optional<int64_t> started_at;
+  std::optional<int64_t> finished_at;
+};
+
+// Task counts of one batch, by kind and state.
+struct Progress {
+  std::array<std::array<int64_t, 5>, 3> counts{};  // [kind][state]
+  int64_t Count(TaskKind k, TaskState s) const {
+    return counts[static_cast<size_t>(k)][static_cast<size_t>(s)];
+  }
+  int64_t Total(TaskKind k) const;
+  int64_t Total() const;
+};
+
+struct MatchResultRow {
+  int64_t task_id = 0;
+  int64_t batch_id = 0;
+  std::string left_team;
+  std::string right_team;
+  std::optional<int64_t> left_score;
+  std::optional<int64_t> right_score;
+  std::optional<int64_t> left_penalty;
+  std::optional<int64_t> right_penalty;
+  MatchOutcome outcome = MatchOutcome::kCompleted;
+  std::string validity = "{}";
+  std::string timings = "{}";
+  std::string provenance = "{}";
+  std::string exit_status = "{}";
+  int64_t created_at = 0;
+};
+
+struct ArtifactRow {
+  int64_t task_id = 0;
+  std::string name;
+  int64_t size = 0;
+  std::string sha256;
+  std::string path;
+  int64_t created_at = 0;
+};
+
+struct ShardRow {
+  int64_t task_id = 0;
+  int64_t batch_id = 0;
+  std::string team;
+  FeatureLevel level = FeatureLevel::kLow;
+  int64_t samples = 0;
+  std::string path;
+  int64_t created_at = 0;
+};
+
+struct ModelRow {
+  int64_t task_id = 0;
+  int64_t batch_id = 0;
+  std::string team;
+  FeatureLevel level = FeatureLevel::kLow;
+  int64_t samples = 0;
+  std::string metrics = "{}";
+  std::string path;
+  int64_t created_at = 0;
+};
+
+struct LeaseRequest {
+  std::string worker;
+  std::vector<TaskKind> kinds;  // what the worker can run
+  int64_t slots = 1;            // how many tasks it takes at most
+  int64_t now = 0;
+  int64_t lease_ms = 60'000;
+};
+
+// A worker's report on one attempt. On success the task is done and every
+// row below is stored. On failure the task goes back to the queue while
+// attempts remain, else it is failed; a failed task keeps match_result (the
+// last attempt's outcome) but no artifacts, shards or models.
+struct Completion {
+  int64_t task_id = 0;
+  std::string attempt_id;
+  bool success = true;
+  std::string error;  // why it failed; empty on success
+  int64_t now = 0;
+  std::optional<MatchResultRow> match_result;  // task_id/batch_id/created_at are filled in
+  std::vector<ArtifactRow> artifacts;          // task_id/created_at are filled in
+  std::vector<ShardRow> shards;                // task_id/batch_id/created_at are filled in
+  std::vector<ModelRow> models;                // task_id/batch_id/created_at are filled in
+};
+
+class Store {
+ public:
+  // Opens path (":memory:" for tests) and migrates it to the latest schema.
+  static Result<std::unique_ptr<Store>> Open(const std::string& path);
+  // Wraps an open, migrated database.
+  explicit Store(std::unique_ptr<Database> db);
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  Database& database() { return *db_; }
+
+  // Creates a batch with its tasks, all queued. Returns the batch id.
+  Result<int64_t> CreateBatch(const NewBatch& batch, int64_t now);
+  // Adds queued tasks to an existing, unfinished batch (follow-up tasks).
+  Status EnqueueTasks(int64_t batch_id, const std::vector<NewTask>& tasks, int64_t now);
+
+  // Leases up to req.slots queued tasks of req.kinds, highest priority first,
+  // then in creation order. Each leased task gets a fresh attempt id.
+  Result<std::vector<TaskRow>> LeaseTasks(const LeaseRequest& req);
+  // Extends a lease to now + lease_ms. Cancelled when the task was cancelled.
+  Status Heartbeat(int64_t task_id, const std::string& attempt_id, int64_t now, int64_t lease_ms);
+  // Applies a completion; returns the task's new state (done, queued, failed).
+  Result<TaskState> Complete(const Completion& c);
+  // Gives a lease back without spending an attempt (a worker that stops).
+  Status Release(int64_t task_id, const std::string& attempt_id, int64_t now);
+  // Requeues (or fails, when the budget is spent) every lease expired by now.
+  // Returns the ids of the affected tasks.
+  Result<std::vector<int64_t>> ExpireLeases(int64_t now);
+
+  // Cancels every queued or leased task of the batch. Returns how many.
+  Result<int64_t> CancelBatch(int64_t batch_id, int64_t now);
+  // Queues the batch's failed tasks again with a fresh attempt budget.
+  Result<int64_t> RetryFailed(int64_t batch_id, int64_t now);
+
+  Result<BatchRow> GetBatch(int64_t batch_id);
+  // Newest first; label filters when given; limit <= 0 means all.
+  Result<std::vector<BatchRow>> ListBatches(const std::optional<std::string>& label, int64_t limit);
+  Result<TaskRow> GetTask(int64_t task_id);
+  Result<std::vector<TaskRow>> ListTasks(int64_t batch_id, std::optional<TaskKind> kind);
+  Result<Progress> GetProgress(int64_t batch_id);
+  Result<std::vector<MatchResultRow>> ListMatchResults(int64_t batch_id);
+  Result<std::vector<ArtifactRow>> ListArtifacts(int64_t task_id);
+  Result<std::vector<ShardRow>> ListShards(const std::optional<std::string>& team,
+                                           std::optional<FeatureLevel> level);
+  Result<std::vector<ModelRow>> ListModels(const std::optional<std::string>& team);
+
+ private:
+  Status InsertTasks(int64_t batch_id, const std::vector<NewTask>& tasks, int64_t now);
+  // Sets the batch's finished_at when none of its tasks can change any more.
+  Status MaybeFinishBatch(int64_t batch_id, int64_t now);
+  // The task if it is leased under attempt_id; FailedPrecondition otherwise.
+  Result<TaskRow> CheckAttempt(int64_t task_id, const std::string& attempt_id);
+  std::string NewAttemptId(int64_t task_id, int64_t attempt);
+
+  std::unique_ptr<Database> db_;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace kickoff::db
+
+#endif  // KICKOFF_DB_STORE_H_

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Installs the dependencies, configures, builds and runs every test with
+# ctest, printing the output of failing tests. Usage: scripts/test.sh
+# Environment: BUILD_DIR (default build), KICKOFF_SANITIZE (e.g. address,undefined),
+# JOBS (default: number of CPUs).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+scripts/install-deps.sh
+
+build_dir=${BUILD_DIR:-build}
+jobs=${JOBS:-$(nproc)}
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DKICKOFF_SANITIZE="${KICKOFF_SANITIZE:-}" -DKICKOFF_BUILD_TESTS=ON -DKICKOFF_BUILD_BENCH=ON
+cmake --build "$build_dir" -j "$jobs"
+cd "$build_dir"
+ctest --output-on-failure -j "$jobs" --timeout 600

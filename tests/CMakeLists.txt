@@ -1,0 +1,29 @@
+include(GoogleTest)
+
+add_library(kickoff_test_support STATIC
+  support/temp_dir.cc
+)
+target_include_directories(kickoff_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(kickoff_test_support PUBLIC
+  KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  KICKOFF_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_link_libraries(kickoff_test_support PUBLIC GTest::gtest GTest::gmock)
+kickoff_set_defaults(kickoff_test_support)
+
+# Unit tests mirror the tree: tests/unit/<folder>/<file>_test.cc.
+add_executable(kickoff_unit_tests
+  unit/cli/validate_command_test.cc
+  unit/core/batch_spec_test.cc
+  unit/core/match_spec_test.cc
+  unit/core/names_test.cc
+  unit/core/server_spec_test.cc
+  unit/core/status_test.cc
+  unit/core/strict_json_test.cc
+  unit/core/team_spec_test.cc
+  unit/db/migrator_test.cc
+  unit/db/store_test.cc
+)
+target_link_libraries(kickoff_unit_tests PRIVATE
+  kickoff_cli kickoff_db kickoff_core kickoff_test_support GTest::gtest_main SQLite::SQLite3)
+kickoff_set_defaults(kickoff_unit_tests)
+gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

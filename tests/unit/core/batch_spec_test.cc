@@ -1,0 +1,189 @@
+#include "core/batch_spec.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/strict_json.h"
+#include "core/team_spec.h"
+
+namespace kickoff {
+namespace {
+
+using ::testing::HasSubstr;
+using nlohmann::json;
+
+constexpr const char* kRegistry = R"({
+  "teams": [
+    {"name": "Helios2017", "team_name": "HELIOS2017", "argv": ["minisim-team", "-p", "{port}"]},
+    {"name": "Gliders2016", "team_name": "Gliders2016", "argv": ["minisim-team", "-p", "{port}"]},
+    {"name": "Cyrus2017", "team_name": "CYRUS", "argv": ["minisim-team", "-p", "{port}"]},
+    {"name": "Cyrus2018", "team_name": "CYRUS", "argv": ["minisim-team", "-p", "{port}"]}
+  ]
+})";
+
+json BaseBatch() {
+  return json::parse(R"({
+    "name": "t3",
+    "matchups": [
+      {"left": "Cyrus2017", "right": "Helios2017", "rounds": 2, "swap_sides": true},
+      {"left": "Cyrus2018", "right": "Gliders2016", "rounds": 3}
+    ],
+    "extract": {"teams": ["Helios2017"], "levels": ["low", "high"]},
+    "train": {"teams": ["Helios2017"], "levels": ["low"]},
+    "report": {"kind": "table3", "baseline": "Cyrus2017", "candidate": "Cyrus2018"}
+  })");
+}
+
+// Parses text (a whole batch file) and, when it parses, validates it against
+// kRegistry; returns the error message or "" when all is well.
+std::string Check(const std::string& text) {
+  Result<json> doc = ParseStrictJson(text, "x.json");
+  if (!doc.ok()) {
+    return doc.status().message();
+  }
+  Result<BatchSpec> spec = ParseBatchSpec(*doc, "x.json");
+  if (!spec.ok()) {
+    return spec.status().message();
+  }
+  Result<TeamRegistry> reg = TeamRegistry::Parse(json::parse(kRegistry), "teams.json", "/");
+  EXPECT_TRUE(reg.ok()) << reg.status().ToString();
+  Status v = ValidateBatch(*spec, "x.json", *reg);
+  return v.ok() ? "" : v.message();
+}
+
+std::string CheckEdited(void (*edit)(json&)) {
+  json doc = BaseBatch();
+  edit(doc);
+  return Check(doc.dump(2));
+}
+
+TEST(BatchSpecTest, BaseBatchIsValid) {
+  EXPECT_EQ(Check(BaseBatch().dump()), "");
+  Result<BatchSpec> spec = ParseBatchSpec(BaseBatch(), "x.json");
+  ASSERT_TRUE(spec.ok());
+  EXPECT_EQ(spec->MatchCount(), 2 * 2 + 3);
+  EXPECT_EQ(spec->limits.attempts, 3);
+  EXPECT_EQ(spec->train->hidden, (std::vector<int64_t>{256, 64}));
+}
+
+TEST(BatchSpecTest, ToJsonRoundTrips) {
+  Result<BatchSpec> spec = ParseBatchSpec(BaseBatch(), "x.json");
+  ASSERT_TRUE(spec.ok());
+  Result<BatchSpec> again = ParseBatchSpec(spec->ToJson(), "again");
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  EXPECT_EQ(again->ToJson(), spec->ToJson());
+}
+
+struct BadCase {
+  const char* name;
+  void (*edit)(json&);
+  const char* message;
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+class BadBatchTest : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadBatchTest, NamesFileAndPointer) {
+  std::string msg = CheckEdited(GetParam().edit);
+  EXPECT_THAT(msg, HasSubstr(GetParam().message));
+}
+
+const BadCase kBadCases[] = {
+    {"UnknownTopLevelKey", [](json& j) { j["colour"] = "red"; }, "x.json: /colour: unknown key"},
+    {"MissingName", [](json& j) { j.erase("name"); }, "x.json: /: missing key \"name\""},
+    {"ZeroRounds", [](json& j) { j["matchups"][1]["rounds"] = 0; },
+     "x.json: /matchups/1/rounds: must be a positive integer"},
+    {"NegativeRounds", [](json& j) { j["matchups"][0]["rounds"] = -3; },
+     "x.json: /matchups/0/rounds: must be a positive integer"},
+    {"RoundsAsString", [](json& j) { j["matchups"][0]["rounds"] = "2"; },
+     "x.json: /matchups/0/rounds: must be a positive integer"},
+    {"FractionalRounds", [](json& j) { j["matchups"][0]["rounds"] = 2.5; },
+     "x.json: /matchups/0/rounds: must be a positive integer"},
+    {"SwapSidesWrongType", [](json& j) { j["matchups"][0]["swap_sides"] = "yes"; },
+     "x.json: /matchups/0/swap_sides: must be true or false, not string"},
+    {"MisspelledMatchupKey", [](json& j) { j["matchups"][1]["swap_side"] = true; },
+     "x.json: /matchups/1/swap_side: unknown key"},
+    {"NoMatchups", [](json& j) { j["matchups"] = json::array(); },
+     "x.json: /matchups: must list at least one matchup"},
+    {"MatchupsNotArray", [](json& j) { j["matchups"] = json::object(); },
+     "x.json: /matchups: must be an array of matchups"},
+    {"MatchupNotObject", [](json& j) { j["matchups"][1] = 7; },
+     "x.json: /matchups/1: must be an object, not integer"},
+    {"BadBatchName", [](json& j) { j["name"] = "my batch!"; },
+     "x.json: /name: must be 1-64 characters of [A-Za-z0-9_.-]"},
+    {"UnknownTeam", [](json& j) { j["matchups"][1]["right"] = "Oxsy2017"; },
+     "x.json: /matchups/1/right: unknown team \"Oxsy2017\" (not in teams.json)"},
+    {"DuplicatePairing",
+     [](json& j) { j["matchups"][1] = {{"left", "Helios2017"}, {"right", "Cyrus2017"}, {"rounds", 1}}; },
+     "x.json: /matchups/1: pairing Helios2017 vs Cyrus2017 appears twice"},
+    {"SameRcssNameOnBothSides",
+     [](json& j) { j["matchups"][1] = {{"left", "Cyrus2017"}, {"right", "Cyrus2018"}, {"rounds", 1}}; },
+     "x.json: /matchups/1: both teams use the rcssserver name \"CYRUS\""},
+    {"UnknownLevel", [](json& j) { j["extract"]["levels"][1] = "ultra"; },
+     "x.json: /extract/levels/1: unknown level \"ultra\" (low, mid or high)"},
+    {"ExtractTeamNotPlaying", [](json& j) { j["extract"]["teams"] = {"Oxsy2017"}; },
+     "x.json: /extract/teams/0: team \"Oxsy2017\" plays in none of the matchups"},
+    {"TrainWithoutExtract", [](json& j) { j.erase("extract"); },
+     "x.json: /train: needs an \"extract\" section that produces its datasets"},
+    {"TrainLevelNotExtracted", [](json& j) { j["train"]["levels"] = {"mid"}; },
+     "x.json: /train/levels/0: level \"mid\" is not in /extract/levels"},
+    {"HiddenLayerTooWide", [](json& j) { j["train"]["hidden"] = {256, 0}; },
+     "x.json: /train/hidden/1: must be an integer from 1 to 4096"},
+    {"Table3WithoutBaseline", [](json& j) { j["report"].erase("baseline"); },
+     "x.json: /report: missing key \"baseline\""},
+    {"ReportCandidateNotPlaying", [](json& j) { j["report"]["candidate"] = "Oxsy2017"; },
+     "x.json: /report/candidate: team \"Oxsy2017\" plays in none of the matchups"},
+    {"UnknownReportKind", [](json& j) { j["report"]["kind"] = "table4"; },
+     "x.json: /report/kind: unknown report kind \"table4\" (table3, table2 or none)"},
+    {"ReservedServerOption", [](json& j) { j["server"] = {{"options", {{"server::port", 6000}}}}; },
+     "x.json: /server/options/server::port: is set by the worker for every match (its port block)"},
+    {"NonexistentRandomSeedOption",
+     [](json& j) { j["server"] = {{"options", {{"server::random_seed", 1}}}}; },
+     "x.json: /server/options/server::random_seed: does not exist in rcssserver"},
+    {"OptionValueNotScalar",
+     [](json& j) { j["server"] = {{"options", {{"server::half_time", json::array()}}}}; },
+     "x.json: /server/options/server::half_time: must be a boolean, a number or a string"},
+    {"OptionNameWithoutNamespace", [](json& j) { j["server"] = {{"options", {{"half_time", 30}}}}; },
+     "x.json: /server/options/half_time: option names look like \"server::name\""},
+    {"NegativeSeed", [](json& j) { j["seed"] = -1; }, "x.json: /seed: must be a non-negative integer"},
+    {"ZeroAttempts", [](json& j) { j["limits"] = {{"attempts", 0}}; },
+     "x.json: /limits/attempts: must be a positive integer"},
+    {"TooManyMatches", [](json& j) { j["matchups"][0]["rounds"] = 2000000; },
+     "x.json: /matchups/0/rounds: must be at most 1000000"},
+};
+
+INSTANTIATE_TEST_SUITE_P(Cases, BadBatchTest, ::testing::ValuesIn(kBadCases),
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
+
+TEST(BatchSpecTest, DuplicateJsonKeyIsAnError) {
+  EXPECT_EQ(Check(R"({"name": "a", "matchups": [], "name": "b"})"), "x.json: /name: duplicate key");
+  EXPECT_EQ(Check(R"({"name": "a", "matchups": [{"left": "A", "left": "B"}]})"),
+            "x.json: /matchups/0/left: duplicate key");
+}
+
+TEST(BatchSpecTest, SyntaxErrorNamesLineAndColumn) {
+  std::string msg = Check("{\n  \"name\": \"a\",\n  \"matchups\": [}\n");
+  EXPECT_THAT(msg, HasSubstr("x.json: parse error at line 3, column 16"));
+}
+
+TEST(BatchSpecTest, ReportsEveryErrorAtOnce) {
+  std::string msg = CheckEdited([](json& j) {
+    j["matchups"][0]["rounds"] = 0;
+    j["matchups"][1]["rounds"] = 0;
+    j["bogus"] = 1;
+  });
+  EXPECT_THAT(msg, HasSubstr("/matchups/0/rounds"));
+  EXPECT_THAT(msg, HasSubstr("/matchups/1/rounds"));
+  EXPECT_THAT(msg, HasSubstr("/bogus: unknown key"));
+}
+
+TEST(BatchSpecTest, LoadNamesMissingFile) {
+  Result<BatchSpec> r = LoadBatchSpec("/nonexistent/b.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(r.status().message(), HasSubstr("/nonexistent/b.json: cannot open file"));
+}
+
+}  // namespace
+}  // namespace kickoff

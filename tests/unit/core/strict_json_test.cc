@@ -1,0 +1,63 @@
+#include "core/strict_json.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace kickoff {
+namespace {
+
+using ::testing::HasSubstr;
+using nlohmann::json;
+
+TEST(StrictJsonTest, ParsesNestedDocuments) {
+  Result<json> r = ParseStrictJson(R"({"a": [1, {"b": null}, "x"], "c": {"d": 2.5}})", "t");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(*r, json::parse(R"({"a": [1, {"b": null}, "x"], "c": {"d": 2.5}})"));
+}
+
+TEST(StrictJsonTest, DuplicateKeyNamesItsPointer) {
+  Result<json> r = ParseStrictJson(R"({"a": [0, {"x/y": 1, "x/y": 2}]})", "t.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), "t.json: /a/1/x~1y: duplicate key");
+}
+
+TEST(StrictJsonTest, SameKeyInSiblingObjectsIsFine) {
+  EXPECT_TRUE(ParseStrictJson(R"([{"a": 1}, {"a": 2}])", "t").ok());
+}
+
+TEST(StrictJsonTest, TrailingGarbageIsAnError) {
+  Result<json> r = ParseStrictJson("{} x", "t.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.status().message(), HasSubstr("t.json: parse error at line 1, column 4"));
+}
+
+TEST(StrictJsonTest, PointerEscaping) {
+  EXPECT_EQ(JsonPointerAppend("/a", "b~c/d"), "/a/b~0c~1d");
+  EXPECT_EQ(JsonPointerAppend("", size_t{3}), "/3");
+}
+
+TEST(ObjectReaderTest, ReportsTypesMissingAndUnknown) {
+  json j = json::parse(R"({"s": 1, "b": "x", "n": true, "extra": 0, "list": ["a", 2]})");
+  Diagnostics d("f");
+  ObjectReader r(j, "/o", d);
+  std::string s;
+  bool b;
+  int64_t n;
+  std::vector<std::string> list;
+  EXPECT_FALSE(r.String("s", &s, true));
+  EXPECT_FALSE(r.Bool("b", &b, true));
+  EXPECT_FALSE(r.Int("n", &n, true));
+  EXPECT_FALSE(r.String("missing", &s, true));
+  EXPECT_FALSE(r.String("optional", &s, false));
+  EXPECT_FALSE(r.StringArray("list", &list, true));
+  r.Finish();
+  EXPECT_THAT(d.errors(), ::testing::ElementsAre("f: /o/s: must be a string, not integer",
+                                                 "f: /o/b: must be true or false, not string",
+                                                 "f: /o/n: must be an integer, not boolean",
+                                                 "f: /o: missing key \"missing\"",
+                                                 "f: /o/list/1: must be a string, not integer",
+                                                 "f: /o/extra: unknown key"));
+}
+
+}  // namespace
+}  // namespace kickoff

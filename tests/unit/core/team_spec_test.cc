@@ -1,0 +1,92 @@
+#include "core/team_spec.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "tests/support/temp_dir.h"
+
+namespace kickoff {
+namespace {
+
+using ::testing::HasSubstr;
+using nlohmann::json;
+
+std::string ParseError(const std::string& text) {
+  Result<TeamRegistry> r = TeamRegistry::Parse(json::parse(text), "teams.json", "/base");
+  return r.ok() ? "" : r.status().message();
+}
+
+TEST(TeamSpecTest, ParsesEntryWithDefaults) {
+  Result<TeamRegistry> r = TeamRegistry::Parse(json::parse(R"({"teams": [
+      {"name": "Helios2017", "team_name": "HELIOS2017", "working_dir": "teams/helios",
+       "argv": ["./start.sh", "-h", "{host}", "-p", "{port}", "-P", "{olcoach_port}", "-t", "{team_name}"]}]})"),
+                                               "teams.json", "/base");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  const TeamSpec* t = r->Find("Helios2017");
+  ASSERT_NE(t, nullptr);
+  EXPECT_EQ(t->team_name, "HELIOS2017");
+  EXPECT_EQ(t->working_dir, "/base/teams/helios");
+  EXPECT_TRUE(t->synch_mode);
+  EXPECT_FALSE(t->detaches);
+  EXPECT_EQ(r->Find("Nobody"), nullptr);
+}
+
+TEST(TeamSpecTest, RejectsInvalidRcssTeamName) {
+  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "HELIOS 2017", "argv": ["x"]}]})"),
+              HasSubstr("teams.json: /teams/0/team_name: \"HELIOS 2017\" is not a valid rcssserver "
+                        "team name (1-15 of [A-Za-z0-9_-])"));
+  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "ABCDEFGHIJKLMNOP", "argv": ["x"]}]})"),
+              HasSubstr("/teams/0/team_name: \"ABCDEFGHIJKLMNOP\" is not a valid rcssserver team name"));
+}
+
+TEST(TeamSpecTest, RejectsUnknownPlaceholder) {
+  EXPECT_THAT(
+      ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x", "-h", "{hots}"]}]})"),
+      HasSubstr("teams.json: /teams/0/argv/2: unknown placeholder {hots} (known: {host}, {port}"));
+  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x", "{port"]}]})"),
+              HasSubstr("/teams/0/argv/1: unknown placeholder {"));
+}
+
+TEST(TeamSpecTest, RejectsDuplicateNames) {
+  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"]},
+                                       {"name": "H", "team_name": "G", "argv": ["x"]}]})"),
+              HasSubstr("teams.json: /teams/1/name: duplicate team name \"H\""));
+}
+
+TEST(TeamSpecTest, RejectsEmptyArgvAndUnknownKeys) {
+  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": []}]})"),
+              HasSubstr("teams.json: /teams/0/argv: must start with the program to run"));
+  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"], "cmd": "x"}]})"),
+              HasSubstr("teams.json: /teams/0/cmd: unknown key"));
+  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H"}]})"),
+              HasSubstr("teams.json: /teams/0: missing key \"argv\""));
+  EXPECT_THAT(ParseError(R"({"teams": []})"), HasSubstr("teams.json: /teams: must list at least one team"));
+}
+
+TEST(TeamSpecTest, ExpandsArgvWithoutShell) {
+  ArgvValues v;
+  v.host = "127.0.0.1";
+  v.port = 7000;
+  v.olcoach_port = 7002;
+  v.team_name = "HELIOS2017";
+  v.seed = 42;
+  std::vector<std::string> argv = {"./start.sh", "-h", "{host}", "-p", "{port}",
+                                   "-P", "{olcoach_port}", "-t", "{team_name}", "--seed={seed}",
+                                   "$(rm -rf /)"};
+  EXPECT_EQ(ExpandArgv(argv, v),
+            (std::vector<std::string>{"./start.sh", "-h", "127.0.0.1", "-p", "7000", "-P", "7002", "-t",
+                                      "HELIOS2017", "--seed=42", "$(rm -rf /)"}));
+}
+
+TEST(TeamSpecTest, ShippedRegistriesLoad) {
+  for (const char* f : {"configs/teams/minisim.json", "configs/teams/example-real.json"}) {
+    Result<TeamRegistry> r = TeamRegistry::Load(testing::SourcePath(f));
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    for (const char* name : {"Helios2017", "Gliders2016", "Oxsy2017", "Cyrus2017", "Cyrus2018"}) {
+      EXPECT_NE(r->Find(name), nullptr) << f << " lacks " << name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace kickoff

@@ -1,0 +1,129 @@
+#include "db/migrations.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "db/store.h"
+#include "tests/support/temp_dir.h"
+
+namespace kickoff::db {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::unique_ptr<Database> OpenOrDie(const std::string& path) {
+  Result<std::unique_ptr<Database>> db = Database::Open(path);
+  EXPECT_TRUE(db.ok()) << db.status().ToString();
+  return std::move(db).value();
+}
+
+int Version(Database& db) {
+  Result<int> v = SchemaVersion(db);
+  EXPECT_TRUE(v.ok());
+  return *v;
+}
+
+bool HasTable(Database& db, const std::string& name) {
+  Result<Statement> st = db.Prepare("SELECT 1 FROM sqlite_schema WHERE type = 'table' AND name = ?");
+  EXPECT_TRUE(st.ok());
+  st->Bind(1, name);
+  Result<bool> row = st->Step();
+  return row.ok() && *row;
+}
+
+TEST(MigratorTest, EmbeddedMigrationsAreNumberedFromOne) {
+  const auto& ms = EmbeddedMigrations();
+  ASSERT_GE(ms.size(), 2u);
+  for (size_t i = 0; i < ms.size(); ++i) {
+    EXPECT_EQ(ms[i].version, static_cast<int>(i) + 1);
+    EXPECT_EQ(std::string(ms[i].name).substr(0, 4), std::string(4 - std::to_string(i + 1).size(), '0') +
+                                                         std::to_string(i + 1));
+  }
+}
+
+TEST(MigratorTest, FreshDatabaseGetsLatestSchemaInWalMode) {
+  testing::TempDir dir;
+  auto db = OpenOrDie(dir.File("k.db"));
+  EXPECT_EQ(Version(*db), 0);
+  ASSERT_TRUE(MigrateToLatest(*db).ok());
+  EXPECT_EQ(Version(*db), static_cast<int>(EmbeddedMigrations().size()));
+  for (const char* t : {"batches", "tasks", "match_results", "artifacts", "dataset_shards", "models"}) {
+    EXPECT_TRUE(HasTable(*db, t)) << t;
+  }
+  Result<Statement> st = db->Prepare("PRAGMA journal_mode");
+  ASSERT_TRUE(st.ok());
+  ASSERT_TRUE(*st->Step());
+  EXPECT_EQ(st->Text(0), "wal");
+  // Running again is a no-op.
+  EXPECT_TRUE(MigrateToLatest(*db).ok());
+}
+
+TEST(MigratorTest, UpgradesFromEveryEarlierVersionKeepingData) {
+  const auto& ms = EmbeddedMigrations();
+  const int latest = static_cast<int>(ms.size());
+  for (int from = 1; from < latest; ++from) {
+    testing::TempDir dir;
+    {
+      auto db = OpenOrDie(dir.File("k.db"));
+      ASSERT_TRUE(Migrate(*db, ms, from).ok());
+      EXPECT_EQ(Version(*db), from);
+      // Version 1 already has the queue: put a batch in it.
+      ASSERT_TRUE(db->Exec("INSERT INTO batches (name, spec, teams, server, created_at) "
+                           "VALUES ('old', '{}', '{}', '{}', 1)")
+                      .ok());
+    }
+    Result<std::unique_ptr<Store>> store = Store::Open(dir.File("k.db"));
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    EXPECT_EQ(Version((*store)->database()), latest);
+    Result<std::vector<BatchRow>> batches = (*store)->ListBatches(std::nullopt, 0);
+    ASSERT_TRUE(batches.ok());
+    ASSERT_EQ(batches->size(), 1u);
+    EXPECT_EQ((*batches)[0].name, "old");
+  }
+}
+
+TEST(MigratorTest, RefusesNewerDatabase) {
+  testing::TempDir dir;
+  {
+    auto db = OpenOrDie(dir.File("k.db"));
+    ASSERT_TRUE(MigrateToLatest(*db).ok());
+    ASSERT_TRUE(db->Exec("PRAGMA user_version = 999").ok());
+  }
+  Result<std::unique_ptr<Store>> store = Store::Open(dir.File("k.db"));
+  ASSERT_FALSE(store.ok());
+  EXPECT_EQ(store.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT(store.status().message(), HasSubstr("database schema version 999 is newer"));
+  EXPECT_THAT(store.status().message(), HasSubstr(dir.File("k.db")));
+}
+
+TEST(MigratorTest, FailedMigrationLeavesPreviousVersion) {
+  testing::TempDir dir;
+  auto db = OpenOrDie(dir.File("k.db"));
+  std::vector<Migration> ms = {
+      {1, "0001_one", "CREATE TABLE a (x INTEGER);"},
+      {2, "0002_broken", "CREATE TABLE b (y INTEGER); INSERT INTO nowhere VALUES (1);"},
+  };
+  Status s = Migrate(*db, ms);
+  ASSERT_FALSE(s.ok());
+  EXPECT_THAT(s.message(), HasSubstr("migration 0002_broken"));
+  EXPECT_EQ(Version(*db), 1);
+  EXPECT_TRUE(HasTable(*db, "a"));
+  EXPECT_FALSE(HasTable(*db, "b"));
+}
+
+TEST(MigratorTest, RejectsGapsInSequence) {
+  auto db = OpenOrDie(":memory:");
+  std::vector<Migration> ms = {{1, "0001_a", "SELECT 1;"}, {3, "0003_c", "SELECT 1;"}};
+  EXPECT_THAT(Migrate(*db, ms).message(), HasSubstr("0003_c is out of sequence"));
+}
+
+TEST(MigratorTest, NotADatabaseIsRefused) {
+  testing::TempDir dir;
+  std::string path = dir.Write("junk.db", std::string(4096, 'x'));
+  Result<std::unique_ptr<Store>> store = Store::Open(path);
+  ASSERT_FALSE(store.ok());
+  EXPECT_THAT(store.status().message(), HasSubstr("junk.db"));
+}
+
+}  // namespace
+}  // namespace kickoff::db
