@@ -15,6 +15,10 @@ option(KICKOFF_BUILD_TESTS "Build the unit and integration tests" ON)
 option(KICKOFF_BUILD_BENCH "Build the Google Benchmark programs" ON)
 set(KICKOFF_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 
+# Every program lands in build/bin, so that a worker finds minisim and
+# minisim-team next to its own binary.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+
 include(cmake/KickoffFlags.cmake)
 include(cmake/EmbedMigrations.cmake)
 
@@ -23,10 +27,12 @@ find_package(SQLite3 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(ZLIB REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(db)
 add_subdirectory(cli)
+add_subdirectory(sim)
 
 if(KICKOFF_BUILD_TESTS)
   enable_testing()

@@ -11,6 +11,6 @@ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DKICKOFF_BUILD_TESTS=OFF -DKICKOFF_BUILD_BENCH=ON >/dev/null
 cmake --build "$build_dir" -j "$(nproc)" >/dev/null
 
-for bench in "$build_dir"/bench/*_bench; do
+for bench in "$build_dir"/bin/*_bench; do
   "$bench"
 done

@@ -1,6 +1,9 @@
 include(GoogleTest)
 
 add_library(kickoff_test_support STATIC
+  support/minisim_run.cc
+  support/rcg_scan.cc
+  support/subprocess.cc
   support/temp_dir.cc
 )
 target_include_directories(kickoff_test_support PUBLIC ${PROJECT_SOURCE_DIR})
@@ -27,3 +30,13 @@ target_link_libraries(kickoff_unit_tests PRIVATE
   kickoff_cli kickoff_db kickoff_core kickoff_test_support GTest::gtest_main SQLite::SQLite3)
 kickoff_set_defaults(kickoff_unit_tests)
 gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# Tests that run the real programs (minisim, minisim-team, later kickoffd and
+# workers) as processes on loopback.
+add_executable(kickoff_integration_tests
+  integration/minisim_test.cc
+)
+target_link_libraries(kickoff_integration_tests PRIVATE kickoff_test_support GTest::gtest_main ZLIB::ZLIB)
+kickoff_set_defaults(kickoff_integration_tests)
+add_dependencies(kickoff_integration_tests minisim minisim-team)
+gtest_discover_tests(kickoff_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -1,0 +1,32 @@
+# minisim and minisim-team: a stand-in for rcssserver and real teams. They use
+# nothing of kickoff's own layers (not even core): outside programs.
+add_library(minisim_common STATIC
+  common/playmode.cc
+)
+target_include_directories(minisim_common PUBLIC ${PROJECT_SOURCE_DIR})
+kickoff_set_defaults(minisim_common)
+
+
+add_library(minisim_server_lib STATIC
+  server/log_writer.cc
+  server/options.cc
+  server/server.cc
+  server/world.cc
+)
+target_link_libraries(minisim_server_lib PUBLIC minisim_common PRIVATE ZLIB::ZLIB)
+kickoff_set_defaults(minisim_server_lib)
+
+add_executable(minisim server/main.cc)
+target_link_libraries(minisim PRIVATE minisim_server_lib)
+kickoff_set_defaults(minisim)
+
+add_library(minisim_team_lib STATIC
+  team/brain.cc
+  team/world_view.cc
+)
+target_link_libraries(minisim_team_lib PUBLIC minisim_common)
+kickoff_set_defaults(minisim_team_lib)
+
+add_executable(minisim-team team/main.cc)
+target_link_libraries(minisim-team PRIVATE minisim_team_lib)
+kickoff_set_defaults(minisim-team)

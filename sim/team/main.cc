@@ -1,0 +1,260 @@
+// minisim-team: one process playing a whole team against minisim, one UDP
+// socket per player (unum 1, the goalie, connects first).
+//
+//   minisim-team -h HOST -p PORT -t NAME --style STYLE [--seed N]
+//                [--no-connect] [--players K] [--crash-after CYCLE]
+//                [--hang-after CYCLE] [--fork-grandchild]
+//
+// Exits 0 when the server says time_over or falls silent for 5 s, 1 on bad
+// arguments or when it cannot connect.
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <poll.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sim/common/sexp.h"
+#include "sim/team/brain.h"
+#include "sim/team/world_view.h"
+
+namespace {
+
+using kickoff::sim::kTeamSize;
+
+struct Args {
+  std::string host = "127.0.0.1";
+  int port = 6000;
+  std::string team = "minisim";
+  std::string style;
+  uint64_t seed = 1;
+  bool no_connect = false;
+  int players = kTeamSize;
+  long crash_after = -1;
+  long hang_after = -1;
+  bool fork_grandchild = false;
+};
+
+int Usage(const std::string& why) {
+  std::cerr << "minisim-team: " << why << "\n"
+            << "usage: minisim-team -h HOST -p PORT -t NAME --style STYLE [--seed N] [--no-connect]\n"
+            << "       [--players K] [--crash-after CYCLE] [--hang-after CYCLE] [--fork-grandchild]\n"
+            << "styles:";
+  for (const auto& s : kickoff::sim::StyleNames()) {
+    std::cerr << " " << s;
+  }
+  std::cerr << std::endl;
+  return 1;
+}
+
+bool ParseArgs(int argc, char** argv, Args* a, std::string* err) {
+  for (int i = 1; i < argc; ++i) {
+    std::string k = argv[i];
+    auto value = [&](std::string* out) {
+      if (i + 1 >= argc) {
+        *err = k + " needs a value";
+        return false;
+      }
+      *out = argv[++i];
+      return true;
+    };
+    std::string v;
+    try {
+      if (k == "-h" || k == "--host") {
+        if (!value(&a->host)) return false;
+      } else if (k == "-p" || k == "--port") {
+        if (!value(&v)) return false;
+        a->port = std::stoi(v);
+      } else if (k == "-P" || k == "--coach-port") {
+        if (!value(&v)) return false;  // accepted for start-script compatibility
+      } else if (k == "-t" || k == "--teamname") {
+        if (!value(&a->team)) return false;
+      } else if (k == "--style") {
+        if (!value(&a->style)) return false;
+      } else if (k == "--seed") {
+        if (!value(&v)) return false;
+        a->seed = std::stoull(v);
+      } else if (k == "--no-connect") {
+        a->no_connect = true;
+      } else if (k == "--players") {
+        if (!value(&v)) return false;
+        a->players = std::stoi(v);
+        if (a->players < 0 || a->players > kTeamSize) {
+          *err = "--players takes 0 to 11";
+          return false;
+        }
+      } else if (k == "--crash-after") {
+        if (!value(&v)) return false;
+        a->crash_after = std::stol(v);
+      } else if (k == "--hang-after") {
+        if (!value(&v)) return false;
+        a->hang_after = std::stol(v);
+      } else if (k == "--fork-grandchild") {
+        a->fork_grandchild = true;
+      } else {
+        *err = "unknown argument " + k;
+        return false;
+      }
+    } catch (const std::exception&) {
+      *err = "bad value for " + k + ": " + v;
+      return false;
+    }
+  }
+  if (a->style.empty()) {
+    *err = "--style is required";
+    return false;
+  }
+  return true;
+}
+
+// Sleeps until killed, at most `seconds` (a safety net for fault modes).
+[[noreturn]] void Linger(int seconds) {
+  for (int i = 0; i < seconds * 10; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::_Exit(0);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  std::string err;
+  if (!ParseArgs(argc, argv, &args, &err)) {
+    return Usage(err);
+  }
+  std::optional<kickoff::sim::Style> style = kickoff::sim::FindStyle(args.style);
+  if (!style) {
+    return Usage("unknown style " + args.style);
+  }
+  std::signal(SIGPIPE, SIG_IGN);
+  if (args.fork_grandchild) {
+    // A child that ignores SIGTERM and outlives the team unless its process
+    // group is killed: the fault an orchestrator must clean up after.
+    pid_t pid = fork();
+    if (pid == 0) {
+      std::signal(SIGTERM, SIG_IGN);
+      Linger(600);
+    }
+  }
+  if (args.no_connect) {
+    Linger(600);
+  }
+
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  hints.ai_socktype = SOCK_DGRAM;
+  addrinfo* res = nullptr;
+  if (getaddrinfo(args.host.c_str(), std::to_string(args.port).c_str(), &hints, &res) != 0 || res == nullptr) {
+    std::cerr << "minisim-team: cannot resolve " << args.host << std::endl;
+    return 1;
+  }
+  sockaddr_in server{};
+  std::memcpy(&server, res->ai_addr, sizeof server);
+  freeaddrinfo(res);
+
+  std::vector<int> fds;
+  char side = 0;
+  char buf[16384];
+  for (int i = 0; i < args.players; ++i) {
+    int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    std::string init = "(init " + args.team + " (version 18)" + (i == 0 ? " (goalie)" : "") + ")";
+    bool ok = false;
+    for (int attempt = 0; attempt < 50 && !ok; ++attempt) {
+      ::sendto(fd, init.c_str(), init.size() + 1, 0, reinterpret_cast<sockaddr*>(&server), sizeof server);
+      pollfd p{fd, POLLIN, 0};
+      if (::poll(&p, 1, 100) <= 0) {
+        continue;
+      }
+      sockaddr_in from{};
+      socklen_t len = sizeof from;
+      ssize_t n = ::recvfrom(fd, buf, sizeof buf - 1, 0, reinterpret_cast<sockaddr*>(&from), &len);
+      if (n <= 0) {
+        continue;
+      }
+      buf[n] = '\0';
+      kickoff::sim::SexpCursor c(buf);
+      std::string_view s;
+      if (!c.Open() || !c.Word("init") || !c.Atom(&s) || (s != "l" && s != "r")) {
+        std::cerr << "minisim-team: server refused player " << i + 1 << ": " << buf << std::endl;
+        return 1;
+      }
+      side = s[0];
+      ::connect(fd, reinterpret_cast<sockaddr*>(&from), len);  // the player's own server port
+      ok = true;
+    }
+    if (!ok) {
+      std::cerr << "minisim-team: no answer from " << args.host << ":" << args.port << std::endl;
+      return 1;
+    }
+    fds.push_back(fd);
+  }
+  if (fds.empty()) {
+    Linger(600);
+  }
+
+  kickoff::sim::TeamBrain brain(*style, side, args.seed);
+  kickoff::sim::WorldView view;
+  std::string last_msg;
+  std::array<std::string, kTeamSize> cmds;
+  std::vector<pollfd> pfds;
+  for (int fd : fds) {
+    pfds.push_back({fd, POLLIN, 0});
+  }
+  auto last_heard = std::chrono::steady_clock::now();
+  while (true) {
+    int n = ::poll(pfds.data(), pfds.size(), 1000);
+    if (n <= 0) {
+      if (std::chrono::steady_clock::now() - last_heard > std::chrono::seconds(5)) {
+        std::cerr << "minisim-team: the server has been silent for 5 s, leaving" << std::endl;
+        return 0;
+      }
+      continue;
+    }
+    last_heard = std::chrono::steady_clock::now();
+    for (size_t i = 0; i < pfds.size(); ++i) {
+      if (pfds[i].revents == 0) {
+        continue;
+      }
+      while (true) {
+        ssize_t got = ::recv(pfds[i].fd, buf, sizeof buf - 1, MSG_DONTWAIT);
+        if (got <= 0) {
+          break;
+        }
+        buf[got] = '\0';
+        std::string msg(buf);
+        // Every player gets the same state each step: decide once per state.
+        if (msg != last_msg) {
+          if (!view.Parse(msg)) {
+            continue;
+          }
+          last_msg = msg;
+          if (view.mode == kickoff::sim::PlayMode::kTimeOver) {
+            return 0;
+          }
+          if (args.crash_after >= 0 && view.time >= args.crash_after) {
+            rlimit no_core{0, 0};
+            setrlimit(RLIMIT_CORE, &no_core);
+            std::abort();
+          }
+          if (args.hang_after >= 0 && view.time >= args.hang_after) {
+            Linger(600);  // sockets stay open, nothing is sent
+          }
+          cmds = brain.Decide(view);
+        }
+        std::string out = cmds[i] + "(done)";
+        ::send(pfds[i].fd, out.c_str(), out.size() + 1, 0);
+      }
+    }
+  }
+}
