@@ -23,7 +23,8 @@ class HeadlineReporter : public benchmark::BenchmarkReporter {
         continue;
       }
       for (const auto& [unit, counter] : run.counters) {
-        std::printf("%s: %.0f %s\n", run.run_name.function_name.c_str(), counter.value, unit.c_str());
+        const char* fmt = counter.value >= 100 ? "%s: %.0f %s\n" : "%s: %.2f %s\n";
+        std::printf(fmt, run.run_name.function_name.c_str(), counter.value, unit.c_str());
       }
     }
     std::fflush(stdout);

@@ -25,15 +25,19 @@ add_executable(kickoff_unit_tests
   unit/core/team_spec_test.cc
   unit/db/migrator_test.cc
   unit/db/store_test.cc
+  unit/sim/options_test.cc
+  unit/sim/world_test.cc
 )
 target_link_libraries(kickoff_unit_tests PRIVATE
-  kickoff_cli kickoff_db kickoff_core kickoff_test_support GTest::gtest_main SQLite::SQLite3)
+  kickoff_cli kickoff_db kickoff_core minisim_server_lib kickoff_test_support GTest::gtest_main
+  SQLite::SQLite3)
 kickoff_set_defaults(kickoff_unit_tests)
 gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # Tests that run the real programs (minisim, minisim-team, later kickoffd and
 # workers) as processes on loopback.
 add_executable(kickoff_integration_tests
+  integration/minisim_faults_test.cc
   integration/minisim_test.cc
 )
 target_link_libraries(kickoff_integration_tests PRIVATE kickoff_test_support GTest::gtest_main ZLIB::ZLIB)
