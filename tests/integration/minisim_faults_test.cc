@@ -197,5 +197,22 @@ TEST(MinisimFaultTest, DrawGoesToExtraTimeAndPenalties) {
                         std::to_string(lps) + ", " + std::to_string(rps) + ", NULL\n"));
 }
 
+TEST(MinisimFaultTest, NormalModeStepsEveryHundredMilliseconds) {
+  Sim sim;
+  std::string why;
+  ASSERT_TRUE(sim.StartServer({"server::synch_mode=false", "server::half_time=1", "server::kick_off_wait=3"}, &why))
+      << why;
+  auto start = std::chrono::steady_clock::now();
+  sim.StartTeams();
+  ASSERT_TRUE(sim.WaitServer(30s).has_value());
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ScannedLog log = ScanRcg(sim.Rcg());
+  ASSERT_FALSE(log.shows.empty());
+  EXPECT_EQ(log.shows.back().time, 20);
+  // 20 cycles plus two kick-off waits of 3 steps and the connection, at 100 ms a step.
+  EXPECT_GE(seconds, 2.4);
+  EXPECT_LT(seconds, 10.0);
+}
+
 }  // namespace
 }  // namespace kickoff::testing
