@@ -31,6 +31,7 @@ find_package(ZLIB REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(db)
+add_subdirectory(analysis)
 add_subdirectory(cli)
 add_subdirectory(sim)
 

@@ -1,5 +1,5 @@
-# minisim and minisim-team: a stand-in for rcssserver and real teams. They use
-# nothing of kickoff's own layers (not even core): outside programs.
+# minisim and minisim-team: a stand-in for rcssserver and real teams. Outside
+# programs: of kickoff they use only core's header-only S-expression cursor.
 add_library(minisim_common STATIC
   common/playmode.cc
 )

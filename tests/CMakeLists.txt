@@ -15,6 +15,7 @@ kickoff_set_defaults(kickoff_test_support)
 
 # Unit tests mirror the tree: tests/unit/<folder>/<file>_test.cc.
 add_executable(kickoff_unit_tests
+  unit/analysis/rcg_reader_test.cc
   unit/cli/validate_command_test.cc
   unit/core/batch_spec_test.cc
   unit/core/match_spec_test.cc
@@ -29,8 +30,8 @@ add_executable(kickoff_unit_tests
   unit/sim/world_test.cc
 )
 target_link_libraries(kickoff_unit_tests PRIVATE
-  kickoff_cli kickoff_db kickoff_core minisim_server_lib kickoff_test_support GTest::gtest_main
-  SQLite::SQLite3)
+  kickoff_cli kickoff_db kickoff_analysis kickoff_core minisim_server_lib kickoff_test_support GTest::gtest_main
+  SQLite::SQLite3 ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_unit_tests)
 gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
@@ -40,7 +41,8 @@ add_executable(kickoff_integration_tests
   integration/minisim_faults_test.cc
   integration/minisim_test.cc
 )
-target_link_libraries(kickoff_integration_tests PRIVATE kickoff_test_support GTest::gtest_main ZLIB::ZLIB)
+target_link_libraries(kickoff_integration_tests PRIVATE kickoff_analysis kickoff_core kickoff_test_support
+  GTest::gtest_main ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_integration_tests)
 add_dependencies(kickoff_integration_tests minisim minisim-team)
 gtest_discover_tests(kickoff_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

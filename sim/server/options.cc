@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "sim/common/sexp.h"
+#include "core/sexp.h"
 
 namespace kickoff::sim {
 namespace {

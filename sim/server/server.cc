@@ -15,7 +15,7 @@
 #include <fstream>
 #include <iostream>
 
-#include "sim/common/sexp.h"
+#include "core/sexp.h"
 
 namespace kickoff::sim {
 namespace {

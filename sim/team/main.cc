@@ -24,7 +24,7 @@
 #include <thread>
 #include <vector>
 
-#include "sim/common/sexp.h"
+#include "core/sexp.h"
 #include "sim/team/brain.h"
 #include "sim/team/world_view.h"
 
@@ -183,7 +183,7 @@ int main(int argc, char** argv) {
         continue;
       }
       buf[n] = '\0';
-      kickoff::sim::SexpCursor c(buf);
+      kickoff::SexpCursor c(buf);
       std::string_view s;
       if (!c.Open() || !c.Word("init") || !c.Atom(&s) || (s != "l" && s != "r")) {
         std::cerr << "minisim-team: server refused player " << i + 1 << ": " << buf << std::endl;

@@ -1,6 +1,6 @@
 #include "sim/team/world_view.h"
 
-#include "sim/common/sexp.h"
+#include "core/sexp.h"
 
 namespace kickoff::sim {
 

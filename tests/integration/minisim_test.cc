@@ -15,6 +15,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "analysis/match_summary.h"
 #include "tests/support/minisim_run.h"
 #include "tests/support/rcg_scan.h"
 #include "tests/support/subprocess.h"
@@ -82,6 +83,14 @@ TEST(MinisimTest, FullMatchOnLoopback) {
   ASSERT_FALSE(log.msgs.empty());
   EXPECT_THAT(log.msgs.back(), HasSubstr("CYRUS2018_" + std::to_string(goals_l) + "-vs-HELIOS2017_" +
                                          std::to_string(goals_r) + ")\""));
+
+  // The project's reader takes it unchanged, strictly.
+  analysis::SummaryBuilder summary;
+  ASSERT_TRUE(analysis::ReadRcg(rcg, summary, {.strict = true}).ok());
+  EXPECT_EQ(summary.summary().left_score, goals_l);
+  EXPECT_EQ(summary.summary().right_score, goals_r);
+  EXPECT_EQ(summary.summary().present_at_end, (std::array<int, 2>{11, 11}));
+  EXPECT_TRUE(summary.summary().time_over);
 
   // Both teams pass the ball around.
   std::array<int, 2> passes = CountPasses(log);

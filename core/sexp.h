@@ -1,14 +1,14 @@
-// A cursor over rcssserver-style S-expressions such as
+// A cursor over rcssserver-style S-expressions (messages and log records) such as
 // "(kick 100 -30)(done)" or "(fullstate 12 (pmode play_on) ...)".
 // It never allocates; every call returns false and leaves the position
 // unchanged when the input does not have the expected shape.
-#ifndef KICKOFF_SIM_COMMON_SEXP_H_
-#define KICKOFF_SIM_COMMON_SEXP_H_
+#ifndef KICKOFF_CORE_SEXP_H_
+#define KICKOFF_CORE_SEXP_H_
 
 #include <charconv>
 #include <string_view>
 
-namespace kickoff::sim {
+namespace kickoff {
 
 class SexpCursor {
  public:
@@ -125,6 +125,6 @@ class SexpCursor {
   size_t i_ = 0;
 };
 
-}  // namespace kickoff::sim
+}  // namespace kickoff
 
-#endif  // KICKOFF_SIM_COMMON_SEXP_H_
+#endif  // KICKOFF_CORE_SEXP_H_
