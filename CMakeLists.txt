@@ -28,10 +28,12 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 
 add_subdirectory(core)
 add_subdirectory(db)
 add_subdirectory(analysis)
+add_subdirectory(worker)
 add_subdirectory(cli)
 add_subdirectory(sim)
 

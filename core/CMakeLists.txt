@@ -4,10 +4,11 @@ add_library(kickoff_core STATIC
   match_spec.cc
   names.cc
   server_spec.cc
+  sha256.cc
   status.cc
   strict_json.cc
   team_spec.cc
 )
 target_include_directories(kickoff_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(kickoff_core PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(kickoff_core PUBLIC nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto)
 kickoff_set_defaults(kickoff_core)

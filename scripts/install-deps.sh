@@ -14,6 +14,7 @@ packages=(
   libcli11-dev
   libeigen3-dev
   zlib1g-dev
+  libssl-dev
 )
 
 missing=()

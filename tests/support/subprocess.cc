@@ -162,12 +162,12 @@ bool UdpFree(int port) {
 }  // namespace
 
 int FreeUdpPortBlock() {
-  // Spread over 20000-39999 by process id so that parallel test processes
+  // Spread over 20000-29999 by process id so that parallel test processes
   // rarely probe the same blocks.
-  static std::atomic<int> next{20000 + static_cast<int>(getpid() % 2000) * 10};
+  static std::atomic<int> next{20000 + static_cast<int>(getpid() % 900) * 10};
   for (int tries = 0; tries < 2000; ++tries) {
     int base = next.fetch_add(3);
-    if (base > 39990) {
+    if (base > 29990) {
       next = 20000;
       continue;
     }

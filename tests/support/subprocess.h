@@ -49,7 +49,7 @@ class Subprocess {
 // True while any process of group pgid exists.
 bool ProcessGroupAlive(pid_t pgid);
 
-// A base port p such that UDP p, p+1 and p+2 were free on all interfaces a
+// A base port p (20000-29999; workers in tests use 30000 and up) such that UDP p, p+1 and p+2 were free on all interfaces a
 // moment ago; each call returns a different block.
 int FreeUdpPortBlock();
 

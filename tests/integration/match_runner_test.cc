@@ -1,0 +1,273 @@
+// The worker's match runner against minisim and minisim-team as real
+// processes: outcomes, evidence, ports, and that nothing survives a match.
+#include "worker/match_runner.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "analysis/match_summary.h"
+#include "tests/support/subprocess.h"
+#include "tests/support/temp_dir.h"
+
+namespace kickoff::worker {
+namespace {
+
+using ::testing::HasSubstr;
+using namespace std::chrono_literals;
+using kickoff::testing::BinaryPath;
+using kickoff::testing::TempDir;
+
+TeamSpec Team(const std::string& name, const std::string& team_name, const std::string& style,
+              std::vector<std::string> extra = {}) {
+  TeamSpec t;
+  t.name = name;
+  t.team_name = team_name;
+  t.argv = {"minisim-team", "-h", "{host}", "-p", "{port}", "-t", "{team_name}", "--style", style, "--seed", "{seed}"};
+  t.argv.insert(t.argv.end(), extra.begin(), extra.end());
+  return t;
+}
+
+class MatchRunnerTest : public ::testing::Test {
+ protected:
+  MatchRunnerTest()
+      : launcher_(BinaryPath("")),
+        // Blocks in 30000-39999; the simulator tests' own servers use 20000-29999.
+        ports_(30000 + static_cast<int>(getpid() % 300) * 30, 40000, dir_.File("locks")) {}
+
+  MatchJob Job(std::vector<std::string> left_extra = {}, std::vector<std::string> right_extra = {}) {
+    MatchJob job;
+    job.match.index = 0;
+    job.match.left = "Cyrus2018";
+    job.match.right = "Helios2017";
+    job.match.seed = 11;
+    job.left = Team("Cyrus2018", "CYRUS2018", "cyrus2018", left_extra);
+    job.right = Team("Helios2017", "HELIOS2017", "helios2017", right_extra);
+    job.server.name = "minisim";
+    job.server.binary = BinaryPath("minisim");
+    job.server.options = {{"server::auto_mode", true},     {"server::synch_mode", true},
+                          {"server::connect_wait", 600},   {"server::kick_off_wait", 20},
+                          {"server::game_over_wait", 1},   {"server::nr_extra_halfs", 0},
+                          {"server::penalty_shoot_outs", false}, {"CSVSaver::save", true},
+                          {"server::half_time", 5}};
+    job.limits.stall_seconds = 2;
+    job.run_dir = dir_.File("run" + std::to_string(runs_++));
+    return job;
+  }
+
+  MatchReport Run(const MatchJob& job, RunnerOptions opts = {}) {
+    opts.connect_timeout = 3s;
+    opts.leave_grace = 1s;
+    opts.kill_grace = 500ms;
+    MatchRunner runner(launcher_, ports_, nullptr, opts);
+    std::atomic<bool> cancel{false};
+    return runner.Run(job, cancel);
+  }
+
+  // No process of the match is left: every pgid the report's argv started is gone.
+  void ExpectNothingLeft(const MatchJob& job) {
+    // Every process of the match ran with RCSS_CONF_DIR pointing into run_dir.
+    for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+      std::ifstream env(e.path() / "environ", std::ios::binary);
+      std::string s((std::istreambuf_iterator<char>(env)), std::istreambuf_iterator<char>());
+      EXPECT_EQ(s.find("RCSS_CONF_DIR=" + job.run_dir + "/conf"), std::string::npos)
+          << "process " << e.path().filename() << " of the match is still alive";
+    }
+  }
+
+  TempDir dir_;
+  PosixLauncher launcher_;
+  PortAllocator ports_;
+  int runs_ = 0;
+};
+
+TEST_F(MatchRunnerTest, CompletedMatchWithScoreEvidenceAndArtifacts) {
+  MatchJob job = Job();
+  MatchReport r = Run(job);
+  ASSERT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
+  EXPECT_TRUE(r.have_score);
+  EXPECT_EQ(r.validity["present_at_kick_off"], nlohmann::json::array({11, 11}));
+  EXPECT_EQ(r.validity["present_at_end"], nlohmann::json::array({11, 11}));
+  EXPECT_EQ(r.validity["csv_agrees"], true);
+  EXPECT_EQ(r.validity["last_cycle"], 100);
+  EXPECT_EQ(r.exit_status["server"], "exit 0");
+  EXPECT_THAT(r.provenance["server_version"].get<std::string>(), HasSubstr("minisim"));
+  EXPECT_THAT(r.provenance["seeds"].dump(), HasSubstr("Using given Hetero Player Seed: 11"));
+  EXPECT_EQ(r.provenance["programs"]["left"]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_THAT(r.provenance["argv"]["server"].dump(), HasSubstr("player::random_seed=11"));
+  EXPECT_TRUE(r.timings.contains("kick_off_at_ms"));
+  std::vector<std::string> names;
+  for (const auto& a : r.artifacts) {
+    names.push_back(a.name);
+    EXPECT_TRUE(std::filesystem::exists(a.path)) << a.path;
+  }
+  EXPECT_THAT(names, ::testing::IsSupersetOf({"game.rcg.gz", "text.rcl.gz", "server.stdout", "left.stderr"}));
+  // The compressed log reads back with the same score.
+  auto s = analysis::SummarizeRcg(job.run_dir + "/artifacts/game.rcg.gz");
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(s->left_score, r.left_score);
+  EXPECT_EQ(s->left_name, "CYRUS2018");
+  ExpectNothingLeft(job);
+}
+
+TEST_F(MatchRunnerTest, TeamThatNeverConnectsIsTeamFailed) {
+  MatchJob job = Job({"--no-connect"});
+  MatchReport r = Run(job);
+  EXPECT_EQ(r.outcome, MatchOutcome::kTeamFailed);
+  EXPECT_THAT(r.detail, HasSubstr("left team Cyrus2018 did not connect"));
+  ExpectNothingLeft(job);
+}
+
+TEST_F(MatchRunnerTest, FivePlayersMakeAnInvalidMatch) {
+  MatchJob job = Job({}, {"--players", "5"});
+  job.server.options["server::connect_wait"] = 50;
+  MatchReport r = Run(job);
+  EXPECT_EQ(r.outcome, MatchOutcome::kInvalid) << r.detail;
+  EXPECT_EQ(r.validity["present_at_kick_off"], nlohmann::json::array({11, 5}));
+  ExpectNothingLeft(job);
+}
+
+TEST_F(MatchRunnerTest, TeamCrashIsTeamFailedWithEvidence) {
+  MatchJob job = Job({"--crash-after", "40"});
+  MatchReport r = Run(job);
+  EXPECT_EQ(r.outcome, MatchOutcome::kTeamFailed) << r.detail;
+  EXPECT_THAT(r.detail, HasSubstr("left team Cyrus2018 died during the match (signal 6"));
+  EXPECT_EQ(r.validity["present_at_end"], nlohmann::json::array({0, 11}));
+  ExpectNothingLeft(job);
+}
+
+TEST_F(MatchRunnerTest, HungTeamIsTeamFailed) {
+  MatchJob job = Job({}, {"--hang-after", "40"});
+  job.server.options["minisim::synch_timeout_ms"] = 50;
+  MatchReport r = Run(job);
+  EXPECT_EQ(r.outcome, MatchOutcome::kTeamFailed) << r.detail;
+  EXPECT_THAT(r.detail, HasSubstr("a team stopped answering"));
+  ExpectNothingLeft(job);
+}
+
+TEST_F(MatchRunnerTest, HungServerIsStalled) {
+  MatchJob job = Job();
+  job.server.options["minisim::hang_after"] = 40;
+  job.server.options["server::half_time"] = 300;
+  MatchReport r = Run(job);
+  EXPECT_EQ(r.outcome, MatchOutcome::kStalled) << r.detail;
+  EXPECT_TRUE(r.have_score);  // the renamed partial log (the server took the TERM)
+  ExpectNothingLeft(job);
+}
+
+TEST_F(MatchRunnerTest, CrashedServerIsServerFailedAndKeepsItsLog) {
+  MatchJob job = Job();
+  job.server.options["minisim::crash_after"] = 40;
+  MatchReport r = Run(job);
+  EXPECT_EQ(r.outcome, MatchOutcome::kServerFailed) << r.detail;
+  EXPECT_THAT(r.detail, HasSubstr("signal 6"));
+  EXPECT_EQ(r.validity["last_cycle"], 40);
+  bool has_log = false;
+  for (const auto& a : r.artifacts) {
+    has_log |= a.name == "game.rcg.gz";
+  }
+  EXPECT_TRUE(has_log);
+  ExpectNothingLeft(job);
+}
+
+TEST_F(MatchRunnerTest, GrandchildThatIgnoresSigtermDoesNotSurvive) {
+  MatchJob job = Job({"--fork-grandchild"});
+  MatchReport r = Run(job);
+  EXPECT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
+  ExpectNothingLeft(job);
+}
+
+TEST_F(MatchRunnerTest, DeadlineKillsAMatchThatTakesTooLong) {
+  MatchJob job = Job();
+  job.server.options["server::synch_mode"] = false;  // 100 ms a cycle: 10 s
+  job.limits.match_seconds = 2;
+  MatchReport r = Run(job);
+  EXPECT_EQ(r.outcome, MatchOutcome::kTimeout) << r.detail;
+  ExpectNothingLeft(job);
+}
+
+TEST_F(MatchRunnerTest, HeldPortIsSkipped) {
+  // Something else holds the coach port of the first block.
+  PortAllocator ports(38000, 38030, dir_.File("locks2"));
+  int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(38001);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  MatchRunner runner(launcher_, ports, nullptr, {});
+  std::atomic<bool> cancel{false};
+  MatchReport r = runner.Run(Job(), cancel);
+  ::close(fd);
+  EXPECT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
+  EXPECT_EQ(r.port, 38003);
+}
+
+TEST_F(MatchRunnerTest, ServerThatFindsItsPortTakenIsRetriedElsewhere) {
+  // A server wrapper that, the first time, fails the way rcssserver does
+  // when its port is taken.
+  std::string marker = dir_.File("failed-once");
+  std::string script = dir_.Write("flaky-server.sh",
+                                  "#!/bin/sh\nif [ ! -e " + marker + " ]; then touch " + marker +
+                                      "; echo 'Error initializing sockets: port=1. Address already in use' >&2; "
+                                      "exit 1; fi\nexec " + BinaryPath("minisim") + " \"$@\"\n");
+  std::filesystem::permissions(script, std::filesystem::perms::owner_all);
+  MatchJob job = Job();
+  job.server.binary = script;
+  MatchReport r = Run(job);
+  EXPECT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
+  EXPECT_EQ(r.provenance["port_retries"], 1);
+}
+
+TEST_F(MatchRunnerTest, MissingProgramIsSpawnFailed) {
+  MatchJob job = Job();
+  job.right.argv[0] = "no-such-team-binary";
+  MatchReport r = Run(job);
+  EXPECT_EQ(r.outcome, MatchOutcome::kSpawnFailed);
+  EXPECT_THAT(r.detail, HasSubstr("no-such-team-binary: not found"));
+  ExpectNothingLeft(job);
+}
+
+TEST(GroupReaperTest, KillsTheMatchGroupsWhenTheWorkerIsSigkilled) {
+  int p[2];
+  ASSERT_EQ(pipe(p), 0);
+  pid_t worker = fork();
+  if (worker == 0) {
+    // The "worker": a reaper and one long-running match process.
+    GroupReaper reaper;
+    if (!reaper.Start().ok()) {
+      _exit(1);
+    }
+    PosixLauncher launcher("");
+    auto proc = launcher.Launch({{"/bin/sleep", "60"}, "", {}, "", ""});
+    if (!proc.ok()) {
+      _exit(2);
+    }
+    reaper.Add((*proc)->pid());
+    pid_t pgid = (*proc)->pid();
+    (void)!write(p[1], &pgid, sizeof pgid);
+    pause();
+    _exit(0);
+  }
+  close(p[1]);
+  pid_t pgid = 0;
+  ASSERT_EQ(read(p[0], &pgid, sizeof pgid), static_cast<ssize_t>(sizeof pgid));
+  ASSERT_TRUE(ProcessGroupHasMembers(pgid));
+  kill(worker, SIGKILL);
+  int st;
+  waitpid(worker, &st, 0);
+  EXPECT_TRUE(kickoff::testing::WaitFor([&] { return !ProcessGroupHasMembers(pgid); }, 5s))
+      << "the match process outlived its worker";
+  kill(-pgid, SIGKILL);
+}
+
+}  // namespace
+}  // namespace kickoff::worker

@@ -1,0 +1,617 @@
+#include "worker/match_runner.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "analysis/match_summary.h"
+#include "core/sha256.h"
+
+namespace kickoff::worker {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+int64_t OptInt(const ServerOptions& o, const std::string& name, int64_t def) {
+  auto it = o.find(name);
+  if (it == o.end()) {
+    return def;
+  }
+  if (it->second.is_number()) {
+    return it->second.get<int64_t>();
+  }
+  if (it->second.is_string()) {
+    try {
+      return std::stoll(it->second.get<std::string>());
+    } catch (...) {
+      return def;
+    }
+  }
+  return def;
+}
+
+bool OptBool(const ServerOptions& o, const std::string& name, bool def) {
+  auto it = o.find(name);
+  return it == o.end() ? def : OptionIsTrue(it->second);
+}
+
+std::string ReadText(const std::string& path, size_t max_bytes = 1 << 20) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    return {};
+  }
+  in.seekg(0, std::ios::end);
+  std::streamoff size = in.tellg();
+  std::streamoff start = size > static_cast<std::streamoff>(max_bytes) ? size - static_cast<std::streamoff>(max_bytes) : 0;
+  in.seekg(start);
+  std::string s(static_cast<size_t>(size - start), '\0');
+  in.read(s.data(), static_cast<std::streamsize>(s.size()));
+  return s;
+}
+
+int64_t FileSize(const std::string& path) {
+  std::error_code ec;
+  auto n = fs::file_size(path, ec);
+  return ec ? -1 : static_cast<int64_t>(n);
+}
+
+// True when a process holds UDP `port` (our bind fails).
+bool PortBound(int port) {
+  int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  bool bound = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0;
+  ::close(fd);
+  return bound;
+}
+
+// The game (or text) log of a finished or killed server: the renamed file
+// when there is one, else incomplete.*.
+std::string FindLog(const std::string& dir, const std::string& ext) {
+  std::string renamed, incomplete;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    std::string name = e.path().filename().string();
+    bool match = name.size() > ext.size() &&
+                 (name.compare(name.size() - ext.size(), ext.size(), ext) == 0 ||
+                  (name.size() > ext.size() + 3 &&
+                   name.compare(name.size() - ext.size() - 3, ext.size() + 3, ext + ".gz") == 0));
+    if (!match) {
+      continue;
+    }
+    (name.rfind("incomplete", 0) == 0 ? incomplete : renamed) = e.path().string();
+  }
+  return renamed.empty() ? incomplete : renamed;
+}
+
+Status GzipTo(const std::string& src, const std::string& dst) {
+  if (src.size() > 3 && src.compare(src.size() - 3, 3, ".gz") == 0) {
+    std::error_code ec;
+    fs::copy_file(src, dst, fs::copy_options::overwrite_existing, ec);
+    return ec ? Status::IoError(dst + ": " + ec.message()) : Status::Ok();
+  }
+  std::FILE* in = std::fopen(src.c_str(), "rb");
+  if (in == nullptr) {
+    return Status::NotFound(src + ": cannot open");
+  }
+  gzFile out = gzopen(dst.c_str(), "wb6");
+  if (out == nullptr) {
+    std::fclose(in);
+    return Status::IoError(dst + ": cannot create");
+  }
+  char buf[1 << 16];
+  size_t n;
+  bool ok = true;
+  while ((n = std::fread(buf, 1, sizeof buf, in)) > 0) {
+    if (gzwrite(out, buf, static_cast<unsigned>(n)) != static_cast<int>(n)) {
+      ok = false;
+      break;
+    }
+  }
+  std::fclose(in);
+  if (gzclose(out) != Z_OK || !ok) {
+    return Status::IoError(dst + ": write failed (disk full?)");
+  }
+  return Status::Ok();
+}
+
+// The last CSVSaver row: left score, right score (nullopt without one).
+std::optional<std::pair<int, int>> CsvScore(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.rfind("time,", 0) != 0) {
+      last = line;
+    }
+  }
+  if (last.empty()) {
+    return std::nullopt;
+  }
+  std::vector<std::string> fields;
+  std::stringstream ss(last);
+  std::string f;
+  while (std::getline(ss, f, ',')) {
+    fields.push_back(f);
+  }
+  if (fields.size() < 7) {
+    return std::nullopt;
+  }
+  try {
+    return std::make_pair(std::stoi(fields[5]), std::stoi(fields[6]));
+  } catch (...) {
+    return std::nullopt;
+  }
+}
+
+std::vector<std::string> SeedLines(const std::string& out) {
+  std::vector<std::string> seeds;
+  std::istringstream in(out);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.find("Seed:") != std::string::npos) {
+      seeds.push_back(line);
+    }
+  }
+  return seeds;
+}
+
+std::string FirstLine(const std::string& text) { return text.substr(0, text.find('\n')); }
+
+}  // namespace
+
+ServerOptions MatchRunner::EffectiveOptions(const MatchJob& job) {
+  ServerOptions o = job.server.options;
+  for (const auto* src : {&job.batch_options, &job.left.server_options, &job.right.server_options}) {
+    for (const auto& [k, v] : *src) {
+      o[k] = v;
+    }
+  }
+  const std::string logs = job.run_dir + "/logs";
+  o["server::game_log_dir"] = logs;
+  o["server::text_log_dir"] = logs;
+  o["CSVSaver::filename"] = job.run_dir + "/results.csv";
+  o["player::random_seed"] = static_cast<int64_t>(job.match.seed);
+  if (!job.left.synch_mode || !job.right.synch_mode) {
+    o["server::synch_mode"] = false;
+  }
+  return o;
+}
+
+std::chrono::seconds MatchRunner::Deadline(const ServerOptions& o, const LimitsSpec& limits) {
+  if (limits.match_seconds > 0) {
+    return std::chrono::seconds(limits.match_seconds);
+  }
+  const bool synch = OptBool(o, "server::synch_mode", false);
+  const double step = OptInt(o, "server::simulator_step", 100) / 1000.0 *
+                      static_cast<double>(std::max<int64_t>(1, OptInt(o, "server::slow_down_factor", 1)));
+  const int64_t half = OptInt(o, "server::half_time", 300);
+  const int64_t halves = OptInt(o, "server::nr_normal_halfs", 2);
+  const int64_t extra = OptInt(o, "server::nr_extra_halfs", 2);
+  const int64_t extra_half = OptInt(o, "server::extra_half_time", 100);
+  double cycles = static_cast<double>(std::max<int64_t>(half, 0) * halves + extra_half * extra) * 10.0;
+  if (OptBool(o, "server::penalty_shoot_outs", true)) {
+    cycles += 3000;  // a long shoot-out
+  }
+  // Waits are counted in steps; before kick-off a synch step lasts 50 ms.
+  const double pre_step = synch ? 0.05 : step;
+  const double waits = static_cast<double>(OptInt(o, "server::connect_wait", 300)) * pre_step +
+                       static_cast<double>(OptInt(o, "server::kick_off_wait", 100) * (halves + extra)) * pre_step +
+                       static_cast<double>(OptInt(o, "server::game_over_wait", 100)) * step;
+  // Synch mode is as fast as the teams; allow the normal-mode pace anyway.
+  return std::chrono::seconds(static_cast<int64_t>(cycles * step + waits) + 60);
+}
+
+MatchReport MatchRunner::Run(const MatchJob& job, const std::atomic<bool>& cancel) {
+  MatchReport rep;
+  const int64_t started_ms = NowMs();
+  const auto t0 = Clock::now();
+  auto ms_since = [&](Clock::time_point t) {
+    return std::chrono::duration_cast<std::chrono::milliseconds>(t - t0).count();
+  };
+  const std::string conf = job.run_dir + "/conf";
+  const std::string logs = job.run_dir + "/logs";
+  std::error_code ec;
+  fs::create_directories(conf, ec);
+  fs::create_directories(logs, ec);
+  fs::permissions(job.run_dir, fs::perms::owner_all, fs::perm_options::replace, ec);
+
+  ServerOptions options = EffectiveOptions(job);
+  const auto deadline = Deadline(options, job.limits);
+  const auto stall_after = std::chrono::seconds(job.limits.stall_seconds);
+  json argv_json = json::object();
+
+  std::unique_ptr<Process> server, left, right;
+  std::unique_ptr<PortBlock> block;
+  auto all = [&] {
+    std::vector<Process*> v;
+    for (auto* p : {&server, &left, &right}) {
+      if (*p) {
+        v.push_back(p->get());
+      }
+    }
+    return v;
+  };
+  auto finish_processes = [&] {
+    TerminateGroups(all(), options_.kill_grace);
+    if (reaper_ != nullptr) {
+      for (Process* p : all()) {
+        reaper_->Remove(p->pid());
+      }
+    }
+  };
+  auto launch = [&](const char* who, const std::vector<std::string>& argv, const std::string& cwd,
+                    std::unique_ptr<Process>* out) -> Status {
+    ProcessSpec spec;
+    spec.argv = argv;
+    spec.cwd = cwd;
+    spec.env = {{"RCSS_CONF_DIR", conf}};
+    spec.stdout_path = job.run_dir + "/" + who + ".stdout";
+    spec.stderr_path = job.run_dir + "/" + who + ".stderr";
+    argv_json[who] = argv;
+    auto r = launcher_.Launch(spec);
+    if (!r.ok()) {
+      return r.status();
+    }
+    *out = std::move(r).value();
+    if (reaper_ != nullptr) {
+      reaper_->Add((*out)->pid());
+    }
+    return Status::Ok();
+  };
+
+  // 1-3: ports and the server, retried when the server finds its port taken.
+  std::set<int> avoid;
+  bool listening = false;
+  for (int attempt = 0; attempt <= options_.port_retries && !listening; ++attempt) {
+    auto b = ports_.Acquire(avoid);
+    if (!b.ok()) {
+      rep.outcome = MatchOutcome::kServerFailed;
+      rep.detail = b.status().message();
+      return rep;
+    }
+    block = std::move(b).value();
+    std::vector<std::string> argv = {job.server.binary};
+    ServerOptions with_ports = options;
+    with_ports["server::port"] = block->server();
+    with_ports["server::coach_port"] = block->coach();
+    with_ports["server::olcoach_port"] = block->olcoach();
+    for (const auto& [k, v] : with_ports) {
+      argv.push_back(FormatServerArg(k, v));
+    }
+    fs::remove(job.run_dir + "/server.stderr", ec);
+    block->ReleaseProbes();
+    Status s = launch("server", argv, job.run_dir, &server);
+    if (!s.ok()) {
+      rep.outcome = MatchOutcome::kSpawnFailed;
+      rep.detail = "server: " + s.message();
+      return rep;
+    }
+    auto until = Clock::now() + options_.listen_timeout;
+    while (Clock::now() < until) {
+      if (auto e = server->Poll()) {
+        std::string err = ReadText(job.run_dir + "/server.stderr");
+        if (err.find("Error initializing sockets") != std::string::npos ||
+            err.find("Address already in use") != std::string::npos) {
+          avoid.insert(block->server());  // taken after all: another block, not a failure
+          rep.provenance["port_retries"] = static_cast<int>(avoid.size());
+          if (reaper_ != nullptr) {
+            reaper_->Remove(server->pid());
+          }
+          server.reset();
+          break;
+        }
+        rep.outcome = MatchOutcome::kServerFailed;
+        rep.detail = "the server exited before it listened (" + e->ToString() + "): " +
+                     FirstLine(err.substr(0, 300));
+        rep.exit_status["server"] = e->ToString();
+        finish_processes();
+        return rep;
+      }
+      if (PortBound(block->olcoach())) {
+        listening = true;
+        break;
+      }
+      std::this_thread::sleep_for(5ms);
+    }
+    if (!listening && server) {
+      rep.outcome = MatchOutcome::kServerFailed;
+      rep.detail = "the server did not bind its ports within " +
+                   std::to_string(options_.listen_timeout.count()) + " ms";
+      finish_processes();
+      return rep;
+    }
+  }
+  if (!listening) {
+    rep.outcome = MatchOutcome::kServerFailed;
+    rep.detail = "every port block tried was taken";
+    return rep;
+  }
+  rep.port = block->server();
+  const auto listen_at = Clock::now();
+  rep.timings["spawn_ms"] = ms_since(listen_at);
+
+  // Teams: left, wait until it is in, right.
+  auto team_argv = [&](const TeamSpec& t, char side) {
+    ArgvValues v;
+    v.host = job.host;
+    v.port = block->server();
+    v.coach_port = block->coach();
+    v.olcoach_port = block->olcoach();
+    v.team_name = t.team_name;
+    v.seed = job.match.seed;
+    v.run_dir = job.run_dir;
+    v.side = std::string(1, side);
+    return ExpandArgv(t.argv, v);
+  };
+  auto connected = [&](const TeamSpec& t) {
+    std::string rcl = ReadText(logs + "/incomplete.rcl", 1 << 20);
+    if (rcl.find("Recv " + t.team_name + "_") != std::string::npos) {
+      return true;
+    }
+    return ReadText(job.run_dir + "/server.stdout").find("player (" + t.team_name + " ") != std::string::npos;
+  };
+  auto fail_team = [&](const std::string& why) {
+    rep.outcome = MatchOutcome::kTeamFailed;
+    rep.detail = why;
+    finish_processes();
+    for (auto [who, p] : {std::pair{"server", &server}, std::pair{"left", &left}, std::pair{"right", &right}}) {
+      if (*p) {
+        if (auto e = (*p)->Poll()) {
+          rep.exit_status[who] = e->ToString();
+        }
+      }
+    }
+  };
+  const std::string left_cwd = job.left.working_dir.empty() ? job.run_dir : job.left.working_dir;
+  const std::string right_cwd = job.right.working_dir.empty() ? job.run_dir : job.right.working_dir;
+  if (Status s = launch("left", team_argv(job.left, 'l'), left_cwd, &left); !s.ok()) {
+    rep.outcome = MatchOutcome::kSpawnFailed;
+    rep.detail = "left team " + job.left.name + ": " + s.message();
+    finish_processes();
+    return rep;
+  }
+  {
+    auto until = Clock::now() + options_.connect_timeout;
+    bool in = false;
+    while (Clock::now() < until && !cancel) {
+      if (connected(job.left)) {
+        in = true;
+        break;
+      }
+      auto e = left->Poll();
+      if (e && !(e->exited && e->code == 0 && job.left.detaches)) {
+        fail_team("left team " + job.left.name + " exited before connecting (" + e->ToString() + ")");
+        return rep;
+      }
+      if (e && !left->GroupAlive()) {
+        fail_team("left team " + job.left.name + " left nothing running before connecting");
+        return rep;
+      }
+      if (server->Poll()) {
+        break;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    if (!in && !cancel) {
+      fail_team("left team " + job.left.name + " did not connect within " +
+                std::to_string(options_.connect_timeout.count() / 1000) + " s");
+      return rep;
+    }
+  }
+  if (Status s = launch("right", team_argv(job.right, 'r'), right_cwd, &right); !s.ok()) {
+    rep.outcome = MatchOutcome::kSpawnFailed;
+    rep.detail = "right team " + job.right.name + ": " + s.message();
+    finish_processes();
+    return rep;
+  }
+
+  // 4: watch.
+  enum class Stop { kNone, kServerExit, kTimeout, kStalled, kCancelled } stop = Stop::kNone;
+  int64_t last_size = -1;
+  auto last_growth = Clock::now();
+  bool kicked_off = false;
+  std::optional<int64_t> kick_off_ms;
+  std::optional<ProcessExit> left_early, right_early;
+  const std::string running_rcg = logs + "/incomplete.rcg";
+  while (stop == Stop::kNone) {
+    if (cancel) {
+      stop = Stop::kCancelled;
+      break;
+    }
+    if (server->Poll()) {
+      stop = Stop::kServerExit;
+      break;
+    }
+    for (auto [p, early, detaches] : {std::tuple{&left, &left_early, job.left.detaches},
+                                      std::tuple{&right, &right_early, job.right.detaches}}) {
+      if (!*early) {
+        if (auto e = (*p)->Poll(); e && !(e->exited && (e->code == 0 || detaches))) {
+          *early = e;  // a team died while the match ran
+        }
+      }
+    }
+    const auto now = Clock::now();
+    if (now - t0 > deadline) {
+      stop = Stop::kTimeout;
+      break;
+    }
+    int64_t size = FileSize(running_rcg);
+    if (size != last_size) {
+      last_size = size;
+      last_growth = now;
+      if (!kicked_off && size > 0 && ReadText(running_rcg, 65536).find("\n(show ") != std::string::npos) {
+        kicked_off = true;
+        kick_off_ms = NowMs();
+      }
+    } else if (kicked_off && now - last_growth > stall_after) {
+      stop = Stop::kStalled;
+      break;
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  const auto end_at = Clock::now();
+  if (stop == Stop::kServerExit) {
+    // Teams leave by themselves at time_over or when the server goes silent.
+    auto until = Clock::now() + options_.leave_grace;
+    while (Clock::now() < until && (left->GroupAlive() || right->GroupAlive())) {
+      left->Poll();
+      right->Poll();
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  finish_processes();
+  block.reset();
+
+  // 5: the result.
+  rep.timings["started_at_ms"] = started_ms;
+  if (kick_off_ms) {
+    rep.timings["kick_off_at_ms"] = *kick_off_ms;
+  }
+  rep.timings["ended_at_ms"] = started_ms + ms_since(end_at);
+  rep.timings["wall_ms"] = ms_since(end_at);
+  json cpu = json::object();
+  for (auto [who, p] : {std::pair{"server", &server}, std::pair{"left", &left}, std::pair{"right", &right}}) {
+    if (auto e = (*p)->Poll()) {
+      rep.exit_status[who] = e->ToString();
+      cpu[who] = e->user_seconds + e->system_seconds;
+    }
+  }
+  rep.provenance["cpu_seconds"] = cpu;
+  const std::string server_out = ReadText(job.run_dir + "/server.stdout", 1 << 16);
+  const std::string server_err = ReadText(job.run_dir + "/server.stderr", 1 << 16);
+  rep.provenance["server_version"] = FirstLine(server_out);
+  rep.provenance["seeds"] = SeedLines(server_out);
+  rep.provenance["argv"] = argv_json;
+  rep.provenance["port"] = rep.port;
+  json hashes = json::object();
+  for (auto [who, team, cwd] : {std::tuple{"server", static_cast<const TeamSpec*>(nullptr), job.run_dir},
+                                std::tuple{"left", &job.left, left_cwd}, std::tuple{"right", &job.right, right_cwd}}) {
+    std::string argv0 = team == nullptr ? job.server.binary : team->argv[0];
+    auto exe = ResolveProgram(argv0, cwd, SelfDirectory());
+    if (exe.ok()) {
+      if (auto d = Sha256File(*exe); d.ok()) {
+        hashes[who] = {{"path", *exe}, {"sha256", d->sha256}};
+      }
+    }
+  }
+  rep.provenance["programs"] = hashes;
+
+  const std::string rcg = FindLog(logs, ".rcg");
+  const std::string rcl = FindLog(logs, ".rcl");
+  analysis::MatchSummary summary;
+  bool have_log = false;
+  if (!rcg.empty()) {
+    auto s = analysis::SummarizeRcg(rcg);
+    if (s.ok()) {
+      summary = *s;
+      have_log = true;
+      rep.have_score = true;
+      rep.left_score = summary.left_score;
+      rep.right_score = summary.right_score;
+      if (summary.has_penalties) {
+        rep.left_penalty = summary.left_pen_scored;
+        rep.right_penalty = summary.right_pen_scored;
+      }
+      rep.validity = {{"present_at_kick_off", summary.present_at_start},
+                      {"present_at_end", summary.present_at_end},
+                      {"fewest_present", summary.min_present},
+                      {"time_over", summary.time_over},
+                      {"last_cycle", summary.last_time},
+                      {"shows", summary.shows},
+                      {"kicks", summary.kicks},
+                      {"tackles", summary.tackles},
+                      {"catches", summary.catches},
+                      {"damaged_lines", summary.damaged_lines}};
+    } else {
+      rep.validity["log_error"] = s.status().message();
+    }
+  }
+  if (auto csv = CsvScore(job.run_dir + "/results.csv"); csv && have_log) {
+    rep.validity["csv_agrees"] = csv->first == summary.left_score && csv->second == summary.right_score;
+  }
+
+  auto exited_ok = [&](std::unique_ptr<Process>& p) {
+    auto e = p->Poll();
+    return e && e->exited && e->code == 0;
+  };
+  if (stop == Stop::kCancelled) {
+    rep.outcome = MatchOutcome::kCancelled;
+    rep.detail = "cancelled";
+  } else if (stop == Stop::kTimeout) {
+    rep.outcome = MatchOutcome::kTimeout;
+    rep.detail = "no result within the deadline of " + std::to_string(deadline.count()) + " s";
+  } else if (stop == Stop::kStalled) {
+    rep.outcome = MatchOutcome::kStalled;
+    rep.detail = "the game log did not grow for " + std::to_string(stall_after.count()) + " s";
+  } else if (server_err.find("Waiting too long for clients") != std::string::npos) {
+    rep.outcome = MatchOutcome::kTeamFailed;
+    rep.detail = "a team stopped answering: the server ended the match at cycle " +
+                 std::to_string(summary.last_time);
+  } else if (left_early || right_early) {
+    rep.outcome = MatchOutcome::kTeamFailed;
+    rep.detail = std::string(left_early ? "left team " + job.left.name : "right team " + job.right.name) +
+                 " died during the match (" + (left_early ? left_early : right_early)->ToString() + ")";
+  } else if (!exited_ok(server)) {
+    rep.outcome = MatchOutcome::kServerFailed;
+    rep.detail = "the server ended with " + server->Poll()->ToString();
+  } else if (!have_log) {
+    rep.outcome = MatchOutcome::kServerFailed;
+    rep.detail = rcg.empty() ? "no game log" : rep.validity.value("log_error", "unreadable game log");
+  } else if (!summary.time_over) {
+    rep.outcome = MatchOutcome::kServerFailed;
+    rep.detail = "the server stopped at cycle " + std::to_string(summary.last_time) + " without time_over";
+  } else if (summary.present_at_start[0] < 11 || summary.present_at_start[1] < 11 ||
+             summary.present_at_end[0] < 11 || summary.present_at_end[1] < 11) {
+    rep.outcome = MatchOutcome::kInvalid;
+    rep.detail = "players present at kick-off " + std::to_string(summary.present_at_start[0]) + "+" +
+                 std::to_string(summary.present_at_start[1]) + ", at the end " +
+                 std::to_string(summary.present_at_end[0]) + "+" + std::to_string(summary.present_at_end[1]);
+  } else {
+    rep.outcome = MatchOutcome::kCompleted;
+  }
+
+  // Artifacts: the logs compressed, and every process's output.
+  const std::string art = job.run_dir + "/artifacts";
+  fs::create_directories(art, ec);
+  for (auto [src, name] : {std::pair{rcg, "game.rcg.gz"}, std::pair{rcl, "text.rcl.gz"}}) {
+    if (src.empty()) {
+      continue;
+    }
+    if (Status s = GzipTo(src, art + "/" + name); s.ok()) {
+      rep.artifacts.push_back({name, art + "/" + name});
+    } else {
+      rep.provenance["artifact_errors"].push_back(s.message());
+    }
+  }
+  for (const char* who : {"server", "left", "right"}) {
+    for (const char* stream : {"stdout", "stderr"}) {
+      std::string p = job.run_dir + "/" + who + "." + stream;
+      if (fs::exists(p)) {
+        rep.artifacts.push_back({std::string(who) + "." + stream, p});
+      }
+    }
+  }
+  return rep;
+}
+
+}  // namespace kickoff::worker

@@ -1,0 +1,281 @@
+#include "worker/process.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <thread>
+
+extern char** environ;
+
+namespace kickoff::worker {
+namespace {
+
+bool IsExecutable(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(path.c_str(), X_OK) == 0;
+}
+
+double Seconds(const timeval& tv) { return static_cast<double>(tv.tv_sec) + tv.tv_usec / 1e6; }
+
+class PosixProcess : public Process {
+ public:
+  explicit PosixProcess(pid_t pid) : pid_(pid) {}
+  ~PosixProcess() override {
+    if (!exit_) {
+      ::kill(-pid_, SIGKILL);
+      int st;
+      ::waitpid(pid_, &st, 0);
+    }
+  }
+  pid_t pid() const override { return pid_; }
+  std::optional<ProcessExit> Poll() override {
+    if (exit_) {
+      return exit_;
+    }
+    int st = 0;
+    rusage ru{};
+    pid_t r = ::wait4(pid_, &st, WNOHANG, &ru);
+    if (r != pid_) {
+      return std::nullopt;
+    }
+    ProcessExit e;
+    e.exited = WIFEXITED(st);
+    e.code = e.exited ? WEXITSTATUS(st) : 0;
+    e.signal = WIFSIGNALED(st) ? WTERMSIG(st) : 0;
+    e.user_seconds = Seconds(ru.ru_utime);
+    e.system_seconds = Seconds(ru.ru_stime);
+    exit_ = e;
+    return exit_;
+  }
+  bool SignalGroup(int sig) override {
+    ::kill(-pid_, sig);
+    Poll();
+    return GroupAlive();
+  }
+  bool GroupAlive() const override { return ProcessGroupHasMembers(pid_); }
+
+ private:
+  pid_t pid_;
+  std::optional<ProcessExit> exit_;
+};
+
+}  // namespace
+
+std::string ProcessExit::ToString() const {
+  if (exited) {
+    return "exit " + std::to_string(code);
+  }
+  return "signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
+}
+
+std::string SelfDirectory() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : p.parent_path().string();
+}
+
+Result<std::string> ResolveProgram(const std::string& argv0, const std::string& cwd,
+                                   const std::string& search_dir) {
+  if (argv0.empty()) {
+    return Status::InvalidArgument("empty program name");
+  }
+  if (argv0.find('/') != std::string::npos) {
+    std::filesystem::path p(argv0);
+    if (p.is_relative() && !cwd.empty()) {
+      p = std::filesystem::path(cwd) / p;
+    }
+    if (!IsExecutable(p.string())) {
+      return Status::NotFound(p.string() + ": not an executable file");
+    }
+    return p.string();
+  }
+  if (!search_dir.empty() && IsExecutable(search_dir + "/" + argv0)) {
+    return search_dir + "/" + argv0;
+  }
+  const char* path = std::getenv("PATH");
+  std::string dirs = path != nullptr ? path : "/usr/local/bin:/usr/bin:/bin";
+  size_t start = 0;
+  while (start <= dirs.size()) {
+    size_t end = dirs.find(':', start);
+    std::string dir = dirs.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (!dir.empty() && IsExecutable(dir + "/" + argv0)) {
+      return dir + "/" + argv0;
+    }
+    if (end == std::string::npos) {
+      break;
+    }
+    start = end + 1;
+  }
+  return Status::NotFound(argv0 + ": not found next to the kickoff binaries (" + search_dir +
+                          ") or on PATH");
+}
+
+Result<std::unique_ptr<Process>> PosixLauncher::Launch(const ProcessSpec& spec) {
+  if (spec.argv.empty()) {
+    return Status::InvalidArgument("no program to run");
+  }
+  if (!spec.cwd.empty() && !std::filesystem::is_directory(spec.cwd)) {
+    return Status::NotFound(spec.cwd + ": working directory does not exist");
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::string exe, ResolveProgram(spec.argv[0], spec.cwd, search_dir_));
+
+  // Everything the child needs is prepared before fork: after it, only
+  // async-signal-safe calls.
+  std::vector<std::string> env_strings;
+  for (char** e = environ; *e != nullptr; ++e) {
+    std::string kv = *e;
+    if (spec.env.count(kv.substr(0, kv.find('='))) == 0) {
+      env_strings.push_back(std::move(kv));
+    }
+  }
+  for (const auto& [k, v] : spec.env) {
+    env_strings.push_back(k + "=" + v);
+  }
+  std::vector<char*> argv, envp;
+  for (const auto& a : spec.argv) {
+    argv.push_back(const_cast<char*>(a.c_str()));
+  }
+  argv.push_back(nullptr);
+  for (auto& e : env_strings) {
+    envp.push_back(e.data());
+  }
+  envp.push_back(nullptr);
+  const pid_t parent = ::getpid();
+
+  int report[2];  // the child writes errno here when exec fails
+  if (::pipe2(report, O_CLOEXEC) != 0) {
+    return Status::IoError(std::string("pipe: ") + std::strerror(errno));
+  }
+  pid_t pid = ::fork();
+  if (pid < 0) {
+    int e = errno;
+    ::close(report[0]);
+    ::close(report[1]);
+    return Status::ResourceExhausted(std::string("fork: ") + std::strerror(e));
+  }
+  if (pid == 0) {
+    auto fail = [&](int stage) {
+      int msg[2] = {stage, errno};
+      (void)!::write(report[1], msg, sizeof msg);
+      ::_exit(127);
+    };
+    ::setpgid(0, 0);
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) {
+      ::_exit(127);  // the worker died before prctl took effect
+    }
+    sigset_t none;
+    sigemptyset(&none);
+    ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGCHLD}) {
+      ::signal(sig, SIG_DFL);
+    }
+    int in = ::open("/dev/null", O_RDONLY);
+    int out = ::open(spec.stdout_path.empty() ? "/dev/null" : spec.stdout_path.c_str(),
+                     O_WRONLY | O_CREAT | O_APPEND, 0644);
+    int err = ::open(spec.stderr_path.empty() ? "/dev/null" : spec.stderr_path.c_str(),
+                     O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (in < 0 || out < 0 || err < 0) {
+      fail(1);
+    }
+    if (::dup2(in, 0) < 0 || ::dup2(out, 1) < 0 || ::dup2(err, 2) < 0) {
+      fail(1);
+    }
+    // No descriptor of the worker (sockets, the database, other matches'
+    // files) reaches the match; the report pipe is close-on-exec.
+    if (report[1] > 3) {
+      ::syscall(SYS_close_range, 3u, static_cast<unsigned>(report[1] - 1), 0u);
+    }
+    if (::syscall(SYS_close_range, static_cast<unsigned>(report[1] + 1), ~0u, 0u) != 0) {
+      for (int fd = 3; fd < 65536; ++fd) {  // kernels before 5.9
+        if (fd != report[1]) {
+          ::close(fd);
+        }
+      }
+    }
+    if (!spec.cwd.empty() && ::chdir(spec.cwd.c_str()) != 0) {
+      fail(2);
+    }
+    ::execve(exe.c_str(), argv.data(), envp.data());
+    fail(3);
+  }
+  ::setpgid(pid, pid);  // also here, so that no signal can race the child's own call
+  ::close(report[1]);
+  int msg[2] = {0, 0};
+  ssize_t n = ::read(report[0], msg, sizeof msg);
+  ::close(report[0]);
+  if (n == static_cast<ssize_t>(sizeof msg)) {
+    int st;
+    ::waitpid(pid, &st, 0);
+    const char* stage = msg[0] == 1 ? "redirecting output of" : (msg[0] == 2 ? "entering the working directory of" : "executing");
+    return Status::InvalidArgument(std::string(stage) + " " + exe + ": " + std::strerror(msg[1]));
+  }
+  return std::unique_ptr<Process>(new PosixProcess(pid));
+}
+
+bool ProcessGroupHasMembers(pid_t pgid) {
+  if (::kill(-pgid, 0) != 0) {
+    return false;
+  }
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) {
+      continue;
+    }
+    int fd = ::open((e.path() / "stat").c_str(), O_RDONLY);
+    if (fd < 0) {
+      continue;
+    }
+    char buf[512];
+    ssize_t n = ::read(fd, buf, sizeof buf - 1);
+    ::close(fd);
+    if (n <= 0) {
+      continue;
+    }
+    buf[n] = '\0';
+    const char* close = std::strrchr(buf, ')');
+    char state = 0;
+    int ppid = 0, pgrp = 0;
+    if (close != nullptr && std::sscanf(close + 1, " %c %d %d", &state, &ppid, &pgrp) == 3 &&
+        pgrp == pgid && state != 'Z' && state != 'X') {
+      return true;
+    }
+  }
+  return false;
+}
+
+void TerminateGroups(const std::vector<Process*>& processes, std::chrono::milliseconds grace) {
+  auto any_alive = [&] {
+    bool alive = false;
+    for (Process* p : processes) {
+      p->Poll();
+      alive |= p->GroupAlive();
+    }
+    return alive;
+  };
+  for (Process* p : processes) {
+    p->SignalGroup(SIGTERM);
+  }
+  auto deadline = std::chrono::steady_clock::now() + grace;
+  while (any_alive() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  for (int i = 0; i < 250 && any_alive(); ++i) {
+    for (Process* p : processes) {
+      p->SignalGroup(SIGKILL);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+}  // namespace kickoff::worker

@@ -1,0 +1,89 @@
+// Processes of a match: each started in its own process group, stdin from
+// /dev/null, stdout and stderr into files, no other inherited descriptor, and
+// killed (SIGKILL) if the worker dies. Argv is executed directly, never
+// through a shell.
+//
+// ProcessLauncher is the narrow interface the match runner uses; PosixLauncher
+// is the real one (fork + execve). A Process is owned by one thread.
+#ifndef KICKOFF_WORKER_PROCESS_H_
+#define KICKOFF_WORKER_PROCESS_H_
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+
+namespace kickoff::worker {
+
+struct ProcessSpec {
+  std::vector<std::string> argv;  // argv[0]: a path, or a name to look up (see ResolveProgram)
+  std::string cwd;                // "" = the worker's
+  std::map<std::string, std::string> env;  // added to (or replacing in) the worker's environment
+  std::string stdout_path;
+  std::string stderr_path;
+};
+
+struct ProcessExit {
+  bool exited = false;  // true: code is valid; false: killed by `signal`
+  int code = 0;
+  int signal = 0;
+  double user_seconds = 0;    // CPU time of the process itself
+  double system_seconds = 0;
+
+  std::string ToString() const;  // "exit 0", "signal 9 (Killed)"
+};
+
+class Process {
+ public:
+  virtual ~Process() = default;
+  virtual pid_t pid() const = 0;  // also its process group id
+  // The exit, once it happened (non-blocking).
+  virtual std::optional<ProcessExit> Poll() = 0;
+  // Signals the whole process group; true while the group has members.
+  virtual bool SignalGroup(int sig) = 0;
+  virtual bool GroupAlive() const = 0;
+};
+
+class ProcessLauncher {
+ public:
+  virtual ~ProcessLauncher() = default;
+  // SpawnFailed-style errors (program not found, not executable, bad cwd) are
+  // InvalidArgument / NotFound with the program named.
+  virtual Result<std::unique_ptr<Process>> Launch(const ProcessSpec& spec) = 0;
+};
+
+class PosixLauncher : public ProcessLauncher {
+ public:
+  // search_dir: where programs without '/' are looked for first (the
+  // directory of the kickoff binaries), then PATH.
+  explicit PosixLauncher(std::string search_dir) : search_dir_(std::move(search_dir)) {}
+  Result<std::unique_ptr<Process>> Launch(const ProcessSpec& spec) override;
+
+ private:
+  std::string search_dir_;
+};
+
+// The executable argv0 names: as is when it contains '/' (relative to cwd),
+// else search_dir/argv0 when executable, else the first match on PATH.
+Result<std::string> ResolveProgram(const std::string& argv0, const std::string& cwd,
+                                   const std::string& search_dir);
+
+// The directory of the running executable.
+std::string SelfDirectory();
+
+// True while any live (non-zombie) process belongs to group pgid.
+bool ProcessGroupHasMembers(pid_t pgid);
+
+// TERM to every group, up to `grace` for them to go, then KILL; waits until
+// no member of any group is left (at most a few seconds more).
+void TerminateGroups(const std::vector<Process*>& processes, std::chrono::milliseconds grace);
+
+}  // namespace kickoff::worker
+
+#endif  // KICKOFF_WORKER_PROCESS_H_
