@@ -34,6 +34,7 @@ add_subdirectory(core)
 add_subdirectory(db)
 add_subdirectory(analysis)
 add_subdirectory(worker)
+add_subdirectory(orchestrator)
 add_subdirectory(cli)
 add_subdirectory(sim)
 

@@ -609,4 +609,53 @@ Result<std::vector<ModelRow>> Store::ListModels(const std::optional<std::string>
   return out;
 }
 
+Result<Store::MatchTimes> Store::GetMatchTimes(int64_t batch_id) {
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement st,
+      db_->Prepared("SELECT min(started_at), max(CASE WHEN state = 'done' THEN finished_at END), "
+                    "sum(state = 'done') FROM tasks WHERE batch_id = ? AND kind = 'match'"));
+  st->Bind(1, batch_id);
+  KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
+  MatchTimes t;
+  if (row) {
+    t.first_started = st->OptInt(0);
+    t.last_finished = st->OptInt(1);
+    t.done = st->OptInt(2).value_or(0);
+  }
+  return t;
+}
+
+Result<Progress> Store::GetTotalProgress() {
+  KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st,
+                           db_->Prepared("SELECT kind, state, count(*) FROM tasks GROUP BY kind, state"));
+  Progress p;
+  while (true) {
+    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
+    if (!row) {
+      break;
+    }
+    auto kind = ParseTaskKind(st->Text(0));
+    auto state = ParseTaskState(st->Text(1));
+    if (kind && state) {
+      p.counts[static_cast<size_t>(*kind)][static_cast<size_t>(*state)] = st->Int(2);
+    }
+  }
+  return p;
+}
+
+Result<std::vector<std::pair<std::string, int64_t>>> Store::CountOutcomes() {
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement st,
+      db_->Prepared("SELECT outcome, count(*) FROM match_results GROUP BY outcome ORDER BY outcome"));
+  std::vector<std::pair<std::string, int64_t>> out;
+  while (true) {
+    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
+    if (!row) {
+      break;
+    }
+    out.emplace_back(st->Text(0), st->Int(1));
+  }
+  return out;
+}
+
 }  // namespace kickoff::db

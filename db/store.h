@@ -200,6 +200,19 @@ class Store {
                                            std::optional<FeatureLevel> level);
   Result<std::vector<ModelRow>> ListModels(const std::optional<std::string>& team);
 
+  // When the batch's first match started and its last finished, and how many
+  // matches are done: for rates and ETAs.
+  struct MatchTimes {
+    std::optional<int64_t> first_started;
+    std::optional<int64_t> last_finished;
+    int64_t done = 0;
+  };
+  Result<MatchTimes> GetMatchTimes(int64_t batch_id);
+  // Task counts of every batch together.
+  Result<Progress> GetTotalProgress();
+  // Stored match results by outcome name.
+  Result<std::vector<std::pair<std::string, int64_t>>> CountOutcomes();
+
  private:
   Status InsertTasks(int64_t batch_id, const std::vector<NewTask>& tasks, int64_t now);
   // Sets the batch's finished_at when none of its tasks can change any more.

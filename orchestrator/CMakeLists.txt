@@ -1,0 +1,13 @@
+find_package(Boost 1.81 REQUIRED CONFIG)
+
+add_library(kickoff_orchestrator STATIC
+  coordinator.cc
+  http_server.cc
+  token.cc
+)
+target_link_libraries(kickoff_orchestrator PUBLIC kickoff_db kickoff_core Boost::headers Threads::Threads)
+kickoff_set_defaults(kickoff_orchestrator)
+
+add_executable(kickoffd kickoffd_main.cc)
+target_link_libraries(kickoffd PRIVATE kickoff_orchestrator CLI11::CLI11 spdlog::spdlog)
+kickoff_set_defaults(kickoffd)

@@ -1,0 +1,543 @@
+#include "orchestrator/coordinator.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/batch_spec.h"
+#include "core/match_spec.h"
+#include "core/names.h"
+#include "core/server_spec.h"
+#include "core/sha256.h"
+#include "core/strict_json.h"
+#include "core/team_spec.h"
+
+namespace kickoff::orchestrator {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// "spec: /matchups/0/rounds: ..." -> "/spec/matchups/0/rounds: ...", one
+// line at a time: errors of a part of the body point into the body.
+Status Rebase(const Status& s, const std::string& part) {
+  if (s.ok()) {
+    return s;
+  }
+  std::istringstream in(s.message());
+  std::string line, out;
+  const std::string prefix = part + ": ";
+  while (std::getline(in, line)) {
+    if (line.rfind(prefix, 0) == 0) {
+      std::string rest = line.substr(prefix.size());
+      line = rest.rfind("/: ", 0) == 0 ? "/" + part + ": " + rest.substr(3) : "/" + part + rest;
+    }
+    out += (out.empty() ? "" : "\n") + line;
+  }
+  return Status(s.code(), out);
+}
+
+json StateCounts(const db::Progress& p, TaskKind k) {
+  json j = json::object();
+  for (TaskState s : {TaskState::kQueued, TaskState::kLeased, TaskState::kDone, TaskState::kFailed,
+                      TaskState::kCancelled}) {
+    j[std::string(Name(s))] = p.Count(k, s);
+  }
+  return j;
+}
+
+Result<std::string> AttemptOf(const json& body) {
+  if (!body.is_object() || !body.contains("attempt_id") || !body["attempt_id"].is_string()) {
+    return Status::InvalidArgument("/attempt_id: missing or not a string");
+  }
+  return body["attempt_id"].get<std::string>();
+}
+
+std::optional<int64_t> OptIntField(const json& j, const char* key) {
+  if (j.contains(key) && j[key].is_number_integer()) {
+    return j[key].get<int64_t>();
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Coordinator::Coordinator(std::unique_ptr<db::Store> store, std::string data_dir, CoordinatorOptions options)
+    : store_(std::move(store)), data_dir_(std::move(data_dir)), options_(options) {}
+
+Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_dir, CoordinatorOptions options) {
+  std::error_code ec;
+  fs::create_directories(data_dir + "/artifacts/staging", ec);
+  if (ec) {
+    return Status::IoError(data_dir + "/artifacts: " + ec.message());
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<db::Store> store, db::Store::Open(data_dir + "/kickoff.db"));
+  return std::unique_ptr<Coordinator>(new Coordinator(std::move(store), data_dir, options));
+}
+
+Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
+  Diagnostics diag("body");
+  ObjectReader r(body, "", diag);
+  const json* spec_json = r.Member("spec", true);
+  const json* teams_json = r.Member("teams", true);
+  const json* server_json = r.Member("server", true);
+  std::string label;
+  bool has_label = r.String("label", &label, false);
+  if (has_label && !IsValidConfigName(label)) {
+    diag.Add("/label", "must be 1-64 characters of [A-Za-z0-9_.-]");
+  }
+  r.Finish();
+  if (!diag.empty()) {
+    return Rebase(diag.ToStatus(), "body");
+  }
+  Result<BatchSpec> spec = ParseBatchSpec(*spec_json, "spec");
+  if (!spec.ok()) {
+    return Rebase(spec.status(), "spec");
+  }
+  Result<TeamRegistry> teams = TeamRegistry::Parse(*teams_json, "teams", "/");
+  if (!teams.ok()) {
+    return Rebase(teams.status(), "teams");
+  }
+  Result<ServerSpec> server = ParseServerSpec(*server_json, "server");
+  if (!server.ok()) {
+    return Rebase(server.status(), "server");
+  }
+  if (Status v = ValidateBatch(*spec, "spec", *teams); !v.ok()) {
+    return Rebase(v, "spec");
+  }
+
+  const json server_j = server->ToJson();
+  json batch_options = json::object();
+  for (const auto& [k, v] : spec->server_options) {
+    batch_options[k] = v;
+  }
+  const json limits = {{"attempts", spec->limits.attempts},
+                       {"match_seconds", spec->limits.match_seconds},
+                       {"stall_seconds", spec->limits.stall_seconds}};
+  db::NewBatch nb;
+  nb.name = spec->name;
+  if (has_label) {
+    nb.label = label;
+  }
+  nb.spec = spec->ToJson().dump();
+  nb.teams = teams->ToJson().dump();
+  nb.server = server_j.dump();
+  std::map<std::string, json> team_json;
+  for (const TeamSpec& t : teams->teams()) {
+    team_json[t.name] = t.ToJson();
+  }
+  for (const MatchSpec& m : ExpandBatch(*spec)) {
+    json payload = {{"match", m.ToJson()},           {"left", team_json.at(m.left)},
+                    {"right", team_json.at(m.right)}, {"server", server_j},
+                    {"batch_options", batch_options}, {"limits", limits}};
+    nb.tasks.push_back({TaskKind::kMatch, m.index, spec->priority, payload.dump(), spec->limits.attempts});
+  }
+  KICKOFF_ASSIGN_OR_RETURN(int64_t id, store_->CreateBatch(nb, now_ms));
+  return json{{"id", id}, {"name", spec->name}, {"matches", spec->MatchCount()}};
+}
+
+Result<json> Coordinator::ListBatches(const std::optional<std::string>& label, int64_t last) {
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::BatchRow> rows, store_->ListBatches(label, last));
+  json out = json::array();
+  for (const auto& b : rows) {
+    KICKOFF_ASSIGN_OR_RETURN(db::Progress p, store_->GetProgress(b.id));
+    out.push_back({{"id", b.id},
+                   {"name", b.name},
+                   {"label", b.label ? json(*b.label) : json(nullptr)},
+                   {"created_at", b.created_at},
+                   {"finished_at", b.finished_at ? json(*b.finished_at) : json(nullptr)},
+                   {"cancelled", b.cancelled_at.has_value()},
+                   {"matches", p.Total(TaskKind::kMatch)},
+                   {"matches_done", p.Count(TaskKind::kMatch, TaskState::kDone)},
+                   {"matches_failed", p.Count(TaskKind::kMatch, TaskState::kFailed)}});
+  }
+  return json{{"batches", out}};
+}
+
+Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
+  KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
+  KICKOFF_ASSIGN_OR_RETURN(db::Progress p, store_->GetProgress(batch_id));
+  KICKOFF_ASSIGN_OR_RETURN(db::Store::MatchTimes t, store_->GetMatchTimes(batch_id));
+  json j = {{"id", b.id},
+            {"name", b.name},
+            {"label", b.label ? json(*b.label) : json(nullptr)},
+            {"created_at", b.created_at},
+            {"finished_at", b.finished_at ? json(*b.finished_at) : json(nullptr)},
+            {"cancelled_at", b.cancelled_at ? json(*b.cancelled_at) : json(nullptr)},
+            {"state", b.cancelled_at ? "cancelled" : (b.finished_at ? "finished" : "running")},
+            {"tasks",
+             {{"match", StateCounts(p, TaskKind::kMatch)},
+              {"extract", StateCounts(p, TaskKind::kExtract)},
+              {"train", StateCounts(p, TaskKind::kTrain)}}}};
+  const int64_t total = p.Total(TaskKind::kMatch);
+  const int64_t done = p.Count(TaskKind::kMatch, TaskState::kDone);
+  const int64_t failed = p.Count(TaskKind::kMatch, TaskState::kFailed);
+  const int64_t cancelled = p.Count(TaskKind::kMatch, TaskState::kCancelled);
+  j["matches"] = {{"total", total}, {"done", done}, {"failed", failed}, {"cancelled", cancelled}};
+  j["matches_per_hour"] = nullptr;
+  j["eta_seconds"] = nullptr;
+  if (t.first_started && done > 0) {
+    const int64_t end = b.finished_at ? *b.finished_at : now_ms;
+    const double hours = std::max<double>(1.0, static_cast<double>(end - *t.first_started)) / 3.6e6;
+    const double rate = static_cast<double>(done) / hours;
+    j["matches_per_hour"] = rate;
+    const int64_t remaining = total - done - failed - cancelled;
+    j["eta_seconds"] = b.finished_at ? 0.0 : static_cast<double>(remaining) / rate * 3600.0;
+  }
+  j["spec"] = json::parse(b.spec);
+  return j;
+}
+
+Result<json> Coordinator::Cancel(int64_t batch_id, int64_t now_ms) {
+  KICKOFF_ASSIGN_OR_RETURN(int64_t n, store_->CancelBatch(batch_id, now_ms));
+  return json{{"id", batch_id}, {"cancelled_tasks", n}};
+}
+
+Result<json> Coordinator::Retry(int64_t batch_id, int64_t now_ms) {
+  KICKOFF_ASSIGN_OR_RETURN(int64_t n, store_->RetryFailed(batch_id, now_ms));
+  return json{{"id", batch_id}, {"requeued_tasks", n}};
+}
+
+Result<json> Coordinator::Results(int64_t batch_id) {
+  KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
+  (void)b;
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> tasks, store_->ListTasks(batch_id, TaskKind::kMatch));
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::MatchResultRow> results, store_->ListMatchResults(batch_id));
+  std::map<int64_t, const db::MatchResultRow*> by_task;
+  for (const auto& r : results) {
+    by_task[r.task_id] = &r;
+  }
+  json rows = json::array();
+  for (const auto& t : tasks) {
+    json payload = json::parse(t.payload, nullptr, false);
+    const json& m = payload.is_object() ? payload["match"] : json();
+    json row = {{"task", t.id},
+                {"index", t.seq},
+                {"state", std::string(Name(t.state))},
+                {"attempts", t.attempts},
+                {"left", m.value("left", "")},
+                {"right", m.value("right", "")},
+                {"seed", m.value("seed", 0)}};
+    if (t.started_at && t.finished_at) {
+      row["duration_ms"] = *t.finished_at - *t.started_at;
+    }
+    if (t.last_error) {
+      row["error"] = *t.last_error;
+    }
+    if (auto it = by_task.find(t.id); it != by_task.end()) {
+      const db::MatchResultRow& r = *it->second;
+      row["outcome"] = std::string(Name(r.outcome));
+      row["left_score"] = r.left_score ? json(*r.left_score) : json(nullptr);
+      row["right_score"] = r.right_score ? json(*r.right_score) : json(nullptr);
+      row["left_penalty"] = r.left_penalty ? json(*r.left_penalty) : json(nullptr);
+      row["right_penalty"] = r.right_penalty ? json(*r.right_penalty) : json(nullptr);
+      row["validity"] = json::parse(r.validity, nullptr, false);
+      row["timings"] = json::parse(r.timings, nullptr, false);
+    }
+    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(t.id));
+    json names = json::array();
+    for (const auto& a : arts) {
+      names.push_back({{"name", a.name}, {"size", a.size}, {"sha256", a.sha256}});
+    }
+    row["artifacts"] = names;
+    rows.push_back(row);
+  }
+  return json{{"batch", batch_id}, {"matches", rows}};
+}
+
+Result<json> Coordinator::Lease(const json& body, int64_t now_ms) {
+  Diagnostics diag("body");
+  ObjectReader r(body, "", diag);
+  db::LeaseRequest req;
+  req.now = now_ms;
+  req.lease_ms = options_.lease_ms;
+  if (r.String("worker", &req.worker, true) && req.worker.empty()) {
+    diag.Add("/worker", "must not be empty");
+  }
+  std::vector<std::string> kinds;
+  if (r.StringArray("kinds", &kinds, true)) {
+    for (size_t i = 0; i < kinds.size(); ++i) {
+      auto k = ParseTaskKind(kinds[i]);
+      if (!k) {
+        diag.Add(JsonPointerAppend("/kinds", i), "unknown task kind \"" + kinds[i] + "\"");
+      } else {
+        req.kinds.push_back(*k);
+      }
+    }
+  }
+  if (r.Int("slots", &req.slots, true) && (req.slots < 0 || req.slots > 256)) {
+    diag.Add("/slots", "must be from 0 to 256");
+  }
+  r.Finish();
+  if (!diag.empty()) {
+    return Rebase(diag.ToStatus(), "body");
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> leased, store_->LeaseTasks(req));
+  json tasks = json::array();
+  for (const auto& t : leased) {
+    tasks.push_back({{"id", t.id},
+                     {"batch", t.batch_id},
+                     {"kind", std::string(Name(t.kind))},
+                     {"attempt", t.attempts},
+                     {"attempt_id", *t.attempt_id},
+                     {"lease_expires_at", *t.lease_expires_at},
+                     {"payload", json::parse(t.payload)}});
+  }
+  return json{{"tasks", tasks}, {"lease_ms", options_.lease_ms}};
+}
+
+Status Coordinator::Heartbeat(int64_t task_id, const json& body, int64_t now_ms) {
+  KICKOFF_ASSIGN_OR_RETURN(std::string attempt, AttemptOf(body));
+  return store_->Heartbeat(task_id, attempt, now_ms, options_.lease_ms);
+}
+
+Status Coordinator::Release(int64_t task_id, const json& body, int64_t now_ms) {
+  KICKOFF_ASSIGN_OR_RETURN(std::string attempt, AttemptOf(body));
+  return store_->Release(task_id, attempt, now_ms);
+}
+
+std::string Coordinator::StagingDir(int64_t task_id, const std::string& attempt_id) const {
+  return data_dir_ + "/artifacts/staging/" + std::to_string(task_id) + "/" + attempt_id;
+}
+
+Result<std::string> Coordinator::BeginUpload(int64_t task_id, const std::string& attempt_id,
+                                             const std::string& name, int64_t declared_size) {
+  if (!IsSafeFileName(name)) {
+    return Status::InvalidArgument("artifact name \"" + name + "\" is not allowed (1-128 of [A-Za-z0-9_.-])");
+  }
+  if (!IsSafeFileName(attempt_id)) {
+    return Status::InvalidArgument("bad attempt id");
+  }
+  if (declared_size < 0 || declared_size > options_.max_upload_bytes) {
+    return Status::ResourceExhausted("an artifact may have at most " + std::to_string(options_.max_upload_bytes) +
+                                     " bytes");
+  }
+  KICKOFF_ASSIGN_OR_RETURN(db::TaskRow t, store_->GetTask(task_id));
+  if (t.state != TaskState::kLeased || t.attempt_id != attempt_id) {
+    return Status::FailedPrecondition("stale attempt: task " + std::to_string(task_id) +
+                                      " is not leased under attempt '" + attempt_id + "'");
+  }
+  std::error_code ec;
+  fs::create_directories(StagingDir(task_id, attempt_id), ec);
+  if (ec) {
+    return Status::IoError(ec.message());
+  }
+  return StagingDir(task_id, attempt_id) + "/" + name + ".part";
+}
+
+Status Coordinator::FinishUpload(const std::string& path, int64_t declared_size,
+                                 const std::string& declared_sha256) {
+  Result<FileDigest> d = Sha256File(path);
+  std::error_code ec;
+  if (!d.ok()) {
+    fs::remove(path, ec);
+    return d.status();
+  }
+  if (d->size != declared_size || d->sha256 != declared_sha256) {
+    fs::remove(path, ec);
+    return Status::InvalidArgument("upload does not match: got " + std::to_string(d->size) + " bytes with sha256 " +
+                                   d->sha256 + ", declared " + std::to_string(declared_size) + " bytes with " +
+                                   declared_sha256);
+  }
+  std::string final_path = path.substr(0, path.size() - 5);  // drop ".part"
+  fs::rename(path, final_path, ec);
+  return ec ? Status::IoError(final_path + ": " + ec.message()) : Status::Ok();
+}
+
+Result<std::string> Coordinator::ArtifactPath(int64_t task_id, const std::string& name) {
+  if (!IsSafeFileName(name)) {
+    return Status::InvalidArgument("artifact name \"" + name + "\" is not allowed");
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(task_id));
+  for (const auto& a : arts) {
+    if (a.name == name) {
+      return data_dir_ + "/" + a.path;
+    }
+  }
+  return Status::NotFound("task " + std::to_string(task_id) + " has no artifact " + name);
+}
+
+Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t now_ms) {
+  Diagnostics diag("body");
+  ObjectReader r(body, "", diag);
+  db::Completion c;
+  c.task_id = task_id;
+  c.now = now_ms;
+  r.String("attempt_id", &c.attempt_id, true);
+  r.Bool("success", &c.success, true);
+  r.String("error", &c.error, false);
+  std::vector<std::string> artifacts;
+  r.StringArray("artifacts", &artifacts, false);
+  const json* result = r.Member("result", false);
+  r.Finish();
+  for (size_t i = 0; i < artifacts.size(); ++i) {
+    if (!IsSafeFileName(artifacts[i])) {
+      diag.Add(JsonPointerAppend("/artifacts", i), "not an allowed artifact name");
+    }
+  }
+  if (!diag.empty()) {
+    return Rebase(diag.ToStatus(), "body");
+  }
+  KICKOFF_ASSIGN_OR_RETURN(db::TaskRow task, store_->GetTask(task_id));
+  if (task.state == TaskState::kCancelled && task.attempt_id == c.attempt_id) {
+    return Status::Cancelled("task " + std::to_string(task_id) + " was cancelled");
+  }
+  if (task.state != TaskState::kLeased || task.attempt_id != c.attempt_id) {
+    return Status::FailedPrecondition("stale attempt: task " + std::to_string(task_id) +
+                                      " is not leased under attempt '" + c.attempt_id + "'");
+  }
+  if (result != nullptr && task.kind == TaskKind::kMatch) {
+    if (!result->is_object()) {
+      return Status::InvalidArgument("/result: must be an object");
+    }
+    auto outcome = ParseMatchOutcome(result->value("outcome", ""));
+    if (!outcome) {
+      return Status::InvalidArgument("/result/outcome: unknown outcome \"" + result->value("outcome", "") + "\"");
+    }
+    json payload = json::parse(task.payload);
+    db::MatchResultRow m;
+    m.left_team = payload["match"].value("left", "");
+    m.right_team = payload["match"].value("right", "");
+    m.left_score = OptIntField(*result, "left_score");
+    m.right_score = OptIntField(*result, "right_score");
+    m.left_penalty = OptIntField(*result, "left_penalty");
+    m.right_penalty = OptIntField(*result, "right_penalty");
+    m.outcome = *outcome;
+    for (auto [key, field] : {std::pair{"validity", &m.validity}, std::pair{"timings", &m.timings},
+                              std::pair{"provenance", &m.provenance}, std::pair{"exit_status", &m.exit_status}}) {
+      if (result->contains(key)) {
+        *field = (*result)[key].dump();
+      }
+    }
+    c.match_result = m;
+  }
+  // Staged uploads of this attempt become the task's artifacts.
+  const std::string stage = StagingDir(task_id, c.attempt_id);
+  const std::string rel_dir = "artifacts/" + std::to_string(task_id);
+  std::error_code ec;
+  if (c.success) {
+    for (const std::string& name : artifacts) {
+      std::string staged = stage + "/" + name;
+      KICKOFF_ASSIGN_OR_RETURN(FileDigest d, Sha256File(staged));
+      fs::create_directories(data_dir_ + "/" + rel_dir, ec);
+      fs::rename(staged, data_dir_ + "/" + rel_dir + "/" + name, ec);
+      if (ec) {
+        return Status::IoError(rel_dir + "/" + name + ": " + ec.message());
+      }
+      c.artifacts.push_back({task_id, name, d.size, d.sha256, rel_dir + "/" + name, now_ms});
+    }
+  }
+  KICKOFF_ASSIGN_OR_RETURN(TaskState next, store_->Complete(c));
+  fs::remove_all(data_dir_ + "/artifacts/staging/" + std::to_string(task_id), ec);
+  if (c.match_result) {
+    ++matches_by_outcome_[std::string(Name(c.match_result->outcome))];
+  }
+  if (task.started_at) {
+    auto& [sum, count] = durations_[std::string(Name(task.kind))];
+    sum += static_cast<double>(now_ms - *task.started_at) / 1000.0;
+    ++count;
+  }
+  KICKOFF_RETURN_IF_ERROR(TriggerFollowUps(task.batch_id, now_ms));
+  return json{{"task", task_id}, {"state", std::string(Name(next))}};
+}
+
+Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
+  // Extraction is queued one task per match as its result arrives; training
+  // once every match and every extraction of the batch has ended.
+  KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
+  if (b.cancelled_at) {
+    return Status::Ok();
+  }
+  Result<BatchSpec> spec = ParseBatchSpec(json::parse(b.spec), "stored spec");
+  if (!spec.ok() || (!spec->extract && !spec->train)) {
+    return Status::Ok();
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> extracts, store_->ListTasks(batch_id, TaskKind::kExtract));
+  std::set<int64_t> have;
+  for (const auto& t : extracts) {
+    have.insert(t.seq);
+  }
+  std::vector<db::NewTask> add;
+  if (spec->extract) {
+    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::MatchResultRow> results, store_->ListMatchResults(batch_id));
+    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> matches, store_->ListTasks(batch_id, TaskKind::kMatch));
+    std::map<int64_t, int64_t> seq_of;
+    for (const auto& m : matches) {
+      seq_of[m.id] = m.seq;
+    }
+    json levels = json::array();
+    for (auto l : spec->extract->levels) {
+      levels.push_back(std::string(Name(l)));
+    }
+    for (const auto& r : results) {
+      if (r.outcome != MatchOutcome::kCompleted || have.count(seq_of[r.task_id]) != 0) {
+        continue;
+      }
+      json payload = {{"match_task", r.task_id}, {"artifact", "game.rcg.gz"},
+                      {"teams", spec->extract->teams}, {"levels", levels},
+                      {"left", r.left_team}, {"right", r.right_team}};
+      add.push_back({TaskKind::kExtract, seq_of[r.task_id], spec->priority, payload.dump(), spec->limits.attempts});
+    }
+  }
+  if (!add.empty()) {
+    KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, add, now_ms));
+  }
+  if (spec->train) {
+    KICKOFF_ASSIGN_OR_RETURN(db::Progress p, store_->GetProgress(batch_id));
+    auto open = [&](TaskKind k) {
+      return p.Count(k, TaskState::kQueued) + p.Count(k, TaskState::kLeased);
+    };
+    if (open(TaskKind::kMatch) == 0 && open(TaskKind::kExtract) == 0 && p.Total(TaskKind::kTrain) == 0) {
+      std::vector<db::NewTask> train;
+      int64_t seq = 0;
+      for (const auto& team : spec->train->teams) {
+        for (auto level : spec->train->levels) {
+          json payload = {{"team", team}, {"level", std::string(Name(level))},
+                          {"hidden", spec->train->hidden}, {"epochs", spec->train->epochs},
+                          {"seed", spec->train->seed}};
+          train.push_back({TaskKind::kTrain, seq++, spec->priority, payload.dump(), spec->limits.attempts});
+        }
+      }
+      KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, train, now_ms));
+    }
+  }
+  return Status::Ok();
+}
+
+Result<int64_t> Coordinator::ReapExpired(int64_t now_ms) {
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<int64_t> ids, store_->ExpireLeases(now_ms));
+  return static_cast<int64_t>(ids.size());
+}
+
+std::string Coordinator::Metrics() {
+  std::ostringstream out;
+  out << "# HELP kickoff_tasks Tasks by kind and state.\n# TYPE kickoff_tasks gauge\n";
+  if (auto p = store_->GetTotalProgress(); p.ok()) {
+    for (TaskKind k : {TaskKind::kMatch, TaskKind::kExtract, TaskKind::kTrain}) {
+      for (TaskState s : {TaskState::kQueued, TaskState::kLeased, TaskState::kDone, TaskState::kFailed,
+                          TaskState::kCancelled}) {
+        out << "kickoff_tasks{kind=\"" << Name(k) << "\",state=\"" << Name(s) << "\"} " << p->Count(k, s) << "\n";
+      }
+    }
+  }
+  out << "# HELP kickoff_match_results Stored match results by outcome.\n# TYPE kickoff_match_results gauge\n";
+  if (auto o = store_->CountOutcomes(); o.ok()) {
+    for (const auto& [outcome, n] : *o) {
+      out << "kickoff_match_results{outcome=\"" << outcome << "\"} " << n << "\n";
+    }
+  }
+  out << "# HELP kickoff_matches_reported_total Match reports received since start, by outcome.\n"
+         "# TYPE kickoff_matches_reported_total counter\n";
+  for (const auto& [outcome, n] : matches_by_outcome_) {
+    out << "kickoff_matches_reported_total{outcome=\"" << outcome << "\"} " << n << "\n";
+  }
+  out << "# HELP kickoff_task_duration_seconds Lease-to-completion time of tasks since start.\n"
+         "# TYPE kickoff_task_duration_seconds summary\n";
+  for (const auto& [kind, sc] : durations_) {
+    out << "kickoff_task_duration_seconds_sum{kind=\"" << kind << "\"} " << sc.first << "\n";
+    out << "kickoff_task_duration_seconds_count{kind=\"" << kind << "\"} " << sc.second << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace kickoff::orchestrator

@@ -1,0 +1,88 @@
+// Coordinator: what kickoffd does, without the network: batches in and out,
+// leases, heartbeats, completions, artifacts on disk, follow-up tasks,
+// progress and metrics. The HTTP layer turns requests into calls here and
+// Status codes into HTTP statuses.
+//
+// Owns the Store (the only writer of the database) and DATA/artifacts/. It is
+// used from the daemon's single I/O thread; the clock is passed in (now_ms)
+// so that tests drive leases and expiry.
+#ifndef KICKOFF_ORCHESTRATOR_COORDINATOR_H_
+#define KICKOFF_ORCHESTRATOR_COORDINATOR_H_
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/status.h"
+#include "db/store.h"
+
+namespace kickoff::orchestrator {
+
+struct CoordinatorOptions {
+  int64_t lease_ms = 60'000;
+  int64_t max_upload_bytes = int64_t{4} << 30;
+};
+
+class Coordinator {
+ public:
+  // Opens DATA/kickoff.db (migrating it) and DATA/artifacts/.
+  static Result<std::unique_ptr<Coordinator>> Open(const std::string& data_dir,
+                                                   CoordinatorOptions options);
+
+  // POST /v1/batches: {"spec": {...}, "teams": {...}, "server": {...}, "label": "..."}.
+  // The spec is validated against the registry and profile it came with, which
+  // are stored with the batch. InvalidArgument messages carry JSON pointers
+  // into the body ("/spec/matchups/2/rounds: ...").
+  Result<nlohmann::json> Submit(const nlohmann::json& body, int64_t now_ms);
+  Result<nlohmann::json> ListBatches(const std::optional<std::string>& label, int64_t last);
+  Result<nlohmann::json> ShowBatch(int64_t batch_id, int64_t now_ms);
+  Result<nlohmann::json> Cancel(int64_t batch_id, int64_t now_ms);
+  Result<nlohmann::json> Retry(int64_t batch_id, int64_t now_ms);
+  Result<nlohmann::json> Results(int64_t batch_id);
+
+  // POST /v1/lease: {"worker": "host-1", "kinds": ["match"], "slots": 2}.
+  Result<nlohmann::json> Lease(const nlohmann::json& body, int64_t now_ms);
+  // POST /v1/tasks/ID/heartbeat: {"attempt_id": "..."}.
+  Status Heartbeat(int64_t task_id, const nlohmann::json& body, int64_t now_ms);
+  // POST /v1/tasks/ID/release: {"attempt_id": "..."}.
+  Status Release(int64_t task_id, const nlohmann::json& body, int64_t now_ms);
+  // POST /v1/tasks/ID/complete: {"attempt_id", "success", "error", "result", "artifacts": [names]}.
+  // The named artifacts must have been uploaded under this attempt.
+  Result<nlohmann::json> Complete(int64_t task_id, const nlohmann::json& body, int64_t now_ms);
+
+  // Uploads: the HTTP layer streams the body to UploadPath(); FinishUpload()
+  // then checks size and sha256 and keeps the file for the completion.
+  Result<std::string> BeginUpload(int64_t task_id, const std::string& attempt_id, const std::string& name,
+                                  int64_t declared_size);
+  Status FinishUpload(const std::string& path, int64_t declared_size, const std::string& declared_sha256);
+  // The stored file of an artifact.
+  Result<std::string> ArtifactPath(int64_t task_id, const std::string& name);
+
+  // Requeues expired leases; returns how many.
+  Result<int64_t> ReapExpired(int64_t now_ms);
+  // Prometheus text exposition.
+  std::string Metrics();
+
+  const CoordinatorOptions& options() const { return options_; }
+  db::Store& store() { return *store_; }
+
+ private:
+  Coordinator(std::unique_ptr<db::Store> store, std::string data_dir, CoordinatorOptions options);
+  Status TriggerFollowUps(int64_t batch_id, int64_t now_ms);
+  std::string StagingDir(int64_t task_id, const std::string& attempt_id) const;
+
+  std::unique_ptr<db::Store> store_;
+  std::string data_dir_;
+  CoordinatorOptions options_;
+  // Metrics kept in memory since start.
+  std::map<std::string, int64_t> matches_by_outcome_;
+  std::map<std::string, std::pair<double, int64_t>> durations_;  // kind -> (sum s, count)
+};
+
+}  // namespace kickoff::orchestrator
+
+#endif  // KICKOFF_ORCHESTRATOR_COORDINATOR_H_

@@ -1,0 +1,109 @@
+// kickoffd: the coordinator daemon. Thin: flags, the token, the coordinator,
+// the HTTP server, signals. Exit 0 after SIGTERM/SIGINT, 2 on bad flags,
+// 1 when it cannot start.
+#include <boost/asio.hpp>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "orchestrator/coordinator.h"
+#include "orchestrator/http_server.h"
+#include "orchestrator/token.h"
+
+namespace {
+
+int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+bool IsLoopback(const std::string& host) {
+  boost::system::error_code ec;
+  auto a = boost::asio::ip::make_address(host, ec);
+  return !ec && a.is_loopback();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"kickoffd: the kickoff coordinator"};
+  std::string data_dir;
+  std::string listen = "127.0.0.1:7700";
+  std::string token_file;
+  int64_t lease_seconds = 60;
+  app.add_option("--data", data_dir, "Data directory (kickoff.db, artifacts/)")->required();
+  app.add_option("--listen", listen, "HOST:PORT to listen on (port 0 picks one)");
+  app.add_option("--token-file", token_file, "File holding the bearer token (default: DATA/token, created)");
+  app.add_option("--lease-seconds", lease_seconds, "Lease length; heartbeats renew it")->check(CLI::Range(2, 86400));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  auto colon = listen.rfind(':');
+  if (colon == std::string::npos) {
+    std::cerr << "kickoffd: --listen takes HOST:PORT, not '" << listen << "'\n";
+    return 2;
+  }
+  const std::string host = listen.substr(0, colon);
+  int port = 0;
+  try {
+    port = std::stoi(listen.substr(colon + 1));
+  } catch (...) {
+    port = -1;
+  }
+  if (port < 0 || port > 65535) {
+    std::cerr << "kickoffd: bad port in --listen " << listen << "\n";
+    return 2;
+  }
+  if (!IsLoopback(host) && token_file.empty()) {
+    std::cerr << "kickoffd: refusing to listen on " << host
+              << " without --token-file: anyone on the network could drive it\n";
+    return 2;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(data_dir, ec);
+  auto token = token_file.empty() ? kickoff::orchestrator::ReadOrCreateToken(data_dir + "/token")
+                                  : kickoff::orchestrator::ReadToken(token_file);
+  if (!token.ok()) {
+    std::cerr << "kickoffd: " << token.status().message() << "\n";
+    return 1;
+  }
+  kickoff::orchestrator::CoordinatorOptions copts;
+  copts.lease_ms = lease_seconds * 1000;
+  auto coordinator = kickoff::orchestrator::Coordinator::Open(data_dir, copts);
+  if (!coordinator.ok()) {
+    std::cerr << "kickoffd: " << coordinator.status().message() << "\n";
+    return 1;
+  }
+  boost::asio::io_context io;
+  kickoff::orchestrator::HttpServer server(io, **coordinator, *token, NowMs);
+  if (auto s = server.Listen(host, static_cast<uint16_t>(port)); !s.ok()) {
+    std::cerr << "kickoffd: " << s.message() << "\n";
+    return 1;
+  }
+  const std::string addr = host + ":" + std::to_string(server.port());
+  {
+    std::ofstream a(data_dir + "/kickoffd.addr.tmp");
+    a << addr << "\n";
+  }
+  std::filesystem::rename(data_dir + "/kickoffd.addr.tmp", data_dir + "/kickoffd.addr", ec);
+  boost::asio::signal_set signals(io, SIGINT, SIGTERM);
+  signals.async_wait([&](const boost::system::error_code&, int sig) {
+    spdlog::info("kickoffd: signal {}, stopping", sig);
+    server.Stop();
+    io.stop();
+  });
+  server.Start();
+  std::cout << "kickoffd listening on " << addr << std::endl;
+  spdlog::info("kickoffd: data {}, lease {} s", data_dir, lease_seconds);
+  io.run();
+  std::filesystem::remove(data_dir + "/kickoffd.addr", ec);
+  return 0;
+}
