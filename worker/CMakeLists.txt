@@ -3,6 +3,12 @@ add_library(kickoff_worker STATIC
   match_runner.cc
   port_allocator.cc
   process.cc
+  worker_loop.cc
 )
-target_link_libraries(kickoff_worker PUBLIC kickoff_analysis kickoff_core PRIVATE ZLIB::ZLIB Threads::Threads)
+target_link_libraries(kickoff_worker PUBLIC kickoff_client kickoff_analysis kickoff_core
+  PRIVATE ZLIB::ZLIB spdlog::spdlog Threads::Threads)
 kickoff_set_defaults(kickoff_worker)
+
+add_executable(kickoff-worker kickoff_worker_main.cc)
+target_link_libraries(kickoff-worker PRIVATE kickoff_worker CLI11::CLI11 spdlog::spdlog)
+kickoff_set_defaults(kickoff-worker)

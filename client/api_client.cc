@@ -1,0 +1,269 @@
+#include "client/api_client.h"
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+
+#include <filesystem>
+
+#include "core/strict_json.h"
+
+namespace kickoff::client {
+namespace {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+using asio::ip::tcp;
+using nlohmann::json;
+
+Status StatusFromReply(const HttpReply& r) {
+  std::string detail = r.body;
+  json j = json::parse(r.body, nullptr, false);
+  if (j.is_object() && j.contains("detail") && j["detail"].is_string()) {
+    detail = j["detail"].get<std::string>();
+  }
+  return Status(StatusForHttp(r.status), "HTTP " + std::to_string(r.status) + ": " + detail);
+}
+
+}  // namespace
+
+StatusCode StatusForHttp(int status) {
+  if (status >= 200 && status < 300) return StatusCode::kOk;
+  switch (status) {
+    case 400: return StatusCode::kInvalidArgument;
+    case 401: return StatusCode::kPermissionDenied;
+    case 404: return StatusCode::kNotFound;
+    case 409: return StatusCode::kFailedPrecondition;
+    case 410: return StatusCode::kCancelled;
+    case 413: return StatusCode::kResourceExhausted;
+    case 503: return StatusCode::kUnavailable;
+    default: return status >= 500 ? StatusCode::kInternal : StatusCode::kInvalidArgument;
+  }
+}
+
+std::string UrlEncode(const std::string& s) {
+  static const char* kHex = "0123456789ABCDEF";
+  std::string out;
+  for (unsigned char c : s) {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
+      out += static_cast<char>(c);
+    } else {
+      out += '%';
+      out += kHex[c >> 4];
+      out += kHex[c & 0xf];
+    }
+  }
+  return out;
+}
+
+Result<Endpoint> Endpoint::Parse(const std::string& url) {
+  std::string rest = url;
+  if (rest.rfind("http://", 0) == 0) {
+    rest = rest.substr(7);
+  } else if (rest.find("://") != std::string::npos) {
+    return Status::InvalidArgument("'" + url + "': only http:// coordinators are supported");
+  }
+  while (!rest.empty() && rest.back() == '/') {
+    rest.pop_back();
+  }
+  auto colon = rest.rfind(':');
+  Endpoint e;
+  if (colon == std::string::npos) {
+    e.host = rest;
+    return e;
+  }
+  e.host = rest.substr(0, colon);
+  try {
+    int p = std::stoi(rest.substr(colon + 1));
+    if (p <= 0 || p > 65535) {
+      throw std::out_of_range("port");
+    }
+    e.port = static_cast<uint16_t>(p);
+  } catch (...) {
+    return Status::InvalidArgument("'" + url + "': bad port");
+  }
+  if (e.host.empty()) {
+    return Status::InvalidArgument("'" + url + "': no host");
+  }
+  return e;
+}
+
+std::string Endpoint::ToString() const { return "http://" + host + ":" + std::to_string(port); }
+
+struct ApiClient::Impl {
+  asio::io_context io;
+  std::unique_ptr<beast::tcp_stream> stream;
+  beast::flat_buffer buffer;
+  std::chrono::seconds timeout;
+
+  Status Connect(const Endpoint& e) {
+    stream = std::make_unique<beast::tcp_stream>(io);
+    beast::error_code ec;
+    tcp::resolver resolver(io);
+    auto results = resolver.resolve(e.host, std::to_string(e.port), ec);
+    if (ec) {
+      stream.reset();
+      return Status::Unavailable("cannot resolve " + e.host + ": " + ec.message());
+    }
+    stream->expires_after(timeout);
+    stream->connect(results, ec);
+    if (ec) {
+      stream.reset();
+      return Status::Unavailable("cannot connect to " + e.ToString() + ": " + ec.message());
+    }
+    buffer.clear();
+    return Status::Ok();
+  }
+
+  // Sends req and reads a string reply; false on a transport error.
+  template <typename Request>
+  bool Exchange(Request& req, HttpReply* out, beast::error_code* ec) {
+    stream->expires_after(timeout);
+    http::write(*stream, req, *ec);
+    if (*ec) {
+      return false;
+    }
+    http::response_parser<http::string_body> parser;
+    parser.body_limit(64 << 20);
+    http::read(*stream, buffer, parser, *ec);
+    if (*ec) {
+      return false;
+    }
+    out->status = static_cast<int>(parser.get().result_int());
+    out->body = std::move(parser.get().body());
+    if (!parser.get().keep_alive()) {
+      stream.reset();
+    }
+    return true;
+  }
+};
+
+ApiClient::ApiClient(Endpoint endpoint, std::chrono::seconds timeout)
+    : endpoint_(std::move(endpoint)), impl_(std::make_unique<Impl>()) {
+  impl_->timeout = timeout;
+}
+
+ApiClient::~ApiClient() = default;
+
+Result<HttpReply> ApiClient::Raw(const std::string& method, const std::string& target, const std::string& body,
+                                 bool with_token) {
+  http::request<http::string_body> req{http::string_to_verb(method), target, 11};
+  req.set(http::field::host, endpoint_.host);
+  req.set(http::field::user_agent, "kickoff");
+  if (with_token) {
+    req.set(http::field::authorization, "Bearer " + endpoint_.token);
+  }
+  if (!body.empty()) {
+    req.set(http::field::content_type, "application/json");
+  }
+  req.body() = body;
+  req.prepare_payload();
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (!impl_->stream) {
+      KICKOFF_RETURN_IF_ERROR(impl_->Connect(endpoint_));
+    }
+    HttpReply reply;
+    beast::error_code ec;
+    if (impl_->Exchange(req, &reply, &ec)) {
+      return reply;
+    }
+    impl_->stream.reset();  // a dropped keep-alive connection: once more on a new one
+    if (attempt == 1) {
+      return Status::Unavailable(method + " " + endpoint_.ToString() + target + ": " + ec.message());
+    }
+  }
+  return Status::Unavailable("unreachable");
+}
+
+Result<json> ApiClient::Call(const std::string& method, const std::string& target,
+                             const std::optional<json>& body) {
+  KICKOFF_ASSIGN_OR_RETURN(HttpReply r, Raw(method, target, body ? body->dump() : std::string()));
+  if (r.status < 200 || r.status >= 300) {
+    return StatusFromReply(r);
+  }
+  if (r.body.empty()) {
+    return json::object();
+  }
+  json j = json::parse(r.body, nullptr, false);
+  if (j.is_discarded()) {
+    return Status::Internal(method + " " + target + ": the reply is not JSON");
+  }
+  return j;
+}
+
+Result<json> ApiClient::Upload(const std::string& target, const std::string& path) {
+  http::request<http::file_body> req{http::verb::put, target, 11};
+  beast::error_code ec;
+  req.body().open(path.c_str(), beast::file_mode::scan, ec);
+  if (ec) {
+    return Status::NotFound(path + ": " + ec.message());
+  }
+  req.set(http::field::host, endpoint_.host);
+  req.set(http::field::authorization, "Bearer " + endpoint_.token);
+  req.set(http::field::content_type, "application/octet-stream");
+  req.prepare_payload();
+  if (!impl_->stream) {
+    KICKOFF_RETURN_IF_ERROR(impl_->Connect(endpoint_));
+  }
+  HttpReply reply;
+  if (!impl_->Exchange(req, &reply, &ec)) {
+    impl_->stream.reset();
+    return Status::Unavailable("upload to " + target + ": " + ec.message());
+  }
+  if (reply.status < 200 || reply.status >= 300) {
+    return StatusFromReply(reply);
+  }
+  return json::parse(reply.body, nullptr, false);
+}
+
+Status ApiClient::Download(const std::string& target, const std::string& path) {
+  http::request<http::empty_body> req{http::verb::get, target, 11};
+  req.set(http::field::host, endpoint_.host);
+  req.set(http::field::authorization, "Bearer " + endpoint_.token);
+  if (!impl_->stream) {
+    KICKOFF_RETURN_IF_ERROR(impl_->Connect(endpoint_));
+  }
+  beast::error_code ec;
+  impl_->stream->expires_after(impl_->timeout * 10);
+  http::write(*impl_->stream, req, ec);
+  if (ec) {
+    impl_->stream.reset();
+    return Status::Unavailable("download " + target + ": " + ec.message());
+  }
+  http::response_parser<http::empty_body> header;
+  header.body_limit(boost::none);
+  http::read_header(*impl_->stream, impl_->buffer, header, ec);
+  if (ec) {
+    impl_->stream.reset();
+    return Status::Unavailable("download " + target + ": " + ec.message());
+  }
+  if (header.get().result_int() != 200) {
+    http::response_parser<http::string_body> rest(std::move(header));
+    http::read(*impl_->stream, impl_->buffer, rest, ec);
+    HttpReply r{static_cast<int>(rest.get().result_int()), rest.get().body()};
+    impl_->stream.reset();
+    return StatusFromReply(r);
+  }
+  http::response_parser<http::file_body> fp(std::move(header));
+  fp.body_limit(boost::none);
+  const std::string part = path + ".part";
+  fp.get().body().open(part.c_str(), beast::file_mode::write, ec);
+  if (ec) {
+    impl_->stream.reset();
+    return Status::IoError(part + ": " + ec.message());
+  }
+  http::read(*impl_->stream, impl_->buffer, fp, ec);
+  fp.get().body().close();
+  if (ec) {
+    impl_->stream.reset();
+    std::filesystem::remove(part);
+    return Status::Unavailable("download " + target + ": " + ec.message());
+  }
+  std::error_code fec;
+  std::filesystem::rename(part, path, fec);
+  return fec ? Status::IoError(path + ": " + fec.message()) : Status::Ok();
+}
+
+}  // namespace kickoff::client

@@ -1,0 +1,111 @@
+// kickoff-worker: runs tasks leased from a coordinator. Thin: flags, the
+// group reaper (before any thread), signals, the loop.
+#include <csignal>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <thread>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "worker/worker_loop.h"
+
+namespace {
+
+volatile std::sig_atomic_t g_signals = 0;
+void OnSignal(int) { g_signals = g_signals + 1; }
+
+std::string ReadTokenFile(const std::string& path) {
+  std::ifstream in(path);
+  std::string t;
+  std::getline(in, t);
+  while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ')) {
+    t.pop_back();
+  }
+  return t;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"kickoff-worker: runs matches for a kickoff coordinator"};
+  std::string url;
+  std::string token_file;
+  int slots = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::string work_dir = "./kickoff-work";
+  char host[256] = "worker";
+  gethostname(host, sizeof host - 1);
+  std::string name = std::string(host) + "-" + std::to_string(getpid());
+  int port_first = 30000, port_end = 40000;
+  app.add_option("--coordinator", url, "Coordinator URL, e.g. http://127.0.0.1:7700 (or KICKOFF_URL)");
+  app.add_option("--token-file", token_file, "Bearer token file (or KICKOFF_TOKEN_FILE)");
+  app.add_option("--slots", slots, "Tasks at once")->check(CLI::Range(1, 256));
+  app.add_option("--work-dir", work_dir, "Where run directories live");
+  app.add_option("--name", name, "Worker name in leases");
+  app.add_option("--ports", port_first, "First UDP port of the port blocks (blocks of 3 up to --ports-end)");
+  app.add_option("--ports-end", port_end, "End of the UDP port range");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (url.empty() && std::getenv("KICKOFF_URL") != nullptr) {
+    url = std::getenv("KICKOFF_URL");
+  }
+  if (token_file.empty() && std::getenv("KICKOFF_TOKEN_FILE") != nullptr) {
+    token_file = std::getenv("KICKOFF_TOKEN_FILE");
+  }
+  if (url.empty()) {
+    std::cerr << "kickoff-worker: --coordinator (or KICKOFF_URL) is required\n";
+    return 2;
+  }
+  auto endpoint = kickoff::client::Endpoint::Parse(url);
+  if (!endpoint.ok()) {
+    std::cerr << "kickoff-worker: " << endpoint.status().message() << "\n";
+    return 2;
+  }
+  if (!token_file.empty()) {
+    endpoint->token = ReadTokenFile(token_file);
+    if (endpoint->token.empty()) {
+      std::cerr << "kickoff-worker: " << token_file << ": no token in it\n";
+      return 2;
+    }
+  }
+  kickoff::worker::GroupReaper reaper;
+  if (auto s = reaper.Start(); !s.ok()) {
+    std::cerr << "kickoff-worker: " << s.message() << "\n";
+    return 1;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  kickoff::worker::PosixLauncher launcher(kickoff::worker::SelfDirectory());
+  kickoff::worker::PortAllocator ports(port_first, port_end, kickoff::worker::PortAllocator::DefaultLockDir());
+  kickoff::worker::WorkerOptions options;
+  options.name = name;
+  options.slots = slots;
+  options.work_dir = work_dir;
+  kickoff::worker::Worker worker(*endpoint, options, launcher, ports, &reaper);
+  std::thread watcher([&] {
+    int seen = 0;
+    while (worker.stops() < 3) {
+      while (seen < g_signals) {
+        ++seen;
+        spdlog::info("kickoff-worker {}: signal {}: {}", name, seen,
+                     seen == 1 ? "no new tasks, running ones finish" : "cancelling running tasks");
+        worker.Stop();
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  spdlog::info("kickoff-worker {}: {} slots, coordinator {}", name, slots, endpoint->ToString());
+  int rc = worker.Run();
+  watcher.join();
+  return rc;
+}

@@ -1,0 +1,76 @@
+// Worker: the loop of a kickoff-worker. Leases up to `slots` tasks at once
+// from a coordinator, runs each on its own thread, heartbeats them, uploads
+// their artifacts and reports results with the attempt id.
+//
+// Stop(): the first call stops leasing and lets running matches finish; the
+// second cancels them and gives their leases back. A task whose heartbeat is
+// refused (its batch was cancelled, or the lease was lost) is cancelled.
+// Run() returns when nothing runs any more after a stop.
+#ifndef KICKOFF_WORKER_WORKER_LOOP_H_
+#define KICKOFF_WORKER_WORKER_LOOP_H_
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "client/api_client.h"
+#include "worker/match_runner.h"
+
+namespace kickoff::worker {
+
+struct WorkerOptions {
+  std::string name;      // worker id in leases
+  int slots = 1;
+  std::string work_dir;  // run directories live in work_dir/name/
+  std::chrono::milliseconds poll{300};
+  RunnerOptions runner;
+};
+
+// Builds a match job from a lease's payload (see Coordinator::Submit).
+Result<MatchJob> MatchJobFromPayload(const nlohmann::json& payload, const std::string& run_dir);
+
+class Worker {
+ public:
+  Worker(client::Endpoint coordinator, WorkerOptions options, ProcessLauncher& launcher, PortAllocator& ports,
+         GroupReaper* reaper);
+  ~Worker();
+
+  int Run();
+  void Stop();  // thread-safe, async-signal-unsafe: call from a normal thread
+  int stops() const { return stops_; }
+
+ private:
+  struct Active {
+    int64_t id;
+    std::string attempt_id;
+    std::atomic<bool> cancel{false};
+    std::atomic<bool> done{false};
+    bool released_on_stop = false;
+    std::thread thread;
+  };
+
+  void RunTask(Active* task, nlohmann::json lease);
+  void Heartbeats();
+  void Reap();
+
+  client::Endpoint endpoint_;
+  WorkerOptions options_;
+  ProcessLauncher& launcher_;
+  PortAllocator& ports_;
+  GroupReaper* reaper_;
+  std::atomic<int> stops_{0};
+  std::atomic<int64_t> lease_ms_{60'000};
+  std::mutex mu_;
+  std::map<int64_t, std::unique_ptr<Active>> active_;
+};
+
+}  // namespace kickoff::worker
+
+#endif  // KICKOFF_WORKER_WORKER_LOOP_H_
