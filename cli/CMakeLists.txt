@@ -1,8 +1,9 @@
 # The CLI's commands live in a library so tests can run them in-process.
 add_library(kickoff_cli STATIC
+  api_commands.cc
   validate_command.cc
 )
-target_link_libraries(kickoff_cli PUBLIC kickoff_core)
+target_link_libraries(kickoff_cli PUBLIC kickoff_client kickoff_core PRIVATE kickoff_orchestrator kickoff_worker)
 kickoff_set_defaults(kickoff_cli)
 
 add_executable(kickoff main.cc)

@@ -1,9 +1,10 @@
 // kickoff: the user's command line. Thin: parse flags, run a command, map its
-// result to the exit code (0 ok, 2 bad input).
+// result to the exit code (0 ok, 1 the work failed, 2 bad input).
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
+#include "cli/api_commands.h"
 #include "cli/validate_command.h"
 
 int main(int argc, char** argv) {
@@ -11,12 +12,56 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "kickoff 0.1.0");
 
+  kickoff::cli::ConnectFlags connect;
+  auto add_connect = [&](CLI::App* cmd) {
+    cmd->add_option("--coordinator", connect.url, "Coordinator URL (or KICKOFF_URL)");
+    cmd->add_option("--token-file", connect.token_file, "Bearer token file (or KICKOFF_TOKEN_FILE)");
+  };
+
   kickoff::cli::ValidateOptions validate;
   CLI::App* cmd_validate =
       app.add_subcommand("validate", "Check matchup batches (and the team registry and server profile)");
   cmd_validate->add_option("files", validate.batches, "Matchup batch files")->required();
   cmd_validate->add_option("--teams", validate.teams, "Team registry to check team names against");
   cmd_validate->add_option("--server", validate.server, "Server profile to check");
+
+  kickoff::cli::SubmitFlags submit;
+  bool wait = false;
+  CLI::App* cmd_submit = app.add_subcommand("submit", "Queue a batch on a coordinator");
+  cmd_submit->add_option("spec", submit.spec, "Matchup batch file")->required();
+  cmd_submit->add_option("--teams", submit.teams, "Team registry")->required();
+  cmd_submit->add_option("--server", submit.server, "Server profile (default: the batch's profile)");
+  cmd_submit->add_option("--label", submit.label, "Label, e.g. nightly-demo");
+  cmd_submit->add_flag("--wait", wait, "Watch the batch to its end");
+  add_connect(cmd_submit);
+
+  std::string batch;
+  CLI::App* cmd_status = app.add_subcommand("status", "List batches, or show one");
+  cmd_status->add_option("batch", batch, "Batch id");
+  add_connect(cmd_status);
+  int64_t watch_batch = 0;
+  CLI::App* cmd_watch = app.add_subcommand("watch", "Follow a batch to its end");
+  cmd_watch->add_option("batch", watch_batch, "Batch id")->required();
+  add_connect(cmd_watch);
+  CLI::App* cmd_cancel = app.add_subcommand("cancel", "Cancel a batch");
+  cmd_cancel->add_option("batch", batch, "Batch id")->required();
+  add_connect(cmd_cancel);
+  CLI::App* cmd_retry = app.add_subcommand("retry", "Queue a batch's failed tasks again");
+  cmd_retry->add_option("batch", batch, "Batch id")->required();
+  add_connect(cmd_retry);
+  std::string format = "text";
+  CLI::App* cmd_results = app.add_subcommand("results", "One row per match of a batch");
+  cmd_results->add_option("batch", batch, "Batch id")->required();
+  cmd_results->add_option("--format", format, "text, csv, json or md");
+  add_connect(cmd_results);
+
+  kickoff::cli::RunFlags run;
+  CLI::App* cmd_run = app.add_subcommand("run", "Run a batch here: a private coordinator and local workers");
+  cmd_run->add_option("spec", run.submit.spec, "Matchup batch file")->required();
+  cmd_run->add_option("--teams", run.submit.teams, "Team registry")->required();
+  cmd_run->add_option("--server", run.submit.server, "Server profile (default: the batch's profile)");
+  cmd_run->add_option("--workers", run.workers, "Local slots (default: the number of cores)");
+  cmd_run->add_option("--data", run.data, "Data directory (database, logs)");
 
   try {
     app.parse(argc, argv);
@@ -27,6 +72,33 @@ int main(int argc, char** argv) {
 
   if (*cmd_validate) {
     return kickoff::cli::RunValidate(validate, std::cout, std::cerr);
+  }
+  if (*cmd_run) {
+    return kickoff::cli::Run(run, std::cout, std::cerr);
+  }
+  auto endpoint = kickoff::cli::ResolveEndpoint(connect);
+  if (!endpoint.ok()) {
+    std::cerr << "kickoff: " << endpoint.status().message() << "\n";
+    return 2;
+  }
+  kickoff::client::ApiClient api(*endpoint);
+  if (*cmd_submit) {
+    return kickoff::cli::Submit(api, submit, wait, std::cout, std::cerr);
+  }
+  if (*cmd_status) {
+    return kickoff::cli::Status(api, batch, std::cout, std::cerr);
+  }
+  if (*cmd_watch) {
+    return kickoff::cli::Watch(api, watch_batch, std::cout, std::cerr);
+  }
+  if (*cmd_cancel) {
+    return kickoff::cli::Cancel(api, batch, std::cout, std::cerr);
+  }
+  if (*cmd_retry) {
+    return kickoff::cli::Retry(api, batch, std::cout, std::cerr);
+  }
+  if (*cmd_results) {
+    return kickoff::cli::Results(api, batch, format, std::cout, std::cerr);
   }
   return 2;
 }

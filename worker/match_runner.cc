@@ -221,7 +221,11 @@ std::chrono::seconds MatchRunner::Deadline(const ServerOptions& o, const LimitsS
   return std::chrono::seconds(static_cast<int64_t>(cycles * step + waits) + 60);
 }
 
-MatchReport MatchRunner::Run(const MatchJob& job, const std::atomic<bool>& cancel) {
+MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<bool>& cancel) {
+  // The server and the teams run in other directories: only absolute paths.
+  MatchJob absolute_job = relative_job;
+  absolute_job.run_dir = fs::absolute(absolute_job.run_dir).lexically_normal().string();
+  const MatchJob& job = absolute_job;
   MatchReport rep;
   const int64_t started_ms = NowMs();
   const auto t0 = Clock::now();

@@ -54,7 +54,10 @@ Worker::Worker(client::Endpoint coordinator, WorkerOptions options, ProcessLaunc
       options_(std::move(options)),
       launcher_(launcher),
       ports_(ports),
-      reaper_(reaper) {}
+      reaper_(reaper) {
+  // Servers and teams run in their own directories: every path they get is absolute.
+  options_.work_dir = fs::absolute(options_.work_dir).lexically_normal().string();
+}
 
 Worker::~Worker() {
   std::lock_guard<std::mutex> lock(mu_);

@@ -74,7 +74,7 @@ const std::vector<Style>& Styles() {
       MakeStyle("cyrus2018",
                 {{-36, -18}, {-38, -6}, {-38, 6}, {-36, 18}, {-26, -6}, {-26, 6}, {-14, -18},
                  {-12, 0}, {-14, 18}, {-4, 0}},
-                PassRule::kSafestForward, 0.08, 98, 3.0, 26, 0.9, true),
+                PassRule::kSafestForward, 0.06, 100, 2.5, 27, 0.9, true),
   };
   return styles;
 }

@@ -1,0 +1,483 @@
+#include "cli/api_commands.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include <boost/asio/io_context.hpp>
+
+#include "core/batch_spec.h"
+#include "core/server_spec.h"
+#include "core/strict_json.h"
+#include "core/team_spec.h"
+#include "orchestrator/coordinator.h"
+#include "orchestrator/http_server.h"
+#include "orchestrator/token.h"
+#include "worker/worker_loop.h"
+
+namespace kickoff::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string ReadFirstLine(const std::string& path) {
+  std::ifstream in(path);
+  std::string s;
+  std::getline(in, s);
+  while (!s.empty() && (s.back() == '\r' || s.back() == ' ')) {
+    s.pop_back();
+  }
+  return s;
+}
+
+int Fail(std::ostream& err, const kickoff::Status& s) {
+  err << "kickoff: " << s.message() << "\n";
+  return s.code() == StatusCode::kInvalidArgument || s.code() == StatusCode::kNotFound ? 2 : 1;
+}
+
+std::string Clock(double seconds) {
+  int64_t s = static_cast<int64_t>(seconds + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", static_cast<long long>(s / 3600),
+                static_cast<long long>(s / 60 % 60), static_cast<long long>(s % 60));
+  return buf;
+}
+
+std::string ProgressLine(const json& b) {
+  const json& m = b["matches"];
+  const json& mt = b["tasks"]["match"];
+  std::ostringstream line;
+  line << b.value("name", "") << " #" << b.value("id", 0) << ": " << m.value("done", 0) << "/" << m.value("total", 0)
+       << " done, " << m.value("failed", 0) << " failed, " << mt.value("leased", 0) << " running";
+  if (b["matches_per_hour"].is_number()) {
+    line << ", " << std::fixed << std::setprecision(0) << b["matches_per_hour"].get<double>() << " matches/h";
+  }
+  if (b["eta_seconds"].is_number() && b.value("state", "") == "running") {
+    line << ", ETA " << Clock(b["eta_seconds"].get<double>());
+  }
+  for (const char* kind : {"extract", "train"}) {
+    const json& k = b["tasks"][kind];
+    int64_t total = 0;
+    for (const auto& [state, n] : k.items()) {
+      total += n.get<int64_t>();
+    }
+    if (total > 0) {
+      line << ", " << kind << " " << k.value("done", 0) << "/" << total;
+    }
+  }
+  return line.str();
+}
+
+std::string ScoreOf(const json& m) {
+  if (!m.contains("left_score") || m["left_score"].is_null()) {
+    return "-";
+  }
+  std::string s = std::to_string(m["left_score"].get<int64_t>()) + "-" + std::to_string(m["right_score"].get<int64_t>());
+  if (m.contains("left_penalty") && m["left_penalty"].is_number()) {
+    s += " (" + std::to_string(m["left_penalty"].get<int64_t>()) + "-" +
+         std::to_string(m["right_penalty"].get<int64_t>()) + " pen)";
+  }
+  return s;
+}
+
+std::string Duration(const json& m) {
+  if (!m.contains("duration_ms")) {
+    return "-";
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1fs", m["duration_ms"].get<double>() / 1000.0);
+  return buf;
+}
+
+std::string LogOf(const json& m) {
+  for (const auto& a : m.value("artifacts", json::array())) {
+    if (a.value("name", "") == "game.rcg.gz") {
+      return "tasks/" + std::to_string(m.value("task", 0)) + "/artifacts/game.rcg.gz";
+    }
+  }
+  return "-";
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) {
+    return s;
+  }
+  std::string q = "\"";
+  for (char c : s) {
+    q += c == '"' ? "\"\"" : std::string(1, c);
+  }
+  return q + "\"";
+}
+
+}  // namespace
+
+Result<client::Endpoint> ResolveEndpoint(const ConnectFlags& flags) {
+  std::string url = flags.url;
+  std::string token_file = flags.token_file;
+  if (url.empty() && std::getenv("KICKOFF_URL") != nullptr) {
+    url = std::getenv("KICKOFF_URL");
+  }
+  if (token_file.empty() && std::getenv("KICKOFF_TOKEN_FILE") != nullptr) {
+    token_file = std::getenv("KICKOFF_TOKEN_FILE");
+  }
+  if (url.empty()) {
+    std::string addr = ReadFirstLine("./kickoff-data/kickoffd.addr");
+    url = addr.empty() ? "127.0.0.1:7700" : addr;
+  }
+  if (token_file.empty() && fs::exists("./kickoff-data/token")) {
+    token_file = "./kickoff-data/token";
+  }
+  KICKOFF_ASSIGN_OR_RETURN(client::Endpoint e, client::Endpoint::Parse(url));
+  if (!token_file.empty()) {
+    e.token = ReadFirstLine(token_file);
+    if (e.token.empty()) {
+      return kickoff::Status::InvalidArgument(token_file + ": no token in it");
+    }
+  }
+  return e;
+}
+
+Result<json> BuildSubmitBody(const SubmitFlags& flags) {
+  KICKOFF_ASSIGN_OR_RETURN(json spec_doc, ReadStrictJsonFile(flags.spec));
+  KICKOFF_ASSIGN_OR_RETURN(BatchSpec spec, ParseBatchSpec(spec_doc, flags.spec));
+  if (flags.teams.empty()) {
+    return kickoff::Status::InvalidArgument("--teams FILE is required (a team registry, e.g. configs/teams/minisim.json)");
+  }
+  KICKOFF_ASSIGN_OR_RETURN(TeamRegistry teams, TeamRegistry::Load(flags.teams));
+  KICKOFF_RETURN_IF_ERROR(ValidateBatch(spec, flags.spec, teams));
+  std::string server_path = flags.server;
+  if (server_path.empty()) {
+    if (spec.server_profile.empty()) {
+      return kickoff::Status::InvalidArgument(flags.spec + ": names no server profile; give --server FILE");
+    }
+    fs::path near = fs::path(flags.spec).parent_path() / ".." / "servers" / (spec.server_profile + ".json");
+    server_path = fs::exists(near) ? near.string() : "configs/servers/" + spec.server_profile + ".json";
+  }
+  KICKOFF_ASSIGN_OR_RETURN(ServerSpec server, LoadServerSpec(server_path));
+  json body = {{"spec", spec_doc}, {"teams", teams.ToJson()}, {"server", server.ToJson()}};
+  if (!flags.label.empty()) {
+    body["label"] = flags.label;
+  }
+  return body;
+}
+
+int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ostream& out, std::ostream& err) {
+  auto body = BuildSubmitBody(flags);
+  if (!body.ok()) {
+    err << body.status().message() << "\n";
+    return 2;
+  }
+  auto r = api.Call("POST", "/v1/batches", *body);
+  if (!r.ok()) {
+    return Fail(err, r.status());
+  }
+  out << "submitted batch " << (*r)["id"] << " (" << (*r)["name"].get<std::string>() << ", " << (*r)["matches"]
+      << " matches)" << std::endl;
+  return wait ? Watch(api, (*r)["id"].get<int64_t>(), out, err) : 0;
+}
+
+int Status(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
+  if (batch.empty()) {
+    auto r = api.Call("GET", "/v1/batches?last=20");
+    if (!r.ok()) {
+      return Fail(err, r.status());
+    }
+    out << std::left << std::setw(6) << "id" << std::setw(34) << "name" << std::setw(20) << "label" << std::setw(12)
+        << "matches" << "state\n";
+    for (const json& b : (*r)["batches"]) {
+      std::string state = b.value("cancelled", false) ? "cancelled" : (b["finished_at"].is_null() ? "running" : "finished");
+      out << std::left << std::setw(6) << b["id"].get<int64_t>() << std::setw(34) << b["name"].get<std::string>()
+          << std::setw(20) << (b["label"].is_string() ? b["label"].get<std::string>() : "-") << std::setw(12)
+          << (std::to_string(b["matches_done"].get<int64_t>()) + "/" + std::to_string(b["matches"].get<int64_t>()))
+          << state << "\n";
+    }
+    return 0;
+  }
+  auto r = api.Call("GET", "/v1/batches/" + client::UrlEncode(batch));
+  if (!r.ok()) {
+    return Fail(err, r.status());
+  }
+  out << ProgressLine(*r) << " [" << (*r)["state"].get<std::string>() << "]\n";
+  return 0;
+}
+
+int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream& err) {
+  const bool tty = ::isatty(STDOUT_FILENO) != 0 && &out == &std::cout;
+  std::string last;
+  auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  json b;
+  while (true) {
+    auto r = api.Call("GET", "/v1/batches/" + std::to_string(batch));
+    if (!r.ok()) {
+      return Fail(err, r.status());
+    }
+    b = *r;
+    std::string line = ProgressLine(b);
+    const bool over = b.value("state", "running") != "running";
+    auto now = std::chrono::steady_clock::now();
+    if (tty) {
+      out << "\r\033[K" << line << std::flush;
+    } else if (line != last && (over || now - last_print > std::chrono::seconds(5))) {
+      out << line << "\n" << std::flush;
+      last_print = now;
+    }
+    last = line;
+    if (over) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(tty ? 250 : 1000));
+  }
+  if (tty) {
+    out << "\n";
+  }
+  auto res = api.Call("GET", "/v1/batches/" + std::to_string(batch) + "/results");
+  if (!res.ok()) {
+    return Fail(err, res.status());
+  }
+  int64_t completed = 0, total = 0;
+  for (const json& m : (*res)["matches"]) {
+    ++total;
+    completed += m.value("outcome", "") == "completed" ? 1 : 0;
+  }
+  out << "batch " << batch << " " << b["state"].get<std::string>() << ": " << completed << " of " << total
+      << " matches completed\n";
+  return completed == total ? 0 : 1;
+}
+
+int Cancel(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
+  auto r = api.Call("POST", "/v1/batches/" + client::UrlEncode(batch) + "/cancel", json::object());
+  if (!r.ok()) {
+    return Fail(err, r.status());
+  }
+  out << "batch " << batch << ": " << (*r)["cancelled_tasks"] << " tasks cancelled\n";
+  return 0;
+}
+
+int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
+  auto r = api.Call("POST", "/v1/batches/" + client::UrlEncode(batch) + "/retry", json::object());
+  if (!r.ok()) {
+    return Fail(err, r.status());
+  }
+  out << "batch " << batch << ": " << (*r)["requeued_tasks"] << " failed tasks queued again\n";
+  return 0;
+}
+
+Result<std::string> FormatResults(const json& results, const std::string& format) {
+  std::ostringstream out;
+  const json& ms = results["matches"];
+  if (format == "json") {
+    return ms.dump(2) + "\n";
+  }
+  if (format == "csv") {
+    out << "index,left,right,left_score,right_score,left_penalty,right_penalty,outcome,state,duration_s,log\n";
+    for (const json& m : ms) {
+      auto num = [&](const char* k) { return m.contains(k) && m[k].is_number() ? std::to_string(m[k].get<int64_t>()) : ""; };
+      out << m["index"].get<int64_t>() << "," << CsvField(m["left"].get<std::string>()) << ","
+          << CsvField(m["right"].get<std::string>()) << "," << num("left_score") << "," << num("right_score") << ","
+          << num("left_penalty") << "," << num("right_penalty") << "," << m.value("outcome", "") << ","
+          << m["state"].get<std::string>() << ","
+          << (m.contains("duration_ms") ? std::to_string(m["duration_ms"].get<int64_t>() / 1000.0) : "") << ","
+          << (LogOf(m) == "-" ? "" : LogOf(m)) << "\n";
+    }
+    return out.str();
+  }
+  if (format != "text" && format != "md") {
+    return kickoff::Status::InvalidArgument("--format takes text, csv, json or md, not '" + format + "'");
+  }
+  const bool md = format == "md";
+  const std::vector<std::string> head = {"#", "left", "right", "score", "outcome", "duration", "log"};
+  std::vector<std::vector<std::string>> rows;
+  for (const json& m : ms) {
+    rows.push_back({std::to_string(m["index"].get<int64_t>()), m["left"].get<std::string>(),
+                    m["right"].get<std::string>(), ScoreOf(m), m.value("outcome", m["state"].get<std::string>()),
+                    Duration(m), LogOf(m)});
+  }
+  std::vector<size_t> w(head.size());
+  for (size_t c = 0; c < head.size(); ++c) {
+    w[c] = head[c].size();
+    for (const auto& r : rows) {
+      w[c] = std::max(w[c], r[c].size());
+    }
+  }
+  auto line = [&](const std::vector<std::string>& r) {
+    for (size_t c = 0; c < r.size(); ++c) {
+      if (md) {
+        out << "| " << r[c] << " ";
+      } else {
+        out << std::left << std::setw(static_cast<int>(w[c]) + 2) << r[c];
+      }
+    }
+    out << (md ? "|\n" : "\n");
+  };
+  line(head);
+  if (md) {
+    for (size_t c = 0; c < head.size(); ++c) {
+      out << "|---";
+    }
+    out << "|\n";
+  }
+  for (const auto& r : rows) {
+    line(r);
+  }
+  return out.str();
+}
+
+int Results(client::ApiClient& api, const std::string& batch, const std::string& format, std::ostream& out,
+            std::ostream& err) {
+  auto r = api.Call("GET", "/v1/batches/" + client::UrlEncode(batch) + "/results");
+  if (!r.ok()) {
+    return Fail(err, r.status());
+  }
+  auto text = FormatResults(*r, format);
+  if (!text.ok()) {
+    err << text.status().message() << "\n";
+    return 2;
+  }
+  out << *text;
+  return 0;
+}
+
+std::string SummaryTable(const json& results) {
+  struct Row {
+    int64_t n = 0, gf = 0, ga = 0, w = 0, d = 0, l = 0;
+  };
+  // The first team of a pairing (in order of appearance) is the one whose view is shown.
+  std::vector<std::pair<std::string, std::string>> order;
+  std::map<std::pair<std::string, std::string>, Row> rows;
+  int64_t left_out = 0;
+  for (const json& m : results["matches"]) {
+    std::string a = m["left"].get<std::string>(), b = m["right"].get<std::string>();
+    auto key = std::make_pair(a, b);
+    bool flipped = false;
+    if (rows.count(key) == 0 && rows.count({b, a}) != 0) {
+      key = {b, a};
+      flipped = true;
+    } else if (rows.count(key) == 0) {
+      order.push_back(key);
+      rows[key];
+    }
+    if (m.value("outcome", "") != "completed") {
+      ++left_out;
+      continue;
+    }
+    int64_t gf = m["left_score"].get<int64_t>(), ga = m["right_score"].get<int64_t>();
+    if (flipped) {
+      std::swap(gf, ga);
+    }
+    Row& r = rows[key];
+    ++r.n;
+    r.gf += gf;
+    r.ga += ga;
+    (gf > ga ? r.w : (gf == ga ? r.d : r.l))++;
+  }
+  std::ostringstream out;
+  out << std::left << std::setw(30) << "team" << std::setw(16) << "opponent" << std::setw(9) << "matches"
+      << std::setw(16) << "for - against" << "W-D-L\n";
+  for (const auto& key : order) {
+    const Row& r = rows[key];
+    char score[48] = "-";
+    if (r.n > 0) {
+      std::snprintf(score, sizeof score, "%.2f - %.2f", static_cast<double>(r.gf) / r.n, static_cast<double>(r.ga) / r.n);
+    }
+    out << std::left << std::setw(30) << key.first << std::setw(16) << key.second << std::setw(9) << r.n
+        << std::setw(16) << score << r.w << "-" << r.d << "-" << r.l << "\n";
+  }
+  if (left_out > 0) {
+    out << left_out << " matches did not complete and are left out\n";
+  }
+  return out.str();
+}
+
+int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
+  auto body = BuildSubmitBody(flags.submit);
+  if (!body.ok()) {
+    err << body.status().message() << "\n";
+    return 2;
+  }
+  // The reaper forks: before any thread of this process exists.
+  worker::GroupReaper reaper;
+  if (auto s = reaper.Start(); !s.ok()) {
+    return Fail(err, s);
+  }
+  std::error_code ec;
+  fs::create_directories(flags.data, ec);
+  auto token = orchestrator::ReadOrCreateToken(flags.data + "/token");
+  if (!token.ok()) {
+    return Fail(err, token.status());
+  }
+  orchestrator::CoordinatorOptions copts;
+  copts.lease_ms = 30'000;
+  auto coordinator = orchestrator::Coordinator::Open(flags.data, copts);
+  if (!coordinator.ok()) {
+    return Fail(err, coordinator.status());
+  }
+  boost::asio::io_context io;
+  orchestrator::HttpServer server(io, **coordinator, *token, NowMs);
+  if (auto s = server.Listen("127.0.0.1", 0); !s.ok()) {
+    return Fail(err, s);
+  }
+  server.Start();
+  auto guard = boost::asio::make_work_guard(io);
+  std::thread io_thread([&] { io.run(); });
+  {
+    std::ofstream addr(flags.data + "/kickoffd.addr");
+    addr << "127.0.0.1:" << server.port() << "\n";
+  }
+  client::Endpoint ep;
+  ep.host = "127.0.0.1";
+  ep.port = server.port();
+  ep.token = *token;
+
+  worker::PosixLauncher launcher(worker::SelfDirectory());
+  worker::PortAllocator ports(30000, 40000, worker::PortAllocator::DefaultLockDir());
+  worker::WorkerOptions wopts;
+  wopts.name = "local-" + std::to_string(::getpid());
+  wopts.slots = flags.workers > 0 ? flags.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  wopts.work_dir = flags.data + "/work";
+  worker::Worker worker(ep, wopts, launcher, ports, &reaper);
+  std::thread worker_thread([&] { worker.Run(); });
+
+  int rc = 1;
+  {
+    client::ApiClient api(ep);
+    auto r = api.Call("POST", "/v1/batches", *body);
+    if (!r.ok()) {
+      rc = Fail(err, r.status());
+    } else {
+      const int64_t id = (*r)["id"].get<int64_t>();
+      out << "batch " << id << " (" << (*r)["name"].get<std::string>() << "): " << (*r)["matches"]
+          << " matches on " << wopts.slots << " local slots; data in " << flags.data << std::endl;
+      rc = Watch(api, id, out, err);
+      auto res = api.Call("GET", "/v1/batches/" + std::to_string(id) + "/results");
+      if (res.ok()) {
+        out << "\n" << SummaryTable(*res);
+      }
+    }
+  }
+  worker.Stop();
+  worker.Stop();
+  worker_thread.join();
+  server.Stop();
+  guard.reset();
+  io.stop();
+  io_thread.join();
+  fs::remove(flags.data + "/kickoffd.addr", ec);
+  return rc;
+}
+
+}  // namespace kickoff::cli

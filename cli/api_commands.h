@@ -1,0 +1,62 @@
+// The CLI's coordinator commands: submit, status, watch, cancel, retry,
+// results, and the embedded `kickoff run`. Each returns the process exit
+// code: 0 ok, 1 the work failed (a match did not complete, the coordinator
+// said no), 2 bad input.
+#ifndef KICKOFF_CLI_API_COMMANDS_H_
+#define KICKOFF_CLI_API_COMMANDS_H_
+
+#include <ostream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "client/api_client.h"
+#include "core/status.h"
+
+namespace kickoff::cli {
+
+struct ConnectFlags {
+  std::string url;         // --coordinator
+  std::string token_file;  // --token-file
+};
+
+// Flags, then KICKOFF_URL / KICKOFF_TOKEN_FILE, then the local default
+// (./kickoff-data/kickoffd.addr and ./kickoff-data/token, else 127.0.0.1:7700).
+Result<client::Endpoint> ResolveEndpoint(const ConnectFlags& flags);
+
+struct SubmitFlags {
+  std::string spec;
+  std::string teams;
+  std::string server;  // "" = the batch's server.profile next to it
+  std::string label;
+};
+
+// Loads and checks the three files; the body of POST /v1/batches.
+Result<nlohmann::json> BuildSubmitBody(const SubmitFlags& flags);
+
+int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ostream& out, std::ostream& err);
+int Status(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err);
+// Polls until the batch ends; a live line on a terminal, plain lines otherwise.
+// 0 when every match completed.
+int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream& err);
+int Cancel(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err);
+int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err);
+int Results(client::ApiClient& api, const std::string& batch, const std::string& format, std::ostream& out,
+            std::ostream& err);
+
+struct RunFlags {
+  SubmitFlags submit;
+  int workers = 0;  // 0: the number of cores
+  std::string data = "./kickoff-data";
+};
+int Run(const RunFlags& flags, std::ostream& out, std::ostream& err);
+
+// Per pairing, each team's view folded over both sides: matches, mean score
+// for-against, wins/draws/losses (completed matches only). Text.
+std::string SummaryTable(const nlohmann::json& results);
+// One row per match in text, csv, md or json.
+Result<std::string> FormatResults(const nlohmann::json& results, const std::string& format);
+
+}  // namespace kickoff::cli
+
+#endif  // KICKOFF_CLI_API_COMMANDS_H_
