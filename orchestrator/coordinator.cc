@@ -233,6 +233,13 @@ Result<json> Coordinator::Results(int64_t batch_id) {
       row["right_penalty"] = r.right_penalty ? json(*r.right_penalty) : json(nullptr);
       row["validity"] = json::parse(r.validity, nullptr, false);
       row["timings"] = json::parse(r.timings, nullptr, false);
+      json provenance = json::parse(r.provenance, nullptr, false);
+      if (provenance.is_object() && provenance.contains("port")) {
+        row["port"] = provenance["port"];
+      }
+      if (provenance.is_object() && provenance.contains("detail")) {
+        row["detail"] = provenance["detail"];
+      }
     }
     KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(t.id));
     json names = json::array();

@@ -267,6 +267,10 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
       } else if (size && sha.size() == 64 && !attempt.empty()) {
         path = coordinator_.BeginUpload(*task, attempt, seg[4], *size);
       }
+      if (path.ok() && header.content_length() && *header.content_length() > static_cast<uint64_t>(*size)) {
+        path = Status::ResourceExhausted("the body (" + std::to_string(*header.content_length()) +
+                                         " bytes) is larger than the declared size");
+      }
       if (!path.ok()) {
         res = FromStatus(path.status(), version, false);
       } else {
@@ -319,6 +323,10 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
     }
 
     std::string body_text;
+    if (!res && header.content_length() && *header.content_length() > limits_.max_json_body) {
+      res = ErrorResponse(413, "the body is larger than " + std::to_string(limits_.max_json_body) + " bytes",
+                          version, false);
+    }
     if (!res) {
       // Everything else has (at most) a small JSON body.
       http::request_parser<http::string_body> sp(std::move(header));

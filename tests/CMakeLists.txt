@@ -38,12 +38,14 @@ gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 # Tests that run the real programs (minisim, minisim-team, later kickoffd and
 # workers) as processes on loopback.
 add_executable(kickoff_integration_tests
+  integration/kickoffd_test.cc
   integration/match_runner_test.cc
   integration/minisim_faults_test.cc
   integration/minisim_test.cc
+  integration/worker_e2e_test.cc
 )
-target_link_libraries(kickoff_integration_tests PRIVATE kickoff_worker kickoff_analysis kickoff_core kickoff_test_support
+target_link_libraries(kickoff_integration_tests PRIVATE kickoff_cli kickoff_client kickoff_worker kickoff_analysis kickoff_core kickoff_test_support
   GTest::gtest_main ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_integration_tests)
-add_dependencies(kickoff_integration_tests minisim minisim-team)
+add_dependencies(kickoff_integration_tests minisim minisim-team kickoffd kickoff-worker kickoff)
 gtest_discover_tests(kickoff_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

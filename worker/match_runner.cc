@@ -73,18 +73,6 @@ int64_t FileSize(const std::string& path) {
   return ec ? -1 : static_cast<int64_t>(n);
 }
 
-// True when a process holds UDP `port` (our bind fails).
-bool PortBound(int port) {
-  int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_ANY);
-  a.sin_port = htons(static_cast<uint16_t>(port));
-  bool bound = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0;
-  ::close(fd);
-  return bound;
-}
-
 // The game (or text) log of a finished or killed server: the renamed file
 // when there is one, else incomplete.*.
 std::string FindLog(const std::string& dir, const std::string& ext) {
@@ -331,7 +319,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
         finish_processes();
         return rep;
       }
-      if (PortBound(block->olcoach())) {
+      if (GroupHoldsUdpPorts(server->pid(), {block->server(), block->coach(), block->olcoach()})) {
         listening = true;
         break;
       }

@@ -12,6 +12,8 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <thread>
 
 extern char** environ;
@@ -69,6 +71,8 @@ class PosixProcess : public Process {
 };
 
 }  // namespace
+
+
 
 std::string ProcessExit::ToString() const {
   if (exited) {
@@ -222,9 +226,63 @@ Result<std::unique_ptr<Process>> PosixLauncher::Launch(const ProcessSpec& spec) 
   return std::unique_ptr<Process>(new PosixProcess(pid));
 }
 
-bool ProcessGroupHasMembers(pid_t pgid) {
+bool GroupHoldsUdpPorts(pid_t pgid, const std::vector<int>& ports) {
+  // port -> socket inodes bound to it (IPv4 and IPv6 tables).
+  std::map<int, std::vector<std::string>> inodes;
+  for (const char* table : {"/proc/net/udp", "/proc/net/udp6"}) {
+    std::FILE* f = std::fopen(table, "r");
+    if (f == nullptr) {
+      continue;
+    }
+    char line[512];
+    bool header = true;
+    while (std::fgets(line, sizeof line, f) != nullptr) {
+      if (header) {
+        header = false;
+        continue;
+      }
+      char local[128];
+      unsigned long inode = 0;
+      // sl local rem st tx:rx tr:tm retrnsmt uid timeout inode
+      if (std::sscanf(line, " %*s %127s %*s %*s %*s %*s %*s %*s %*s %lu", local, &inode) != 2) {
+        continue;
+      }
+      const char* colon = std::strrchr(local, ':');
+      if (colon == nullptr) {
+        continue;
+      }
+      int port = static_cast<int>(std::strtol(colon + 1, nullptr, 16));
+      inodes[port].push_back("socket:[" + std::to_string(inode) + "]");
+    }
+    std::fclose(f);
+  }
+  std::set<std::string> mine;
+  for (pid_t pid : GroupMembers(pgid)) {
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec)) {
+      std::error_code lec;
+      auto target = std::filesystem::read_symlink(e.path(), lec);
+      if (!lec) {
+        mine.insert(target.string());
+      }
+    }
+  }
+  for (int port : ports) {
+    bool held = false;
+    for (const auto& inode : inodes[port]) {
+      held |= mine.count(inode) != 0;
+    }
+    if (!held) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::vector<pid_t> GroupMembers(pid_t pgid) {
+  std::vector<pid_t> members;
   if (::kill(-pgid, 0) != 0) {
-    return false;
+    return members;
   }
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
@@ -248,11 +306,13 @@ bool ProcessGroupHasMembers(pid_t pgid) {
     int ppid = 0, pgrp = 0;
     if (close != nullptr && std::sscanf(close + 1, " %c %d %d", &state, &ppid, &pgrp) == 3 &&
         pgrp == pgid && state != 'Z' && state != 'X') {
-      return true;
+      members.push_back(static_cast<pid_t>(std::stol(name)));
     }
   }
-  return false;
+  return members;
 }
+
+bool ProcessGroupHasMembers(pid_t pgid) { return !GroupMembers(pgid).empty(); }
 
 void TerminateGroups(const std::vector<Process*>& processes, std::chrono::milliseconds grace) {
   auto any_alive = [&] {

@@ -77,6 +77,15 @@ Result<std::string> ResolveProgram(const std::string& argv0, const std::string& 
 // The directory of the running executable.
 std::string SelfDirectory();
 
+// True when the processes of group pgid hold UDP sockets bound to every one
+// of ports (from /proc/net/udp and /proc/PID/fd): the server listens, and it
+// is this server (or a child of its wrapper), not another program that took a
+// port of the block.
+bool GroupHoldsUdpPorts(pid_t pgid, const std::vector<int>& ports);
+
+// The live (non-zombie) processes of group pgid.
+std::vector<pid_t> GroupMembers(pid_t pgid);
+
 // True while any live (non-zombie) process belongs to group pgid.
 bool ProcessGroupHasMembers(pid_t pgid);
 

@@ -1,0 +1,270 @@
+// kickoffd over real HTTP on loopback with a real SQLite file, driven by the
+// project's API client as a minimal worker would.
+#include <signal.h>
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "cli/api_commands.h"
+#include "client/api_client.h"
+#include "core/sha256.h"
+#include "tests/support/subprocess.h"
+#include "tests/support/temp_dir.h"
+
+namespace kickoff::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+class Daemon {
+ public:
+  explicit Daemon(const std::string& data, int lease_seconds = 2) : data_(data) {
+    std::filesystem::remove(data + "/kickoffd.addr");
+    proc_ = std::make_unique<Subprocess>(
+        std::vector<std::string>{BinaryPath("kickoffd"), "--data", data, "--listen", "127.0.0.1:0",
+                                 "--lease-seconds", std::to_string(lease_seconds)},
+        "", data + ".out", data + ".err");
+    WaitFor([&] { return std::filesystem::exists(data + "/kickoffd.addr") || !proc_->Running(); }, 10s);
+  }
+  client::Endpoint Endpoint(bool with_token = true) const {
+    std::string addr;
+    std::ifstream(data_ + "/kickoffd.addr") >> addr;
+    client::Endpoint e = *client::Endpoint::Parse(addr);
+    if (with_token) {
+      std::ifstream(data_ + "/token") >> e.token;
+    }
+    return e;
+  }
+  Subprocess& proc() { return *proc_; }
+
+ private:
+  std::string data_;
+  std::unique_ptr<Subprocess> proc_;
+};
+
+json DemoBody(int rounds = 3) {
+  cli::SubmitFlags f{SourcePath("configs/matchups/demo.json"), SourcePath("configs/teams/minisim.json"),
+                     SourcePath("configs/servers/minisim.json"), "test"};
+  json body = *cli::BuildSubmitBody(f);
+  for (auto& m : body["spec"]["matchups"]) {
+    m["rounds"] = rounds;
+  }
+  return body;
+}
+
+class KickoffdTest : public ::testing::Test {
+ protected:
+  KickoffdTest() : daemon_(dir_.File("data")), api_(daemon_.Endpoint()) {}
+  TempDir dir_;
+  Daemon daemon_;
+  client::ApiClient api_;
+};
+
+TEST_F(KickoffdTest, SubmitListShowCancelRetry) {
+  auto r = api_.Call("POST", "/v1/batches", DemoBody());
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ((*r)["matches"], 36);
+  const int64_t id = (*r)["id"];
+  auto list = api_.Call("GET", "/v1/batches?label=test");
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ((*list)["batches"].size(), 1u);
+  EXPECT_EQ((*list)["batches"][0]["matches"], 36);
+  EXPECT_TRUE(api_.Call("GET", "/v1/batches?label=other")->at("batches").empty());
+  auto show = api_.Call("GET", "/v1/batches/" + std::to_string(id));
+  ASSERT_TRUE(show.ok());
+  EXPECT_EQ((*show)["state"], "running");
+  EXPECT_EQ((*show)["tasks"]["match"]["queued"], 36);
+  // The registry and profile it was validated against are stored with it.
+  EXPECT_EQ((*show)["spec"]["name"], "demo");
+  auto cancel = api_.Call("POST", "/v1/batches/" + std::to_string(id) + "/cancel", json::object());
+  ASSERT_TRUE(cancel.ok());
+  EXPECT_EQ((*cancel)["cancelled_tasks"], 36);
+  EXPECT_EQ(api_.Call("GET", "/v1/batches/" + std::to_string(id))->at("state"), "cancelled");
+  auto retry = api_.Call("POST", "/v1/batches/" + std::to_string(id) + "/retry", json::object());
+  EXPECT_EQ(retry.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(api_.Call("GET", "/v1/batches/999").status().code(), StatusCode::kNotFound);
+}
+
+TEST_F(KickoffdTest, LeaseHeartbeatUploadCompleteAndStaleAttempts) {
+  auto r = api_.Call("POST", "/v1/batches", DemoBody(1));
+  ASSERT_TRUE(r.ok());
+  const int64_t batch = (*r)["id"];
+  auto lease = api_.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
+  ASSERT_TRUE(lease.ok());
+  ASSERT_EQ((*lease)["tasks"].size(), 1u);
+  const json task = (*lease)["tasks"][0];
+  const std::string tid = std::to_string(task["id"].get<int64_t>());
+  const std::string attempt = task["attempt_id"];
+  EXPECT_EQ(task["payload"]["server"]["name"], "minisim");
+  EXPECT_TRUE(api_.Call("POST", "/v1/tasks/" + tid + "/heartbeat", json{{"attempt_id", attempt}}).ok());
+
+  // Upload: a wrong digest is refused and nothing is kept; the right one is stored.
+  std::string content(100000, 'x');
+  std::string file = dir_.Write("game.rcg.gz", content);
+  std::string sha = Sha256Hex(content);
+  std::string base = "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + client::UrlEncode(attempt) +
+                     "&size=" + std::to_string(content.size());
+  auto bad = api_.Upload(base + "&sha256=" + std::string(64, '0'), file);
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(bad.status().message(), HasSubstr("upload does not match"));
+  auto too_big = api_.Upload("/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + client::UrlEncode(attempt) +
+                                 "&size=10&sha256=" + sha,
+                             file);
+  EXPECT_EQ(too_big.status().code(), StatusCode::kResourceExhausted);
+  auto escape = api_.Upload("/v1/tasks/" + tid + "/artifacts/..?attempt_id=" + client::UrlEncode(attempt) +
+                                "&size=" + std::to_string(content.size()) + "&sha256=" + sha,
+                            file);
+  EXPECT_EQ(escape.status().code(), StatusCode::kInvalidArgument);
+  ASSERT_TRUE(api_.Upload(base + "&sha256=" + sha, file).ok());
+
+  json done = {{"attempt_id", attempt},
+               {"success", true},
+               {"result", {{"outcome", "completed"}, {"left_score", 2}, {"right_score", 1}}},
+               {"artifacts", {"game.rcg.gz"}}};
+  // A stale attempt id: 409, nothing changes.
+  json stale = done;
+  stale["attempt_id"] = "1-9-deadbeef";
+  auto refused = api_.Call("POST", "/v1/tasks/" + tid + "/complete", stale);
+  EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+  auto results = api_.Call("GET", "/v1/batches/" + std::to_string(batch) + "/results");
+  EXPECT_FALSE(results->at("matches")[0].contains("outcome"));
+
+  auto ok = api_.Call("POST", "/v1/tasks/" + tid + "/complete", done);
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_EQ((*ok)["state"], "done");
+  // Duplicate completion: refused.
+  EXPECT_EQ(api_.Call("POST", "/v1/tasks/" + tid + "/complete", done).status().code(),
+            StatusCode::kFailedPrecondition);
+  results = api_.Call("GET", "/v1/batches/" + std::to_string(batch) + "/results");
+  const json& row = results->at("matches")[0];
+  EXPECT_EQ(row["outcome"], "completed");
+  EXPECT_EQ(row["left_score"], 2);
+  ASSERT_EQ(row["artifacts"].size(), 1u);
+  EXPECT_EQ(row["artifacts"][0]["sha256"], sha);
+  std::string back = dir_.File("back.gz");
+  ASSERT_TRUE(api_.Download("/v1/tasks/" + tid + "/artifacts/game.rcg.gz", back).ok());
+  EXPECT_EQ(ReadFile(back), content);
+
+  auto metrics = api_.Raw("GET", "/metrics");
+  ASSERT_TRUE(metrics.ok());
+  EXPECT_THAT(metrics->body, HasSubstr("kickoff_tasks{kind=\"match\",state=\"done\"} 1"));
+  EXPECT_THAT(metrics->body, HasSubstr("kickoff_match_results{outcome=\"completed\"} 1"));
+}
+
+TEST_F(KickoffdTest, UnrenewedLeaseExpiresAndIsLeasedAgain) {
+  ASSERT_TRUE(api_.Call("POST", "/v1/batches", DemoBody(1)).ok());
+  auto first = api_.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
+  ASSERT_TRUE(first.ok());
+  const json t1 = (*first)["tasks"][0];
+  std::this_thread::sleep_for(3500ms);  // a 2 s lease, reaped every second
+  auto second = api_.Call("POST", "/v1/lease", json{{"worker", "w2"}, {"kinds", {"match"}}, {"slots", 1}});
+  ASSERT_TRUE(second.ok());
+  const json t2 = (*second)["tasks"][0];
+  EXPECT_EQ(t2["id"], t1["id"]);
+  EXPECT_EQ(t2["attempt"], 2);
+  EXPECT_EQ(api_.Call("POST", "/v1/tasks/" + std::to_string(t1["id"].get<int64_t>()) + "/heartbeat",
+                      json{{"attempt_id", t1["attempt_id"]}})
+                .status()
+                .code(),
+            StatusCode::kFailedPrecondition);
+}
+
+TEST_F(KickoffdTest, RestartKeepsEveryState) {
+  auto r = api_.Call("POST", "/v1/batches", DemoBody(1));
+  ASSERT_TRUE(r.ok());
+  const std::string batch = std::to_string((*r)["id"].get<int64_t>());
+  auto lease = api_.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 2}});
+  ASSERT_EQ((*lease)["tasks"].size(), 2u);
+  const json a = (*lease)["tasks"][0];
+  ASSERT_TRUE(api_.Call("POST", "/v1/tasks/" + std::to_string(a["id"].get<int64_t>()) + "/complete",
+                        json{{"attempt_id", a["attempt_id"]}, {"success", true},
+                             {"result", {{"outcome", "completed"}, {"left_score", 0}, {"right_score", 0}}}})
+                  .ok());
+  daemon_.proc().Signal(SIGTERM);
+  auto st = daemon_.proc().Wait(10s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_TRUE(st->exited);
+  EXPECT_EQ(st->code, 0);
+
+  Daemon again(dir_.File("data"), 60);
+  client::ApiClient api(again.Endpoint());
+  auto show = api.Call("GET", "/v1/batches/" + batch);
+  ASSERT_TRUE(show.ok()) << show.status().ToString();
+  EXPECT_EQ((*show)["tasks"]["match"]["done"], 1);
+  EXPECT_EQ((*show)["tasks"]["match"]["leased"], 1);
+  EXPECT_EQ((*show)["tasks"]["match"]["queued"], 10);
+  // The surviving lease can still complete with its attempt id.
+  const json b = (*lease)["tasks"][1];
+  EXPECT_TRUE(api.Call("POST", "/v1/tasks/" + std::to_string(b["id"].get<int64_t>()) + "/complete",
+                       json{{"attempt_id", b["attempt_id"]}, {"success", false}, {"error", "timeout: test"}})
+                  .ok());
+}
+
+TEST_F(KickoffdTest, TokensAreRequiredEverywhereButHealth) {
+  client::ApiClient anonymous(daemon_.Endpoint(false));
+  auto health = anonymous.Raw("GET", "/v1/health", "", false);
+  ASSERT_TRUE(health.ok());
+  EXPECT_EQ(health->status, 200);
+  EXPECT_EQ(anonymous.Raw("GET", "/v1/batches", "", false)->status, 401);
+  EXPECT_EQ(anonymous.Raw("GET", "/metrics", "", false)->status, 401);
+  client::Endpoint wrong = daemon_.Endpoint();
+  wrong.token = "not-the-token";
+  client::ApiClient bad(wrong);
+  auto r = bad.Raw("GET", "/v1/batches");
+  EXPECT_EQ(r->status, 401);
+  EXPECT_THAT(r->body, HasSubstr("\"error\":\"unauthorized\""));
+  // The token file is private.
+  auto perms = std::filesystem::status(dir_.File("data/token")).permissions();
+  EXPECT_EQ(perms & (std::filesystem::perms::group_all | std::filesystem::perms::others_all),
+            std::filesystem::perms::none);
+}
+
+TEST_F(KickoffdTest, BadInputGetsItsFourHundredAndTheDaemonKeepsServing) {
+  auto raw = api_.Raw("POST", "/v1/batches", "{\"spec\": ");
+  EXPECT_EQ(raw->status, 400);
+  EXPECT_THAT(raw->body, HasSubstr("parse error at line 1"));
+
+  json wrong_type = DemoBody();
+  wrong_type["spec"]["matchups"][2]["rounds"] = "three";
+  raw = api_.Raw("POST", "/v1/batches", wrong_type.dump());
+  EXPECT_EQ(raw->status, 400);
+  EXPECT_THAT(raw->body, HasSubstr("/spec/matchups/2/rounds: must be a positive integer"));
+
+  json unknown = DemoBody();
+  unknown["spec"]["matchups"][0]["left"] = "Nobody2020";
+  raw = api_.Raw("POST", "/v1/batches", unknown.dump());
+  EXPECT_EQ(raw->status, 400);
+  EXPECT_THAT(raw->body, HasSubstr("/spec/matchups/0/left: unknown team \\\"Nobody2020\\\""));
+
+  raw = api_.Raw("POST", "/v1/batches", std::string(2 << 20, ' '));
+  ASSERT_TRUE(raw.ok());
+  EXPECT_EQ(raw->status, 413);
+
+  raw = api_.Raw("POST", "/v1/lease", R"({"worker": "w", "kinds": ["match"], "slots": "2"})");
+  EXPECT_EQ(raw->status, 400);
+  EXPECT_THAT(raw->body, HasSubstr("/slots: must be an integer"));
+
+  EXPECT_EQ(api_.Raw("GET", "/v1/nothing")->status, 404);
+  EXPECT_TRUE(api_.Call("GET", "/v1/health").ok());
+  EXPECT_TRUE(api_.Call("GET", "/v1/batches").ok());
+  EXPECT_TRUE(daemon_.proc().Running());
+}
+
+TEST(KickoffdStartTest, RefusesNonLoopbackWithoutToken) {
+  TempDir dir;
+  Subprocess p({BinaryPath("kickoffd"), "--data", dir.File("d"), "--listen", "0.0.0.0:0"}, "", dir.File("o"),
+               dir.File("e"));
+  auto st = p.Wait(10s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 2);
+  EXPECT_THAT(ReadFile(dir.File("e")), HasSubstr("without --token-file"));
+}
+
+}  // namespace
+}  // namespace kickoff::testing

@@ -1,0 +1,160 @@
+// kickoffd and kickoff-worker processes together on loopback: a batch from
+// submission to the last result, and a worker SIGKILLed in the middle of a match.
+#include <signal.h>
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <unistd.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "cli/api_commands.h"
+#include "client/api_client.h"
+#include "tests/support/subprocess.h"
+#include "tests/support/temp_dir.h"
+
+namespace kickoff::testing {
+namespace {
+
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+class Cluster {
+ public:
+  explicit Cluster(int lease_seconds) {
+    // Port blocks of its own (40000-59999), apart from other tests' servers.
+    static int next = 0;
+    port_first_ = 40000 + static_cast<int>((getpid() * 7 + next++) % 50) * 400;
+    daemon_ = std::make_unique<Subprocess>(
+        std::vector<std::string>{BinaryPath("kickoffd"), "--data", dir_.File("data"), "--listen", "127.0.0.1:0",
+                                 "--lease-seconds", std::to_string(lease_seconds)},
+        "", dir_.File("kickoffd.out"), dir_.File("kickoffd.err"));
+    WaitFor([&] { return std::filesystem::exists(dir_.File("data/kickoffd.addr")); }, 10s);
+    std::string addr;
+    std::ifstream(dir_.File("data/kickoffd.addr")) >> addr;
+    url_ = "http://" + addr;
+    endpoint_ = *client::Endpoint::Parse(addr);
+    std::ifstream(dir_.File("data/token")) >> endpoint_.token;
+  }
+
+  Subprocess& StartWorker(const std::string& name, int slots) {
+    workers_.push_back(std::make_unique<Subprocess>(
+        std::vector<std::string>{BinaryPath("kickoff-worker"), "--coordinator", url_, "--token-file",
+                                 dir_.File("data/token"), "--slots", std::to_string(slots), "--work-dir",
+                                 dir_.File("work"), "--name", name, "--ports", std::to_string(port_first_),
+                                 "--ports-end", std::to_string(port_first_ + 400)},
+        "", dir_.File(name + ".out"), dir_.File(name + ".err"),
+        std::map<std::string, std::string>{{"TMPDIR", dir_.path()}}));
+    return *workers_.back();
+  }
+
+  int64_t Submit(int rounds, int half_time) {
+    cli::SubmitFlags f{SourcePath("configs/matchups/demo.json"), SourcePath("configs/teams/minisim.json"),
+                       SourcePath("configs/servers/minisim.json"), ""};
+    json body = *cli::BuildSubmitBody(f);
+    json mus = json::array();
+    for (int i = 0; i < 2; ++i) {
+      json m = body["spec"]["matchups"][i];
+      m["rounds"] = rounds;
+      mus.push_back(m);
+    }
+    body["spec"]["matchups"] = mus;
+    body["spec"]["server"]["options"] = {{"server::half_time", half_time}};
+    client::ApiClient api(endpoint_);
+    auto r = api.Call("POST", "/v1/batches", body);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return r.ok() ? (*r)["id"].get<int64_t>() : 0;
+  }
+
+  json Show(int64_t batch) {
+    client::ApiClient api(endpoint_);
+    auto r = api.Call("GET", "/v1/batches/" + std::to_string(batch));
+    return r.ok() ? *r : json();
+  }
+  json Results(int64_t batch) {
+    client::ApiClient api(endpoint_);
+    auto r = api.Call("GET", "/v1/batches/" + std::to_string(batch) + "/results");
+    return r.ok() ? *r : json();
+  }
+  bool WaitFinished(int64_t batch, std::chrono::seconds t) {
+    return WaitFor([&] { return Show(batch).value("state", "") == "finished"; }, t);
+  }
+  // Processes that run with RCSS_CONF_DIR inside dir: those of matches run from there.
+  int MatchProcessesUnder(const std::string& dir) const {
+    int n = 0;
+    for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+      std::ifstream env(e.path() / "environ", std::ios::binary);
+      std::string s((std::istreambuf_iterator<char>(env)), std::istreambuf_iterator<char>());
+      n += s.find("RCSS_CONF_DIR=" + dir) != std::string::npos ? 1 : 0;
+    }
+    return n;
+  }
+  const TempDir& dir() const { return dir_; }
+
+ private:
+  TempDir dir_;
+  int port_first_ = 40000;
+  std::string url_;
+  client::Endpoint endpoint_;
+  std::unique_ptr<Subprocess> daemon_;
+  std::vector<std::unique_ptr<Subprocess>> workers_;
+};
+
+TEST(WorkerE2eTest, TwentyMatchesOnTwoWorkersOfTwoSlots) {
+  Cluster c(10);
+  const int64_t batch = c.Submit(5, 5);  // 2 pairings x 5 rounds x 2 sides, 100-cycle matches
+  c.StartWorker("w1", 2);
+  c.StartWorker("w2", 2);
+  ASSERT_TRUE(c.WaitFinished(batch, 180s)) << c.Show(batch).dump();
+  json results = c.Results(batch);
+  ASSERT_EQ(results["matches"].size(), 20u);
+  struct Span {
+    int port;
+    int64_t start, end;
+  };
+  std::vector<Span> spans;
+  for (const json& m : results["matches"]) {
+    EXPECT_EQ(m["outcome"], "completed") << m.dump();
+    EXPECT_EQ(m["attempts"], 1) << m.dump();
+    ASSERT_TRUE(m.contains("port"));
+    spans.push_back({m["port"].get<int>(), m["timings"]["started_at_ms"].get<int64_t>(),
+                     m["timings"]["ended_at_ms"].get<int64_t>()});
+  }
+  // No two matches that overlapped in time shared a port.
+  for (size_t i = 0; i < spans.size(); ++i) {
+    for (size_t j = i + 1; j < spans.size(); ++j) {
+      bool overlap = spans[i].start < spans[j].end && spans[j].start < spans[i].end;
+      EXPECT_FALSE(overlap && spans[i].port == spans[j].port) << "port " << spans[i].port;
+    }
+  }
+  EXPECT_EQ(c.MatchProcessesUnder(c.dir().File("work")), 0);
+}
+
+TEST(WorkerE2eTest, SigkilledWorkerTakesItsMatchWithItAndAnotherFinishesIt) {
+  Cluster c(3);
+  const int64_t batch = c.Submit(1, 300);  // 4 full-length matches
+  Subprocess& victim = c.StartWorker("victim", 1);
+  ASSERT_TRUE(WaitFor([&] { return c.MatchProcessesUnder(c.dir().File("work/victim")) >= 3; }, 20s));
+  std::this_thread::sleep_for(500ms);  // in the middle of the match
+  victim.Signal(SIGKILL);
+  ASSERT_TRUE(victim.Wait(5s).has_value());
+  EXPECT_TRUE(WaitFor([&] { return c.MatchProcessesUnder(c.dir().File("work/victim")) == 0; }, 5s))
+      << "a process of the killed worker's match survived";
+  c.StartWorker("rescuer", 2);
+  ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
+  json results = c.Results(batch);
+  ASSERT_EQ(results["matches"].size(), 4u);
+  int retried = 0;
+  for (const json& m : results["matches"]) {
+    EXPECT_EQ(m["outcome"], "completed") << m.dump();
+    retried += m["attempts"].get<int>() == 2 ? 1 : 0;
+  }
+  EXPECT_EQ(retried, 1);  // exactly the match that was running, once more
+  EXPECT_EQ(c.MatchProcessesUnder(c.dir().File("work")), 0);
+}
+
+}  // namespace
+}  // namespace kickoff::testing
