@@ -220,6 +220,7 @@ Result<json> Coordinator::Results(int64_t batch_id) {
                 {"seed", m.value("seed", 0)}};
     if (t.started_at && t.finished_at) {
       row["duration_ms"] = *t.finished_at - *t.started_at;
+      row["finished_at_ms"] = *t.finished_at;
     }
     if (t.last_error) {
       row["error"] = *t.last_error;

@@ -241,6 +241,7 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
     const auto method = req.method();
     const bool has_body = req.has_content_length() || req.chunked();
     std::optional<StringResponse> res;
+    bool body_read = false;  // whether the request's body has been consumed
 
     auto segment_is = [&](size_t i, const char* s) { return seg.size() > i && seg[i] == s; };
     const bool health = seg.size() == 2 && segment_is(0, "v1") && segment_is(1, "health");
@@ -283,6 +284,7 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
         } else {
           stream.expires_after(std::chrono::minutes(30));
           auto [bec, bn] = co_await http::async_read(stream, buffer, fp, tuple);
+          body_read = !bec;
           fp.get().body().close();
           if (bec == http::error::body_limit) {
             std::remove(path->c_str());
@@ -332,6 +334,7 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
       http::request_parser<http::string_body> sp(std::move(header));
       sp.body_limit(limits_.max_json_body);
       auto [bec, bn] = co_await http::async_read(stream, buffer, sp, tuple);
+      body_read = !bec;
       if (bec == http::error::body_limit) {
         res = ErrorResponse(413, "the body is larger than " + std::to_string(limits_.max_json_body) + " bytes",
                             version, false);
@@ -410,6 +413,23 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
     }
     const bool keep = res->keep_alive();
     auto [wec, n] = co_await http::async_write(stream, *res, tuple);
+    if (!wec && !keep && has_body && !body_read) {
+      // The client may still be sending the body it was refused: read and
+      // drop up to 64 MiB of it (for at most 5 s) so that it gets to read
+      // the answer instead of a reset connection.
+      stream.socket().shutdown(tcp::socket::shutdown_send, wec);
+      stream.expires_after(std::chrono::seconds(5));
+      std::vector<char> scratch(1 << 16);
+      size_t drained = 0;
+      while (drained < (size_t{64} << 20)) {
+        auto [dec, got] = co_await stream.async_read_some(asio::buffer(scratch), tuple);
+        if (dec) {
+          break;
+        }
+        drained += got;
+      }
+      break;
+    }
     if (wec || !keep) {
       break;
     }

@@ -292,6 +292,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     }
     fs::remove(job.run_dir + "/server.stderr", ec);
     block->ReleaseProbes();
+    rep.timings["server_started_at_ms"] = NowMs();
     Status s = launch("server", argv, job.run_dir, &server);
     if (!s.ok()) {
       rep.outcome = MatchOutcome::kSpawnFailed;

@@ -188,6 +188,9 @@ void Worker::Heartbeats() {
 }
 
 void Worker::RunTask(Active* task, json lease) {
+  const int64_t leased_at = std::chrono::duration_cast<std::chrono::milliseconds>(
+                                std::chrono::system_clock::now().time_since_epoch())
+                                .count();
   client::ApiClient api(endpoint_);
   const std::string run_dir = options_.work_dir + "/" + options_.name + "/task-" + std::to_string(task->id) +
                               "-a" + std::to_string(lease.value("attempt", 0));
@@ -212,6 +215,7 @@ void Worker::RunTask(Active* task, json lease) {
     task->done = true;
     return;
   }
+  rep.timings["leased_at_ms"] = leased_at;
   json result = {{"outcome", std::string(Name(rep.outcome))},
                  {"validity", rep.validity},
                  {"timings", rep.timings},

@@ -1,0 +1,143 @@
+// Worker figures, with a coordinator and a worker in this process (as in
+// `kickoff run`) and minisim matches: the per-match overhead (lease to
+// server start; server exit to result stored; medians) and the scaling of a
+// 20-match batch from one slot to two.
+#include <unistd.h>
+
+#include <boost/asio/io_context.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "bench/headline.h"
+#include "client/api_client.h"
+#include "core/strict_json.h"
+#include "orchestrator/coordinator.h"
+#include "orchestrator/http_server.h"
+#include "worker/worker_loop.h"
+
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+struct BatchRun {
+  double wall_s = 0;
+  std::vector<double> lease_to_start_ms;
+  std::vector<double> exit_to_stored_ms;
+  int completed = 0;
+};
+
+// Runs demo.json's first pairing, 5 rounds with both sides... twice: 20 matches.
+BatchRun RunBatch(int slots) {
+  const fs::path dir = fs::temp_directory_path() / ("kickoff-worker-bench-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  auto coordinator = std::move(kickoff::orchestrator::Coordinator::Open(dir.string(), {})).value();
+  boost::asio::io_context io;
+  kickoff::orchestrator::HttpServer server(io, *coordinator, "bench", NowMs);
+  (void)server.Listen("127.0.0.1", 0);
+  server.Start();
+  std::thread io_thread([&] { io.run(); });
+  kickoff::client::Endpoint ep;
+  ep.port = server.port();
+  ep.token = "bench";
+
+  const std::string src = KICKOFF_SOURCE_DIR;
+  json spec = *kickoff::ReadStrictJsonFile(src + "/configs/matchups/demo.json");
+  json mus = json::array();
+  for (int i = 0; i < 2; ++i) {
+    json m = spec["matchups"][i];
+    m["rounds"] = 5;
+    mus.push_back(m);
+  }
+  spec["matchups"] = mus;
+  json body = {{"spec", spec},
+               {"teams", *kickoff::ReadStrictJsonFile(src + "/configs/teams/minisim.json")},
+               {"server", *kickoff::ReadStrictJsonFile(src + "/configs/servers/minisim.json")}};
+  kickoff::worker::PosixLauncher launcher(kickoff::worker::SelfDirectory());
+  kickoff::worker::PortAllocator ports(45000, 46000, (dir / "locks").string());
+  kickoff::worker::WorkerOptions wo;
+  wo.name = "bench";
+  wo.slots = slots;
+  wo.work_dir = (dir / "work").string();
+  wo.poll = std::chrono::milliseconds(20);
+  BatchRun out;
+  {
+    kickoff::worker::Worker worker(ep, wo, launcher, ports, nullptr);
+    kickoff::client::ApiClient api(ep);
+    auto t0 = std::chrono::steady_clock::now();
+    auto r = api.Call("POST", "/v1/batches", body);
+    std::thread wt([&] { worker.Run(); });
+    const std::string id = r.ok() ? std::to_string((*r)["id"].get<int64_t>()) : "0";
+    while (r.ok()) {
+      auto s = api.Call("GET", "/v1/batches/" + id);
+      if (!s.ok() || (*s)["state"] != "running") {
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    auto res = api.Call("GET", "/v1/batches/" + id + "/results");
+    if (res.ok()) {
+      for (const json& m : (*res)["matches"]) {
+        if (m.value("outcome", "") != "completed") {
+          continue;
+        }
+        ++out.completed;
+        const json& t = m["timings"];
+        out.lease_to_start_ms.push_back(
+            static_cast<double>(t["server_started_at_ms"].get<int64_t>() - t["leased_at_ms"].get<int64_t>()));
+        out.exit_to_stored_ms.push_back(
+            static_cast<double>(m["finished_at_ms"].get<int64_t>() - t["ended_at_ms"].get<int64_t>()));
+      }
+    }
+    worker.Stop();
+    worker.Stop();
+    wt.join();
+  }
+  boost::asio::post(io, [&] { server.Stop(); io.stop(); });
+  io_thread.join();
+  fs::remove_all(dir);
+  return out;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) {
+    return -1;
+  }
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+void Worker(benchmark::State& state) {
+  BatchRun one, two;
+  for (auto _ : state) {
+    one = RunBatch(1);
+    two = RunBatch(2);
+  }
+  if (one.completed != 20 || two.completed != 20) {
+    state.SkipWithError("not every match completed");
+    return;
+  }
+  std::vector<double> starts = one.lease_to_start_ms, stored = one.exit_to_stored_ms;
+  starts.insert(starts.end(), two.lease_to_start_ms.begin(), two.lease_to_start_ms.end());
+  stored.insert(stored.end(), two.exit_to_stored_ms.begin(), two.exit_to_stored_ms.end());
+  state.counters["ms lease to server start (median)"] = Median(starts);
+  state.counters["ms server exit to result stored (median)"] = Median(stored);
+  state.counters["s with 1 slot"] = one.wall_s;
+  state.counters["s with 2 slots"] = two.wall_s;
+  state.counters["x (2-slot time / 1-slot time)"] = two.wall_s / one.wall_s;
+}
+BENCHMARK(Worker)->Name("worker.batch_20")->Iterations(1)->UseRealTime();
+
+}  // namespace
+
+KICKOFF_BENCHMARK_MAIN();
