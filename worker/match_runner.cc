@@ -102,7 +102,7 @@ Status GzipTo(const std::string& src, const std::string& dst) {
   if (in == nullptr) {
     return Status::NotFound(src + ": cannot open");
   }
-  gzFile out = gzopen(dst.c_str(), "wb6");
+  gzFile out = gzopen(dst.c_str(), "wb1");  // fast: this is on the path to the result
   if (out == nullptr) {
     std::fclose(in);
     return Status::IoError(dst + ": cannot create");
@@ -586,14 +586,28 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   // Artifacts: the logs compressed, and every process's output.
   const std::string art = job.run_dir + "/artifacts";
   fs::create_directories(art, ec);
+  // Both logs are compressed at once, each on its own thread.
+  std::vector<std::pair<std::string, std::string>> logs_to_pack;
   for (auto [src, name] : {std::pair{rcg, "game.rcg.gz"}, std::pair{rcl, "text.rcl.gz"}}) {
-    if (src.empty()) {
-      continue;
+    if (!src.empty()) {
+      logs_to_pack.emplace_back(src, name);
     }
-    if (Status s = GzipTo(src, art + "/" + name); s.ok()) {
-      rep.artifacts.push_back({name, art + "/" + name});
+  }
+  std::vector<Status> packed(logs_to_pack.size());
+  {
+    std::vector<std::thread> threads;
+    for (size_t i = 0; i < logs_to_pack.size(); ++i) {
+      threads.emplace_back([&, i] { packed[i] = GzipTo(logs_to_pack[i].first, art + "/" + logs_to_pack[i].second); });
+    }
+    for (auto& t : threads) {
+      t.join();
+    }
+  }
+  for (size_t i = 0; i < logs_to_pack.size(); ++i) {
+    if (packed[i].ok()) {
+      rep.artifacts.push_back({logs_to_pack[i].second, art + "/" + logs_to_pack[i].second});
     } else {
-      rep.provenance["artifact_errors"].push_back(s.message());
+      rep.provenance["artifact_errors"].push_back(packed[i].message());
     }
   }
   for (const char* who : {"server", "left", "right"}) {
