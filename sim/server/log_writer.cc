@@ -33,6 +33,17 @@ void AppendNumber(std::string& out, double v, int decimals) {
   out.append(buf, end);
 }
 
+void AppendNumbers(std::string& out, std::initializer_list<double> values, int decimals) {
+  bool first = true;
+  for (double v : values) {
+    if (!first) {
+      out += ' ';
+    }
+    first = false;
+    AppendNumber(out, v, decimals);
+  }
+}
+
 LogFile::~LogFile() { Close(); }
 
 bool LogFile::Open(const std::string& path, int level) {
@@ -184,13 +195,7 @@ void LogWriter::WriteStep(const World& w, const std::string& left, const std::st
   s += std::to_string(w.time());
   s += " ((b) ";
   const Ball& b = w.ball();
-  AppendNumber(s, b.pos.x, 4);
-  s += ' ';
-  AppendNumber(s, b.pos.y, 4);
-  s += ' ';
-  AppendNumber(s, b.vel.x, 4);
-  s += ' ';
-  AppendNumber(s, b.vel.y, 4);
+  AppendNumbers(s, {b.pos.x, b.pos.y, b.vel.x, b.vel.y}, 4);
   s += ')';
   const bool v6 = config_.version >= 6;
   char hex[16];
@@ -210,17 +215,9 @@ void LogWriter::WriteStep(const World& w, const std::string& left, const std::st
       s += '0';
     }
     s += ' ';
-    AppendNumber(s, p.pos.x, 4);
+    AppendNumbers(s, {p.pos.x, p.pos.y, p.vel.x, p.vel.y}, 4);
     s += ' ';
-    AppendNumber(s, p.pos.y, 4);
-    s += ' ';
-    AppendNumber(s, p.vel.x, 4);
-    s += ' ';
-    AppendNumber(s, p.vel.y, 4);
-    s += ' ';
-    AppendNumber(s, p.body, 3);
-    s += ' ';
-    AppendNumber(s, p.neck, 3);
+    AppendNumbers(s, {p.body, p.neck}, 3);
     s += " (v h 90)";
     if (v6) {
       s += " (fp 0 0)";
@@ -228,9 +225,7 @@ void LogWriter::WriteStep(const World& w, const std::string& left, const std::st
     s += " (s ";
     AppendNumber(s, p.stamina, 2);
     s += ' ';
-    AppendNumber(s, p.effort, 6);
-    s += ' ';
-    AppendNumber(s, p.recovery, 6);
+    AppendNumbers(s, {p.effort, p.recovery}, 6);
     s += ' ';
     AppendNumber(s, p.capacity, 2);
     s += ") (c";

@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <ctime>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -93,6 +94,8 @@ class LogWriter {
 
 // Appends v with at most `decimals` decimals, trailing zeros removed.
 void AppendNumber(std::string& out, double v, int decimals);
+// AppendNumber for each value, separated by single spaces.
+void AppendNumbers(std::string& out, std::initializer_list<double> values, int decimals);
 
 }  // namespace kickoff::sim
 

@@ -491,13 +491,7 @@ void Server::SendState() {
   s += ' ';
   s += std::to_string(w.score('r'));
   s += ") ((b) ";
-  AppendNumber(s, w.ball().pos.x, 4);
-  s += ' ';
-  AppendNumber(s, w.ball().pos.y, 4);
-  s += ' ';
-  AppendNumber(s, w.ball().vel.x, 4);
-  s += ' ';
-  AppendNumber(s, w.ball().vel.y, 4);
+  AppendNumbers(s, {w.ball().pos.x, w.ball().pos.y, w.ball().vel.x, w.ball().vel.y}, 4);
   s += ')';
   for (const Player& p : w.players()) {
     if (!p.enabled) {
@@ -510,17 +504,9 @@ void Server::SendState() {
     s += p.goalie ? " g " : " ";
     s += std::to_string(p.type);
     s += ") ";
-    AppendNumber(s, p.pos.x, 4);
+    AppendNumbers(s, {p.pos.x, p.pos.y, p.vel.x, p.vel.y}, 4);
     s += ' ';
-    AppendNumber(s, p.pos.y, 4);
-    s += ' ';
-    AppendNumber(s, p.vel.x, 4);
-    s += ' ';
-    AppendNumber(s, p.vel.y, 4);
-    s += ' ';
-    AppendNumber(s, p.body, 3);
-    s += ' ';
-    AppendNumber(s, p.neck, 3);
+    AppendNumbers(s, {p.body, p.neck}, 3);
     s += ' ';
     AppendNumber(s, p.stamina, 1);
     s += ')';

@@ -18,14 +18,6 @@ namespace {
 using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 
-int Enabled(const ScannedShow& s, char side) {
-  int n = 0;
-  for (const auto& p : s.players) {
-    n += (p.side == side && p.state != 0) ? 1 : 0;
-  }
-  return n;
-}
-
 TEST(MinisimFaultTest, ServerCrashAfterLeavesIncompleteLogs) {
   Sim sim;
   std::string why;
@@ -69,8 +61,8 @@ TEST(MinisimFaultTest, TeamThatNeverConnectsPlaysAsNull) {
   EXPECT_THAT(sim.ServerOut(), ::testing::Not(HasSubstr("player (HELIOS2017")));
   EXPECT_TRUE(sim.team(1).Running());  // it just sits there
   ScannedLog log = ScanRcg(sim.Rcg());
-  EXPECT_EQ(Enabled(log.shows.back(), 'r'), 0);
-  EXPECT_EQ(Enabled(log.shows.back(), 'l'), 11);
+  EXPECT_EQ(CountPresent(log.shows.back(), 'r'), 0);
+  EXPECT_EQ(CountPresent(log.shows.back(), 'l'), 11);
 }
 
 TEST(MinisimFaultTest, PlayersSwitchConnectsOnlyThatMany) {
@@ -82,7 +74,7 @@ TEST(MinisimFaultTest, PlayersSwitchConnectsOnlyThatMany) {
   ScannedLog log = ScanRcg(sim.Rcg());
   ASSERT_FALSE(log.shows.empty());
   for (const auto& s : log.shows) {
-    EXPECT_EQ(Enabled(s, 'r'), 5);
+    EXPECT_EQ(CountPresent(s, 'r'), 5);
   }
 }
 
@@ -101,9 +93,9 @@ TEST(MinisimFaultTest, CrashedTeamIsDisabledAndTheMatchGoesOn) {
   ScannedLog log = ScanRcg(sim.Rcg());
   EXPECT_EQ(log.playmodes.back().second, "time_over");
   EXPECT_EQ(log.shows.back().time, 600);
-  EXPECT_EQ(Enabled(log.shows.back(), 'l'), 0);
-  EXPECT_EQ(Enabled(log.shows.back(), 'r'), 11);
-  EXPECT_EQ(Enabled(log.shows[50], 'l'), 11);
+  EXPECT_EQ(CountPresent(log.shows.back(), 'l'), 0);
+  EXPECT_EQ(CountPresent(log.shows.back(), 'r'), 11);
+  EXPECT_EQ(CountPresent(log.shows[50], 'l'), 11);
 }
 
 TEST(MinisimFaultTest, HungTeamEndsASynchMatchEarly) {

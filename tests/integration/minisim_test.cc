@@ -27,14 +27,6 @@ namespace {
 using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 
-int CountEnabled(const ScannedShow& s, char side) {
-  int n = 0;
-  for (const auto& p : s.players) {
-    n += (p.side == side && p.state != 0) ? 1 : 0;
-  }
-  return n;
-}
-
 TEST(MinisimTest, FullMatchOnLoopback) {
   Sim sim;
   std::string why;
@@ -56,8 +48,8 @@ TEST(MinisimTest, FullMatchOnLoopback) {
   std::set<int> times;
   for (const auto& s : log.shows) {
     times.insert(s.time);
-    EXPECT_EQ(CountEnabled(s, 'l'), 11) << "at " << s.time;
-    EXPECT_EQ(CountEnabled(s, 'r'), 11) << "at " << s.time;
+    EXPECT_EQ(CountPresent(s, 'l'), 11) << "at " << s.time;
+    EXPECT_EQ(CountPresent(s, 'r'), 11) << "at " << s.time;
   }
   for (int t = 1; t <= 6000; ++t) {
     EXPECT_EQ(times.count(t), t == 3000 ? 0u : 1u) << "cycle " << t;

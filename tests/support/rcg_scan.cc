@@ -78,6 +78,14 @@ ScannedLog ScanRcg(const std::string& path) {
   return log;
 }
 
+int CountPresent(const ScannedShow& show, char side) {
+  int n = 0;
+  for (const auto& p : show.players) {
+    n += (p.side == side && p.state != 0) ? 1 : 0;
+  }
+  return n;
+}
+
 std::array<int, 2> CountPasses(const ScannedLog& log) {
   std::array<int, 2> passes{};
   int last = -1;  // index 0..21 of the last kicker

@@ -36,6 +36,9 @@ struct ScannedLog {
 
 ScannedLog ScanRcg(const std::string& path);
 
+// Players of `side` ('l' or 'r') with a non-zero state in the show.
+int CountPresent(const ScannedShow& show, char side);
+
 // Kick counter rises followed by a rise of a teammate's counter, per side
 // (index 0 left, 1 right).
 std::array<int, 2> CountPasses(const ScannedLog& log);
