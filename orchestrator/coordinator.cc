@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // "spec: /matchups/0/rounds: ..." -> "/spec/matchups/0/rounds: ...", one
-// line at a time: errors of a part of the body point into the body.
+// line at a time: errors of a part of the body point into the body. Part
+// "body" is the body itself: "body: /x: ..." -> "/x: ...".
 Status Rebase(const Status& s, const std::string& part) {
   if (s.ok()) {
     return s;
@@ -30,7 +31,11 @@ Status Rebase(const Status& s, const std::string& part) {
   while (std::getline(in, line)) {
     if (line.rfind(prefix, 0) == 0) {
       std::string rest = line.substr(prefix.size());
-      line = rest.rfind("/: ", 0) == 0 ? "/" + part + ": " + rest.substr(3) : "/" + part + rest;
+      if (part == "body") {
+        line = rest;
+      } else {
+        line = rest.rfind("/: ", 0) == 0 ? "/" + part + ": " + rest.substr(3) : "/" + part + rest;
+      }
     }
     out += (out.empty() ? "" : "\n") + line;
   }

@@ -1,0 +1,132 @@
+#include "orchestrator/coordinator.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/strict_json.h"
+#include "tests/support/temp_dir.h"
+
+namespace kickoff::orchestrator {
+namespace {
+
+using ::testing::HasSubstr;
+using nlohmann::json;
+using kickoff::testing::SourcePath;
+
+json Body(bool follow_ups) {
+  json spec = *ReadStrictJsonFile(SourcePath("configs/matchups/dataset-helios2017.json"));
+  spec["matchups"] = json::array({spec["matchups"][0]});
+  spec["matchups"][0]["rounds"] = 1;  // 2 matches
+  if (!follow_ups) {
+    spec.erase("extract");
+    spec.erase("train");
+    spec.erase("report");
+  }
+  spec["train"]["levels"] = {"low"};
+  if (!follow_ups) {
+    spec.erase("train");
+  }
+  return {{"spec", spec},
+          {"teams", *ReadStrictJsonFile(SourcePath("configs/teams/minisim.json"))},
+          {"server", *ReadStrictJsonFile(SourcePath("configs/servers/minisim.json"))}};
+}
+
+class CoordinatorTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto c = Coordinator::Open(dir_.File("data"), {});
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    c_ = std::move(c).value();
+  }
+
+  json LeaseAll(const std::string& kind) {
+    auto r = c_->Lease(json{{"worker", "w"}, {"kinds", {kind}}, {"slots", 50}}, now_);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return (*r)["tasks"];
+  }
+
+  void CompleteOk(const json& task, json result = json()) {
+    json body = {{"attempt_id", task["attempt_id"]}, {"success", true}};
+    if (!result.is_null()) {
+      body["result"] = result;
+    }
+    auto r = c_->Complete(task["id"].get<int64_t>(), body, ++now_);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+  }
+
+  kickoff::testing::TempDir dir_;
+  std::unique_ptr<Coordinator> c_;
+  int64_t now_ = 1000;
+};
+
+TEST_F(CoordinatorTest, ExtractionPerMatchThenTrainingWhenAllExtractionsEnd) {
+  auto s = c_->Submit(Body(true), now_);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  const int64_t batch = (*s)["id"];
+  json matches = LeaseAll("match");
+  ASSERT_EQ(matches.size(), 2u);
+  EXPECT_TRUE(LeaseAll("extract").empty());
+  CompleteOk(matches[0], {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}});
+  // One extract task as soon as that match's result is in.
+  json ex = LeaseAll("extract");
+  ASSERT_EQ(ex.size(), 1u);
+  EXPECT_EQ(ex[0]["payload"]["match_task"], matches[0]["id"]);
+  EXPECT_EQ(ex[0]["payload"]["teams"], json::array({"Helios2017"}));
+  CompleteOk(matches[1], {{"outcome", "completed"}, {"left_score", 0}, {"right_score", 0}});
+  json ex2 = LeaseAll("extract");
+  ASSERT_EQ(ex2.size(), 1u);
+  CompleteOk(ex[0]);
+  EXPECT_TRUE(LeaseAll("train").empty());  // one extraction still runs
+  CompleteOk(ex2[0]);
+  json train = LeaseAll("train");
+  ASSERT_EQ(train.size(), 1u);  // Helios2017 x low
+  EXPECT_EQ(train[0]["payload"]["team"], "Helios2017");
+  EXPECT_EQ(train[0]["payload"]["level"], "low");
+  auto show = c_->ShowBatch(batch, now_);
+  EXPECT_EQ((*show)["state"], "running");
+  CompleteOk(train[0]);
+  show = c_->ShowBatch(batch, now_);
+  EXPECT_EQ((*show)["state"], "finished");
+}
+
+TEST_F(CoordinatorTest, NoFollowUpsWithoutExtract) {
+  auto s = c_->Submit(Body(false), now_);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  for (const json& t : LeaseAll("match")) {
+    CompleteOk(t, {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 1}});
+  }
+  EXPECT_TRUE(LeaseAll("extract").empty());
+  auto show = c_->ShowBatch((*s)["id"].get<int64_t>(), now_);
+  EXPECT_EQ((*show)["state"], "finished");
+  EXPECT_EQ((*show)["matches"]["done"], 2);
+  EXPECT_THAT(c_->Metrics(), HasSubstr("kickoff_match_results{outcome=\"completed\"} 2"));
+}
+
+TEST_F(CoordinatorTest, SubmitErrorsPointIntoTheBody) {
+  json b = Body(false);
+  b["teams"]["teams"][0]["team_name"] = "HELIOS 2017";
+  auto s = c_->Submit(b, now_);
+  ASSERT_FALSE(s.ok());
+  EXPECT_THAT(s.status().message(), HasSubstr("/teams/teams/0/team_name: \"HELIOS 2017\" is not a valid"));
+  b = Body(false);
+  b.erase("server");
+  EXPECT_THAT(c_->Submit(b, now_).status().message(), HasSubstr("/: missing key \"server\""));
+  b = Body(false);
+  b["server"]["options"]["server::port"] = 6000;
+  EXPECT_THAT(c_->Submit(b, now_).status().message(), HasSubstr("/server/options/server::port: is set by the worker"));
+}
+
+TEST_F(CoordinatorTest, UploadsAreRefusedForStaleAttemptsAndBadNames) {
+  ASSERT_TRUE(c_->Submit(Body(false), now_).ok());
+  json t = LeaseAll("match")[0];
+  const int64_t id = t["id"];
+  EXPECT_EQ(c_->BeginUpload(id, "1-1-0000", "game.rcg.gz", 10).status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(c_->BeginUpload(id, t["attempt_id"], "../escape", 10).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(c_->BeginUpload(id, t["attempt_id"], "a/b", 10).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(c_->BeginUpload(id, t["attempt_id"], "game.rcg.gz", -1).status().code(),
+            StatusCode::kResourceExhausted);
+  EXPECT_TRUE(c_->BeginUpload(id, t["attempt_id"], "game.rcg.gz", 10).ok());
+}
+
+}  // namespace
+}  // namespace kickoff::orchestrator
