@@ -156,5 +156,40 @@ TEST(WorkerE2eTest, SigkilledWorkerTakesItsMatchWithItAndAnotherFinishesIt) {
   EXPECT_EQ(c.MatchProcessesUnder(c.dir().File("work")), 0);
 }
 
+TEST(WorkerE2eTest, FirstSigtermDrainsSecondCancelsAndReleases) {
+  Cluster c(30);
+  const int64_t batch = c.Submit(1, 300);  // 4 full-length matches
+  Subprocess& w = c.StartWorker("drain", 1);
+  ASSERT_TRUE(WaitFor([&] { return c.MatchProcessesUnder(c.dir().File("work/drain")) >= 3; }, 20s));
+  w.Signal(SIGTERM);
+  // The running match finishes, then the worker leaves without leasing more.
+  auto st = w.Wait(60s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_TRUE(st->exited);
+  EXPECT_EQ(st->code, 0);
+  json show = c.Show(batch);
+  EXPECT_EQ(show["tasks"]["match"]["done"], 1) << show.dump();
+  EXPECT_EQ(show["tasks"]["match"]["queued"], 3);
+
+  Subprocess& w2 = c.StartWorker("cancel", 1);
+  ASSERT_TRUE(WaitFor([&] { return c.MatchProcessesUnder(c.dir().File("work/cancel")) >= 3; }, 20s));
+  w2.Signal(SIGTERM);
+  std::this_thread::sleep_for(200ms);
+  w2.Signal(SIGTERM);
+  st = w2.Wait(30s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 0);
+  EXPECT_EQ(c.MatchProcessesUnder(c.dir().File("work/cancel")), 0);
+  // The lease went back at once (no waiting for it to expire) without spending an attempt.
+  show = c.Show(batch);
+  EXPECT_EQ(show["tasks"]["match"]["leased"], 0) << show.dump();
+  EXPECT_EQ(show["tasks"]["match"]["queued"], 3);
+  for (const json& m : c.Results(batch)["matches"]) {
+    if (m["state"] == "queued") {
+      EXPECT_EQ(m["attempts"], 0) << m.dump();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace kickoff::testing
