@@ -444,7 +444,8 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
   ep.token = *token;
 
   worker::PosixLauncher launcher(worker::SelfDirectory());
-  worker::PortAllocator ports(30000, 40000, worker::PortAllocator::DefaultLockDir());
+  worker::PortAllocator ports(worker::kDefaultFirstPort, worker::kDefaultEndPort,
+                              worker::PortAllocator::DefaultLockDir());
   worker::WorkerOptions wopts;
   wopts.name = "local-" + std::to_string(::getpid());
   wopts.slots = flags.workers > 0 ? flags.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

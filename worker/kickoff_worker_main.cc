@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   char host[256] = "worker";
   gethostname(host, sizeof host - 1);
   std::string name = std::string(host) + "-" + std::to_string(getpid());
-  int port_first = 30000, port_end = 40000;
+  int port_first = kickoff::worker::kDefaultFirstPort, port_end = kickoff::worker::kDefaultEndPort;
   app.add_option("--coordinator", url, "Coordinator URL, e.g. http://127.0.0.1:7700 (or KICKOFF_URL)");
   app.add_option("--token-file", token_file, "Bearer token file (or KICKOFF_TOKEN_FILE)");
   app.add_option("--slots", slots, "Tasks at once")->check(CLI::Range(1, 256));

@@ -39,6 +39,11 @@ class PortBlock {
   std::array<int, 3> probes_;
 };
 
+// The default range of port blocks: below Linux's ephemeral ports
+// (32768-60999), so that the clients' own sockets rarely take a block's port.
+inline constexpr int kDefaultFirstPort = 16000;
+inline constexpr int kDefaultEndPort = 32000;
+
 class PortAllocator {
  public:
   // Blocks are base, base+3, ... below end.

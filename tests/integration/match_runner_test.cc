@@ -41,8 +41,8 @@ class MatchRunnerTest : public ::testing::Test {
  protected:
   MatchRunnerTest()
       : launcher_(BinaryPath("")),
-        // Blocks in 30000-39999; the simulator tests' own servers use 20000-29999.
-        ports_(30000 + static_cast<int>(getpid() % 300) * 30, 40000, dir_.File("locks")) {}
+        // Blocks in 33000-37999; the simulator tests' own servers use 20000-29999.
+        ports_(33000 + static_cast<int>(getpid() % 150) * 30, 38000, dir_.File("locks")) {}
 
   MatchJob Job(std::vector<std::string> left_extra = {}, std::vector<std::string> right_extra = {}) {
     MatchJob job;
@@ -208,7 +208,8 @@ TEST_F(MatchRunnerTest, HeldPortIsSkipped) {
   MatchReport r = runner.Run(Job(), cancel);
   ::close(fd);
   EXPECT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
-  EXPECT_EQ(r.port, 38003);
+  EXPECT_GE(r.port, 38003);  // not the block with the held port
+  EXPECT_LT(r.port, 38030);
 }
 
 TEST_F(MatchRunnerTest, ServerThatFindsItsPortTakenIsRetriedElsewhere) {
