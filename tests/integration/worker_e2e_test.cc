@@ -184,7 +184,8 @@ TEST(WorkerE2eTest, FirstSigtermDrainsSecondCancelsAndReleases) {
   show = c.Show(batch);
   EXPECT_EQ(show["tasks"]["match"]["leased"], 0) << show.dump();
   EXPECT_EQ(show["tasks"]["match"]["queued"], 3);
-  for (const json& m : c.Results(batch)["matches"]) {
+  const json results = c.Results(batch);
+  for (const json& m : results["matches"]) {
     if (m["state"] == "queued") {
       EXPECT_EQ(m["attempts"], 0) << m.dump();
     }
