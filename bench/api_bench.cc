@@ -1,78 +1,32 @@
 // Coordinator figures over real HTTP on loopback: lease+complete round trips,
 // the submission of a 10,000-match batch, and the status of that batch.
 // kickoffd's server runs in this process on its own thread, as in `kickoff run`.
-#include <unistd.h>
-
-#include <boost/asio/io_context.hpp>
-
 #include <chrono>
 #include <filesystem>
 #include <thread>
 
 #include "bench/headline.h"
-#include "client/api_client.h"
-#include "core/strict_json.h"
-#include "orchestrator/coordinator.h"
-#include "orchestrator/http_server.h"
+#include "bench/in_process_daemon.h"
 
 namespace {
 
 using nlohmann::json;
-namespace fs = std::filesystem;
-
-int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-std::string SourceDir() { return KICKOFF_SOURCE_DIR; }
-
-class Daemon {
- public:
-  Daemon() : dir_(fs::temp_directory_path() / ("kickoff-api-bench-" + std::to_string(getpid()))) {
-    fs::remove_all(dir_);
-    coordinator_ = std::move(kickoff::orchestrator::Coordinator::Open(dir_.string(), {})).value();
-    server_ = std::make_unique<kickoff::orchestrator::HttpServer>(io_, *coordinator_, "bench-token", NowMs);
-    (void)server_->Listen("127.0.0.1", 0);
-    server_->Start();
-    thread_ = std::thread([this] { io_.run(); });
-  }
-  ~Daemon() {
-    boost::asio::post(io_, [this] { server_->Stop(); io_.stop(); });
-    thread_.join();
-    server_.reset();
-    coordinator_.reset();
-    fs::remove_all(dir_);
-  }
-  kickoff::client::Endpoint endpoint() const {
-    kickoff::client::Endpoint e;
-    e.port = server_->port();
-    e.token = "bench-token";
-    return e;
-  }
-
- private:
-  fs::path dir_;
-  boost::asio::io_context io_;
-  std::unique_ptr<kickoff::orchestrator::Coordinator> coordinator_;
-  std::unique_ptr<kickoff::orchestrator::HttpServer> server_;
-  std::thread thread_;
-};
+using kickoff::bench::InProcessDaemon;
+using kickoff::bench::SourceJson;
 
 json Body(int64_t rounds) {
-  json spec = *kickoff::ReadStrictJsonFile(SourceDir() + "/configs/matchups/demo.json");
+  json spec = SourceJson("configs/matchups/demo.json");
   json m = spec["matchups"][0];
   m["rounds"] = rounds;
   spec["matchups"] = json::array({m});
   spec.erase("report");
-  json teams = *kickoff::ReadStrictJsonFile(SourceDir() + "/configs/teams/minisim.json");
-  json server = *kickoff::ReadStrictJsonFile(SourceDir() + "/configs/servers/minisim.json");
+  json teams = SourceJson("configs/teams/minisim.json");
+  json server = SourceJson("configs/servers/minisim.json");
   return {{"spec", spec}, {"teams", teams}, {"server", server}};
 }
 
 void LeaseComplete(benchmark::State& state) {
-  Daemon d;
+  InProcessDaemon d("api-bench");
   kickoff::client::ApiClient api(d.endpoint());
   if (auto r = api.Call("POST", "/v1/batches", Body(5000)); !r.ok()) {
     state.SkipWithError(r.status().ToString().c_str());
@@ -101,7 +55,7 @@ void LeaseComplete(benchmark::State& state) {
 BENCHMARK(LeaseComplete)->Name("api.lease_complete_http")->Iterations(2000)->UseRealTime();
 
 void SubmitAndStatus(benchmark::State& state) {
-  Daemon d;
+  InProcessDaemon d("api-bench");
   kickoff::client::ApiClient api(d.endpoint());
   const json body = Body(5000);  // one pairing, both sides: 10,000 matches
   double submit_ms = 0, status_ms = 0;

@@ -2,32 +2,19 @@
 // `kickoff run`) and minisim matches: the per-match overhead (lease to
 // server start; server exit to result stored; medians) and the scaling of a
 // 20-match batch from one slot to two.
-#include <unistd.h>
-
-#include <boost/asio/io_context.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <thread>
 
 #include "bench/headline.h"
-#include "client/api_client.h"
-#include "core/strict_json.h"
-#include "orchestrator/coordinator.h"
-#include "orchestrator/http_server.h"
+#include "bench/in_process_daemon.h"
 #include "worker/worker_loop.h"
 
 namespace {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
-
-int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 struct BatchRun {
   double wall_s = 0;
@@ -38,20 +25,11 @@ struct BatchRun {
 
 // Runs demo.json's first pairing, 5 rounds with both sides... twice: 20 matches.
 BatchRun RunBatch(int slots) {
-  const fs::path dir = fs::temp_directory_path() / ("kickoff-worker-bench-" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  auto coordinator = std::move(kickoff::orchestrator::Coordinator::Open(dir.string(), {})).value();
-  boost::asio::io_context io;
-  kickoff::orchestrator::HttpServer server(io, *coordinator, "bench", NowMs);
-  (void)server.Listen("127.0.0.1", 0);
-  server.Start();
-  std::thread io_thread([&] { io.run(); });
-  kickoff::client::Endpoint ep;
-  ep.port = server.port();
-  ep.token = "bench";
+  kickoff::bench::InProcessDaemon daemon("worker-bench");
+  const fs::path dir = daemon.dir();
+  const kickoff::client::Endpoint ep = daemon.endpoint();
 
-  const std::string src = KICKOFF_SOURCE_DIR;
-  json spec = *kickoff::ReadStrictJsonFile(src + "/configs/matchups/demo.json");
+  json spec = kickoff::bench::SourceJson("configs/matchups/demo.json");
   json mus = json::array();
   for (int i = 0; i < 2; ++i) {
     json m = spec["matchups"][i];
@@ -60,8 +38,8 @@ BatchRun RunBatch(int slots) {
   }
   spec["matchups"] = mus;
   json body = {{"spec", spec},
-               {"teams", *kickoff::ReadStrictJsonFile(src + "/configs/teams/minisim.json")},
-               {"server", *kickoff::ReadStrictJsonFile(src + "/configs/servers/minisim.json")}};
+               {"teams", kickoff::bench::SourceJson("configs/teams/minisim.json")},
+               {"server", kickoff::bench::SourceJson("configs/servers/minisim.json")}};
   kickoff::worker::PosixLauncher launcher(kickoff::worker::SelfDirectory());
   kickoff::worker::PortAllocator ports(45000, 46000, (dir / "locks").string());
   kickoff::worker::WorkerOptions wo;
@@ -103,9 +81,6 @@ BatchRun RunBatch(int slots) {
     worker.Stop();
     wt.join();
   }
-  boost::asio::post(io, [&] { server.Stop(); io.stop(); });
-  io_thread.join();
-  fs::remove_all(dir);
   return out;
 }
 

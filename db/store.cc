@@ -56,6 +56,24 @@ BatchRow ReadBatch(const Statement& row) {
   return b;
 }
 
+// Rows of (kind, state, count) into counts.
+Result<Progress> ReadProgress(Statement& st) {
+  Progress p;
+  while (true) {
+    KICKOFF_ASSIGN_OR_RETURN(bool row, st.Step());
+    if (!row) {
+      break;
+    }
+    auto kind = ParseTaskKind(st.Text(0));
+    auto state = ParseTaskState(st.Text(1));
+    if (!kind || !state) {
+      return Status::Corruption("unknown task kind '" + st.Text(0) + "' or state '" + st.Text(1) + "'");
+    }
+    p.counts[static_cast<size_t>(*kind)][static_cast<size_t>(*state)] = st.Int(2);
+  }
+  return p;
+}
+
 std::string StaleMessage(int64_t task_id, const std::string& attempt_id) {
   return "stale attempt: task " + std::to_string(task_id) + " is not leased under attempt '" +
          attempt_id + "'";
@@ -491,22 +509,9 @@ Result<std::vector<TaskRow>> Store::ListTasks(int64_t batch_id, std::optional<Ta
 Result<Progress> Store::GetProgress(int64_t batch_id) {
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st, db_->Prepared("SELECT kind, state, count(*) FROM tasks WHERE batch_id = ? "
-                                 "GROUP BY kind, state"));
+                                        "GROUP BY kind, state"));
   st->Bind(1, batch_id);
-  Progress p;
-  while (true) {
-    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
-    if (!row) {
-      break;
-    }
-    auto kind = ParseTaskKind(st->Text(0));
-    auto state = ParseTaskState(st->Text(1));
-    if (!kind || !state) {
-      return Status::Corruption("unknown task kind or state in batch " + std::to_string(batch_id));
-    }
-    p.counts[static_cast<size_t>(*kind)][static_cast<size_t>(*state)] = st->Int(2);
-  }
-  return p;
+  return ReadProgress(*st);
 }
 
 Result<std::vector<MatchResultRow>> Store::ListMatchResults(int64_t batch_id) {
@@ -628,19 +633,7 @@ Result<Store::MatchTimes> Store::GetMatchTimes(int64_t batch_id) {
 Result<Progress> Store::GetTotalProgress() {
   KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st,
                            db_->Prepared("SELECT kind, state, count(*) FROM tasks GROUP BY kind, state"));
-  Progress p;
-  while (true) {
-    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
-    if (!row) {
-      break;
-    }
-    auto kind = ParseTaskKind(st->Text(0));
-    auto state = ParseTaskState(st->Text(1));
-    if (kind && state) {
-      p.counts[static_cast<size_t>(*kind)][static_cast<size_t>(*state)] = st->Int(2);
-    }
-  }
-  return p;
+  return ReadProgress(*st);
 }
 
 Result<std::vector<std::pair<std::string, int64_t>>> Store::CountOutcomes() {
