@@ -395,26 +395,27 @@ void Server::HandleCoachPort(int fd, bool online) {
 }
 
 void Server::HandleClient(Client& c) {
+  // One datagram per readiness: poll reports the socket again while more
+  // are queued, and a player sends one a cycle, so this saves the recv that
+  // would only say EAGAIN.
   char buf[8192];
-  while (c.fd >= 0) {
-    ssize_t n = ::recv(c.fd, buf, sizeof buf - 1, 0);
-    if (n < 0) {
-      if (errno == ECONNREFUSED && world_->player(c.side, c.unum).enabled) {
-        std::cout << "A player disconnected : (" << TeamName(c.side) << " " << c.unum << ")" << std::endl;
-        world_->Disable(c.side, c.unum);
-      }
-      return;
+  ssize_t n = ::recv(c.fd, buf, sizeof buf - 1, MSG_DONTWAIT);
+  if (n < 0) {
+    if (errno == ECONNREFUSED && world_->player(c.side, c.unum).enabled) {
+      std::cout << "A player disconnected : (" << TeamName(c.side) << " " << c.unum << ")" << std::endl;
+      world_->Disable(c.side, c.unum);
     }
-    std::string msg(buf, static_cast<size_t>(n));
-    while (!msg.empty() && msg.back() == '\0') {
-      msg.pop_back();
-    }
-    if (!world_->player(c.side, c.unum).enabled) {
-      continue;
-    }
-    log_->WriteRecv(*world_, TeamName(c.side) + "_" + std::to_string(c.unum), msg);
-    ParseCommands(c, msg);
+    return;
   }
+  std::string msg(buf, static_cast<size_t>(n));
+  while (!msg.empty() && msg.back() == '\0') {
+    msg.pop_back();
+  }
+  if (!world_->player(c.side, c.unum).enabled) {
+    return;
+  }
+  log_->WriteRecv(*world_, TeamName(c.side) + "_" + std::to_string(c.unum), msg);
+  ParseCommands(c, msg);
 }
 
 void Server::ParseCommands(Client& c, const std::string& msg) {

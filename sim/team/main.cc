@@ -226,10 +226,12 @@ int main(int argc, char** argv) {
       if (pfds[i].revents == 0) {
         continue;
       }
-      while (true) {
+      // One datagram per readiness (the server sends one a step): poll
+      // reports the socket again if another is queued.
+      {
         ssize_t got = ::recv(pfds[i].fd, buf, sizeof buf - 1, MSG_DONTWAIT);
         if (got <= 0) {
-          break;
+          continue;
         }
         buf[got] = '\0';
         std::string msg(buf);
