@@ -1,6 +1,7 @@
 add_library(kickoff_analysis STATIC
   match_summary.cc
   rcg_reader.cc
+  rcl_reader.cc
 )
 target_link_libraries(kickoff_analysis PUBLIC kickoff_core PRIVATE ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_analysis)

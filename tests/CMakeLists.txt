@@ -16,6 +16,7 @@ kickoff_set_defaults(kickoff_test_support)
 # Unit tests mirror the tree: tests/unit/<folder>/<file>_test.cc.
 add_executable(kickoff_unit_tests
   unit/analysis/rcg_reader_test.cc
+  unit/analysis/rcl_reader_test.cc
   unit/cli/validate_command_test.cc
   unit/core/batch_spec_test.cc
   unit/core/match_spec_test.cc

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "analysis/match_summary.h"
+#include "analysis/rcl_reader.h"
 #include "tests/support/minisim_run.h"
 #include "tests/support/rcg_scan.h"
 #include "tests/support/subprocess.h"
@@ -95,6 +96,14 @@ TEST(MinisimTest, FullMatchOnLoopback) {
   EXPECT_THAT(rcl, HasSubstr("\t(referee kick_off_l)\n"));
   EXPECT_THAT(rcl, HasSubstr("\t(referee time_up)\n"));
   EXPECT_THAT(rcl, ::testing::ContainsRegex("\tRecv HELIOS2017_[0-9]+: \\(kick "));
+  struct Count : analysis::RclHandler {
+    int recv = 0, referee = 0;
+    void OnRecv(const analysis::RclRecv&) override { ++recv; }
+    void OnReferee(int, int, std::string_view) override { ++referee; }
+  } count;
+  ASSERT_TRUE(analysis::ReadRcl(sim.Rcl(), count, {.strict = true}).ok());
+  EXPECT_GT(count.recv, 6000 * 22);  // every player, every cycle
+  EXPECT_GT(count.referee, 3);
   // RCSS_CONF_DIR was used, nothing else.
   EXPECT_TRUE(std::filesystem::exists(sim.dir().File("conf/server.conf")));
 }
