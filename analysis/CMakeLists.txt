@@ -1,4 +1,5 @@
 add_library(kickoff_analysis STATIC
+  line_reader.cc
   match_summary.cc
   rcg_reader.cc
   rcl_reader.cc

@@ -1,12 +1,9 @@
 #include "analysis/rcg_reader.h"
 
-#include <zlib.h>
-
-#include <cerrno>
 #include <cstdlib>
-#include <cstring>
 #include <vector>
 
+#include "analysis/line_reader.h"
 #include "core/sexp.h"
 
 namespace kickoff::analysis {
@@ -214,54 +211,25 @@ bool ParseRcgLine(std::string_view line, int version, RcgHandler& h, std::string
 }
 
 Status ReadRcg(const std::string& path, RcgHandler& handler, const RcgReadOptions& options) {
-  gzFile f = gzopen(path.c_str(), "rb");
-  if (f == nullptr) {
-    return errno == ENOENT ? Status::NotFound(path + ": no such file")
-                           : Status::IoError(path + ": " + std::strerror(errno));
-  }
-  gzbuffer(f, 1 << 17);
-  std::vector<char> buf(1 << 16);
+  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<LineReader> in, LineReader::Open(path));
   std::string line;
-  int64_t number = 0;
+  bool complete = true;
   int version = 0;
   Status result;
   auto damage = [&](const std::string& what) {
-    handler.OnDamage(number, what);
+    handler.OnDamage(in->line_number(), what);
     if (options.strict) {
-      result = Status::Corruption(path + ":" + std::to_string(number) + ": " + what);
+      result = Status::Corruption(path + ":" + std::to_string(in->line_number()) + ": " + what);
     }
     return options.strict;
   };
-  while (true) {
-    line.clear();
-    bool got = false;
-    while (gzgets(f, buf.data(), static_cast<int>(buf.size())) != nullptr) {
-      got = true;
-      line.append(buf.data());
-      if (!line.empty() && line.back() == '\n') {
-        break;
-      }
-    }
-    int err = 0;
-    gzerror(f, &err);
-    if (!got) {
-      if (err != Z_OK && err != Z_STREAM_END && number > 0) {
-        damage("the compressed stream is cut short after line " + std::to_string(number));
-      }
-      break;
-    }
-    ++number;
-    bool complete = !line.empty() && line.back() == '\n';
-    while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) {
-      line.pop_back();
-    }
-    if (number == 1) {
+  while (in->Next(&line, &complete)) {
+    if (in->line_number() == 1) {
       if (line == "ULG4" || line == "ULG5" || line == "ULG6") {
         version = line[3] - '0';
         handler.OnHeader(version);
         continue;
       }
-      gzclose(f);
       return Status::InvalidArgument(path + ":1: not a text game log (expected ULG4, ULG5 or ULG6, got '" +
                                      line.substr(0, 16) + "')");
     }
@@ -271,12 +239,14 @@ Status ReadRcg(const std::string& path, RcgHandler& handler, const RcgReadOption
         what = "truncated last line (" + what + ")";
       }
       if (damage(what)) {
-        break;
+        return result;
       }
     }
   }
-  gzclose(f);
-  if (number == 0) {
+  if (in->cut_short()) {
+    damage("the compressed stream is cut short after line " + std::to_string(in->line_number()));
+  }
+  if (in->line_number() == 0) {
     return Status::InvalidArgument(path + ": empty file");
   }
   return result;

@@ -1,11 +1,8 @@
 #include "analysis/rcl_reader.h"
 
-#include <zlib.h>
-
-#include <cerrno>
 #include <charconv>
-#include <cstring>
 
+#include "analysis/line_reader.h"
 #include "core/sexp.h"
 
 namespace kickoff::analysis {
@@ -94,52 +91,24 @@ std::vector<RclCommand> ParseRclCommands(std::string_view message) {
 }
 
 Status ReadRcl(const std::string& path, RclHandler& handler, const RcgReadOptions& options) {
-  gzFile f = gzopen(path.c_str(), "rb");
-  if (f == nullptr) {
-    return errno == ENOENT ? Status::NotFound(path + ": no such file")
-                           : Status::IoError(path + ": " + std::strerror(errno));
-  }
-  gzbuffer(f, 1 << 17);
-  std::vector<char> buf(1 << 16);
+  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<LineReader> in, LineReader::Open(path));
   std::string line;
-  int64_t number = 0;
-  Status result;
-  while (true) {
-    line.clear();
-    bool got = false;
-    while (gzgets(f, buf.data(), static_cast<int>(buf.size())) != nullptr) {
-      got = true;
-      line.append(buf.data());
-      if (!line.empty() && line.back() == '\n') {
-        break;
-      }
-    }
-    if (!got) {
-      int err = 0;
-      gzerror(f, &err);
-      if (err != Z_OK && err != Z_STREAM_END && number > 0) {
-        handler.OnDamage(number, "the compressed stream is cut short");
-        if (options.strict) {
-          result = Status::Corruption(path + ":" + std::to_string(number) + ": the compressed stream is cut short");
-        }
-      }
-      break;
-    }
-    ++number;
-    while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) {
-      line.pop_back();
-    }
+  bool complete = true;
+  auto damage = [&](const std::string& what) -> Status {
+    handler.OnDamage(in->line_number(), what);
+    return options.strict ? Status::Corruption(path + ":" + std::to_string(in->line_number()) + ": " + what)
+                          : Status::Ok();
+  };
+  while (in->Next(&line, &complete)) {
     std::string what;
     if (!ParseRclLine(line, handler, &what)) {
-      handler.OnDamage(number, what);
-      if (options.strict) {
-        result = Status::Corruption(path + ":" + std::to_string(number) + ": " + what);
-        break;
-      }
+      KICKOFF_RETURN_IF_ERROR(damage(what));
     }
   }
-  gzclose(f);
-  return result;
+  if (in->cut_short()) {
+    return damage("the compressed stream is cut short");
+  }
+  return Status::Ok();
 }
 
 }  // namespace kickoff::analysis
