@@ -1,6 +1,9 @@
 add_library(kickoff_analysis STATIC
   line_reader.cc
+  dataset_writer.cc
   match_summary.cc
+  pass_detector.cc
+  pass_features.cc
   rcg_reader.cc
   rcl_reader.cc
 )

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/api_commands.h"
+#include "cli/extract_command.h"
 #include "cli/validate_command.h"
 
 int main(int argc, char** argv) {
@@ -63,6 +64,15 @@ int main(int argc, char** argv) {
   cmd_run->add_option("--workers", run.workers, "Local slots (default: the number of cores)");
   cmd_run->add_option("--data", run.data, "Data directory (database, logs)");
 
+  kickoff::cli::ExtractFlags extract;
+  CLI::App* cmd_extract = app.add_subcommand("extract", "Write pass-sample shards from game logs (offline)");
+  cmd_extract->add_option("logs", extract.logs, "Game logs (.rcg or .rcg.gz)")->required();
+  cmd_extract->add_option("--team", extract.teams, "Passing team, as named in the logs (repeatable)")->required();
+  cmd_extract->add_option("--level", extract.level, "low, mid, high or all (default all)");
+  cmd_extract->add_option("--out", extract.out, "Output directory")->required();
+  cmd_extract->add_flag("--gzip", extract.gzip, "Write .csv.gz shards");
+  cmd_extract->add_flag("--strict", extract.strict, "Any damaged log line is an error");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -72,6 +82,9 @@ int main(int argc, char** argv) {
 
   if (*cmd_validate) {
     return kickoff::cli::RunValidate(validate, std::cout, std::cerr);
+  }
+  if (*cmd_extract) {
+    return kickoff::cli::RunExtract(extract, std::cout, std::cerr);
   }
   if (*cmd_run) {
     return kickoff::cli::Run(run, std::cout, std::cerr);

@@ -2,6 +2,7 @@ include(GoogleTest)
 
 add_library(kickoff_test_support STATIC
   support/minisim_run.cc
+  support/rcg_builder.cc
   support/rcg_scan.cc
   support/subprocess.cc
   support/temp_dir.cc
@@ -15,6 +16,8 @@ kickoff_set_defaults(kickoff_test_support)
 
 # Unit tests mirror the tree: tests/unit/<folder>/<file>_test.cc.
 add_executable(kickoff_unit_tests
+  unit/analysis/pass_detector_test.cc
+  unit/analysis/pass_features_test.cc
   unit/analysis/rcg_reader_test.cc
   unit/analysis/rcl_reader_test.cc
   unit/cli/validate_command_test.cc

@@ -1,0 +1,94 @@
+// Dataset shards: the pass samples of one log, one CSV file per passing team
+// and feature level (README "Datasets").
+//
+// A shard is `<log>.<team>.<level>.csv` (or `.csv.gz`): a header line, then
+// one row per sample: `log,cycle,side,team,opponent,passer,passer_ball_dist`,
+// the level's feature columns (FeatureNames()), `receiver,label`. Numbers are
+// printed with at most 6 decimals, trailing zeros dropped; the sentinel is
+// `-2`. Files are written as `.part` and renamed once complete, so a failed
+// extraction leaves no shard behind.
+#ifndef KICKOFF_ANALYSIS_DATASET_WRITER_H_
+#define KICKOFF_ANALYSIS_DATASET_WRITER_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "analysis/pass_detector.h"
+#include "core/enums.h"
+#include "core/status.h"
+
+namespace kickoff::analysis {
+
+// The id of a log: its file name without directories and without `.rcg` /
+// `.rcg.gz`.
+std::string LogId(const std::string& path);
+
+std::string ShardFileName(const std::string& log_id, const std::string& team, FeatureLevel level, bool gzip);
+
+// The header line of a level's shard (without the newline).
+std::string ShardHeader(FeatureLevel level);
+
+// Appends one sample's row (with its newline) to *out.
+void AppendShardRow(const std::string& log_id, const PassSample& s, FeatureLevel level, std::string* out);
+
+class ShardWriter {
+ public:
+  // Creates path + ".part" and writes the header.
+  static Result<std::unique_ptr<ShardWriter>> Create(const std::string& path, FeatureLevel level, bool gzip);
+  ~ShardWriter();  // an unfinished writer removes its .part file
+  ShardWriter(const ShardWriter&) = delete;
+  ShardWriter& operator=(const ShardWriter&) = delete;
+
+  Status Write(const std::string& log_id, const PassSample& s);
+  // Flushes, closes and renames the .part file to its name.
+  Status Finish();
+  int64_t samples() const { return samples_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  ShardWriter(std::string path, FeatureLevel level, bool gzip) : path_(std::move(path)), level_(level), gzip_(gzip) {}
+  Status Flush();
+
+  std::string path_;
+  FeatureLevel level_;
+  bool gzip_;
+  void* file_ = nullptr;  // FILE* or gzFile
+  std::string buf_;
+  int64_t samples_ = 0;
+  bool finished_ = false;
+};
+
+struct ExtractOptions {
+  std::vector<std::string> teams;  // names as in the log; empty = both teams
+  std::vector<FeatureLevel> levels = {FeatureLevel::kLow, FeatureLevel::kMid, FeatureLevel::kHigh};
+  std::string out_dir;
+  bool gzip = false;
+  bool strict = false;  // any damaged line fails the extraction
+};
+
+struct ShardInfo {
+  std::string team;
+  FeatureLevel level;
+  std::string path;
+  int64_t samples = 0;
+};
+
+struct ExtractResult {
+  std::string log_id;
+  std::string left, right;  // team names in the log
+  PassStats stats;
+  std::vector<ShardInfo> shards;  // team-major, levels in the order asked
+  int64_t damaged_lines = 0;
+  std::string first_damage;  // "line N: why"
+};
+
+// Reads one log and writes its shards into out_dir (created if needed). A
+// requested team that does not play in the log is InvalidArgument naming the
+// log and its teams; nothing is left behind on any error.
+Result<ExtractResult> ExtractLog(const std::string& log_path, const ExtractOptions& options);
+
+}  // namespace kickoff::analysis
+
+#endif  // KICKOFF_ANALYSIS_DATASET_WRITER_H_
