@@ -43,6 +43,7 @@ gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 # Tests that run the real programs (minisim, minisim-team, later kickoffd and
 # workers) as processes on loopback.
 add_executable(kickoff_integration_tests
+  integration/extract_test.cc
   integration/kickoffd_test.cc
   integration/match_runner_test.cc
   integration/minisim_faults_test.cc
