@@ -18,3 +18,10 @@ target_link_libraries(worker_bench PRIVATE kickoff_orchestrator kickoff_worker k
 target_compile_definitions(worker_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(worker_bench minisim minisim-team)
 kickoff_set_defaults(worker_bench)
+
+add_executable(extract_bench extract_bench.cc)
+target_link_libraries(extract_bench PRIVATE kickoff_analysis benchmark::benchmark)
+target_include_directories(extract_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(extract_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(extract_bench minisim minisim-team)
+kickoff_set_defaults(extract_bench)
