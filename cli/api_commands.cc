@@ -352,6 +352,58 @@ int Results(client::ApiClient& api, const std::string& batch, const std::string&
   return 0;
 }
 
+Result<std::string> FormatDatasets(const json& datasets, const std::string& format) {
+  if (format == "json") {
+    return datasets.dump(2) + "\n";
+  }
+  if (format != "text") {
+    return kickoff::Status::InvalidArgument("--format: \"" + format + "\" is not one of text, json");
+  }
+  const json& rows = datasets["datasets"];
+  if (rows.empty()) {
+    return std::string("no dataset shards yet\n");
+  }
+  std::ostringstream o;
+  char line[160];
+  std::snprintf(line, sizeof line, "%-20s %-5s %10s %7s  %s\n", "team", "level", "samples", "shards", "batches");
+  o << line;
+  for (const json& d : rows) {
+    std::string batches;
+    for (const json& b : d["batches"]) {
+      batches += (batches.empty() ? "" : ",") + std::to_string(b.get<int64_t>());
+    }
+    std::snprintf(line, sizeof line, "%-20s %-5s %10lld %7lld  %s\n", d["team"].get<std::string>().c_str(),
+                  d["level"].get<std::string>().c_str(), static_cast<long long>(d["samples"].get<int64_t>()),
+                  static_cast<long long>(d["shards"].get<int64_t>()), batches.c_str());
+    o << line;
+  }
+  return o.str();
+}
+
+int Datasets(client::ApiClient& api, const std::string& team, const std::string& batch, const std::string& format,
+             std::ostream& out, std::ostream& err) {
+  std::string target = "/v1/datasets";
+  std::string sep = "?";
+  if (!team.empty()) {
+    target += sep + "team=" + client::UrlEncode(team);
+    sep = "&";
+  }
+  if (!batch.empty()) {
+    target += sep + "batch=" + client::UrlEncode(batch);
+  }
+  auto r = api.Call("GET", target);
+  if (!r.ok()) {
+    return Fail(err, r.status());
+  }
+  auto text = FormatDatasets(*r, format);
+  if (!text.ok()) {
+    err << text.status().message() << "\n";
+    return 2;
+  }
+  out << *text;
+  return 0;
+}
+
 std::string SummaryTable(const json& results) {
   struct Row {
     int64_t n = 0, gf = 0, ga = 0, w = 0, d = 0, l = 0;
@@ -467,6 +519,12 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
       auto res = api.Call("GET", "/v1/batches/" + std::to_string(id) + "/results");
       if (res.ok()) {
         out << "\n" << SummaryTable(*res);
+      }
+      if ((*body)["spec"].contains("extract")) {
+        auto ds = api.Call("GET", "/v1/datasets?batch=" + std::to_string(id));
+        if (ds.ok()) {
+          out << "\ndatasets of batch " << id << ":\n" << *FormatDatasets(*ds, "text");
+        }
       }
     }
   }

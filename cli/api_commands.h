@@ -54,6 +54,12 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err);
 // Per pairing, each team's view folded over both sides: matches, mean score
 // for-against, wins/draws/losses (completed matches only). Text.
 std::string SummaryTable(const nlohmann::json& results);
+
+// `kickoff datasets [--team NAME] [--batch B] [--format text|json]`: samples
+// per team and level over the stored shards.
+int Datasets(client::ApiClient& api, const std::string& team, const std::string& batch, const std::string& format,
+             std::ostream& out, std::ostream& err);
+Result<std::string> FormatDatasets(const nlohmann::json& datasets, const std::string& format);
 // One row per match in text, csv, md or json.
 Result<std::string> FormatResults(const nlohmann::json& results, const std::string& format);
 

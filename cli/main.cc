@@ -56,6 +56,13 @@ int main(int argc, char** argv) {
   cmd_results->add_option("--format", format, "text, csv, json or md");
   add_connect(cmd_results);
 
+  std::string ds_team, ds_batch, ds_format = "text";
+  CLI::App* cmd_datasets = app.add_subcommand("datasets", "Samples per team and level in the coordinator's shards");
+  cmd_datasets->add_option("--team", ds_team, "Only this team (registry name)");
+  cmd_datasets->add_option("--batch", ds_batch, "Only this batch");
+  cmd_datasets->add_option("--format", ds_format, "text or json");
+  add_connect(cmd_datasets);
+
   kickoff::cli::RunFlags run;
   CLI::App* cmd_run = app.add_subcommand("run", "Run a batch here: a private coordinator and local workers");
   cmd_run->add_option("spec", run.submit.spec, "Matchup batch file")->required();
@@ -109,6 +116,9 @@ int main(int argc, char** argv) {
   }
   if (*cmd_retry) {
     return kickoff::cli::Retry(api, batch, std::cout, std::cerr);
+  }
+  if (*cmd_datasets) {
+    return kickoff::cli::Datasets(api, ds_team, ds_batch, ds_format, std::cout, std::cerr);
   }
   if (*cmd_results) {
     return kickoff::cli::Results(api, batch, format, std::cout, std::cerr);

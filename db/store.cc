@@ -569,14 +569,16 @@ Result<std::vector<ArtifactRow>> Store::ListArtifacts(int64_t task_id) {
 }
 
 Result<std::vector<ShardRow>> Store::ListShards(const std::optional<std::string>& team,
-                                                std::optional<FeatureLevel> level) {
+                                                std::optional<FeatureLevel> level,
+                                                std::optional<int64_t> batch_id) {
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
       db_->Prepared("SELECT task_id, batch_id, team, level, samples, path, created_at FROM "
                    "dataset_shards WHERE (?1 IS NULL OR team = ?1) AND (?2 IS NULL OR level = ?2) "
-                   "ORDER BY id"));
+                   "AND (?3 IS NULL OR batch_id = ?3) ORDER BY id"));
   st->Bind(1, team);
   st->Bind(2, level ? std::optional<std::string>(std::string(Name(*level))) : std::nullopt);
+  st->Bind(3, batch_id);
   std::vector<ShardRow> out;
   while (true) {
     KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());

@@ -197,7 +197,8 @@ class Store {
   Result<std::vector<MatchResultRow>> ListMatchResults(int64_t batch_id);
   Result<std::vector<ArtifactRow>> ListArtifacts(int64_t task_id);
   Result<std::vector<ShardRow>> ListShards(const std::optional<std::string>& team,
-                                           std::optional<FeatureLevel> level);
+                                           std::optional<FeatureLevel> level,
+                                           std::optional<int64_t> batch_id = std::nullopt);
   Result<std::vector<ModelRow>> ListModels(const std::optional<std::string>& team);
 
   // When the batch's first match started and its last finished, and how many

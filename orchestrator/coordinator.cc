@@ -1,5 +1,7 @@
 #include "orchestrator/coordinator.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -424,6 +426,9 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
     }
     c.match_result = m;
   }
+  if (task.kind == TaskKind::kExtract && c.success) {
+    KICKOFF_ASSIGN_OR_RETURN(c.shards, ShardsOfResult(task, result, artifacts));
+  }
   // Staged uploads of this attempt become the task's artifacts.
   const std::string stage = StagingDir(task_id, c.attempt_id);
   const std::string rel_dir = "artifacts/" + std::to_string(task_id);
@@ -440,6 +445,9 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
       c.artifacts.push_back({task_id, name, d.size, d.sha256, rel_dir + "/" + name, now_ms});
     }
   }
+  for (db::ShardRow& sh : c.shards) {
+    sh.path = rel_dir + "/" + sh.path;
+  }
   KICKOFF_ASSIGN_OR_RETURN(TaskState next, store_->Complete(c));
   fs::remove_all(data_dir_ + "/artifacts/staging/" + std::to_string(task_id), ec);
   if (c.match_result) {
@@ -452,6 +460,91 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   }
   KICKOFF_RETURN_IF_ERROR(TriggerFollowUps(task.batch_id, now_ms));
   return json{{"task", task_id}, {"state", std::string(Name(next))}};
+}
+
+Result<std::vector<db::ShardRow>> Coordinator::ShardsOfResult(const db::TaskRow& task, const json* result,
+                                                               const std::vector<std::string>& artifacts) {
+  // {"shards": [{"team": "Helios2017", "level": "low", "artifact": "NAME", "samples": 12}, ...]}:
+  // one per team and level of the task, each an artifact of this completion.
+  const json payload = json::parse(task.payload, nullptr, false);
+  std::set<std::string> teams;
+  if (payload.is_object() && payload.contains("teams")) {
+    for (const auto& t : payload["teams"]) {
+      teams.insert(t.get<std::string>());
+    }
+  }
+  if (result == nullptr || !result->is_object() || !result->contains("shards") || !(*result)["shards"].is_array()) {
+    return Status::InvalidArgument("/result/shards: an extract completion must list its shards");
+  }
+  Diagnostics diag("body");
+  std::vector<db::ShardRow> out;
+  const json& shards = (*result)["shards"];
+  for (size_t i = 0; i < shards.size(); ++i) {
+    const std::string at = JsonPointerAppend("/result/shards", i);
+    ObjectReader r(shards[i], at, diag);
+    db::ShardRow row;
+    std::string level, artifact;
+    r.String("team", &row.team, true);
+    r.String("level", &level, true);
+    r.String("artifact", &artifact, true);
+    r.Int("samples", &row.samples, true);
+    r.Finish();
+    if (!diag.empty()) {
+      continue;
+    }
+    auto lvl = ParseFeatureLevel(level);
+    if (!lvl) {
+      diag.Add(at + "/level", "unknown level \"" + level + "\"");
+    } else if (teams.count(row.team) == 0) {
+      diag.Add(at + "/team", "team " + row.team + " is not one this task extracts");
+    } else if (std::find(artifacts.begin(), artifacts.end(), artifact) == artifacts.end()) {
+      diag.Add(at + "/artifact", "\"" + artifact + "\" is not an artifact of this completion");
+    } else if (row.samples < 0) {
+      diag.Add(at + "/samples", "must not be negative");
+    } else {
+      row.level = *lvl;
+      row.path = artifact;  // made relative to DATA once the artifact is stored
+      out.push_back(row);
+    }
+  }
+  if (!diag.empty()) {
+    return Rebase(diag.ToStatus(), "body");
+  }
+  return out;
+}
+
+Result<json> Coordinator::Datasets(const std::optional<std::string>& team, std::optional<int64_t> batch_id,
+                                   bool with_shards) {
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ShardRow> rows, store_->ListShards(team, std::nullopt, batch_id));
+  struct Sum {
+    int64_t samples = 0, shards = 0;
+    std::set<int64_t> batches;
+  };
+  std::map<std::pair<std::string, int>, Sum> sums;
+  json shards = json::array();
+  for (const auto& r : rows) {
+    Sum& s = sums[{r.team, static_cast<int>(r.level)}];
+    s.samples += r.samples;
+    ++s.shards;
+    s.batches.insert(r.batch_id);
+    if (with_shards) {
+      shards.push_back({{"task", r.task_id}, {"batch", r.batch_id}, {"team", r.team},
+                        {"level", std::string(Name(r.level))}, {"samples", r.samples},
+                        {"artifact", r.path.substr(r.path.rfind('/') + 1)}});
+    }
+  }
+  json out = {{"datasets", json::array()}};
+  for (const auto& [key, s] : sums) {
+    out["datasets"].push_back({{"team", key.first},
+                               {"level", std::string(Name(static_cast<FeatureLevel>(key.second)))},
+                               {"samples", s.samples},
+                               {"shards", s.shards},
+                               {"batches", json(s.batches)}});
+  }
+  if (with_shards) {
+    out["shards"] = std::move(shards);
+  }
+  return out;
 }
 
 Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
@@ -474,22 +567,43 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
   if (spec->extract) {
     KICKOFF_ASSIGN_OR_RETURN(std::vector<db::MatchResultRow> results, store_->ListMatchResults(batch_id));
     KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> matches, store_->ListTasks(batch_id, TaskKind::kMatch));
-    std::map<int64_t, int64_t> seq_of;
+    std::map<int64_t, const db::TaskRow*> match_of;
     for (const auto& m : matches) {
-      seq_of[m.id] = m.seq;
+      match_of[m.id] = &m;
     }
     json levels = json::array();
     for (auto l : spec->extract->levels) {
       levels.push_back(std::string(Name(l)));
     }
     for (const auto& r : results) {
-      if (r.outcome != MatchOutcome::kCompleted || have.count(seq_of[r.task_id]) != 0) {
+      const db::TaskRow* m = match_of[r.task_id];
+      if (r.outcome != MatchOutcome::kCompleted || m == nullptr || have.count(m->seq) != 0) {
         continue;
       }
+      // The teams to extract that play in this match, with the names the
+      // game log knows them by.
+      const json mp = json::parse(m->payload, nullptr, false);
+      json teams = json::array();
+      json log_teams = json::object();
+      for (const auto& team : spec->extract->teams) {
+        for (const char* side : {"left", "right"}) {
+          if (mp.is_object() && mp.value(side, json::object()).value("name", "") == team) {
+            teams.push_back(team);
+            log_teams[team] = mp[side].value("team_name", "");
+          }
+        }
+      }
+      if (teams.empty()) {
+        continue;
+      }
+      char log_id[64];
+      std::snprintf(log_id, sizeof log_id, "b%lld-m%05lld", static_cast<long long>(batch_id),
+                    static_cast<long long>(m->seq));
       json payload = {{"match_task", r.task_id}, {"artifact", "game.rcg.gz"},
-                      {"teams", spec->extract->teams}, {"levels", levels},
+                      {"teams", teams}, {"log_teams", log_teams}, {"levels", levels},
+                      {"log_id", std::string(log_id) + "-" + r.left_team + "-vs-" + r.right_team},
                       {"left", r.left_team}, {"right", r.right_team}};
-      add.push_back({TaskKind::kExtract, seq_of[r.task_id], spec->priority, payload.dump(), spec->limits.attempts});
+      add.push_back({TaskKind::kExtract, m->seq, spec->priority, payload.dump(), spec->limits.attempts});
     }
   }
   if (!add.empty()) {

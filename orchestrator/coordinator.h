@@ -62,6 +62,11 @@ class Coordinator {
   // The stored file of an artifact.
   Result<std::string> ArtifactPath(int64_t task_id, const std::string& name);
 
+  // GET /v1/datasets?team=&batch=&shards=1: samples per team and level over
+  // the stored shards, and with with_shards each shard (task, artifact).
+  Result<nlohmann::json> Datasets(const std::optional<std::string>& team, std::optional<int64_t> batch_id,
+                                  bool with_shards);
+
   // Requeues expired leases; returns how many.
   Result<int64_t> ReapExpired(int64_t now_ms);
   // Prometheus text exposition.
@@ -73,6 +78,9 @@ class Coordinator {
  private:
   Coordinator(std::unique_ptr<db::Store> store, std::string data_dir, CoordinatorOptions options);
   Status TriggerFollowUps(int64_t batch_id, int64_t now_ms);
+  // The shard rows an extract task's completion reports.
+  Result<std::vector<db::ShardRow>> ShardsOfResult(const db::TaskRow& task, const nlohmann::json* result,
+                                                   const std::vector<std::string>& artifacts);
   std::string StagingDir(int64_t task_id, const std::string& attempt_id) const;
 
   std::unique_ptr<db::Store> store_;

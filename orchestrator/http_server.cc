@@ -392,6 +392,21 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
           res = FromResult(coordinator_.Retry(*id_at(2), now), 200, version, keep);
         } else if (seg.size() == 4 && seg[1] == "batches" && seg[3] == "results" && get) {
           res = FromResult(coordinator_.Results(*id_at(2)), 200, version, keep);
+        } else if (seg.size() == 2 && seg[1] == "datasets" && get) {
+          std::optional<std::string> team;
+          std::optional<int64_t> batch;
+          if (target.query.count("team")) {
+            team = target.query.at("team");
+          }
+          if (target.query.count("batch")) {
+            batch = ToInt(target.query.at("batch"));
+          }
+          if (target.query.count("batch") && !batch) {
+            res = ErrorResponse(400, "batch: not a batch id: " + target.query.at("batch"), version, keep);
+          } else {
+            const bool with_shards = target.query.count("shards") && target.query.at("shards") == "1";
+            res = FromResult(coordinator_.Datasets(team, batch, with_shards), 200, version, keep);
+          }
         } else if (seg.size() == 2 && seg[1] == "lease" && post) {
           res = FromResult(coordinator_.Lease(body, now), 200, version, keep);
         } else if (seg.size() >= 3 && seg[1] == "tasks" && !id_at(2)) {

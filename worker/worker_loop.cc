@@ -5,6 +5,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "analysis/dataset_writer.h"
+#include "core/names.h"
 #include "core/sha256.h"
 #include "core/strict_json.h"
 
@@ -23,7 +25,80 @@ std::string Tail(const std::string& path, size_t n) {
 
 bool IsFailure(MatchOutcome o) { return o != MatchOutcome::kCompleted && o != MatchOutcome::kInvalid; }
 
+int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// PUT one artifact of an attempt, retrying while the coordinator is unreachable.
+Status UploadArtifact(client::ApiClient& api, const std::string& tid, const std::string& attempt_id,
+                      const std::string& name, const std::string& path) {
+  KICKOFF_ASSIGN_OR_RETURN(FileDigest d, Sha256File(path));
+  const std::string target = "/v1/tasks/" + tid + "/artifacts/" + name + "?attempt_id=" +
+                             client::UrlEncode(attempt_id) + "&size=" + std::to_string(d.size) +
+                             "&sha256=" + d.sha256;
+  Status last;
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    auto u = api.Upload(target, path);
+    last = u.ok() ? Status::Ok() : u.status();
+    if (u.ok() || u.status().code() != StatusCode::kUnavailable) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200 << attempt));
+  }
+  return last.WithPrefix("upload of " + name);
+}
+
+// POST the completion, retrying while the coordinator is unreachable.
+void SendCompletion(client::ApiClient& api, const std::string& worker, const std::string& tid, const json& body) {
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    auto c = api.Call("POST", "/v1/tasks/" + tid + "/complete", body);
+    if (c.ok() || c.status().code() != StatusCode::kUnavailable) {
+      if (!c.ok()) {
+        spdlog::warn("worker {}: completion of task {} refused: {}", worker, tid, c.status().message());
+      }
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300 << attempt));
+  }
+}
+
 }  // namespace
+
+Result<ExtractJob> ExtractJobFromPayload(const json& payload) {
+  Diagnostics diag("payload");
+  ObjectReader r(payload, "", diag);
+  ExtractJob job;
+  r.Int("match_task", &job.match_task, true);
+  r.String("artifact", &job.artifact, true);
+  r.String("log_id", &job.log_id, true);
+  r.StringArray("teams", &job.teams, true);
+  r.String("left", &job.left, false);
+  r.String("right", &job.right, false);
+  std::vector<std::string> levels;
+  r.StringArray("levels", &levels, true);
+  const json* log_teams = r.Member("log_teams", true);
+  r.Finish();
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  for (const auto& l : levels) {
+    auto level = ParseFeatureLevel(l);
+    if (!level) {
+      return Status::InvalidArgument("payload: /levels: unknown level \"" + l + "\"");
+    }
+    job.levels.push_back(*level);
+  }
+  for (const auto& t : job.teams) {
+    if (log_teams == nullptr || !log_teams->is_object() || !(*log_teams).contains(t) ||
+        !(*log_teams)[t].is_string()) {
+      return Status::InvalidArgument("payload: /log_teams: no log name for team " + t);
+    }
+    job.log_names[t] = (*log_teams)[t].get<std::string>();
+  }
+  if (!IsSafeFileName(job.artifact) || !IsSafeFileName(job.log_id)) {
+    return Status::InvalidArgument("payload: artifact or log id is not a safe file name");
+  }
+  return job;
+}
 
 Result<MatchJob> MatchJobFromPayload(const json& payload, const std::string& run_dir) {
   if (!payload.is_object()) {
@@ -123,7 +198,7 @@ int Worker::Run() {
       continue;
     }
     auto r = api.Call("POST", "/v1/lease",
-                      json{{"worker", options_.name}, {"kinds", {"match"}}, {"slots", free}});
+                      json{{"worker", options_.name}, {"kinds", options_.kinds}, {"slots", free}});
     if (!r.ok()) {
       spdlog::warn("worker {}: lease: {}", options_.name, r.status().message());
       if (r.status().code() == StatusCode::kPermissionDenied) {
@@ -188,31 +263,36 @@ void Worker::Heartbeats() {
 }
 
 void Worker::RunTask(Active* task, json lease) {
-  const int64_t leased_at = std::chrono::duration_cast<std::chrono::milliseconds>(
-                                std::chrono::system_clock::now().time_since_epoch())
-                                .count();
-  client::ApiClient api(endpoint_);
   const std::string run_dir = options_.work_dir + "/" + options_.name + "/task-" + std::to_string(task->id) +
                               "-a" + std::to_string(lease.value("attempt", 0));
+  if (lease.value("kind", "match") == "extract") {
+    RunExtract(task, lease["payload"], run_dir);
+  } else {
+    RunMatch(task, lease["payload"], run_dir);
+  }
+  std::error_code ec;
+  fs::remove_all(run_dir, ec);
+  task->done = true;
+}
+
+void Worker::RunMatch(Active* task, const json& payload, const std::string& run_dir) {
+  const int64_t leased_at = NowMs();
+  client::ApiClient api(endpoint_);
   const std::string tid = std::to_string(task->id);
-  auto job = MatchJobFromPayload(lease["payload"], run_dir);
+  auto job = MatchJobFromPayload(payload, run_dir);
   json body = {{"attempt_id", task->attempt_id}};
   if (!job.ok()) {
     body["success"] = false;
     body["error"] = "bad task payload: " + job.status().message();
-    (void)api.Call("POST", "/v1/tasks/" + tid + "/complete", body);
-    task->done = true;
+    SendCompletion(api, options_.name, tid, body);
     return;
   }
   MatchRunner runner(launcher_, ports_, reaper_, options_.runner);
   MatchReport rep = runner.Run(*job, task->cancel);
-  std::error_code ec;
   if (rep.outcome == MatchOutcome::kCancelled) {
     if (task->released_on_stop) {
       (void)api.Call("POST", "/v1/tasks/" + tid + "/release", json{{"attempt_id", task->attempt_id}});
     }
-    fs::remove_all(run_dir, ec);
-    task->done = true;
     return;
   }
   rep.timings["leased_at_ms"] = leased_at;
@@ -239,53 +319,92 @@ void Worker::RunTask(Active* task, json lease) {
     }
   }
   json names = json::array();
-  bool uploads_ok = true;
+  Status uploads;
   if (!failed) {
     for (const MatchArtifact& a : rep.artifacts) {
-      auto d = Sha256File(a.path);
-      if (!d.ok()) {
-        continue;
-      }
-      std::string target = "/v1/tasks/" + tid + "/artifacts/" + a.name +
-                           "?attempt_id=" + client::UrlEncode(task->attempt_id) +
-                           "&size=" + std::to_string(d->size) + "&sha256=" + d->sha256;
-      Status last;
-      for (int attempt = 0; attempt < 4; ++attempt) {
-        auto u = api.Upload(target, a.path);
-        last = u.ok() ? Status::Ok() : u.status();
-        if (u.ok() || u.status().code() != StatusCode::kUnavailable) {
-          break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(200 << attempt));
-      }
-      if (!last.ok()) {
-        spdlog::warn("worker {}: upload of {} for task {}: {}", options_.name, a.name, tid, last.message());
-        uploads_ok = false;
+      uploads = UploadArtifact(api, tid, task->attempt_id, a.name, a.path);
+      if (!uploads.ok()) {
+        spdlog::warn("worker {}: task {}: {}", options_.name, tid, uploads.message());
         break;
       }
       names.push_back(a.name);
     }
   }
-  body["success"] = !failed && uploads_ok;
+  body["success"] = !failed && uploads.ok();
   if (failed) {
     body["error"] = std::string(Name(rep.outcome)) + ": " + rep.detail;
-  } else if (!uploads_ok) {
-    body["error"] = "artifact upload failed";
+  } else if (!uploads.ok()) {
+    body["error"] = "artifact upload failed: " + uploads.message();
   }
   body["result"] = result;
-  body["artifacts"] = uploads_ok ? names : json::array();
-  for (int attempt = 0; attempt < 5; ++attempt) {
-    auto c = api.Call("POST", "/v1/tasks/" + tid + "/complete", body);
-    if (c.ok() || c.status().code() != StatusCode::kUnavailable) {
-      if (!c.ok()) {
-        spdlog::warn("worker {}: completion of task {} refused: {}", options_.name, tid, c.status().message());
-      }
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(300 << attempt));
+  body["artifacts"] = uploads.ok() ? names : json::array();
+  SendCompletion(api, options_.name, tid, body);
+}
+
+void Worker::RunExtract(Active* task, const json& payload, const std::string& run_dir) {
+  client::ApiClient api(endpoint_);
+  const std::string tid = std::to_string(task->id);
+  json body = {{"attempt_id", task->attempt_id}, {"success", false}};
+  auto fail = [&](const std::string& why) {
+    spdlog::warn("worker {}: extract task {}: {}", options_.name, tid, why);
+    body["error"] = why;
+    SendCompletion(api, options_.name, tid, body);
+  };
+  Result<ExtractJob> job = ExtractJobFromPayload(payload);
+  if (!job.ok()) {
+    return fail("bad task payload: " + job.status().message());
   }
-  fs::remove_all(run_dir, ec);
-  task->done = true;
+  std::error_code ec;
+  fs::create_directories(run_dir, ec);
+  // The log keeps its id as its file name, so that the shards carry it.
+  const std::string log = run_dir + "/" + job->log_id + ".rcg.gz";
+  Status got = api.Download("/v1/tasks/" + std::to_string(job->match_task) + "/artifacts/" + job->artifact, log);
+  if (!got.ok()) {
+    return fail("download of " + job->artifact + " of task " + std::to_string(job->match_task) + ": " +
+                got.message());
+  }
+  if (task->cancel) {
+    return;
+  }
+  analysis::ExtractOptions o;
+  std::map<std::string, std::string> team_of;  // log name -> registry name
+  for (const auto& t : job->teams) {
+    o.teams.push_back(job->log_names[t]);
+    team_of[job->log_names[t]] = t;
+  }
+  o.levels = job->levels;
+  o.out_dir = run_dir + "/shards";
+  o.gzip = true;
+  Result<analysis::ExtractResult> r = analysis::ExtractLog(log, o);
+  if (!r.ok()) {
+    return fail("extraction: " + r.status().message());
+  }
+  json shards = json::array();
+  json names = json::array();
+  for (const analysis::ShardInfo& sh : r->shards) {
+    const std::string name = fs::path(sh.path).filename().string();
+    if (task->cancel) {
+      return;
+    }
+    Status up = UploadArtifact(api, tid, task->attempt_id, name, sh.path);
+    if (!up.ok()) {
+      return fail("artifact upload failed: " + up.message());
+    }
+    names.push_back(name);
+    shards.push_back({{"team", team_of[sh.team]}, {"level", std::string(Name(sh.level))}, {"artifact", name},
+                      {"samples", sh.samples}});
+  }
+  const analysis::PassStats& st = r->stats;
+  body["success"] = true;
+  body["artifacts"] = names;
+  body["result"] = {{"shards", shards},
+                    {"log", {{"id", r->log_id}, {"left", r->left}, {"right", r->right},
+                             {"damaged_lines", r->damaged_lines}, {"first_damage", r->first_damage}}},
+                    {"stats", {{"shows", st.shows}, {"touches", st.touches}, {"kicks", st.kicks},
+                               {"samples_left", st.samples[0]}, {"samples_right", st.samples[1]},
+                               {"intercepted", st.intercepted}, {"self_touches", st.self_touches},
+                               {"contested", st.contested}, {"segment_ended", st.segment_ended}}}};
+  SendCompletion(api, options_.name, tid, body);
 }
 
 }  // namespace kickoff::worker

@@ -1,6 +1,8 @@
 // Worker: the loop of a kickoff-worker. Leases up to `slots` tasks at once
 // from a coordinator, runs each on its own thread, heartbeats them, uploads
-// their artifacts and reports results with the attempt id.
+// their artifacts and reports results with the attempt id. It runs match
+// tasks (MatchRunner) and extract tasks (a finished match's log into
+// dataset shards, uploaded as the task's artifacts).
 //
 // Stop(): the first call stops leasing and lets running matches finish; the
 // second cancels them and gives their leases back. A task whose heartbeat is
@@ -30,8 +32,23 @@ struct WorkerOptions {
   int slots = 1;
   std::string work_dir;  // run directories live in work_dir/name/
   std::chrono::milliseconds poll{300};
+  std::vector<std::string> kinds = {"match", "extract"};  // task kinds it leases
   RunnerOptions runner;
 };
+
+// An extract task: the game log artifact of a finished match, the teams to
+// extract (registry names, with the names the log knows them by) and levels.
+struct ExtractJob {
+  int64_t match_task = 0;
+  std::string artifact;
+  std::string log_id;
+  std::string left, right;  // the match's teams
+  std::vector<std::string> teams;
+  std::map<std::string, std::string> log_names;
+  std::vector<FeatureLevel> levels;
+};
+
+Result<ExtractJob> ExtractJobFromPayload(const nlohmann::json& payload);
 
 // Builds a match job from a lease's payload (see Coordinator::Submit).
 Result<MatchJob> MatchJobFromPayload(const nlohmann::json& payload, const std::string& run_dir);
@@ -57,6 +74,8 @@ class Worker {
   };
 
   void RunTask(Active* task, nlohmann::json lease);
+  void RunMatch(Active* task, const nlohmann::json& payload, const std::string& run_dir);
+  void RunExtract(Active* task, const nlohmann::json& payload, const std::string& run_dir);
   void Heartbeats();
   void Reap();
 

@@ -11,6 +11,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "analysis/dataset_writer.h"
+#include "analysis/line_reader.h"
 #include "cli/api_commands.h"
 #include "client/api_client.h"
 #include "tests/support/subprocess.h"
@@ -19,6 +21,7 @@
 namespace kickoff::testing {
 namespace {
 
+using ::testing::HasSubstr;
 using nlohmann::json;
 using namespace std::chrono_literals;
 
@@ -51,18 +54,21 @@ class Cluster {
     return *workers_.back();
   }
 
-  int64_t Submit(int rounds, int half_time) {
+  // The demo batch cut to `pairings` pairings of `rounds` rounds; extra is
+  // merged into its spec.
+  int64_t Submit(int rounds, int half_time, const json& extra = json::object(), int pairings = 2) {
     cli::SubmitFlags f{SourcePath("configs/matchups/demo.json"), SourcePath("configs/teams/minisim.json"),
                        SourcePath("configs/servers/minisim.json"), ""};
     json body = *cli::BuildSubmitBody(f);
     json mus = json::array();
-    for (int i = 0; i < 2; ++i) {
-      json m = body["spec"]["matchups"][i];
+    for (int i = 0; i < pairings; ++i) {
+      json m = body["spec"]["matchups"][static_cast<size_t>(i)];
       m["rounds"] = rounds;
       mus.push_back(m);
     }
     body["spec"]["matchups"] = mus;
     body["spec"]["server"]["options"] = {{"server::half_time", half_time}};
+    body["spec"].update(extra);
     client::ApiClient api(endpoint_);
     auto r = api.Call("POST", "/v1/batches", body);
     EXPECT_TRUE(r.ok()) << r.status().ToString();
@@ -92,7 +98,18 @@ class Cluster {
     }
     return n;
   }
+  json Get(const std::string& target) {
+    client::ApiClient api(endpoint_);
+    auto r = api.Call("GET", target);
+    EXPECT_TRUE(r.ok()) << target << ": " << r.status().ToString();
+    return r.ok() ? *r : json();
+  }
+  Status Download(const std::string& target, const std::string& path) {
+    client::ApiClient api(endpoint_);
+    return api.Download(target, path);
+  }
   const TempDir& dir() const { return dir_; }
+  const std::string& url() const { return url_; }
 
  private:
   TempDir dir_;
@@ -189,6 +206,81 @@ TEST(WorkerE2eTest, FirstSigtermDrainsSecondCancelsAndReleases) {
     if (m["state"] == "queued") {
       EXPECT_EQ(m["attempts"], 0) << m.dump();
     }
+  }
+}
+
+}  // namespace
+}  // namespace kickoff::testing
+
+namespace kickoff::testing {
+namespace {
+
+TEST(WorkerE2eTest, ExtractTasksTurnFinishedMatchesIntoShards) {
+  Cluster c(10);
+  // Cyrus2017 and Cyrus2018 v Helios2017, one round each way: 4 matches of
+  // 300 cycles, two of them with Cyrus2017.
+  const int64_t batch =
+      c.Submit(1, 150, {{"extract", {{"teams", {"Cyrus2017"}}, {"levels", {"low", "high"}}}}});
+  c.StartWorker("w1", 2);
+  ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
+  json show = c.Show(batch);
+  EXPECT_EQ(show["tasks"]["extract"]["done"], 2) << show.dump() << ReadFile(c.dir().File("w1.err")) << ReadFile(c.dir().File("w1.out"));
+  json ds = c.Get("/v1/datasets?batch=" + std::to_string(batch) + "&shards=1");
+  // Only the matches Cyrus2017 plays are extracted, at both levels.
+  ASSERT_EQ(ds["datasets"].size(), 2u) << ds.dump();
+  for (const json& d : ds["datasets"]) {
+    EXPECT_EQ(d["team"], "Cyrus2017");
+    EXPECT_EQ(d["shards"], 2);
+    EXPECT_GT(d["samples"].get<int64_t>(), 0);
+  }
+  EXPECT_EQ(ds["datasets"][0]["samples"], ds["datasets"][1]["samples"]);  // low and high: the same passes
+  ASSERT_EQ(ds["shards"].size(), 4u);
+  // kickoff datasets prints the same.
+  Subprocess cli({BinaryPath("kickoff"), "datasets", "--batch", std::to_string(batch), "--coordinator", c.url(),
+                  "--token-file", c.dir().File("data/token")},
+                 "", c.dir().File("datasets.out"), c.dir().File("datasets.err"));
+  auto st = cli.Wait(20s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 0) << ReadFile(c.dir().File("datasets.err"));
+  const std::string printed = ReadFile(c.dir().File("datasets.out"));
+  EXPECT_THAT(printed, ::testing::StartsWith("team "));
+  EXPECT_THAT(printed, HasSubstr("Cyrus2017            low   " ));
+  EXPECT_THAT(printed, HasSubstr(std::to_string(ds["datasets"][0]["samples"].get<int64_t>()) + "       2  " +
+                                     std::to_string(batch) + "\n"));
+  // The stored shard holds what an offline extraction of the match's log gives.
+  json results = c.Results(batch);
+  for (const json& m : results["matches"]) {
+    if (m["left"] != "Cyrus2017" && m["right"] != "Cyrus2017") {
+      continue;
+    }
+    const std::string log = c.dir().File("m" + std::to_string(m["task"].get<int64_t>()) + ".rcg.gz");
+    ASSERT_TRUE(c.Download("/v1/tasks/" + std::to_string(m["task"].get<int64_t>()) + "/artifacts/game.rcg.gz", log).ok());
+    analysis::ExtractOptions o;
+    o.teams = {"CYRUS2017"};
+    o.levels = {FeatureLevel::kLow};
+    o.out_dir = c.dir().File("offline");
+    auto offline = analysis::ExtractLog(log, o);
+    ASSERT_TRUE(offline.ok()) << offline.status().ToString();
+    char id[32];
+    std::snprintf(id, sizeof id, "b%lld-m%05d-", static_cast<long long>(batch), m["index"].get<int>());
+    bool found = false;
+    for (const json& sh : ds["shards"]) {
+      const std::string name = sh["artifact"];
+      if (sh["level"] != "low" || !name.starts_with(id)) {
+        continue;
+      }
+      found = true;
+      EXPECT_EQ(sh["samples"], offline->shards[0].samples) << name;
+      const std::string got = c.dir().File(name);
+      ASSERT_TRUE(c.Download("/v1/tasks/" + std::to_string(sh["task"].get<int64_t>()) + "/artifacts/" + name, got).ok());
+      auto lines = analysis::LineReader::Open(got);
+      ASSERT_TRUE(lines.ok());
+      std::string header;
+      bool complete;
+      ASSERT_TRUE((*lines)->Next(&header, &complete));
+      EXPECT_EQ(header, analysis::ShardHeader(FeatureLevel::kLow));
+    }
+    EXPECT_TRUE(found) << m.dump();
   }
 }
 

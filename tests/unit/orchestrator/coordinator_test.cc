@@ -3,6 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+
+#include "core/sha256.h"
 #include "core/strict_json.h"
 #include "tests/support/temp_dir.h"
 
@@ -45,13 +48,34 @@ class CoordinatorTest : public ::testing::Test {
     return (*r)["tasks"];
   }
 
-  void CompleteOk(const json& task, json result = json()) {
-    json body = {{"attempt_id", task["attempt_id"]}, {"success", true}};
+  Result<json> Complete(const json& task, json result = json(), json artifacts = json::array()) {
+    json body = {{"attempt_id", task["attempt_id"]}, {"success", true}, {"artifacts", artifacts}};
     if (!result.is_null()) {
       body["result"] = result;
     }
-    auto r = c_->Complete(task["id"].get<int64_t>(), body, ++now_);
+    return c_->Complete(task["id"].get<int64_t>(), body, ++now_);
+  }
+  void CompleteOk(const json& task, json result = json(), json artifacts = json::array()) {
+    auto r = Complete(task, result, artifacts);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
+  }
+  // Uploads an artifact of the task's attempt.
+  void Stage(const json& task, const std::string& name, const std::string& content) {
+    auto path = c_->BeginUpload(task["id"].get<int64_t>(), task["attempt_id"], name,
+                                static_cast<int64_t>(content.size()));
+    ASSERT_TRUE(path.ok()) << path.status().ToString();
+    std::ofstream(*path, std::ios::binary) << content;
+    auto d = Sha256File(*path);
+    ASSERT_TRUE(d.ok());
+    ASSERT_TRUE(c_->FinishUpload(*path, d->size, d->sha256).ok());
+  }
+  // Completes an extract task with one low-level Helios2017 shard.
+  void CompleteExtract(const json& task, int64_t samples) {
+    const std::string name = task["payload"]["log_id"].get<std::string>() + ".HELIOS2017.low.csv.gz";
+    Stage(task, name, "shard bytes");
+    CompleteOk(task,
+               {{"shards", {{{"team", "Helios2017"}, {"level", "low"}, {"artifact", name}, {"samples", samples}}}}},
+               {name});
   }
 
   kickoff::testing::TempDir dir_;
@@ -72,12 +96,25 @@ TEST_F(CoordinatorTest, ExtractionPerMatchThenTrainingWhenAllExtractionsEnd) {
   ASSERT_EQ(ex.size(), 1u);
   EXPECT_EQ(ex[0]["payload"]["match_task"], matches[0]["id"]);
   EXPECT_EQ(ex[0]["payload"]["teams"], json::array({"Helios2017"}));
+  EXPECT_EQ(ex[0]["payload"]["log_teams"], json({{"Helios2017", "HELIOS2017"}}));
+  EXPECT_THAT(ex[0]["payload"]["log_id"].get<std::string>(), ::testing::StartsWith("b1-m00000-"));
   CompleteOk(matches[1], {{"outcome", "completed"}, {"left_score", 0}, {"right_score", 0}});
   json ex2 = LeaseAll("extract");
   ASSERT_EQ(ex2.size(), 1u);
-  CompleteOk(ex[0]);
+  CompleteExtract(ex[0], 40);
   EXPECT_TRUE(LeaseAll("train").empty());  // one extraction still runs
-  CompleteOk(ex2[0]);
+  CompleteExtract(ex2[0], 2);
+  auto ds = c_->Datasets(std::string("Helios2017"), batch, true);
+  ASSERT_TRUE(ds.ok()) << ds.status().ToString();
+  ASSERT_EQ((*ds)["datasets"].size(), 1u);
+  EXPECT_EQ((*ds)["datasets"][0]["samples"], 42);
+  EXPECT_EQ((*ds)["datasets"][0]["shards"], 2);
+  ASSERT_EQ((*ds)["shards"].size(), 2u);
+  EXPECT_EQ((*ds)["shards"][0]["task"], ex[0]["id"]);
+  auto stored = c_->ArtifactPath(ex[0]["id"].get<int64_t>(), (*ds)["shards"][0]["artifact"]);
+  ASSERT_TRUE(stored.ok());
+  EXPECT_EQ(kickoff::testing::ReadFile(*stored), "shard bytes");
+  EXPECT_EQ((*c_->Datasets(std::string("Cyrus2017"), std::nullopt, false))["datasets"].size(), 0u);
   json train = LeaseAll("train");
   ASSERT_EQ(train.size(), 1u);  // Helios2017 x low
   EXPECT_EQ(train[0]["payload"]["team"], "Helios2017");
@@ -87,6 +124,32 @@ TEST_F(CoordinatorTest, ExtractionPerMatchThenTrainingWhenAllExtractionsEnd) {
   CompleteOk(train[0]);
   show = c_->ShowBatch(batch, now_);
   EXPECT_EQ((*show)["state"], "finished");
+}
+
+TEST_F(CoordinatorTest, ExtractCompletionsMustListTheirUploadedShards) {
+  ASSERT_TRUE(c_->Submit(Body(true), now_).ok());
+  json m = LeaseAll("match")[0];
+  CompleteOk(m, {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}});
+  json ex = LeaseAll("extract")[0];
+  auto r = Complete(ex);
+  EXPECT_THAT(r.status().message(), HasSubstr("/result/shards: an extract completion must list its shards"));
+  auto shard = [](const std::string& team, const std::string& level, const std::string& artifact) {
+    return json{{"shards", {{{"team", team}, {"level", level}, {"artifact", artifact}, {"samples", 3}}}}};
+  };
+  r = Complete(ex, shard("Cyrus2017", "low", "a.csv"), {"a.csv"});
+  EXPECT_THAT(r.status().message(), HasSubstr("/result/shards/0/team: team Cyrus2017 is not one this task extracts"));
+  r = Complete(ex, shard("Helios2017", "top", "a.csv"), {"a.csv"});
+  EXPECT_THAT(r.status().message(), HasSubstr("/result/shards/0/level: unknown level \"top\""));
+  r = Complete(ex, shard("Helios2017", "low", "b.csv"), {"a.csv"});
+  EXPECT_THAT(r.status().message(), HasSubstr("/result/shards/0/artifact: \"b.csv\" is not an artifact"));
+  // Listed but never uploaded: refused, nothing stored.
+  r = Complete(ex, shard("Helios2017", "low", "a.csv"), {"a.csv"});
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ((*c_->Datasets(std::nullopt, std::nullopt, false))["datasets"].size(), 0u);
+  // The task is still leased and completes once right.
+  Stage(ex, "a.csv", "x");
+  CompleteOk(ex, shard("Helios2017", "low", "a.csv"), {"a.csv"});
+  EXPECT_EQ((*c_->Datasets(std::nullopt, std::nullopt, false))["datasets"][0]["samples"], 3);
 }
 
 TEST_F(CoordinatorTest, NoFollowUpsWithoutExtract) {
