@@ -25,3 +25,8 @@ target_include_directories(extract_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(extract_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(extract_bench minisim minisim-team)
 kickoff_set_defaults(extract_bench)
+
+add_executable(trainer_bench trainer_bench.cc)
+target_link_libraries(trainer_bench PRIVATE kickoff_trainer benchmark::benchmark)
+target_include_directories(trainer_bench PRIVATE ${PROJECT_SOURCE_DIR})
+kickoff_set_defaults(trainer_bench)

@@ -2,9 +2,11 @@
 add_library(kickoff_cli STATIC
   api_commands.cc
   extract_command.cc
+  report_command.cc
+  train_command.cc
   validate_command.cc
 )
-target_link_libraries(kickoff_cli PUBLIC kickoff_client kickoff_core PRIVATE kickoff_analysis kickoff_orchestrator kickoff_worker)
+target_link_libraries(kickoff_cli PUBLIC kickoff_client kickoff_core PRIVATE kickoff_analysis kickoff_trainer kickoff_orchestrator kickoff_worker)
 kickoff_set_defaults(kickoff_cli)
 
 add_executable(kickoff main.cc)

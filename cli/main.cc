@@ -6,6 +6,8 @@
 
 #include "cli/api_commands.h"
 #include "cli/extract_command.h"
+#include "cli/report_command.h"
+#include "cli/train_command.h"
 #include "cli/validate_command.h"
 
 int main(int argc, char** argv) {
@@ -80,6 +82,30 @@ int main(int argc, char** argv) {
   cmd_extract->add_flag("--gzip", extract.gzip, "Write .csv.gz shards");
   cmd_extract->add_flag("--strict", extract.strict, "Any damaged log line is an error");
 
+  CLI::App* cmd_report = app.add_subcommand("report", "Comparison tables");
+  cmd_report->require_subcommand(1);
+  std::vector<std::string> report_batches;
+  std::string report_team, report_format = "text";
+  CLI::App* cmd_table2 = cmd_report->add_subcommand("table2", "Receiver prediction accuracy per team and level");
+  cmd_table2->add_option("--batch", report_batches, "Only models trained by these batches (repeatable)");
+  cmd_table2->add_option("--team", report_team, "Only this team");
+  cmd_table2->add_option("--format", report_format, "text, md, csv or json");
+  add_connect(cmd_table2);
+
+  kickoff::cli::TrainFlags train;
+  CLI::App* cmd_train = app.add_subcommand("train", "Train the receiver-prediction network on shards (offline)");
+  cmd_train->add_option("--team", train.team, "Passing team, as in the shard names")->required();
+  cmd_train->add_option("--level", train.level, "low, mid, high or all (default all)");
+  cmd_train->add_option("--data", train.data, "Directory of shards")->required();
+  cmd_train->add_option("--out", train.out, "Directory for the models and metrics")->required();
+  cmd_train->add_option("--hidden", train.hidden, "Hidden layer sizes (default 256,64)")->delimiter(',');
+  cmd_train->add_option("--epochs", train.epochs, "Most epochs (default 60)");
+  cmd_train->add_option("--batch", train.batch, "Mini-batch size (default 128)");
+  cmd_train->add_option("--patience", train.patience, "Epochs without a better validation top-1 (default 10)");
+  cmd_train->add_option("--learning-rate", train.learning_rate, "Adam step size (default 0.001)");
+  cmd_train->add_option("--seed", train.seed, "Seed of the split, sampling and weights (default 1)");
+  cmd_train->add_option("--max-samples", train.max_samples, "Cap on the samples used (default 50000)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -92,6 +118,9 @@ int main(int argc, char** argv) {
   }
   if (*cmd_extract) {
     return kickoff::cli::RunExtract(extract, std::cout, std::cerr);
+  }
+  if (*cmd_train) {
+    return kickoff::cli::RunTrain(train, std::cout, std::cerr);
   }
   if (*cmd_run) {
     return kickoff::cli::Run(run, std::cout, std::cerr);
@@ -119,6 +148,9 @@ int main(int argc, char** argv) {
   }
   if (*cmd_datasets) {
     return kickoff::cli::Datasets(api, ds_team, ds_batch, ds_format, std::cout, std::cerr);
+  }
+  if (*cmd_table2) {
+    return kickoff::cli::ReportTable2(api, report_batches, report_team, report_format, std::cout, std::cerr);
   }
   if (*cmd_results) {
     return kickoff::cli::Results(api, batch, format, std::cout, std::cerr);

@@ -173,7 +173,7 @@ json BatchSpec::ToJson() const {
   if (train) {
     j["train"] = {{"teams", train->teams},   {"levels", LevelNames(train->levels)},
                   {"hidden", train->hidden}, {"epochs", train->epochs},
-                  {"seed", train->seed}};
+                  {"seed", train->seed},     {"max_samples", train->max_samples}};
   }
   if (report.kind != ReportKind::kNone) {
     json r = {{"kind", std::string(ReportKindName(report.kind))}};
@@ -264,6 +264,7 @@ Result<BatchSpec> ParseBatchSpec(const json& doc, const std::string& source) {
     }
     r.PositiveInt("epochs", &t.epochs, false);
     r.Int("seed", &t.seed, false);
+    r.PositiveInt("max_samples", &t.max_samples, false);
     r.Finish();
     spec.train = std::move(t);
   }

@@ -12,7 +12,7 @@
 //     "limits": {"attempts": 3, "match_seconds": 0, "stall_seconds": 60},   // optional
 //     "extract": {"teams": ["Helios2017"], "levels": ["low", "mid", "high"]},  // optional
 //     "train": {"teams": ["Helios2017"], "levels": ["low"],                  // optional
-//               "hidden": [256, 64], "epochs": 60, "seed": 1},
+//               "hidden": [256, 64], "epochs": 60, "seed": 1, "max_samples": 50000},
 //     "report": {"kind": "table3", "baseline": "Cyrus2017", "candidate": "Cyrus2018"}  // optional
 //   }
 //
@@ -65,6 +65,7 @@ struct TrainSpec {
   std::vector<int64_t> hidden = {256, 64};
   int64_t epochs = 60;
   int64_t seed = 1;
+  int64_t max_samples = 50'000;  // dataset-spec.md §2.5
 };
 
 enum class ReportKind { kNone, kTable3, kTable2 };

@@ -429,6 +429,10 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   if (task.kind == TaskKind::kExtract && c.success) {
     KICKOFF_ASSIGN_OR_RETURN(c.shards, ShardsOfResult(task, result, artifacts));
   }
+  if (task.kind == TaskKind::kTrain && c.success) {
+    KICKOFF_ASSIGN_OR_RETURN(db::ModelRow model, ModelOfResult(task, result, artifacts));
+    c.models.push_back(std::move(model));
+  }
   // Staged uploads of this attempt become the task's artifacts.
   const std::string stage = StagingDir(task_id, c.attempt_id);
   const std::string rel_dir = "artifacts/" + std::to_string(task_id);
@@ -447,6 +451,9 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   }
   for (db::ShardRow& sh : c.shards) {
     sh.path = rel_dir + "/" + sh.path;
+  }
+  for (db::ModelRow& m : c.models) {
+    m.path = rel_dir + "/" + m.path;
   }
   KICKOFF_ASSIGN_OR_RETURN(TaskState next, store_->Complete(c));
   fs::remove_all(data_dir_ + "/artifacts/staging/" + std::to_string(task_id), ec);
@@ -509,6 +516,71 @@ Result<std::vector<db::ShardRow>> Coordinator::ShardsOfResult(const db::TaskRow&
   }
   if (!diag.empty()) {
     return Rebase(diag.ToStatus(), "body");
+  }
+  return out;
+}
+
+Result<db::ModelRow> Coordinator::ModelOfResult(const db::TaskRow& task, const json* result,
+                                                const std::vector<std::string>& artifacts) {
+  // {"model": {"artifact": NAME, "samples": N, "metrics": {"top1": ..., "top2": ..., ...}}}
+  const json payload = json::parse(task.payload, nullptr, false);
+  db::ModelRow row;
+  row.team = payload.is_object() ? payload.value("team", "") : "";
+  auto level = ParseFeatureLevel(payload.is_object() ? payload.value("level", "") : "");
+  if (!level) {
+    return Status::Internal("train task " + std::to_string(task.id) + " has no level in its payload");
+  }
+  row.level = *level;
+  if (result == nullptr || !result->is_object() || !result->contains("model")) {
+    return Status::InvalidArgument("/result/model: a train completion must name its model");
+  }
+  Diagnostics diag("body");
+  ObjectReader r((*result)["model"], "/result/model", diag);
+  std::string artifact;
+  r.String("artifact", &artifact, true);
+  r.Int("samples", &row.samples, true);
+  const json* metrics = r.Member("metrics", true);
+  r.Finish();
+  if (diag.empty()) {
+    if (std::find(artifacts.begin(), artifacts.end(), artifact) == artifacts.end()) {
+      diag.Add("/result/model/artifact", "\"" + artifact + "\" is not an artifact of this completion");
+    }
+    if (!metrics->is_object() || !(*metrics)["top1"].is_number() || !(*metrics)["top2"].is_number()) {
+      diag.Add("/result/model/metrics", "must be an object with top1 and top2");
+    }
+    if (row.samples < 0) {
+      diag.Add("/result/model/samples", "must not be negative");
+    }
+  }
+  if (!diag.empty()) {
+    return Rebase(diag.ToStatus(), "body");
+  }
+  row.metrics = metrics->dump();
+  row.path = artifact;  // made relative to DATA once the artifact is stored
+  return row;
+}
+
+Result<json> Coordinator::Models(const std::optional<std::string>& team, const std::vector<int64_t>& batches,
+                                 bool with_curves) {
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ModelRow> rows, store_->ListModels(team));
+  json out = {{"models", json::array()}};
+  for (const auto& m : rows) {
+    if (!batches.empty() && std::find(batches.begin(), batches.end(), m.batch_id) == batches.end()) {
+      continue;
+    }
+    json metrics = json::parse(m.metrics, nullptr, false);
+    if (!with_curves && metrics.is_object()) {
+      metrics.erase("curve");
+      metrics.erase("confusion");
+    }
+    out["models"].push_back({{"task", m.task_id},
+                             {"batch", m.batch_id},
+                             {"team", m.team},
+                             {"level", std::string(Name(m.level))},
+                             {"samples", m.samples},
+                             {"artifact", m.path.substr(m.path.rfind('/') + 1)},
+                             {"created_at", m.created_at},
+                             {"metrics", metrics}});
   }
   return out;
 }
@@ -619,9 +691,13 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
       int64_t seq = 0;
       for (const auto& team : spec->train->teams) {
         for (auto level : spec->train->levels) {
-          json payload = {{"team", team}, {"level", std::string(Name(level))},
-                          {"hidden", spec->train->hidden}, {"epochs", spec->train->epochs},
-                          {"seed", spec->train->seed}};
+          json payload = {{"batch", batch_id},
+                          {"team", team},
+                          {"level", std::string(Name(level))},
+                          {"hidden", spec->train->hidden},
+                          {"epochs", spec->train->epochs},
+                          {"seed", spec->train->seed},
+                          {"max_samples", spec->train->max_samples}};
           train.push_back({TaskKind::kTrain, seq++, spec->priority, payload.dump(), spec->limits.attempts});
         }
       }

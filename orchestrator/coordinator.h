@@ -67,6 +67,12 @@ class Coordinator {
   Result<nlohmann::json> Datasets(const std::optional<std::string>& team, std::optional<int64_t> batch_id,
                                   bool with_shards);
 
+  // GET /v1/models?team=&batch=B[,B2...]&curves=1: trained models with their
+  // metrics (test top-1/top-2, sizes, baselines; with curves also the
+  // learning curve and the confusion counts), oldest first.
+  Result<nlohmann::json> Models(const std::optional<std::string>& team, const std::vector<int64_t>& batches,
+                                bool with_curves);
+
   // Requeues expired leases; returns how many.
   Result<int64_t> ReapExpired(int64_t now_ms);
   // Prometheus text exposition.
@@ -79,6 +85,8 @@ class Coordinator {
   Coordinator(std::unique_ptr<db::Store> store, std::string data_dir, CoordinatorOptions options);
   Status TriggerFollowUps(int64_t batch_id, int64_t now_ms);
   // The shard rows an extract task's completion reports.
+  Result<db::ModelRow> ModelOfResult(const db::TaskRow& task, const nlohmann::json* result,
+                                     const std::vector<std::string>& artifacts);
   Result<std::vector<db::ShardRow>> ShardsOfResult(const db::TaskRow& task, const nlohmann::json* result,
                                                    const std::vector<std::string>& artifacts);
   std::string StagingDir(int64_t task_id, const std::string& attempt_id) const;

@@ -407,6 +407,31 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
             const bool with_shards = target.query.count("shards") && target.query.at("shards") == "1";
             res = FromResult(coordinator_.Datasets(team, batch, with_shards), 200, version, keep);
           }
+        } else if (seg.size() == 2 && seg[1] == "models" && get) {
+          std::optional<std::string> team;
+          if (target.query.count("team")) {
+            team = target.query.at("team");
+          }
+          std::vector<int64_t> batches;
+          bool bad_batch = false;
+          if (target.query.count("batch")) {
+            std::string list = target.query.at("batch");
+            for (size_t start = 0; start <= list.size();) {
+              size_t end = std::min(list.find(',', start), list.size());
+              auto id = ToInt(list.substr(start, end - start));
+              bad_batch = bad_batch || !id;
+              if (id) {
+                batches.push_back(*id);
+              }
+              start = end + 1;
+            }
+          }
+          if (bad_batch) {
+            res = ErrorResponse(400, "batch: not a list of batch ids: " + target.query.at("batch"), version, keep);
+          } else {
+            const bool curves = target.query.count("curves") && target.query.at("curves") == "1";
+            res = FromResult(coordinator_.Models(team, batches, curves), 200, version, keep);
+          }
         } else if (seg.size() == 2 && seg[1] == "lease" && post) {
           res = FromResult(coordinator_.Lease(body, now), 200, version, keep);
         } else if (seg.size() >= 3 && seg[1] == "tasks" && !id_at(2)) {

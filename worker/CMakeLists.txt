@@ -5,7 +5,7 @@ add_library(kickoff_worker STATIC
   process.cc
   worker_loop.cc
 )
-target_link_libraries(kickoff_worker PUBLIC kickoff_client kickoff_analysis kickoff_core
+target_link_libraries(kickoff_worker PUBLIC kickoff_client kickoff_analysis kickoff_trainer kickoff_core
   PRIVATE ZLIB::ZLIB spdlog::spdlog Threads::Threads)
 kickoff_set_defaults(kickoff_worker)
 

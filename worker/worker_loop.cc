@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "analysis/dataset_writer.h"
+#include "trainer/train_job.h"
 #include "core/names.h"
 #include "core/sha256.h"
 #include "core/strict_json.h"
@@ -265,8 +266,11 @@ void Worker::Heartbeats() {
 void Worker::RunTask(Active* task, json lease) {
   const std::string run_dir = options_.work_dir + "/" + options_.name + "/task-" + std::to_string(task->id) +
                               "-a" + std::to_string(lease.value("attempt", 0));
-  if (lease.value("kind", "match") == "extract") {
+  const std::string kind = lease.value("kind", "match");
+  if (kind == "extract") {
     RunExtract(task, lease["payload"], run_dir);
+  } else if (kind == "train") {
+    RunTrain(task, lease["payload"], run_dir);
   } else {
     RunMatch(task, lease["payload"], run_dir);
   }
@@ -404,6 +408,93 @@ void Worker::RunExtract(Active* task, const json& payload, const std::string& ru
                                {"samples_left", st.samples[0]}, {"samples_right", st.samples[1]},
                                {"intercepted", st.intercepted}, {"self_touches", st.self_touches},
                                {"contested", st.contested}, {"segment_ended", st.segment_ended}}}};
+  SendCompletion(api, options_.name, tid, body);
+}
+
+void Worker::RunTrain(Active* task, const json& payload, const std::string& run_dir) {
+  client::ApiClient api(endpoint_);
+  const std::string tid = std::to_string(task->id);
+  json body = {{"attempt_id", task->attempt_id}, {"success", false}};
+  auto fail = [&](const std::string& why) {
+    spdlog::warn("worker {}: train task {}: {}", options_.name, tid, why);
+    body["error"] = why;
+    SendCompletion(api, options_.name, tid, body);
+  };
+  Diagnostics diag("payload");
+  ObjectReader r(payload, "", diag);
+  int64_t batch = 0, epochs = 60, seed = 1, max_samples = 50'000;
+  std::string team, level_name;
+  std::vector<int64_t> hidden;
+  r.Int("batch", &batch, true);
+  r.String("team", &team, true);
+  r.String("level", &level_name, true);
+  r.Int("epochs", &epochs, false);
+  r.Int("seed", &seed, false);
+  r.Int("max_samples", &max_samples, false);
+  const json* h = r.Member("hidden", false);
+  r.Finish();
+  auto level = ParseFeatureLevel(level_name);
+  if (!diag.empty() || !level || !IsSafeFileName(team)) {
+    return fail("bad task payload: " + (diag.empty() ? "level or team" : diag.ToStatus().message()));
+  }
+  trainer::TrainJob job;
+  job.team = team;
+  job.level = *level;
+  job.config.epochs = static_cast<int>(epochs);
+  job.config.seed = static_cast<uint64_t>(seed);
+  job.max_samples = max_samples;
+  if (h != nullptr && h->is_array()) {
+    job.config.hidden.clear();
+    for (const json& w : *h) {
+      job.config.hidden.push_back(w.get<int>());
+    }
+  }
+  // The batch's shards of this team and level.
+  auto listing = api.Call("GET", "/v1/datasets?batch=" + std::to_string(batch) + "&team=" +
+                                     client::UrlEncode(team) + "&shards=1");
+  if (!listing.ok()) {
+    return fail("listing the shards: " + listing.status().message());
+  }
+  std::error_code ec;
+  fs::create_directories(run_dir + "/shards", ec);
+  for (const json& sh : (*listing)["shards"]) {
+    if (sh.value("level", "") != level_name) {
+      continue;
+    }
+    const std::string name = sh.value("artifact", "");
+    const std::string path = run_dir + "/shards/" + name;
+    if (!IsSafeFileName(name)) {
+      return fail("shard artifact name \"" + name + "\" is not a safe file name");
+    }
+    Status got = api.Download("/v1/tasks/" + std::to_string(sh.value("task", int64_t{0})) + "/artifacts/" + name, path);
+    if (!got.ok()) {
+      return fail("download of shard " + name + ": " + got.message());
+    }
+    job.shards.push_back(path);
+    if (task->cancel) {
+      return;
+    }
+  }
+  if (job.shards.empty()) {
+    return fail("batch " + std::to_string(batch) + " has no " + level_name + " shards of " + team);
+  }
+  const std::string model_name = team + "." + level_name + ".model";
+  const std::string metrics_name = team + "." + level_name + ".metrics.json";
+  job.model_path = run_dir + "/" + model_name;
+  Result<json> metrics = trainer::TrainLevel(job);
+  if (!metrics.ok()) {
+    return fail("training: " + metrics.status().message());
+  }
+  std::ofstream(run_dir + "/" + metrics_name) << metrics->dump(2) << "\n";
+  for (const std::string& name : {model_name, metrics_name}) {
+    Status up = UploadArtifact(api, tid, task->attempt_id, name, run_dir + "/" + name);
+    if (!up.ok()) {
+      return fail("artifact upload failed: " + up.message());
+    }
+  }
+  body["success"] = true;
+  body["artifacts"] = {model_name, metrics_name};
+  body["result"] = {{"model", {{"artifact", model_name}, {"samples", (*metrics)["samples"]}, {"metrics", *metrics}}}};
   SendCompletion(api, options_.name, tid, body);
 }
 

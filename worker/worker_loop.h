@@ -2,7 +2,8 @@
 // from a coordinator, runs each on its own thread, heartbeats them, uploads
 // their artifacts and reports results with the attempt id. It runs match
 // tasks (MatchRunner) and extract tasks (a finished match's log into
-// dataset shards, uploaded as the task's artifacts).
+// dataset shards, uploaded as the task's artifacts) and train tasks (a
+// batch's shards of one team and level into a model and its metrics).
 //
 // Stop(): the first call stops leasing and lets running matches finish; the
 // second cancels them and gives their leases back. A task whose heartbeat is
@@ -32,7 +33,7 @@ struct WorkerOptions {
   int slots = 1;
   std::string work_dir;  // run directories live in work_dir/name/
   std::chrono::milliseconds poll{300};
-  std::vector<std::string> kinds = {"match", "extract"};  // task kinds it leases
+  std::vector<std::string> kinds = {"match", "extract", "train"};  // task kinds it leases
   RunnerOptions runner;
 };
 
@@ -76,6 +77,7 @@ class Worker {
   void RunTask(Active* task, nlohmann::json lease);
   void RunMatch(Active* task, const nlohmann::json& payload, const std::string& run_dir);
   void RunExtract(Active* task, const nlohmann::json& payload, const std::string& run_dir);
+  void RunTrain(Active* task, const nlohmann::json& payload, const std::string& run_dir);
   void Heartbeats();
   void Reap();
 

@@ -15,6 +15,7 @@
 #include "analysis/line_reader.h"
 #include "cli/api_commands.h"
 #include "client/api_client.h"
+#include "trainer/predict.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/temp_dir.h"
 
@@ -69,6 +70,18 @@ class Cluster {
     body["spec"]["matchups"] = mus;
     body["spec"]["server"]["options"] = {{"server::half_time", half_time}};
     body["spec"].update(extra);
+    client::ApiClient api(endpoint_);
+    auto r = api.Call("POST", "/v1/batches", body);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return r.ok() ? (*r)["id"].get<int64_t>() : 0;
+  }
+
+  // Submits a whole spec with the minisim registry and profile.
+  int64_t SubmitSpec(const json& spec) {
+    cli::SubmitFlags f{SourcePath("configs/matchups/demo.json"), SourcePath("configs/teams/minisim.json"),
+                       SourcePath("configs/servers/minisim.json"), ""};
+    json body = *cli::BuildSubmitBody(f);
+    body["spec"] = spec;
     client::ApiClient api(endpoint_);
     auto r = api.Call("POST", "/v1/batches", body);
     EXPECT_TRUE(r.ok()) << r.status().ToString();
@@ -282,6 +295,79 @@ TEST(WorkerE2eTest, ExtractTasksTurnFinishedMatchesIntoShards) {
     }
     EXPECT_TRUE(found) << m.dump();
   }
+}
+
+}  // namespace
+}  // namespace kickoff::testing
+
+namespace kickoff::testing {
+namespace {
+
+// The whole study on minisim with fixed seeds: 48 matches of Helios2017,
+// extraction, training; the high-level model beats both simple baselines on
+// held-out matches (0.55 against 0.47 for the nearest team-mate when this was
+// written: the test asks for 0.03).
+TEST(WorkerE2eTest, RetrainingOnAMinisimDatasetBeatsTheBaselines) {
+  Cluster c(30);
+  json spec = {{"name", "retrain-helios2017"},
+               {"server", {{"profile", "minisim"}}},
+               {"seed", 2017},
+               {"matchups", json::array()},
+               {"extract", {{"teams", {"Helios2017"}}, {"levels", {"low", "high"}}}},
+               {"train", {{"teams", {"Helios2017"}}, {"levels", {"low", "high"}}, {"seed", 1}}}};
+  for (const char* other : {"Gliders2016", "Oxsy2017", "Cyrus2017", "Cyrus2018"}) {
+    spec["matchups"].push_back({{"left", "Helios2017"}, {"right", other}, {"rounds", 6}, {"swap_sides", true}});
+  }
+  const int64_t batch = c.SubmitSpec(spec);
+  c.StartWorker("w1", 2);
+  ASSERT_TRUE(c.WaitFinished(batch, 900s)) << c.Show(batch).dump();
+  json show = c.Show(batch);
+  EXPECT_EQ(show["tasks"]["match"]["done"], 48);
+  EXPECT_EQ(show["tasks"]["extract"]["done"], 48);
+  ASSERT_EQ(show["tasks"]["train"]["done"], 2) << ReadFile(c.dir().File("w1.out"));
+  json models = c.Get("/v1/models?batch=" + std::to_string(batch) + "&curves=1");
+  ASSERT_EQ(models["models"].size(), 2u) << models.dump();
+  json high;
+  for (const json& m : models["models"]) {
+    EXPECT_EQ(m["team"], "Helios2017");
+    EXPECT_GT(m["samples"].get<int64_t>(), 4000);
+    EXPECT_EQ(m["metrics"]["split"]["test"]["matches"], 7);  // 48 x 0.15, whole matches
+    EXPECT_FALSE(m["metrics"]["curve"].empty());
+    if (m["level"] == "high") {
+      high = m;
+    }
+  }
+  ASSERT_FALSE(high.is_null());
+  const json& mt = high["metrics"];
+  const double top1 = mt["top1"], top2 = mt["top2"];
+  const json& base = mt["baselines"];
+  std::printf("high level: test top-1 %.3f top-2 %.3f; nearest team-mate %.3f %.3f; most frequent %.3f %.3f\n", top1,
+              top2, base["nearest_teammate"]["top1"].get<double>(), base["nearest_teammate"]["top2"].get<double>(),
+              base["most_frequent"]["top1"].get<double>(), base["most_frequent"]["top2"].get<double>());
+  EXPECT_GE(top1, base["nearest_teammate"]["top1"].get<double>() + 0.05) << mt.dump();
+  EXPECT_GE(top1, base["most_frequent"]["top1"].get<double>() + 0.2) << mt.dump();
+  EXPECT_GE(top2, base["most_frequent"]["top2"].get<double>() + 0.2) << mt.dump();
+  // The model file loads in the standalone header.
+  const std::string model = c.dir().File("helios.high.model");
+  ASSERT_TRUE(c.Download("/v1/tasks/" + std::to_string(high["task"].get<int64_t>()) + "/artifacts/" +
+                             high["artifact"].get<std::string>(),
+                         model)
+                  .ok());
+  kickoff_predict::Model loaded;
+  std::string error;
+  ASSERT_TRUE(loaded.Load(model, &error)) << error;
+  EXPECT_EQ(loaded.inputs(), 385);
+  EXPECT_EQ(loaded.level(), "high");
+  // kickoff report table2 prints it.
+  Subprocess cli({BinaryPath("kickoff"), "report", "table2", "--batch", std::to_string(batch), "--coordinator",
+                  c.url(), "--token-file", c.dir().File("data/token")},
+                 "", c.dir().File("table2.out"), c.dir().File("table2.err"));
+  auto st = cli.Wait(20s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 0) << ReadFile(c.dir().File("table2.err"));
+  char cell[64];
+  std::snprintf(cell, sizeof cell, "%.3f / %.3f (%lld)", top1, top2, static_cast<long long>(high["samples"].get<int64_t>()));
+  EXPECT_THAT(ReadFile(c.dir().File("table2.out")), HasSubstr(cell));
 }
 
 }  // namespace

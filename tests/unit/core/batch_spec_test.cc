@@ -64,6 +64,7 @@ TEST(BatchSpecTest, BaseBatchIsValid) {
   EXPECT_EQ(spec->MatchCount(), 2 * 2 + 3);
   EXPECT_EQ(spec->limits.attempts, 3);
   EXPECT_EQ(spec->train->hidden, (std::vector<int64_t>{256, 64}));
+  EXPECT_EQ(spec->train->max_samples, 50000);
 }
 
 TEST(BatchSpecTest, ToJsonRoundTrips) {
@@ -130,6 +131,8 @@ const BadCase kBadCases[] = {
      "x.json: /train/levels/0: level \"mid\" is not in /extract/levels"},
     {"HiddenLayerTooWide", [](json& j) { j["train"]["hidden"] = {256, 0}; },
      "x.json: /train/hidden/1: must be an integer from 1 to 4096"},
+    {"NoSamplesToTrainOn", [](json& j) { j["train"]["max_samples"] = 0; },
+     "x.json: /train/max_samples: must be a positive integer"},
     {"Table3WithoutBaseline", [](json& j) { j["report"].erase("baseline"); },
      "x.json: /report: missing key \"baseline\""},
     {"ReportCandidateNotPlaying", [](json& j) { j["report"]["candidate"] = "Oxsy2017"; },

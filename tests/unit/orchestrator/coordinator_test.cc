@@ -119,9 +119,34 @@ TEST_F(CoordinatorTest, ExtractionPerMatchThenTrainingWhenAllExtractionsEnd) {
   ASSERT_EQ(train.size(), 1u);  // Helios2017 x low
   EXPECT_EQ(train[0]["payload"]["team"], "Helios2017");
   EXPECT_EQ(train[0]["payload"]["level"], "low");
+  EXPECT_EQ(train[0]["payload"]["batch"], batch);
+  EXPECT_EQ(train[0]["payload"]["max_samples"], 50000);
   auto show = c_->ShowBatch(batch, now_);
   EXPECT_EQ((*show)["state"], "running");
-  CompleteOk(train[0]);
+  // A train completion must name its uploaded model and carry top-1/top-2.
+  EXPECT_THAT(Complete(train[0]).status().message(), HasSubstr("/result/model: a train completion must name its model"));
+  json model = {{"artifact", "Helios2017.low.model"}, {"samples", 42},
+                {"metrics", {{"top1", 0.5}, {"top2", 0.75}, {"curve", {{{"epoch", 1}}}}}}};
+  EXPECT_THAT(Complete(train[0], {{"model", model}}, {"Helios2017.low.model"}).status().message(),
+              HasSubstr("Helios2017.low.model"));  // listed, never uploaded
+  json no_top = model;
+  no_top["metrics"].erase("top2");
+  Stage(train[0], "Helios2017.low.model", "weights");
+  EXPECT_THAT(Complete(train[0], {{"model", no_top}}, {"Helios2017.low.model"}).status().message(),
+              HasSubstr("/result/model/metrics: must be an object with top1 and top2"));
+  CompleteOk(train[0], {{"model", model}}, {"Helios2017.low.model"});
+  auto models = c_->Models(std::nullopt, {batch}, false);
+  ASSERT_TRUE(models.ok()) << models.status().ToString();
+  ASSERT_EQ((*models)["models"].size(), 1u);
+  const json& mrow = (*models)["models"][0];
+  EXPECT_EQ(mrow["team"], "Helios2017");
+  EXPECT_EQ(mrow["level"], "low");
+  EXPECT_EQ(mrow["samples"], 42);
+  EXPECT_EQ(mrow["artifact"], "Helios2017.low.model");
+  EXPECT_EQ(mrow["metrics"]["top1"], 0.5);
+  EXPECT_FALSE(mrow["metrics"].contains("curve"));
+  EXPECT_TRUE((*c_->Models(std::nullopt, {batch}, true))["models"][0]["metrics"].contains("curve"));
+  EXPECT_TRUE((*c_->Models(std::nullopt, {batch + 1}, false))["models"].empty());
   show = c_->ShowBatch(batch, now_);
   EXPECT_EQ((*show)["state"], "finished");
 }

@@ -1,0 +1,95 @@
+#include "cli/train_command.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "cli/extract_command.h"
+#include "trainer/train_job.h"
+
+namespace kickoff::cli {
+
+namespace {
+
+std::string Fixed3(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
+
+int CodeFor(const kickoff::Status& s) {
+  return s.code() == StatusCode::kIoError || s.code() == StatusCode::kResourceExhausted ? 1 : 2;
+}
+
+}  // namespace
+
+int RunTrain(const TrainFlags& flags, std::ostream& out, std::ostream& err) {
+  Result<std::vector<FeatureLevel>> levels = ParseLevels(flags.level);
+  if (!levels.ok()) {
+    err << "kickoff train: " << levels.status().message() << "\n";
+    return 2;
+  }
+  if (flags.epochs <= 0 || flags.batch <= 0 || flags.patience <= 0 || flags.learning_rate <= 0 ||
+      flags.max_samples <= 0) {
+    err << "kickoff train: --epochs, --batch, --patience, --learning-rate and --max-samples must be positive\n";
+    return 2;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(flags.out, ec);
+  if (ec) {
+    err << "kickoff train: " << flags.out << ": " << ec.message() << "\n";
+    return 1;
+  }
+  for (FeatureLevel level : *levels) {
+    const std::string lname(Name(level));
+    Result<std::vector<std::string>> shards = trainer::FindShards(flags.data, flags.team, level);
+    if (!shards.ok()) {
+      err << "kickoff train: " << shards.status().message() << "\n";
+      return 2;
+    }
+    if (shards->empty()) {
+      err << "kickoff train: " << flags.data << ": no shards of " << flags.team << " at level " << lname
+          << " (files *." << flags.team << "." << lname << ".csv or .csv.gz)\n";
+      return 2;
+    }
+    trainer::TrainJob job;
+    job.team = flags.team;
+    job.level = level;
+    job.shards = *shards;
+    job.config.hidden = flags.hidden;
+    job.config.epochs = flags.epochs;
+    job.config.batch_size = flags.batch;
+    job.config.patience = flags.patience;
+    job.config.learning_rate = flags.learning_rate;
+    job.config.seed = flags.seed;
+    job.max_samples = flags.max_samples;
+    const std::string base = flags.out + "/" + flags.team + "." + lname;
+    job.model_path = base + ".model";
+    out << lname << ": " << shards->size() << " shards of " << flags.team << std::endl;
+    Result<nlohmann::json> m = trainer::TrainLevel(job, [&](const trainer::EpochStats& e) {
+      out << lname << " epoch " << e.epoch << "/" << flags.epochs << ": train loss " << Fixed3(e.train_loss)
+          << ", validation loss " << Fixed3(e.validation_loss) << ", top-1 " << Fixed3(e.validation_top1)
+          << ", top-2 " << Fixed3(e.validation_top2) << std::endl;
+    });
+    if (!m.ok()) {
+      err << "kickoff train: " << lname << ": " << m.status().message() << "\n";
+      return CodeFor(m.status());
+    }
+    const auto& j = *m;
+    std::ofstream(base + ".metrics.json") << j.dump(2) << "\n";
+    out << lname << ": " << j["samples"] << " samples from " << j["matches"] << " matches (train "
+        << j["split"]["train"]["samples"] << ", validation " << j["split"]["validation"]["samples"] << ", test "
+        << j["split"]["test"]["samples"] << " from " << j["split"]["test"]["matches"] << " held-out matches), best epoch "
+        << j["best_epoch"] << "; model " << job.model_path << "\n";
+    out << "top-1: " << Fixed3(j["top1"].get<double>()) << "\n";
+    out << "top-2: " << Fixed3(j["top2"].get<double>()) << "\n";
+    const auto& b = j["baselines"];
+    out << "baselines (test): most frequent receiver top-1 " << Fixed3(b["most_frequent"]["top1"].get<double>())
+        << " top-2 " << Fixed3(b["most_frequent"]["top2"].get<double>()) << "; nearest team-mate top-1 "
+        << Fixed3(b["nearest_teammate"]["top1"].get<double>()) << " top-2 "
+        << Fixed3(b["nearest_teammate"]["top2"].get<double>()) << "\n";
+  }
+  return 0;
+}
+
+}  // namespace kickoff::cli
