@@ -22,6 +22,7 @@ add_executable(kickoff_unit_tests
   unit/analysis/rcl_reader_test.cc
   unit/cli/extract_command_test.cc
   unit/cli/report_command_test.cc
+  unit/cli/train_command_test.cc
   unit/cli/validate_command_test.cc
   unit/core/batch_spec_test.cc
   unit/core/match_spec_test.cc

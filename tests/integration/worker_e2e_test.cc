@@ -305,8 +305,9 @@ namespace {
 
 // The whole study on minisim with fixed seeds: 48 matches of Helios2017,
 // extraction, training; the high-level model beats both simple baselines on
-// held-out matches (0.55 against 0.47 for the nearest team-mate when this was
-// written: the test asks for 0.03).
+// held-out matches (top-1 0.520 against 0.446 for the nearest team-mate and
+// 0.160 for the most frequent receiver when this was written; the run is
+// deterministic, and the test asks for margins of 0.05 and 0.2).
 TEST(WorkerE2eTest, RetrainingOnAMinisimDatasetBeatsTheBaselines) {
   Cluster c(30);
   json spec = {{"name", "retrain-helios2017"},
