@@ -1,11 +1,13 @@
 add_library(kickoff_analysis STATIC
   line_reader.cc
+  comparison.cc
   dataset_writer.cc
   match_summary.cc
   pass_detector.cc
   pass_features.cc
   rcg_reader.cc
   rcl_reader.cc
+  stats.cc
 )
 target_link_libraries(kickoff_analysis PUBLIC kickoff_core PRIVATE ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_analysis)

@@ -14,6 +14,7 @@
 
 #include <boost/asio/io_context.hpp>
 
+#include "cli/report_command.h"
 #include "core/batch_spec.h"
 #include "core/server_spec.h"
 #include "core/strict_json.h"
@@ -516,9 +517,18 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
       out << "batch " << id << " (" << (*r)["name"].get<std::string>() << "): " << (*r)["matches"]
           << " matches on " << wopts.slots << " local slots; data in " << flags.data << std::endl;
       rc = Watch(api, id, out, err);
-      auto res = api.Call("GET", "/v1/batches/" + std::to_string(id) + "/results");
-      if (res.ok()) {
+      const json report = (*body)["spec"].value("report", json::object());
+      if (report.value("kind", "") == "table3") {
+        Table3Flags t3;
+        t3.batches = {std::to_string(id)};
+        out << "\n";
+        ReportTable3(api, t3, out, err);
+      } else if (auto res = api.Call("GET", "/v1/batches/" + std::to_string(id) + "/results"); res.ok()) {
         out << "\n" << SummaryTable(*res);
+      }
+      if (report.value("kind", "") == "table2") {
+        out << "\n";
+        ReportTable2(api, {std::to_string(id)}, "", "text", out, err);
       }
       if ((*body)["spec"].contains("extract")) {
         auto ds = api.Call("GET", "/v1/datasets?batch=" + std::to_string(id));

@@ -92,6 +92,21 @@ int main(int argc, char** argv) {
   cmd_table2->add_option("--format", report_format, "text, md, csv or json");
   add_connect(cmd_table2);
 
+  kickoff::cli::Table3Flags table3;
+  CLI::App* cmd_table3 = cmd_report->add_subcommand("table3", "Candidate against baseline per opponent, with statistics");
+  cmd_table3->add_option("--batch", table3.batches, "Batch (repeatable: results are pooled)")->required();
+  cmd_table3->add_option("--baseline", table3.baseline, "Baseline team (default: the batch's report section)");
+  cmd_table3->add_option("--candidate", table3.candidate, "Candidate team (default: the batch's report section)");
+  cmd_table3->add_option("--format", table3.format, "text, md, csv or json");
+  add_connect(cmd_table3);
+  kickoff::cli::CompareFlags compare;
+  CLI::App* cmd_compare = cmd_report->add_subcommand("compare", "A batch against an earlier one: exit 3 on a regression");
+  cmd_compare->add_option("--batch", compare.batch, "The new batch")->required();
+  cmd_compare->add_option("--against", compare.against, "The old batch")->required();
+  cmd_compare->add_option("--alpha", compare.alpha, "Significance level (default 0.05)");
+  cmd_compare->add_option("--format", compare.format, "text, md or json");
+  add_connect(cmd_compare);
+
   kickoff::cli::TrainFlags train;
   CLI::App* cmd_train = app.add_subcommand("train", "Train the receiver-prediction network on shards (offline)");
   cmd_train->add_option("--team", train.team, "Passing team, as in the shard names")->required();
@@ -148,6 +163,12 @@ int main(int argc, char** argv) {
   }
   if (*cmd_datasets) {
     return kickoff::cli::Datasets(api, ds_team, ds_batch, ds_format, std::cout, std::cerr);
+  }
+  if (*cmd_table3) {
+    return kickoff::cli::ReportTable3(api, table3, std::cout, std::cerr);
+  }
+  if (*cmd_compare) {
+    return kickoff::cli::ReportCompare(api, compare, std::cout, std::cerr);
   }
   if (*cmd_table2) {
     return kickoff::cli::ReportTable2(api, report_batches, report_team, report_format, std::cout, std::cerr);

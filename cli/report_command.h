@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/comparison.h"
 #include "client/api_client.h"
 #include "core/status.h"
 
@@ -22,6 +23,43 @@ Result<std::string> FormatTable2(const nlohmann::json& models, const std::string
 
 int ReportTable2(client::ApiClient& api, const std::vector<std::string>& batches, const std::string& team,
                  const std::string& format, std::ostream& out, std::ostream& err);
+
+// The match records of a GET /v1/batches/ID/results answer.
+std::vector<analysis::MatchRecord> RecordsOf(const nlohmann::json& results);
+
+// `kickoff report table3 --batch B [--batch B2 ...] [--baseline TEAM --candidate TEAM]
+//  [--format text|md|csv|json]`. Baseline and candidate default to the first
+// batch's `report` section.
+struct Table3Flags {
+  std::vector<std::string> batches;
+  std::string baseline, candidate;
+  std::string format = "text";
+};
+Result<std::string> FormatTable3(const analysis::Table3& t, const std::string& title, const std::string& format);
+int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream& out, std::ostream& err);
+
+// `kickoff report compare --batch NEW --against OLD [--alpha 0.05] [--format text|md|json]`:
+// every pairing of NEW's matchups (seen from the matchup's left team) that
+// OLD played too. A regression is a drop in mean goal difference or win rate
+// with p < alpha. Exit 0 when nothing regressed, 3 when something did, 2 on
+// bad input (1 when the coordinator cannot be reached).
+struct CompareRow {
+  std::string team, opponent;
+  analysis::TeamView old_view, new_view;
+  analysis::ViewDifference difference;  // new against old
+  bool regressed = false;
+};
+std::vector<CompareRow> ComparePairings(const std::vector<std::pair<std::string, std::string>>& pairings,
+                                        const std::vector<analysis::MatchRecord>& old_records,
+                                        const std::vector<analysis::MatchRecord>& new_records, double alpha);
+Result<std::string> FormatCompare(const std::vector<CompareRow>& rows, const std::string& title, double alpha,
+                                  const std::string& format);
+struct CompareFlags {
+  std::string batch, against;
+  double alpha = 0.05;
+  std::string format = "text";
+};
+int ReportCompare(client::ApiClient& api, const CompareFlags& flags, std::ostream& out, std::ostream& err);
 
 }  // namespace kickoff::cli
 

@@ -20,6 +20,7 @@ add_executable(kickoff_unit_tests
   unit/analysis/pass_features_test.cc
   unit/analysis/rcg_reader_test.cc
   unit/analysis/rcl_reader_test.cc
+  unit/analysis/stats_test.cc
   unit/cli/extract_command_test.cc
   unit/cli/report_command_test.cc
   unit/cli/train_command_test.cc
@@ -50,6 +51,7 @@ gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 add_executable(kickoff_integration_tests
   integration/extract_test.cc
   integration/kickoffd_test.cc
+  integration/report_test.cc
   integration/match_runner_test.cc
   integration/minisim_faults_test.cc
   integration/minisim_test.cc

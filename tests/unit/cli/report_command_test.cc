@@ -1,5 +1,7 @@
 #include "cli/report_command.h"
 
+#include "analysis/comparison.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -52,6 +54,65 @@ TEST(ReportTable2Test, MarkdownCsvAndJson) {
   EXPECT_FALSE(parsed["table2"][0].contains("mid"));
   EXPECT_EQ(FormatTable2(Models(), "xml").status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(*FormatTable2(json{{"models", json::array()}}, "text"), "no trained models yet\n");
+}
+
+}  // namespace
+}  // namespace kickoff::cli
+
+namespace kickoff::cli {
+namespace {
+
+std::vector<analysis::MatchRecord> FixedResults() {
+  // Cyrus2017 and Cyrus2018 against Helios2017, both sides, and one timeout.
+  return {{"Cyrus2017", "Helios2017", 1, 2, "completed"}, {"Helios2017", "Cyrus2017", 3, 0, "completed"},
+          {"Cyrus2017", "Helios2017", 2, 2, "completed"}, {"Helios2017", "Cyrus2017", 1, 1, "completed"},
+          {"Cyrus2018", "Helios2017", 2, 1, "completed"}, {"Helios2017", "Cyrus2018", 0, 1, "completed"},
+          {"Cyrus2018", "Helios2017", 1, 1, "completed"}, {"Helios2017", "Cyrus2018", 2, 3, "completed"},
+          {"Cyrus2018", "Helios2017", std::nullopt, std::nullopt, "timeout"}};
+}
+
+// By hand: goal differences -1 -3 0 0 (mean -1, variance 2) and 1 1 0 1
+// (mean 0.75, variance 0.25); Welch's t = 1.75 / 0.75 = 2.333 with 3.74
+// degrees of freedom, two-sided p = 0.0845 (Simpson integration of the t
+// density); the t interval of -1 is -1 ± 3.182 · 1.414 / 2.
+TEST(ReportTable3Test, TextForAFixedSetOfResults) {
+  analysis::Table3 t = analysis::BuildTable3(FixedResults(), "Cyrus2017", "Cyrus2018");
+  auto text = FormatTable3(t, "Table 3: test", "text");
+  ASSERT_TRUE(text.ok());
+  const std::string expected =
+      "Table 3: test\n"
+      "opponent        Cyrus2017             Cyrus2018             goal diff change   p (Welch)\n"
+      "Helios2017      1.0 – 2.0 (n=4)       1.8 – 1.0 (n=4)       +1.75              0.085\n"
+      "\n"
+      "opponent        team            W-D-L     goal diff [95% CI]      win rate [95% Wilson]\n"
+      "Helios2017      Cyrus2017       0-2-2     -1.00 [-3.25, +1.25]    0.00 [0.00, 0.49]\n"
+      "                Cyrus2018       3-1-0     +0.75 [-0.05, +1.55]    0.75 [0.30, 0.95]\n"
+      "\n"
+      "left out (not completed): Cyrus2018 v Helios2017: 1 timeout\n";
+  EXPECT_TRUE(text->starts_with(expected)) << *text;
+}
+
+TEST(ReportCompareTest, RegressionsNeedASignificantDrop) {
+  std::vector<analysis::MatchRecord> old_r, worse, noisy;
+  for (int i = 0; i < 12; ++i) {
+    old_r.push_back({"A", "H", 2, 0, "completed"});
+    old_r.push_back({"H", "A", 0, 1 + i % 2, "completed"});
+    worse.push_back({"A", "H", 0, 1, "completed"});
+    worse.push_back({"H", "A", 1 + i % 2, 0, "completed"});
+    noisy.push_back({"A", "H", i % 3, 1, "completed"});
+    noisy.push_back({"H", "A", 1, 2 - i % 3 + 1, "completed"});
+  }
+  auto rows = ComparePairings({{"A", "H"}, {"A", "G"}}, old_r, worse, 0.05);
+  ASSERT_EQ(rows.size(), 1u);  // A v G was not played before
+  EXPECT_TRUE(rows[0].regressed);
+  EXPECT_LT(rows[0].difference.goal_diff_change, 0);
+  EXPECT_LT(rows[0].difference.goal_diff_test.p, 0.001);
+  EXPECT_FALSE(ComparePairings({{"A", "H"}}, old_r, old_r, 0.05)[0].regressed);
+  EXPECT_FALSE(ComparePairings({{"A", "H"}}, worse, old_r, 0.05)[0].regressed);  // better is not a regression
+  auto text = FormatCompare(rows, "t", 0.05, "text");
+  ASSERT_TRUE(text.ok());
+  EXPECT_THAT(*text, ::testing::HasSubstr("REGRESSION"));
+  EXPECT_THAT(*text, ::testing::HasSubstr("1 regression(s) at alpha 0.050"));
 }
 
 }  // namespace

@@ -1,0 +1,140 @@
+// Cluster: a kickoffd process on loopback with a private data directory, and
+// kickoff-worker processes against it, for end-to-end tests. Every process
+// is killed when the Cluster dies.
+#ifndef KICKOFF_TESTS_SUPPORT_CLUSTER_H_
+#define KICKOFF_TESTS_SUPPORT_CLUSTER_H_
+
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/api_commands.h"
+#include "client/api_client.h"
+#include "tests/support/subprocess.h"
+#include "tests/support/temp_dir.h"
+
+namespace kickoff::testing {
+
+class Cluster {
+ public:
+  using json = nlohmann::json;
+
+  explicit Cluster(int lease_seconds) {
+    // Port blocks of its own (40000-59999), apart from other tests' servers.
+    static int next = 0;
+    port_first_ = 40000 + static_cast<int>((getpid() * 7 + next++) % 50) * 400;
+    daemon_ = std::make_unique<Subprocess>(
+        std::vector<std::string>{BinaryPath("kickoffd"), "--data", dir_.File("data"), "--listen", "127.0.0.1:0",
+                                 "--lease-seconds", std::to_string(lease_seconds)},
+        "", dir_.File("kickoffd.out"), dir_.File("kickoffd.err"));
+    WaitFor([&] { return std::filesystem::exists(dir_.File("data/kickoffd.addr")); }, std::chrono::seconds(10));
+    std::string addr;
+    std::ifstream(dir_.File("data/kickoffd.addr")) >> addr;
+    url_ = "http://" + addr;
+    endpoint_ = *client::Endpoint::Parse(addr);
+    std::ifstream(dir_.File("data/token")) >> endpoint_.token;
+  }
+
+  Subprocess& StartWorker(const std::string& name, int slots) {
+    workers_.push_back(std::make_unique<Subprocess>(
+        std::vector<std::string>{BinaryPath("kickoff-worker"), "--coordinator", url_, "--token-file",
+                                 dir_.File("data/token"), "--slots", std::to_string(slots), "--work-dir",
+                                 dir_.File("work"), "--name", name, "--ports", std::to_string(port_first_),
+                                 "--ports-end", std::to_string(port_first_ + 400)},
+        "", dir_.File(name + ".out"), dir_.File(name + ".err"),
+        std::map<std::string, std::string>{{"TMPDIR", dir_.path()}}));
+    return *workers_.back();
+  }
+
+  // The demo batch cut to `pairings` pairings of `rounds` rounds; extra is
+  // merged into its spec.
+  int64_t Submit(int rounds, int half_time, const json& extra = json::object(), int pairings = 2) {
+    cli::SubmitFlags f{SourcePath("configs/matchups/demo.json"), SourcePath("configs/teams/minisim.json"),
+                       SourcePath("configs/servers/minisim.json"), ""};
+    json body = *cli::BuildSubmitBody(f);
+    json mus = json::array();
+    for (int i = 0; i < pairings; ++i) {
+      json m = body["spec"]["matchups"][static_cast<size_t>(i)];
+      m["rounds"] = rounds;
+      mus.push_back(m);
+    }
+    body["spec"]["matchups"] = mus;
+    body["spec"]["server"]["options"] = {{"server::half_time", half_time}};
+    body["spec"].update(extra);
+    client::ApiClient api(endpoint_);
+    auto r = api.Call("POST", "/v1/batches", body);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return r.ok() ? (*r)["id"].get<int64_t>() : 0;
+  }
+
+  // Submits a whole spec with the minisim registry and profile.
+  int64_t SubmitSpec(const json& spec) {
+    cli::SubmitFlags f{SourcePath("configs/matchups/demo.json"), SourcePath("configs/teams/minisim.json"),
+                       SourcePath("configs/servers/minisim.json"), ""};
+    json body = *cli::BuildSubmitBody(f);
+    body["spec"] = spec;
+    client::ApiClient api(endpoint_);
+    auto r = api.Call("POST", "/v1/batches", body);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return r.ok() ? (*r)["id"].get<int64_t>() : 0;
+  }
+
+  client::ApiClient Api() const { return client::ApiClient(endpoint_); }
+
+  json Show(int64_t batch) {
+    client::ApiClient api(endpoint_);
+    auto r = api.Call("GET", "/v1/batches/" + std::to_string(batch));
+    return r.ok() ? *r : json();
+  }
+  json Results(int64_t batch) {
+    client::ApiClient api(endpoint_);
+    auto r = api.Call("GET", "/v1/batches/" + std::to_string(batch) + "/results");
+    return r.ok() ? *r : json();
+  }
+  bool WaitFinished(int64_t batch, std::chrono::seconds t) {
+    return WaitFor([&] { return Show(batch).value("state", "") == "finished"; }, t);
+  }
+  // Processes that run with RCSS_CONF_DIR inside dir: those of matches run from there.
+  int MatchProcessesUnder(const std::string& dir) const {
+    int n = 0;
+    for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+      std::ifstream env(e.path() / "environ", std::ios::binary);
+      std::string s((std::istreambuf_iterator<char>(env)), std::istreambuf_iterator<char>());
+      n += s.find("RCSS_CONF_DIR=" + dir) != std::string::npos ? 1 : 0;
+    }
+    return n;
+  }
+  json Get(const std::string& target) {
+    client::ApiClient api(endpoint_);
+    auto r = api.Call("GET", target);
+    EXPECT_TRUE(r.ok()) << target << ": " << r.status().ToString();
+    return r.ok() ? *r : json();
+  }
+  Status Download(const std::string& target, const std::string& path) {
+    client::ApiClient api(endpoint_);
+    return api.Download(target, path);
+  }
+  const TempDir& dir() const { return dir_; }
+  const std::string& url() const { return url_; }
+
+ private:
+  TempDir dir_;
+  int port_first_ = 40000;
+  std::string url_;
+  client::Endpoint endpoint_;
+  std::unique_ptr<Subprocess> daemon_;
+  std::vector<std::unique_ptr<Subprocess>> workers_;
+};
+
+}  // namespace kickoff::testing
+
+#endif  // KICKOFF_TESTS_SUPPORT_CLUSTER_H_
