@@ -172,7 +172,11 @@ Result<json> BuildSubmitBody(const SubmitFlags& flags) {
   KICKOFF_ASSIGN_OR_RETURN(ServerSpec server, LoadServerSpec(server_path));
   json body = {{"spec", spec_doc}, {"teams", teams.ToJson()}, {"server", server.ToJson()}};
   if (!flags.label.empty()) {
-    body["label"] = flags.label;
+    std::string label = flags.label;  // "{name}" stands for the batch's name
+    for (size_t at; (at = label.find("{name}")) != std::string::npos;) {
+      label.replace(at, 6, spec.name);
+    }
+    body["label"] = label;
   }
   return body;
 }
@@ -188,26 +192,54 @@ int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ost
     return Fail(err, r.status());
   }
   out << "submitted batch " << (*r)["id"] << " (" << (*r)["name"].get<std::string>() << ", " << (*r)["matches"]
-      << " matches)" << std::endl;
+      << " matches" << (body->contains("label") ? ", label " + (*body)["label"].get<std::string>() : "") << ")"
+      << std::endl;
   return wait ? Watch(api, (*r)["id"].get<int64_t>(), out, err) : 0;
+}
+
+int Batches(client::ApiClient& api, const std::string& label, int64_t last, const std::string& format,
+            std::ostream& out, std::ostream& err) {
+  if (format != "text" && format != "json" && format != "ids") {
+    err << "--format: \"" << format << "\" is not one of text, json, ids\n";
+    return 2;
+  }
+  if (last < 0) {
+    err << "--last: must not be negative\n";
+    return 2;
+  }
+  std::string target = "/v1/batches?last=" + std::to_string(last);
+  if (!label.empty()) {
+    target += "&label=" + client::UrlEncode(label);
+  }
+  auto r = api.Call("GET", target);
+  if (!r.ok()) {
+    return Fail(err, r.status());
+  }
+  if (format == "json") {
+    out << r->dump(2) << "\n";
+    return 0;
+  }
+  if (format == "ids") {
+    for (const json& b : (*r)["batches"]) {
+      out << b["id"].get<int64_t>() << "\n";
+    }
+    return 0;
+  }
+  out << std::left << std::setw(6) << "id" << std::setw(34) << "name" << std::setw(24) << "label" << std::setw(12)
+      << "matches" << "state\n";
+  for (const json& b : (*r)["batches"]) {
+    std::string state = b.value("cancelled", false) ? "cancelled" : (b["finished_at"].is_null() ? "running" : "finished");
+    out << std::left << std::setw(6) << b["id"].get<int64_t>() << std::setw(34) << b["name"].get<std::string>()
+        << std::setw(24) << (b["label"].is_string() ? b["label"].get<std::string>() : "-") << std::setw(12)
+        << (std::to_string(b["matches_done"].get<int64_t>()) + "/" + std::to_string(b["matches"].get<int64_t>()))
+        << state << "\n";
+  }
+  return 0;
 }
 
 int Status(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
   if (batch.empty()) {
-    auto r = api.Call("GET", "/v1/batches?last=20");
-    if (!r.ok()) {
-      return Fail(err, r.status());
-    }
-    out << std::left << std::setw(6) << "id" << std::setw(34) << "name" << std::setw(20) << "label" << std::setw(12)
-        << "matches" << "state\n";
-    for (const json& b : (*r)["batches"]) {
-      std::string state = b.value("cancelled", false) ? "cancelled" : (b["finished_at"].is_null() ? "running" : "finished");
-      out << std::left << std::setw(6) << b["id"].get<int64_t>() << std::setw(34) << b["name"].get<std::string>()
-          << std::setw(20) << (b["label"].is_string() ? b["label"].get<std::string>() : "-") << std::setw(12)
-          << (std::to_string(b["matches_done"].get<int64_t>()) + "/" + std::to_string(b["matches"].get<int64_t>()))
-          << state << "\n";
-    }
-    return 0;
+    return Batches(api, "", 20, "text", out, err);
   }
   auto r = api.Call("GET", "/v1/batches/" + client::UrlEncode(batch));
   if (!r.ok()) {

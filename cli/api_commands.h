@@ -35,6 +35,10 @@ struct SubmitFlags {
 Result<nlohmann::json> BuildSubmitBody(const SubmitFlags& flags);
 
 int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ostream& out, std::ostream& err);
+// `kickoff batches [--label L] [--last K] [--format text|json|ids]`: newest
+// first; K = 0 means all; `ids` prints one batch id a line (for scripts).
+int Batches(client::ApiClient& api, const std::string& label, int64_t last, const std::string& format,
+            std::ostream& out, std::ostream& err);
 int Status(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err);
 // Polls until the batch ends; a live line on a terminal, plain lines otherwise.
 // 0 when every match completed.

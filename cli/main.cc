@@ -34,9 +34,17 @@ int main(int argc, char** argv) {
   cmd_submit->add_option("spec", submit.spec, "Matchup batch file")->required();
   cmd_submit->add_option("--teams", submit.teams, "Team registry")->required();
   cmd_submit->add_option("--server", submit.server, "Server profile (default: the batch's profile)");
-  cmd_submit->add_option("--label", submit.label, "Label, e.g. nightly-demo");
+  cmd_submit->add_option("--label", submit.label, "Label, e.g. nightly-{name} ({name}: the batch's name)");
   cmd_submit->add_flag("--wait", wait, "Watch the batch to its end");
   add_connect(cmd_submit);
+
+  std::string batches_label, batches_format = "text";
+  int64_t batches_last = 20;
+  CLI::App* cmd_batches = app.add_subcommand("batches", "List batches, newest first");
+  cmd_batches->add_option("--label", batches_label, "Only batches with this label");
+  cmd_batches->add_option("--last", batches_last, "At most this many (default 20, 0 = all)");
+  cmd_batches->add_option("--format", batches_format, "text, json or ids");
+  add_connect(cmd_batches);
 
   std::string batch;
   CLI::App* cmd_status = app.add_subcommand("status", "List batches, or show one");
@@ -148,6 +156,9 @@ int main(int argc, char** argv) {
   kickoff::client::ApiClient api(*endpoint);
   if (*cmd_submit) {
     return kickoff::cli::Submit(api, submit, wait, std::cout, std::cerr);
+  }
+  if (*cmd_batches) {
+    return kickoff::cli::Batches(api, batches_label, batches_last, batches_format, std::cout, std::cerr);
   }
   if (*cmd_status) {
     return kickoff::cli::Status(api, batch, std::cout, std::cerr);

@@ -54,6 +54,7 @@ add_executable(kickoff_integration_tests
   integration/report_test.cc
   integration/match_runner_test.cc
   integration/minisim_faults_test.cc
+  integration/nightly_test.cc
   integration/minisim_test.cc
   integration/worker_e2e_test.cc
 )
