@@ -4,7 +4,6 @@ add_library(kickoff_analysis STATIC
   dataset_writer.cc
   match_summary.cc
   pass_detector.cc
-  pass_features.cc
   rcg_reader.cc
   rcl_reader.cc
   stats.cc

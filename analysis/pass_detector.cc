@@ -26,6 +26,31 @@ bool ReadDouble(const std::map<std::string, std::string>& params, const char* ke
 
 }  // namespace
 
+TeamFrame ToTeamFrame(const RcgShow& show, char passing_side) {
+  const double s = passing_side == 'r' ? -1.0 : 1.0;
+  TeamFrame f;
+  f.ball_x = s * show.ball_x;
+  f.ball_y = s * show.ball_y;
+  f.ball_vx = s * show.ball_vx;
+  f.ball_vy = s * show.ball_vy;
+  const size_t own = passing_side == 'r' ? 11 : 0;
+  const size_t other = 11 - own;
+  for (size_t i = 0; i < 11; ++i) {
+    for (auto [from, to] : {std::pair{own + i, i}, std::pair{other + i, 11 + i}}) {
+      const RcgPlayer& p = show.players[from];
+      Slot& slot = f.slots[to];
+      slot.present = p.present();
+      if (slot.present) {
+        slot.x = s * p.x;
+        slot.y = s * p.y;
+        slot.vx = s * p.vx;
+        slot.vy = s * p.vy;
+      }
+    }
+  }
+  return f;
+}
+
 void PassDetector::OnServerParam(const std::map<std::string, std::string>& params) {
   ReadDouble(params, "ball_size", &ball_size_);
 }

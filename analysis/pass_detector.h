@@ -23,6 +23,10 @@
 
 namespace kickoff::analysis {
 
+// The state of show in the frame of the team playing on passing_side ('l'
+// or 'r'): a 180° rotation for the right side (dataset-spec.md §1.3).
+TeamFrame ToTeamFrame(const RcgShow& show, char passing_side);
+
 struct PassSample {
   int cycle = 0;       // time of record t
   char side = 0;       // passing side, 'l' or 'r'

@@ -54,11 +54,12 @@ add_executable(kickoff_integration_tests
   integration/report_test.cc
   integration/match_runner_test.cc
   integration/minisim_faults_test.cc
+  integration/model_marking_test.cc
   integration/nightly_test.cc
   integration/minisim_test.cc
   integration/worker_e2e_test.cc
 )
-target_link_libraries(kickoff_integration_tests PRIVATE kickoff_cli kickoff_client kickoff_worker kickoff_analysis kickoff_core kickoff_test_support
+target_link_libraries(kickoff_integration_tests PRIVATE kickoff_cli kickoff_client kickoff_worker kickoff_trainer kickoff_analysis kickoff_core minisim_team_lib kickoff_test_support
   GTest::gtest_main ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_integration_tests)
 add_dependencies(kickoff_integration_tests minisim minisim-team kickoffd kickoff-worker kickoff)

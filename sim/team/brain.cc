@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "analysis/pass_features.h"
+
 namespace kickoff::sim {
 namespace {
 
@@ -48,6 +50,11 @@ Style MakeStyle(const std::string& name, std::initializer_list<Vec2> field, Pass
   return s;
 }
 
+Style ModelMarking(Style s) {
+  s.model_marking = true;
+  return s;
+}
+
 const std::vector<Style>& Styles() {
   static const std::vector<Style> styles = {
       // 4-3-3, plays the ball forward to the most advanced free man.
@@ -70,11 +77,12 @@ const std::vector<Style>& Styles() {
                 {{-36, -18}, {-38, -6}, {-38, 6}, {-36, 18}, {-26, -6}, {-26, 6}, {-14, -18},
                  {-12, 0}, {-14, 18}, {-4, 0}},
                 PassRule::kSafestForward, 0.12, 94, 4.0, 25, 0.8, true),
-      // Cyrus2018: the same shape and passing, sharper and stronger.
-      MakeStyle("cyrus2018",
-                {{-36, -18}, {-38, -6}, {-38, 6}, {-36, 18}, {-26, -6}, {-26, 6}, {-14, -18},
-                 {-12, 0}, {-14, 18}, {-4, 0}},
-                PassRule::kSafestForward, 0.06, 100, 2.5, 27, 0.9, true),
+      // Cyrus2018: Cyrus2017 whose marking weighs each threat by the
+      // opponent's predicted chance of receiving the next pass (with --model).
+      ModelMarking(MakeStyle("cyrus2018",
+                             {{-36, -18}, {-38, -6}, {-38, 6}, {-36, 18}, {-26, -6}, {-26, 6}, {-14, -18},
+                              {-12, 0}, {-14, 18}, {-4, 0}},
+                             PassRule::kSafestForward, 0.12, 94, 4.0, 25, 0.8, true)),
   };
   return styles;
 }
@@ -170,12 +178,17 @@ void TeamBrain::AssignMarks() {
   // Opponents by threat: how far they have come and how close to our goal
   // they are; each gets the nearest free defender, the worst threat first.
   std::vector<std::pair<double, int>> threats;
+  const std::array<double, kTeamSize> p = uses_model() ? PassProbabilities() : std::array<double, kTeamSize>{};
   for (int u = 1; u <= kTeamSize; ++u) {
     const SeenPlayer& o = (*theirs_)[static_cast<size_t>(u - 1)];
     if (!o.present || o.goalie) {
       continue;
     }
+    // x as the opponent attacks (towards our goal), plus nearness to our goal.
     double score = -o.pos.x + std::max(0.0, 40.0 - o.pos.Dist(kOurGoal));
+    if (uses_model()) {
+      score *= 1.0 + p[static_cast<size_t>(u - 1)];
+    }
     threats.emplace_back(score, u);
   }
   std::sort(threats.begin(), threats.end(), [](const auto& a, const auto& b) {
@@ -200,6 +213,33 @@ void TeamBrain::AssignMarks() {
     marks_.push_back({*best, opp});
     defenders.erase(best);
   }
+}
+
+std::array<double, kTeamSize> TeamBrain::PassProbabilities() const {
+  std::array<double, kTeamSize> p{};
+  if (model_ == nullptr || mine_ == nullptr) {
+    return p;
+  }
+  // The opponents' frame: ours turned by 180°, their players in slots 1-11.
+  kickoff::analysis::TeamFrame f;
+  f.ball_x = -v_.ball.x;
+  f.ball_y = -v_.ball.y;
+  f.ball_vx = -v_.ball_vel.x;
+  f.ball_vy = -v_.ball_vel.y;
+  for (size_t i = 0; i < static_cast<size_t>(kTeamSize); ++i) {
+    for (auto [who, slot] : {std::pair{theirs_, i}, std::pair{mine_, i + 11}}) {
+      const SeenPlayer& pl = (*who)[i];
+      f.slots[slot] = {pl.present, -pl.pos.x, -pl.pos.y, -pl.vel.x, -pl.vel.y};
+    }
+  }
+  kickoff::analysis::FeatureVector all;
+  kickoff::analysis::ComputePassFeatures(f, &all);
+  std::vector<float> x(all.begin(), all.begin() + model_->inputs());
+  const auto probs = model_->Predict(x);
+  for (size_t k = 0; k < p.size(); ++k) {
+    p[k] = probs[k];
+  }
+  return p;
 }
 
 Vec2 TeamBrain::Position(int unum) const {

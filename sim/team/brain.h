@@ -8,12 +8,14 @@
 #define KICKOFF_SIM_TEAM_BRAIN_H_
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "sim/team/world_view.h"
+#include "trainer/predict.h"
 
 namespace kickoff::sim {
 
@@ -34,6 +36,7 @@ struct Style {
   double shoot_distance = 20; // shoots from closer than this to the goal
   double safety = 1.0;        // how much room a pass needs (higher: more careful)
   bool marking = false;       // defenders mark attackers (greedy assignment)
+  bool model_marking = false; // with a model: threat x (1 + p(pass to that opponent))
 };
 
 // The five styles: helios2017, gliders2016, oxsy2017, cyrus2017, cyrus2018.
@@ -58,6 +61,16 @@ class TeamBrain {
   // and the team is defending).
   const std::vector<MarkAssignment>& marks() const { return marks_; }
 
+  // The receiver-prediction model of the opponent (trainer/predict.h), used
+  // by styles with model_marking. Its inputs must be a feature level (92,
+  // 352 or 385 values).
+  void SetModel(std::shared_ptr<const kickoff_predict::Model> model) { model_ = std::move(model); }
+  bool uses_model() const { return model_ != nullptr && style_.model_marking; }
+
+  // The model's probabilities that the ball holder (the opponent who reaches
+  // the ball first) passes to each opponent 1-11, in this state (team frame).
+  std::array<double, kTeamSize> PassProbabilities() const;
+
  private:
   std::string PlayerCommand(int unum);
   std::string WithBall(int unum, bool set_play);
@@ -80,6 +93,7 @@ class TeamBrain {
   std::array<int, kTeamSize> their_reach_{};
   int chaser_ = 0;  // our unum that goes for the ball
   std::vector<MarkAssignment> marks_;
+  std::shared_ptr<const kickoff_predict::Model> model_;
 };
 
 }  // namespace kickoff::sim

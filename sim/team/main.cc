@@ -3,7 +3,7 @@
 //
 //   minisim-team -h HOST -p PORT -t NAME --style STYLE [--seed N]
 //                [--no-connect] [--players K] [--crash-after CYCLE]
-//                [--hang-after CYCLE] [--fork-grandchild]
+//                [--hang-after CYCLE] [--fork-grandchild] [--model FILE]
 //
 // Exits 0 when the server says time_over or falls silent for 5 s, 1 on bad
 // arguments or when it cannot connect.
@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -37,6 +38,7 @@ struct Args {
   int port = 6000;
   std::string team = "minisim";
   std::string style;
+  std::string model;  // a kickoff receiver model of the opponent (cyrus2018)
   uint64_t seed = 1;
   bool no_connect = false;
   int players = kTeamSize;
@@ -49,6 +51,7 @@ int Usage(const std::string& why) {
   std::cerr << "minisim-team: " << why << "\n"
             << "usage: minisim-team -h HOST -p PORT -t NAME --style STYLE [--seed N] [--no-connect]\n"
             << "       [--players K] [--crash-after CYCLE] [--hang-after CYCLE] [--fork-grandchild]\n"
+            << "       [--model FILE]\n"
             << "styles:";
   for (const auto& s : kickoff::sim::StyleNames()) {
     std::cerr << " " << s;
@@ -84,6 +87,8 @@ bool ParseArgs(int argc, char** argv, Args* a, std::string* err) {
       } else if (k == "--seed") {
         if (!value(&v)) return false;
         a->seed = std::stoull(v);
+      } else if (k == "--model") {
+        if (!value(&a->model)) return false;
       } else if (k == "--no-connect") {
         a->no_connect = true;
       } else if (k == "--players") {
@@ -136,6 +141,32 @@ int main(int argc, char** argv) {
   std::optional<kickoff::sim::Style> style = kickoff::sim::FindStyle(args.style);
   if (!style) {
     return Usage("unknown style " + args.style);
+  }
+  std::shared_ptr<kickoff_predict::Model> model;
+  if (!args.model.empty()) {
+    model = std::make_shared<kickoff_predict::Model>();
+    std::string why;
+    if (!model->Load(args.model, &why)) {
+      std::cerr << "minisim-team: --model: " << why << std::endl;
+      return 1;
+    }
+    const int n = model->inputs();
+    if (n != 92 && n != 352 && n != 385) {
+      std::cerr << "minisim-team: --model: " << args.model << " reads " << n
+                << " inputs, not a feature level (92, 352 or 385)" << std::endl;
+      return 1;
+    }
+    if (!style->model_marking) {
+      std::cerr << "minisim-team: style " << style->name << " does not use --model; ignoring " << args.model
+                << std::endl;
+      model.reset();
+    } else {
+      std::cerr << "minisim-team: " << style->name << " marks with the " << model->level() << " model of "
+                << model->team() << " (" << args.model << ")" << std::endl;
+    }
+  } else if (style->model_marking) {
+    std::cerr << "minisim-team: " << style->name << " without --model marks like cyrus2017 (no pass prediction)"
+              << std::endl;
   }
   std::signal(SIGPIPE, SIG_IGN);
   if (args.fork_grandchild) {
@@ -204,6 +235,9 @@ int main(int argc, char** argv) {
   }
 
   kickoff::sim::TeamBrain brain(*style, side, args.seed);
+  if (model) {
+    brain.SetModel(model);
+  }
   kickoff::sim::WorldView view;
   std::string last_msg;
   std::array<std::string, kTeamSize> cmds;

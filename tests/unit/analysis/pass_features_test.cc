@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include "analysis/dataset_writer.h"
+#include "analysis/pass_detector.h"
+#include "core/enums.h"
 
 namespace kickoff::analysis {
 namespace {
