@@ -89,12 +89,38 @@ void ReadMatchups(const json& value, Diagnostics& diag, std::vector<MatchupSpec>
       m.rounds = 0;
     }
     r.Bool("swap_sides", &m.swap_sides, false);
+    r.Bool("after_training", &m.after_training, false);
+    if (const json* models = r.Member("models", false)) {
+      if (!models->is_object() || models->empty()) {
+        diag.Add(p + "/models", "must be an object: {\"TEAM\": {\"team\": DATASET_TEAM, \"level\": LEVEL}}");
+      } else {
+        for (const auto& [team, use] : models->items()) {
+          const std::string mp = p + "/models/" + team;
+          if (team != m.left && team != m.right) {
+            diag.Add(mp, "team \"" + team + "\" does not play in this matchup");
+          }
+          ObjectReader mr(use, mp, diag);
+          ModelUse u;
+          std::string level = "high";
+          mr.String("team", &u.team, true);
+          mr.String("level", &level, false);
+          mr.Finish();
+          if (auto l = ParseFeatureLevel(level)) {
+            u.level = *l;
+          } else {
+            diag.Add(mp + "/level", "must be one of low, mid, high");
+          }
+          m.models[team] = u;
+        }
+        m.after_training = true;
+      }
+    }
     r.Finish();
     if (have_left && have_right) {
       auto key = std::minmax(m.left, m.right);
-      if (!seen.insert({key.first, key.second}).second) {
-        diag.Add(p, "pairing " + m.left + " vs " + m.right +
-                        " appears twice (merge the two into one matchup)");
+      if (!seen.insert({key.first + (m.after_training ? "\n2" : "\n1"), key.second}).second) {
+        diag.Add(p, "pairing " + m.left + " vs " + m.right + " appears twice" +
+                        (m.after_training ? " after training" : "") + " (merge the two into one matchup)");
       }
     }
     out->push_back(std::move(m));
@@ -161,8 +187,14 @@ json BatchSpec::ToJson() const {
   j["priority"] = priority;
   j["matchups"] = json::array();
   for (const auto& m : matchups) {
-    j["matchups"].push_back(
-        {{"left", m.left}, {"right", m.right}, {"rounds", m.rounds}, {"swap_sides", m.swap_sides}});
+    json mj = {{"left", m.left}, {"right", m.right}, {"rounds", m.rounds}, {"swap_sides", m.swap_sides}};
+    if (m.after_training) {
+      mj["after_training"] = true;
+    }
+    for (const auto& [team, use] : m.models) {
+      mj["models"][team] = {{"team", use.team}, {"level", std::string(Name(use.level))}};
+    }
+    j["matchups"].push_back(mj);
   }
   j["limits"] = {{"attempts", limits.attempts},
                  {"match_seconds", limits.match_seconds},
@@ -324,6 +356,24 @@ Result<BatchSpec> ParseBatchSpec(const json& doc, const std::string& source) {
       }
     }
   }
+  for (size_t i = 0; i < spec.matchups.size(); ++i) {
+    const MatchupSpec& m = spec.matchups[i];
+    const std::string p = JsonPointerAppend("/matchups", i);
+    if (m.after_training && !spec.train) {
+      diag.Add(p, "plays after training (models or after_training), but the batch has no \"train\" section");
+      continue;
+    }
+    for (const auto& [team, use] : m.models) {
+      const auto& tt = spec.train->teams;
+      const auto& tl = spec.train->levels;
+      if (std::find(tt.begin(), tt.end(), use.team) == tt.end()) {
+        diag.Add(p + "/models/" + team + "/team", "no model of \"" + use.team + "\": it is not in /train/teams");
+      } else if (std::find(tl.begin(), tl.end(), use.level) == tl.end()) {
+        diag.Add(p + "/models/" + team + "/level",
+                 "level \"" + std::string(Name(use.level)) + "\" is not in /train/levels");
+      }
+    }
+  }
   if (spec.report.kind == ReportKind::kTable3) {
     for (const char* key : {"baseline", "candidate"}) {
       const std::string& team = key[0] == 'b' ? spec.report.baseline : spec.report.candidate;
@@ -365,6 +415,13 @@ Status ValidateBatch(const BatchSpec& spec, const std::string& source, const Tea
     }
     if (right == nullptr) {
       unknown(m.right, p + "/right");
+    }
+    for (const auto& [team, use] : m.models) {
+      const TeamSpec* t = teams.Find(team);
+      if (t != nullptr && t->model_argv.empty()) {
+        diag.Add(p + "/models/" + team, "team \"" + team + "\" takes no model: its registry entry in " +
+                                            teams.source() + " has no model_argv");
+      }
     }
     if (left != nullptr && right != nullptr && left->team_name == right->team_name) {
       diag.Add(p, "both teams use the rcssserver name \"" + left->team_name +

@@ -8,7 +8,10 @@
 //     "seed": 2018,                                            // optional (1)
 //     "priority": 0,                                           // optional (0), higher runs first
 //     "matchups": [{"left": "Cyrus2017", "right": "Helios2017",
-//                   "rounds": 25, "swap_sides": true}],
+//                   "rounds": 25, "swap_sides": true},
+//                  {"left": "Cyrus2018", "right": "Helios2017", "rounds": 25,   // after training,
+//                   "models": {"Cyrus2018": {"team": "Helios2017", "level": "high"}}}],
+//                                                 // with the model trained on Helios2017's passes
 //     "limits": {"attempts": 3, "match_seconds": 0, "stall_seconds": 60},   // optional
 //     "extract": {"teams": ["Helios2017"], "levels": ["low", "mid", "high"]},  // optional
 //     "train": {"teams": ["Helios2017"], "levels": ["low"],                  // optional
@@ -23,6 +26,7 @@
 #define KICKOFF_CORE_BATCH_SPEC_H_
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,11 +43,21 @@ namespace kickoff {
 // Upper bound on the matches of one batch (a week of a large cluster).
 inline constexpr int64_t kMaxBatchMatches = 1'000'000;
 
+// A model a team plays with: the one this batch trains on `team`'s passes
+// at `level` (the team's registry entry passes it through `model_argv`).
+struct ModelUse {
+  std::string team;
+  FeatureLevel level = FeatureLevel::kHigh;
+};
+
 struct MatchupSpec {
   std::string left;
   std::string right;
   int64_t rounds = 0;
   bool swap_sides = false;
+  // Queued only once the batch's training has ended; implied by models.
+  bool after_training = false;
+  std::map<std::string, ModelUse> models;  // by the registry name of the team (left or right)
 
   int64_t MatchCount() const { return swap_sides ? 2 * rounds : rounds; }
 };

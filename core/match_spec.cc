@@ -41,12 +41,16 @@ uint64_t MatchSeed(uint64_t batch_seed, int64_t index) {
   return z % 2147483647ULL;
 }
 
-std::vector<MatchSpec> ExpandBatch(const BatchSpec& spec) {
-  const int64_t total = spec.MatchCount();
+namespace {
+
+// The balanced interleave of the matchups `which` selects, numbered from first_index.
+void ExpandPhase(const BatchSpec& spec, bool after_training, int64_t first_index, std::vector<MatchSpec>* out) {
   const size_t n = spec.matchups.size();
+  int64_t total = 0;
+  for (const auto& m : spec.matchups) {
+    total += m.after_training == after_training ? m.MatchCount() : 0;
+  }
   std::vector<int64_t> emitted(n, 0);
-  std::vector<MatchSpec> out;
-  out.reserve(static_cast<size_t>(total));
   for (int64_t k = 0; k < total; ++k) {
     // Pick the matchup furthest behind its share of the first k+1 matches:
     // maximise (k+1) * count_m / total - emitted_m, compared exactly in
@@ -54,6 +58,9 @@ std::vector<MatchSpec> ExpandBatch(const BatchSpec& spec) {
     size_t best = n;
     int64_t best_deficit = 0;
     for (size_t m = 0; m < n; ++m) {
+      if (spec.matchups[m].after_training != after_training) {
+        continue;
+      }
       int64_t count = spec.matchups[m].MatchCount();
       if (emitted[m] == count) {
         continue;
@@ -66,16 +73,25 @@ std::vector<MatchSpec> ExpandBatch(const BatchSpec& spec) {
     }
     const MatchupSpec& mu = spec.matchups[best];
     MatchSpec ms;
-    ms.index = k;
+    ms.index = first_index + k;
     ms.matchup = static_cast<int64_t>(best);
     ms.swapped = mu.swap_sides && emitted[best] % 2 == 1;
     ms.round = mu.swap_sides ? emitted[best] / 2 : emitted[best];
     ms.left = ms.swapped ? mu.right : mu.left;
     ms.right = ms.swapped ? mu.left : mu.right;
-    ms.seed = MatchSeed(spec.seed, k);
+    ms.seed = MatchSeed(spec.seed, ms.index);
     ++emitted[best];
-    out.push_back(std::move(ms));
+    out->push_back(std::move(ms));
   }
+}
+
+}  // namespace
+
+std::vector<MatchSpec> ExpandBatch(const BatchSpec& spec) {
+  std::vector<MatchSpec> out;
+  out.reserve(static_cast<size_t>(spec.MatchCount()));
+  ExpandPhase(spec, false, 0, &out);
+  ExpandPhase(spec, true, static_cast<int64_t>(out.size()), &out);
   return out;
 }
 

@@ -37,6 +37,9 @@ struct MatchSpec {
 // below 2^31 so that rcssserver takes it as player::random_seed.
 uint64_t MatchSeed(uint64_t batch_seed, int64_t index);
 
+// The matches that play from the start come first (balanced among
+// themselves), then those of matchups with after_training (balanced among
+// themselves, numbered on).
 std::vector<MatchSpec> ExpandBatch(const BatchSpec& spec);
 
 }  // namespace kickoff

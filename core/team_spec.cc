@@ -21,6 +21,7 @@ std::string PlaceholderValue(const std::string& name, const ArgvValues& v) {
   if (name == "seed") return std::to_string(v.seed);
   if (name == "run_dir") return v.run_dir;
   if (name == "side") return v.side;
+  if (name == "model") return v.model;
   return {};
 }
 
@@ -32,7 +33,7 @@ const std::vector<std::string>& ArgvPlaceholders() {
   return names;
 }
 
-std::optional<std::string> FindBadPlaceholder(const std::string& arg) {
+std::optional<std::string> FindBadPlaceholder(const std::string& arg, bool allow_model) {
   const auto& known = ArgvPlaceholders();
   size_t pos = 0;
   while ((pos = arg.find_first_of("{}", pos)) != std::string::npos) {
@@ -44,7 +45,7 @@ std::optional<std::string> FindBadPlaceholder(const std::string& arg) {
       return std::string("{");
     }
     std::string name = arg.substr(pos + 1, end - pos - 1);
-    if (std::find(known.begin(), known.end(), name) == known.end()) {
+    if (std::find(known.begin(), known.end(), name) == known.end() && !(allow_model && name == "model")) {
       return "{" + name + "}";
     }
     pos = end + 1;
@@ -79,6 +80,9 @@ json TeamSpec::ToJson() const {
             {"synch_mode", synch_mode}, {"detaches", detaches}, {"server_options", json::object()}};
   if (!working_dir.empty()) {
     j["working_dir"] = working_dir;
+  }
+  if (!model_argv.empty()) {
+    j["model_argv"] = model_argv;
   }
   for (const auto& [k, v] : server_options) {
     j["server_options"][k] = v;
@@ -149,6 +153,18 @@ Result<TeamRegistry> TeamRegistry::Parse(const json& doc, const std::string& sou
           diag.Add(JsonPointerAppend(r.PointerOf("argv"), a),
                    "unknown placeholder " + *bad + " (known: " + known + ")");
         }
+      }
+    }
+    if (r.StringArray("model_argv", &t.model_argv, false)) {
+      bool has_model = false;
+      for (size_t a = 0; a < t.model_argv.size(); ++a) {
+        has_model = has_model || t.model_argv[a].find("{model}") != std::string::npos;
+        if (auto bad = FindBadPlaceholder(t.model_argv[a], true)) {
+          diag.Add(JsonPointerAppend(r.PointerOf("model_argv"), a), "unknown placeholder " + *bad);
+        }
+      }
+      if (!has_model) {
+        diag.Add(r.PointerOf("model_argv"), "must pass the model file: no {model} in it");
       }
     }
     if (r.String("working_dir", &t.working_dir, false)) {

@@ -12,12 +12,14 @@
 //         "synch_mode": true,                     // optional (true): answers (think) with (done)
 //         "detaches": false,                      // optional (false): the start command exits at
 //                                                 //   once and leaves its players running
-//         "server_options": {}                    // optional: options this team needs
+//         "server_options": {},                   // optional: options this team needs
+//         "model_argv": ["--model", "{model}"]    // optional: appended to argv when a batch
+//                                                 //   gives the team a model ({model}: its file)
 //       }
 //     ]
 //   }
 // argv placeholders: {host} {port} {coach_port} {olcoach_port} {team_name}
-// {seed} {run_dir} {side}. Any other {word} is an error. A program name
+// {seed} {run_dir} {side}; model_argv also {model}. Any other {word} is an error. A program name
 // without '/' is looked up next to the kickoff binaries, then on PATH. argv is
 // executed directly, never through a shell.
 #ifndef KICKOFF_CORE_TEAM_SPEC_H_
@@ -39,6 +41,7 @@ struct TeamSpec {
   std::string name;
   std::string team_name;
   std::vector<std::string> argv;
+  std::vector<std::string> model_argv;  // appended when the team plays with a model
   std::string working_dir;  // absolute, or "" for the match's run directory
   bool synch_mode = true;
   bool detaches = false;
@@ -56,7 +59,8 @@ struct ArgvValues {
   std::string team_name;
   uint64_t seed = 0;
   std::string run_dir;
-  std::string side;  // "l" or "r"
+  std::string side;   // "l" or "r"
+  std::string model;  // the model file, for model_argv
 };
 
 // The placeholder names argv may use, without braces.
@@ -64,7 +68,8 @@ const std::vector<std::string>& ArgvPlaceholders();
 
 // Returns the name of the first unknown or malformed placeholder in arg
 // ("{foo}", or "{" for an unclosed brace), or nullopt when arg is fine.
-std::optional<std::string> FindBadPlaceholder(const std::string& arg);
+// allow_model admits {model} (model_argv only).
+std::optional<std::string> FindBadPlaceholder(const std::string& arg, bool allow_model = false);
 
 // Substitutes every placeholder. argv must have passed validation.
 std::vector<std::string> ExpandArgv(const std::vector<std::string>& argv, const ArgvValues& v);

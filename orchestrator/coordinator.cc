@@ -82,6 +82,37 @@ Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_d
   return std::unique_ptr<Coordinator>(new Coordinator(std::move(store), data_dir, options));
 }
 
+namespace {
+
+// The self-contained payload of a match task: the match, both teams' registry
+// entries, the server profile, the batch's options and limits.
+json MatchPayload(const MatchSpec& m, const BatchSpec& spec, const json& teams, const json& server) {
+  json batch_options = json::object();
+  for (const auto& [k, v] : spec.server_options) {
+    batch_options[k] = v;
+  }
+  json left, right;
+  for (const json& t : teams["teams"]) {
+    if (t["name"] == m.left) {
+      left = t;
+    }
+    if (t["name"] == m.right) {
+      right = t;
+    }
+  }
+  return {{"match", m.ToJson()},
+          {"left", left},
+          {"right", right},
+          {"server", server},
+          {"batch_options", batch_options},
+          {"limits",
+           {{"attempts", spec.limits.attempts},
+            {"match_seconds", spec.limits.match_seconds},
+            {"stall_seconds", spec.limits.stall_seconds}}}};
+}
+
+}  // namespace
+
 Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
   Diagnostics diag("body");
   ObjectReader r(body, "", diag);
@@ -114,13 +145,6 @@ Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
   }
 
   const json server_j = server->ToJson();
-  json batch_options = json::object();
-  for (const auto& [k, v] : spec->server_options) {
-    batch_options[k] = v;
-  }
-  const json limits = {{"attempts", spec->limits.attempts},
-                       {"match_seconds", spec->limits.match_seconds},
-                       {"stall_seconds", spec->limits.stall_seconds}};
   db::NewBatch nb;
   nb.name = spec->name;
   if (has_label) {
@@ -129,14 +153,12 @@ Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
   nb.spec = spec->ToJson().dump();
   nb.teams = teams->ToJson().dump();
   nb.server = server_j.dump();
-  std::map<std::string, json> team_json;
-  for (const TeamSpec& t : teams->teams()) {
-    team_json[t.name] = t.ToJson();
-  }
+  const json teams_j = teams->ToJson();
   for (const MatchSpec& m : ExpandBatch(*spec)) {
-    json payload = {{"match", m.ToJson()},           {"left", team_json.at(m.left)},
-                    {"right", team_json.at(m.right)}, {"server", server_j},
-                    {"batch_options", batch_options}, {"limits", limits}};
+    if (spec->matchups[static_cast<size_t>(m.matchup)].after_training) {
+      continue;  // queued once training has ended (TriggerFollowUps)
+    }
+    json payload = MatchPayload(m, *spec, teams_j, server_j);
     nb.tasks.push_back({TaskKind::kMatch, m.index, spec->priority, payload.dump(), spec->limits.attempts});
   }
   KICKOFF_ASSIGN_OR_RETURN(int64_t id, store_->CreateBatch(nb, now_ms));
@@ -652,6 +674,9 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
       if (r.outcome != MatchOutcome::kCompleted || m == nullptr || have.count(m->seq) != 0) {
         continue;
       }
+      if (json::parse(m->payload, nullptr, false).contains("models")) {
+        continue;  // matches played with models come after the datasets
+      }
       // The teams to extract that play in this match, with the names the
       // game log knows them by.
       const json mp = json::parse(m->payload, nullptr, false);
@@ -702,6 +727,54 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
         }
       }
       KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, train, now_ms));
+    }
+    // Once training has ended: the matchups that play after it, with the
+    // fresh models. A matchup whose model was not trained is left out.
+    const std::vector<MatchSpec> all = ExpandBatch(*spec);
+    int64_t first_phase = 0;
+    for (const MatchSpec& m : all) {
+      first_phase += spec->matchups[static_cast<size_t>(m.matchup)].after_training ? 0 : 1;
+    }
+    if (first_phase < static_cast<int64_t>(all.size()) && p.Total(TaskKind::kTrain) > 0 &&
+        open(TaskKind::kTrain) == 0 && p.Total(TaskKind::kMatch) == first_phase) {
+      KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ModelRow> models, store_->ListModels(std::nullopt));
+      auto model_of = [&](const ModelUse& use) -> const db::ModelRow* {
+        const db::ModelRow* found = nullptr;
+        for (const auto& row : models) {
+          if (row.batch_id == batch_id && row.team == use.team && row.level == use.level) {
+            found = &row;  // the newest
+          }
+        }
+        return found;
+      };
+      const json teams_j = json::parse(b.teams);
+      const json server_j = json::parse(b.server);
+      std::vector<db::NewTask> later;
+      for (const MatchSpec& m : all) {
+        const MatchupSpec& mu = spec->matchups[static_cast<size_t>(m.matchup)];
+        if (!mu.after_training) {
+          continue;
+        }
+        json payload = MatchPayload(m, *spec, teams_j, server_j);
+        bool complete = true;
+        for (const auto& [team, use] : mu.models) {
+          const db::ModelRow* row = model_of(use);
+          if (row == nullptr) {
+            complete = false;
+            break;
+          }
+          payload["models"][team] = {{"task", row->task_id},
+                                     {"artifact", row->path.substr(row->path.rfind('/') + 1)},
+                                     {"team", use.team},
+                                     {"level", std::string(Name(use.level))}};
+        }
+        if (complete) {
+          later.push_back({TaskKind::kMatch, m.index, spec->priority, payload.dump(), spec->limits.attempts});
+        }
+      }
+      if (!later.empty()) {
+        KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, later, now_ms));
+      }
     }
   }
   return Status::Ok();

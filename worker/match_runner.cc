@@ -354,7 +354,15 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     v.seed = job.match.seed;
     v.run_dir = job.run_dir;
     v.side = std::string(1, side);
-    return ExpandArgv(t.argv, v);
+    const std::string& model = side == 'l' ? job.left_model : job.right_model;
+    std::vector<std::string> argv = ExpandArgv(t.argv, v);
+    if (!model.empty()) {
+      v.model = model;
+      for (std::string& a : ExpandArgv(t.model_argv, v)) {
+        argv.push_back(std::move(a));
+      }
+    }
+    return argv;
   };
   auto connected = [&](const TeamSpec& t) {
     std::string rcl = ReadText(logs + "/incomplete.rcl", 1 << 20);

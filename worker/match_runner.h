@@ -47,6 +47,8 @@ struct MatchJob {
   LimitsSpec limits;
   std::string run_dir;  // created; the caller removes it
   std::string host = "127.0.0.1";
+  // Model files of the teams (empty: none); passed through the registry's model_argv.
+  std::string left_model, right_model;
 };
 
 struct MatchArtifact {

@@ -291,6 +291,31 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
     SendCompletion(api, options_.name, tid, body);
     return;
   }
+  // Models the teams play with: artifacts of the batch's train tasks.
+  if (payload.contains("models") && payload["models"].is_object()) {
+    std::error_code mec;
+    fs::create_directories(run_dir + "/models", mec);
+    for (const auto& [team, m] : payload["models"].items()) {
+      const std::string artifact = m.value("artifact", "");
+      const int64_t from = m.value("task", int64_t{0});
+      if (!IsSafeFileName(artifact) || !IsSafeFileName(team)) {
+        body["success"] = false;
+        body["error"] = "bad task payload: model artifact \"" + artifact + "\" of " + team;
+        SendCompletion(api, options_.name, tid, body);
+        return;
+      }
+      const std::string path = run_dir + "/models/" + team + "." + artifact;
+      Status got = api.Download("/v1/tasks/" + std::to_string(from) + "/artifacts/" + artifact, path);
+      if (!got.ok()) {
+        body["success"] = false;
+        body["error"] = "download of the model " + artifact + " of task " + std::to_string(from) + ": " +
+                        got.message();
+        SendCompletion(api, options_.name, tid, body);
+        return;
+      }
+      (job->match.left == team ? job->left_model : job->right_model) = path;
+    }
+  }
   MatchRunner runner(launcher_, ports_, reaper_, options_.runner);
   MatchReport rep = runner.Run(*job, task->cancel);
   if (rep.outcome == MatchOutcome::kCancelled) {

@@ -258,3 +258,51 @@ TEST(WorkerE2eTest, RetrainingOnAMinisimDatasetBeatsTheBaselines) {
 
 }  // namespace
 }  // namespace kickoff::testing
+
+namespace kickoff::testing {
+namespace {
+
+// The experiment in miniature: datasets, training, then matches in which
+// Cyrus2018 plays with the fresh model of its opponent (model_argv).
+TEST(WorkerE2eTest, MatchesAfterTrainingPlayWithTheFreshModel) {
+  Cluster c(30);
+  json spec = {
+      {"name", "mini-experiment"},
+      {"server", {{"profile", "minisim"}, {"options", {{"server::half_time", 300}}}}},
+      {"seed", 9},
+      {"matchups",
+       {{{"left", "Helios2017"}, {"right", "Gliders2016"}, {"rounds", 2}, {"swap_sides", true}},
+        {{"left", "Cyrus2018"}, {"right", "Helios2017"}, {"rounds", 1}, {"swap_sides", true},
+         {"models", {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "high"}}}}}}}},
+      {"extract", {{"teams", {"Helios2017"}}, {"levels", {"high"}}}},
+      {"train", {{"teams", {"Helios2017"}}, {"levels", {"high"}}, {"hidden", {16}}, {"epochs", 5}}}};
+  const int64_t batch = c.SubmitSpec(spec);
+  EXPECT_EQ(c.Show(batch)["tasks"]["match"]["queued"], 4);  // the after-training matches wait
+  c.StartWorker("w1", 2);
+  ASSERT_TRUE(c.WaitFinished(batch, 300s)) << c.Show(batch).dump();
+  json show = c.Show(batch);
+  EXPECT_EQ(show["tasks"]["match"]["done"], 6) << show.dump();
+  EXPECT_EQ(show["tasks"]["extract"]["done"], 4);  // not the matches played with models
+  EXPECT_EQ(show["tasks"]["train"]["done"], 1);
+  json results = c.Results(batch);
+  ASSERT_EQ(results["matches"].size(), 6u);
+  int with_model = 0;
+  for (const json& m : results["matches"]) {
+    EXPECT_EQ(m["outcome"], "completed") << m.dump();
+    if (m["left"] != "Cyrus2018" && m["right"] != "Cyrus2018") {
+      continue;
+    }
+    EXPECT_GE(m["index"].get<int>(), 4);  // numbered after the first phase
+    const std::string side = m["left"] == "Cyrus2018" ? "left" : "right";
+    const std::string err = c.dir().File("cyrus-" + std::to_string(m["index"].get<int>()) + ".stderr");
+    ASSERT_TRUE(c.Download("/v1/tasks/" + std::to_string(m["task"].get<int64_t>()) + "/artifacts/" + side + ".stderr",
+                           err)
+                    .ok());
+    EXPECT_THAT(ReadFile(err), HasSubstr("cyrus2018 marks with the high model of Helios2017"));
+    ++with_model;
+  }
+  EXPECT_EQ(with_model, 2);
+}
+
+}  // namespace
+}  // namespace kickoff::testing

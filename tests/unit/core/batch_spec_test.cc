@@ -105,6 +105,34 @@ const BadCase kBadCases[] = {
      "x.json: /matchups/0/swap_sides: must be true or false, not string"},
     {"MisspelledMatchupKey", [](json& j) { j["matchups"][1]["swap_side"] = true; },
      "x.json: /matchups/1/swap_side: unknown key"},
+    {"ModelForATeamNotInTheMatchup",
+     [](json& j) { j["matchups"][1]["models"] = {{"Helios2017", {{"team", "Helios2017"}, {"level", "low"}}}}; },
+     "x.json: /matchups/1/models/Helios2017: team \"Helios2017\" does not play in this matchup"},
+    {"ModelOfAnUntrainedTeam",
+     [](json& j) { j["matchups"][1]["models"] = {{"Cyrus2018", {{"team", "Gliders2016"}, {"level", "low"}}}}; },
+     "x.json: /matchups/1/models/Cyrus2018/team: no model of \"Gliders2016\": it is not in /train/teams"},
+    {"ModelOfAnUntrainedLevel",
+     [](json& j) { j["matchups"][1]["models"] = {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "high"}}}}; },
+     "x.json: /matchups/1/models/Cyrus2018/level: level \"high\" is not in /train/levels"},
+    {"ModelLevelUnknown",
+     [](json& j) { j["matchups"][1]["models"] = {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "top"}}}}; },
+     "x.json: /matchups/1/models/Cyrus2018/level: must be one of low, mid, high"},
+    {"ModelForATeamWithoutModelArgv",
+     [](json& j) { j["matchups"][1]["models"] = {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "low"}}}}; },
+     "x.json: /matchups/1/models/Cyrus2018: team \"Cyrus2018\" takes no model: its registry entry in teams.json "
+     "has no model_argv"},
+    {"AfterTrainingWithoutTraining",
+     [](json& j) {
+       j.erase("train");
+       j["matchups"][0]["after_training"] = true;
+     },
+     "x.json: /matchups/0: plays after training (models or after_training), but the batch has no \"train\" section"},
+    {"SamePairingTwiceAfterTraining",
+     [](json& j) {
+       j["matchups"][0]["after_training"] = true;
+       j["matchups"].push_back(j["matchups"][0]);
+     },
+     "x.json: /matchups/2: pairing Cyrus2017 vs Helios2017 appears twice after training"},
     {"NoMatchups", [](json& j) { j["matchups"] = json::array(); },
      "x.json: /matchups: must list at least one matchup"},
     {"MatchupsNotArray", [](json& j) { j["matchups"] = json::object(); },
@@ -158,6 +186,25 @@ const BadCase kBadCases[] = {
 
 INSTANTIATE_TEST_SUITE_P(Cases, BadBatchTest, ::testing::ValuesIn(kBadCases),
                          [](const auto& param_info) { return std::string(param_info.param.name); });
+
+TEST(BatchSpecTest, APairingMayPlayBeforeAndAfterTraining) {
+  json doc = BaseBatch();
+  json later = doc["matchups"][0];
+  later["after_training"] = true;
+  doc["matchups"].push_back(later);
+  doc["matchups"].push_back({{"left", "Cyrus2018"}, {"right", "Helios2017"}, {"rounds", 1},
+                             {"models", {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "low"}}}}}});
+  Result<BatchSpec> spec = ParseBatchSpec(doc, "x.json");
+  ASSERT_TRUE(spec.ok()) << spec.status().ToString();
+  EXPECT_TRUE(spec->matchups[2].after_training);
+  EXPECT_TRUE(spec->matchups[3].after_training);  // implied by models
+  EXPECT_EQ(spec->matchups[3].models.at("Cyrus2018").team, "Helios2017");
+  EXPECT_EQ(spec->matchups[3].models.at("Cyrus2018").level, FeatureLevel::kLow);
+  Result<BatchSpec> again = ParseBatchSpec(spec->ToJson(), "again");
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(again->ToJson(), spec->ToJson());
+  EXPECT_EQ(again->matchups[3].models.at("Cyrus2018").team, "Helios2017");
+}
 
 TEST(BatchSpecTest, DuplicateJsonKeyIsAnError) {
   EXPECT_EQ(Check(R"({"name": "a", "matchups": [], "name": "b"})"), "x.json: /name: duplicate key");

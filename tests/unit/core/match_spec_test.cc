@@ -89,10 +89,34 @@ TEST(MatchSpecTest, UnequalMatchupsStayBalanced) {
 
 TEST(MatchSpecTest, ShippedBatchesAreBalanced) {
   for (const char* f : {"configs/matchups/demo.json", "configs/matchups/dataset-helios2017.json",
-                        "configs/matchups/table3-cyrus2017-vs-cyrus2018.json"}) {
+                        "configs/matchups/table3-cyrus2017-vs-cyrus2018.json"}) {  // one phase each
     Result<BatchSpec> b = LoadBatchSpec(testing::SourcePath(f));
     ASSERT_TRUE(b.ok()) << b.status().message();
     ExpectBalanced(*b);
+  }
+}
+
+TEST(MatchSpecTest, MatchesAfterTrainingComeLastAndBalanced) {
+  BatchSpec b = MakeBatch({{3, true}, {2, false}, {4, true}});
+  b.matchups[1].after_training = true;
+  b.matchups[2].after_training = true;
+  std::vector<MatchSpec> ms = ExpandBatch(b);
+  ASSERT_EQ(ms.size(), 16u);
+  for (size_t k = 0; k < ms.size(); ++k) {
+    EXPECT_EQ(ms[k].index, static_cast<int64_t>(k));
+    EXPECT_EQ(ms[k].matchup == 0, k < 6) << k;  // the first phase: matchup 0 alone
+    EXPECT_EQ(ms[k].seed, MatchSeed(b.seed, static_cast<int64_t>(k)));
+  }
+  // The second phase on its own is balanced like a batch of its own.
+  BatchSpec second = b;
+  second.matchups.erase(second.matchups.begin());
+  for (auto& m : second.matchups) {
+    m.after_training = false;
+  }
+  std::vector<MatchSpec> alone = ExpandBatch(second);
+  for (size_t k = 0; k < alone.size(); ++k) {
+    EXPECT_EQ(ms[6 + k].matchup, alone[k].matchup + 1);
+    EXPECT_EQ(ms[6 + k].swapped, alone[k].swapped);
   }
 }
 

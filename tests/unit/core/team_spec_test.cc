@@ -47,6 +47,21 @@ TEST(TeamSpecTest, RejectsUnknownPlaceholder) {
               HasSubstr("/teams/0/argv/1: unknown placeholder {"));
 }
 
+TEST(TeamSpecTest, ModelArgvPassesTheModelFile) {
+  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x", "{model}"]}]})"),
+              HasSubstr("/teams/0/argv/1: unknown placeholder {model}"));
+  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"], "model_argv": ["--m"]}]})"),
+              HasSubstr("/teams/0/model_argv: must pass the model file: no {model} in it"));
+  auto reg = TeamRegistry::Parse(
+      json::parse(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"], "model_argv": ["--model={model}"]}]})"),
+      "teams.json", "/");
+  ASSERT_TRUE(reg.ok()) << reg.status().ToString();
+  ArgvValues v;
+  v.model = "/run/m.model";
+  EXPECT_EQ(ExpandArgv(reg->teams()[0].model_argv, v), std::vector<std::string>{"--model=/run/m.model"});
+  EXPECT_EQ(reg->teams()[0].ToJson()["model_argv"], json::array({"--model={model}"}));
+}
+
 TEST(TeamSpecTest, RejectsDuplicateNames) {
   EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"]},
                                        {"name": "H", "team_name": "G", "argv": ["x"]}]})"),
