@@ -39,9 +39,10 @@ add_executable(kickoff_unit_tests
   unit/sim/world_test.cc
   unit/trainer/dataset_test.cc
   unit/trainer/mlp_test.cc
+  unit/worker/log_stream_test.cc
 )
 target_link_libraries(kickoff_unit_tests PRIVATE
-  kickoff_cli kickoff_orchestrator kickoff_db kickoff_trainer kickoff_analysis kickoff_core minisim_server_lib kickoff_test_support GTest::gtest_main
+  kickoff_cli kickoff_orchestrator kickoff_worker kickoff_db kickoff_trainer kickoff_analysis kickoff_core minisim_server_lib kickoff_test_support GTest::gtest_main
   SQLite::SQLite3 ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_unit_tests)
 gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -1,5 +1,6 @@
 add_library(kickoff_worker STATIC
   group_reaper.cc
+  log_stream.cc
   match_runner.cc
   port_allocator.cc
   process.cc

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "analysis/match_summary.h"
+#include "worker/log_stream.h"
 #include "core/sha256.h"
 
 namespace kickoff::worker {
@@ -434,7 +435,15 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   std::optional<int64_t> kick_off_ms;
   std::optional<ProcessExit> left_early, right_early;
   const std::string running_rcg = logs + "/incomplete.rcg";
+  // The logs are compressed, and the game log summarised, while they grow.
+  const std::string art = job.run_dir + "/artifacts";
+  fs::create_directories(art, ec);
+  analysis::SummaryBuilder streamed_summary;
+  LogStream rcg_stream(running_rcg, art + "/game.rcg.gz", &streamed_summary);
+  LogStream rcl_stream(logs + "/incomplete.rcl", art + "/text.rcl.gz", nullptr);
   while (stop == Stop::kNone) {
+    rcg_stream.Pump();
+    rcl_stream.Pump();
     if (cancel) {
       stop = Stop::kCancelled;
       break;
@@ -521,8 +530,12 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   const std::string rcl = FindLog(logs, ".rcl");
   analysis::MatchSummary summary;
   bool have_log = false;
+  // The streamed copies count when they are the final logs read to their ends.
+  const bool rcg_streamed = !rcg.empty() && rcg_stream.Finish(rcg).ok();
+  const bool rcl_streamed = !rcl.empty() && rcl_stream.Finish(rcl).ok();
+  rep.provenance["streamed_logs"] = {{"rcg", rcg_streamed}, {"rcl", rcl_streamed}};
   if (!rcg.empty()) {
-    auto s = analysis::SummarizeRcg(rcg);
+    auto s = rcg_streamed ? Result<analysis::MatchSummary>(streamed_summary.summary()) : analysis::SummarizeRcg(rcg);
     if (s.ok()) {
       summary = *s;
       have_log = true;
@@ -591,13 +604,14 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     rep.outcome = MatchOutcome::kCompleted;
   }
 
-  // Artifacts: the logs compressed, and every process's output.
-  const std::string art = job.run_dir + "/artifacts";
-  fs::create_directories(art, ec);
-  // Both logs are compressed at once, each on its own thread.
+  // Artifacts: the logs compressed, and every process's output. Logs that
+  // were not streamed are compressed now, both at once.
   std::vector<std::pair<std::string, std::string>> logs_to_pack;
   for (auto [src, name] : {std::pair{rcg, "game.rcg.gz"}, std::pair{rcl, "text.rcl.gz"}}) {
-    if (!src.empty()) {
+    const bool streamed = name[0] == 'g' ? rcg_streamed : rcl_streamed;
+    if (streamed) {
+      rep.artifacts.push_back({name, art + "/" + name});
+    } else if (!src.empty()) {
       logs_to_pack.emplace_back(src, name);
     }
   }

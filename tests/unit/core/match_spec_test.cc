@@ -17,8 +17,12 @@ BatchSpec MakeBatch(const std::vector<std::pair<int64_t, bool>>& matchups) {
   b.name = "b";
   b.seed = 99;
   for (size_t i = 0; i < matchups.size(); ++i) {
-    b.matchups.push_back({"A" + std::to_string(i), "B" + std::to_string(i), matchups[i].first,
-                          matchups[i].second});
+    MatchupSpec m;
+    m.left = "A" + std::to_string(i);
+    m.right = "B" + std::to_string(i);
+    m.rounds = matchups[i].first;
+    m.swap_sides = matchups[i].second;
+    b.matchups.push_back(m);
   }
   return b;
 }
