@@ -1,11 +1,16 @@
 #include "client/api_client.h"
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <vector>
+
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/write.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
-
-#include <filesystem>
 
 #include "core/strict_json.h"
 
@@ -125,6 +130,10 @@ struct ApiClient::Impl {
     if (*ec) {
       return false;
     }
+    return ReadReply(out, ec);
+  }
+
+  bool ReadReply(HttpReply* out, beast::error_code* ec) {
     http::response_parser<http::string_body> parser;
     parser.body_limit(64 << 20);
     http::read(*stream, buffer, parser, *ec);
@@ -194,21 +203,43 @@ Result<json> ApiClient::Call(const std::string& method, const std::string& targe
 }
 
 Result<json> ApiClient::Upload(const std::string& target, const std::string& path) {
-  http::request<http::file_body> req{http::verb::put, target, 11};
-  beast::error_code ec;
-  req.body().open(path.c_str(), beast::file_mode::scan, ec);
-  if (ec) {
-    return Status::NotFound(path + ": " + ec.message());
+  // The header through Beast, then the file in large chunks straight to the
+  // socket (Beast's file body moves 4 KiB at a time).
+  std::FILE* in = std::fopen(path.c_str(), "rb");
+  if (in == nullptr) {
+    return Status::NotFound(path + ": " + std::strerror(errno));
   }
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(in, &std::fclose);
+  std::error_code fec;
+  const uint64_t size = std::filesystem::file_size(path, fec);
+  if (fec) {
+    return Status::NotFound(path + ": " + fec.message());
+  }
+  http::request<http::empty_body> req{http::verb::put, target, 11};
   req.set(http::field::host, endpoint_.host);
   req.set(http::field::authorization, "Bearer " + endpoint_.token);
   req.set(http::field::content_type, "application/octet-stream");
-  req.prepare_payload();
+  req.content_length(size);
   if (!impl_->stream) {
     KICKOFF_RETURN_IF_ERROR(impl_->Connect(endpoint_));
   }
+  beast::error_code ec;
+  impl_->stream->expires_after(impl_->timeout * 10);
+  http::request_serializer<http::empty_body> sr{req};
+  http::write_header(*impl_->stream, sr, ec);
+  std::vector<char> chunk(1 << 18);
+  uint64_t sent = 0;
+  while (!ec && sent < size) {
+    const size_t n = std::fread(chunk.data(), 1, std::min<uint64_t>(chunk.size(), size - sent), in);
+    if (n == 0) {
+      impl_->stream.reset();
+      return Status::IoError(path + ": short read after " + std::to_string(sent) + " bytes");
+    }
+    boost::asio::write(*impl_->stream, boost::asio::buffer(chunk.data(), n), ec);
+    sent += n;
+  }
   HttpReply reply;
-  if (!impl_->Exchange(req, &reply, &ec)) {
+  if (ec || !impl_->ReadReply(&reply, &ec)) {
     impl_->stream.reset();
     return Status::Unavailable("upload to " + target + ": " + ec.message());
   }

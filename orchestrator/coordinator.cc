@@ -378,7 +378,11 @@ Status Coordinator::FinishUpload(const std::string& path, int64_t declared_size,
   }
   std::string final_path = path.substr(0, path.size() - 5);  // drop ".part"
   fs::rename(path, final_path, ec);
-  return ec ? Status::IoError(final_path + ": " + ec.message()) : Status::Ok();
+  if (ec) {
+    return Status::IoError(final_path + ": " + ec.message());
+  }
+  staged_digests_[final_path] = *d;  // the completion need not read the file again
+  return Status::Ok();
 }
 
 Result<std::string> Coordinator::ArtifactPath(int64_t task_id, const std::string& name) {
@@ -462,7 +466,13 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   if (c.success) {
     for (const std::string& name : artifacts) {
       std::string staged = stage + "/" + name;
-      KICKOFF_ASSIGN_OR_RETURN(FileDigest d, Sha256File(staged));
+      FileDigest d;
+      if (auto it = staged_digests_.find(staged); it != staged_digests_.end() && fs::exists(staged)) {
+        d = it->second;
+        staged_digests_.erase(it);
+      } else {
+        KICKOFF_ASSIGN_OR_RETURN(d, Sha256File(staged));  // staged before a restart
+      }
       fs::create_directories(data_dir_ + "/" + rel_dir, ec);
       fs::rename(staged, data_dir_ + "/" + rel_dir + "/" + name, ec);
       if (ec) {
@@ -478,7 +488,12 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
     m.path = rel_dir + "/" + m.path;
   }
   KICKOFF_ASSIGN_OR_RETURN(TaskState next, store_->Complete(c));
-  fs::remove_all(data_dir_ + "/artifacts/staging/" + std::to_string(task_id), ec);
+  const std::string task_stage = data_dir_ + "/artifacts/staging/" + std::to_string(task_id);
+  fs::remove_all(task_stage, ec);
+  for (auto it = staged_digests_.lower_bound(task_stage + "/");
+       it != staged_digests_.end() && it->first.rfind(task_stage + "/", 0) == 0;) {
+    it = staged_digests_.erase(it);
+  }
   if (c.match_result) {
     ++matches_by_outcome_[std::string(Name(c.match_result->outcome))];
   }

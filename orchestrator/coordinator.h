@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/sha256.h"
 #include "core/status.h"
 #include "db/store.h"
 
@@ -97,6 +98,7 @@ class Coordinator {
   // Metrics kept in memory since start.
   std::map<std::string, int64_t> matches_by_outcome_;
   std::map<std::string, std::pair<double, int64_t>> durations_;  // kind -> (sum s, count)
+  std::map<std::string, FileDigest> staged_digests_;  // verified uploads waiting for their completion
 };
 
 }  // namespace kickoff::orchestrator

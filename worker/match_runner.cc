@@ -4,6 +4,7 @@
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -11,6 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <map>
+#include <mutex>
 #include <thread>
 
 #include "analysis/match_summary.h"
@@ -19,6 +22,29 @@
 
 namespace kickoff::worker {
 namespace {
+
+// sha256 of a program, remembered per path, size and modification time: the
+// same binaries start every match.
+Result<std::string> ProgramHash(const std::string& path) {
+  static std::mutex mu;
+  static std::map<std::string, std::pair<std::string, std::string>> cache;  // path -> (stamp, sha256)
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    return Status::NotFound(path + ": cannot stat");
+  }
+  const std::string stamp = std::to_string(st.st_size) + "/" + std::to_string(st.st_mtim.tv_sec) + "." +
+                            std::to_string(st.st_mtim.tv_nsec) + "/" + std::to_string(st.st_ino);
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    if (auto it = cache.find(path); it != cache.end() && it->second.first == stamp) {
+      return it->second.second;
+    }
+  }
+  KICKOFF_ASSIGN_OR_RETURN(FileDigest d, Sha256File(path));
+  std::lock_guard<std::mutex> lock(mu);
+  cache[path] = {stamp, d.sha256};
+  return d.sha256;
+}
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -489,8 +515,14 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
       std::this_thread::sleep_for(20ms);
     }
   }
+  json after_exit = json::object();  // where the time between the server's exit and the result goes
+  auto since_exit = [&] {
+    return std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - end_at).count();
+  };
+  after_exit["teams_left_ms"] = since_exit();
   finish_processes();
   block.reset();
+  after_exit["processes_gone_ms"] = since_exit();
 
   // 5: the result.
   rep.timings["started_at_ms"] = started_ms;
@@ -519,8 +551,8 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     std::string argv0 = team == nullptr ? job.server.binary : team->argv[0];
     auto exe = ResolveProgram(argv0, cwd, SelfDirectory());
     if (exe.ok()) {
-      if (auto d = Sha256File(*exe); d.ok()) {
-        hashes[who] = {{"path", *exe}, {"sha256", d->sha256}};
+      if (auto d = ProgramHash(*exe); d.ok()) {
+        hashes[who] = {{"path", *exe}, {"sha256", *d}};
       }
     }
   }
@@ -560,6 +592,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
       rep.validity["log_error"] = s.status().message();
     }
   }
+  after_exit["summarised_ms"] = since_exit();
   if (auto csv = CsvScore(job.run_dir + "/results.csv"); csv && have_log) {
     rep.validity["csv_agrees"] = csv->first == summary.left_score && csv->second == summary.right_score;
   }
@@ -635,11 +668,13 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   for (const char* who : {"server", "left", "right"}) {
     for (const char* stream : {"stdout", "stderr"}) {
       std::string p = job.run_dir + "/" + who + "." + stream;
-      if (fs::exists(p)) {
+      if (fs::exists(p) && fs::file_size(p, ec) > 0) {  // an empty output is no evidence
         rep.artifacts.push_back({std::string(who) + "." + stream, p});
       }
     }
   }
+  after_exit["packed_ms"] = since_exit();
+  rep.timings["after_exit"] = after_exit;
   return rep;
 }
 

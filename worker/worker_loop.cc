@@ -349,16 +349,35 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
   }
   json names = json::array();
   Status uploads;
+  const auto upload_start = std::chrono::steady_clock::now();
   if (!failed) {
-    for (const MatchArtifact& a : rep.artifacts) {
-      uploads = UploadArtifact(api, tid, task->attempt_id, a.name, a.path);
-      if (!uploads.ok()) {
-        spdlog::warn("worker {}: task {}: {}", options_.name, tid, uploads.message());
-        break;
+    // Up to three uploads at once, each on its own connection.
+    std::vector<Status> done(rep.artifacts.size());
+    std::atomic<size_t> next{0};
+    auto uploader = [&] {
+      client::ApiClient own(endpoint_);
+      for (size_t i; (i = next++) < rep.artifacts.size();) {
+        done[i] = UploadArtifact(own, tid, task->attempt_id, rep.artifacts[i].name, rep.artifacts[i].path);
       }
-      names.push_back(a.name);
+    };
+    std::vector<std::thread> threads;
+    for (size_t t = 0; t < std::min<size_t>(3, rep.artifacts.size()); ++t) {
+      threads.emplace_back(uploader);
+    }
+    for (auto& t : threads) {
+      t.join();
+    }
+    for (size_t i = 0; i < done.size() && uploads.ok(); ++i) {
+      uploads = done[i];
+      if (uploads.ok()) {
+        names.push_back(rep.artifacts[i].name);
+      } else {
+        spdlog::warn("worker {}: task {}: {}", options_.name, tid, uploads.message());
+      }
     }
   }
+  result["timings"]["uploads_ms"] =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - upload_start).count();
   body["success"] = !failed && uploads.ok();
   if (failed) {
     body["error"] = std::string(Name(rep.outcome)) + ": " + rep.detail;
