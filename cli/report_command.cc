@@ -371,6 +371,27 @@ int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream&
       candidate = report.value("candidate", "");
     }
     names += (names.empty() ? "" : ", ") + id + " (" + b->value("name", "") + ")";
+    // A batch that plays matchups after training (the study's second part)
+    // is reported on those matches only: the first part built the datasets.
+    int64_t first_part = 0;
+    bool has_second_part = false;
+    for (const json& m : (*b)["spec"].value("matchups", json::array())) {
+      const bool later = m.value("after_training", false) || m.contains("models");
+      has_second_part = has_second_part || later;
+      if (!later) {
+        first_part += m.value("rounds", int64_t{0}) * (m.value("swap_sides", false) ? 2 : 1);
+      }
+    }
+    if (has_second_part) {
+      json kept = {{"matches", json::array()}};
+      for (const json& m : results.value("matches", json::array())) {
+        if (m.value("index", int64_t{0}) >= first_part) {
+          kept["matches"].push_back(m);
+        }
+      }
+      results = std::move(kept);
+      names += " after training";
+    }
     auto rs = RecordsOf(results);
     records.insert(records.end(), rs.begin(), rs.end());
   }

@@ -689,8 +689,14 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
       if (r.outcome != MatchOutcome::kCompleted || m == nullptr || have.count(m->seq) != 0) {
         continue;
       }
-      if (json::parse(m->payload, nullptr, false).contains("models")) {
-        continue;  // matches played with models come after the datasets
+      {
+        // Matches after training (with models or not) come after the datasets.
+        const json mp0 = json::parse(m->payload, nullptr, false);
+        auto ms = MatchSpec::FromJson(mp0.is_object() ? mp0.value("match", json()) : json());
+        if (!ms.ok() || ms->matchup < 0 || ms->matchup >= static_cast<int64_t>(spec->matchups.size()) ||
+            spec->matchups[static_cast<size_t>(ms->matchup)].after_training) {
+          continue;
+        }
       }
       // The teams to extract that play in this match, with the names the
       // game log knows them by.

@@ -273,19 +273,21 @@ TEST(WorkerE2eTest, MatchesAfterTrainingPlayWithTheFreshModel) {
       {"matchups",
        {{{"left", "Helios2017"}, {"right", "Gliders2016"}, {"rounds", 2}, {"swap_sides", true}},
         {{"left", "Cyrus2018"}, {"right", "Helios2017"}, {"rounds", 1}, {"swap_sides", true},
-         {"models", {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "high"}}}}}}}},
+         {"models", {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "high"}}}}}},
+        {{"left", "Cyrus2017"}, {"right", "Helios2017"}, {"rounds", 1}, {"after_training", true}}}},
+      {"report", {{"kind", "table3"}, {"baseline", "Cyrus2017"}, {"candidate", "Cyrus2018"}}},
       {"extract", {{"teams", {"Helios2017"}}, {"levels", {"high"}}}},
       {"train", {{"teams", {"Helios2017"}}, {"levels", {"high"}}, {"hidden", {16}}, {"epochs", 5}}}};
   const int64_t batch = c.SubmitSpec(spec);
-  EXPECT_EQ(c.Show(batch)["tasks"]["match"]["queued"], 4);  // the after-training matches wait
+  EXPECT_EQ(c.Show(batch)["tasks"]["match"]["queued"], 4);  // the three after-training matches wait
   c.StartWorker("w1", 2);
   ASSERT_TRUE(c.WaitFinished(batch, 300s)) << c.Show(batch).dump();
   json show = c.Show(batch);
-  EXPECT_EQ(show["tasks"]["match"]["done"], 6) << show.dump();
-  EXPECT_EQ(show["tasks"]["extract"]["done"], 4);  // not the matches played with models
+  EXPECT_EQ(show["tasks"]["match"]["done"], 7) << show.dump();
+  EXPECT_EQ(show["tasks"]["extract"]["done"], 4);  // not the matches after training
   EXPECT_EQ(show["tasks"]["train"]["done"], 1);
   json results = c.Results(batch);
-  ASSERT_EQ(results["matches"].size(), 6u);
+  ASSERT_EQ(results["matches"].size(), 7u);
   int with_model = 0;
   for (const json& m : results["matches"]) {
     EXPECT_EQ(m["outcome"], "completed") << m.dump();
@@ -302,6 +304,14 @@ TEST(WorkerE2eTest, MatchesAfterTrainingPlayWithTheFreshModel) {
     ++with_model;
   }
   EXPECT_EQ(with_model, 2);
+  // Table 3 of such a batch counts the matches after training only.
+  Subprocess cli({BinaryPath("kickoff"), "report", "table3", "--batch", std::to_string(batch), "--coordinator",
+                  c.url(), "--token-file", c.dir().File("data/token")},
+                 "", c.dir().File("t3.out"), c.dir().File("t3.err"));
+  ASSERT_TRUE(cli.Wait(20s).has_value());
+  const std::string t3 = ReadFile(c.dir().File("t3.out"));
+  EXPECT_THAT(t3, HasSubstr("(mini-experiment) after training"));
+  EXPECT_THAT(t3, ::testing::ContainsRegex("Helios2017 +[0-9.]+ – [0-9.]+ \\(n=1\\) +[0-9.]+ – [0-9.]+ \\(n=2\\)"));
 }
 
 }  // namespace
