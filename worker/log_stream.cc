@@ -95,6 +95,25 @@ void LogStream::Line(std::string_view line) {
 }
 
 Status LogStream::Finish(const std::string& final_path) {
+  Status st = Check(final_path);
+  if (in_ != nullptr) {
+    std::fclose(in_);
+    in_ = nullptr;
+  }
+  if (out_ != nullptr) {
+    const int rc = gzclose(static_cast<gzFile>(out_));
+    out_ = nullptr;
+    if (st.ok() && rc != Z_OK) {
+      st = Status::IoError(gz_ + ": write failed (disk full?)");
+    }
+  }
+  if (!st.ok()) {
+    std::remove(gz_.c_str());  // the caller compresses the finished log itself
+  }
+  return st;
+}
+
+Status LogStream::Check(const std::string& final_path) {
   Pump();
   if (!error_.empty()) {
     return Status::IoError(error_);
@@ -123,13 +142,6 @@ Status LogStream::Finish(const std::string& final_path) {
     if (text_log_ && !analysis::ParseRcgLine(last, version_, *lines_, &what)) {
       lines_->OnDamage(line_no_, "truncated last line (" + what + ")");
     }
-  }
-  std::fclose(in_);
-  in_ = nullptr;
-  const int rc = gzclose(static_cast<gzFile>(out_));
-  out_ = nullptr;
-  if (rc != Z_OK) {
-    return Status::IoError(gz_ + ": write failed (disk full?)");
   }
   return Status::Ok();
 }

@@ -34,7 +34,8 @@ class LogStream {
   void Pump();
   // After the server exited: reads the rest and closes the compressed copy.
   // Ok when final_path is the file that was streamed and all of it is in the
-  // copy (and, with a handler, every line was handed over).
+  // copy (and, with a handler, every line was handed over); otherwise the
+  // copy is removed, so that the caller can write the file itself.
   Status Finish(const std::string& final_path);
 
   bool started() const { return in_ != nullptr; }
@@ -42,6 +43,7 @@ class LogStream {
   int64_t bytes() const { return bytes_; }
 
  private:
+  Status Check(const std::string& final_path);
   void Lines(const char* data, size_t n);
   void Line(std::string_view line);
 
