@@ -44,4 +44,9 @@ std::string SourcePath(const std::string& relative) {
   return std::string(KICKOFF_SOURCE_DIR) + "/" + relative;
 }
 
+std::string SharedData(const std::string& name) {
+  const char* env = std::getenv("KICKOFF_SHARED_DATA");
+  return (env != nullptr ? std::string(env) : SourcePath("../shared/data")) + "/" + name;
+}
+
 }  // namespace kickoff::testing

@@ -30,6 +30,10 @@ std::string ReadFile(const std::string& path);
 // A file of the source tree, e.g. SourcePath("configs/teams/minisim.json").
 std::string SourcePath(const std::string& relative);
 
+// A file of the real rcssserver logs: $KICKOFF_SHARED_DATA/name, else
+// ../shared/data/name next to the checkout (tests skip when it is absent).
+std::string SharedData(const std::string& name);
+
 }  // namespace kickoff::testing
 
 #endif  // KICKOFF_TESTS_SUPPORT_TEMP_DIR_H_

@@ -19,6 +19,7 @@ namespace {
 
 using kickoff::testing::RcgBuilder;
 using kickoff::testing::ReadFile;
+using kickoff::testing::SharedData;
 using kickoff::testing::SourcePath;
 using kickoff::testing::TempDir;
 using ::testing::HasSubstr;
@@ -477,13 +478,6 @@ TEST(ExtractLogTest, LogIds) {
   EXPECT_EQ(LogId("x.rcg"), "x");
   EXPECT_EQ(LogId("dir/game.log"), "game.log");
   EXPECT_EQ(ShardFileName("x", "T", FeatureLevel::kHigh, false), "x.T.high.csv");
-}
-
-// ../shared/data next to the checkout, or $KICKOFF_SHARED_DATA.
-std::string SharedData(const std::string& name) {
-  const char* env = std::getenv("KICKOFF_SHARED_DATA");
-  std::string dir = env != nullptr ? env : SourcePath("../shared/data");
-  return dir + "/" + name;
 }
 
 TEST(RealLogTest, Rcssserver19LogGivesSamplesForBothTeams) {

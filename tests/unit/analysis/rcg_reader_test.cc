@@ -15,6 +15,7 @@ namespace kickoff::analysis {
 namespace {
 
 using ::testing::HasSubstr;
+using kickoff::testing::SharedData;
 using kickoff::testing::SourcePath;
 
 struct Recorder : RcgHandler {
@@ -37,13 +38,6 @@ struct Recorder : RcgHandler {
 };
 
 std::string Fixture(const std::string& name) { return SourcePath("tests/fixtures/rcg/" + name); }
-
-// ../shared/data next to the checkout, or $KICKOFF_SHARED_DATA.
-std::string SharedData(const std::string& name) {
-  const char* env = std::getenv("KICKOFF_SHARED_DATA");
-  std::string dir = env != nullptr ? env : SourcePath("../shared/data");
-  return dir + "/" + name;
-}
 
 TEST(RcgReaderTest, ReadsEveryRecordTypeOfVersion5) {
   Recorder r;

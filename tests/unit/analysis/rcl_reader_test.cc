@@ -71,9 +71,7 @@ TEST(RclReaderTest, CommandsWithArguments) {
 }
 
 TEST(RclReaderTest, RealTextLogOfRcssserver19) {
-  const char* env = std::getenv("KICKOFF_SHARED_DATA");
-  std::string path = std::string(env != nullptr ? env : SourcePath("../shared/data")) +
-                     "/20261214023140-LEFT_1-vs-RIGHT_4.rcl.gz";
+  std::string path = kickoff::testing::SharedData("20261214023140-LEFT_1-vs-RIGHT_4.rcl.gz");
   if (!std::filesystem::exists(path)) {
     GTEST_SKIP() << "no real logs at " << path;
   }
