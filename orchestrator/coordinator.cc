@@ -751,13 +751,13 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
     }
     // Once training has ended: the matchups that play after it, with the
     // fresh models. A matchup whose model was not trained is left out.
-    const std::vector<MatchSpec> all = ExpandBatch(*spec);
     int64_t first_phase = 0;
-    for (const MatchSpec& m : all) {
-      first_phase += spec->matchups[static_cast<size_t>(m.matchup)].after_training ? 0 : 1;
+    for (const MatchupSpec& mu : spec->matchups) {
+      first_phase += mu.after_training ? 0 : mu.MatchCount();
     }
-    if (first_phase < static_cast<int64_t>(all.size()) && p.Total(TaskKind::kTrain) > 0 &&
-        open(TaskKind::kTrain) == 0 && p.Total(TaskKind::kMatch) == first_phase) {
+    if (first_phase < spec->MatchCount() && p.Total(TaskKind::kTrain) > 0 && open(TaskKind::kTrain) == 0 &&
+        p.Total(TaskKind::kMatch) == first_phase) {
+      const std::vector<MatchSpec> all = ExpandBatch(*spec);  // only once, when the second part starts
       KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ModelRow> models, store_->ListModels(std::nullopt));
       auto model_of = [&](const ModelUse& use) -> const db::ModelRow* {
         const db::ModelRow* found = nullptr;

@@ -50,13 +50,15 @@ Style MakeStyle(const std::string& name, std::initializer_list<Vec2> field, Pass
   return s;
 }
 
-Style ModelMarking(Style s) {
+// The same team under another name, marking with the receiver model.
+Style ModelMarking(Style s, std::string name) {
+  s.name = std::move(name);
   s.model_marking = true;
   return s;
 }
 
-const std::vector<Style>& Styles() {
-  static const std::vector<Style> styles = {
+std::vector<Style> MakeStyles() {
+  std::vector<Style> styles = {
       // 4-3-3, plays the ball forward to the most advanced free man.
       MakeStyle("helios2017",
                 {{-35, -18}, {-37, -6}, {-37, 6}, {-35, 18}, {-20, -12}, {-22, 0}, {-20, 12},
@@ -77,13 +79,15 @@ const std::vector<Style>& Styles() {
                 {{-36, -18}, {-38, -6}, {-38, 6}, {-36, 18}, {-26, -6}, {-26, 6}, {-14, -18},
                  {-12, 0}, {-14, 18}, {-4, 0}},
                 PassRule::kSafestForward, 0.12, 94, 4.0, 25, 0.8, true),
-      // Cyrus2018: Cyrus2017 whose marking weighs each threat by the
-      // opponent's predicted chance of receiving the next pass (with --model).
-      ModelMarking(MakeStyle("cyrus2018",
-                             {{-36, -18}, {-38, -6}, {-38, 6}, {-36, 18}, {-26, -6}, {-26, 6}, {-14, -18},
-                              {-12, 0}, {-14, 18}, {-4, 0}},
-                             PassRule::kSafestForward, 0.12, 94, 4.0, 25, 0.8, true)),
   };
+  // Cyrus2018: Cyrus2017 whose marking weighs each threat by the opponent's
+  // predicted chance of receiving the next pass (with --model).
+  styles.push_back(ModelMarking(styles.back(), "cyrus2018"));
+  return styles;
+}
+
+const std::vector<Style>& Styles() {
+  static const std::vector<Style> styles = MakeStyles();
   return styles;
 }
 

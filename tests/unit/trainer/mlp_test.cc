@@ -69,29 +69,26 @@ TEST(MlpTest, GradientsMatchFiniteDifferences) {
   std::vector<Mlp::Vector> gb;
   m.Loss(x, labels, &gw, &gb);
   const float eps = 1e-2f;
+  // Central difference of the loss in one parameter.
+  auto numeric = [&](float& param) {
+    const float keep = param;
+    param = keep + eps;
+    const double up = m.Loss(x, labels, nullptr, nullptr);
+    param = keep - eps;
+    const double down = m.Loss(x, labels, nullptr, nullptr);
+    param = keep;
+    return (up - down) / (2 * eps);
+  };
   int checked = 0;
   for (size_t l = 0; l < m.weights().size(); ++l) {
     for (Eigen::Index i = 0; i < m.weights()[l].size(); ++i) {
-      float& w = m.weights()[l](i);
-      const float keep = w;
-      w = keep + eps;
-      const double up = m.Loss(x, labels, nullptr, nullptr);
-      w = keep - eps;
-      const double down = m.Loss(x, labels, nullptr, nullptr);
-      w = keep;
-      const double numeric = (up - down) / (2 * eps);
-      EXPECT_NEAR(gw[l](i), numeric, 2e-3 + 2e-2 * std::fabs(numeric)) << "layer " << l << " weight " << i;
+      const double num = numeric(m.weights()[l](i));
+      EXPECT_NEAR(gw[l](i), num, 2e-3 + 2e-2 * std::fabs(num)) << "layer " << l << " weight " << i;
       ++checked;
     }
     for (Eigen::Index i = 0; i < m.biases()[l].size(); ++i) {
-      float& b = m.biases()[l](i);
-      const float keep = b;
-      b = keep + eps;
-      const double up = m.Loss(x, labels, nullptr, nullptr);
-      b = keep - eps;
-      const double down = m.Loss(x, labels, nullptr, nullptr);
-      b = keep;
-      EXPECT_NEAR(gb[l](i), (up - down) / (2 * eps), 2e-3 + 2e-2 * std::fabs((up - down) / (2 * eps)));
+      const double num = numeric(m.biases()[l](i));
+      EXPECT_NEAR(gb[l](i), num, 2e-3 + 2e-2 * std::fabs(num)) << "layer " << l << " bias " << i;
     }
   }
   EXPECT_EQ(checked, 6 * 5 + 5 * 4 + 4 * 11);
