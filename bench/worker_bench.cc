@@ -20,6 +20,8 @@ struct BatchRun {
   double wall_s = 0;
   std::vector<double> lease_to_start_ms;
   std::vector<double> exit_to_stored_ms;
+  std::vector<double> packed_ms;   // of that: the runner (processes gone, log summarised, logs packed)
+  std::vector<double> uploads_ms;  // of that: the artifact uploads
   int completed = 0;
 };
 
@@ -47,6 +49,7 @@ BatchRun RunBatch(int slots) {
   wo.slots = slots;
   wo.work_dir = (dir / "work").string();
   wo.poll = std::chrono::milliseconds(20);
+  wo.pin_cpus = true;  // as kickoff-worker and kickoff run do by default
   BatchRun out;
   {
     kickoff::worker::Worker worker(ep, wo, launcher, ports, nullptr);
@@ -60,7 +63,7 @@ BatchRun RunBatch(int slots) {
       if (!s.ok() || (*s)["state"] != "running") {
         break;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));  // light: the matches need the CPUs
     }
     out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     auto res = api.Call("GET", "/v1/batches/" + id + "/results");
@@ -75,6 +78,8 @@ BatchRun RunBatch(int slots) {
             static_cast<double>(t["server_started_at_ms"].get<int64_t>() - t["leased_at_ms"].get<int64_t>()));
         out.exit_to_stored_ms.push_back(
             static_cast<double>(m["finished_at_ms"].get<int64_t>() - t["ended_at_ms"].get<int64_t>()));
+        out.packed_ms.push_back(t["after_exit"].value("packed_ms", -1.0));
+        out.uploads_ms.push_back(t.value("uploads_ms", -1.0));
       }
     }
     worker.Stop();
@@ -107,6 +112,11 @@ void Worker(benchmark::State& state) {
   stored.insert(stored.end(), two.exit_to_stored_ms.begin(), two.exit_to_stored_ms.end());
   state.counters["ms lease to server start (median)"] = Median(starts);
   state.counters["ms server exit to result stored (median)"] = Median(stored);
+  std::vector<double> packed = one.packed_ms, uploads = one.uploads_ms;
+  packed.insert(packed.end(), two.packed_ms.begin(), two.packed_ms.end());
+  uploads.insert(uploads.end(), two.uploads_ms.begin(), two.uploads_ms.end());
+  state.counters["ms of it in the runner (median)"] = Median(packed);
+  state.counters["ms of it uploading (median)"] = Median(uploads);
   state.counters["s with 1 slot"] = one.wall_s;
   state.counters["s with 2 slots"] = two.wall_s;
   state.counters["x (2-slot time / 1-slot time)"] = two.wall_s / one.wall_s;

@@ -403,7 +403,10 @@ Result<std::string> FormatDatasets(const json& datasets, const std::string& form
   for (const json& d : rows) {
     std::string batches;
     for (const json& b : d["batches"]) {
-      batches += (batches.empty() ? "" : ",") + std::to_string(b.get<int64_t>());
+      if (!batches.empty()) {
+        batches += ',';
+      }
+      batches += std::to_string(b.get<int64_t>());
     }
     std::snprintf(line, sizeof line, "%-20s %-5s %10lld %7lld  %s\n", d["team"].get<std::string>().c_str(),
                   d["level"].get<std::string>().c_str(), static_cast<long long>(d["samples"].get<int64_t>()),
@@ -533,6 +536,7 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
                               worker::PortAllocator::DefaultLockDir());
   worker::WorkerOptions wopts;
   wopts.name = "local-" + std::to_string(::getpid());
+  wopts.pin_cpus = flags.pin_cpus;
   wopts.slots = flags.workers > 0 ? flags.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   wopts.work_dir = flags.data + "/work";
   worker::Worker worker(ep, wopts, launcher, ports, &reaper);

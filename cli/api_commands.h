@@ -51,6 +51,7 @@ int Results(client::ApiClient& api, const std::string& batch, const std::string&
 struct RunFlags {
   SubmitFlags submit;
   int workers = 0;  // 0: the number of cores
+  bool pin_cpus = true;  // each local slot on its own share of the CPUs
   std::string data = "./kickoff-data";
 };
 int Run(const RunFlags& flags, std::ostream& out, std::ostream& err);

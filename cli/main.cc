@@ -80,6 +80,8 @@ int main(int argc, char** argv) {
   cmd_run->add_option("--server", run.submit.server, "Server profile (default: the batch's profile)");
   cmd_run->add_option("--workers", run.workers, "Local slots (default: the number of cores)");
   cmd_run->add_option("--data", run.data, "Data directory (database, logs)");
+  bool run_no_pin = false;
+  cmd_run->add_flag("--no-pin-cpus", run_no_pin, "Let every match run on all CPUs (default: one share per slot)");
 
   kickoff::cli::ExtractFlags extract;
   CLI::App* cmd_extract = app.add_subcommand("extract", "Write pass-sample shards from game logs (offline)");
@@ -146,6 +148,7 @@ int main(int argc, char** argv) {
     return kickoff::cli::RunTrain(train, std::cout, std::cerr);
   }
   if (*cmd_run) {
+    run.pin_cpus = !run_no_pin;
     return kickoff::cli::Run(run, std::cout, std::cerr);
   }
   auto endpoint = kickoff::cli::ResolveEndpoint(connect);

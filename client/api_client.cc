@@ -118,6 +118,9 @@ struct ApiClient::Impl {
       stream.reset();
       return Status::Unavailable("cannot connect to " + e.ToString() + ": " + ec.message());
     }
+    // Requests go out whole as soon as they are written: without this, the
+    // last small segment of an upload waits for the peer's delayed ACK (40 ms).
+    stream->socket().set_option(tcp::no_delay(true), ec);
     buffer.clear();
     return Status::Ok();
   }

@@ -362,26 +362,21 @@ Result<std::string> Coordinator::BeginUpload(int64_t task_id, const std::string&
   return StagingDir(task_id, attempt_id) + "/" + name + ".part";
 }
 
-Status Coordinator::FinishUpload(const std::string& path, int64_t declared_size,
+Status Coordinator::FinishUpload(const std::string& path, const FileDigest& received, int64_t declared_size,
                                  const std::string& declared_sha256) {
-  Result<FileDigest> d = Sha256File(path);
   std::error_code ec;
-  if (!d.ok()) {
+  if (received.size != declared_size || received.sha256 != declared_sha256) {
     fs::remove(path, ec);
-    return d.status();
-  }
-  if (d->size != declared_size || d->sha256 != declared_sha256) {
-    fs::remove(path, ec);
-    return Status::InvalidArgument("upload does not match: got " + std::to_string(d->size) + " bytes with sha256 " +
-                                   d->sha256 + ", declared " + std::to_string(declared_size) + " bytes with " +
-                                   declared_sha256);
+    return Status::InvalidArgument("upload does not match: got " + std::to_string(received.size) +
+                                   " bytes with sha256 " + received.sha256 + ", declared " +
+                                   std::to_string(declared_size) + " bytes with " + declared_sha256);
   }
   std::string final_path = path.substr(0, path.size() - 5);  // drop ".part"
   fs::rename(path, final_path, ec);
   if (ec) {
     return Status::IoError(final_path + ": " + ec.message());
   }
-  staged_digests_[final_path] = *d;  // the completion need not read the file again
+  staged_digests_[final_path] = received;  // the completion need not read the file again
   return Status::Ok();
 }
 

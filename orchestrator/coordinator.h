@@ -55,11 +55,14 @@ class Coordinator {
   // The named artifacts must have been uploaded under this attempt.
   Result<nlohmann::json> Complete(int64_t task_id, const nlohmann::json& body, int64_t now_ms);
 
-  // Uploads: the HTTP layer streams the body to UploadPath(); FinishUpload()
-  // then checks size and sha256 and keeps the file for the completion.
+  // Uploads: the HTTP layer streams the body to the path BeginUpload() gives,
+  // hashing it on arrival; FinishUpload() then compares what was received
+  // with the declared size and sha256, and keeps the file for the completion
+  // (or removes it).
   Result<std::string> BeginUpload(int64_t task_id, const std::string& attempt_id, const std::string& name,
                                   int64_t declared_size);
-  Status FinishUpload(const std::string& path, int64_t declared_size, const std::string& declared_sha256);
+  Status FinishUpload(const std::string& path, const FileDigest& received, int64_t declared_size,
+                      const std::string& declared_sha256);
   // The stored file of an artifact.
   Result<std::string> ArtifactPath(int64_t task_id, const std::string& name);
 

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "core/strict_json.h"
+#include "orchestrator/upload_body.h"
 
 namespace kickoff::orchestrator {
 namespace {
@@ -222,6 +223,8 @@ asio::awaitable<void> HttpServer::ReapLoop() {
 }
 
 asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
+  beast::error_code nec;
+  socket.set_option(tcp::no_delay(true), nec);  // answers leave at once, not after a delayed ACK
   beast::tcp_stream stream(std::move(socket));
   beast::flat_buffer buffer;
   auto tuple = asio::as_tuple(asio::use_awaitable);
@@ -275,25 +278,32 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
       if (!path.ok()) {
         res = FromStatus(path.status(), version, false);
       } else {
-        http::request_parser<http::file_body> fp(std::move(header));
+        http::request_parser<HashingFileBody> fp(std::move(header));
         fp.body_limit(static_cast<uint64_t>(*size));
-        beast::error_code fec;
-        fp.get().body().open(path->c_str(), beast::file_mode::write, fec);
-        if (fec) {
+        if (std::error_code fec = fp.get().body().Open(*path)) {
           res = ErrorResponse(507, "cannot store the upload: " + fec.message(), version, false);
         } else {
           stream.expires_after(std::chrono::minutes(30));
+          // The body arrives in reads of up to 64 KiB (Beast reads no more
+          // than the buffer's free capacity, which the header left small).
+          buffer.reserve(buffer.size() + (1 << 16));
           auto [bec, bn] = co_await http::async_read(stream, buffer, fp, tuple);
           body_read = !bec;
-          fp.get().body().close();
+          const bool closed = fp.get().body().Close();
           if (bec == http::error::body_limit) {
             std::remove(path->c_str());
             res = ErrorResponse(413, "the body is larger than the declared size", version, false);
+          } else if (bec && bec.category() == beast::generic_category()) {
+            std::remove(path->c_str());
+            res = ErrorResponse(507, "cannot store the upload: " + bec.message(), version, false);
           } else if (bec) {
             std::remove(path->c_str());
             break;  // the client went away mid-upload: nothing is kept
+          } else if (!closed) {
+            std::remove(path->c_str());
+            res = ErrorResponse(507, "cannot store the upload: the file could not be closed", version, false);
           } else {
-            Status s = coordinator_.FinishUpload(*path, *size, sha);
+            Status s = coordinator_.FinishUpload(*path, fp.get().body().Digest(), *size, sha);
             res = s.ok() ? JsonResponse(201, {{"stored", seg[4]}, {"size", *size}}, version, fp.get().keep_alive())
                          : FromStatus(s, version, fp.get().keep_alive());
           }

@@ -46,6 +46,9 @@ int main(int argc, char** argv) {
   app.add_option("--name", name, "Worker name in leases");
   app.add_option("--ports", port_first, "First UDP port of the port blocks (blocks of 3 up to --ports-end)");
   app.add_option("--ports-end", port_end, "End of the UDP port range");
+  bool no_pin = false;
+  app.add_flag("--no-pin-cpus", no_pin,
+               "Let every match run on all of the worker's CPUs (default: each slot gets its own share)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -91,6 +94,7 @@ int main(int argc, char** argv) {
   options.name = name;
   options.slots = slots;
   options.work_dir = work_dir;
+  options.pin_cpus = !no_pin;
   kickoff::worker::Worker worker(*endpoint, options, launcher, ports, &reaper);
   std::thread watcher([&] {
     int seen = 0;

@@ -286,6 +286,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     spec.env = {{"RCSS_CONF_DIR", conf}};
     spec.stdout_path = job.run_dir + "/" + who + ".stdout";
     spec.stderr_path = job.run_dir + "/" + who + ".stderr";
+    spec.cpus = job.cpus;
     argv_json[who] = argv;
     auto r = launcher_.Launch(spec);
     if (!r.ok()) {
@@ -544,6 +545,9 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   rep.provenance["server_version"] = FirstLine(server_out);
   rep.provenance["seeds"] = SeedLines(server_out);
   rep.provenance["argv"] = argv_json;
+  if (!job.cpus.empty()) {
+    rep.provenance["cpus"] = job.cpus;
+  }
   rep.provenance["port"] = rep.port;
   json hashes = json::object();
   for (auto [who, team, cwd] : {std::tuple{"server", static_cast<const TeamSpec*>(nullptr), job.run_dir},

@@ -49,6 +49,8 @@ struct MatchJob {
   std::string host = "127.0.0.1";
   // Model files of the teams (empty: none); passed through the registry's model_argv.
   std::string left_model, right_model;
+  // The CPUs the server and both teams run on (empty: the worker's).
+  std::vector<int> cpus;
 };
 
 struct MatchArtifact {

@@ -1,6 +1,7 @@
 #include "worker/process.h"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
@@ -154,6 +155,14 @@ Result<std::unique_ptr<Process>> PosixLauncher::Launch(const ProcessSpec& spec) 
   }
   envp.push_back(nullptr);
   const pid_t parent = ::getpid();
+  cpu_set_t cpus;
+  CPU_ZERO(&cpus);
+  for (int c : spec.cpus) {
+    if (c < 0 || c >= CPU_SETSIZE) {
+      return Status::InvalidArgument("no CPU " + std::to_string(c));
+    }
+    CPU_SET(c, &cpus);
+  }
 
   int report[2];  // the child writes errno here when exec fails
   if (::pipe2(report, O_CLOEXEC) != 0) {
@@ -209,6 +218,9 @@ Result<std::unique_ptr<Process>> PosixLauncher::Launch(const ProcessSpec& spec) 
     if (!spec.cwd.empty() && ::chdir(spec.cwd.c_str()) != 0) {
       fail(2);
     }
+    if (!spec.cpus.empty() && ::sched_setaffinity(0, sizeof cpus, &cpus) != 0) {
+      fail(4);
+    }
     ::execve(exe.c_str(), argv.data(), envp.data());
     fail(3);
   }
@@ -220,7 +232,10 @@ Result<std::unique_ptr<Process>> PosixLauncher::Launch(const ProcessSpec& spec) 
   if (n == static_cast<ssize_t>(sizeof msg)) {
     int st;
     ::waitpid(pid, &st, 0);
-    const char* stage = msg[0] == 1 ? "redirecting output of" : (msg[0] == 2 ? "entering the working directory of" : "executing");
+    const char* stage = msg[0] == 1   ? "redirecting output of"
+                        : msg[0] == 2 ? "entering the working directory of"
+                        : msg[0] == 4 ? "binding to its CPUs"
+                                      : "executing";
     return Status::InvalidArgument(std::string(stage) + " " + exe + ": " + std::strerror(msg[1]));
   }
   return std::unique_ptr<Process>(new PosixProcess(pid));

@@ -27,6 +27,7 @@ struct ProcessSpec {
   std::map<std::string, std::string> env;  // added to (or replacing in) the worker's environment
   std::string stdout_path;
   std::string stderr_path;
+  std::vector<int> cpus;  // the CPUs it may run on (sched_setaffinity); empty = the worker's
 };
 
 struct ProcessExit {

@@ -1,7 +1,10 @@
 #include "worker/worker_loop.h"
 
+#include <sched.h>
+
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include <spdlog/spdlog.h>
 
@@ -65,6 +68,28 @@ void SendCompletion(client::ApiClient& api, const std::string& worker, const std
 }
 
 }  // namespace
+
+std::vector<int> SlotCpus(const std::vector<int>& allowed, int slots, int slot) {
+  const int n = static_cast<int>(allowed.size());
+  if (slots <= 1 || n < slots || slot < 0 || slot >= slots) {
+    return {};
+  }
+  return std::vector<int>(allowed.begin() + slot * n / slots, allowed.begin() + (slot + 1) * n / slots);
+}
+
+std::vector<int> AllowedCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> out;
+  if (::sched_getaffinity(0, sizeof set, &set) == 0) {
+    for (int c = 0; c < CPU_SETSIZE; ++c) {
+      if (CPU_ISSET(c, &set)) {
+        out.push_back(c);
+      }
+    }
+  }
+  return out;
+}
 
 Result<ExtractJob> ExtractJobFromPayload(const json& payload) {
   Diagnostics diag("payload");
@@ -219,6 +244,13 @@ int Worker::Run() {
       a->attempt_id = t["attempt_id"].get<std::string>();
       Active* raw = a.get();
       std::lock_guard<std::mutex> lock(mu_);
+      std::set<int> taken;
+      for (const auto& [id, other] : active_) {
+        taken.insert(other->slot);
+      }
+      while (taken.count(a->slot) != 0) {
+        ++a->slot;
+      }
       active_[a->id] = std::move(a);
       raw->thread = std::thread([this, raw, t] { RunTask(raw, t); });
     }
@@ -315,6 +347,9 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
       }
       (job->match.left == team ? job->left_model : job->right_model) = path;
     }
+  }
+  if (options_.pin_cpus) {
+    job->cpus = SlotCpus(AllowedCpus(), options_.slots, task->slot);
   }
   MatchRunner runner(launcher_, ports_, reaper_, options_.runner);
   MatchReport rep = runner.Run(*job, task->cancel);

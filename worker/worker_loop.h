@@ -34,8 +34,18 @@ struct WorkerOptions {
   std::string work_dir;  // run directories live in work_dir/name/
   std::chrono::milliseconds poll{300};
   std::vector<std::string> kinds = {"match", "extract", "train"};  // task kinds it leases
+  // Each slot's matches run on their own share of the worker's CPUs (see
+  // SlotCpus): a minisim or rcssserver match passes a datagram per player
+  // and cycle between its processes, cheaper when they share a core.
+  bool pin_cpus = false;
   RunnerOptions runner;
 };
+
+// The CPUs of slot `slot` of `slots`: an equal, contiguous share of
+// `allowed`; empty (no pinning) when there are fewer CPUs than slots or one slot.
+std::vector<int> SlotCpus(const std::vector<int>& allowed, int slots, int slot);
+// The CPUs this process may run on.
+std::vector<int> AllowedCpus();
 
 // An extract task: the game log artifact of a finished match, the teams to
 // extract (registry names, with the names the log knows them by) and levels.
@@ -71,6 +81,7 @@ class Worker {
     std::atomic<bool> cancel{false};
     std::atomic<bool> done{false};
     bool released_on_stop = false;
+    int slot = 0;  // which of the worker's slots it occupies
     std::thread thread;
   };
 

@@ -3,6 +3,7 @@
 #include "worker/match_runner.h"
 
 #include <arpa/inet.h>
+#include <sched.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -11,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -18,6 +20,7 @@
 #include "analysis/match_summary.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/temp_dir.h"
+#include "worker/worker_loop.h"
 
 namespace kickoff::worker {
 namespace {
@@ -237,6 +240,48 @@ TEST_F(MatchRunnerTest, MissingProgramIsSpawnFailed) {
   ExpectNothingLeft(job);
 }
 
+TEST_F(MatchRunnerTest, ProcessesRunOnTheCpusTheyAreGiven) {
+  const std::vector<int> allowed = AllowedCpus();
+  ASSERT_FALSE(allowed.empty());
+  const int cpu = allowed.back();
+  ProcessSpec spec;
+  spec.argv = {"/usr/bin/grep", "Cpus_allowed_list", "/proc/self/status"};
+  spec.stdout_path = dir_.File("affinity.txt");
+  spec.cpus = {cpu};
+  auto p = launcher_.Launch(spec);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  while (!(*p)->Poll()) {
+    std::this_thread::sleep_for(10ms);
+  }
+  std::ifstream in(spec.stdout_path);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "Cpus_allowed_list:\t" + std::to_string(cpu));
+
+  spec.cpus = {CPU_SETSIZE + 1};
+  EXPECT_FALSE(launcher_.Launch(spec).ok());
+
+  // A pinned match completes and says where it ran.
+  MatchJob job = Job();
+  job.cpus = {cpu};
+  MatchReport r = Run(job);
+  ASSERT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
+  EXPECT_EQ(r.provenance["cpus"], nlohmann::json::array({cpu}));
+  ExpectNothingLeft(job);
+}
+
+TEST(SlotCpusTest, EachSlotGetsAnEqualContiguousShare) {
+  const std::vector<int> four = {0, 1, 2, 3};
+  EXPECT_EQ(SlotCpus(four, 2, 0), (std::vector<int>{0, 1}));
+  EXPECT_EQ(SlotCpus(four, 2, 1), (std::vector<int>{2, 3}));
+  EXPECT_EQ(SlotCpus(four, 3, 0), (std::vector<int>{0}));
+  EXPECT_EQ(SlotCpus(four, 3, 2), (std::vector<int>{2, 3}));
+  EXPECT_EQ(SlotCpus({4, 6}, 2, 1), (std::vector<int>{6}));
+  EXPECT_TRUE(SlotCpus(four, 1, 0).empty());  // one slot: the worker's CPUs
+  EXPECT_TRUE(SlotCpus(four, 5, 0).empty());  // more slots than CPUs: no pinning
+  EXPECT_TRUE(SlotCpus(four, 2, 2).empty());
+}
+
 TEST(GroupReaperTest, KillsTheMatchGroupsWhenTheWorkerIsSigkilled) {
   int p[2];
   ASSERT_EQ(pipe(p), 0);
@@ -248,7 +293,7 @@ TEST(GroupReaperTest, KillsTheMatchGroupsWhenTheWorkerIsSigkilled) {
       _exit(1);
     }
     PosixLauncher launcher("");
-    auto proc = launcher.Launch({{"/bin/sleep", "60"}, "", {}, "", ""});
+    auto proc = launcher.Launch({{"/bin/sleep", "60"}, "", {}, "", "", {}});
     if (!proc.ok()) {
       _exit(2);
     }

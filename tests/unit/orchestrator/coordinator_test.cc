@@ -67,7 +67,7 @@ class CoordinatorTest : public ::testing::Test {
     std::ofstream(*path, std::ios::binary) << content;
     auto d = Sha256File(*path);
     ASSERT_TRUE(d.ok());
-    ASSERT_TRUE(c_->FinishUpload(*path, d->size, d->sha256).ok());
+    ASSERT_TRUE(c_->FinishUpload(*path, *d, d->size, d->sha256).ok());
   }
   // Completes an extract task with one low-level Helios2017 shard.
   void CompleteExtract(const json& task, int64_t samples) {
