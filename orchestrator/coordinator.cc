@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -79,7 +80,18 @@ Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_d
     return Status::IoError(data_dir + "/artifacts: " + ec.message());
   }
   KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<db::Store> store, db::Store::Open(data_dir + "/kickoff.db"));
-  return std::unique_ptr<Coordinator>(new Coordinator(std::move(store), data_dir, options));
+  std::unique_ptr<Coordinator> c(new Coordinator(std::move(store), data_dir, options));
+  // A completion is committed before its follow-ups are queued: a daemon that
+  // died in between queues them now (TriggerFollowUps adds only what is missing).
+  const int64_t now_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                             std::chrono::system_clock::now().time_since_epoch())
+                             .count();
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::BatchRow> batches, c->store_->ListBatches(std::nullopt, 0));
+  for (const db::BatchRow& b : batches) {
+    KICKOFF_RETURN_IF_ERROR(c->TriggerFollowUps(b.id, now_ms).WithPrefix("follow-ups of batch " +
+                                                                          std::to_string(b.id)));
+  }
+  return c;
 }
 
 namespace {

@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -82,6 +83,11 @@ int main(int argc, char** argv) {
     std::cerr << "kickoffd: " << coordinator.status().message() << "\n";
     return 1;
   }
+  // A file that would pass RLIMIT_FSIZE makes its write fail with EFBIG (an
+  // upload refused with 507) instead of killing the daemon; a client that
+  // hangs up is an error on its socket, not a SIGPIPE.
+  std::signal(SIGXFSZ, SIG_IGN);
+  std::signal(SIGPIPE, SIG_IGN);
   boost::asio::io_context io;
   kickoff::orchestrator::HttpServer server(io, **coordinator, *token, NowMs);
   if (auto s = server.Listen(host, static_cast<uint16_t>(port)); !s.ok()) {

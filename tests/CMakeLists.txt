@@ -5,6 +5,7 @@ add_library(kickoff_test_support STATIC
   support/rcg_builder.cc
   support/rcg_scan.cc
   support/subprocess.cc
+  support/tcp_proxy.cc
   support/temp_dir.cc
 )
 target_include_directories(kickoff_test_support PUBLIC ${PROJECT_SOURCE_DIR})
@@ -53,6 +54,7 @@ add_executable(kickoff_integration_tests
   integration/extract_test.cc
   integration/kickoffd_test.cc
   integration/report_test.cc
+  integration/security_test.cc
   integration/match_runner_test.cc
   integration/minisim_faults_test.cc
   integration/model_marking_test.cc
@@ -65,3 +67,14 @@ target_link_libraries(kickoff_integration_tests PRIVATE kickoff_cli kickoff_clie
 kickoff_set_defaults(kickoff_integration_tests)
 add_dependencies(kickoff_integration_tests minisim minisim-team kickoffd kickoff-worker kickoff)
 gtest_discover_tests(kickoff_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The fault suite (tests/fault/): daemons and workers killed, full disks,
+# broken uploads, a crowd of clients. Real processes on loopback.
+add_executable(kickoff_fault_tests
+  fault/fault_test.cc
+)
+target_link_libraries(kickoff_fault_tests PRIVATE kickoff_cli kickoff_client kickoff_core kickoff_test_support
+  GTest::gtest_main)
+kickoff_set_defaults(kickoff_fault_tests)
+add_dependencies(kickoff_fault_tests minisim minisim-team kickoffd kickoff-worker)
+gtest_discover_tests(kickoff_fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS fault)

@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
+  std::signal(SIGXFSZ, SIG_IGN);  // a full quota fails the write (and the task), not the worker
 
   kickoff::worker::PosixLauncher launcher(kickoff::worker::SelfDirectory());
   kickoff::worker::PortAllocator ports(port_first, port_end, kickoff::worker::PortAllocator::DefaultLockDir());

@@ -4,6 +4,7 @@
 #ifndef KICKOFF_TESTS_SUPPORT_CLUSTER_H_
 #define KICKOFF_TESTS_SUPPORT_CLUSTER_H_
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -28,15 +29,13 @@ class Cluster {
  public:
   using json = nlohmann::json;
 
-  explicit Cluster(int lease_seconds) {
+  // prefix: a command the daemon runs under (e.g. prlimit), empty for none.
+  explicit Cluster(int lease_seconds, std::vector<std::string> prefix = {})
+      : lease_seconds_(lease_seconds), prefix_(std::move(prefix)) {
     // Port blocks of its own (40000-59999), apart from other tests' servers.
     static int next = 0;
     port_first_ = 40000 + static_cast<int>((getpid() * 7 + next++) % 50) * 400;
-    daemon_ = std::make_unique<Subprocess>(
-        std::vector<std::string>{BinaryPath("kickoffd"), "--data", dir_.File("data"), "--listen", "127.0.0.1:0",
-                                 "--lease-seconds", std::to_string(lease_seconds)},
-        "", dir_.File("kickoffd.out"), dir_.File("kickoffd.err"));
-    WaitFor([&] { return std::filesystem::exists(dir_.File("data/kickoffd.addr")); }, std::chrono::seconds(10));
+    StartDaemon("127.0.0.1:0");
     std::string addr;
     std::ifstream(dir_.File("data/kickoffd.addr")) >> addr;
     url_ = "http://" + addr;
@@ -44,9 +43,18 @@ class Cluster {
     std::ifstream(dir_.File("data/token")) >> endpoint_.token;
   }
 
-  Subprocess& StartWorker(const std::string& name, int slots) {
+  // SIGKILL of the daemon, then (Restart) a new one on the same data and port.
+  void KillDaemon() {
+    daemon_->Signal(SIGKILL);
+    daemon_->Wait(std::chrono::seconds(10));
+  }
+  void RestartDaemon() { StartDaemon("127.0.0.1:" + std::to_string(endpoint_.port)); }
+  Subprocess& daemon() { return *daemon_; }
+  // A worker against the daemon, or against `url` (a proxy in front of it).
+  Subprocess& StartWorker(const std::string& name, int slots, const std::string& url = "") {
     workers_.push_back(std::make_unique<Subprocess>(
-        std::vector<std::string>{BinaryPath("kickoff-worker"), "--coordinator", url_, "--token-file",
+        std::vector<std::string>{BinaryPath("kickoff-worker"), "--coordinator", url.empty() ? url_ : url,
+                                 "--token-file",
                                  dir_.File("data/token"), "--slots", std::to_string(slots), "--work-dir",
                                  dir_.File("work"), "--name", name, "--ports", std::to_string(port_first_),
                                  "--ports-end", std::to_string(port_first_ + 400)},
@@ -68,6 +76,9 @@ class Cluster {
       mus.push_back(m);
     }
     body["spec"]["matchups"] = mus;
+    if (pairings < 2) {
+      body["spec"].erase("report");  // its candidate would have no matches
+    }
     body["spec"]["server"]["options"] = {{"server::half_time", half_time}};
     body["spec"].update(extra);
     client::ApiClient api(endpoint_);
@@ -127,7 +138,24 @@ class Cluster {
   const std::string& url() const { return url_; }
 
  private:
+  void StartDaemon(const std::string& listen) {
+    std::filesystem::remove(dir_.File("data/kickoffd.addr"));
+    std::vector<std::string> argv = prefix_;
+    for (const std::string& a : {BinaryPath("kickoffd"), std::string("--data"), dir_.File("data"),
+                                 std::string("--listen"), listen, std::string("--lease-seconds"),
+                                 std::to_string(lease_seconds_)}) {
+      argv.push_back(a);
+    }
+    const std::string n = starts_++ == 0 ? "" : "." + std::to_string(starts_);  // kickoffd.err, kickoffd.2.err, ...
+    daemon_ = std::make_unique<Subprocess>(argv, "", dir_.File("kickoffd" + n + ".out"),
+                                           dir_.File("kickoffd" + n + ".err"));
+    WaitFor([&] { return std::filesystem::exists(dir_.File("data/kickoffd.addr")); }, std::chrono::seconds(10));
+  }
+
   TempDir dir_;
+  int lease_seconds_;
+  std::vector<std::string> prefix_;
+  int starts_ = 0;
   int port_first_ = 40000;
   std::string url_;
   client::Endpoint endpoint_;

@@ -151,6 +151,38 @@ TEST_F(CoordinatorTest, ExtractionPerMatchThenTrainingWhenAllExtractionsEnd) {
   EXPECT_EQ((*show)["state"], "finished");
 }
 
+TEST_F(CoordinatorTest, FollowUpsLostInACrashAreQueuedAtTheNextStart) {
+  auto s = c_->Submit(Body(true), now_);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  json matches = LeaseAll("match");
+  ASSERT_EQ(matches.size(), 2u);
+  c_.reset();
+  {
+    // The completion is committed, and the daemon dies before it queues the
+    // extraction: the store alone, as the coordinator's transaction leaves it.
+    auto store = db::Store::Open(dir_.File("data/kickoff.db"));
+    ASSERT_TRUE(store.ok());
+    db::Completion done;
+    done.task_id = matches[0]["id"];
+    done.attempt_id = matches[0]["attempt_id"];
+    done.now = ++now_;
+    done.match_result = db::MatchResultRow{};
+    done.match_result->left_team = "Helios2017";
+    done.match_result->right_team = "Helios2017";
+    ASSERT_TRUE((*store)->Complete(done).ok());
+  }
+  auto reopened = Coordinator::Open(dir_.File("data"), {});
+  ASSERT_TRUE(reopened.ok()) << reopened.status().ToString();
+  c_ = std::move(reopened).value();
+  json ex = LeaseAll("extract");
+  ASSERT_EQ(ex.size(), 1u);
+  EXPECT_EQ(ex[0]["payload"]["match_task"], matches[0]["id"]);
+  // Opening again adds nothing twice.
+  c_.reset();
+  c_ = std::move(Coordinator::Open(dir_.File("data"), {})).value();
+  EXPECT_TRUE(LeaseAll("extract").empty());
+}
+
 TEST_F(CoordinatorTest, ExtractCompletionsMustListTheirUploadedShards) {
   ASSERT_TRUE(c_->Submit(Body(true), now_).ok());
   json m = LeaseAll("match")[0];

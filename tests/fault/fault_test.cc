@@ -1,0 +1,329 @@
+// The fault suite: real kickoffd and kickoff-worker processes on loopback,
+// minisim matches, and the faults a week of cluster time brings: a daemon
+// killed mid-batch, a worker killed mid-upload, a full disk, broken uploads
+// and late completions, and a crowd of clients at once. Each test counts what
+// it injected; nothing may be lost, duplicated or left running.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <random>
+#include <set>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "client/api_client.h"
+#include "core/sha256.h"
+#include "tests/support/cluster.h"
+#include "tests/support/tcp_proxy.h"
+
+namespace kickoff::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using nlohmann::json;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+// Every artifact of every match downloads with the size and sha256 recorded for it.
+void ExpectArtifactsIntact(Cluster& c, const json& results) {
+  int checked = 0;
+  for (const json& m : results["matches"]) {
+    for (const json& a : m["artifacts"]) {
+      const std::string path = c.dir().File("back-" + std::to_string(m["task"].get<int64_t>()) + "-" +
+                                            a["name"].get<std::string>());
+      Status s = c.Download("/v1/tasks/" + std::to_string(m["task"].get<int64_t>()) + "/artifacts/" +
+                                a["name"].get<std::string>(),
+                            path);
+      ASSERT_TRUE(s.ok()) << s.ToString();
+      auto d = Sha256File(path);
+      ASSERT_TRUE(d.ok());
+      EXPECT_EQ(d->sha256, a["sha256"]) << m.dump();
+      EXPECT_EQ(d->size, a["size"].get<int64_t>());
+      fs::remove(path);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 0);
+}
+
+// Files left in the upload staging area ("*.part": an upload cut off).
+int PartialUploads(Cluster& c) {
+  int n = 0;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(c.dir().File("data/artifacts/staging"), ec);
+       it != fs::recursive_directory_iterator(); ++it) {
+    n += it->path().extension() == ".part" ? 1 : 0;
+  }
+  return n;
+}
+
+// Exactly one result per match of the batch, every one completed.
+void ExpectOneCompletedResultPerMatch(const json& results, size_t matches) {
+  ASSERT_EQ(results["matches"].size(), matches);
+  std::set<int64_t> indices;
+  for (const json& m : results["matches"]) {
+    indices.insert(m["index"].get<int64_t>());
+    EXPECT_EQ(m.value("outcome", ""), "completed") << m.dump();
+    EXPECT_EQ(m["state"], "done") << m.dump();
+  }
+  EXPECT_EQ(indices.size(), matches);
+}
+
+TEST(FaultTest, KickoffdKilledThreeTimesMidBatchLosesNothing) {
+  Cluster c(3);
+  const int64_t batch = c.Submit(10, 50);  // 40 short matches
+  c.StartWorker("w1", 2);
+  const unsigned seed = static_cast<unsigned>(std::random_device{}());
+  std::mt19937 rng(seed);
+  std::cout << "fault: kill points drawn with seed " << seed << std::endl;
+  std::uniform_int_distribution<int> before_ms(300, 2500), down_ms(50, 1000);
+  int kills = 0;
+  for (int i = 0; i < 3; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(before_ms(rng)));
+    const json shown = c.Show(batch);
+    std::cout << "fault: SIGKILL of kickoffd " << i + 1 << " with " << shown["matches"].dump() << std::endl;
+    c.KillDaemon();
+    ++kills;
+    std::this_thread::sleep_for(std::chrono::milliseconds(down_ms(rng)));
+    c.RestartDaemon();
+  }
+  ASSERT_TRUE(c.WaitFinished(batch, 180s)) << c.Show(batch).dump();
+  const json results = c.Results(batch);
+  ExpectOneCompletedResultPerMatch(results, 40);
+  ExpectArtifactsIntact(c, results);
+  EXPECT_EQ(kills, 3);
+  EXPECT_EQ(c.MatchProcessesUnder(c.dir().File("work")), 0);
+}
+
+TEST(FaultTest, WorkerKilledMidUploadLeavesNothingHalfStored) {
+  Cluster c(2);
+  TcpProxy proxy(client::Endpoint::Parse(c.url().substr(7))->port);
+  // The victim's upload of its first game log stops after 100 kB.
+  proxy.HoldAfter("/artifacts/game.rcg.gz", 100000);
+  const int64_t batch = c.Submit(1, 300, json::object(), 1);  // 2 matches
+  Subprocess& victim = c.StartWorker("victim", 1, "http://127.0.0.1:" + std::to_string(proxy.port()));
+  ASSERT_TRUE(WaitFor([&] { return proxy.held() >= 1; }, 60s)) << "the victim never uploaded a game log";
+  ASSERT_TRUE(WaitFor([&] { return PartialUploads(c) == 1; }, 5s)) << "no half-written upload to cut";
+  victim.Signal(SIGKILL);
+  ASSERT_TRUE(victim.Wait(5s).has_value());
+  // kickoffd sees the upload end halfway and keeps nothing of it.
+  EXPECT_TRUE(WaitFor([&] { return PartialUploads(c) == 0; }, 5s));
+  EXPECT_EQ(c.MatchProcessesUnder(c.dir().File("work/victim")), 0);
+  c.StartWorker("rescuer", 2);
+  ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
+  const json results = c.Results(batch);
+  ExpectOneCompletedResultPerMatch(results, 2);
+  int retried = 0;
+  for (const json& m : results["matches"]) {
+    retried += m["attempts"].get<int>() == 2 ? 1 : 0;
+  }
+  EXPECT_EQ(retried, 1);  // the match whose upload was cut, once more
+  ExpectArtifactsIntact(c, results);
+  EXPECT_EQ(PartialUploads(c), 0);
+}
+
+TEST(FaultTest, FullDiskFailsTheUploadWithAReasonAndKickoffdKeepsServing) {
+  // kickoffd may write files of at most 2 MB: its database fits, a full
+  // match's game log (about 3.6 MB compressed) does not.
+  Cluster c(3, {"/usr/bin/prlimit", "--fsize=2000000", "--"});
+  const int64_t batch = c.Submit(1, 300, json{{"limits", {{"attempts", 2}}}}, 1);  // 2 full matches
+  c.StartWorker("w1", 2);
+  ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
+  const json results = c.Results(batch);
+  ASSERT_EQ(results["matches"].size(), 2u);
+  for (const json& m : results["matches"]) {
+    EXPECT_EQ(m["state"], "failed") << m.dump();
+    EXPECT_EQ(m["attempts"], 2) << m.dump();  // the budget, then failed
+    EXPECT_THAT(m.value("error", ""), HasSubstr("cannot store the upload: File too large")) << m.dump();
+    EXPECT_TRUE(m["artifacts"].empty());
+  }
+  EXPECT_EQ(PartialUploads(c), 0);
+  // Still serving: health, a new batch, its status.
+  EXPECT_TRUE(c.daemon().Running());
+  EXPECT_TRUE(c.Get("/v1/health").value("ok", false));
+  const int64_t next = c.Submit(1, 50, json::object(), 1);
+  EXPECT_EQ(c.Show(next).value("state", ""), "running");
+}
+
+// A raw HTTP/1.1 exchange on a fresh connection: the status line's code.
+int RawExchange(int port, const std::string& bytes, bool close_early) {
+  int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  (void)!::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL);
+  if (close_early) {
+    ::close(fd);
+    return 0;
+  }
+  char buf[512] = {};
+  ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
+  ::close(fd);
+  return n > 12 ? std::atoi(buf + 9) : -1;
+}
+
+TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
+  Cluster c(2);
+  const int64_t batch = c.Submit(1, 50, json::object(), 1);
+  client::ApiClient api = c.Api();
+  auto lease = api.Call("POST", "/v1/lease", json{{"worker", "fake"}, {"kinds", {"match"}}, {"slots", 1}});
+  ASSERT_TRUE(lease.ok());
+  const json task = (*lease)["tasks"][0];
+  const std::string tid = std::to_string(task["id"].get<int64_t>());
+  const std::string attempt = task["attempt_id"];
+  const int port = client::Endpoint::Parse(c.url().substr(7))->port;
+  std::string token;
+  std::ifstream(c.dir().File("data/token")) >> token;
+  const std::string content(200000, 'k');
+  const std::string target = "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + client::UrlEncode(attempt) +
+                             "&size=" + std::to_string(content.size()) + "&sha256=" + Sha256Hex(content);
+  const std::string head = "PUT " + target + " HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + token +
+                           "\r\nContent-Length: " + std::to_string(content.size()) + "\r\n\r\n";
+  int injected = 0;
+  // Truncated: half the body, then the connection closes.
+  RawExchange(port, head + content.substr(0, content.size() / 2), true);
+  ++injected;
+  EXPECT_TRUE(WaitFor([&] { return PartialUploads(c) == 0; }, 5s));
+  // Corrupted: the right length, one byte changed.
+  std::string corrupt = content;
+  corrupt[1000] = 'X';
+  EXPECT_EQ(RawExchange(port, head + corrupt, false), 400);
+  ++injected;
+  // Neither left an artifact to complete with.
+  json done = {{"attempt_id", attempt},
+               {"success", true},
+               {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}},
+               {"artifacts", {"game.rcg.gz"}}};
+  EXPECT_FALSE(api.Call("POST", "/v1/tasks/" + tid + "/complete", done).ok());
+  // A completion after the lease expired (2 s, no heartbeat): refused.
+  std::this_thread::sleep_for(3500ms);
+  done["artifacts"] = json::array();
+  auto late = api.Call("POST", "/v1/tasks/" + tid + "/complete", done);
+  EXPECT_EQ(late.status().code(), StatusCode::kFailedPrecondition) << late.status().ToString();
+  ++injected;
+  json rows = c.Results(batch)["matches"];
+  for (const json& m : rows) {
+    EXPECT_FALSE(m.contains("outcome")) << m.dump();
+    EXPECT_TRUE(m["artifacts"].empty());
+  }
+  // The next attempt completes once; the same completion again is refused.
+  lease = api.Call("POST", "/v1/lease", json{{"worker", "fake"}, {"kinds", {"match"}}, {"slots", 2}});
+  ASSERT_TRUE(lease.ok());
+  ASSERT_FALSE((*lease)["tasks"].empty());
+  const json again = (*lease)["tasks"][0];
+  json ok = done;
+  ok["attempt_id"] = again["attempt_id"];
+  const std::string again_id = std::to_string(again["id"].get<int64_t>());
+  ASSERT_TRUE(api.Call("POST", "/v1/tasks/" + again_id + "/complete", ok).ok());
+  EXPECT_EQ(api.Call("POST", "/v1/tasks/" + again_id + "/complete", ok).status().code(),
+            StatusCode::kFailedPrecondition);
+  ++injected;
+  int with_outcome = 0;
+  const json results = c.Results(batch);
+  for (const json& m : results["matches"]) {
+    with_outcome += m.contains("outcome") ? 1 : 0;
+  }
+  EXPECT_EQ(with_outcome, 1) << results.dump();
+  EXPECT_EQ(PartialUploads(c), 0);
+  EXPECT_EQ(injected, 4);
+}
+
+int OpenDescriptors(pid_t pid) {
+  int n = 0;
+  std::error_code ec;
+  for (auto it = fs::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec); it != fs::directory_iterator();
+       ++it) {
+    ++n;
+  }
+  return n;
+}
+
+TEST(FaultTest, TwoHundredClientsForThirtySecondsAreAllAnswered) {
+  Cluster c(30);
+  // 5,000 tasks to lease: they run out within the 30 s, and leasing from an
+  // empty queue is part of the mix.
+  const int64_t batch = c.Submit(625, 50, json::object(), 4);
+  const std::string status = "/v1/batches/" + std::to_string(batch);
+  const pid_t daemon = c.daemon().pid();
+  const int baseline = OpenDescriptors(daemon);
+  std::atomic<int64_t> answered{0}, completed{0}, transport_errors{0}, unexpected{0};
+  std::mutex mu;
+  std::map<int, int64_t> by_code;
+  // 30 s; KICKOFF_LOAD_SECONDS shortens it for a quick local run.
+  const char* env_seconds = std::getenv("KICKOFF_LOAD_SECONDS");
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(env_seconds ? std::atoi(env_seconds) : 30);
+  std::vector<std::thread> clients;
+  for (int i = 0; i < 200; ++i) {
+    clients.emplace_back([&, i] {
+      client::ApiClient api = c.Api();
+      std::map<int, int64_t> mine;
+      auto count = [&](const Result<json>& r) {
+        ++answered;
+        if (r.ok()) {
+          ++mine[200];
+        } else if (r.status().code() == StatusCode::kUnavailable) {
+          ++transport_errors;
+        } else {
+          ++unexpected;
+          ++mine[static_cast<int>(r.status().code())];
+        }
+      };
+      for (int round = 0; std::chrono::steady_clock::now() < until; ++round) {
+        count(api.Call("GET", status));
+        auto lease = api.Call("POST", "/v1/lease",
+                              json{{"worker", "load-" + std::to_string(i)}, {"kinds", {"match"}}, {"slots", 1}});
+        count(lease);
+        if (lease.ok() && !(*lease)["tasks"].empty()) {
+          const json& t = (*lease)["tasks"][0];
+          json body = {{"attempt_id", t["attempt_id"]},
+                       {"success", true},
+                       {"result", {{"outcome", "completed"}, {"left_score", round % 3}, {"right_score", 1}}}};
+          auto done = api.Call("POST", "/v1/tasks/" + std::to_string(t["id"].get<int64_t>()) + "/complete", body);
+          count(done);
+          completed += done.ok() ? 1 : 0;
+        }
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      for (auto [code, n] : mine) {
+        by_code[code] += n;
+      }
+    });
+  }
+  for (auto& t : clients) {
+    t.join();
+  }
+  std::cout << "fault: load: " << answered << " requests answered, " << completed << " completions" << std::endl;
+  EXPECT_EQ(transport_errors, 0);
+  EXPECT_EQ(unexpected, 0) << json(by_code).dump();
+  EXPECT_GT(completed, 200);
+  // Every completion stored once.
+  int64_t stored = 0;
+  const json results = c.Results(batch);
+  ASSERT_TRUE(results.contains("matches")) << results.dump();
+  for (const json& m : results["matches"]) {
+    stored += m.contains("outcome") ? 1 : 0;
+  }
+  EXPECT_EQ(stored, completed.load());
+  // The connections are gone, and so are their descriptors.
+  EXPECT_TRUE(WaitFor([&] { return OpenDescriptors(daemon) <= baseline; }, 10s))
+      << OpenDescriptors(daemon) << " descriptors open, " << baseline << " before the load";
+  EXPECT_TRUE(c.daemon().Running());
+}
+
+}  // namespace
+}  // namespace kickoff::testing

@@ -1,0 +1,49 @@
+// TcpProxy: a loopback TCP forwarder between a client and a server, for
+// fault tests: it can hold a connection in the middle of a request (nothing
+// more is forwarded from the client, the connection stays open), so that a
+// test can kill the client while its upload is half sent.
+//
+// One thread, poll(); tests only.
+#ifndef KICKOFF_TESTS_SUPPORT_TCP_PROXY_H_
+#define KICKOFF_TESTS_SUPPORT_TCP_PROXY_H_
+
+#include <atomic>
+#include <cstddef>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace kickoff::testing {
+
+class TcpProxy {
+ public:
+  explicit TcpProxy(int target_port);  // listens on 127.0.0.1, a free port
+  ~TcpProxy();
+  TcpProxy(const TcpProxy&) = delete;
+  TcpProxy& operator=(const TcpProxy&) = delete;
+
+  int port() const { return port_; }
+  // From now on, a connection whose first line contains `needle` is held once
+  // `after_bytes` of it have been forwarded.
+  void HoldAfter(const std::string& needle, size_t after_bytes);
+  // Connections held so far.
+  int held() const { return held_; }
+
+ private:
+  void Loop();
+
+  int listen_fd_ = -1;
+  int port_ = 0;
+  int target_port_;
+  int wake_[2] = {-1, -1};
+  std::mutex mu_;
+  std::string needle_;
+  size_t after_bytes_ = 0;
+  std::atomic<int> held_{0};
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+}  // namespace kickoff::testing
+
+#endif  // KICKOFF_TESTS_SUPPORT_TCP_PROXY_H_
