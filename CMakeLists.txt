@@ -13,6 +13,7 @@ endif()
 
 option(KICKOFF_BUILD_TESTS "Build the unit and integration tests" ON)
 option(KICKOFF_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(KICKOFF_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see scripts/fuzz.sh)" OFF)
 set(KICKOFF_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 
 # Every program lands in build/bin, so that a worker finds minisim and
@@ -45,6 +46,10 @@ if(KICKOFF_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+if(KICKOFF_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(KICKOFF_BUILD_BENCH)

@@ -15,6 +15,7 @@ packages=(
   libeigen3-dev
   zlib1g-dev
   libssl-dev
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

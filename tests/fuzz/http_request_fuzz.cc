@@ -1,0 +1,104 @@
+// kickoffd's request handling: a real HttpServer and Coordinator (SQLite in
+// a temporary directory) on loopback, in this process, so that the
+// sanitizers watch them. Each input is sent as the bytes of one connection,
+// which is then half-closed; the server must answer or close within 5 s.
+// The token is "fuzz-token", so that inputs can get past authentication.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <thread>
+
+#include <boost/asio.hpp>
+
+#include "orchestrator/coordinator.h"
+#include "orchestrator/http_server.h"
+
+namespace {
+
+struct Daemon {
+  std::string dir;
+  std::unique_ptr<kickoff::orchestrator::Coordinator> coordinator;
+  boost::asio::io_context io;
+  std::unique_ptr<kickoff::orchestrator::HttpServer> server;
+  std::thread thread;
+};
+
+Daemon* g_daemon = nullptr;
+
+int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  auto* d = new Daemon;
+  char tmpl[] = "/tmp/kickoff-fuzz-http-XXXXXX";
+  if (::mkdtemp(tmpl) == nullptr) {
+    std::abort();
+  }
+  d->dir = tmpl;
+  kickoff::orchestrator::CoordinatorOptions options;
+  options.max_upload_bytes = 1 << 20;
+  auto c = kickoff::orchestrator::Coordinator::Open(d->dir, options);
+  if (!c.ok()) {
+    std::abort();
+  }
+  d->coordinator = std::move(c).value();
+  kickoff::orchestrator::HttpLimits limits;
+  limits.idle_timeout = std::chrono::seconds(5);
+  d->server = std::make_unique<kickoff::orchestrator::HttpServer>(d->io, *d->coordinator, "fuzz-token", NowMs, limits);
+  if (!d->server->Listen("127.0.0.1", 0).ok()) {
+    std::abort();
+  }
+  d->server->Start();
+  d->thread = std::thread([d] { d->io.run(); });
+  d->thread.detach();  // runs until the process ends
+  g_daemon = d;
+  std::atexit([] { std::filesystem::remove_all(g_daemon->dir); });
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = htons(g_daemon->server->port());
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    std::abort();  // the daemon stopped accepting
+  }
+  timeval five{5, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &five, sizeof five);
+  ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &five, sizeof five);
+  size_t sent = 0;
+  while (sent < size) {
+    ssize_t n = ::send(fd, data + sent, size - sent, MSG_NOSIGNAL);
+    if (n <= 0) {
+      break;  // the server may close early (401, 413): what it answered is read below
+    }
+    sent += static_cast<size_t>(n);
+  }
+  ::shutdown(fd, SHUT_WR);
+  char buf[65536];
+  while (true) {
+    ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n == 0 || (n < 0 && errno == ECONNRESET)) {
+      break;
+    }
+    if (n < 0) {
+      std::abort();  // no answer and no close within 5 s: a hung request
+    }
+  }
+  ::close(fd);
+  return 0;
+}
