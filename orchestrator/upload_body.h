@@ -7,16 +7,15 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <boost/asio/buffer.hpp>
+#include <boost/beast/core/error.hpp>
+#include <boost/beast/http/message.hpp>
+#include <boost/optional.hpp>
 #include <cerrno>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <system_error>
-
-#include <boost/asio/buffer.hpp>
-#include <boost/beast/core/error.hpp>
-#include <boost/beast/http/message.hpp>
-#include <boost/optional.hpp>
 
 #include "core/sha256.h"
 
@@ -26,7 +25,9 @@ struct HashingFileBody {
   class value_type {
    public:
     value_type() = default;
-    value_type(value_type&& o) noexcept : fd_(o.fd_), hash_(std::move(o.hash_)), bytes_(o.bytes_) { o.fd_ = -1; }
+    value_type(value_type&& o) noexcept : fd_(o.fd_), hash_(std::move(o.hash_)), bytes_(o.bytes_) {
+      o.fd_ = -1;
+    }
     value_type& operator=(value_type&& o) noexcept {
       if (this != &o) {
         Close();
@@ -92,13 +93,14 @@ struct HashingFileBody {
     reader(boost::beast::http::header<isRequest, Fields>&, value_type& body) : body_(body) {}
 
     void init(const boost::optional<std::uint64_t>&, boost::beast::error_code& ec) {
-      ec = body_.is_open() ? boost::beast::error_code{} : boost::beast::error_code(EBADF, boost::beast::generic_category());
+      ec = body_.is_open() ? boost::beast::error_code{}
+                           : boost::beast::error_code(EBADF, boost::beast::generic_category());
     }
     template <class ConstBufferSequence>
     std::size_t put(const ConstBufferSequence& buffers, boost::beast::error_code& ec) {
       std::size_t n = 0;
-      for (auto it = boost::asio::buffer_sequence_begin(buffers); it != boost::asio::buffer_sequence_end(buffers);
-           ++it) {
+      for (auto it = boost::asio::buffer_sequence_begin(buffers);
+           it != boost::asio::buffer_sequence_end(buffers); ++it) {
         boost::asio::const_buffer b = *it;
         if (std::error_code e = body_.Write(static_cast<const char*>(b.data()), b.size())) {
           ec.assign(e.value(), boost::beast::generic_category());

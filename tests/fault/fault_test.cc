@@ -4,6 +4,8 @@
 // and late completions, and a crowd of clients at once. Each test counts what
 // it injected; nothing may be lost, duplicated or left running.
 #include <arpa/inet.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -18,9 +20,6 @@
 #include <set>
 #include <thread>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include "client/api_client.h"
 #include "core/sha256.h"
 #include "tests/support/cluster.h"
@@ -29,8 +28,8 @@
 namespace kickoff::testing {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
@@ -39,10 +38,10 @@ void ExpectArtifactsIntact(Cluster& c, const json& results) {
   int checked = 0;
   for (const json& m : results["matches"]) {
     for (const json& a : m["artifacts"]) {
-      const std::string path = c.dir().File("back-" + std::to_string(m["task"].get<int64_t>()) + "-" +
-                                            a["name"].get<std::string>());
-      Status s = c.Download("/v1/tasks/" + std::to_string(m["task"].get<int64_t>()) + "/artifacts/" +
-                                a["name"].get<std::string>(),
+      const std::string path = c.dir().File("back-" + std::to_string(m["task"].get<int64_t>()) +
+                                            "-" + a["name"].get<std::string>());
+      Status s = c.Download("/v1/tasks/" + std::to_string(m["task"].get<int64_t>()) +
+                                "/artifacts/" + a["name"].get<std::string>(),
                             path);
       ASSERT_TRUE(s.ok()) << s.ToString();
       auto d = Sha256File(path);
@@ -91,7 +90,8 @@ TEST(FaultTest, KickoffdKilledThreeTimesMidBatchLosesNothing) {
   for (int i = 0; i < 3; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(before_ms(rng)));
     const json shown = c.Show(batch);
-    std::cout << "fault: SIGKILL of kickoffd " << i + 1 << " with " << shown["matches"].dump() << std::endl;
+    std::cout << "fault: SIGKILL of kickoffd " << i + 1 << " with " << shown["matches"].dump()
+              << std::endl;
     c.KillDaemon();
     ++kills;
     std::this_thread::sleep_for(std::chrono::milliseconds(down_ms(rng)));
@@ -111,9 +111,12 @@ TEST(FaultTest, WorkerKilledMidUploadLeavesNothingHalfStored) {
   // The victim's upload of its first game log stops after 100 kB.
   proxy.HoldAfter("/artifacts/game.rcg.gz", 100000);
   const int64_t batch = c.Submit(1, 300, json::object(), 1);  // 2 matches
-  Subprocess& victim = c.StartWorker("victim", 1, "http://127.0.0.1:" + std::to_string(proxy.port()));
-  ASSERT_TRUE(WaitFor([&] { return proxy.held() >= 1; }, 60s)) << "the victim never uploaded a game log";
-  ASSERT_TRUE(WaitFor([&] { return PartialUploads(c) == 1; }, 5s)) << "no half-written upload to cut";
+  Subprocess& victim =
+      c.StartWorker("victim", 1, "http://127.0.0.1:" + std::to_string(proxy.port()));
+  ASSERT_TRUE(WaitFor([&] { return proxy.held() >= 1; }, 60s))
+      << "the victim never uploaded a game log";
+  ASSERT_TRUE(WaitFor([&] { return PartialUploads(c) == 1; }, 5s))
+      << "no half-written upload to cut";
   victim.Signal(SIGKILL);
   ASSERT_TRUE(victim.Wait(5s).has_value());
   // kickoffd sees the upload end halfway and keeps nothing of it.
@@ -144,7 +147,8 @@ TEST(FaultTest, FullDiskFailsTheUploadWithAReasonAndKickoffdKeepsServing) {
   for (const json& m : results["matches"]) {
     EXPECT_EQ(m["state"], "failed") << m.dump();
     EXPECT_EQ(m["attempts"], 2) << m.dump();  // the budget, then failed
-    EXPECT_THAT(m.value("error", ""), HasSubstr("cannot store the upload: File too large")) << m.dump();
+    EXPECT_THAT(m.value("error", ""), HasSubstr("cannot store the upload: File too large"))
+        << m.dump();
     EXPECT_TRUE(m["artifacts"].empty());
   }
   EXPECT_EQ(PartialUploads(c), 0);
@@ -181,7 +185,8 @@ TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
   Cluster c(2);
   const int64_t batch = c.Submit(1, 50, json::object(), 1);
   client::ApiClient api = c.Api();
-  auto lease = api.Call("POST", "/v1/lease", json{{"worker", "fake"}, {"kinds", {"match"}}, {"slots", 1}});
+  auto lease =
+      api.Call("POST", "/v1/lease", json{{"worker", "fake"}, {"kinds", {"match"}}, {"slots", 1}});
   ASSERT_TRUE(lease.ok());
   const json task = (*lease)["tasks"][0];
   const std::string tid = std::to_string(task["id"].get<int64_t>());
@@ -190,10 +195,12 @@ TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
   std::string token;
   std::ifstream(c.dir().File("data/token")) >> token;
   const std::string content(200000, 'k');
-  const std::string target = "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + client::UrlEncode(attempt) +
-                             "&size=" + std::to_string(content.size()) + "&sha256=" + Sha256Hex(content);
-  const std::string head = "PUT " + target + " HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + token +
-                           "\r\nContent-Length: " + std::to_string(content.size()) + "\r\n\r\n";
+  const std::string target =
+      "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + client::UrlEncode(attempt) +
+      "&size=" + std::to_string(content.size()) + "&sha256=" + Sha256Hex(content);
+  const std::string head = "PUT " + target + " HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
+                           token + "\r\nContent-Length: " + std::to_string(content.size()) +
+                           "\r\n\r\n";
   int injected = 0;
   // Truncated: half the body, then the connection closes.
   RawExchange(port, head + content.substr(0, content.size() / 2), true);
@@ -222,7 +229,8 @@ TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
     EXPECT_TRUE(m["artifacts"].empty());
   }
   // The next attempt completes once; the same completion again is refused.
-  lease = api.Call("POST", "/v1/lease", json{{"worker", "fake"}, {"kinds", {"match"}}, {"slots", 2}});
+  lease =
+      api.Call("POST", "/v1/lease", json{{"worker", "fake"}, {"kinds", {"match"}}, {"slots", 2}});
   ASSERT_TRUE(lease.ok());
   ASSERT_FALSE((*lease)["tasks"].empty());
   const json again = (*lease)["tasks"][0];
@@ -246,8 +254,8 @@ TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
 int OpenDescriptors(pid_t pid) {
   int n = 0;
   std::error_code ec;
-  for (auto it = fs::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec); it != fs::directory_iterator();
-       ++it) {
+  for (auto it = fs::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec);
+       it != fs::directory_iterator(); ++it) {
     ++n;
   }
   return n;
@@ -266,7 +274,8 @@ TEST(FaultTest, TwoHundredClientsForThirtySecondsAreAllAnswered) {
   std::map<int, int64_t> by_code;
   // 30 s; KICKOFF_LOAD_SECONDS shortens it for a quick local run.
   const char* env_seconds = std::getenv("KICKOFF_LOAD_SECONDS");
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(env_seconds ? std::atoi(env_seconds) : 30);
+  const auto until = std::chrono::steady_clock::now() +
+                     std::chrono::seconds(env_seconds ? std::atoi(env_seconds) : 30);
   std::vector<std::thread> clients;
   for (int i = 0; i < 200; ++i) {
     clients.emplace_back([&, i] {
@@ -285,15 +294,18 @@ TEST(FaultTest, TwoHundredClientsForThirtySecondsAreAllAnswered) {
       };
       for (int round = 0; std::chrono::steady_clock::now() < until; ++round) {
         count(api.Call("GET", status));
-        auto lease = api.Call("POST", "/v1/lease",
-                              json{{"worker", "load-" + std::to_string(i)}, {"kinds", {"match"}}, {"slots", 1}});
+        auto lease = api.Call(
+            "POST", "/v1/lease",
+            json{{"worker", "load-" + std::to_string(i)}, {"kinds", {"match"}}, {"slots", 1}});
         count(lease);
         if (lease.ok() && !(*lease)["tasks"].empty()) {
           const json& t = (*lease)["tasks"][0];
           json body = {{"attempt_id", t["attempt_id"]},
                        {"success", true},
-                       {"result", {{"outcome", "completed"}, {"left_score", round % 3}, {"right_score", 1}}}};
-          auto done = api.Call("POST", "/v1/tasks/" + std::to_string(t["id"].get<int64_t>()) + "/complete", body);
+                       {"result",
+                        {{"outcome", "completed"}, {"left_score", round % 3}, {"right_score", 1}}}};
+          auto done = api.Call(
+              "POST", "/v1/tasks/" + std::to_string(t["id"].get<int64_t>()) + "/complete", body);
           count(done);
           completed += done.ok() ? 1 : 0;
         }
@@ -307,7 +319,8 @@ TEST(FaultTest, TwoHundredClientsForThirtySecondsAreAllAnswered) {
   for (auto& t : clients) {
     t.join();
   }
-  std::cout << "fault: load: " << answered << " requests answered, " << completed << " completions" << std::endl;
+  std::cout << "fault: load: " << answered << " requests answered, " << completed << " completions"
+            << std::endl;
   EXPECT_EQ(transport_errors, 0);
   EXPECT_EQ(unexpected, 0) << json(by_code).dump();
   EXPECT_GT(completed, 200);

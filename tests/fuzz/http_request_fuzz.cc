@@ -9,14 +9,13 @@
 #include <sys/time.h>
 #include <unistd.h>
 
+#include <boost/asio.hpp>
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <thread>
-
-#include <boost/asio.hpp>
 
 #include "orchestrator/coordinator.h"
 #include "orchestrator/http_server.h"
@@ -34,7 +33,8 @@ struct Daemon {
 Daemon* g_daemon = nullptr;
 
 int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
@@ -56,7 +56,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   d->coordinator = std::move(c).value();
   kickoff::orchestrator::HttpLimits limits;
   limits.idle_timeout = std::chrono::seconds(5);
-  d->server = std::make_unique<kickoff::orchestrator::HttpServer>(d->io, *d->coordinator, "fuzz-token", NowMs, limits);
+  d->server = std::make_unique<kickoff::orchestrator::HttpServer>(d->io, *d->coordinator,
+                                                                  "fuzz-token", NowMs, limits);
   if (!d->server->Listen("127.0.0.1", 0).ok()) {
     std::abort();
   }

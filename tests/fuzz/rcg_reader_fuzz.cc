@@ -26,8 +26,12 @@ class Both : public kickoff::analysis::RcgHandler {
   void OnShow(const kickoff::analysis::RcgShow& s) override { a_.OnShow(s), b_.OnShow(s); }
   void OnPlayMode(int t, std::string_view m) override { a_.OnPlayMode(t, m), b_.OnPlayMode(t, m); }
   void OnTeam(const kickoff::analysis::RcgTeam& t) override { a_.OnTeam(t), b_.OnTeam(t); }
-  void OnMsg(int t, int board, std::string_view text) override { a_.OnMsg(t, board, text), b_.OnMsg(t, board, text); }
-  void OnDamage(int64_t line, std::string_view what) override { a_.OnDamage(line, what), b_.OnDamage(line, what); }
+  void OnMsg(int t, int board, std::string_view text) override {
+    a_.OnMsg(t, board, text), b_.OnMsg(t, board, text);
+  }
+  void OnDamage(int64_t line, std::string_view what) override {
+    a_.OnDamage(line, what), b_.OnDamage(line, what);
+  }
 
  private:
   kickoff::analysis::RcgHandler& a_;

@@ -2,15 +2,14 @@
 // is not already shown elsewhere (token file 0600, 401 without the token and
 // 413 on a large body are in kickoffd_test; the refusal to listen beyond
 // loopback without a token file too).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
 #include <thread>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "client/api_client.h"
 #include "core/sha256.h"
@@ -24,8 +23,8 @@
 namespace kickoff::testing {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
@@ -34,7 +33,7 @@ TEST(SecurityTest, TokensAreComparedWholeAndExactly) {
   const std::string token(64, 'a');
   EXPECT_TRUE(ConstantTimeEquals(token, token));
   EXPECT_FALSE(ConstantTimeEquals(token, token.substr(0, 63)));  // a prefix
-  EXPECT_FALSE(ConstantTimeEquals(token, token + "a"));           // an extension
+  EXPECT_FALSE(ConstantTimeEquals(token, token + "a"));          // an extension
   EXPECT_FALSE(ConstantTimeEquals(token, std::string(63, 'a') + "b"));
   EXPECT_FALSE(ConstantTimeEquals(token, "b" + std::string(63, 'a')));
   EXPECT_FALSE(ConstantTimeEquals(token, ""));
@@ -43,9 +42,11 @@ TEST(SecurityTest, TokensAreComparedWholeAndExactly) {
 
 TEST(SecurityTest, KickoffdListensOnLoopbackByDefault) {
   TempDir dir;
-  Subprocess d({BinaryPath("kickoffd"), "--data", dir.File("data")}, "", dir.File("out"), dir.File("err"));
+  Subprocess d({BinaryPath("kickoffd"), "--data", dir.File("data")}, "", dir.File("out"),
+               dir.File("err"));
   // Either it listens on 127.0.0.1:7700, or (7700 taken) it says that it could not.
-  ASSERT_TRUE(WaitFor([&] { return fs::exists(dir.File("data/kickoffd.addr")) || !d.Running(); }, 10s));
+  ASSERT_TRUE(
+      WaitFor([&] { return fs::exists(dir.File("data/kickoffd.addr")) || !d.Running(); }, 10s));
   if (fs::exists(dir.File("data/kickoffd.addr"))) {
     EXPECT_EQ(ReadFile(dir.File("data/kickoffd.addr")), "127.0.0.1:7700\n");
     d.Signal(SIGTERM);
@@ -61,24 +62,28 @@ TEST(SecurityTest, ArtifactNamesCannotLeaveTheirDirectory) {
   Cluster c(10);
   c.Submit(1, 50, json::object(), 1);
   client::ApiClient api = c.Api();
-  auto lease = api.Call("POST", "/v1/lease", json{{"worker", "w"}, {"kinds", {"match"}}, {"slots", 1}});
+  auto lease =
+      api.Call("POST", "/v1/lease", json{{"worker", "w"}, {"kinds", {"match"}}, {"slots", 1}});
   ASSERT_TRUE(lease.ok());
   const json task = (*lease)["tasks"][0];
   const std::string tid = std::to_string(task["id"].get<int64_t>());
   const std::string content = "evil";
   const std::string file = c.dir().Write("evil", content);
-  const std::string query = "?attempt_id=" + client::UrlEncode(task["attempt_id"]) + "&size=4&sha256=" +
-                            Sha256Hex(content);
+  const std::string query = "?attempt_id=" + client::UrlEncode(task["attempt_id"]) +
+                            "&size=4&sha256=" + Sha256Hex(content);
   // As sent on the wire: dot segments, encoded slashes and dots, NUL, hidden names.
-  for (const std::string& name : std::vector<std::string>{"..", "%2E%2E", "..%2F..%2Fescaped", "a%2Fb", "a%00b", "%00", ".hidden",
-                                 "%2Fetc%2Fpasswd", "a..b"}) {
+  for (const std::string& name :
+       std::vector<std::string>{"..", "%2E%2E", "..%2F..%2Fescaped", "a%2Fb", "a%00b", "%00",
+                                ".hidden", "%2Fetc%2Fpasswd", "a..b"}) {
     auto r = api.Upload("/v1/tasks/" + tid + "/artifacts/" + name + query, file);
     EXPECT_FALSE(r.ok()) << name;
     if (!r.ok()) {
-      EXPECT_NE(r.status().code(), StatusCode::kUnavailable) << name << ": " << r.status().ToString();
+      EXPECT_NE(r.status().code(), StatusCode::kUnavailable)
+          << name << ": " << r.status().ToString();
     }
     // Downloads by such names are refused too.
-    EXPECT_FALSE(c.Download("/v1/tasks/" + tid + "/artifacts/" + name, c.dir().File("back")).ok()) << name;
+    EXPECT_FALSE(c.Download("/v1/tasks/" + tid + "/artifacts/" + name, c.dir().File("back")).ok())
+        << name;
   }
   // Nothing was written anywhere but under the staging directory.
   for (const auto& e : fs::recursive_directory_iterator(c.dir().path())) {
@@ -91,7 +96,8 @@ TEST(SecurityTest, ArtifactNamesCannotLeaveTheirDirectory) {
 
 TEST(SecurityTest, TeamNamesCannotLeaveTheirDirectory) {
   // Registry names end up in shard and model file names; rcssserver names in log names.
-  for (const std::string& bad : std::vector<std::string>{"../x", "a/b", "..", ".hidden", std::string("a\0b", 3)}) {
+  for (const std::string& bad :
+       std::vector<std::string>{"../x", "a/b", "..", ".hidden", std::string("a\0b", 3)}) {
     json reg = {{"teams", {{{"name", bad}, {"team_name", "X"}, {"argv", {"/bin/true"}}}}}};
     auto r = TeamRegistry::Parse(reg, "reg.json", "/");
     EXPECT_FALSE(r.ok()) << bad;
@@ -107,9 +113,13 @@ TEST(SecurityTest, ArgvIsNeverPassedThroughAShell) {
   TempDir dir;
   worker::PosixLauncher launcher("");
   worker::ProcessSpec spec;
-  const std::vector<std::string> args = {"$(touch " + dir.File("a") + ")", "; touch " + dir.File("b"),
-                                         "`touch " + dir.File("c") + "`", "| touch " + dir.File("d"), "x y",
-                                         "'q'", "*"};
+  const std::vector<std::string> args = {"$(touch " + dir.File("a") + ")",
+                                         "; touch " + dir.File("b"),
+                                         "`touch " + dir.File("c") + "`",
+                                         "| touch " + dir.File("d"),
+                                         "x y",
+                                         "'q'",
+                                         "*"};
   spec.argv = {"/bin/echo"};
   spec.argv.insert(spec.argv.end(), args.begin(), args.end());
   spec.cwd = dir.path();

@@ -41,10 +41,10 @@ bool WriteAll(int fd, const char* p, size_t n) {
 
 struct Pair {
   int client = -1, server = -1;
-  std::string head;       // the first bytes from the client, up to its first line
-  size_t forwarded = 0;   // client -> server bytes
-  bool decided = false;   // whether the first line has been seen
-  bool to_hold = false;   // held once `limit` bytes have gone
+  std::string head;      // the first bytes from the client, up to its first line
+  size_t forwarded = 0;  // client -> server bytes
+  bool decided = false;  // whether the first line has been seen
+  bool to_hold = false;  // held once `limit` bytes have gone
   size_t limit = 0;
   bool held = false;
   bool closed = false;
