@@ -161,13 +161,8 @@ TEST(FaultTest, FullDiskFailsTheUploadWithAReasonAndKickoffdKeepsServing) {
 
 // A raw HTTP/1.1 exchange on a fresh connection: the status line's code.
 int RawExchange(int port, const std::string& bytes, bool close_early) {
-  int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = htons(static_cast<uint16_t>(port));
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
+  const int fd = ConnectLoopback(port);
+  if (fd < 0) {
     return -1;
   }
   (void)!::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL);

@@ -12,7 +12,6 @@
 #include <vector>
 
 namespace kickoff::testing {
-namespace {
 
 int ConnectLoopback(int port) {
   int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -26,6 +25,8 @@ int ConnectLoopback(int port) {
   }
   return fd;
 }
+
+namespace {
 
 bool WriteAll(int fd, const char* p, size_t n) {
   while (n > 0) {

@@ -15,6 +15,9 @@
 
 namespace kickoff::testing {
 
+// A TCP connection to 127.0.0.1:port; -1 when refused.
+int ConnectLoopback(int port);
+
 class TcpProxy {
  public:
   explicit TcpProxy(int target_port);  // listens on 127.0.0.1, a free port
