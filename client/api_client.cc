@@ -1,16 +1,15 @@
 #include "client/api_client.h"
 
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
-#include <filesystem>
-#include <vector>
-
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/write.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <vector>
 
 #include "core/strict_json.h"
 
@@ -37,14 +36,22 @@ Status StatusFromReply(const HttpReply& r) {
 StatusCode StatusForHttp(int status) {
   if (status >= 200 && status < 300) return StatusCode::kOk;
   switch (status) {
-    case 400: return StatusCode::kInvalidArgument;
-    case 401: return StatusCode::kPermissionDenied;
-    case 404: return StatusCode::kNotFound;
-    case 409: return StatusCode::kFailedPrecondition;
-    case 410: return StatusCode::kCancelled;
-    case 413: return StatusCode::kResourceExhausted;
-    case 503: return StatusCode::kUnavailable;
-    default: return status >= 500 ? StatusCode::kInternal : StatusCode::kInvalidArgument;
+    case 400:
+      return StatusCode::kInvalidArgument;
+    case 401:
+      return StatusCode::kPermissionDenied;
+    case 404:
+      return StatusCode::kNotFound;
+    case 409:
+      return StatusCode::kFailedPrecondition;
+    case 410:
+      return StatusCode::kCancelled;
+    case 413:
+      return StatusCode::kResourceExhausted;
+    case 503:
+      return StatusCode::kUnavailable;
+    default:
+      return status >= 500 ? StatusCode::kInternal : StatusCode::kInvalidArgument;
   }
 }
 
@@ -159,8 +166,8 @@ ApiClient::ApiClient(Endpoint endpoint, std::chrono::seconds timeout)
 
 ApiClient::~ApiClient() = default;
 
-Result<HttpReply> ApiClient::Raw(const std::string& method, const std::string& target, const std::string& body,
-                                 bool with_token) {
+Result<HttpReply> ApiClient::Raw(const std::string& method, const std::string& target,
+                                 const std::string& body, bool with_token) {
   http::request<http::string_body> req{http::string_to_verb(method), target, 11};
   req.set(http::field::host, endpoint_.host);
   req.set(http::field::user_agent, "kickoff");
@@ -183,7 +190,8 @@ Result<HttpReply> ApiClient::Raw(const std::string& method, const std::string& t
     }
     impl_->stream.reset();  // a dropped keep-alive connection: once more on a new one
     if (attempt == 1) {
-      return Status::Unavailable(method + " " + endpoint_.ToString() + target + ": " + ec.message());
+      return Status::Unavailable(method + " " + endpoint_.ToString() + target + ": " +
+                                 ec.message());
     }
   }
   return Status::Unavailable("unreachable");

@@ -11,10 +11,9 @@
 
 #include <chrono>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "core/status.h"
 
@@ -43,8 +42,8 @@ class ApiClient {
   ApiClient& operator=(const ApiClient&) = delete;
 
   // method "GET"/"POST"/..., target "/v1/...". The raw reply, any status.
-  Result<HttpReply> Raw(const std::string& method, const std::string& target, const std::string& body = "",
-                        bool with_token = true);
+  Result<HttpReply> Raw(const std::string& method, const std::string& target,
+                        const std::string& body = "", bool with_token = true);
   // A JSON call: the parsed body of a 2xx reply, else the Status for it.
   Result<nlohmann::json> Call(const std::string& method, const std::string& target,
                               const std::optional<nlohmann::json>& body = std::nullopt);

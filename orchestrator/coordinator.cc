@@ -1,8 +1,8 @@
 #include "orchestrator/coordinator.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -70,26 +70,30 @@ std::optional<int64_t> OptIntField(const json& j, const char* key) {
 
 }  // namespace
 
-Coordinator::Coordinator(std::unique_ptr<db::Store> store, std::string data_dir, CoordinatorOptions options)
+Coordinator::Coordinator(std::unique_ptr<db::Store> store, std::string data_dir,
+                         CoordinatorOptions options)
     : store_(std::move(store)), data_dir_(std::move(data_dir)), options_(options) {}
 
-Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_dir, CoordinatorOptions options) {
+Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_dir,
+                                                       CoordinatorOptions options) {
   std::error_code ec;
   fs::create_directories(data_dir + "/artifacts/staging", ec);
   if (ec) {
     return Status::IoError(data_dir + "/artifacts: " + ec.message());
   }
-  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<db::Store> store, db::Store::Open(data_dir + "/kickoff.db"));
+  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<db::Store> store,
+                           db::Store::Open(data_dir + "/kickoff.db"));
   std::unique_ptr<Coordinator> c(new Coordinator(std::move(store), data_dir, options));
   // A completion is committed before its follow-ups are queued: a daemon that
   // died in between queues them now (TriggerFollowUps adds only what is missing).
   const int64_t now_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
                              std::chrono::system_clock::now().time_since_epoch())
                              .count();
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::BatchRow> batches, c->store_->ListBatches(std::nullopt, 0));
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::BatchRow> batches,
+                           c->store_->ListBatches(std::nullopt, 0));
   for (const db::BatchRow& b : batches) {
-    KICKOFF_RETURN_IF_ERROR(c->TriggerFollowUps(b.id, now_ms).WithPrefix("follow-ups of batch " +
-                                                                          std::to_string(b.id)));
+    KICKOFF_RETURN_IF_ERROR(c->TriggerFollowUps(b.id, now_ms)
+                                .WithPrefix("follow-ups of batch " + std::to_string(b.id)));
   }
   return c;
 }
@@ -98,7 +102,8 @@ namespace {
 
 // The self-contained payload of a match task: the match, both teams' registry
 // entries, the server profile, the batch's options and limits.
-json MatchPayload(const MatchSpec& m, const BatchSpec& spec, const json& teams, const json& server) {
+json MatchPayload(const MatchSpec& m, const BatchSpec& spec, const json& teams,
+                  const json& server) {
   json batch_options = json::object();
   for (const auto& [k, v] : spec.server_options) {
     batch_options[k] = v;
@@ -171,7 +176,8 @@ Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
       continue;  // queued once training has ended (TriggerFollowUps)
     }
     json payload = MatchPayload(m, *spec, teams_j, server_j);
-    nb.tasks.push_back({TaskKind::kMatch, m.index, spec->priority, payload.dump(), spec->limits.attempts});
+    nb.tasks.push_back(
+        {TaskKind::kMatch, m.index, spec->priority, payload.dump(), spec->limits.attempts});
   }
   KICKOFF_ASSIGN_OR_RETURN(int64_t id, store_->CreateBatch(nb, now_ms));
   return json{{"id", id}, {"name", spec->name}, {"matches", spec->MatchCount()}};
@@ -242,8 +248,10 @@ Result<json> Coordinator::Retry(int64_t batch_id, int64_t now_ms) {
 Result<json> Coordinator::Results(int64_t batch_id) {
   KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
   (void)b;
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> tasks, store_->ListTasks(batch_id, TaskKind::kMatch));
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::MatchResultRow> results, store_->ListMatchResults(batch_id));
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> tasks,
+                           store_->ListTasks(batch_id, TaskKind::kMatch));
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::MatchResultRow> results,
+                           store_->ListMatchResults(batch_id));
   std::map<int64_t, const db::MatchResultRow*> by_task;
   for (const auto& r : results) {
     by_task[r.task_id] = &r;
@@ -352,14 +360,15 @@ std::string Coordinator::StagingDir(int64_t task_id, const std::string& attempt_
 Result<std::string> Coordinator::BeginUpload(int64_t task_id, const std::string& attempt_id,
                                              const std::string& name, int64_t declared_size) {
   if (!IsSafeFileName(name)) {
-    return Status::InvalidArgument("artifact name \"" + name + "\" is not allowed (1-128 of [A-Za-z0-9_.-])");
+    return Status::InvalidArgument("artifact name \"" + name +
+                                   "\" is not allowed (1-128 of [A-Za-z0-9_.-])");
   }
   if (!IsSafeFileName(attempt_id)) {
     return Status::InvalidArgument("bad attempt id");
   }
   if (declared_size < 0 || declared_size > options_.max_upload_bytes) {
-    return Status::ResourceExhausted("an artifact may have at most " + std::to_string(options_.max_upload_bytes) +
-                                     " bytes");
+    return Status::ResourceExhausted("an artifact may have at most " +
+                                     std::to_string(options_.max_upload_bytes) + " bytes");
   }
   KICKOFF_ASSIGN_OR_RETURN(db::TaskRow t, store_->GetTask(task_id));
   if (t.state != TaskState::kLeased || t.attempt_id != attempt_id) {
@@ -374,14 +383,15 @@ Result<std::string> Coordinator::BeginUpload(int64_t task_id, const std::string&
   return StagingDir(task_id, attempt_id) + "/" + name + ".part";
 }
 
-Status Coordinator::FinishUpload(const std::string& path, const FileDigest& received, int64_t declared_size,
-                                 const std::string& declared_sha256) {
+Status Coordinator::FinishUpload(const std::string& path, const FileDigest& received,
+                                 int64_t declared_size, const std::string& declared_sha256) {
   std::error_code ec;
   if (received.size != declared_size || received.sha256 != declared_sha256) {
     fs::remove(path, ec);
     return Status::InvalidArgument("upload does not match: got " + std::to_string(received.size) +
                                    " bytes with sha256 " + received.sha256 + ", declared " +
-                                   std::to_string(declared_size) + " bytes with " + declared_sha256);
+                                   std::to_string(declared_size) + " bytes with " +
+                                   declared_sha256);
   }
   std::string final_path = path.substr(0, path.size() - 5);  // drop ".part"
   fs::rename(path, final_path, ec);
@@ -440,7 +450,8 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
     }
     auto outcome = ParseMatchOutcome(result->value("outcome", ""));
     if (!outcome) {
-      return Status::InvalidArgument("/result/outcome: unknown outcome \"" + result->value("outcome", "") + "\"");
+      return Status::InvalidArgument("/result/outcome: unknown outcome \"" +
+                                     result->value("outcome", "") + "\"");
     }
     json payload = json::parse(task.payload);
     db::MatchResultRow m;
@@ -451,8 +462,9 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
     m.left_penalty = OptIntField(*result, "left_penalty");
     m.right_penalty = OptIntField(*result, "right_penalty");
     m.outcome = *outcome;
-    for (auto [key, field] : {std::pair{"validity", &m.validity}, std::pair{"timings", &m.timings},
-                              std::pair{"provenance", &m.provenance}, std::pair{"exit_status", &m.exit_status}}) {
+    for (auto [key, field] :
+         {std::pair{"validity", &m.validity}, std::pair{"timings", &m.timings},
+          std::pair{"provenance", &m.provenance}, std::pair{"exit_status", &m.exit_status}}) {
       if (result->contains(key)) {
         *field = (*result)[key].dump();
       }
@@ -474,7 +486,8 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
     for (const std::string& name : artifacts) {
       std::string staged = stage + "/" + name;
       FileDigest d;
-      if (auto it = staged_digests_.find(staged); it != staged_digests_.end() && fs::exists(staged)) {
+      if (auto it = staged_digests_.find(staged);
+          it != staged_digests_.end() && fs::exists(staged)) {
         d = it->second;
         staged_digests_.erase(it);
       } else {
@@ -513,8 +526,8 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   return json{{"task", task_id}, {"state", std::string(Name(next))}};
 }
 
-Result<std::vector<db::ShardRow>> Coordinator::ShardsOfResult(const db::TaskRow& task, const json* result,
-                                                               const std::vector<std::string>& artifacts) {
+Result<std::vector<db::ShardRow>> Coordinator::ShardsOfResult(
+    const db::TaskRow& task, const json* result, const std::vector<std::string>& artifacts) {
   // {"shards": [{"team": "Helios2017", "level": "low", "artifact": "NAME", "samples": 12}, ...]}:
   // one per team and level of the task, each an artifact of this completion.
   const json payload = json::parse(task.payload, nullptr, false);
@@ -524,7 +537,8 @@ Result<std::vector<db::ShardRow>> Coordinator::ShardsOfResult(const db::TaskRow&
       teams.insert(t.get<std::string>());
     }
   }
-  if (result == nullptr || !result->is_object() || !result->contains("shards") || !(*result)["shards"].is_array()) {
+  if (result == nullptr || !result->is_object() || !result->contains("shards") ||
+      !(*result)["shards"].is_array()) {
     return Status::InvalidArgument("/result/shards: an extract completion must list its shards");
   }
   Diagnostics diag("body");
@@ -572,7 +586,8 @@ Result<db::ModelRow> Coordinator::ModelOfResult(const db::TaskRow& task, const j
   row.team = payload.is_object() ? payload.value("team", "") : "";
   auto level = ParseFeatureLevel(payload.is_object() ? payload.value("level", "") : "");
   if (!level) {
-    return Status::Internal("train task " + std::to_string(task.id) + " has no level in its payload");
+    return Status::Internal("train task " + std::to_string(task.id) +
+                            " has no level in its payload");
   }
   row.level = *level;
   if (result == nullptr || !result->is_object() || !result->contains("model")) {
@@ -587,9 +602,11 @@ Result<db::ModelRow> Coordinator::ModelOfResult(const db::TaskRow& task, const j
   r.Finish();
   if (diag.empty()) {
     if (std::find(artifacts.begin(), artifacts.end(), artifact) == artifacts.end()) {
-      diag.Add("/result/model/artifact", "\"" + artifact + "\" is not an artifact of this completion");
+      diag.Add("/result/model/artifact",
+               "\"" + artifact + "\" is not an artifact of this completion");
     }
-    if (!metrics->is_object() || !(*metrics)["top1"].is_number() || !(*metrics)["top2"].is_number()) {
+    if (!metrics->is_object() || !(*metrics)["top1"].is_number() ||
+        !(*metrics)["top2"].is_number()) {
       diag.Add("/result/model/metrics", "must be an object with top1 and top2");
     }
     if (row.samples < 0) {
@@ -604,12 +621,13 @@ Result<db::ModelRow> Coordinator::ModelOfResult(const db::TaskRow& task, const j
   return row;
 }
 
-Result<json> Coordinator::Models(const std::optional<std::string>& team, const std::vector<int64_t>& batches,
-                                 bool with_curves) {
+Result<json> Coordinator::Models(const std::optional<std::string>& team,
+                                 const std::vector<int64_t>& batches, bool with_curves) {
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ModelRow> rows, store_->ListModels(team));
   json out = {{"models", json::array()}};
   for (const auto& m : rows) {
-    if (!batches.empty() && std::find(batches.begin(), batches.end(), m.batch_id) == batches.end()) {
+    if (!batches.empty() &&
+        std::find(batches.begin(), batches.end(), m.batch_id) == batches.end()) {
       continue;
     }
     json metrics = json::parse(m.metrics, nullptr, false);
@@ -629,9 +647,10 @@ Result<json> Coordinator::Models(const std::optional<std::string>& team, const s
   return out;
 }
 
-Result<json> Coordinator::Datasets(const std::optional<std::string>& team, std::optional<int64_t> batch_id,
-                                   bool with_shards) {
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ShardRow> rows, store_->ListShards(team, std::nullopt, batch_id));
+Result<json> Coordinator::Datasets(const std::optional<std::string>& team,
+                                   std::optional<int64_t> batch_id, bool with_shards) {
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ShardRow> rows,
+                           store_->ListShards(team, std::nullopt, batch_id));
   struct Sum {
     int64_t samples = 0, shards = 0;
     std::set<int64_t> batches;
@@ -644,8 +663,11 @@ Result<json> Coordinator::Datasets(const std::optional<std::string>& team, std::
     ++s.shards;
     s.batches.insert(r.batch_id);
     if (with_shards) {
-      shards.push_back({{"task", r.task_id}, {"batch", r.batch_id}, {"team", r.team},
-                        {"level", std::string(Name(r.level))}, {"samples", r.samples},
+      shards.push_back({{"task", r.task_id},
+                        {"batch", r.batch_id},
+                        {"team", r.team},
+                        {"level", std::string(Name(r.level))},
+                        {"samples", r.samples},
                         {"artifact", r.path.substr(r.path.rfind('/') + 1)}});
     }
   }
@@ -674,15 +696,18 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
   if (!spec.ok() || (!spec->extract && !spec->train)) {
     return Status::Ok();
   }
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> extracts, store_->ListTasks(batch_id, TaskKind::kExtract));
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> extracts,
+                           store_->ListTasks(batch_id, TaskKind::kExtract));
   std::set<int64_t> have;
   for (const auto& t : extracts) {
     have.insert(t.seq);
   }
   std::vector<db::NewTask> add;
   if (spec->extract) {
-    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::MatchResultRow> results, store_->ListMatchResults(batch_id));
-    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> matches, store_->ListTasks(batch_id, TaskKind::kMatch));
+    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::MatchResultRow> results,
+                             store_->ListMatchResults(batch_id));
+    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> matches,
+                             store_->ListTasks(batch_id, TaskKind::kMatch));
     std::map<int64_t, const db::TaskRow*> match_of;
     for (const auto& m : matches) {
       match_of[m.id] = &m;
@@ -700,7 +725,8 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
         // Matches after training (with models or not) come after the datasets.
         const json mp0 = json::parse(m->payload, nullptr, false);
         auto ms = MatchSpec::FromJson(mp0.is_object() ? mp0.value("match", json()) : json());
-        if (!ms.ok() || ms->matchup < 0 || ms->matchup >= static_cast<int64_t>(spec->matchups.size()) ||
+        if (!ms.ok() || ms->matchup < 0 ||
+            ms->matchup >= static_cast<int64_t>(spec->matchups.size()) ||
             spec->matchups[static_cast<size_t>(ms->matchup)].after_training) {
           continue;
         }
@@ -724,11 +750,16 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
       char log_id[64];
       std::snprintf(log_id, sizeof log_id, "b%lld-m%05lld", static_cast<long long>(batch_id),
                     static_cast<long long>(m->seq));
-      json payload = {{"match_task", r.task_id}, {"artifact", "game.rcg.gz"},
-                      {"teams", teams}, {"log_teams", log_teams}, {"levels", levels},
+      json payload = {{"match_task", r.task_id},
+                      {"artifact", "game.rcg.gz"},
+                      {"teams", teams},
+                      {"log_teams", log_teams},
+                      {"levels", levels},
                       {"log_id", std::string(log_id) + "-" + r.left_team + "-vs-" + r.right_team},
-                      {"left", r.left_team}, {"right", r.right_team}};
-      add.push_back({TaskKind::kExtract, m->seq, spec->priority, payload.dump(), spec->limits.attempts});
+                      {"left", r.left_team},
+                      {"right", r.right_team}};
+      add.push_back(
+          {TaskKind::kExtract, m->seq, spec->priority, payload.dump(), spec->limits.attempts});
     }
   }
   if (!add.empty()) {
@@ -739,7 +770,8 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
     auto open = [&](TaskKind k) {
       return p.Count(k, TaskState::kQueued) + p.Count(k, TaskState::kLeased);
     };
-    if (open(TaskKind::kMatch) == 0 && open(TaskKind::kExtract) == 0 && p.Total(TaskKind::kTrain) == 0) {
+    if (open(TaskKind::kMatch) == 0 && open(TaskKind::kExtract) == 0 &&
+        p.Total(TaskKind::kTrain) == 0) {
       std::vector<db::NewTask> train;
       int64_t seq = 0;
       for (const auto& team : spec->train->teams) {
@@ -751,7 +783,8 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
                           {"epochs", spec->train->epochs},
                           {"seed", spec->train->seed},
                           {"max_samples", spec->train->max_samples}};
-          train.push_back({TaskKind::kTrain, seq++, spec->priority, payload.dump(), spec->limits.attempts});
+          train.push_back(
+              {TaskKind::kTrain, seq++, spec->priority, payload.dump(), spec->limits.attempts});
         }
       }
       KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, train, now_ms));
@@ -762,9 +795,10 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
     for (const MatchupSpec& mu : spec->matchups) {
       first_phase += mu.after_training ? 0 : mu.MatchCount();
     }
-    if (first_phase < spec->MatchCount() && p.Total(TaskKind::kTrain) > 0 && open(TaskKind::kTrain) == 0 &&
-        p.Total(TaskKind::kMatch) == first_phase) {
-      const std::vector<MatchSpec> all = ExpandBatch(*spec);  // only once, when the second part starts
+    if (first_phase < spec->MatchCount() && p.Total(TaskKind::kTrain) > 0 &&
+        open(TaskKind::kTrain) == 0 && p.Total(TaskKind::kMatch) == first_phase) {
+      const std::vector<MatchSpec> all =
+          ExpandBatch(*spec);  // only once, when the second part starts
       KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ModelRow> models, store_->ListModels(std::nullopt));
       auto model_of = [&](const ModelUse& use) -> const db::ModelRow* {
         const db::ModelRow* found = nullptr;
@@ -797,7 +831,8 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
                                      {"level", std::string(Name(use.level))}};
         }
         if (complete) {
-          later.push_back({TaskKind::kMatch, m.index, spec->priority, payload.dump(), spec->limits.attempts});
+          later.push_back(
+              {TaskKind::kMatch, m.index, spec->priority, payload.dump(), spec->limits.attempts});
         }
       }
       if (!later.empty()) {
@@ -818,13 +853,15 @@ std::string Coordinator::Metrics() {
   out << "# HELP kickoff_tasks Tasks by kind and state.\n# TYPE kickoff_tasks gauge\n";
   if (auto p = store_->GetTotalProgress(); p.ok()) {
     for (TaskKind k : {TaskKind::kMatch, TaskKind::kExtract, TaskKind::kTrain}) {
-      for (TaskState s : {TaskState::kQueued, TaskState::kLeased, TaskState::kDone, TaskState::kFailed,
-                          TaskState::kCancelled}) {
-        out << "kickoff_tasks{kind=\"" << Name(k) << "\",state=\"" << Name(s) << "\"} " << p->Count(k, s) << "\n";
+      for (TaskState s : {TaskState::kQueued, TaskState::kLeased, TaskState::kDone,
+                          TaskState::kFailed, TaskState::kCancelled}) {
+        out << "kickoff_tasks{kind=\"" << Name(k) << "\",state=\"" << Name(s) << "\"} "
+            << p->Count(k, s) << "\n";
       }
     }
   }
-  out << "# HELP kickoff_match_results Stored match results by outcome.\n# TYPE kickoff_match_results gauge\n";
+  out << "# HELP kickoff_match_results Stored match results by outcome.\n# TYPE "
+         "kickoff_match_results gauge\n";
   if (auto o = store_->CountOutcomes(); o.ok()) {
     for (const auto& [outcome, n] : *o) {
       out << "kickoff_match_results{outcome=\"" << outcome << "\"} " << n << "\n";

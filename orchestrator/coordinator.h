@@ -12,10 +12,9 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "core/sha256.h"
 #include "core/status.h"
@@ -59,8 +58,8 @@ class Coordinator {
   // hashing it on arrival; FinishUpload() then compares what was received
   // with the declared size and sha256, and keeps the file for the completion
   // (or removes it).
-  Result<std::string> BeginUpload(int64_t task_id, const std::string& attempt_id, const std::string& name,
-                                  int64_t declared_size);
+  Result<std::string> BeginUpload(int64_t task_id, const std::string& attempt_id,
+                                  const std::string& name, int64_t declared_size);
   Status FinishUpload(const std::string& path, const FileDigest& received, int64_t declared_size,
                       const std::string& declared_sha256);
   // The stored file of an artifact.
@@ -68,14 +67,14 @@ class Coordinator {
 
   // GET /v1/datasets?team=&batch=&shards=1: samples per team and level over
   // the stored shards, and with with_shards each shard (task, artifact).
-  Result<nlohmann::json> Datasets(const std::optional<std::string>& team, std::optional<int64_t> batch_id,
-                                  bool with_shards);
+  Result<nlohmann::json> Datasets(const std::optional<std::string>& team,
+                                  std::optional<int64_t> batch_id, bool with_shards);
 
   // GET /v1/models?team=&batch=B[,B2...]&curves=1: trained models with their
   // metrics (test top-1/top-2, sizes, baselines; with curves also the
   // learning curve and the confusion counts), oldest first.
-  Result<nlohmann::json> Models(const std::optional<std::string>& team, const std::vector<int64_t>& batches,
-                                bool with_curves);
+  Result<nlohmann::json> Models(const std::optional<std::string>& team,
+                                const std::vector<int64_t>& batches, bool with_curves);
 
   // Requeues expired leases; returns how many.
   Result<int64_t> ReapExpired(int64_t now_ms);
@@ -91,7 +90,8 @@ class Coordinator {
   // The shard rows an extract task's completion reports.
   Result<db::ModelRow> ModelOfResult(const db::TaskRow& task, const nlohmann::json* result,
                                      const std::vector<std::string>& artifacts);
-  Result<std::vector<db::ShardRow>> ShardsOfResult(const db::TaskRow& task, const nlohmann::json* result,
+  Result<std::vector<db::ShardRow>> ShardsOfResult(const db::TaskRow& task,
+                                                   const nlohmann::json* result,
                                                    const std::vector<std::string>& artifacts);
   std::string StagingDir(int64_t task_id, const std::string& attempt_id) const;
 
@@ -101,7 +101,8 @@ class Coordinator {
   // Metrics kept in memory since start.
   std::map<std::string, int64_t> matches_by_outcome_;
   std::map<std::string, std::pair<double, int64_t>> durations_;  // kind -> (sum s, count)
-  std::map<std::string, FileDigest> staged_digests_;  // verified uploads waiting for their completion
+  std::map<std::string, FileDigest>
+      staged_digests_;  // verified uploads waiting for their completion
 };
 
 }  // namespace kickoff::orchestrator

@@ -2,7 +2,6 @@
 
 #include <boost/asio/experimental/awaitable_operators.hpp>
 #include <boost/beast/core.hpp>
-
 #include <charconv>
 #include <optional>
 
@@ -53,16 +52,26 @@ std::optional<int64_t> ToInt(std::string_view s) {
 
 std::string_view ErrorCode(int status) {
   switch (status) {
-    case 400: return "bad_request";
-    case 401: return "unauthorized";
-    case 404: return "not_found";
-    case 405: return "method_not_allowed";
-    case 409: return "conflict";
-    case 410: return "gone";
-    case 413: return "payload_too_large";
-    case 503: return "unavailable";
-    case 507: return "insufficient_storage";
-    default: return "internal";
+    case 400:
+      return "bad_request";
+    case 401:
+      return "unauthorized";
+    case 404:
+      return "not_found";
+    case 405:
+      return "method_not_allowed";
+    case 409:
+      return "conflict";
+    case 410:
+      return "gone";
+    case 413:
+      return "payload_too_large";
+    case 503:
+      return "unavailable";
+    case 507:
+      return "insufficient_storage";
+    default:
+      return "internal";
   }
 }
 
@@ -76,8 +85,10 @@ StringResponse JsonResponse(int status, const json& body, unsigned version, bool
   return res;
 }
 
-StringResponse ErrorResponse(int status, const std::string& detail, unsigned version, bool keep_alive) {
-  return JsonResponse(status, {{"error", std::string(ErrorCode(status))}, {"detail", detail}}, version, keep_alive);
+StringResponse ErrorResponse(int status, const std::string& detail, unsigned version,
+                             bool keep_alive) {
+  return JsonResponse(status, {{"error", std::string(ErrorCode(status))}, {"detail", detail}},
+                      version, keep_alive);
 }
 
 StringResponse FromStatus(const Status& s, unsigned version, bool keep_alive) {
@@ -100,7 +111,8 @@ Target ParseTarget(std::string_view target) {
   size_t start = 0;
   while (start < path.size()) {
     size_t end = path.find('/', start);
-    std::string_view seg = path.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
+    std::string_view seg =
+        path.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
     if (!seg.empty()) {
       t.segments.push_back(PercentDecode(seg));
     }
@@ -114,10 +126,12 @@ Target ParseTarget(std::string_view target) {
     size_t s = 0;
     while (s <= query.size()) {
       size_t e = query.find('&', s);
-      std::string_view kv = query.substr(s, e == std::string_view::npos ? std::string_view::npos : e - s);
+      std::string_view kv =
+          query.substr(s, e == std::string_view::npos ? std::string_view::npos : e - s);
       if (!kv.empty()) {
         size_t eq = kv.find('=');
-        t.query[PercentDecode(kv.substr(0, eq))] = eq == std::string_view::npos ? "" : PercentDecode(kv.substr(eq + 1));
+        t.query[PercentDecode(kv.substr(0, eq))] =
+            eq == std::string_view::npos ? "" : PercentDecode(kv.substr(eq + 1));
       }
       if (e == std::string_view::npos) {
         break;
@@ -141,21 +155,30 @@ bool ConstantTimeEquals(std::string_view a, std::string_view b) {
 
 int HttpStatusFor(StatusCode code) {
   switch (code) {
-    case StatusCode::kOk: return 200;
-    case StatusCode::kInvalidArgument: return 400;
-    case StatusCode::kPermissionDenied: return 401;
-    case StatusCode::kNotFound: return 404;
+    case StatusCode::kOk:
+      return 200;
+    case StatusCode::kInvalidArgument:
+      return 400;
+    case StatusCode::kPermissionDenied:
+      return 401;
+    case StatusCode::kNotFound:
+      return 404;
     case StatusCode::kFailedPrecondition:
-    case StatusCode::kAlreadyExists: return 409;
-    case StatusCode::kCancelled: return 410;
-    case StatusCode::kResourceExhausted: return 413;
-    case StatusCode::kUnavailable: return 503;
-    default: return 500;
+    case StatusCode::kAlreadyExists:
+      return 409;
+    case StatusCode::kCancelled:
+      return 410;
+    case StatusCode::kResourceExhausted:
+      return 413;
+    case StatusCode::kUnavailable:
+      return 503;
+    default:
+      return 500;
   }
 }
 
-HttpServer::HttpServer(asio::io_context& io, Coordinator& coordinator, std::string token, Clock clock,
-                       HttpLimits limits)
+HttpServer::HttpServer(asio::io_context& io, Coordinator& coordinator, std::string token,
+                       Clock clock, HttpLimits limits)
     : io_(io),
       coordinator_(coordinator),
       token_(std::move(token)),
@@ -180,7 +203,8 @@ Status HttpServer::Listen(const std::string& address, uint16_t port) {
     acceptor_.listen(asio::socket_base::max_listen_connections, ec);
   }
   if (ec) {
-    return Status::Unavailable("cannot listen on " + address + ":" + std::to_string(port) + ": " + ec.message());
+    return Status::Unavailable("cannot listen on " + address + ":" + std::to_string(port) + ": " +
+                               ec.message());
   }
   port_ = acceptor_.local_endpoint().port();
   return Status::Ok();
@@ -250,10 +274,13 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
     const bool health = seg.size() == 2 && segment_is(0, "v1") && segment_is(1, "health");
     // Authentication, on everything but health.
     if (!health) {
-      std::string_view auth(req[http::field::authorization].data(), req[http::field::authorization].size());
+      std::string_view auth(req[http::field::authorization].data(),
+                            req[http::field::authorization].size());
       const std::string_view prefix = "Bearer ";
-      if (auth.substr(0, prefix.size()) != prefix || !ConstantTimeEquals(auth.substr(prefix.size()), token_)) {
-        res = ErrorResponse(401, auth.empty() ? "a bearer token is required" : "wrong token", version, false);
+      if (auth.substr(0, prefix.size()) != prefix ||
+          !ConstantTimeEquals(auth.substr(prefix.size()), token_)) {
+        res = ErrorResponse(401, auth.empty() ? "a bearer token is required" : "wrong token",
+                            version, false);
       }
     }
 
@@ -265,13 +292,15 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
       auto size = target.query.count("size") ? ToInt(target.query.at("size")) : std::nullopt;
       std::string sha = target.query.count("sha256") ? target.query.at("sha256") : "";
       std::string attempt = target.query.count("attempt_id") ? target.query.at("attempt_id") : "";
-      Result<std::string> path = Status::InvalidArgument("upload needs ?attempt_id=, size= and sha256=");
+      Result<std::string> path =
+          Status::InvalidArgument("upload needs ?attempt_id=, size= and sha256=");
       if (!task) {
         path = Status::NotFound("no task " + seg[2]);
       } else if (size && sha.size() == 64 && !attempt.empty()) {
         path = coordinator_.BeginUpload(*task, attempt, seg[4], *size);
       }
-      if (path.ok() && header.content_length() && *header.content_length() > static_cast<uint64_t>(*size)) {
+      if (path.ok() && header.content_length() &&
+          *header.content_length() > static_cast<uint64_t>(*size)) {
         path = Status::ResourceExhausted("the body (" + std::to_string(*header.content_length()) +
                                          " bytes) is larger than the declared size");
       }
@@ -301,10 +330,12 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
             break;  // the client went away mid-upload: nothing is kept
           } else if (!closed) {
             std::remove(path->c_str());
-            res = ErrorResponse(507, "cannot store the upload: the file could not be closed", version, false);
+            res = ErrorResponse(507, "cannot store the upload: the file could not be closed",
+                                version, false);
           } else {
             Status s = coordinator_.FinishUpload(*path, fp.get().body().Digest(), *size, sha);
-            res = s.ok() ? JsonResponse(201, {{"stored", seg[4]}, {"size", *size}}, version, fp.get().keep_alive())
+            res = s.ok() ? JsonResponse(201, {{"stored", seg[4]}, {"size", *size}}, version,
+                                        fp.get().keep_alive())
                          : FromStatus(s, version, fp.get().keep_alive());
           }
         }
@@ -336,8 +367,9 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
 
     std::string body_text;
     if (!res && header.content_length() && *header.content_length() > limits_.max_json_body) {
-      res = ErrorResponse(413, "the body is larger than " + std::to_string(limits_.max_json_body) + " bytes",
-                          version, false);
+      res = ErrorResponse(
+          413, "the body is larger than " + std::to_string(limits_.max_json_body) + " bytes",
+          version, false);
     }
     if (!res) {
       // Everything else has (at most) a small JSON body.
@@ -346,8 +378,9 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
       auto [bec, bn] = co_await http::async_read(stream, buffer, sp, tuple);
       body_read = !bec;
       if (bec == http::error::body_limit) {
-        res = ErrorResponse(413, "the body is larger than " + std::to_string(limits_.max_json_body) + " bytes",
-                            version, false);
+        res = ErrorResponse(
+            413, "the body is larger than " + std::to_string(limits_.max_json_body) + " bytes",
+            version, false);
       } else if (bec) {
         break;
       } else {
@@ -390,7 +423,8 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
           if (target.query.count("label")) {
             label = target.query.at("label");
           }
-          int64_t last = target.query.count("last") ? ToInt(target.query.at("last")).value_or(0) : 0;
+          int64_t last =
+              target.query.count("last") ? ToInt(target.query.at("last")).value_or(0) : 0;
           res = FromResult(coordinator_.ListBatches(label, last), 200, version, keep);
         } else if (seg.size() >= 3 && seg[1] == "batches" && !id_at(2)) {
           res = ErrorResponse(404, "no batch " + seg[2], version, keep);
@@ -412,9 +446,11 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
             batch = ToInt(target.query.at("batch"));
           }
           if (target.query.count("batch") && !batch) {
-            res = ErrorResponse(400, "batch: not a batch id: " + target.query.at("batch"), version, keep);
+            res = ErrorResponse(400, "batch: not a batch id: " + target.query.at("batch"), version,
+                                keep);
           } else {
-            const bool with_shards = target.query.count("shards") && target.query.at("shards") == "1";
+            const bool with_shards =
+                target.query.count("shards") && target.query.at("shards") == "1";
             res = FromResult(coordinator_.Datasets(team, batch, with_shards), 200, version, keep);
           }
         } else if (seg.size() == 2 && seg[1] == "models" && get) {
@@ -437,7 +473,8 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
             }
           }
           if (bad_batch) {
-            res = ErrorResponse(400, "batch: not a list of batch ids: " + target.query.at("batch"), version, keep);
+            res = ErrorResponse(400, "batch: not a list of batch ids: " + target.query.at("batch"),
+                                version, keep);
           } else {
             const bool curves = target.query.count("curves") && target.query.at("curves") == "1";
             res = FromResult(coordinator_.Models(team, batches, curves), 200, version, keep);
@@ -448,16 +485,21 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
           res = ErrorResponse(404, "no task " + seg[2], version, keep);
         } else if (seg.size() == 4 && seg[1] == "tasks" && seg[3] == "heartbeat" && post) {
           Status s = coordinator_.Heartbeat(*id_at(2), body, now);
-          res = s.ok() ? JsonResponse(200, {{"ok", true}, {"lease_ms", coordinator_.options().lease_ms}}, version, keep)
+          res = s.ok() ? JsonResponse(200,
+                                      {{"ok", true}, {"lease_ms", coordinator_.options().lease_ms}},
+                                      version, keep)
                        : FromStatus(s, version, keep);
         } else if (seg.size() == 4 && seg[1] == "tasks" && seg[3] == "release" && post) {
           Status s = coordinator_.Release(*id_at(2), body, now);
-          res = s.ok() ? JsonResponse(200, {{"ok", true}}, version, keep) : FromStatus(s, version, keep);
+          res = s.ok() ? JsonResponse(200, {{"ok", true}}, version, keep)
+                       : FromStatus(s, version, keep);
         } else if (seg.size() == 4 && seg[1] == "tasks" && seg[3] == "complete" && post) {
           res = FromResult(coordinator_.Complete(*id_at(2), body, now), 200, version, keep);
         } else {
-          res = ErrorResponse(404, "no route " + std::string(http::to_string(method)) + " " + std::string(req.target()),
-                              version, keep);
+          res = ErrorResponse(
+              404,
+              "no route " + std::string(http::to_string(method)) + " " + std::string(req.target()),
+              version, keep);
         }
       }
     }

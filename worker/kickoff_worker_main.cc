@@ -1,14 +1,14 @@
 // kickoff-worker: runs tasks leased from a coordinator. Thin: flags, the
 // group reaper (before any thread), signals, the loop.
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <thread>
-#include <unistd.h>
-
-#include <CLI/CLI.hpp>
-#include <spdlog/spdlog.h>
 
 #include "worker/worker_loop.h"
 
@@ -39,16 +39,19 @@ int main(int argc, char** argv) {
   gethostname(host, sizeof host - 1);
   std::string name = std::string(host) + "-" + std::to_string(getpid());
   int port_first = kickoff::worker::kDefaultFirstPort, port_end = kickoff::worker::kDefaultEndPort;
-  app.add_option("--coordinator", url, "Coordinator URL, e.g. http://127.0.0.1:7700 (or KICKOFF_URL)");
+  app.add_option("--coordinator", url,
+                 "Coordinator URL, e.g. http://127.0.0.1:7700 (or KICKOFF_URL)");
   app.add_option("--token-file", token_file, "Bearer token file (or KICKOFF_TOKEN_FILE)");
   app.add_option("--slots", slots, "Tasks at once")->check(CLI::Range(1, 256));
   app.add_option("--work-dir", work_dir, "Where run directories live");
   app.add_option("--name", name, "Worker name in leases");
-  app.add_option("--ports", port_first, "First UDP port of the port blocks (blocks of 3 up to --ports-end)");
+  app.add_option("--ports", port_first,
+                 "First UDP port of the port blocks (blocks of 3 up to --ports-end)");
   app.add_option("--ports-end", port_end, "End of the UDP port range");
   bool no_pin = false;
-  app.add_flag("--no-pin-cpus", no_pin,
-               "Let every match run on all of the worker's CPUs (default: each slot gets its own share)");
+  app.add_flag(
+      "--no-pin-cpus", no_pin,
+      "Let every match run on all of the worker's CPUs (default: each slot gets its own share)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -90,7 +93,8 @@ int main(int argc, char** argv) {
   std::signal(SIGXFSZ, SIG_IGN);  // a full quota fails the write (and the task), not the worker
 
   kickoff::worker::PosixLauncher launcher(kickoff::worker::SelfDirectory());
-  kickoff::worker::PortAllocator ports(port_first, port_end, kickoff::worker::PortAllocator::DefaultLockDir());
+  kickoff::worker::PortAllocator ports(port_first, port_end,
+                                       kickoff::worker::PortAllocator::DefaultLockDir());
   kickoff::worker::WorkerOptions options;
   options.name = name;
   options.slots = slots;

@@ -1,18 +1,17 @@
 #include "worker/worker_loop.h"
 
 #include <sched.h>
+#include <spdlog/spdlog.h>
 
 #include <filesystem>
 #include <fstream>
 #include <set>
 
-#include <spdlog/spdlog.h>
-
 #include "analysis/dataset_writer.h"
-#include "trainer/train_job.h"
 #include "core/names.h"
 #include "core/sha256.h"
 #include "core/strict_json.h"
+#include "trainer/train_job.h"
 
 namespace kickoff::worker {
 namespace {
@@ -27,10 +26,13 @@ std::string Tail(const std::string& path, size_t n) {
   return s.size() > n ? s.substr(s.size() - n) : s;
 }
 
-bool IsFailure(MatchOutcome o) { return o != MatchOutcome::kCompleted && o != MatchOutcome::kInvalid; }
+bool IsFailure(MatchOutcome o) {
+  return o != MatchOutcome::kCompleted && o != MatchOutcome::kInvalid;
+}
 
 int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
@@ -38,9 +40,9 @@ int64_t NowMs() {
 Status UploadArtifact(client::ApiClient& api, const std::string& tid, const std::string& attempt_id,
                       const std::string& name, const std::string& path) {
   KICKOFF_ASSIGN_OR_RETURN(FileDigest d, Sha256File(path));
-  const std::string target = "/v1/tasks/" + tid + "/artifacts/" + name + "?attempt_id=" +
-                             client::UrlEncode(attempt_id) + "&size=" + std::to_string(d.size) +
-                             "&sha256=" + d.sha256;
+  const std::string target = "/v1/tasks/" + tid + "/artifacts/" + name +
+                             "?attempt_id=" + client::UrlEncode(attempt_id) +
+                             "&size=" + std::to_string(d.size) + "&sha256=" + d.sha256;
   Status last;
   for (int attempt = 0; attempt < 4; ++attempt) {
     auto u = api.Upload(target, path);
@@ -54,12 +56,14 @@ Status UploadArtifact(client::ApiClient& api, const std::string& tid, const std:
 }
 
 // POST the completion, retrying while the coordinator is unreachable.
-void SendCompletion(client::ApiClient& api, const std::string& worker, const std::string& tid, const json& body) {
+void SendCompletion(client::ApiClient& api, const std::string& worker, const std::string& tid,
+                    const json& body) {
   for (int attempt = 0; attempt < 5; ++attempt) {
     auto c = api.Call("POST", "/v1/tasks/" + tid + "/complete", body);
     if (c.ok() || c.status().code() != StatusCode::kUnavailable) {
       if (!c.ok()) {
-        spdlog::warn("worker {}: completion of task {} refused: {}", worker, tid, c.status().message());
+        spdlog::warn("worker {}: completion of task {} refused: {}", worker, tid,
+                     c.status().message());
       }
       return;
     }
@@ -74,7 +78,8 @@ std::vector<int> SlotCpus(const std::vector<int>& allowed, int slots, int slot) 
   if (slots <= 1 || n < slots || slot < 0 || slot >= slots) {
     return {};
   }
-  return std::vector<int>(allowed.begin() + slot * n / slots, allowed.begin() + (slot + 1) * n / slots);
+  return std::vector<int>(allowed.begin() + slot * n / slots,
+                          allowed.begin() + (slot + 1) * n / slots);
 }
 
 std::vector<int> AllowedCpus() {
@@ -133,13 +138,16 @@ Result<MatchJob> MatchJobFromPayload(const json& payload, const std::string& run
   MatchJob job;
   KICKOFF_ASSIGN_OR_RETURN(job.match, MatchSpec::FromJson(payload.value("match", json())));
   for (auto [key, out] : {std::pair{"left", &job.left}, std::pair{"right", &job.right}}) {
-    KICKOFF_ASSIGN_OR_RETURN(TeamRegistry reg, TeamRegistry::Parse(json{{"teams", {payload.value(key, json())}}},
-                                                                   std::string("payload ") + key, "/"));
+    KICKOFF_ASSIGN_OR_RETURN(TeamRegistry reg,
+                             TeamRegistry::Parse(json{{"teams", {payload.value(key, json())}}},
+                                                 std::string("payload ") + key, "/"));
     *out = reg.teams().at(0);
   }
-  KICKOFF_ASSIGN_OR_RETURN(job.server, ParseServerSpec(payload.value("server", json()), "payload server"));
+  KICKOFF_ASSIGN_OR_RETURN(job.server,
+                           ParseServerSpec(payload.value("server", json()), "payload server"));
   Diagnostics diag("payload");
-  ReadServerOptions(payload.value("batch_options", json::object()), "/batch_options", diag, &job.batch_options);
+  ReadServerOptions(payload.value("batch_options", json::object()), "/batch_options", diag,
+                    &job.batch_options);
   const json limits = payload.value("limits", json::object());
   job.limits.attempts = limits.value("attempts", int64_t{3});
   job.limits.match_seconds = limits.value("match_seconds", int64_t{0});
@@ -272,7 +280,8 @@ void Worker::Heartbeats() {
     if (std::chrono::steady_clock::now() < next) {
       continue;
     }
-    next = std::chrono::steady_clock::now() + std::chrono::milliseconds(std::max<int64_t>(200, lease_ms_ / 4));
+    next = std::chrono::steady_clock::now() +
+           std::chrono::milliseconds(std::max<int64_t>(200, lease_ms_ / 4));
     std::vector<std::pair<Active*, std::string>> beats;
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -296,8 +305,9 @@ void Worker::Heartbeats() {
 }
 
 void Worker::RunTask(Active* task, json lease) {
-  const std::string run_dir = options_.work_dir + "/" + options_.name + "/task-" + std::to_string(task->id) +
-                              "-a" + std::to_string(lease.value("attempt", 0));
+  const std::string run_dir = options_.work_dir + "/" + options_.name + "/task-" +
+                              std::to_string(task->id) + "-a" +
+                              std::to_string(lease.value("attempt", 0));
   const std::string kind = lease.value("kind", "match");
   if (kind == "extract") {
     RunExtract(task, lease["payload"], run_dir);
@@ -337,11 +347,12 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
         return;
       }
       const std::string path = run_dir + "/models/" + team + "." + artifact;
-      Status got = api.Download("/v1/tasks/" + std::to_string(from) + "/artifacts/" + artifact, path);
+      Status got =
+          api.Download("/v1/tasks/" + std::to_string(from) + "/artifacts/" + artifact, path);
       if (!got.ok()) {
         body["success"] = false;
-        body["error"] = "download of the model " + artifact + " of task " + std::to_string(from) + ": " +
-                        got.message();
+        body["error"] = "download of the model " + artifact + " of task " + std::to_string(from) +
+                        ": " + got.message();
         SendCompletion(api, options_.name, tid, body);
         return;
       }
@@ -355,7 +366,8 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
   MatchReport rep = runner.Run(*job, task->cancel);
   if (rep.outcome == MatchOutcome::kCancelled) {
     if (task->released_on_stop) {
-      (void)api.Call("POST", "/v1/tasks/" + tid + "/release", json{{"attempt_id", task->attempt_id}});
+      (void)api.Call("POST", "/v1/tasks/" + tid + "/release",
+                     json{{"attempt_id", task->attempt_id}});
     }
     return;
   }
@@ -392,7 +404,8 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
     auto uploader = [&] {
       client::ApiClient own(endpoint_);
       for (size_t i; (i = next++) < rep.artifacts.size();) {
-        done[i] = UploadArtifact(own, tid, task->attempt_id, rep.artifacts[i].name, rep.artifacts[i].path);
+        done[i] = UploadArtifact(own, tid, task->attempt_id, rep.artifacts[i].name,
+                                 rep.artifacts[i].path);
       }
     };
     std::vector<std::thread> threads;
@@ -411,8 +424,9 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
       }
     }
   }
-  result["timings"]["uploads_ms"] =
-      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - upload_start).count();
+  result["timings"]["uploads_ms"] = std::chrono::duration_cast<std::chrono::milliseconds>(
+                                        std::chrono::steady_clock::now() - upload_start)
+                                        .count();
   body["success"] = !failed && uploads.ok();
   if (failed) {
     body["error"] = std::string(Name(rep.outcome)) + ": " + rep.detail;
@@ -441,10 +455,11 @@ void Worker::RunExtract(Active* task, const json& payload, const std::string& ru
   fs::create_directories(run_dir, ec);
   // The log keeps its id as its file name, so that the shards carry it.
   const std::string log = run_dir + "/" + job->log_id + ".rcg.gz";
-  Status got = api.Download("/v1/tasks/" + std::to_string(job->match_task) + "/artifacts/" + job->artifact, log);
+  Status got = api.Download(
+      "/v1/tasks/" + std::to_string(job->match_task) + "/artifacts/" + job->artifact, log);
   if (!got.ok()) {
-    return fail("download of " + job->artifact + " of task " + std::to_string(job->match_task) + ": " +
-                got.message());
+    return fail("download of " + job->artifact + " of task " + std::to_string(job->match_task) +
+                ": " + got.message());
   }
   if (task->cancel) {
     return;
@@ -474,19 +489,31 @@ void Worker::RunExtract(Active* task, const json& payload, const std::string& ru
       return fail("artifact upload failed: " + up.message());
     }
     names.push_back(name);
-    shards.push_back({{"team", team_of[sh.team]}, {"level", std::string(Name(sh.level))}, {"artifact", name},
+    shards.push_back({{"team", team_of[sh.team]},
+                      {"level", std::string(Name(sh.level))},
+                      {"artifact", name},
                       {"samples", sh.samples}});
   }
   const analysis::PassStats& st = r->stats;
   body["success"] = true;
   body["artifacts"] = names;
   body["result"] = {{"shards", shards},
-                    {"log", {{"id", r->log_id}, {"left", r->left}, {"right", r->right},
-                             {"damaged_lines", r->damaged_lines}, {"first_damage", r->first_damage}}},
-                    {"stats", {{"shows", st.shows}, {"touches", st.touches}, {"kicks", st.kicks},
-                               {"samples_left", st.samples[0]}, {"samples_right", st.samples[1]},
-                               {"intercepted", st.intercepted}, {"self_touches", st.self_touches},
-                               {"contested", st.contested}, {"segment_ended", st.segment_ended}}}};
+                    {"log",
+                     {{"id", r->log_id},
+                      {"left", r->left},
+                      {"right", r->right},
+                      {"damaged_lines", r->damaged_lines},
+                      {"first_damage", r->first_damage}}},
+                    {"stats",
+                     {{"shows", st.shows},
+                      {"touches", st.touches},
+                      {"kicks", st.kicks},
+                      {"samples_left", st.samples[0]},
+                      {"samples_right", st.samples[1]},
+                      {"intercepted", st.intercepted},
+                      {"self_touches", st.self_touches},
+                      {"contested", st.contested},
+                      {"segment_ended", st.segment_ended}}}};
   SendCompletion(api, options_.name, tid, body);
 }
 
@@ -514,7 +541,8 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
   r.Finish();
   auto level = ParseFeatureLevel(level_name);
   if (!diag.empty() || !level || !IsSafeFileName(team)) {
-    return fail("bad task payload: " + (diag.empty() ? "level or team" : diag.ToStatus().message()));
+    return fail("bad task payload: " +
+                (diag.empty() ? "level or team" : diag.ToStatus().message()));
   }
   trainer::TrainJob job;
   job.team = team;
@@ -529,8 +557,8 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
     }
   }
   // The batch's shards of this team and level.
-  auto listing = api.Call("GET", "/v1/datasets?batch=" + std::to_string(batch) + "&team=" +
-                                     client::UrlEncode(team) + "&shards=1");
+  auto listing = api.Call("GET", "/v1/datasets?batch=" + std::to_string(batch) +
+                                     "&team=" + client::UrlEncode(team) + "&shards=1");
   if (!listing.ok()) {
     return fail("listing the shards: " + listing.status().message());
   }
@@ -545,7 +573,8 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
     if (!IsSafeFileName(name)) {
       return fail("shard artifact name \"" + name + "\" is not a safe file name");
     }
-    Status got = api.Download("/v1/tasks/" + std::to_string(sh.value("task", int64_t{0})) + "/artifacts/" + name, path);
+    Status got = api.Download(
+        "/v1/tasks/" + std::to_string(sh.value("task", int64_t{0})) + "/artifacts/" + name, path);
     if (!got.ok()) {
       return fail("download of shard " + name + ": " + got.message());
     }
@@ -573,7 +602,9 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
   }
   body["success"] = true;
   body["artifacts"] = {model_name, metrics_name};
-  body["result"] = {{"model", {{"artifact", model_name}, {"samples", (*metrics)["samples"]}, {"metrics", *metrics}}}};
+  body["result"] = {
+      {"model",
+       {{"artifact", model_name}, {"samples", (*metrics)["samples"]}, {"metrics", *metrics}}}};
   SendCompletion(api, options_.name, tid, body);
 }
 

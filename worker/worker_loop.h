@@ -17,11 +17,10 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "client/api_client.h"
 #include "worker/match_runner.h"
@@ -29,7 +28,7 @@
 namespace kickoff::worker {
 
 struct WorkerOptions {
-  std::string name;      // worker id in leases
+  std::string name;  // worker id in leases
   int slots = 1;
   std::string work_dir;  // run directories live in work_dir/name/
   std::chrono::milliseconds poll{300};
@@ -66,8 +65,8 @@ Result<MatchJob> MatchJobFromPayload(const nlohmann::json& payload, const std::s
 
 class Worker {
  public:
-  Worker(client::Endpoint coordinator, WorkerOptions options, ProcessLauncher& launcher, PortAllocator& ports,
-         GroupReaper* reaper);
+  Worker(client::Endpoint coordinator, WorkerOptions options, ProcessLauncher& launcher,
+         PortAllocator& ports, GroupReaper* reaper);
   ~Worker();
 
   int Run();

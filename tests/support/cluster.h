@@ -4,6 +4,7 @@
 #ifndef KICKOFF_TESTS_SUPPORT_CLUSTER_H_
 #define KICKOFF_TESTS_SUPPORT_CLUSTER_H_
 
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -12,11 +13,9 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "cli/api_commands.h"
 #include "client/api_client.h"
@@ -53,10 +52,10 @@ class Cluster {
   // A worker against the daemon, or against `url` (a proxy in front of it).
   Subprocess& StartWorker(const std::string& name, int slots, const std::string& url = "") {
     workers_.push_back(std::make_unique<Subprocess>(
-        std::vector<std::string>{BinaryPath("kickoff-worker"), "--coordinator", url.empty() ? url_ : url,
-                                 "--token-file",
-                                 dir_.File("data/token"), "--slots", std::to_string(slots), "--work-dir",
-                                 dir_.File("work"), "--name", name, "--ports", std::to_string(port_first_),
+        std::vector<std::string>{BinaryPath("kickoff-worker"), "--coordinator",
+                                 url.empty() ? url_ : url, "--token-file", dir_.File("data/token"),
+                                 "--slots", std::to_string(slots), "--work-dir", dir_.File("work"),
+                                 "--name", name, "--ports", std::to_string(port_first_),
                                  "--ports-end", std::to_string(port_first_ + 400)},
         "", dir_.File(name + ".out"), dir_.File(name + ".err"),
         std::map<std::string, std::string>{{"TMPDIR", dir_.path()}}));
@@ -66,7 +65,8 @@ class Cluster {
   // The demo batch cut to `pairings` pairings of `rounds` rounds; extra is
   // merged into its spec.
   int64_t Submit(int rounds, int half_time, const json& extra = json::object(), int pairings = 2) {
-    cli::SubmitFlags f{SourcePath("configs/matchups/demo.json"), SourcePath("configs/teams/minisim.json"),
+    cli::SubmitFlags f{SourcePath("configs/matchups/demo.json"),
+                       SourcePath("configs/teams/minisim.json"),
                        SourcePath("configs/servers/minisim.json"), ""};
     json body = *cli::BuildSubmitBody(f);
     json mus = json::array();
@@ -89,7 +89,8 @@ class Cluster {
 
   // Submits a whole spec with the minisim registry and profile.
   int64_t SubmitSpec(const json& spec) {
-    cli::SubmitFlags f{SourcePath("configs/matchups/demo.json"), SourcePath("configs/teams/minisim.json"),
+    cli::SubmitFlags f{SourcePath("configs/matchups/demo.json"),
+                       SourcePath("configs/teams/minisim.json"),
                        SourcePath("configs/servers/minisim.json"), ""};
     json body = *cli::BuildSubmitBody(f);
     body["spec"] = spec;
@@ -141,15 +142,17 @@ class Cluster {
   void StartDaemon(const std::string& listen) {
     std::filesystem::remove(dir_.File("data/kickoffd.addr"));
     std::vector<std::string> argv = prefix_;
-    for (const std::string& a : {BinaryPath("kickoffd"), std::string("--data"), dir_.File("data"),
-                                 std::string("--listen"), listen, std::string("--lease-seconds"),
-                                 std::to_string(lease_seconds_)}) {
+    for (const std::string& a :
+         {BinaryPath("kickoffd"), std::string("--data"), dir_.File("data"), std::string("--listen"),
+          listen, std::string("--lease-seconds"), std::to_string(lease_seconds_)}) {
       argv.push_back(a);
     }
-    const std::string n = starts_++ == 0 ? "" : "." + std::to_string(starts_);  // kickoffd.err, kickoffd.2.err, ...
+    const std::string n =
+        starts_++ == 0 ? "" : "." + std::to_string(starts_);  // kickoffd.err, kickoffd.2.err, ...
     daemon_ = std::make_unique<Subprocess>(argv, "", dir_.File("kickoffd" + n + ".out"),
                                            dir_.File("kickoffd" + n + ".err"));
-    WaitFor([&] { return std::filesystem::exists(dir_.File("data/kickoffd.addr")); }, std::chrono::seconds(10));
+    WaitFor([&] { return std::filesystem::exists(dir_.File("data/kickoffd.addr")); },
+            std::chrono::seconds(10));
   }
 
   TempDir dir_;
