@@ -104,11 +104,25 @@ Result<Endpoint> Endpoint::Parse(const std::string& url) {
 
 std::string Endpoint::ToString() const { return "http://" + host + ":" + std::to_string(port); }
 
+// Every operation runs asynchronously on the client's own io_context, so
+// that the stream's timeout applies to it (Beast's timeouts do not apply to
+// synchronous calls): a peer or a link that goes silent fails the call within
+// the timeout instead of blocking it for as long as TCP retransmits.
 struct ApiClient::Impl {
   asio::io_context io;
   std::unique_ptr<beast::tcp_stream> stream;
   beast::flat_buffer buffer;
   std::chrono::seconds timeout;
+
+  // Starts op(handler) and runs it to its end.
+  template <typename Op>
+  beast::error_code Run(Op&& op) {
+    beast::error_code result = asio::error::would_block;
+    op([&result](beast::error_code ec, auto&&...) { result = ec; });
+    io.restart();
+    io.run();
+    return result;
+  }
 
   Status Connect(const Endpoint& e) {
     stream = std::make_unique<beast::tcp_stream>(io);
@@ -120,7 +134,7 @@ struct ApiClient::Impl {
       return Status::Unavailable("cannot resolve " + e.host + ": " + ec.message());
     }
     stream->expires_after(timeout);
-    stream->connect(results, ec);
+    ec = Run([&](auto h) { stream->async_connect(results, std::move(h)); });
     if (ec) {
       stream.reset();
       return Status::Unavailable("cannot connect to " + e.ToString() + ": " + ec.message());
@@ -132,11 +146,35 @@ struct ApiClient::Impl {
     return Status::Ok();
   }
 
+  template <typename Message>
+  beast::error_code Write(Message& m) {
+    stream->expires_after(timeout);
+    return Run([&](auto h) { http::async_write(*stream, m, std::move(h)); });
+  }
+  beast::error_code WriteBytes(const char* data, size_t n) {
+    stream->expires_after(timeout);
+    return Run([&](auto h) { asio::async_write(*stream, asio::buffer(data, n), std::move(h)); });
+  }
+  template <typename Parser>
+  beast::error_code ReadHeader(Parser& p) {
+    stream->expires_after(timeout);
+    return Run([&](auto h) { http::async_read_header(*stream, buffer, p, std::move(h)); });
+  }
+  // Reads the rest of the message, each read within the timeout.
+  template <typename Parser>
+  beast::error_code ReadBody(Parser& p) {
+    beast::error_code ec;
+    while (!ec && !p.is_done()) {
+      stream->expires_after(timeout);
+      ec = Run([&](auto h) { http::async_read_some(*stream, buffer, p, std::move(h)); });
+    }
+    return ec;
+  }
+
   // Sends req and reads a string reply; false on a transport error.
   template <typename Request>
   bool Exchange(Request& req, HttpReply* out, beast::error_code* ec) {
-    stream->expires_after(timeout);
-    http::write(*stream, req, *ec);
+    *ec = Write(req);
     if (*ec) {
       return false;
     }
@@ -146,7 +184,10 @@ struct ApiClient::Impl {
   bool ReadReply(HttpReply* out, beast::error_code* ec) {
     http::response_parser<http::string_body> parser;
     parser.body_limit(64 << 20);
-    http::read(*stream, buffer, parser, *ec);
+    *ec = ReadHeader(parser);
+    if (!*ec) {
+      *ec = ReadBody(parser);
+    }
     if (*ec) {
       return false;
     }
@@ -159,9 +200,9 @@ struct ApiClient::Impl {
   }
 };
 
-ApiClient::ApiClient(Endpoint endpoint, std::chrono::seconds timeout)
+ApiClient::ApiClient(Endpoint endpoint)
     : endpoint_(std::move(endpoint)), impl_(std::make_unique<Impl>()) {
-  impl_->timeout = timeout;
+  impl_->timeout = endpoint_.timeout;
 }
 
 ApiClient::~ApiClient() = default;
@@ -213,9 +254,12 @@ Result<json> ApiClient::Call(const std::string& method, const std::string& targe
   return j;
 }
 
-Result<json> ApiClient::Upload(const std::string& target, const std::string& path) {
+Result<json> ApiClient::Upload(const std::string& target, const std::string& path,
+                               uint64_t offset) {
   // The header through Beast, then the file in large chunks straight to the
-  // socket (Beast's file body moves 4 KiB at a time).
+  // socket (Beast's file body moves 4 KiB at a time). Every chunk, and the
+  // reply, has the client's timeout: a link that stops carrying data fails
+  // the upload within it, however large the file.
   std::FILE* in = std::fopen(path.c_str(), "rb");
   if (in == nullptr) {
     return Status::NotFound(path + ": " + std::strerror(errno));
@@ -226,27 +270,31 @@ Result<json> ApiClient::Upload(const std::string& target, const std::string& pat
   if (fec) {
     return Status::NotFound(path + ": " + fec.message());
   }
+  if (offset > size || std::fseek(in, static_cast<long>(offset), SEEK_SET) != 0) {
+    return Status::InvalidArgument(path + ": cannot start at byte " + std::to_string(offset) +
+                                   " of " + std::to_string(size));
+  }
   http::request<http::empty_body> req{http::verb::put, target, 11};
   req.set(http::field::host, endpoint_.host);
   req.set(http::field::authorization, "Bearer " + endpoint_.token);
   req.set(http::field::content_type, "application/octet-stream");
-  req.content_length(size);
+  req.content_length(size - offset);
   if (!impl_->stream) {
     KICKOFF_RETURN_IF_ERROR(impl_->Connect(endpoint_));
   }
-  beast::error_code ec;
-  impl_->stream->expires_after(impl_->timeout * 10);
   http::request_serializer<http::empty_body> sr{req};
-  http::write_header(*impl_->stream, sr, ec);
+  impl_->stream->expires_after(impl_->timeout);
+  beast::error_code ec =
+      impl_->Run([&](auto h) { http::async_write_header(*impl_->stream, sr, std::move(h)); });
   std::vector<char> chunk(1 << 18);
-  uint64_t sent = 0;
+  uint64_t sent = offset;
   while (!ec && sent < size) {
     const size_t n = std::fread(chunk.data(), 1, std::min<uint64_t>(chunk.size(), size - sent), in);
     if (n == 0) {
       impl_->stream.reset();
       return Status::IoError(path + ": short read after " + std::to_string(sent) + " bytes");
     }
-    boost::asio::write(*impl_->stream, boost::asio::buffer(chunk.data(), n), ec);
+    ec = impl_->WriteBytes(chunk.data(), n);
     sent += n;
   }
   HttpReply reply;
@@ -267,23 +315,21 @@ Status ApiClient::Download(const std::string& target, const std::string& path) {
   if (!impl_->stream) {
     KICKOFF_RETURN_IF_ERROR(impl_->Connect(endpoint_));
   }
-  beast::error_code ec;
-  impl_->stream->expires_after(impl_->timeout * 10);
-  http::write(*impl_->stream, req, ec);
+  beast::error_code ec = impl_->Write(req);
   if (ec) {
     impl_->stream.reset();
     return Status::Unavailable("download " + target + ": " + ec.message());
   }
   http::response_parser<http::empty_body> header;
   header.body_limit(boost::none);
-  http::read_header(*impl_->stream, impl_->buffer, header, ec);
+  ec = impl_->ReadHeader(header);
   if (ec) {
     impl_->stream.reset();
     return Status::Unavailable("download " + target + ": " + ec.message());
   }
   if (header.get().result_int() != 200) {
     http::response_parser<http::string_body> rest(std::move(header));
-    http::read(*impl_->stream, impl_->buffer, rest, ec);
+    ec = impl_->ReadBody(rest);
     HttpReply r{static_cast<int>(rest.get().result_int()), rest.get().body()};
     impl_->stream.reset();
     return StatusFromReply(r);
@@ -296,12 +342,15 @@ Status ApiClient::Download(const std::string& target, const std::string& path) {
     impl_->stream.reset();
     return Status::IoError(part + ": " + ec.message());
   }
-  http::read(*impl_->stream, impl_->buffer, fp, ec);
+  ec = impl_->ReadBody(fp);
   fp.get().body().close();
   if (ec) {
     impl_->stream.reset();
     std::filesystem::remove(part);
     return Status::Unavailable("download " + target + ": " + ec.message());
+  }
+  if (!fp.get().keep_alive()) {
+    impl_->stream.reset();
   }
   std::error_code fec;
   std::filesystem::rename(part, path, fec);

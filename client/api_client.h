@@ -23,6 +23,9 @@ struct Endpoint {
   std::string host = "127.0.0.1";
   uint16_t port = 7700;
   std::string token;
+  // How long one step of a call (connecting, sending the request or a chunk
+  // of an upload, reading the reply or a chunk of a download) may take.
+  std::chrono::seconds timeout{60};
 
   // "http://HOST:PORT" or "HOST:PORT".
   static Result<Endpoint> Parse(const std::string& url);
@@ -36,7 +39,7 @@ struct HttpReply {
 
 class ApiClient {
  public:
-  explicit ApiClient(Endpoint endpoint, std::chrono::seconds timeout = std::chrono::seconds(60));
+  explicit ApiClient(Endpoint endpoint);
   ~ApiClient();
   ApiClient(const ApiClient&) = delete;
   ApiClient& operator=(const ApiClient&) = delete;
@@ -47,8 +50,9 @@ class ApiClient {
   // A JSON call: the parsed body of a 2xx reply, else the Status for it.
   Result<nlohmann::json> Call(const std::string& method, const std::string& target,
                               const std::optional<nlohmann::json>& body = std::nullopt);
-  // PUT the file's bytes to target (streamed).
-  Result<nlohmann::json> Upload(const std::string& target, const std::string& path);
+  // PUT the file's bytes from `offset` on to target (streamed).
+  Result<nlohmann::json> Upload(const std::string& target, const std::string& path,
+                                uint64_t offset = 0);
   // GET target into path (streamed; written to path.part, then renamed).
   Status Download(const std::string& target, const std::string& path);
 

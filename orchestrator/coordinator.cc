@@ -357,49 +357,122 @@ std::string Coordinator::StagingDir(int64_t task_id, const std::string& attempt_
   return data_dir_ + "/artifacts/staging/" + std::to_string(task_id) + "/" + attempt_id;
 }
 
-Result<std::string> Coordinator::BeginUpload(int64_t task_id, const std::string& attempt_id,
-                                             const std::string& name, int64_t declared_size) {
-  if (!IsSafeFileName(name)) {
-    return Status::InvalidArgument("artifact name \"" + name +
-                                   "\" is not allowed (1-128 of [A-Za-z0-9_.-])");
-  }
+Result<std::string> Coordinator::LiveStagingDir(int64_t task_id, const std::string& attempt_id) {
   if (!IsSafeFileName(attempt_id)) {
     return Status::InvalidArgument("bad attempt id");
-  }
-  if (declared_size < 0 || declared_size > options_.max_upload_bytes) {
-    return Status::ResourceExhausted("an artifact may have at most " +
-                                     std::to_string(options_.max_upload_bytes) + " bytes");
   }
   KICKOFF_ASSIGN_OR_RETURN(db::TaskRow t, store_->GetTask(task_id));
   if (t.state != TaskState::kLeased || t.attempt_id != attempt_id) {
     return Status::FailedPrecondition("stale attempt: task " + std::to_string(task_id) +
                                       " is not leased under attempt '" + attempt_id + "'");
   }
+  return StagingDir(task_id, attempt_id);
+}
+
+Result<Coordinator::UploadSlot> Coordinator::BeginUpload(int64_t task_id,
+                                                         const std::string& attempt_id,
+                                                         const std::string& name,
+                                                         int64_t declared_size, int64_t offset) {
+  if (!IsSafeFileName(name)) {
+    return Status::InvalidArgument("artifact name \"" + name +
+                                   "\" is not allowed (1-128 of [A-Za-z0-9_.-])");
+  }
+  if (declared_size < 0 || declared_size > options_.max_upload_bytes) {
+    return Status::ResourceExhausted("an artifact may have at most " +
+                                     std::to_string(options_.max_upload_bytes) + " bytes");
+  }
+  if (offset < 0 || offset > declared_size) {
+    return Status::InvalidArgument("offset " + std::to_string(offset) +
+                                   " is outside the declared size " +
+                                   std::to_string(declared_size));
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::string dir, LiveStagingDir(task_id, attempt_id));
   std::error_code ec;
-  fs::create_directories(StagingDir(task_id, attempt_id), ec);
+  fs::create_directories(dir, ec);
   if (ec) {
     return Status::IoError(ec.message());
   }
-  return StagingDir(task_id, attempt_id) + "/" + name + ".part";
+  UploadSlot slot{dir + "/" + name + ".part", offset, ++next_claim_};
+  if (offset > 0) {
+    const auto have = fs::file_size(slot.path, ec);
+    if (ec || static_cast<int64_t>(have) < offset) {
+      return Status::FailedPrecondition("cannot resume " + name + " at byte " +
+                                        std::to_string(offset) + ": kickoffd has " +
+                                        std::to_string(ec ? 0 : have) + " bytes of it");
+    }
+  }
+  upload_owners_[slot.path] = slot.claim;
+  return slot;
 }
 
-Status Coordinator::FinishUpload(const std::string& path, const FileDigest& received,
+bool Coordinator::OwnsUpload(const UploadSlot& slot) const {
+  auto it = upload_owners_.find(slot.path);
+  return it != upload_owners_.end() && it->second == slot.claim;
+}
+
+void Coordinator::AbandonUpload(const UploadSlot& slot, bool keep_part) {
+  if (!OwnsUpload(slot)) {
+    return;  // a newer upload of the file has it
+  }
+  upload_owners_.erase(slot.path);
+  if (!keep_part) {
+    std::error_code ec;
+    fs::remove(slot.path, ec);
+  }
+}
+
+Status Coordinator::FinishUpload(const UploadSlot& slot, const FileDigest& received,
                                  int64_t declared_size, const std::string& declared_sha256) {
+  if (!OwnsUpload(slot)) {
+    return Status::FailedPrecondition("a newer upload of this artifact replaced this one");
+  }
+  upload_owners_.erase(slot.path);
   std::error_code ec;
   if (received.size != declared_size || received.sha256 != declared_sha256) {
-    fs::remove(path, ec);
+    fs::remove(slot.path, ec);
     return Status::InvalidArgument("upload does not match: got " + std::to_string(received.size) +
                                    " bytes with sha256 " + received.sha256 + ", declared " +
                                    std::to_string(declared_size) + " bytes with " +
                                    declared_sha256);
   }
-  std::string final_path = path.substr(0, path.size() - 5);  // drop ".part"
-  fs::rename(path, final_path, ec);
+  std::string final_path = slot.path.substr(0, slot.path.size() - 5);  // drop ".part"
+  fs::rename(slot.path, final_path, ec);
   if (ec) {
     return Status::IoError(final_path + ": " + ec.message());
   }
   staged_digests_[final_path] = received;  // the completion need not read the file again
+  if (slot.offset > 0) {
+    ++uploads_resumed_;
+    bytes_resumed_ += slot.offset;
+  }
   return Status::Ok();
+}
+
+Result<json> Coordinator::UploadState(int64_t task_id, const std::string& attempt_id,
+                                      const std::string& name) {
+  if (!IsSafeFileName(name)) {
+    return Status::InvalidArgument("artifact name \"" + name + "\" is not allowed");
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::string dir, LiveStagingDir(task_id, attempt_id));
+  const std::string stored = dir + "/" + name;
+  std::error_code ec;
+  if (fs::exists(stored, ec)) {
+    FileDigest d;
+    if (auto it = staged_digests_.find(stored); it != staged_digests_.end()) {
+      d = it->second;
+    } else {
+      KICKOFF_ASSIGN_OR_RETURN(d, Sha256File(stored));  // staged before a restart
+      staged_digests_[stored] = d;
+    }
+    return json{{"name", name},
+                {"received", d.size},
+                {"complete", true},
+                {"size", d.size},
+                {"sha256", d.sha256}};
+  }
+  const auto have = fs::file_size(stored + ".part", ec);
+  return json{
+      {"name", name}, {"received", ec ? 0 : static_cast<int64_t>(have)}, {"complete", false}};
 }
 
 Result<std::string> Coordinator::ArtifactPath(int64_t task_id, const std::string& name) {
@@ -513,6 +586,10 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   for (auto it = staged_digests_.lower_bound(task_stage + "/");
        it != staged_digests_.end() && it->first.rfind(task_stage + "/", 0) == 0;) {
     it = staged_digests_.erase(it);
+  }
+  for (auto it = upload_owners_.lower_bound(task_stage + "/");
+       it != upload_owners_.end() && it->first.rfind(task_stage + "/", 0) == 0;) {
+    it = upload_owners_.erase(it);
   }
   if (c.match_result) {
     ++matches_by_outcome_[std::string(Name(c.match_result->outcome))];
@@ -878,6 +955,14 @@ std::string Coordinator::Metrics() {
     out << "kickoff_task_duration_seconds_sum{kind=\"" << kind << "\"} " << sc.first << "\n";
     out << "kickoff_task_duration_seconds_count{kind=\"" << kind << "\"} " << sc.second << "\n";
   }
+  out << "# HELP kickoff_uploads_resumed_total Uploads resumed where an earlier connection left "
+         "off.\n"
+         "# TYPE kickoff_uploads_resumed_total counter\n"
+      << "kickoff_uploads_resumed_total " << uploads_resumed_ << "\n"
+      << "# HELP kickoff_upload_bytes_resumed_total Bytes that resumed uploads did not send "
+         "again.\n"
+         "# TYPE kickoff_upload_bytes_resumed_total counter\n"
+      << "kickoff_upload_bytes_resumed_total " << bytes_resumed_ << "\n";
   return out.str();
 }
 

@@ -54,14 +54,36 @@ class Coordinator {
   // The named artifacts must have been uploaded under this attempt.
   Result<nlohmann::json> Complete(int64_t task_id, const nlohmann::json& body, int64_t now_ms);
 
-  // Uploads: the HTTP layer streams the body to the path BeginUpload() gives,
+  // Uploads: the HTTP layer streams the body to the slot BeginUpload() gives,
   // hashing it on arrival; FinishUpload() then compares what was received
   // with the declared size and sha256, and keeps the file for the completion
   // (or removes it).
-  Result<std::string> BeginUpload(int64_t task_id, const std::string& attempt_id,
-                                  const std::string& name, int64_t declared_size);
-  Status FinishUpload(const std::string& path, const FileDigest& received, int64_t declared_size,
+  //
+  // An upload cut off halfway keeps its NAME.part under the attempt's staging
+  // directory: UploadState() tells how many bytes arrived, and a BeginUpload()
+  // with that offset resumes it (the body then carries the bytes from
+  // `offset` on). The newest BeginUpload() of a file owns it: writes of an
+  // older connection that is still open are refused (OwnsUpload). Parts go
+  // with the task's staging directory when the task completes.
+  struct UploadSlot {
+    std::string path;    // DIR/NAME.part
+    int64_t offset = 0;  // where the body starts in the file
+    uint64_t claim = 0;  // who owns the file now
+  };
+  Result<UploadSlot> BeginUpload(int64_t task_id, const std::string& attempt_id,
+                                 const std::string& name, int64_t declared_size,
+                                 int64_t offset = 0);
+  bool OwnsUpload(const UploadSlot& slot) const;
+  // `received`: the digest of the whole file (the part before offset included).
+  Status FinishUpload(const UploadSlot& slot, const FileDigest& received, int64_t declared_size,
                       const std::string& declared_sha256);
+  // The body ended early (keep_part: the connection went away, the part
+  // stays for a resumption) or was refused (the part is removed).
+  void AbandonUpload(const UploadSlot& slot, bool keep_part);
+  // GET /v1/tasks/ID/uploads/NAME?attempt_id=: {"name", "received": bytes so
+  // far, "complete": whether it was stored whole (then "size" and "sha256")}.
+  Result<nlohmann::json> UploadState(int64_t task_id, const std::string& attempt_id,
+                                     const std::string& name);
   // The stored file of an artifact.
   Result<std::string> ArtifactPath(int64_t task_id, const std::string& name);
 
@@ -94,6 +116,8 @@ class Coordinator {
                                                    const nlohmann::json* result,
                                                    const std::vector<std::string>& artifacts);
   std::string StagingDir(int64_t task_id, const std::string& attempt_id) const;
+  // The attempt's staging directory, checked: the task is leased under it.
+  Result<std::string> LiveStagingDir(int64_t task_id, const std::string& attempt_id);
 
   std::unique_ptr<db::Store> store_;
   std::string data_dir_;
@@ -102,7 +126,11 @@ class Coordinator {
   std::map<std::string, int64_t> matches_by_outcome_;
   std::map<std::string, std::pair<double, int64_t>> durations_;  // kind -> (sum s, count)
   std::map<std::string, FileDigest>
-      staged_digests_;  // verified uploads waiting for their completion
+      staged_digests_;                             // verified uploads waiting for their completion
+  std::map<std::string, uint64_t> upload_owners_;  // part path -> claim of its newest upload
+  uint64_t next_claim_ = 0;
+  int64_t uploads_resumed_ = 0;  // stored whole by a resumption
+  int64_t bytes_resumed_ = 0;    // bytes those did not need to send again
 };
 
 }  // namespace kickoff::orchestrator

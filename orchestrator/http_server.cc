@@ -2,6 +2,7 @@
 
 #include <boost/asio/experimental/awaitable_operators.hpp>
 #include <boost/beast/core.hpp>
+#include <cerrno>
 #include <charconv>
 #include <optional>
 
@@ -284,56 +285,76 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
       }
     }
 
-    // Artifact upload: PUT /v1/tasks/ID/artifacts/NAME?attempt_id=&size=&sha256=, streamed to disk.
+    // Artifact upload: PUT /v1/tasks/ID/artifacts/NAME?attempt_id=&size=&sha256=[&offset=],
+    // streamed to disk. With offset=N the body is the file from byte N on: the rest of an upload
+    // cut off.
     const bool artifact_route = seg.size() == 5 && segment_is(0, "v1") && segment_is(1, "tasks") &&
                                 segment_is(3, "artifacts");
     if (!res && artifact_route && method == http::verb::put) {
       auto task = ToInt(seg[2]);
       auto size = target.query.count("size") ? ToInt(target.query.at("size")) : std::nullopt;
+      auto offset = target.query.count("offset") ? ToInt(target.query.at("offset"))
+                                                 : std::optional<int64_t>(0);
       std::string sha = target.query.count("sha256") ? target.query.at("sha256") : "";
       std::string attempt = target.query.count("attempt_id") ? target.query.at("attempt_id") : "";
-      Result<std::string> path =
-          Status::InvalidArgument("upload needs ?attempt_id=, size= and sha256=");
+      Result<Coordinator::UploadSlot> slot = Status::InvalidArgument(
+          "upload needs ?attempt_id=, size= and sha256= (and offset= a number)");
       if (!task) {
-        path = Status::NotFound("no task " + seg[2]);
-      } else if (size && sha.size() == 64 && !attempt.empty()) {
-        path = coordinator_.BeginUpload(*task, attempt, seg[4], *size);
+        slot = Status::NotFound("no task " + seg[2]);
+      } else if (size && offset && sha.size() == 64 && !attempt.empty()) {
+        slot = coordinator_.BeginUpload(*task, attempt, seg[4], *size, *offset);
       }
-      if (path.ok() && header.content_length() &&
-          *header.content_length() > static_cast<uint64_t>(*size)) {
-        path = Status::ResourceExhausted("the body (" + std::to_string(*header.content_length()) +
-                                         " bytes) is larger than the declared size");
+      if (slot.ok() && header.content_length() &&
+          *header.content_length() > static_cast<uint64_t>(*size - slot->offset)) {
+        coordinator_.AbandonUpload(*slot, true);
+        slot =
+            Status::ResourceExhausted("the body (" + std::to_string(*header.content_length()) +
+                                      " bytes) is larger than the declared size less the offset");
       }
-      if (!path.ok()) {
-        res = FromStatus(path.status(), version, false);
+      if (!slot.ok()) {
+        res = FromStatus(slot.status(), version, false);
       } else {
         http::request_parser<HashingFileBody> fp(std::move(header));
-        fp.body_limit(static_cast<uint64_t>(*size));
-        if (std::error_code fec = fp.get().body().Open(*path)) {
+        fp.body_limit(static_cast<uint64_t>(*size - slot->offset));
+        const Coordinator::UploadSlot owned = *slot;
+        if (std::error_code fec = fp.get().body().Open(owned.path, owned.offset, [this, owned] {
+              return coordinator_.OwnsUpload(owned);
+            })) {
+          coordinator_.AbandonUpload(owned, false);
           res = ErrorResponse(507, "cannot store the upload: " + fec.message(), version, false);
         } else {
-          stream.expires_after(std::chrono::minutes(30));
           // The body arrives in reads of up to 64 KiB (Beast reads no more
-          // than the buffer's free capacity, which the header left small).
+          // than the buffer's free capacity, which the header left small),
+          // each within the idle timeout: a client that stops sending is
+          // dropped, and its part is kept for a resumption.
           buffer.reserve(buffer.size() + (1 << 16));
-          auto [bec, bn] = co_await http::async_read(stream, buffer, fp, tuple);
+          beast::error_code bec;
+          while (!bec && !fp.is_done()) {
+            stream.expires_after(limits_.idle_timeout);
+            auto [rec2, bn] = co_await http::async_read_some(stream, buffer, fp, tuple);
+            bec = rec2;
+          }
           body_read = !bec;
           const bool closed = fp.get().body().Close();
           if (bec == http::error::body_limit) {
-            std::remove(path->c_str());
+            coordinator_.AbandonUpload(owned, false);
             res = ErrorResponse(413, "the body is larger than the declared size", version, false);
+          } else if (bec && bec.category() == beast::generic_category() &&
+                     bec.value() == ECANCELED) {
+            res = ErrorResponse(409, "a newer upload of this artifact replaced this one", version,
+                                false);
           } else if (bec && bec.category() == beast::generic_category()) {
-            std::remove(path->c_str());
+            coordinator_.AbandonUpload(owned, false);
             res = ErrorResponse(507, "cannot store the upload: " + bec.message(), version, false);
           } else if (bec) {
-            std::remove(path->c_str());
-            break;  // the client went away mid-upload: nothing is kept
+            coordinator_.AbandonUpload(owned, true);
+            break;  // the client went away mid-upload: the part stays for a resumption
           } else if (!closed) {
-            std::remove(path->c_str());
+            coordinator_.AbandonUpload(owned, false);
             res = ErrorResponse(507, "cannot store the upload: the file could not be closed",
                                 version, false);
           } else {
-            Status s = coordinator_.FinishUpload(*path, fp.get().body().Digest(), *size, sha);
+            Status s = coordinator_.FinishUpload(owned, fp.get().body().Digest(), *size, sha);
             res = s.ok() ? JsonResponse(201, {{"stored", seg[4]}, {"size", *size}}, version,
                                         fp.get().keep_alive())
                          : FromStatus(s, version, fp.get().keep_alive());
@@ -493,6 +514,11 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
           Status s = coordinator_.Release(*id_at(2), body, now);
           res = s.ok() ? JsonResponse(200, {{"ok", true}}, version, keep)
                        : FromStatus(s, version, keep);
+        } else if (seg.size() == 5 && seg[1] == "tasks" && seg[3] == "uploads" && get) {
+          const std::string attempt =
+              target.query.count("attempt_id") ? target.query.at("attempt_id") : "";
+          res =
+              FromResult(coordinator_.UploadState(*id_at(2), attempt, seg[4]), 200, version, keep);
         } else if (seg.size() == 4 && seg[1] == "tasks" && seg[3] == "complete" && post) {
           res = FromResult(coordinator_.Complete(*id_at(2), body, now), 200, version, keep);
         } else {

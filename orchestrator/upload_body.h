@@ -7,15 +7,18 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <boost/asio/buffer.hpp>
 #include <boost/beast/core/error.hpp>
 #include <boost/beast/http/message.hpp>
 #include <boost/optional.hpp>
 #include <cerrno>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "core/sha256.h"
 
@@ -25,13 +28,15 @@ struct HashingFileBody {
   class value_type {
    public:
     value_type() = default;
-    value_type(value_type&& o) noexcept : fd_(o.fd_), hash_(std::move(o.hash_)), bytes_(o.bytes_) {
+    value_type(value_type&& o) noexcept
+        : fd_(o.fd_), owner_(std::move(o.owner_)), hash_(std::move(o.hash_)), bytes_(o.bytes_) {
       o.fd_ = -1;
     }
     value_type& operator=(value_type&& o) noexcept {
       if (this != &o) {
         Close();
         fd_ = o.fd_;
+        owner_ = std::move(o.owner_);
         hash_ = std::move(o.hash_);
         bytes_ = o.bytes_;
         o.fd_ = -1;
@@ -40,15 +45,38 @@ struct HashingFileBody {
     }
     ~value_type() { Close(); }
 
-    // Creates (or truncates) path, 0600.
-    std::error_code Open(const std::string& path) {
+    // Creates (or truncates) path, 0600. With offset > 0 the body resumes
+    // an upload: the file is cut to its first `offset` bytes, which are
+    // hashed, and the body is appended to them. `owner` is asked before
+    // every write; when it says no, the write fails with ECANCELED.
+    std::error_code Open(const std::string& path, int64_t offset = 0,
+                         std::function<bool()> owner = {}) {
       Close();
-      fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+      hash_ = std::make_unique<Sha256>();
+      bytes_ = 0;
+      owner_ = std::move(owner);
+      fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | (offset > 0 ? 0 : O_TRUNC) | O_CLOEXEC, 0600);
       if (fd_ < 0) {
         return {errno, std::generic_category()};
       }
-      hash_ = std::make_unique<Sha256>();
-      bytes_ = 0;
+      if (offset > 0) {
+        if (::ftruncate(fd_, offset) != 0) {
+          return {errno, std::generic_category()};
+        }
+        std::vector<char> chunk(1 << 16);
+        while (bytes_ < offset) {
+          const ssize_t n =
+              ::read(fd_, chunk.data(), std::min<size_t>(chunk.size(), offset - bytes_));
+          if (n < 0 && errno == EINTR) {
+            continue;
+          }
+          if (n <= 0) {
+            return {n < 0 ? errno : EIO, std::generic_category()};
+          }
+          hash_->Update(std::string_view(chunk.data(), static_cast<size_t>(n)));
+          bytes_ += n;
+        }
+      }
       return {};
     }
     // Closes the file; false when the last writes could not be flushed.
@@ -64,6 +92,9 @@ struct HashingFileBody {
     FileDigest Digest() { return {hash_ ? hash_->HexDigest() : Sha256Hex(""), bytes_}; }
 
     std::error_code Write(const char* data, size_t n) {
+      if (owner_ && !owner_()) {
+        return {ECANCELED, std::generic_category()};
+      }
       hash_->Update(std::string_view(data, n));
       while (n > 0) {
         const ssize_t w = ::write(fd_, data, n);
@@ -83,6 +114,7 @@ struct HashingFileBody {
 
    private:
     int fd_ = -1;
+    std::function<bool()> owner_;
     std::unique_ptr<Sha256> hash_;
     int64_t bytes_ = 0;
   };

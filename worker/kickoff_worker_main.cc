@@ -1,11 +1,14 @@
 // kickoff-worker: runs tasks leased from a coordinator. Thin: flags, the
 // group reaper (before any thread), signals, the loop.
+#include <pthread.h>
+#include <signal.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <thread>
@@ -13,9 +16,6 @@
 #include "worker/worker_loop.h"
 
 namespace {
-
-volatile std::sig_atomic_t g_signals = 0;
-void OnSignal(int) { g_signals = g_signals + 1; }
 
 std::string ReadTokenFile(const std::string& path) {
   std::ifstream in(path);
@@ -52,6 +52,25 @@ int main(int argc, char** argv) {
   app.add_flag(
       "--no-pin-cpus", no_pin,
       "Let every match run on all of the worker's CPUs (default: each slot gets its own share)");
+  bool release_on_term = false;
+  app.add_flag(
+      "--release-on-term", release_on_term,
+      "The first SIGTERM cancels running tasks and gives their leases back (for batch schedulers, "
+      "which send SIGKILL soon after); default: it lets them finish, a second one cancels");
+  int http_timeout = 30;
+  app.add_option("--http-timeout", http_timeout,
+                 "Seconds one step of a call to the coordinator may take (connect, send, a chunk, "
+                 "the reply)")
+      ->check(CLI::Range(1, 3600));
+  int retry_for = 1800;
+  app.add_option(
+         "--retry-for", retry_for,
+         "Seconds an upload or a completion is tried again while the coordinator cannot be reached")
+      ->check(CLI::Range(0, 7 * 86400));
+  int64_t min_free_mb = 1024;
+  app.add_option("--min-free-mb", min_free_mb,
+                 "Lease nothing while the work directory has less free disk (MB)")
+      ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -72,6 +91,7 @@ int main(int argc, char** argv) {
     std::cerr << "kickoff-worker: " << endpoint.status().message() << "\n";
     return 2;
   }
+  endpoint->timeout = std::chrono::seconds(http_timeout);
   if (!token_file.empty()) {
     endpoint->token = ReadTokenFile(token_file);
     if (endpoint->token.empty()) {
@@ -84,11 +104,14 @@ int main(int argc, char** argv) {
     std::cerr << "kickoff-worker: " << s.message() << "\n";
     return 1;
   }
-  struct sigaction sa {};
-  sa.sa_handler = OnSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGINT, &sa, nullptr);
+  // SIGTERM and SIGINT are taken by a thread of their own (sigtimedwait), so
+  // that a stop reaches the running tasks at once. Blocked here, before any
+  // other thread starts; the processes of a match start with none blocked.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
   std::signal(SIGXFSZ, SIG_IGN);  // a full quota fails the write (and the task), not the worker
 
@@ -100,17 +123,24 @@ int main(int argc, char** argv) {
   options.slots = slots;
   options.work_dir = work_dir;
   options.pin_cpus = !no_pin;
+  options.retry_for = std::chrono::seconds(retry_for);
+  options.min_free_bytes = min_free_mb << 20;
   kickoff::worker::Worker worker(*endpoint, options, launcher, ports, &reaper);
   std::thread watcher([&] {
-    int seen = 0;
+    const timespec tick{0, 100'000'000};
     while (worker.stops() < 3) {
-      while (seen < g_signals) {
-        ++seen;
-        spdlog::info("kickoff-worker {}: signal {}: {}", name, seen,
-                     seen == 1 ? "no new tasks, running ones finish" : "cancelling running tasks");
+      const int sig = sigtimedwait(&stop_signals, nullptr, &tick);
+      if (sig <= 0) {
+        continue;
+      }
+      const bool cancel = release_on_term || worker.stops() >= 1;
+      spdlog::info("kickoff-worker {}: {}: {}", name, strsignal(sig),
+                   cancel ? "cancelling running tasks and giving their leases back"
+                          : "no new tasks, running ones finish (a second signal cancels them)");
+      worker.Stop();
+      if (cancel && worker.stops() < 2) {
         worker.Stop();
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
   });
   spdlog::info("kickoff-worker {}: {} slots, coordinator {}", name, slots, endpoint->ToString());

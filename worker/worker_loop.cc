@@ -2,7 +2,9 @@
 
 #include <sched.h>
 #include <spdlog/spdlog.h>
+#include <sys/statvfs.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -36,29 +38,96 @@ int64_t NowMs() {
       .count();
 }
 
-// PUT one artifact of an attempt, retrying while the coordinator is unreachable.
-Status UploadArtifact(client::ApiClient& api, const std::string& tid, const std::string& attempt_id,
-                      const std::string& name, const std::string& path) {
+// Retries of a delivery while the coordinator cannot be reached: backoff
+// from 200 ms doubling up to 5 s, until the task is cancelled (its lease is
+// gone, or the worker is told to give its leases back) or `retry_for` passes.
+class Retry {
+ public:
+  Retry(const std::atomic<bool>& cancel, std::chrono::seconds retry_for)
+      : cancel_(cancel), deadline_(std::chrono::steady_clock::now() + retry_for) {}
+  // Waits before the next try; false when there is none.
+  bool Wait() {
+    const auto until = std::chrono::steady_clock::now() + backoff_;
+    while (std::chrono::steady_clock::now() < until) {
+      if (cancel_ || std::chrono::steady_clock::now() >= deadline_) {
+        return false;
+      }
+      std::this_thread::sleep_for(std::min<std::chrono::milliseconds>(backoff_, 50ms));
+    }
+    backoff_ = std::min<std::chrono::milliseconds>(backoff_ * 2, 5s);
+    return !cancel_;
+  }
+
+ private:
+  const std::atomic<bool>& cancel_;
+  std::chrono::steady_clock::time_point deadline_;
+  std::chrono::milliseconds backoff_{200};
+};
+
+// PUT one artifact of an attempt. While the coordinator cannot be reached it
+// tries again; before each new try it asks how much of the file arrived and
+// sends only the rest (nothing at all when it was stored whole).
+Status UploadArtifact(client::ApiClient& api, const std::string& worker, const std::string& tid,
+                      const std::string& attempt_id, const std::string& name,
+                      const std::string& path, const std::atomic<bool>& cancel,
+                      std::chrono::seconds retry_for) {
   KICKOFF_ASSIGN_OR_RETURN(FileDigest d, Sha256File(path));
   const std::string target = "/v1/tasks/" + tid + "/artifacts/" + name +
                              "?attempt_id=" + client::UrlEncode(attempt_id) +
                              "&size=" + std::to_string(d.size) + "&sha256=" + d.sha256;
+  const std::string state =
+      "/v1/tasks/" + tid + "/uploads/" + name + "?attempt_id=" + client::UrlEncode(attempt_id);
+  Retry retry(cancel, retry_for);
+  bool resume = true;  // false once kickoffd refused to resume
   Status last;
-  for (int attempt = 0; attempt < 4; ++attempt) {
-    auto u = api.Upload(target, path);
-    last = u.ok() ? Status::Ok() : u.status();
-    if (u.ok() || u.status().code() != StatusCode::kUnavailable) {
+  for (int attempt = 0;; ++attempt) {
+    int64_t offset = 0;
+    if (attempt > 0 && resume) {
+      auto st = api.Call("GET", state);
+      if (!st.ok()) {
+        last = st.status();
+        if (last.code() != StatusCode::kUnavailable) {
+          break;
+        }
+        if (!retry.Wait()) {
+          break;
+        }
+        continue;
+      }
+      if (st->value("complete", false) && st->value("sha256", "") == d.sha256) {
+        spdlog::info("worker {}: task {}: {} had arrived whole before the connection was lost",
+                     worker, tid, name);
+        return Status::Ok();
+      }
+      offset = std::clamp<int64_t>(st->value("received", int64_t{0}), 0, d.size);
+      if (offset > 0) {
+        spdlog::info("worker {}: task {}: resuming the upload of {} at byte {} of {}", worker, tid,
+                     name, offset, d.size);
+      }
+    }
+    auto u = api.Upload(offset > 0 ? target + "&offset=" + std::to_string(offset) : target, path,
+                        static_cast<uint64_t>(offset));
+    if (u.ok()) {
+      return Status::Ok();
+    }
+    last = u.status();
+    if (offset > 0 && last.code() == StatusCode::kFailedPrecondition) {
+      resume = false;  // the part is gone (or the attempt is): from the start, once
+      continue;
+    }
+    if (last.code() != StatusCode::kUnavailable || !retry.Wait()) {
       break;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(200 << attempt));
   }
   return last.WithPrefix("upload of " + name);
 }
 
-// POST the completion, retrying while the coordinator is unreachable.
+// POST the completion; while the coordinator cannot be reached, again.
 void SendCompletion(client::ApiClient& api, const std::string& worker, const std::string& tid,
-                    const json& body) {
-  for (int attempt = 0; attempt < 5; ++attempt) {
+                    const json& body, const std::atomic<bool>& cancel,
+                    std::chrono::seconds retry_for) {
+  Retry retry(cancel, retry_for);
+  while (true) {
     auto c = api.Call("POST", "/v1/tasks/" + tid + "/complete", body);
     if (c.ok() || c.status().code() != StatusCode::kUnavailable) {
       if (!c.ok()) {
@@ -67,7 +136,11 @@ void SendCompletion(client::ApiClient& api, const std::string& worker, const std
       }
       return;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(300 << attempt));
+    if (!retry.Wait()) {
+      spdlog::warn("worker {}: completion of task {} not delivered: {}", worker, tid,
+                   c.status().message());
+      return;
+    }
   }
 }
 
@@ -80,6 +153,14 @@ std::vector<int> SlotCpus(const std::vector<int>& allowed, int slots, int slot) 
   }
   return std::vector<int>(allowed.begin() + slot * n / slots,
                           allowed.begin() + (slot + 1) * n / slots);
+}
+
+int64_t FreeBytes(const std::string& dir) {
+  struct statvfs v {};
+  if (::statvfs(dir.c_str(), &v) != 0) {
+    return -1;
+  }
+  return static_cast<int64_t>(v.f_bavail) * static_cast<int64_t>(v.f_frsize);
 }
 
 std::vector<int> AllowedCpus() {
@@ -231,6 +312,10 @@ int Worker::Run() {
       std::this_thread::sleep_for(50ms);
       continue;
     }
+    if (!EnoughDisk(base)) {
+      std::this_thread::sleep_for(options_.poll);
+      continue;
+    }
     auto r = api.Call("POST", "/v1/lease",
                       json{{"worker", options_.name}, {"kinds", options_.kinds}, {"slots", free}});
     if (!r.ok()) {
@@ -270,6 +355,27 @@ int Worker::Run() {
   heartbeats.join();
   fs::remove_all(base, ec);
   return 0;
+}
+
+bool Worker::EnoughDisk(const std::string& dir) {
+  if (options_.min_free_bytes <= 0) {
+    return true;
+  }
+  const int64_t free = FreeBytes(dir);
+  const bool enough = free < 0 || free >= options_.min_free_bytes;  // unknown: do not stop on it
+  const auto now = std::chrono::steady_clock::now();
+  if (!enough && (!low_disk_ || now - last_disk_warning_ >= std::chrono::seconds(60))) {
+    spdlog::warn(
+        "worker {}: only {} MB free in {}, less than the {} MB a match needs (--min-free-mb): "
+        "leasing nothing until there is more",
+        options_.name, free >> 20, dir, options_.min_free_bytes >> 20);
+    last_disk_warning_ = now;
+  }
+  if (enough && low_disk_) {
+    spdlog::info("worker {}: {} MB free in {} again, leasing", options_.name, free >> 20, dir);
+  }
+  low_disk_ = !enough;
+  return enough;
 }
 
 void Worker::Heartbeats() {
@@ -330,7 +436,7 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
   if (!job.ok()) {
     body["success"] = false;
     body["error"] = "bad task payload: " + job.status().message();
-    SendCompletion(api, options_.name, tid, body);
+    SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
     return;
   }
   // Models the teams play with: artifacts of the batch's train tasks.
@@ -343,7 +449,7 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
       if (!IsSafeFileName(artifact) || !IsSafeFileName(team)) {
         body["success"] = false;
         body["error"] = "bad task payload: model artifact \"" + artifact + "\" of " + team;
-        SendCompletion(api, options_.name, tid, body);
+        SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
         return;
       }
       const std::string path = run_dir + "/models/" + team + "." + artifact;
@@ -353,7 +459,7 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
         body["success"] = false;
         body["error"] = "download of the model " + artifact + " of task " + std::to_string(from) +
                         ": " + got.message();
-        SendCompletion(api, options_.name, tid, body);
+        SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
         return;
       }
       (job->match.left == team ? job->left_model : job->right_model) = path;
@@ -364,11 +470,20 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
   }
   MatchRunner runner(launcher_, ports_, reaper_, options_.runner);
   MatchReport rep = runner.Run(*job, task->cancel);
-  if (rep.outcome == MatchOutcome::kCancelled) {
+  auto give_back = [&] {
     if (task->released_on_stop) {
-      (void)api.Call("POST", "/v1/tasks/" + tid + "/release",
-                     json{{"attempt_id", task->attempt_id}});
+      auto r =
+          api.Call("POST", "/v1/tasks/" + tid + "/release", json{{"attempt_id", task->attempt_id}});
+      spdlog::info("worker {}: task {}: lease given back{}", options_.name, tid,
+                   r.ok() ? "" : " (refused: " + r.status().message() + "; it expires)");
     }
+  };
+  // A match that failed while the worker was told to give its leases back
+  // (under a batch scheduler, its processes got the same SIGTERM) is not
+  // the match's failure: it runs again elsewhere.
+  if (rep.outcome == MatchOutcome::kCancelled ||
+      (task->released_on_stop && IsFailure(rep.outcome))) {
+    give_back();
     return;
   }
   rep.timings["leased_at_ms"] = leased_at;
@@ -404,8 +519,8 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
     auto uploader = [&] {
       client::ApiClient own(endpoint_);
       for (size_t i; (i = next++) < rep.artifacts.size();) {
-        done[i] = UploadArtifact(own, tid, task->attempt_id, rep.artifacts[i].name,
-                                 rep.artifacts[i].path);
+        done[i] = UploadArtifact(own, options_.name, tid, task->attempt_id, rep.artifacts[i].name,
+                                 rep.artifacts[i].path, task->cancel, options_.retry_for);
       }
     };
     std::vector<std::thread> threads;
@@ -424,6 +539,10 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
       }
     }
   }
+  if (task->cancel && !uploads.ok()) {
+    give_back();  // the uploads stopped because the task was cancelled or given back
+    return;
+  }
   result["timings"]["uploads_ms"] = std::chrono::duration_cast<std::chrono::milliseconds>(
                                         std::chrono::steady_clock::now() - upload_start)
                                         .count();
@@ -435,7 +554,7 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
   }
   body["result"] = result;
   body["artifacts"] = uploads.ok() ? names : json::array();
-  SendCompletion(api, options_.name, tid, body);
+  SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
 }
 
 void Worker::RunExtract(Active* task, const json& payload, const std::string& run_dir) {
@@ -445,7 +564,7 @@ void Worker::RunExtract(Active* task, const json& payload, const std::string& ru
   auto fail = [&](const std::string& why) {
     spdlog::warn("worker {}: extract task {}: {}", options_.name, tid, why);
     body["error"] = why;
-    SendCompletion(api, options_.name, tid, body);
+    SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
   };
   Result<ExtractJob> job = ExtractJobFromPayload(payload);
   if (!job.ok()) {
@@ -484,7 +603,8 @@ void Worker::RunExtract(Active* task, const json& payload, const std::string& ru
     if (task->cancel) {
       return;
     }
-    Status up = UploadArtifact(api, tid, task->attempt_id, name, sh.path);
+    Status up = UploadArtifact(api, options_.name, tid, task->attempt_id, name, sh.path,
+                               task->cancel, options_.retry_for);
     if (!up.ok()) {
       return fail("artifact upload failed: " + up.message());
     }
@@ -514,7 +634,7 @@ void Worker::RunExtract(Active* task, const json& payload, const std::string& ru
                       {"self_touches", st.self_touches},
                       {"contested", st.contested},
                       {"segment_ended", st.segment_ended}}}};
-  SendCompletion(api, options_.name, tid, body);
+  SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
 }
 
 void Worker::RunTrain(Active* task, const json& payload, const std::string& run_dir) {
@@ -524,7 +644,7 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
   auto fail = [&](const std::string& why) {
     spdlog::warn("worker {}: train task {}: {}", options_.name, tid, why);
     body["error"] = why;
-    SendCompletion(api, options_.name, tid, body);
+    SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
   };
   Diagnostics diag("payload");
   ObjectReader r(payload, "", diag);
@@ -595,7 +715,8 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
   }
   std::ofstream(run_dir + "/" + metrics_name) << metrics->dump(2) << "\n";
   for (const std::string& name : {model_name, metrics_name}) {
-    Status up = UploadArtifact(api, tid, task->attempt_id, name, run_dir + "/" + name);
+    Status up = UploadArtifact(api, options_.name, tid, task->attempt_id, name,
+                               run_dir + "/" + name, task->cancel, options_.retry_for);
     if (!up.ok()) {
       return fail("artifact upload failed: " + up.message());
     }
@@ -605,7 +726,7 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
   body["result"] = {
       {"model",
        {{"artifact", model_name}, {"samples", (*metrics)["samples"]}, {"metrics", *metrics}}}};
-  SendCompletion(api, options_.name, tid, body);
+  SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
 }
 
 }  // namespace kickoff::worker

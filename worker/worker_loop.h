@@ -6,7 +6,11 @@
 // batch's shards of one team and level into a model and its metrics).
 //
 // Stop(): the first call stops leasing and lets running matches finish; the
-// second cancels them and gives their leases back. A task whose heartbeat is
+// second cancels them and gives their leases back (a match that fails
+// meanwhile is given back too, not reported). Uploads and completions are
+// tried again while the coordinator cannot be reached, an interrupted upload
+// resumed where it stopped; nothing is leased while the work directory is
+// short of disk. A task whose heartbeat is
 // refused (its batch was cancelled, or the lease was lost) is cancelled.
 // Run() returns when nothing runs any more after a stop.
 #ifndef KICKOFF_WORKER_WORKER_LOOP_H_
@@ -37,8 +41,16 @@ struct WorkerOptions {
   // SlotCpus): a minisim or rcssserver match passes a datagram per player
   // and cycle between its processes, cheaper when they share a core.
   bool pin_cpus = false;
+  // How long an upload or a completion is tried again while the
+  // coordinator cannot be reached (a lease lost meanwhile ends it sooner).
+  std::chrono::seconds retry_for{1800};
+  // Nothing is leased while the work directory has less free space.
+  int64_t min_free_bytes = int64_t{1} << 30;
   RunnerOptions runner;
 };
+
+// Bytes free to unprivileged users in dir's filesystem; -1 when unknown.
+int64_t FreeBytes(const std::string& dir);
 
 // The CPUs of slot `slot` of `slots`: an equal, contiguous share of
 // `allowed`; empty (no pinning) when there are fewer CPUs than slots or one slot.
@@ -90,6 +102,9 @@ class Worker {
   void RunTrain(Active* task, const nlohmann::json& payload, const std::string& run_dir);
   void Heartbeats();
   void Reap();
+  // Whether the work directory has the free space a task needs (warns, at
+  // most once a minute, when not).
+  bool EnoughDisk(const std::string& dir);
 
   client::Endpoint endpoint_;
   WorkerOptions options_;
@@ -98,6 +113,8 @@ class Worker {
   GroupReaper* reaper_;
   std::atomic<int> stops_{0};
   std::atomic<int64_t> lease_ms_{60'000};
+  bool low_disk_ = false;  // the last check found too little space
+  std::chrono::steady_clock::time_point last_disk_warning_;
   std::mutex mu_;
   std::map<int64_t, std::unique_ptr<Active>> active_;
 };

@@ -119,8 +119,9 @@ TEST(FaultTest, WorkerKilledMidUploadLeavesNothingHalfStored) {
       << "no half-written upload to cut";
   victim.Signal(SIGKILL);
   ASSERT_TRUE(victim.Wait(5s).has_value());
-  // kickoffd sees the upload end halfway and keeps nothing of it.
-  EXPECT_TRUE(WaitFor([&] { return PartialUploads(c) == 0; }, 5s));
+  // kickoffd sees the upload end halfway; the part stays under the dead
+  // attempt (for a resumption that never comes) until the task completes.
+  EXPECT_EQ(PartialUploads(c), 1);
   EXPECT_EQ(c.MatchProcessesUnder(c.dir().File("work/victim")), 0);
   c.StartWorker("rescuer", 2);
   ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
@@ -132,6 +133,31 @@ TEST(FaultTest, WorkerKilledMidUploadLeavesNothingHalfStored) {
   }
   EXPECT_EQ(retried, 1);  // the match whose upload was cut, once more
   ExpectArtifactsIntact(c, results);
+  EXPECT_EQ(PartialUploads(c), 0);
+}
+
+TEST(FaultTest, AnUploadWhoseConnectionGoesSilentIsResumedOnANewOne) {
+  Cluster c(30);
+  TcpProxy proxy(client::Endpoint::Parse(c.url().substr(7))->port);
+  // The first upload of a game log stops after 100 kB: the connection stays
+  // open and silent, as over a link that went down.
+  proxy.HoldAfter("/artifacts/game.rcg.gz", 100000, 1);
+  const int64_t batch = c.Submit(1, 300, json::object(), 1);  // 2 matches
+  c.StartWorker("w1", 2, "http://127.0.0.1:" + std::to_string(proxy.port()), {"--http-timeout", "2"});
+  ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
+  EXPECT_EQ(proxy.held(), 1);
+  const json results = c.Results(batch);
+  ExpectOneCompletedResultPerMatch(results, 2);
+  for (const json& m : results["matches"]) {
+    EXPECT_EQ(m["attempts"], 1) << m.dump();  // no match played twice
+  }
+  ExpectArtifactsIntact(c, results);
+  // The worker gave up on the silent connection, asked what had arrived and
+  // sent only the rest.
+  const std::string log = ReadFile(c.dir().File("w1.err")) + ReadFile(c.dir().File("w1.out"));
+  EXPECT_THAT(log, HasSubstr("resuming the upload of game.rcg.gz at byte"));
+  const std::string metrics = c.Api().Raw("GET", "/metrics")->body;
+  EXPECT_THAT(metrics, HasSubstr("kickoff_uploads_resumed_total 1\n"));
   EXPECT_EQ(PartialUploads(c), 0);
 }
 

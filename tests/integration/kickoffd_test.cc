@@ -1,6 +1,8 @@
 // kickoffd over real HTTP on loopback with a real SQLite file, driven by the
 // project's API client as a minimal worker would.
 #include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -13,6 +15,7 @@
 #include "client/api_client.h"
 #include "core/sha256.h"
 #include "tests/support/subprocess.h"
+#include "tests/support/tcp_proxy.h"
 #include "tests/support/temp_dir.h"
 
 namespace kickoff::testing {
@@ -254,6 +257,95 @@ TEST_F(KickoffdTest, BadInputGetsItsFourHundredAndTheDaemonKeepsServing) {
   EXPECT_TRUE(api_.Call("GET", "/v1/health").ok());
   EXPECT_TRUE(api_.Call("GET", "/v1/batches").ok());
   EXPECT_TRUE(daemon_.proc().Running());
+}
+
+// Sends a PUT of `declared` bytes whose body holds only `body`, on a raw
+// connection (returned, open).
+int SendPartialPut(int port, const std::string& token, const std::string& target, size_t declared,
+                   const std::string& body) {
+  int fd = ConnectLoopback(port);
+  const std::string head = "PUT " + target + " HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + token +
+                           "\r\nContent-Length: " + std::to_string(declared) + "\r\n\r\n";
+  const std::string all = head + body;
+  EXPECT_EQ(::send(fd, all.data(), all.size(), MSG_NOSIGNAL), static_cast<ssize_t>(all.size()));
+  return fd;
+}
+
+std::string ReadAll(int fd) {
+  std::string out;
+  char buf[4096];
+  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) {
+    out.append(buf, static_cast<size_t>(n));
+  }
+  return out;
+}
+
+TEST(KickoffdUploadTest, AnUploadCutOffIsResumedWhereItStopped) {
+  TempDir dir;
+  Daemon daemon(dir.File("data"), 60);
+  client::ApiClient api(daemon.Endpoint());
+  ASSERT_TRUE(api.Call("POST", "/v1/batches", DemoBody(1)).ok());
+  auto lease = api.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
+  ASSERT_TRUE(lease.ok());
+  const json task = (*lease)["tasks"][0];
+  const std::string tid = std::to_string(task["id"].get<int64_t>());
+  const std::string attempt = client::UrlEncode(task["attempt_id"]);
+  std::string content;
+  for (int i = 0; content.size() < 300000; ++i) {
+    content += std::to_string(i * 7919) + ",";
+  }
+  const std::string file = dir.Write("game.rcg.gz", content);
+  const std::string put = "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + attempt +
+                          "&size=" + std::to_string(content.size()) + "&sha256=" + Sha256Hex(content);
+  const std::string state = "/v1/tasks/" + tid + "/uploads/game.rcg.gz?attempt_id=" + attempt;
+  EXPECT_EQ(api.Call("GET", state)->at("received"), 0);
+
+  // The first connection sends 100000 bytes and goes away: they are kept.
+  ::close(SendPartialPut(daemon.Endpoint().port, daemon.Endpoint().token, put, content.size(),
+                         content.substr(0, 100000)));
+  ASSERT_TRUE(WaitFor([&] { return api.Call("GET", state)->value("received", 0) == 100000; }, 5s))
+      << api.Call("GET", state)->dump();
+  EXPECT_FALSE(api.Call("GET", state)->at("complete").get<bool>());
+
+  // Resuming past what arrived is refused; a body longer than the rest too.
+  auto past = api.Upload(put + "&offset=150000", file, 150000);
+  EXPECT_EQ(past.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT(past.status().message(), HasSubstr("cannot resume game.rcg.gz at byte 150000: kickoffd has 100000"));
+  EXPECT_EQ(api.Upload(put + "&offset=100000", file, 60000).status().code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(api.Call("GET", state)->at("received"), 100000);
+
+  // A second connection takes over at 60000 (less than arrived is fine) and
+  // stalls at 80000; a third resumes there and finishes. The second, still
+  // open, then sends more: refused, and the file is not touched.
+  int second = SendPartialPut(daemon.Endpoint().port, daemon.Endpoint().token, put + "&offset=60000",
+                              content.size() - 60000, content.substr(60000, 20000));
+  ASSERT_TRUE(WaitFor([&] { return api.Call("GET", state)->value("received", 0) == 80000; }, 5s));
+  auto resumed = api.Upload(put + "&offset=80000", file, 80000);
+  ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
+  const std::string more = content.substr(80000, 5000);
+  ::send(second, more.data(), more.size(), MSG_NOSIGNAL);
+  ::shutdown(second, SHUT_WR);
+  EXPECT_THAT(ReadAll(second), HasSubstr("409"));
+  ::close(second);
+
+  auto whole = api.Call("GET", state);
+  ASSERT_TRUE(whole.ok());
+  EXPECT_TRUE((*whole)["complete"].get<bool>());
+  EXPECT_EQ((*whole)["sha256"], Sha256Hex(content));
+  auto done = api.Call("POST", "/v1/tasks/" + tid + "/complete",
+                       json{{"attempt_id", task["attempt_id"]},
+                            {"success", true},
+                            {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}},
+                            {"artifacts", {"game.rcg.gz"}}});
+  ASSERT_TRUE(done.ok()) << done.status().ToString();
+  const std::string back = dir.File("back");
+  ASSERT_TRUE(api.Download("/v1/tasks/" + tid + "/artifacts/game.rcg.gz", back).ok());
+  EXPECT_EQ(ReadFile(back), content);
+  auto metrics = api.Raw("GET", "/metrics");
+  EXPECT_THAT(metrics->body, HasSubstr("kickoff_uploads_resumed_total 1"));
+  EXPECT_THAT(metrics->body, HasSubstr("kickoff_upload_bytes_resumed_total 80000"));
+  // The attempt is over: its upload state is no longer served.
+  EXPECT_EQ(api.Call("GET", state).status().code(), StatusCode::kFailedPrecondition);
 }
 
 TEST(KickoffdStartTest, RefusesNonLoopbackWithoutToken) {

@@ -118,6 +118,50 @@ TEST(WorkerE2eTest, FirstSigtermDrainsSecondCancelsAndReleases) {
 }
 
 
+TEST(WorkerE2eTest, ReleaseOnTermGivesTheLeaseBackWhenTheMatchGetsTheSameSignal) {
+  // As under Slurm's scancel: SIGTERM reaches the worker and every process
+  // of its match at once.
+  Cluster c(60);
+  const int64_t batch = c.Submit(1, 300, json::object(), 1);  // 2 full-length matches
+  Subprocess& w = c.StartWorker("slurmish", 1, "", {"--release-on-term"});
+  const std::string dir = c.dir().File("work/slurmish");
+  ASSERT_TRUE(WaitFor([&] { return Cluster::MatchProcessesUnder(dir) >= 3; }, 20s));
+  std::this_thread::sleep_for(500ms);  // kicked off
+  for (pid_t p : Cluster::MatchPidsUnder(dir)) {
+    ::kill(p, SIGTERM);
+  }
+  w.Signal(SIGTERM);
+  auto st = w.Wait(20s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 0);
+  EXPECT_EQ(Cluster::MatchProcessesUnder(dir), 0);
+  // Given back at once (the lease has 60 s), no attempt spent, no failure recorded.
+  json show = c.Show(batch);
+  EXPECT_EQ(show["tasks"]["match"]["leased"], 0) << show.dump();
+  EXPECT_EQ(show["tasks"]["match"]["queued"], 2) << show.dump();
+  for (const json& m : c.Results(batch)["matches"]) {
+    EXPECT_EQ(m["attempts"], 0) << m.dump();
+  }
+  EXPECT_THAT(ReadFile(c.dir().File("slurmish.err")) + ReadFile(c.dir().File("slurmish.out")),
+              HasSubstr("lease given back"));
+}
+
+TEST(WorkerE2eTest, AWorkerShortOfDiskLeasesNothingUntilThereIsRoom) {
+  Cluster c(30);
+  const int64_t batch = c.Submit(1, 50, json::object(), 1);  // 2 short matches
+  // More free space than any disk has: it must not take a task.
+  Subprocess& w = c.StartWorker("full", 1, "", {"--min-free-mb", "1000000000"});
+  auto log = [&] { return ReadFile(c.dir().File("full.out")) + ReadFile(c.dir().File("full.err")); };
+  ASSERT_TRUE(WaitFor([&] { return log().find("leasing nothing") != std::string::npos; }, 10s)) << log();
+  EXPECT_THAT(log(), HasSubstr("--min-free-mb"));
+  std::this_thread::sleep_for(1s);
+  EXPECT_EQ(c.Show(batch)["tasks"]["match"]["queued"], 2);
+  w.Signal(SIGTERM);
+  ASSERT_TRUE(w.Wait(10s).has_value());
+  c.StartWorker("roomy", 1);
+  ASSERT_TRUE(c.WaitFinished(batch, 60s)) << c.Show(batch).dump();
+}
+
 TEST(WorkerE2eTest, ExtractTasksTurnFinishedMatchesIntoShards) {
   Cluster c(10);
   // Cyrus2017 and Cyrus2018 v Helios2017, one round each way: 4 matches of

@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -49,18 +50,36 @@ class Cluster {
   }
   void RestartDaemon() { StartDaemon("127.0.0.1:" + std::to_string(endpoint_.port)); }
   Subprocess& daemon() { return *daemon_; }
-  // A worker against the daemon, or against `url` (a proxy in front of it).
-  Subprocess& StartWorker(const std::string& name, int slots, const std::string& url = "") {
-    workers_.push_back(std::make_unique<Subprocess>(
-        std::vector<std::string>{BinaryPath("kickoff-worker"), "--coordinator",
-                                 url.empty() ? url_ : url, "--token-file", dir_.File("data/token"),
-                                 "--slots", std::to_string(slots), "--work-dir", dir_.File("work"),
-                                 "--name", name, "--ports", std::to_string(port_first_),
-                                 "--ports-end", std::to_string(port_first_ + 400)},
-        "", dir_.File(name + ".out"), dir_.File(name + ".err"),
-        std::map<std::string, std::string>{{"TMPDIR", dir_.path()}}));
+  // A worker against the daemon, or against `url` (a proxy in front of it),
+  // with `extra` flags after the usual ones.
+  Subprocess& StartWorker(const std::string& name, int slots, const std::string& url = "",
+                          const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> argv = {BinaryPath("kickoff-worker"),
+                                     "--coordinator",
+                                     url.empty() ? url_ : url,
+                                     "--token-file",
+                                     dir_.File("data/token"),
+                                     "--slots",
+                                     std::to_string(slots),
+                                     "--work-dir",
+                                     dir_.File("work"),
+                                     "--name",
+                                     name,
+                                     "--ports",
+                                     std::to_string(port_first_),
+                                     "--ports-end",
+                                     std::to_string(port_first_ + 400)};
+    if (std::find(extra.begin(), extra.end(), "--min-free-mb") == extra.end()) {
+      argv.insert(argv.end(), {"--min-free-mb", "64"});  // tests need little disk
+    }
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    workers_.push_back(
+        std::make_unique<Subprocess>(argv, "", dir_.File(name + ".out"), dir_.File(name + ".err"),
+                                     std::map<std::string, std::string>{{"TMPDIR", dir_.path()}}));
     return *workers_.back();
   }
+  // The port blocks this cluster's workers use: [first, first + 400).
+  int port_first() const { return port_first_; }
 
   // The demo batch cut to `pairings` pairings of `rounds` rounds; extra is
   // merged into its spec.
@@ -116,14 +135,20 @@ class Cluster {
     return WaitFor([&] { return Show(batch).value("state", "") == "finished"; }, t);
   }
   // Processes that run with RCSS_CONF_DIR inside dir: those of matches run from there.
-  int MatchProcessesUnder(const std::string& dir) const {
-    int n = 0;
-    for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+  static std::vector<pid_t> MatchPidsUnder(const std::string& dir) {
+    std::vector<pid_t> pids;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
       std::ifstream env(e.path() / "environ", std::ios::binary);
       std::string s((std::istreambuf_iterator<char>(env)), std::istreambuf_iterator<char>());
-      n += s.find("RCSS_CONF_DIR=" + dir) != std::string::npos ? 1 : 0;
+      if (s.find("RCSS_CONF_DIR=" + dir) != std::string::npos) {
+        pids.push_back(static_cast<pid_t>(std::atoi(e.path().filename().c_str())));
+      }
     }
-    return n;
+    return pids;
+  }
+  static int MatchProcessesUnder(const std::string& dir) {
+    return static_cast<int>(MatchPidsUnder(dir).size());
   }
   json Get(const std::string& target) {
     client::ApiClient api(endpoint_);

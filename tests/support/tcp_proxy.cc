@@ -76,10 +76,11 @@ TcpProxy::~TcpProxy() {
   }
 }
 
-void TcpProxy::HoldAfter(const std::string& needle, size_t after_bytes) {
+void TcpProxy::HoldAfter(const std::string& needle, size_t after_bytes, int times) {
   std::lock_guard<std::mutex> lock(mu_);
   needle_ = needle;
   after_bytes_ = after_bytes;
+  times_ = times;
 }
 
 void TcpProxy::Loop() {
@@ -144,9 +145,10 @@ void TcpProxy::Loop() {
           p.decided = true;
           std::lock_guard<std::mutex> lock(mu_);
           const std::string first = p.head.substr(0, p.head.find('\n'));
-          if (!needle_.empty() && first.find(needle_) != std::string::npos) {
+          if (!needle_.empty() && first.find(needle_) != std::string::npos && times_ != 0) {
             p.to_hold = true;
             p.limit = after_bytes_;
+            times_ = times_ > 0 ? times_ - 1 : times_;
           }
         }
       }

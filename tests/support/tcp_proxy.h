@@ -1,7 +1,8 @@
 // TcpProxy: a loopback TCP forwarder between a client and a server, for
 // fault tests: it can hold a connection in the middle of a request (nothing
 // more is forwarded from the client, the connection stays open), so that a
-// test can kill the client while its upload is half sent.
+// test can kill the client while its upload is half sent, or see it give up
+// on a connection that went silent and resume on a new one.
 //
 // One thread, poll(); tests only.
 #ifndef KICKOFF_TESTS_SUPPORT_TCP_PROXY_H_
@@ -27,8 +28,9 @@ class TcpProxy {
 
   int port() const { return port_; }
   // From now on, a connection whose first line contains `needle` is held once
-  // `after_bytes` of it have been forwarded.
-  void HoldAfter(const std::string& needle, size_t after_bytes);
+  // `after_bytes` of it have been forwarded; only the first `times` such
+  // connections when times >= 0.
+  void HoldAfter(const std::string& needle, size_t after_bytes, int times = -1);
   // Connections held so far.
   int held() const { return held_; }
 
@@ -42,6 +44,7 @@ class TcpProxy {
   std::mutex mu_;
   std::string needle_;
   size_t after_bytes_ = 0;
+  int times_ = -1;
   std::atomic<int> held_{0};
   std::atomic<bool> stop_{false};
   std::thread thread_;

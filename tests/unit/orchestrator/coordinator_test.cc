@@ -61,13 +61,13 @@ class CoordinatorTest : public ::testing::Test {
   }
   // Uploads an artifact of the task's attempt.
   void Stage(const json& task, const std::string& name, const std::string& content) {
-    auto path = c_->BeginUpload(task["id"].get<int64_t>(), task["attempt_id"], name,
+    auto slot = c_->BeginUpload(task["id"].get<int64_t>(), task["attempt_id"], name,
                                 static_cast<int64_t>(content.size()));
-    ASSERT_TRUE(path.ok()) << path.status().ToString();
-    std::ofstream(*path, std::ios::binary) << content;
-    auto d = Sha256File(*path);
+    ASSERT_TRUE(slot.ok()) << slot.status().ToString();
+    std::ofstream(slot->path, std::ios::binary) << content;
+    auto d = Sha256File(slot->path);
     ASSERT_TRUE(d.ok());
-    ASSERT_TRUE(c_->FinishUpload(*path, *d, d->size, d->sha256).ok());
+    ASSERT_TRUE(c_->FinishUpload(*slot, *d, d->size, d->sha256).ok());
   }
   // Completes an extract task with one low-level Helios2017 shard.
   void CompleteExtract(const json& task, int64_t samples) {
