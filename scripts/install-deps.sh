@@ -16,6 +16,7 @@ packages=(
   zlib1g-dev
   libssl-dev
   clang-14 libclang-rt-14-dev
+  slurm-wlm munge iproute2
 )
 
 missing=()
@@ -35,5 +36,14 @@ if [[ $(id -u) -ne 0 ]]; then
   sudo_cmd=(sudo)
 fi
 export DEBIAN_FRONTEND=noninteractive
+# The Slurm and munge packages would start their system services; the tests
+# start their own on loopback. A policy-rc.d of our own (when there is none)
+# keeps the package scripts from starting anything during the install.
+policy=/usr/sbin/policy-rc.d
+if [[ ! -e $policy ]]; then
+  printf '#!/bin/sh\nexit 101\n' | "${sudo_cmd[@]}" tee "$policy" >/dev/null
+  "${sudo_cmd[@]}" chmod 755 "$policy"
+  trap '"${sudo_cmd[@]}" rm -f "$policy"' EXIT
+fi
 "${sudo_cmd[@]}" apt-get update -qq
 "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

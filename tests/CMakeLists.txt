@@ -78,3 +78,16 @@ target_link_libraries(kickoff_fault_tests PRIVATE kickoff_cli kickoff_client kic
 kickoff_set_defaults(kickoff_fault_tests)
 add_dependencies(kickoff_fault_tests minisim minisim-team kickoffd kickoff-worker)
 gtest_discover_tests(kickoff_fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS fault)
+
+# Beyond one machine (tests/cluster/): workers started by Slurm on a one-node
+# cluster on loopback, and a worker on another host in a network namespace.
+# Each skips, saying why, where its tools cannot run (they need root).
+add_executable(kickoff_cluster_tests
+  cluster/slurm_test.cc
+  cluster/two_hosts_test.cc
+)
+target_link_libraries(kickoff_cluster_tests PRIVATE kickoff_cli kickoff_client kickoff_core kickoff_test_support
+  GTest::gtest_main)
+kickoff_set_defaults(kickoff_cluster_tests)
+add_dependencies(kickoff_cluster_tests minisim minisim-team kickoffd kickoff-worker)
+gtest_discover_tests(kickoff_cluster_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400 LABELS cluster)

@@ -3,6 +3,7 @@
 #include <sched.h>
 #include <spdlog/spdlog.h>
 #include <sys/statvfs.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -153,6 +154,14 @@ std::vector<int> SlotCpus(const std::vector<int>& allowed, int slots, int slot) 
   }
   return std::vector<int>(allowed.begin() + slot * n / slots,
                           allowed.begin() + (slot + 1) * n / slots);
+}
+
+std::string HostName() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) {
+    return "";
+  }
+  return host;
 }
 
 int64_t FreeBytes(const std::string& dir) {
@@ -344,7 +353,7 @@ int Worker::Run() {
       while (taken.count(a->slot) != 0) {
         ++a->slot;
       }
-      active_[a->id] = std::move(a);
+      active_[a->attempt_id] = std::move(a);
       raw->thread = std::thread([this, raw, t] { RunTask(raw, t); });
     }
     if (tasks.empty()) {
@@ -487,6 +496,8 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
     return;
   }
   rep.timings["leased_at_ms"] = leased_at;
+  rep.provenance["worker"] = options_.name;  // which worker, on which host, played it
+  rep.provenance["host"] = HostName();
   json result = {{"outcome", std::string(Name(rep.outcome))},
                  {"validity", rep.validity},
                  {"timings", rep.timings},

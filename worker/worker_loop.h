@@ -49,6 +49,8 @@ struct WorkerOptions {
   RunnerOptions runner;
 };
 
+// This machine's host name ("" when unknown).
+std::string HostName();
 // Bytes free to unprivileged users in dir's filesystem; -1 when unknown.
 int64_t FreeBytes(const std::string& dir);
 
@@ -116,7 +118,9 @@ class Worker {
   bool low_disk_ = false;  // the last check found too little space
   std::chrono::steady_clock::time_point last_disk_warning_;
   std::mutex mu_;
-  std::map<int64_t, std::unique_ptr<Active>> active_;
+  // By attempt id: a task whose lease expired can come back to this worker
+  // (a new attempt) while its old attempt is still winding down.
+  std::map<std::string, std::unique_ptr<Active>> active_;
 };
 
 }  // namespace kickoff::worker

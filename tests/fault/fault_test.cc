@@ -66,18 +66,6 @@ int PartialUploads(Cluster& c) {
   return n;
 }
 
-// Exactly one result per match of the batch, every one completed.
-void ExpectOneCompletedResultPerMatch(const json& results, size_t matches) {
-  ASSERT_EQ(results["matches"].size(), matches);
-  std::set<int64_t> indices;
-  for (const json& m : results["matches"]) {
-    indices.insert(m["index"].get<int64_t>());
-    EXPECT_EQ(m.value("outcome", ""), "completed") << m.dump();
-    EXPECT_EQ(m["state"], "done") << m.dump();
-  }
-  EXPECT_EQ(indices.size(), matches);
-}
-
 TEST(FaultTest, KickoffdKilledThreeTimesMidBatchLosesNothing) {
   Cluster c(3);
   const int64_t batch = c.Submit(10, 50);  // 40 short matches
@@ -161,6 +149,37 @@ TEST(FaultTest, AnUploadWhoseConnectionGoesSilentIsResumedOnANewOne) {
   EXPECT_EQ(PartialUploads(c), 0);
 }
 
+TEST(FaultTest, ATaskThatComesBackWhileItsOldAttemptWindsDownRunsAgain) {
+  // A 3 s lease, an upload held for the worker's 8 s timeout, and the link
+  // down for 5 s meanwhile: the lease expires under the upload, and the same
+  // worker, with a slot free, leases the task again while the old attempt is
+  // still waiting on its upload.
+  Cluster c(3);
+  TcpProxy proxy(client::Endpoint::Parse(c.url().substr(7))->port);
+  proxy.HoldAfter("/artifacts/game.rcg.gz", 100000, 1);
+  const int64_t batch = c.Submit(1, 50, json::object(), 1);  // 2 short matches
+  Subprocess& w =
+      c.StartWorker("w1", 2, "http://127.0.0.1:" + std::to_string(proxy.port()), {"--http-timeout", "8"});
+  ASSERT_TRUE(WaitFor([&] { return proxy.held() == 1; }, 60s));
+  proxy.Pause();
+  std::this_thread::sleep_for(5s);
+  proxy.Resume();
+  ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
+  const json results = c.Results(batch);
+  ExpectOneCompletedResultPerMatch(results, 2);
+  int again = 0;
+  for (const json& m : results["matches"]) {
+    again += m["attempts"] == 2 ? 1 : 0;
+  }
+  EXPECT_GE(again, 1) << results.dump();  // the held one; the other's lease may have gone too
+  const std::string log = ReadFile(c.dir().File("w1.out")) + ReadFile(c.dir().File("w1.err"));
+  EXPECT_THAT(log, HasSubstr("is no longer ours"));
+  // The old attempt ends quietly: no completion from it, and the worker lives on.
+  std::this_thread::sleep_for(4s);  // past the old attempt's 8 s upload timeout
+  EXPECT_TRUE(w.Running()) << log;
+  ExpectArtifactsIntact(c, results);
+}
+
 TEST(FaultTest, FullDiskFailsTheUploadWithAReasonAndKickoffdKeepsServing) {
   // kickoffd may write files of at most 2 MB: its database fits, a full
   // match's game log (about 3.6 MB compressed) does not.
@@ -223,14 +242,17 @@ TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
                            token + "\r\nContent-Length: " + std::to_string(content.size()) +
                            "\r\n\r\n";
   int injected = 0;
-  // Truncated: half the body, then the connection closes.
+  // Truncated: half the body, then the connection closes. The half stays as
+  // a part, for a resumption; it is no artifact.
   RawExchange(port, head + content.substr(0, content.size() / 2), true);
   ++injected;
-  EXPECT_TRUE(WaitFor([&] { return PartialUploads(c) == 0; }, 5s));
-  // Corrupted: the right length, one byte changed.
+  EXPECT_TRUE(WaitFor([&] { return PartialUploads(c) == 1; }, 5s));
+  // Corrupted: the right length, one byte changed. It starts over (no
+  // offset), and what does not match is removed, the old half with it.
   std::string corrupt = content;
   corrupt[1000] = 'X';
   EXPECT_EQ(RawExchange(port, head + corrupt, false), 400);
+  EXPECT_EQ(PartialUploads(c), 0);
   ++injected;
   // Neither left an artifact to complete with.
   json done = {{"attempt_id", attempt},

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -30,17 +31,23 @@ class Cluster {
   using json = nlohmann::json;
 
   // prefix: a command the daemon runs under (e.g. prlimit), empty for none.
-  explicit Cluster(int lease_seconds, std::vector<std::string> prefix = {})
-      : lease_seconds_(lease_seconds), prefix_(std::move(prefix)) {
+  // host: the address it listens on; other than loopback it gets a token file.
+  explicit Cluster(int lease_seconds, std::vector<std::string> prefix = {},
+                   std::string host = "127.0.0.1")
+      : lease_seconds_(lease_seconds), prefix_(std::move(prefix)), host_(std::move(host)) {
     // Port blocks of its own (40000-59999), apart from other tests' servers.
     static int next = 0;
     port_first_ = 40000 + static_cast<int>((getpid() * 7 + next++) % 50) * 400;
-    StartDaemon("127.0.0.1:0");
+    token_file_ = dir_.File("data/token");
+    if (host_.rfind("127.", 0) != 0) {
+      token_file_ = dir_.Write("token", "kickoff-test-" + std::to_string(getpid()) + "\n");
+    }
+    StartDaemon(host_ + ":0");
     std::string addr;
     std::ifstream(dir_.File("data/kickoffd.addr")) >> addr;
     url_ = "http://" + addr;
     endpoint_ = *client::Endpoint::Parse(addr);
-    std::ifstream(dir_.File("data/token")) >> endpoint_.token;
+    std::ifstream(token_file_) >> endpoint_.token;
   }
 
   // SIGKILL of the daemon, then (Restart) a new one on the same data and port.
@@ -48,27 +55,20 @@ class Cluster {
     daemon_->Signal(SIGKILL);
     daemon_->Wait(std::chrono::seconds(10));
   }
-  void RestartDaemon() { StartDaemon("127.0.0.1:" + std::to_string(endpoint_.port)); }
+  void RestartDaemon() { StartDaemon(host_ + ":" + std::to_string(endpoint_.port)); }
   Subprocess& daemon() { return *daemon_; }
   // A worker against the daemon, or against `url` (a proxy in front of it),
-  // with `extra` flags after the usual ones.
+  // with `extra` flags after the usual ones, under `prefix` (a command such as
+  // ip netns exec) when given.
   Subprocess& StartWorker(const std::string& name, int slots, const std::string& url = "",
-                          const std::vector<std::string>& extra = {}) {
-    std::vector<std::string> argv = {BinaryPath("kickoff-worker"),
-                                     "--coordinator",
-                                     url.empty() ? url_ : url,
-                                     "--token-file",
-                                     dir_.File("data/token"),
-                                     "--slots",
-                                     std::to_string(slots),
-                                     "--work-dir",
-                                     dir_.File("work"),
-                                     "--name",
-                                     name,
-                                     "--ports",
-                                     std::to_string(port_first_),
-                                     "--ports-end",
-                                     std::to_string(port_first_ + 400)};
+                          const std::vector<std::string>& extra = {},
+                          const std::vector<std::string>& prefix = {}) {
+    std::vector<std::string> argv = prefix;
+    argv.insert(argv.end(),
+                {BinaryPath("kickoff-worker"), "--coordinator", url.empty() ? url_ : url,
+                 "--token-file", token_file_, "--slots", std::to_string(slots), "--work-dir",
+                 dir_.File("work"), "--name", name, "--ports", std::to_string(port_first_),
+                 "--ports-end", std::to_string(port_first_ + 400)});
     if (std::find(extra.begin(), extra.end(), "--min-free-mb") == extra.end()) {
       argv.insert(argv.end(), {"--min-free-mb", "64"});  // tests need little disk
     }
@@ -162,6 +162,7 @@ class Cluster {
   }
   const TempDir& dir() const { return dir_; }
   const std::string& url() const { return url_; }
+  const std::string& token_file() const { return token_file_; }
 
  private:
   void StartDaemon(const std::string& listen) {
@@ -171,6 +172,9 @@ class Cluster {
          {BinaryPath("kickoffd"), std::string("--data"), dir_.File("data"), std::string("--listen"),
           listen, std::string("--lease-seconds"), std::to_string(lease_seconds_)}) {
       argv.push_back(a);
+    }
+    if (token_file_ != dir_.File("data/token")) {
+      argv.insert(argv.end(), {"--token-file", token_file_});
     }
     const std::string n =
         starts_++ == 0 ? "" : "." + std::to_string(starts_);  // kickoffd.err, kickoffd.2.err, ...
@@ -183,6 +187,8 @@ class Cluster {
   TempDir dir_;
   int lease_seconds_;
   std::vector<std::string> prefix_;
+  std::string host_;
+  std::string token_file_;
   int starts_ = 0;
   int port_first_ = 40000;
   std::string url_;
@@ -190,6 +196,18 @@ class Cluster {
   std::unique_ptr<Subprocess> daemon_;
   std::vector<std::unique_ptr<Subprocess>> workers_;
 };
+
+// Exactly one result per match of the batch, every one completed.
+inline void ExpectOneCompletedResultPerMatch(const nlohmann::json& results, size_t matches) {
+  ASSERT_EQ(results["matches"].size(), matches);
+  std::set<int64_t> indices;
+  for (const nlohmann::json& m : results["matches"]) {
+    indices.insert(m["index"].get<int64_t>());
+    EXPECT_EQ(m.value("outcome", ""), "completed") << m.dump();
+    EXPECT_EQ(m["state"], "done") << m.dump();
+  }
+  EXPECT_EQ(indices.size(), matches);
+}
 
 }  // namespace kickoff::testing
 

@@ -11,7 +11,9 @@
 #include <atomic>
 #include <cerrno>
 #include <cstdlib>
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <thread>
 
@@ -176,6 +178,70 @@ int FreeUdpPortBlock() {
     }
   }
   throw std::runtime_error("no free UDP port block");
+}
+
+int FreeTcpPort() {
+  int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  socklen_t len = sizeof a;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+    ::close(fd);
+    throw std::runtime_error("no free TCP port");
+  }
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+std::string FindProgram(const std::string& name) {
+  if (name.find('/') != std::string::npos) {
+    return ::access(name.c_str(), X_OK) == 0 ? name : "";
+  }
+  std::string path = std::getenv("PATH") != nullptr ? std::getenv("PATH") : "";
+  path += ":/usr/sbin:/sbin:/usr/bin:/bin";
+  for (size_t start = 0; start <= path.size();) {
+    const size_t end = std::min(path.find(':', start), path.size());
+    const std::string candidate = path.substr(start, end - start) + "/" + name;
+    if (end > start && ::access(candidate.c_str(), X_OK) == 0) {
+      return candidate;
+    }
+    start = end + 1;
+  }
+  return "";
+}
+
+CommandOutput RunCommand(const std::vector<std::string>& argv,
+                         const std::map<std::string, std::string>& env,
+                         std::chrono::milliseconds timeout) {
+  CommandOutput r;
+  std::vector<std::string> args = argv;
+  args[0] = FindProgram(argv[0]);
+  if (args[0].empty()) {
+    r.err = argv[0] + ": not found";
+    return r;
+  }
+  char tmpl[] = "/tmp/kickoff-cmd-XXXXXX";
+  const char* dir = ::mkdtemp(tmpl);
+  if (dir == nullptr) {
+    r.err = "mkdtemp failed";
+    return r;
+  }
+  const std::string out = std::string(dir) + "/out", err = std::string(dir) + "/err";
+  {
+    Subprocess p(args, "", out, err, env);
+    auto st = p.Wait(timeout);
+    r.code = st && st->exited ? st->code : -1;
+  }
+  auto slurp = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::filesystem::remove_all(dir);
+  return r;
 }
 
 std::string FindFile(const std::string& dir, const std::string& suffix) {

@@ -53,6 +53,21 @@ bool ProcessGroupAlive(pid_t pgid);
 // moment ago; each call returns a different block.
 int FreeUdpPortBlock();
 
+// A TCP port that was free on all interfaces a moment ago.
+int FreeTcpPort();
+
+// Runs argv to its end (killed after timeout, code -1): its exit code, stdout
+// and stderr. A program without a slash is looked up in PATH, /usr/sbin, /sbin.
+struct CommandOutput {
+  int code = -1;
+  std::string out, err;
+};
+CommandOutput RunCommand(const std::vector<std::string>& argv,
+                         const std::map<std::string, std::string>& env = {},
+                         std::chrono::milliseconds timeout = std::chrono::seconds(30));
+// The path of a program found as RunCommand finds it; "" when there is none.
+std::string FindProgram(const std::string& name);
+
 // The file under dir whose name ends with suffix ("" when none); the newest when several.
 std::string FindFile(const std::string& dir, const std::string& suffix);
 

@@ -7,6 +7,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstring>
 #include <list>
 #include <vector>
@@ -87,6 +88,10 @@ void TcpProxy::Loop() {
   std::list<Pair> pairs;
   std::vector<char> buf(1 << 16);
   while (!stop_) {
+    if (paused_) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
+    }
     std::vector<pollfd> fds = {{wake_[0], POLLIN, 0}, {listen_fd_, POLLIN, 0}};
     std::vector<std::pair<Pair*, bool>> who;  // (pair, from the client)
     for (Pair& p : pairs) {

@@ -33,6 +33,10 @@ class TcpProxy {
   void HoldAfter(const std::string& needle, size_t after_bytes, int times = -1);
   // Connections held so far.
   int held() const { return held_; }
+  // While paused nothing moves either way and no connection is taken up, as
+  // when the link is down; Resume() lets everything go on.
+  void Pause() { paused_ = true; }
+  void Resume() { paused_ = false; }
 
  private:
   void Loop();
@@ -47,6 +51,7 @@ class TcpProxy {
   int times_ = -1;
   std::atomic<int> held_{0};
   std::atomic<bool> stop_{false};
+  std::atomic<bool> paused_{false};
   std::thread thread_;
 };
 
