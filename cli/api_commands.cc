@@ -317,7 +317,8 @@ Result<std::string> FormatResults(const json& results, const std::string& format
     return ms.dump(2) + "\n";
   }
   if (format == "csv") {
-    out << "index,left,right,left_score,right_score,left_penalty,right_penalty,outcome,state,duration_s,log\n";
+    out << "index,left,right,left_score,right_score,left_penalty,right_penalty,outcome,state,duration_s,log,"
+           "worker\n";
     for (const json& m : ms) {
       auto num = [&](const char* k) { return m.contains(k) && m[k].is_number() ? std::to_string(m[k].get<int64_t>()) : ""; };
       out << m["index"].get<int64_t>() << "," << CsvField(m["left"].get<std::string>()) << ","
@@ -325,7 +326,7 @@ Result<std::string> FormatResults(const json& results, const std::string& format
           << num("left_penalty") << "," << num("right_penalty") << "," << m.value("outcome", "") << ","
           << m["state"].get<std::string>() << ","
           << (m.contains("duration_ms") ? std::to_string(m["duration_ms"].get<int64_t>() / 1000.0) : "") << ","
-          << (LogOf(m) == "-" ? "" : LogOf(m)) << "\n";
+          << (LogOf(m) == "-" ? "" : LogOf(m)) << "," << m.value("worker", "") << "\n";
     }
     return out.str();
   }
@@ -333,12 +334,12 @@ Result<std::string> FormatResults(const json& results, const std::string& format
     return kickoff::Status::InvalidArgument("--format takes text, csv, json or md, not '" + format + "'");
   }
   const bool md = format == "md";
-  const std::vector<std::string> head = {"#", "left", "right", "score", "outcome", "duration", "log"};
+  const std::vector<std::string> head = {"#", "left", "right", "score", "outcome", "duration", "worker", "log"};
   std::vector<std::vector<std::string>> rows;
   for (const json& m : ms) {
     rows.push_back({std::to_string(m["index"].get<int64_t>()), m["left"].get<std::string>(),
                     m["right"].get<std::string>(), ScoreOf(m), m.value("outcome", m["state"].get<std::string>()),
-                    Duration(m), LogOf(m)});
+                    Duration(m), m.value("worker", "-"), LogOf(m)});
   }
   std::vector<size_t> w(head.size());
   for (size_t c = 0; c < head.size(); ++c) {

@@ -415,6 +415,12 @@ void Worker::Heartbeats() {
                      r.status().message());
         a->cancel = true;
       }
+      if (!r.ok() && r.status().code() == StatusCode::kUnavailable) {
+        // Not reachable now: the other tasks' beats would each wait out the
+        // timeout too. All of them again in a second.
+        next = std::min(next, std::chrono::steady_clock::now() + std::chrono::seconds(1));
+        break;
+      }
     }
   }
 }

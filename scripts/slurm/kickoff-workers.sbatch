@@ -74,7 +74,8 @@ run_worker() {
 }
 
 if [[ ${SLURM_JOB_NUM_NODES:-1} -gt 1 && -z ${SLURM_STEP_ID:-} ]]; then
-  # Several nodes: one step task per node, each running its own worker.
+  # Several nodes: one step task per node, each running its own worker. A
+  # step without --exact gets all the job's CPUs on each of its nodes.
   export -f run_worker
   exec srun --ntasks-per-node=1 --kill-on-bad-exit=0 bash -c run_worker
 fi
