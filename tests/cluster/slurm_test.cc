@@ -41,25 +41,6 @@ std::string TailOf(const std::string& path, size_t n = 1500) {
   return s.size() > n ? s.substr(s.size() - n) : s;
 }
 
-// Processes whose environment or command line mention `marker`.
-std::vector<pid_t> ProcessesMentioning(const std::string& marker) {
-  std::vector<pid_t> pids;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/proc", ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos ||
-        std::stoi(name) == static_cast<int>(getpid())) {
-      continue;
-    }
-    const std::string env = ReadFile((e.path() / "environ").string());
-    const std::string cmd = ReadFile((e.path() / "cmdline").string());
-    if (env.find(marker) != std::string::npos || cmd.find(marker) != std::string::npos) {
-      pids.push_back(static_cast<pid_t>(std::stoi(name)));
-    }
-  }
-  return pids;
-}
-
 // munged, slurmctld and slurmd in a directory of their own. Everything it
 // started, jobs included, is gone when it dies.
 class SlurmCluster {

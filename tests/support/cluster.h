@@ -136,16 +136,7 @@ class Cluster {
   }
   // Processes that run with RCSS_CONF_DIR inside dir: those of matches run from there.
   static std::vector<pid_t> MatchPidsUnder(const std::string& dir) {
-    std::vector<pid_t> pids;
-    std::error_code ec;
-    for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
-      std::ifstream env(e.path() / "environ", std::ios::binary);
-      std::string s((std::istreambuf_iterator<char>(env)), std::istreambuf_iterator<char>());
-      if (s.find("RCSS_CONF_DIR=" + dir) != std::string::npos) {
-        pids.push_back(static_cast<pid_t>(std::atoi(e.path().filename().c_str())));
-      }
-    }
-    return pids;
+    return ProcessesMentioning("RCSS_CONF_DIR=" + dir);
   }
   static int MatchProcessesUnder(const std::string& dir) {
     return static_cast<int>(MatchPidsUnder(dir).size());

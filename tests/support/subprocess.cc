@@ -212,6 +212,27 @@ std::string FindProgram(const std::string& name) {
   return "";
 }
 
+std::vector<pid_t> ProcessesMentioning(const std::string& marker) {
+  auto slurp = [](const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  std::vector<pid_t> pids;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos ||
+        std::stoi(name) == static_cast<int>(getpid())) {
+      continue;
+    }
+    if (slurp(e.path() / "environ").find(marker) != std::string::npos ||
+        slurp(e.path() / "cmdline").find(marker) != std::string::npos) {
+      pids.push_back(static_cast<pid_t>(std::stoi(name)));
+    }
+  }
+  return pids;
+}
+
 CommandOutput RunCommand(const std::vector<std::string>& argv,
                          const std::map<std::string, std::string>& env,
                          std::chrono::milliseconds timeout) {

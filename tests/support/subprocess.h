@@ -68,6 +68,9 @@ CommandOutput RunCommand(const std::vector<std::string>& argv,
 // The path of a program found as RunCommand finds it; "" when there is none.
 std::string FindProgram(const std::string& name);
 
+// Processes (other than this one) whose environment or command line contains `marker`.
+std::vector<pid_t> ProcessesMentioning(const std::string& marker);
+
 // The file under dir whose name ends with suffix ("" when none); the newest when several.
 std::string FindFile(const std::string& dir, const std::string& suffix);
 
