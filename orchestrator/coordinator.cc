@@ -149,6 +149,14 @@ Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
   if (!spec.ok()) {
     return Rebase(spec.status(), "spec");
   }
+  if (spec->MatchCount() > options_.max_batch_matches) {
+    Diagnostics too_big("body");
+    too_big.Add("/spec/matchups", "the batch has " + std::to_string(spec->MatchCount()) +
+                                      " matches; this kickoffd takes at most " +
+                                      std::to_string(options_.max_batch_matches) +
+                                      " in one batch (--max-batch-matches): split it");
+    return Rebase(too_big.ToStatus(), "body");
+  }
   Result<TeamRegistry> teams = TeamRegistry::Parse(*teams_json, "teams", "/");
   if (!teams.ok()) {
     return Rebase(teams.status(), "teams");

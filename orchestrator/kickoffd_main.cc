@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "core/batch_spec.h"
 #include "orchestrator/coordinator.h"
 #include "orchestrator/http_server.h"
 #include "orchestrator/token.h"
@@ -38,10 +39,14 @@ int main(int argc, char** argv) {
   std::string listen = "127.0.0.1:7700";
   std::string token_file;
   int64_t lease_seconds = 60;
+  int64_t max_batch_matches = kickoff::orchestrator::CoordinatorOptions{}.max_batch_matches;
   app.add_option("--data", data_dir, "Data directory (kickoff.db, artifacts/)")->required();
   app.add_option("--listen", listen, "HOST:PORT to listen on (port 0 picks one)");
   app.add_option("--token-file", token_file, "File holding the bearer token (default: DATA/token, created)");
   app.add_option("--lease-seconds", lease_seconds, "Lease length; heartbeats renew it")->check(CLI::Range(2, 86400));
+  app.add_option("--max-batch-matches", max_batch_matches,
+                 "Largest batch taken in one submission (it is stored while other requests wait)")
+      ->check(CLI::Range(int64_t{1}, kickoff::kMaxBatchMatches));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -78,6 +83,7 @@ int main(int argc, char** argv) {
   }
   kickoff::orchestrator::CoordinatorOptions copts;
   copts.lease_ms = lease_seconds * 1000;
+  copts.max_batch_matches = max_batch_matches;
   auto coordinator = kickoff::orchestrator::Coordinator::Open(data_dir, copts);
   if (!coordinator.ok()) {
     std::cerr << "kickoffd: " << coordinator.status().message() << "\n";

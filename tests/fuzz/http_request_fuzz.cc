@@ -11,8 +11,11 @@
 
 #include <boost/asio.hpp>
 #include <chrono>
+#include <cerrno>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <thread>
@@ -49,6 +52,10 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   d->dir = tmpl;
   kickoff::orchestrator::CoordinatorOptions options;
   options.max_upload_bytes = 1 << 20;
+  // A submission is stored while other requests wait; under the sanitizers a
+  // 100,000-match batch (the default cap) would hold the daemon for minutes,
+  // past the 5 s in which every input must be answered.
+  options.max_batch_matches = 100;
   auto c = kickoff::orchestrator::Coordinator::Open(d->dir, options);
   if (!c.ok()) {
     std::abort();
@@ -75,8 +82,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   a.sin_family = AF_INET;
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   a.sin_port = htons(g_daemon->server->port());
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    std::abort();  // the daemon stopped accepting
+  // libFuzzer's SIGALRM (its -timeout watch) interrupts blocking socket calls
+  // with EINTR, also under SA_RESTART once a socket has a timeout (signal(7)):
+  // every call here goes on after one. An interrupted connect carries on in
+  // the kernel; repeating it says EALREADY until it is done, then EISCONN.
+  while (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    if (errno == EISCONN) {
+      break;
+    }
+    if (errno != EINTR && errno != EALREADY) {
+      std::fprintf(stderr, "connect to the daemon: %s\n", std::strerror(errno));
+      std::abort();  // the daemon stopped accepting
+    }
   }
   timeval five{5, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &five, sizeof five);
@@ -84,19 +101,27 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   size_t sent = 0;
   while (sent < size) {
     ssize_t n = ::send(fd, data + sent, size - sent, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) {
+      continue;
+    }
     if (n <= 0) {
       break;  // the server may close early (401, 413): what it answered is read below
     }
     sent += static_cast<size_t>(n);
   }
   ::shutdown(fd, SHUT_WR);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   char buf[65536];
   while (true) {
     ssize_t n = ::recv(fd, buf, sizeof buf, 0);
     if (n == 0 || (n < 0 && errno == ECONNRESET)) {
       break;
     }
+    if (n < 0 && errno == EINTR && std::chrono::steady_clock::now() < deadline) {
+      continue;
+    }
     if (n < 0) {
+      std::fprintf(stderr, "reading the answer: %s\n", std::strerror(errno));
       std::abort();  // no answer and no close within 5 s: a hung request
     }
   }

@@ -236,6 +236,26 @@ TEST_F(CoordinatorTest, SubmitErrorsPointIntoTheBody) {
   EXPECT_THAT(c_->Submit(b, now_).status().message(), HasSubstr("/server/options/server::port: is set by the worker"));
 }
 
+TEST_F(CoordinatorTest, ABatchOverTheDaemonsCapIsRefusedWhole) {
+  kickoff::testing::TempDir dir;
+  CoordinatorOptions options;
+  options.max_batch_matches = 10;
+  auto c = Coordinator::Open(dir.File("data"), options);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  json b = Body(false);
+  b["spec"]["matchups"][0]["rounds"] = 5;  // both sides: 10 matches
+  ASSERT_TRUE((*c)->Submit(b, now_).ok());
+  b["spec"]["matchups"][0]["rounds"] = 6;
+  auto s = (*c)->Submit(b, now_);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.status().message(),
+              HasSubstr("/spec/matchups: the batch has 12 matches; this kickoffd takes at most 10"));
+  auto list = (*c)->ListBatches(std::nullopt, 10);
+  ASSERT_TRUE(list.ok());
+  EXPECT_EQ((*list)["batches"].size(), 1u);  // nothing of the refused one was stored
+}
+
 TEST_F(CoordinatorTest, UploadsAreRefusedForStaleAttemptsAndBadNames) {
   ASSERT_TRUE(c_->Submit(Body(false), now_).ok());
   json t = LeaseAll("match")[0];
