@@ -1,7 +1,9 @@
 // Worker figures, with a coordinator and a worker in this process (as in
 // `kickoff run`) and minisim matches: the per-match overhead (lease to
 // server start; server exit to result stored; medians) and the scaling of a
-// 20-match batch from one slot to two.
+// 20-match batch from one slot to two. The scaling is the median of three
+// pairs of runs (one slot, then two), because a shared machine drifts by more
+// than the figure's margin within minutes.
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -98,28 +100,39 @@ double Median(std::vector<double> v) {
 }
 
 void Worker(benchmark::State& state) {
-  BatchRun one, two;
+  constexpr int kPairs = 3;
+  std::vector<BatchRun> ones, twos;
   for (auto _ : state) {
-    one = RunBatch(1);
-    two = RunBatch(2);
+    for (int i = 0; i < kPairs; ++i) {
+      ones.push_back(RunBatch(1));
+      twos.push_back(RunBatch(2));
+    }
   }
-  if (one.completed != 20 || two.completed != 20) {
-    state.SkipWithError("not every match completed");
-    return;
+  std::vector<double> starts, stored, packed, uploads, one_s, two_s, ratios;
+  for (int i = 0; i < kPairs; ++i) {
+    for (const BatchRun* run : {&ones[i], &twos[i]}) {
+      if (run->completed != 20) {
+        state.SkipWithError("not every match completed");
+        return;
+      }
+      starts.insert(starts.end(), run->lease_to_start_ms.begin(), run->lease_to_start_ms.end());
+      stored.insert(stored.end(), run->exit_to_stored_ms.begin(), run->exit_to_stored_ms.end());
+      packed.insert(packed.end(), run->packed_ms.begin(), run->packed_ms.end());
+      uploads.insert(uploads.end(), run->uploads_ms.begin(), run->uploads_ms.end());
+    }
+    one_s.push_back(ones[i].wall_s);
+    two_s.push_back(twos[i].wall_s);
+    ratios.push_back(twos[i].wall_s / ones[i].wall_s);
   }
-  std::vector<double> starts = one.lease_to_start_ms, stored = one.exit_to_stored_ms;
-  starts.insert(starts.end(), two.lease_to_start_ms.begin(), two.lease_to_start_ms.end());
-  stored.insert(stored.end(), two.exit_to_stored_ms.begin(), two.exit_to_stored_ms.end());
   state.counters["ms lease to server start (median)"] = Median(starts);
   state.counters["ms server exit to result stored (median)"] = Median(stored);
-  std::vector<double> packed = one.packed_ms, uploads = one.uploads_ms;
-  packed.insert(packed.end(), two.packed_ms.begin(), two.packed_ms.end());
-  uploads.insert(uploads.end(), two.uploads_ms.begin(), two.uploads_ms.end());
   state.counters["ms of it in the runner (median)"] = Median(packed);
   state.counters["ms of it uploading (median)"] = Median(uploads);
-  state.counters["s with 1 slot"] = one.wall_s;
-  state.counters["s with 2 slots"] = two.wall_s;
-  state.counters["x (2-slot time / 1-slot time)"] = two.wall_s / one.wall_s;
+  state.counters["s with 1 slot (median of 3)"] = Median(one_s);
+  state.counters["s with 2 slots (median of 3)"] = Median(two_s);
+  state.counters["x (2-slot time / 1-slot time, median of 3 pairs)"] = Median(ratios);
+  state.counters["x lowest of the 3 pairs"] = *std::min_element(ratios.begin(), ratios.end());
+  state.counters["x highest of the 3 pairs"] = *std::max_element(ratios.begin(), ratios.end());
 }
 BENCHMARK(Worker)->Name("worker.batch_20")->Iterations(1)->UseRealTime();
 

@@ -52,6 +52,7 @@ struct RunFlags {
   SubmitFlags submit;
   int workers = 0;  // 0: the number of cores
   bool pin_cpus = true;  // each local slot on its own share of the CPUs
+  bool batch_scheduling = true;  // synch-mode matches under SCHED_BATCH
   std::string data = "./kickoff-data";
 };
 int Run(const RunFlags& flags, std::ostream& out, std::ostream& err);

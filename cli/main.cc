@@ -82,6 +82,9 @@ int main(int argc, char** argv) {
   cmd_run->add_option("--data", run.data, "Data directory (database, logs)");
   bool run_no_pin = false;
   cmd_run->add_flag("--no-pin-cpus", run_no_pin, "Let every match run on all CPUs (default: one share per slot)");
+  bool run_no_sched_batch = false;
+  cmd_run->add_flag("--no-sched-batch", run_no_sched_batch,
+                    "Run synch-mode matches with the normal scheduling policy (default: SCHED_BATCH)");
 
   kickoff::cli::ExtractFlags extract;
   CLI::App* cmd_extract = app.add_subcommand("extract", "Write pass-sample shards from game logs (offline)");
@@ -149,6 +152,7 @@ int main(int argc, char** argv) {
   }
   if (*cmd_run) {
     run.pin_cpus = !run_no_pin;
+    run.batch_scheduling = !run_no_sched_batch;
     return kickoff::cli::Run(run, std::cout, std::cerr);
   }
   auto endpoint = kickoff::cli::ResolveEndpoint(connect);

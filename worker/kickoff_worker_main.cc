@@ -52,6 +52,9 @@ int main(int argc, char** argv) {
   app.add_flag(
       "--no-pin-cpus", no_pin,
       "Let every match run on all of the worker's CPUs (default: each slot gets its own share)");
+  bool no_sched_batch = false;
+  app.add_flag("--no-sched-batch", no_sched_batch,
+               "Run synch-mode matches with the normal scheduling policy (default: SCHED_BATCH)");
   bool release_on_term = false;
   app.add_flag(
       "--release-on-term", release_on_term,
@@ -123,6 +126,7 @@ int main(int argc, char** argv) {
   options.slots = slots;
   options.work_dir = work_dir;
   options.pin_cpus = !no_pin;
+  options.runner.batch_scheduling = !no_sched_batch;
   options.retry_for = std::chrono::seconds(retry_for);
   options.min_free_bytes = min_free_mb << 20;
   kickoff::worker::Worker worker(*endpoint, options, launcher, ports, &reaper);

@@ -258,6 +258,9 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   const auto deadline = Deadline(options, job.limits);
   const auto stall_after = std::chrono::seconds(job.limits.stall_seconds);
   json argv_json = json::object();
+  json scheduling = json::object();  // the policy each process got
+  const bool batch_scheduling =
+      options_.batch_scheduling && OptBool(options, "server::synch_mode", false);
 
   std::unique_ptr<Process> server, left, right;
   std::unique_ptr<PortBlock> block;
@@ -287,6 +290,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     spec.stdout_path = job.run_dir + "/" + who + ".stdout";
     spec.stderr_path = job.run_dir + "/" + who + ".stderr";
     spec.cpus = job.cpus;
+    spec.batch_scheduling = batch_scheduling;
     argv_json[who] = argv;
     auto r = launcher_.Launch(spec);
     if (!r.ok()) {
@@ -296,6 +300,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     if (reaper_ != nullptr) {
       reaper_->Add((*out)->pid());
     }
+    scheduling[who] = SchedulingPolicy((*out)->pid());
     return Status::Ok();
   };
 
@@ -545,6 +550,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   rep.provenance["server_version"] = FirstLine(server_out);
   rep.provenance["seeds"] = SeedLines(server_out);
   rep.provenance["argv"] = argv_json;
+  rep.provenance["scheduling"] = scheduling;
   if (!job.cpus.empty()) {
     rep.provenance["cpus"] = job.cpus;
   }

@@ -78,6 +78,9 @@ struct RunnerOptions {
   std::chrono::milliseconds leave_grace{3'000};       // teams leaving after the server
   std::chrono::milliseconds kill_grace{2'000};        // between TERM and KILL
   int port_retries = 5;
+  // The match's processes run under SCHED_BATCH when the server is in synch
+  // mode, where nothing waits for the wall clock (README, "Scheduling").
+  bool batch_scheduling = true;
 };
 
 class MatchRunner {

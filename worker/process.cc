@@ -75,6 +75,23 @@ class PosixProcess : public Process {
 
 
 
+std::string SchedulingPolicy(pid_t pid) {
+  switch (::sched_getscheduler(pid)) {
+    case SCHED_OTHER:
+      return "normal";
+    case SCHED_BATCH:
+      return "batch";
+    case SCHED_IDLE:
+      return "idle";
+    case SCHED_FIFO:
+      return "fifo";
+    case SCHED_RR:
+      return "rr";
+    default:
+      return "";
+  }
+}
+
 std::string ProcessExit::ToString() const {
   if (exited) {
     return "exit " + std::to_string(code);
@@ -220,6 +237,10 @@ Result<std::unique_ptr<Process>> PosixLauncher::Launch(const ProcessSpec& spec) 
     }
     if (!spec.cpus.empty() && ::sched_setaffinity(0, sizeof cpus, &cpus) != 0) {
       fail(4);
+    }
+    if (spec.batch_scheduling) {
+      sched_param param{};
+      (void)::sched_setscheduler(0, SCHED_BATCH, &param);  // a hint; the provenance says what took
     }
     ::execve(exe.c_str(), argv.data(), envp.data());
     fail(3);

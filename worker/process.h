@@ -28,7 +28,16 @@ struct ProcessSpec {
   std::string stdout_path;
   std::string stderr_path;
   std::vector<int> cpus;  // the CPUs it may run on (sched_setaffinity); empty = the worker's
+  // SCHED_BATCH (sched(7)): a wakeup does not preempt the running process, so
+  // a server and teams sharing a core run in longer turns. Inherited by what
+  // the process starts. Only a hint: where the kernel refuses it the process
+  // runs with the worker's policy (see SchedulingPolicy).
+  bool batch_scheduling = false;
 };
+
+// "batch", "normal" (SCHED_OTHER), "idle", "fifo", "rr", or "" when the
+// process is gone.
+std::string SchedulingPolicy(pid_t pid);
 
 struct ProcessExit {
   bool exited = false;  // true: code is valid; false: killed by `signal`

@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include <gmock/gmock.h>
@@ -267,6 +268,59 @@ TEST_F(MatchRunnerTest, ProcessesRunOnTheCpusTheyAreGiven) {
   MatchReport r = Run(job);
   ASSERT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
   EXPECT_EQ(r.provenance["cpus"], nlohmann::json::array({cpu}));
+  ExpectNothingLeft(job);
+}
+
+// The scheduling policy (field 41 of /proc/PID/stat) of a process that the
+// launched shell starts: the policy is inherited.
+int PolicyOfAGrandchild(PosixLauncher& launcher, const std::string& out, bool batch) {
+  ProcessSpec spec;
+  spec.argv = {"/bin/sh", "-c", "cat /proc/self/stat; true"};
+  spec.stdout_path = out;
+  spec.batch_scheduling = batch;
+  auto p = launcher.Launch(spec);
+  EXPECT_TRUE(p.ok()) << p.status().ToString();
+  if (!p.ok()) {
+    return -1;
+  }
+  while (!(*p)->Poll()) {
+    std::this_thread::sleep_for(10ms);
+  }
+  std::ifstream in(out);
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // field 3 on
+  std::string f;
+  for (int i = 3; i <= 41 && fields >> f; ++i) {
+  }
+  return std::stoi(f);
+}
+
+TEST_F(MatchRunnerTest, SynchMatchesRunUnderSchedBatchAndSayWhatTheyGot) {
+  EXPECT_EQ(PolicyOfAGrandchild(launcher_, dir_.File("batch.txt"), true), SCHED_BATCH);
+  EXPECT_EQ(PolicyOfAGrandchild(launcher_, dir_.File("normal.txt"), false), SCHED_OTHER);
+  const nlohmann::json batch = {{"server", "batch"}, {"left", "batch"}, {"right", "batch"}};
+  const nlohmann::json normal = {{"server", "normal"}, {"left", "normal"}, {"right", "normal"}};
+
+  MatchJob job = Job();
+  MatchReport r = Run(job);
+  ASSERT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
+  EXPECT_EQ(r.provenance["scheduling"], batch);
+
+  RunnerOptions off;
+  off.batch_scheduling = false;
+  job = Job();
+  r = Run(job, off);
+  ASSERT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
+  EXPECT_EQ(r.provenance["scheduling"], normal);
+
+  // Real time (10 ms steps here): a late wakeup would cost a team its cycle.
+  job = Job();
+  job.server.options["server::synch_mode"] = false;
+  job.server.options["server::simulator_step"] = 10;
+  job.server.options["server::half_time"] = 1;
+  r = Run(job);
+  ASSERT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
+  EXPECT_EQ(r.provenance["scheduling"], normal);
   ExpectNothingLeft(job);
 }
 
