@@ -79,7 +79,7 @@ struct RunnerOptions {
   std::chrono::milliseconds kill_grace{2'000};        // between TERM and KILL
   int port_retries = 5;
   // The match's processes run under SCHED_BATCH when the server is in synch
-  // mode, where nothing waits for the wall clock (README, "Scheduling").
+  // mode, where nothing waits for the wall clock (README, kickoff-worker).
   bool batch_scheduling = true;
 };
 
