@@ -8,6 +8,7 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -24,10 +25,27 @@ namespace kickoff::bench {
 
 inline std::string BinDir() { return std::filesystem::read_symlink("/proc/self/exe").parent_path().string(); }
 
-inline pid_t Spawn(const std::vector<std::string>& argv, const std::string& out) {
+// Where a match's processes run: cpu >= 0 binds them to that CPU; batch puts
+// them under SCHED_BATCH, as the worker does for synch-mode matches.
+struct Placement {
+  int cpu = -1;
+  bool batch = false;
+};
+
+inline pid_t Spawn(const std::vector<std::string>& argv, const std::string& out, Placement where = {}) {
   pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
+    if (where.cpu >= 0) {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      CPU_SET(where.cpu, &set);
+      sched_setaffinity(0, sizeof set, &set);
+    }
+    if (where.batch) {
+      sched_param param{};
+      sched_setscheduler(0, SCHED_BATCH, &param);
+    }
     int fd = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, 1);
     dup2(fd, 2);
@@ -55,7 +73,7 @@ inline bool UdpFree(int port) {
 // Plays CYRUS2018 (cyrus2018) against HELIOS2017 (helios2017) with the
 // options of configs/servers/minisim.json; returns the wall seconds from
 // starting the server to its exit, or a negative number when it failed.
-inline double PlayMinisimMatch(const std::filesystem::path& dir, int* port) {
+inline double PlayMinisimMatch(const std::filesystem::path& dir, int* port, Placement where = {}) {
   const std::string bin = BinDir();
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
@@ -74,11 +92,11 @@ inline double PlayMinisimMatch(const std::filesystem::path& dir, int* port) {
       "CSVSaver::filename='" + (dir / "results.csv").string() + "'"};
   setenv("RCSS_CONF_DIR", (dir / "conf").c_str(), 1);
   auto start = std::chrono::steady_clock::now();
-  pid_t s = Spawn(server, (dir / "server.out").string());
+  pid_t s = Spawn(server, (dir / "server.out").string(), where);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   auto team = [&](const char* name, const char* style, const char* seed) {
     return Spawn({bin + "/minisim-team", "-h", "127.0.0.1", "-p", p, "-t", name, "--style", style, "--seed", seed},
-                 (dir / (std::string(name) + ".out")).string());
+                 (dir / (std::string(name) + ".out")).string(), where);
   };
   pid_t l = team("CYRUS2018", "cyrus2018", "1");
   std::this_thread::sleep_for(std::chrono::milliseconds(50));

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "bench/headline.h"
@@ -24,8 +26,27 @@ struct BatchRun {
   std::vector<double> exit_to_stored_ms;
   std::vector<double> packed_ms;   // of that: the runner (processes gone, log summarised, logs packed)
   std::vector<double> uploads_ms;  // of that: the artifact uploads
+  double cores_busy = 0;            // the machine's, on average over the run (/proc/stat)
   int completed = 0;
 };
+
+// Busy and total jiffies of all CPUs, from the first line of /proc/stat.
+std::pair<double, double> CpuJiffies() {
+  std::ifstream in("/proc/stat");
+  std::string line;
+  std::getline(in, line);
+  std::istringstream f(line.substr(line.find(' ')));
+  double v[8] = {};
+  for (double& x : v) {
+    f >> x;  // user nice system idle iowait irq softirq steal
+  }
+  const double idle = v[3] + v[4];
+  double total = 0;
+  for (double x : v) {
+    total += x;
+  }
+  return {total - idle, total};
+}
 
 // Runs demo.json's first pairing, 5 rounds with both sides... twice: 20 matches.
 BatchRun RunBatch(int slots) {
@@ -57,6 +78,7 @@ BatchRun RunBatch(int slots) {
     kickoff::worker::Worker worker(ep, wo, launcher, ports, nullptr);
     kickoff::client::ApiClient api(ep);
     auto t0 = std::chrono::steady_clock::now();
+    const auto [busy0, total0] = CpuJiffies();
     auto r = api.Call("POST", "/v1/batches", body);
     std::thread wt([&] { worker.Run(); });
     const std::string id = r.ok() ? std::to_string((*r)["id"].get<int64_t>()) : "0";
@@ -68,6 +90,9 @@ BatchRun RunBatch(int slots) {
       std::this_thread::sleep_for(std::chrono::milliseconds(250));  // light: the matches need the CPUs
     }
     out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto [busy1, total1] = CpuJiffies();
+    out.cores_busy = (busy1 - busy0) / std::max(1.0, total1 - total0) *
+                     static_cast<double>(std::thread::hardware_concurrency());
     auto res = api.Call("GET", "/v1/batches/" + id + "/results");
     if (res.ok()) {
       for (const json& m : (*res)["matches"]) {
@@ -108,7 +133,7 @@ void Worker(benchmark::State& state) {
       twos.push_back(RunBatch(2));
     }
   }
-  std::vector<double> starts, stored, packed, uploads, one_s, two_s, ratios;
+  std::vector<double> starts, stored, packed, uploads, one_s, two_s, ratios, one_busy, two_busy;
   for (int i = 0; i < kPairs; ++i) {
     for (const BatchRun* run : {&ones[i], &twos[i]}) {
       if (run->completed != 20) {
@@ -120,6 +145,8 @@ void Worker(benchmark::State& state) {
       packed.insert(packed.end(), run->packed_ms.begin(), run->packed_ms.end());
       uploads.insert(uploads.end(), run->uploads_ms.begin(), run->uploads_ms.end());
     }
+    one_busy.push_back(ones[i].cores_busy);
+    two_busy.push_back(twos[i].cores_busy);
     one_s.push_back(ones[i].wall_s);
     two_s.push_back(twos[i].wall_s);
     ratios.push_back(twos[i].wall_s / ones[i].wall_s);
@@ -130,6 +157,8 @@ void Worker(benchmark::State& state) {
   state.counters["ms of it uploading (median)"] = Median(uploads);
   state.counters["s with 1 slot (median of 3)"] = Median(one_s);
   state.counters["s with 2 slots (median of 3)"] = Median(two_s);
+  state.counters["cores busy with 1 slot (median of 3)"] = Median(one_busy);
+  state.counters["cores busy with 2 slots (median of 3)"] = Median(two_busy);
   state.counters["x (2-slot time / 1-slot time, median of 3 pairs)"] = Median(ratios);
   state.counters["x lowest of the 3 pairs"] = *std::min_element(ratios.begin(), ratios.end());
   state.counters["x highest of the 3 pairs"] = *std::max_element(ratios.begin(), ratios.end());

@@ -26,9 +26,9 @@ struct CoordinatorOptions {
   int64_t lease_ms = 60'000;
   int64_t max_upload_bytes = int64_t{4} << 30;
   // A submission is expanded and stored in one transaction on kickoffd's I/O
-  // thread (about 35 us per match in Release), so it caps how long one request
-  // can keep the daemon from answering heartbeats: 100,000 matches take about
-  // 3.5 s. Larger studies are split into several batches.
+  // thread (25-40 us per match in Release, bench api.batch_10k), so it caps how
+  // long one request can keep the daemon from answering heartbeats: a few
+  // seconds at 100,000. Larger studies are split into several batches.
   int64_t max_batch_matches = 100'000;
 };
 
