@@ -36,15 +36,21 @@ inline pid_t Spawn(const std::vector<std::string>& argv, const std::string& out,
   pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
+    // A placement that does not take fails the match, and so the figure,
+    // instead of measuring something else under its name.
     if (where.cpu >= 0) {
       cpu_set_t set;
       CPU_ZERO(&set);
       CPU_SET(where.cpu, &set);
-      sched_setaffinity(0, sizeof set, &set);
+      if (sched_setaffinity(0, sizeof set, &set) != 0) {
+        _exit(126);
+      }
     }
     if (where.batch) {
       sched_param param{};
-      sched_setscheduler(0, SCHED_BATCH, &param);
+      if (sched_setscheduler(0, SCHED_BATCH, &param) != 0) {
+        _exit(126);
+      }
     }
     int fd = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, 1);
