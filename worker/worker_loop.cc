@@ -124,9 +124,12 @@ Status UploadArtifact(client::ApiClient& api, const std::string& worker, const s
 }
 
 // POST the completion; while the coordinator cannot be reached, again.
+// `completing` is set first: from then on a refused heartbeat can be the
+// coordinator answering after it stored this completion.
 void SendCompletion(client::ApiClient& api, const std::string& worker, const std::string& tid,
                     const json& body, const std::atomic<bool>& cancel,
-                    std::chrono::seconds retry_for) {
+                    std::atomic<bool>& completing, std::chrono::seconds retry_for) {
+  completing = true;
   Retry retry(cancel, retry_for);
   while (true) {
     auto c = api.Call("POST", "/v1/tasks/" + tid + "/complete", body);
@@ -411,8 +414,15 @@ void Worker::Heartbeats() {
                         json{{"attempt_id", attempt}});
       if (!r.ok() && (r.status().code() == StatusCode::kCancelled ||
                       r.status().code() == StatusCode::kFailedPrecondition)) {
-        spdlog::info("worker {}: task {} is no longer ours ({}), stopping it", options_.name, a->id,
-                     r.status().message());
+        if (a->completing) {
+          // Most likely its completion was stored in the meantime; if it was
+          // refused instead, the completion says so.
+          spdlog::debug("worker {}: task {}: heartbeat refused while completing ({})",
+                        options_.name, a->id, r.status().message());
+        } else {
+          spdlog::info("worker {}: task {} is no longer ours ({}), stopping it", options_.name,
+                       a->id, r.status().message());
+        }
         a->cancel = true;
       }
       if (!r.ok() && r.status().code() == StatusCode::kUnavailable) {
@@ -451,7 +461,8 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
   if (!job.ok()) {
     body["success"] = false;
     body["error"] = "bad task payload: " + job.status().message();
-    SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
+    SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
+                   options_.retry_for);
     return;
   }
   // Models the teams play with: artifacts of the batch's train tasks.
@@ -464,7 +475,8 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
       if (!IsSafeFileName(artifact) || !IsSafeFileName(team)) {
         body["success"] = false;
         body["error"] = "bad task payload: model artifact \"" + artifact + "\" of " + team;
-        SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
+        SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
+                       options_.retry_for);
         return;
       }
       const std::string path = run_dir + "/models/" + team + "." + artifact;
@@ -474,7 +486,8 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
         body["success"] = false;
         body["error"] = "download of the model " + artifact + " of task " + std::to_string(from) +
                         ": " + got.message();
-        SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
+        SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
+                       options_.retry_for);
         return;
       }
       (job->match.left == team ? job->left_model : job->right_model) = path;
@@ -571,7 +584,7 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
   }
   body["result"] = result;
   body["artifacts"] = uploads.ok() ? names : json::array();
-  SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
+  SendCompletion(api, options_.name, tid, body, task->cancel, task->completing, options_.retry_for);
 }
 
 void Worker::RunExtract(Active* task, const json& payload, const std::string& run_dir) {
@@ -581,7 +594,8 @@ void Worker::RunExtract(Active* task, const json& payload, const std::string& ru
   auto fail = [&](const std::string& why) {
     spdlog::warn("worker {}: extract task {}: {}", options_.name, tid, why);
     body["error"] = why;
-    SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
+    SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
+                   options_.retry_for);
   };
   Result<ExtractJob> job = ExtractJobFromPayload(payload);
   if (!job.ok()) {
@@ -651,7 +665,7 @@ void Worker::RunExtract(Active* task, const json& payload, const std::string& ru
                       {"self_touches", st.self_touches},
                       {"contested", st.contested},
                       {"segment_ended", st.segment_ended}}}};
-  SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
+  SendCompletion(api, options_.name, tid, body, task->cancel, task->completing, options_.retry_for);
 }
 
 void Worker::RunTrain(Active* task, const json& payload, const std::string& run_dir) {
@@ -661,7 +675,8 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
   auto fail = [&](const std::string& why) {
     spdlog::warn("worker {}: train task {}: {}", options_.name, tid, why);
     body["error"] = why;
-    SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
+    SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
+                   options_.retry_for);
   };
   Diagnostics diag("payload");
   ObjectReader r(payload, "", diag);
@@ -743,7 +758,7 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
   body["result"] = {
       {"model",
        {{"artifact", model_name}, {"samples", (*metrics)["samples"]}, {"metrics", *metrics}}}};
-  SendCompletion(api, options_.name, tid, body, task->cancel, options_.retry_for);
+  SendCompletion(api, options_.name, tid, body, task->cancel, task->completing, options_.retry_for);
 }
 
 }  // namespace kickoff::worker

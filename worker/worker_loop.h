@@ -93,6 +93,7 @@ class Worker {
     std::string attempt_id;
     std::atomic<bool> cancel{false};
     std::atomic<bool> done{false};
+    std::atomic<bool> completing{false};  // its completion is being sent
     bool released_on_stop = false;
     int slot = 0;  // which of the worker's slots it occupies
     std::thread thread;
