@@ -1,6 +1,7 @@
 #include "orchestrator/coordinator.h"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -95,6 +96,9 @@ Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_d
     KICKOFF_RETURN_IF_ERROR(c->TriggerFollowUps(b.id, now_ms)
                                 .WithPrefix("follow-ups of batch " + std::to_string(b.id)));
   }
+  // Parts of attempts that expired, were given back or cancelled while the
+  // daemon was down, or before it dropped them itself.
+  c->DropStaleStaging(std::nullopt);
   return c;
 }
 
@@ -245,6 +249,9 @@ Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
 
 Result<json> Coordinator::Cancel(int64_t batch_id, int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(int64_t n, store_->CancelBatch(batch_id, now_ms));
+  if (n > 0) {
+    DropStaleStaging(std::nullopt);
+  }
   return json{{"id", batch_id}, {"cancelled_tasks", n}};
 }
 
@@ -361,7 +368,61 @@ Status Coordinator::Heartbeat(int64_t task_id, const json& body, int64_t now_ms)
 
 Status Coordinator::Release(int64_t task_id, const json& body, int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(std::string attempt, AttemptOf(body));
-  return store_->Release(task_id, attempt, now_ms);
+  KICKOFF_RETURN_IF_ERROR(store_->Release(task_id, attempt, now_ms));
+  DropStaleStaging(task_id);
+  return Status::Ok();
+}
+
+void Coordinator::ForgetStaged(const std::string& prefix) {
+  for (auto it = staged_digests_.lower_bound(prefix);
+       it != staged_digests_.end() && it->first.rfind(prefix, 0) == 0;) {
+    it = staged_digests_.erase(it);
+  }
+  for (auto it = upload_owners_.lower_bound(prefix);
+       it != upload_owners_.end() && it->first.rfind(prefix, 0) == 0;) {
+    it = upload_owners_.erase(it);
+  }
+}
+
+int64_t Coordinator::DropStaleStaging(std::optional<int64_t> task_id) {
+  const fs::path root = data_dir_ + "/artifacts/staging";
+  std::vector<fs::path> task_dirs;
+  std::error_code ec;
+  if (task_id) {
+    task_dirs.push_back(root / std::to_string(*task_id));
+  } else {
+    for (const fs::directory_entry& e : fs::directory_iterator(root, ec)) {
+      task_dirs.push_back(e.path());
+    }
+  }
+  int64_t dropped = 0;
+  for (const fs::path& dir : task_dirs) {
+    int64_t id = 0;
+    const std::string name = dir.filename().string();
+    const auto [end, err] = std::from_chars(name.data(), name.data() + name.size(), id);
+    if (err != std::errc() || end != name.data() + name.size()) {
+      continue;  // not a task's: not ours to remove
+    }
+    auto task = store_->GetTask(id);
+    if (!task.ok() && task.status().code() != StatusCode::kNotFound) {
+      continue;  // the database could not say: keep it
+    }
+    for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+      const std::string attempt = e.path().filename().string();
+      if (task.ok() && task->state == TaskState::kLeased && task->attempt_id == attempt) {
+        continue;
+      }
+      std::error_code rm;
+      fs::remove_all(e.path(), rm);
+      ForgetStaged(e.path().string() + "/");
+      ++dropped;
+    }
+    if (fs::is_empty(dir, ec)) {
+      fs::remove(dir, ec);
+    }
+  }
+  staged_attempts_dropped_ += dropped;
+  return dropped;
 }
 
 std::string Coordinator::StagingDir(int64_t task_id, const std::string& attempt_id) const {
@@ -435,7 +496,9 @@ void Coordinator::AbandonUpload(const UploadSlot& slot, bool keep_part) {
 Status Coordinator::FinishUpload(const UploadSlot& slot, const FileDigest& received,
                                  int64_t declared_size, const std::string& declared_sha256) {
   if (!OwnsUpload(slot)) {
-    return Status::FailedPrecondition("a newer upload of this artifact replaced this one");
+    return Status::FailedPrecondition(
+        "this upload no longer owns its file: a newer upload of the artifact replaced it, or its "
+        "attempt ended");
   }
   upload_owners_.erase(slot.path);
   std::error_code ec;
@@ -594,14 +657,7 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   KICKOFF_ASSIGN_OR_RETURN(TaskState next, store_->Complete(c));
   const std::string task_stage = data_dir_ + "/artifacts/staging/" + std::to_string(task_id);
   fs::remove_all(task_stage, ec);
-  for (auto it = staged_digests_.lower_bound(task_stage + "/");
-       it != staged_digests_.end() && it->first.rfind(task_stage + "/", 0) == 0;) {
-    it = staged_digests_.erase(it);
-  }
-  for (auto it = upload_owners_.lower_bound(task_stage + "/");
-       it != upload_owners_.end() && it->first.rfind(task_stage + "/", 0) == 0;) {
-    it = upload_owners_.erase(it);
-  }
+  ForgetStaged(task_stage + "/");
   if (c.match_result) {
     ++matches_by_outcome_[std::string(Name(c.match_result->outcome))];
   }
@@ -933,6 +989,9 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
 
 Result<int64_t> Coordinator::ReapExpired(int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(std::vector<int64_t> ids, store_->ExpireLeases(now_ms));
+  for (int64_t id : ids) {
+    DropStaleStaging(id);
+  }
   return static_cast<int64_t>(ids.size());
 }
 
@@ -970,6 +1029,10 @@ std::string Coordinator::Metrics() {
          "off.\n"
          "# TYPE kickoff_uploads_resumed_total counter\n"
       << "kickoff_uploads_resumed_total " << uploads_resumed_ << "\n"
+      << "# HELP kickoff_staged_attempts_dropped_total Attempts whose staged uploads were removed "
+         "because they can no longer complete (expired, given back, cancelled).\n"
+         "# TYPE kickoff_staged_attempts_dropped_total counter\n"
+      << "kickoff_staged_attempts_dropped_total " << staged_attempts_dropped_ << "\n"
       << "# HELP kickoff_upload_bytes_resumed_total Bytes that resumed uploads did not send "
          "again.\n"
          "# TYPE kickoff_upload_bytes_resumed_total counter\n"

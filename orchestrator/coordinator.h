@@ -69,7 +69,9 @@ class Coordinator {
   // with that offset resumes it (the body then carries the bytes from
   // `offset` on). The newest BeginUpload() of a file owns it: writes of an
   // older connection that is still open are refused (OwnsUpload). Parts go
-  // with the task's staging directory when the task completes.
+  // with the task's staging directory when the task completes, and with the
+  // attempt's when it can no longer complete: its lease expired or was given
+  // back, its batch was cancelled (also found at start).
   struct UploadSlot {
     std::string path;    // DIR/NAME.part
     int64_t offset = 0;  // where the body starts in the file
@@ -123,6 +125,14 @@ class Coordinator {
   std::string StagingDir(int64_t task_id, const std::string& attempt_id) const;
   // The attempt's staging directory, checked: the task is leased under it.
   Result<std::string> LiveStagingDir(int64_t task_id, const std::string& attempt_id);
+  // Removes what the staging area holds for attempts that can no longer
+  // complete (every attempt of a task that is not leased, the earlier ones
+  // of a task that is), of one task or of all. An upload of such an attempt
+  // still arriving is refused at its next bytes: it no longer owns its part.
+  // Returns how many attempts' directories went.
+  int64_t DropStaleStaging(std::optional<int64_t> task_id);
+  // Forgets the verified digests and upload owners under a staging path.
+  void ForgetStaged(const std::string& prefix);
 
   std::unique_ptr<db::Store> store_;
   std::string data_dir_;
@@ -136,6 +146,7 @@ class Coordinator {
   uint64_t next_claim_ = 0;
   int64_t uploads_resumed_ = 0;  // stored whole by a resumption
   int64_t bytes_resumed_ = 0;    // bytes those did not need to send again
+  int64_t staged_attempts_dropped_ = 0;
 };
 
 }  // namespace kickoff::orchestrator

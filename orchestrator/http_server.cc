@@ -341,8 +341,10 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
             res = ErrorResponse(413, "the body is larger than the declared size", version, false);
           } else if (bec && bec.category() == beast::generic_category() &&
                      bec.value() == ECANCELED) {
-            res = ErrorResponse(409, "a newer upload of this artifact replaced this one", version,
-                                false);
+            res = ErrorResponse(409,
+                                "this upload no longer owns its file: a newer upload of the "
+                                "artifact replaced it, or its attempt ended",
+                                version, false);
           } else if (bec && bec.category() == beast::generic_category()) {
             coordinator_.AbandonUpload(owned, false);
             res = ErrorResponse(507, "cannot store the upload: " + bec.message(), version, false);

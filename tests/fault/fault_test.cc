@@ -108,9 +108,12 @@ TEST(FaultTest, WorkerKilledMidUploadLeavesNothingHalfStored) {
   victim.Signal(SIGKILL);
   ASSERT_TRUE(victim.Wait(5s).has_value());
   // kickoffd sees the upload end halfway; the part stays under the dead
-  // attempt (for a resumption that never comes) until the task completes.
+  // attempt, for a resumption, while its lease lasts, and goes when the
+  // lease expires.
   EXPECT_EQ(PartialUploads(c), 1);
   EXPECT_EQ(c.MatchProcessesUnder(c.dir().File("work/victim")), 0);
+  EXPECT_TRUE(WaitFor([&] { return PartialUploads(c) == 0; }, 15s))
+      << "the dead attempt's part outlived its lease";
   c.StartWorker("rescuer", 2);
   ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
   const json results = c.Results(batch);

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "core/sha256.h"
@@ -266,6 +267,81 @@ TEST_F(CoordinatorTest, UploadsAreRefusedForStaleAttemptsAndBadNames) {
   EXPECT_EQ(c_->BeginUpload(id, t["attempt_id"], "game.rcg.gz", -1).status().code(),
             StatusCode::kResourceExhausted);
   EXPECT_TRUE(c_->BeginUpload(id, t["attempt_id"], "game.rcg.gz", 10).ok());
+}
+
+// Uploads whose attempt can no longer complete do not stay in the staging
+// area until their task completes (which a failed or cancelled one never does).
+TEST_F(CoordinatorTest, StagedUploadsOfAttemptsThatCanNoLongerCompleteAreDropped) {
+  namespace fs = std::filesystem;
+  const std::string staging = dir_.File("data/artifacts/staging");
+  auto staged_files = [&] {
+    int n = 0;
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(staging, ec);
+         it != fs::recursive_directory_iterator(); ++it) {
+      n += it->is_regular_file() ? 1 : 0;
+    }
+    return n;
+  };
+  // An upload cut off: its part, not yet finished.
+  auto begin_part = [&](const json& task) {
+    auto slot = c_->BeginUpload(task["id"].get<int64_t>(), task["attempt_id"], "game.rcg.gz", 10);
+    EXPECT_TRUE(slot.ok()) << slot.status().ToString();
+    std::ofstream(slot->path, std::ios::binary) << "half";
+    return *slot;
+  };
+  auto s = c_->Submit(Body(false), now_);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  const int64_t batch = (*s)["id"];
+  json tasks = LeaseAll("match");
+  ASSERT_EQ(tasks.size(), 2u);
+
+  // Given back: the part goes, and the upload still arriving is refused.
+  Coordinator::UploadSlot cut = begin_part(tasks[0]);
+  EXPECT_EQ(staged_files(), 1);
+  ASSERT_TRUE(
+      c_->Release(tasks[0]["id"], json{{"attempt_id", tasks[0]["attempt_id"]}}, ++now_).ok());
+  EXPECT_EQ(staged_files(), 0);
+  auto d = Sha256File(cut.path);
+  EXPECT_FALSE(d.ok());
+  EXPECT_FALSE(c_->OwnsUpload(cut));
+
+  // Expired: a finished upload and a part of the same attempt go.
+  Stage(tasks[1], "game.rcl.gz", "text log");
+  begin_part(tasks[1]);
+  EXPECT_EQ(staged_files(), 2);
+  auto reaped = c_->ReapExpired(now_ + 24 * 3600 * 1000LL);
+  ASSERT_TRUE(reaped.ok());
+  EXPECT_EQ(*reaped, 1);
+  EXPECT_EQ(staged_files(), 0);
+
+  // The live attempt's part survives a restart; a stray one of an earlier
+  // attempt, and one of a task the database does not have, do not; a
+  // directory that is no task's is not kickoffd's to remove.
+  now_ += 24 * 3600 * 1000LL;
+  json again = LeaseAll("match");
+  ASSERT_EQ(again.size(), 2u);
+  begin_part(again[0]);
+  const std::string earlier =
+      staging + "/" + std::to_string(again[0]["id"].get<int64_t>()) + "/1-old";
+  fs::create_directories(earlier);
+  std::ofstream(earlier + "/game.rcg.gz.part") << "old";
+  fs::create_directories(staging + "/999999/9-x");
+  std::ofstream(staging + "/999999/9-x/game.rcg.gz.part") << "orphan";
+  fs::create_directories(staging + "/notes");
+  std::ofstream(staging + "/notes/keep.txt") << "someone's";
+  EXPECT_EQ(staged_files(), 4);
+  c_.reset();
+  c_ = std::move(Coordinator::Open(dir_.File("data"), {})).value();
+  EXPECT_EQ(staged_files(), 2);
+  EXPECT_TRUE(fs::exists(staging + "/notes/keep.txt"));
+  EXPECT_FALSE(fs::exists(earlier));
+  EXPECT_FALSE(fs::exists(staging + "/999999"));
+
+  // Cancelled: the live part goes too.
+  ASSERT_TRUE(c_->Cancel(batch, ++now_).ok());
+  EXPECT_EQ(staged_files(), 1);  // the notes
+  EXPECT_THAT(c_->Metrics(), HasSubstr("kickoff_staged_attempts_dropped_total 3\n"));
 }
 
 }  // namespace
