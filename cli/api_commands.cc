@@ -59,31 +59,6 @@ std::string Clock(double seconds) {
   return buf;
 }
 
-std::string ProgressLine(const json& b) {
-  const json& m = b["matches"];
-  const json& mt = b["tasks"]["match"];
-  std::ostringstream line;
-  line << b.value("name", "") << " #" << b.value("id", 0) << ": " << m.value("done", 0) << "/" << m.value("total", 0)
-       << " done, " << m.value("failed", 0) << " failed, " << mt.value("leased", 0) << " running";
-  if (b["matches_per_hour"].is_number()) {
-    line << ", " << std::fixed << std::setprecision(0) << b["matches_per_hour"].get<double>() << " matches/h";
-  }
-  if (b["eta_seconds"].is_number() && b.value("state", "") == "running") {
-    line << ", ETA " << Clock(b["eta_seconds"].get<double>());
-  }
-  for (const char* kind : {"extract", "train"}) {
-    const json& k = b["tasks"][kind];
-    int64_t total = 0;
-    for (const auto& [state, n] : k.items()) {
-      total += n.get<int64_t>();
-    }
-    if (total > 0) {
-      line << ", " << kind << " " << k.value("done", 0) << "/" << total;
-    }
-  }
-  return line.str();
-}
-
 std::string ScoreOf(const json& m) {
   if (!m.contains("left_score") || m["left_score"].is_null()) {
     return "-";
@@ -126,6 +101,41 @@ std::string CsvField(const std::string& s) {
 }
 
 }  // namespace
+
+std::string ProgressLine(const json& b) {
+  const json& m = b["matches"];
+  const json& mt = b["tasks"]["match"];
+  std::ostringstream line;
+  line << b.value("name", "") << " #" << b.value("id", 0) << ": " << m.value("done", 0) << "/"
+       << m.value("planned", m.value("total", 0)) << " done, " << m.value("failed", 0)
+       << " failed, " << mt.value("leased", 0) << " running";
+  if (m.value("waiting_for_training", 0) > 0) {
+    line << ", " << m.value("waiting_for_training", 0) << " wait for training";
+  }
+  if (m.value("not_played", 0) > 0) {
+    line << ", " << m.value("not_played", 0)
+         << (b.value("state", "") == "cancelled" ? " not played (cancelled before training ended)"
+                                                 : " not played (their models were not trained)");
+  }
+  if (b["matches_per_hour"].is_number()) {
+    line << ", " << std::fixed << std::setprecision(0) << b["matches_per_hour"].get<double>()
+         << " matches/h";
+  }
+  if (b["eta_seconds"].is_number() && b.value("state", "") == "running") {
+    line << ", ETA " << Clock(b["eta_seconds"].get<double>());
+  }
+  for (const char* kind : {"extract", "train"}) {
+    const json& k = b["tasks"][kind];
+    int64_t total = 0;
+    for (const auto& [state, n] : k.items()) {
+      total += n.get<int64_t>();
+    }
+    if (total > 0) {
+      line << ", " << kind << " " << k.value("done", 0) << "/" << total;
+    }
+  }
+  return line.str();
+}
 
 Result<client::Endpoint> ResolveEndpoint(const ConnectFlags& flags) {
   std::string url = flags.url;
@@ -287,6 +297,9 @@ int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream
     ++total;
     completed += m.value("outcome", "") == "completed" ? 1 : 0;
   }
+  // Matches after training that were never queued (their model was not
+  // trained, or the batch was cancelled first) have no row but count.
+  total += b["matches"].value("not_played", 0);
   out << "batch " << batch << " " << b["state"].get<std::string>() << ": " << completed << " of " << total
       << " matches completed\n";
   return completed == total ? 0 : 1;

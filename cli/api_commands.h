@@ -68,6 +68,10 @@ int Datasets(client::ApiClient& api, const std::string& team, const std::string&
 Result<std::string> FormatDatasets(const nlohmann::json& datasets, const std::string& format);
 // One row per match in text, csv, md or json.
 Result<std::string> FormatResults(const nlohmann::json& results, const std::string& format);
+// The one-line progress of `status` and `watch` from GET /v1/batches/ID:
+// done/planned, failures, running, rate, ETA, matches waiting for training
+// or never played, follow-up tasks.
+std::string ProgressLine(const nlohmann::json& batch);
 
 }  // namespace kickoff::cli
 

@@ -232,7 +232,20 @@ Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
   const int64_t done = p.Count(TaskKind::kMatch, TaskState::kDone);
   const int64_t failed = p.Count(TaskKind::kMatch, TaskState::kFailed);
   const int64_t cancelled = p.Count(TaskKind::kMatch, TaskState::kCancelled);
-  j["matches"] = {{"total", total}, {"done", done}, {"failed", failed}, {"cancelled", cancelled}};
+  // Matches after training are queued only once training has ended, and only
+  // those whose models were trained: until then they wait; once the batch has
+  // ended, those never queued were not played.
+  json spec_j = json::parse(b.spec);
+  Result<BatchSpec> spec = ParseBatchSpec(spec_j, "stored spec");
+  const int64_t planned = spec.ok() ? std::max(total, spec->MatchCount()) : total;
+  const bool ended = b.finished_at.has_value() || b.cancelled_at.has_value();
+  j["matches"] = {{"total", total},
+                  {"done", done},
+                  {"failed", failed},
+                  {"cancelled", cancelled},
+                  {"planned", planned},
+                  {"waiting_for_training", ended ? 0 : planned - total},
+                  {"not_played", ended ? planned - total : 0}};
   j["matches_per_hour"] = nullptr;
   j["eta_seconds"] = nullptr;
   if (t.first_started && done > 0) {
@@ -240,10 +253,10 @@ Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
     const double hours = std::max<double>(1.0, static_cast<double>(end - *t.first_started)) / 3.6e6;
     const double rate = static_cast<double>(done) / hours;
     j["matches_per_hour"] = rate;
-    const int64_t remaining = total - done - failed - cancelled;
+    const int64_t remaining = planned - done - failed - cancelled;
     j["eta_seconds"] = b.finished_at ? 0.0 : static_cast<double>(remaining) / rate * 3600.0;
   }
-  j["spec"] = json::parse(b.spec);
+  j["spec"] = std::move(spec_j);
   return j;
 }
 

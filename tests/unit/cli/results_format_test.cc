@@ -37,5 +37,32 @@ TEST(ResultsFormatTest, TablesSayWhichWorkerPlayedEachMatch) {
   EXPECT_FALSE(FormatResults(TwoMatches(), "xml").ok());
 }
 
+// Matches after training count in the total while they wait, and are named
+// when the batch ended without them.
+TEST(ResultsFormatTest, TheProgressLineCountsMatchesAfterTraining) {
+  json b = json::parse(R"({"id": 4, "name": "exp", "state": "running",
+    "matches": {"total": 2, "done": 2, "failed": 0, "cancelled": 0, "planned": 3,
+                "waiting_for_training": 1, "not_played": 0},
+    "matches_per_hour": null, "eta_seconds": null,
+    "tasks": {"match": {"queued": 0, "leased": 0, "done": 2, "failed": 0, "cancelled": 0},
+              "extract": {"queued": 0, "leased": 0, "done": 2, "failed": 0, "cancelled": 0},
+              "train": {"queued": 0, "leased": 1, "done": 0, "failed": 0, "cancelled": 0}}})");
+  EXPECT_EQ(ProgressLine(b),
+            "exp #4: 2/3 done, 0 failed, 0 running, 1 wait for training, extract 2/2, train 0/1");
+  b["state"] = "finished";
+  b["matches"]["waiting_for_training"] = 0;
+  b["matches"]["not_played"] = 1;
+  b["tasks"]["train"]["leased"] = 0;
+  b["tasks"]["train"]["failed"] = 1;
+  EXPECT_THAT(
+      ProgressLine(b),
+      HasSubstr("2/3 done, 0 failed, 0 running, 1 not played (their models were not trained)"));
+  b["state"] = "cancelled";
+  EXPECT_THAT(ProgressLine(b), HasSubstr("1 not played (cancelled before training ended)"));
+  // A coordinator from before "planned": done/total as it was.
+  b["matches"].erase("planned");
+  EXPECT_THAT(ProgressLine(b), HasSubstr("exp #4: 2/2 done"));
+}
+
 }  // namespace
 }  // namespace kickoff::cli

@@ -269,6 +269,49 @@ TEST_F(CoordinatorTest, UploadsAreRefusedForStaleAttemptsAndBadNames) {
   EXPECT_TRUE(c_->BeginUpload(id, t["attempt_id"], "game.rcg.gz", 10).ok());
 }
 
+// Matches after training wait for it, and those whose model was not trained
+// are counted as not played, not silently left out of the batch's total.
+// (A matchup after training that plays with no model is queued either way.)
+TEST_F(CoordinatorTest, MatchesAfterAFailedTrainingAreCountedAsNotPlayed) {
+  json body = Body(true);
+  body["spec"]["matchups"].push_back(
+      {{"left", "Cyrus2018"},
+       {"right", "Helios2017"},
+       {"rounds", 1},
+       {"models", {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "low"}}}}}});
+  body["spec"]["limits"]["attempts"] = 1;
+  auto s = c_->Submit(body, now_);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  const int64_t batch = (*s)["id"];
+  auto show = c_->ShowBatch(batch, now_);
+  ASSERT_TRUE(show.ok());
+  EXPECT_EQ((*show)["matches"]["total"], 2);
+  EXPECT_EQ((*show)["matches"]["planned"], 3);
+  EXPECT_EQ((*show)["matches"]["waiting_for_training"], 1);
+  EXPECT_EQ((*show)["matches"]["not_played"], 0);
+  for (const json& m : LeaseAll("match")) {
+    CompleteOk(m, {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}});
+  }
+  json ex = LeaseAll("extract");
+  ASSERT_EQ(ex.size(), 2u);
+  CompleteExtract(ex[0], 5);
+  CompleteExtract(ex[1], 5);
+  json train = LeaseAll("train");
+  ASSERT_EQ(train.size(), 1u);
+  auto failed = c_->Complete(
+      train[0]["id"].get<int64_t>(),
+      {{"attempt_id", train[0]["attempt_id"]}, {"success", false}, {"error", "no samples"}},
+      ++now_);
+  ASSERT_TRUE(failed.ok()) << failed.status().ToString();
+  EXPECT_TRUE(LeaseAll("match").empty());  // no model: the match after training is not queued
+  show = c_->ShowBatch(batch, now_);
+  EXPECT_EQ((*show)["state"], "finished");
+  EXPECT_EQ((*show)["matches"]["total"], 2);
+  EXPECT_EQ((*show)["matches"]["planned"], 3);
+  EXPECT_EQ((*show)["matches"]["waiting_for_training"], 0);
+  EXPECT_EQ((*show)["matches"]["not_played"], 1);
+}
+
 // Uploads whose attempt can no longer complete do not stay in the staging
 // area until their task completes (which a failed or cancelled one never does).
 TEST_F(CoordinatorTest, StagedUploadsOfAttemptsThatCanNoLongerCompleteAreDropped) {
