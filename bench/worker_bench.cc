@@ -2,8 +2,11 @@
 // `kickoff run`) and minisim matches: the per-match overhead (lease to
 // server start; server exit to result stored; medians) and the scaling of a
 // 20-match batch from one slot to two. The scaling is the median of three
-// pairs of runs (one slot, then two), because a shared machine drifts by more
-// than the figure's margin within minutes.
+// rounds of runs (one slot, then two), because a shared machine drifts by
+// more than the figure's margin within minutes. Each round also runs the two
+// slots unbound (as with --no-pin-cpus), for the figure behind binding each
+// slot to its own core. machine.cpu_capacity says how many cores' worth of
+// computing the idle machine gives (cpu_capacity.h), five times.
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -11,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "bench/cpu_capacity.h"
 #include "bench/headline.h"
 #include "bench/in_process_daemon.h"
 #include "worker/worker_loop.h"
@@ -49,7 +53,7 @@ std::pair<double, double> CpuJiffies() {
 }
 
 // Runs demo.json's first pairing, 5 rounds with both sides... twice: 20 matches.
-BatchRun RunBatch(int slots) {
+BatchRun RunBatch(int slots, bool pin_cpus = true) {
   kickoff::bench::InProcessDaemon daemon("worker-bench");
   const fs::path dir = daemon.dir();
   const kickoff::client::Endpoint ep = daemon.endpoint();
@@ -72,7 +76,7 @@ BatchRun RunBatch(int slots) {
   wo.slots = slots;
   wo.work_dir = (dir / "work").string();
   wo.poll = std::chrono::milliseconds(20);
-  wo.pin_cpus = true;  // as kickoff-worker and kickoff run do by default
+  wo.pin_cpus = pin_cpus;  // true: as kickoff-worker and kickoff run do by default
   BatchRun out;
   {
     kickoff::worker::Worker worker(ep, wo, launcher, ports, nullptr);
@@ -116,25 +120,48 @@ BatchRun RunBatch(int slots) {
   return out;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) {
-    return -1;
-  }
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using kickoff::bench::MedianOf;
 
-void Worker(benchmark::State& state) {
-  constexpr int kPairs = 3;
-  std::vector<BatchRun> ones, twos;
+void Capacity(benchmark::State& state) {
+  constexpr int kRuns = 5;
+  std::vector<double> cores, slowest;
   for (auto _ : state) {
-    for (int i = 0; i < kPairs; ++i) {
-      ones.push_back(RunBatch(1));
-      twos.push_back(RunBatch(2));
+    for (int i = 0; i < kRuns; ++i) {
+      const kickoff::bench::CpuCapacity c = kickoff::bench::MeasureCpuCapacity();
+      if (c.cpus.empty()) {
+        state.SkipWithError("cannot bind a thread to each allowed CPU");
+        return;
+      }
+      cores.push_back(c.cores());
+      slowest.push_back(c.slowest_alone_share());
     }
   }
-  std::vector<double> starts, stored, packed, uploads, one_s, two_s, ratios, one_busy, two_busy;
-  for (int i = 0; i < kPairs; ++i) {
+  state.counters["CPUs"] = static_cast<double>(std::thread::hardware_concurrency());
+  state.counters["cores of capacity, every CPU busy (median of 5)"] = MedianOf(cores);
+  state.counters["cores lowest of the 5"] = *std::min_element(cores.begin(), cores.end());
+  state.counters["cores highest of the 5"] = *std::max_element(cores.begin(), cores.end());
+  state.counters["x slowest CPU alone / fastest alone (median of 5)"] = MedianOf(slowest);
+}
+BENCHMARK(Capacity)->Name("machine.cpu_capacity")->Iterations(1)->UseRealTime();
+
+void Worker(benchmark::State& state) {
+  constexpr int kRounds = 3;
+  std::vector<BatchRun> ones, twos, unbound;
+  for (auto _ : state) {
+    for (int i = 0; i < kRounds; ++i) {
+      ones.push_back(RunBatch(1));
+      twos.push_back(RunBatch(2));
+      unbound.push_back(RunBatch(2, false));
+    }
+  }
+  std::vector<double> starts, stored, packed, uploads, one_s, two_s, ratios, one_busy, two_busy,
+      unbound_ratios;
+  for (int i = 0; i < kRounds; ++i) {
+    if (unbound[i].completed != 20) {
+      state.SkipWithError("not every match completed");
+      return;
+    }
+    unbound_ratios.push_back(unbound[i].wall_s / ones[i].wall_s);
     for (const BatchRun* run : {&ones[i], &twos[i]}) {
       if (run->completed != 20) {
         state.SkipWithError("not every match completed");
@@ -150,18 +177,22 @@ void Worker(benchmark::State& state) {
     one_s.push_back(ones[i].wall_s);
     two_s.push_back(twos[i].wall_s);
     ratios.push_back(twos[i].wall_s / ones[i].wall_s);
+    const std::string round = "round " + std::to_string(i + 1);
+    state.counters["x " + round] = ratios.back();
+    state.counters["x " + round + ", slots unbound"] = unbound_ratios.back();
   }
-  state.counters["ms lease to server start (median)"] = Median(starts);
-  state.counters["ms server exit to result stored (median)"] = Median(stored);
-  state.counters["ms of it in the runner (median)"] = Median(packed);
-  state.counters["ms of it uploading (median)"] = Median(uploads);
-  state.counters["s with 1 slot (median of 3)"] = Median(one_s);
-  state.counters["s with 2 slots (median of 3)"] = Median(two_s);
-  state.counters["cores busy with 1 slot (median of 3)"] = Median(one_busy);
-  state.counters["cores busy with 2 slots (median of 3)"] = Median(two_busy);
-  state.counters["x (2-slot time / 1-slot time, median of 3 pairs)"] = Median(ratios);
+  state.counters["ms lease to server start (median)"] = MedianOf(starts);
+  state.counters["ms server exit to result stored (median)"] = MedianOf(stored);
+  state.counters["ms of it in the runner (median)"] = MedianOf(packed);
+  state.counters["ms of it uploading (median)"] = MedianOf(uploads);
+  state.counters["s with 1 slot (median of 3)"] = MedianOf(one_s);
+  state.counters["s with 2 slots (median of 3)"] = MedianOf(two_s);
+  state.counters["cores busy with 1 slot (median of 3)"] = MedianOf(one_busy);
+  state.counters["cores busy with 2 slots (median of 3)"] = MedianOf(two_busy);
+  state.counters["x (2-slot time / 1-slot time, median of 3 pairs)"] = MedianOf(ratios);
   state.counters["x lowest of the 3 pairs"] = *std::min_element(ratios.begin(), ratios.end());
   state.counters["x highest of the 3 pairs"] = *std::max_element(ratios.begin(), ratios.end());
+  state.counters["x with the 2 slots unbound (median of 3 pairs)"] = MedianOf(unbound_ratios);
 }
 BENCHMARK(Worker)->Name("worker.batch_20")->Iterations(1)->UseRealTime();
 
