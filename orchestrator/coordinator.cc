@@ -397,17 +397,26 @@ void Coordinator::ForgetStaged(const std::string& prefix) {
   }
 }
 
+namespace {
+
+// The entries of a directory, listed before any is removed; none when it
+// cannot be read. Never throws.
+std::vector<fs::path> ListDir(const fs::path& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    out.push_back(it->path());
+  }
+  return out;
+}
+
+}  // namespace
+
 int64_t Coordinator::DropStaleStaging(std::optional<int64_t> task_id) {
   const fs::path root = data_dir_ + "/artifacts/staging";
-  std::vector<fs::path> task_dirs;
+  const std::vector<fs::path> task_dirs =
+      task_id ? std::vector<fs::path>{root / std::to_string(*task_id)} : ListDir(root);
   std::error_code ec;
-  if (task_id) {
-    task_dirs.push_back(root / std::to_string(*task_id));
-  } else {
-    for (const fs::directory_entry& e : fs::directory_iterator(root, ec)) {
-      task_dirs.push_back(e.path());
-    }
-  }
   int64_t dropped = 0;
   for (const fs::path& dir : task_dirs) {
     int64_t id = 0;
@@ -420,14 +429,13 @@ int64_t Coordinator::DropStaleStaging(std::optional<int64_t> task_id) {
     if (!task.ok() && task.status().code() != StatusCode::kNotFound) {
       continue;  // the database could not say: keep it
     }
-    for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-      const std::string attempt = e.path().filename().string();
+    for (const fs::path& attempt_dir : ListDir(dir)) {
+      const std::string attempt = attempt_dir.filename().string();
       if (task.ok() && task->state == TaskState::kLeased && task->attempt_id == attempt) {
         continue;
       }
-      std::error_code rm;
-      fs::remove_all(e.path(), rm);
-      ForgetStaged(e.path().string() + "/");
+      fs::remove_all(attempt_dir, ec);
+      ForgetStaged(attempt_dir.string() + "/");
       ++dropped;
     }
     if (fs::is_empty(dir, ec)) {
