@@ -239,9 +239,11 @@ int Batches(client::ApiClient& api, const std::string& label, int64_t last, cons
       << "matches" << "state\n";
   for (const json& b : (*r)["batches"]) {
     std::string state = b.value("cancelled", false) ? "cancelled" : (b["finished_at"].is_null() ? "running" : "finished");
-    out << std::left << std::setw(6) << b["id"].get<int64_t>() << std::setw(34) << b["name"].get<std::string>()
-        << std::setw(24) << (b["label"].is_string() ? b["label"].get<std::string>() : "-") << std::setw(12)
-        << (std::to_string(b["matches_done"].get<int64_t>()) + "/" + std::to_string(b["matches"].get<int64_t>()))
+    out << std::left << std::setw(6) << b["id"].get<int64_t>() << std::setw(34)
+        << b["name"].get<std::string>() << std::setw(24)
+        << (b["label"].is_string() ? b["label"].get<std::string>() : "-") << std::setw(12)
+        << (std::to_string(b["matches_done"].get<int64_t>()) + "/" +
+            std::to_string(b.value("matches_planned", b["matches"].get<int64_t>())))
         << state << "\n";
   }
   return 0;

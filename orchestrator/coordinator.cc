@@ -195,18 +195,44 @@ Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
   return json{{"id", id}, {"name", spec->name}, {"matches", spec->MatchCount()}};
 }
 
+namespace {
+
+// A batch's matches beyond those queued so far: matches after training are
+// queued only once training has ended, and only those whose models were
+// trained. Until the batch ends they wait; once it has ended, those never
+// queued were not played.
+struct PlannedMatches {
+  int64_t planned = 0;
+  int64_t waiting_for_training = 0;
+  int64_t not_played = 0;
+};
+
+PlannedMatches Planned(const db::BatchRow& b, const json& spec_doc, int64_t queued) {
+  Result<BatchSpec> spec = ParseBatchSpec(spec_doc, "stored spec");
+  PlannedMatches out;
+  out.planned = spec.ok() ? std::max(queued, spec->MatchCount()) : queued;
+  const bool ended = b.finished_at.has_value() || b.cancelled_at.has_value();
+  (ended ? out.not_played : out.waiting_for_training) = out.planned - queued;
+  return out;
+}
+
+}  // namespace
+
 Result<json> Coordinator::ListBatches(const std::optional<std::string>& label, int64_t last) {
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::BatchRow> rows, store_->ListBatches(label, last));
   json out = json::array();
   for (const auto& b : rows) {
     KICKOFF_ASSIGN_OR_RETURN(db::Progress p, store_->GetProgress(b.id));
+    const int64_t queued = p.Total(TaskKind::kMatch);
+    const int64_t planned = Planned(b, json::parse(b.spec), queued).planned;
     out.push_back({{"id", b.id},
                    {"name", b.name},
                    {"label", b.label ? json(*b.label) : json(nullptr)},
                    {"created_at", b.created_at},
                    {"finished_at", b.finished_at ? json(*b.finished_at) : json(nullptr)},
                    {"cancelled", b.cancelled_at.has_value()},
-                   {"matches", p.Total(TaskKind::kMatch)},
+                   {"matches", queued},
+                   {"matches_planned", planned},
                    {"matches_done", p.Count(TaskKind::kMatch, TaskState::kDone)},
                    {"matches_failed", p.Count(TaskKind::kMatch, TaskState::kFailed)}});
   }
@@ -232,20 +258,16 @@ Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
   const int64_t done = p.Count(TaskKind::kMatch, TaskState::kDone);
   const int64_t failed = p.Count(TaskKind::kMatch, TaskState::kFailed);
   const int64_t cancelled = p.Count(TaskKind::kMatch, TaskState::kCancelled);
-  // Matches after training are queued only once training has ended, and only
-  // those whose models were trained: until then they wait; once the batch has
-  // ended, those never queued were not played.
   json spec_j = json::parse(b.spec);
-  Result<BatchSpec> spec = ParseBatchSpec(spec_j, "stored spec");
-  const int64_t planned = spec.ok() ? std::max(total, spec->MatchCount()) : total;
-  const bool ended = b.finished_at.has_value() || b.cancelled_at.has_value();
+  const PlannedMatches later = Planned(b, spec_j, total);
+  const int64_t planned = later.planned;
   j["matches"] = {{"total", total},
                   {"done", done},
                   {"failed", failed},
                   {"cancelled", cancelled},
                   {"planned", planned},
-                  {"waiting_for_training", ended ? 0 : planned - total},
-                  {"not_played", ended ? planned - total : 0}};
+                  {"waiting_for_training", later.waiting_for_training},
+                  {"not_played", later.not_played}};
   j["matches_per_hour"] = nullptr;
   j["eta_seconds"] = nullptr;
   if (t.first_started && done > 0) {

@@ -310,6 +310,10 @@ TEST_F(CoordinatorTest, MatchesAfterAFailedTrainingAreCountedAsNotPlayed) {
   EXPECT_EQ((*show)["matches"]["planned"], 3);
   EXPECT_EQ((*show)["matches"]["waiting_for_training"], 0);
   EXPECT_EQ((*show)["matches"]["not_played"], 1);
+  auto list = c_->ListBatches(std::nullopt, 0);
+  ASSERT_TRUE(list.ok());
+  EXPECT_EQ((*list)["batches"][0]["matches"], 2);
+  EXPECT_EQ((*list)["batches"][0]["matches_planned"], 3);
 }
 
 // Uploads whose attempt can no longer complete do not stay in the staging
