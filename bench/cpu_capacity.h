@@ -66,31 +66,20 @@ inline double ProbeNsPerStep(uint64_t steps) {
   return (ThreadCpuSeconds() - t0) * 1e9 / static_cast<double>(steps);
 }
 
-inline double MedianOf(std::vector<double> v) {
-  if (v.empty()) {
-    return -1;
-  }
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-// Cores' worth of `reference_ns` (the speed of a full core) that CPUs running
-// at `ns_per_step` give: 2.0 for two full cores.
-inline double CoresAt(const std::vector<double>& ns_per_step, double reference_ns) {
-  double sum = 0;
-  for (double ns : ns_per_step) {
-    sum += ns > 0 ? std::min(1.0, reference_ns / ns) : 0;
-  }
-  return sum;
-}
-
 struct CpuCapacity {
   std::vector<int> cpus;            // empty when a thread could not be bound
   std::vector<double> alone_ns;     // per CPU, ns a step with nothing else of ours running
   std::vector<double> together_ns;  // per CPU, with every CPU running the probe
   double fastest_ns() const { return *std::min_element(alone_ns.begin(), alone_ns.end()); }
-  // Cores' worth of the fastest CPU alone that all CPUs give together.
-  double cores() const { return CoresAt(together_ns, fastest_ns()); }
+  // Cores' worth of the fastest CPU alone that all CPUs give together (2.0
+  // for two full cores; no CPU counts for more than one).
+  double cores() const {
+    double sum = 0;
+    for (double ns : together_ns) {
+      sum += std::min(1.0, fastest_ns() / ns);
+    }
+    return sum;
+  }
   // The slowest CPU alone, as a share of the fastest alone.
   double slowest_alone_share() const {
     return fastest_ns() / *std::max_element(alone_ns.begin(), alone_ns.end());

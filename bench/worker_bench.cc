@@ -120,7 +120,13 @@ BatchRun RunBatch(int slots, bool pin_cpus = true) {
   return out;
 }
 
-using kickoff::bench::MedianOf;
+double Median(std::vector<double> v) {
+  if (v.empty()) {
+    return -1;
+  }
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
 
 void Capacity(benchmark::State& state) {
   constexpr int kRuns = 5;
@@ -137,10 +143,10 @@ void Capacity(benchmark::State& state) {
     }
   }
   state.counters["CPUs"] = static_cast<double>(std::thread::hardware_concurrency());
-  state.counters["cores of capacity, every CPU busy (median of 5)"] = MedianOf(cores);
+  state.counters["cores of capacity, every CPU busy (median of 5)"] = Median(cores);
   state.counters["cores lowest of the 5"] = *std::min_element(cores.begin(), cores.end());
   state.counters["cores highest of the 5"] = *std::max_element(cores.begin(), cores.end());
-  state.counters["x slowest CPU alone / fastest alone (median of 5)"] = MedianOf(slowest);
+  state.counters["x slowest CPU alone / fastest alone (median of 5)"] = Median(slowest);
 }
 BENCHMARK(Capacity)->Name("machine.cpu_capacity")->Iterations(1)->UseRealTime();
 
@@ -181,18 +187,18 @@ void Worker(benchmark::State& state) {
     state.counters["x " + round] = ratios.back();
     state.counters["x " + round + ", slots unbound"] = unbound_ratios.back();
   }
-  state.counters["ms lease to server start (median)"] = MedianOf(starts);
-  state.counters["ms server exit to result stored (median)"] = MedianOf(stored);
-  state.counters["ms of it in the runner (median)"] = MedianOf(packed);
-  state.counters["ms of it uploading (median)"] = MedianOf(uploads);
-  state.counters["s with 1 slot (median of 3)"] = MedianOf(one_s);
-  state.counters["s with 2 slots (median of 3)"] = MedianOf(two_s);
-  state.counters["cores busy with 1 slot (median of 3)"] = MedianOf(one_busy);
-  state.counters["cores busy with 2 slots (median of 3)"] = MedianOf(two_busy);
-  state.counters["x (2-slot time / 1-slot time, median of 3 pairs)"] = MedianOf(ratios);
+  state.counters["ms lease to server start (median)"] = Median(starts);
+  state.counters["ms server exit to result stored (median)"] = Median(stored);
+  state.counters["ms of it in the runner (median)"] = Median(packed);
+  state.counters["ms of it uploading (median)"] = Median(uploads);
+  state.counters["s with 1 slot (median of 3)"] = Median(one_s);
+  state.counters["s with 2 slots (median of 3)"] = Median(two_s);
+  state.counters["cores busy with 1 slot (median of 3)"] = Median(one_busy);
+  state.counters["cores busy with 2 slots (median of 3)"] = Median(two_busy);
+  state.counters["x (2-slot time / 1-slot time, median of 3 pairs)"] = Median(ratios);
   state.counters["x lowest of the 3 pairs"] = *std::min_element(ratios.begin(), ratios.end());
   state.counters["x highest of the 3 pairs"] = *std::max_element(ratios.begin(), ratios.end());
-  state.counters["x with the 2 slots unbound (median of 3 pairs)"] = MedianOf(unbound_ratios);
+  state.counters["x with the 2 slots unbound (median of 3 pairs)"] = Median(unbound_ratios);
 }
 BENCHMARK(Worker)->Name("worker.batch_20")->Iterations(1)->UseRealTime();
 
