@@ -189,7 +189,10 @@ TEST(TwoHostsTest, AWorkerOnAnotherHostSurvivesTheLinkGoingDown) {
   EXPECT_GE(again, 1) << results.dump();
   const std::string log =
       ReadFile(c.dir().File("remote.out")) + ReadFile(c.dir().File("remote.err"));
-  EXPECT_THAT(log, ::testing::HasSubstr("is no longer ours"));
+  // It learns through a refused heartbeat, or, when its matches ended while
+  // the link was down, through its refused uploads and completions.
+  EXPECT_THAT(log, ::testing::AnyOf(::testing::HasSubstr("is no longer ours"),
+                                    ::testing::HasSubstr("stale attempt")));
   // What the worker went through, for the record.
   std::istringstream lines(log);
   for (std::string line; std::getline(lines, line);) {
