@@ -2,6 +2,7 @@
 add_library(kickoff_cli STATIC
   api_commands.cc
   extract_command.cc
+  preflight.cc
   report_command.cc
   train_command.cc
   validate_command.cc

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +15,7 @@
 
 #include <boost/asio/io_context.hpp>
 
+#include "cli/preflight.h"
 #include "cli/report_command.h"
 #include "core/batch_spec.h"
 #include "core/server_spec.h"
@@ -87,6 +89,33 @@ std::string LogOf(const json& m) {
     }
   }
   return "-";
+}
+
+// Why a match did not complete: the runner's detail, else the task's last
+// error; "" for a completed match.
+std::string ReasonOf(const json& m) {
+  if (m.value("outcome", "") == "completed") {
+    return "";
+  }
+  for (const char* key : {"detail", "error"}) {
+    if (m.contains(key) && m[key].is_string() && !m[key].get_ref<const std::string&>().empty()) {
+      return m[key].get<std::string>();
+    }
+  }
+  return "";
+}
+
+// The first line of text, cut to at most max characters (on a UTF-8 boundary).
+std::string ShortLine(const std::string& text, size_t max) {
+  std::string line = text.substr(0, text.find('\n'));
+  if (line.size() <= max) {
+    return line;
+  }
+  size_t cut = max - 3;
+  while (cut > 0 && (static_cast<unsigned char>(line[cut]) & 0xC0) == 0x80) {
+    --cut;
+  }
+  return line.substr(0, cut) + "...";
 }
 
 std::string CsvField(const std::string& s) {
@@ -163,7 +192,7 @@ Result<client::Endpoint> ResolveEndpoint(const ConnectFlags& flags) {
   return e;
 }
 
-Result<json> BuildSubmitBody(const SubmitFlags& flags) {
+Result<json> BuildSubmitBody(const SubmitFlags& flags, std::vector<std::string>* problems) {
   KICKOFF_ASSIGN_OR_RETURN(json spec_doc, ReadStrictJsonFile(flags.spec));
   KICKOFF_ASSIGN_OR_RETURN(BatchSpec spec, ParseBatchSpec(spec_doc, flags.spec));
   if (flags.teams.empty()) {
@@ -171,15 +200,11 @@ Result<json> BuildSubmitBody(const SubmitFlags& flags) {
   }
   KICKOFF_ASSIGN_OR_RETURN(TeamRegistry teams, TeamRegistry::Load(flags.teams));
   KICKOFF_RETURN_IF_ERROR(ValidateBatch(spec, flags.spec, teams));
-  std::string server_path = flags.server;
-  if (server_path.empty()) {
-    if (spec.server_profile.empty()) {
-      return kickoff::Status::InvalidArgument(flags.spec + ": names no server profile; give --server FILE");
-    }
-    fs::path near = fs::path(flags.spec).parent_path() / ".." / "servers" / (spec.server_profile + ".json");
-    server_path = fs::exists(near) ? near.string() : "configs/servers/" + spec.server_profile + ".json";
-  }
+  KICKOFF_ASSIGN_OR_RETURN(std::string server_path, FindServerProfile(flags.spec, spec, flags.server));
   KICKOFF_ASSIGN_OR_RETURN(ServerSpec server, LoadServerSpec(server_path));
+  if (problems != nullptr) {
+    *problems = PreflightProblems(spec, teams, server, server_path);
+  }
   json body = {{"spec", spec_doc}, {"teams", teams.ToJson()}, {"server", server.ToJson()}};
   if (!flags.label.empty()) {
     std::string label = flags.label;  // "{name}" stands for the batch's name
@@ -192,9 +217,18 @@ Result<json> BuildSubmitBody(const SubmitFlags& flags) {
 }
 
 int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ostream& out, std::ostream& err) {
-  auto body = BuildSubmitBody(flags);
+  std::vector<std::string> problems;
+  auto body = BuildSubmitBody(flags, &problems);
   if (!body.ok()) {
     err << body.status().message() << "\n";
+    return 2;
+  }
+  // The workers may be other hosts, where the programs are: warnings, unless --strict.
+  for (const std::string& p : problems) {
+    err << (flags.strict ? "" : "warning: ") << p << "\n";
+  }
+  if (flags.strict && !problems.empty()) {
+    err << "kickoff submit: not submitted (--strict): the batch cannot start here\n";
     return 2;
   }
   auto r = api.Call("POST", "/v1/batches", *body);
@@ -304,6 +338,7 @@ int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream
   total += b["matches"].value("not_played", 0);
   out << "batch " << batch << " " << b["state"].get<std::string>() << ": " << completed << " of " << total
       << " matches completed\n";
+  out << OutcomeSummary(*res);
   return completed == total ? 0 : 1;
 }
 
@@ -325,6 +360,52 @@ int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, s
   return 0;
 }
 
+std::string OutcomeSummary(const json& results) {
+  std::map<std::string, int64_t> counts;
+  // outcome -> first line of each distinct reason, in the order first seen, with its count.
+  std::map<std::string, std::vector<std::pair<std::string, int64_t>>> reasons;
+  for (const json& m : results["matches"]) {
+    const std::string state = m.value("state", "");
+    std::string outcome = m.value("outcome", "");
+    if (outcome.empty()) {
+      if (state != "failed" && state != "cancelled") {
+        continue;  // still to be played
+      }
+      outcome = state;
+    }
+    ++counts[outcome];
+    const std::string reason = ShortLine(ReasonOf(m), 200);
+    if (reason.empty() && outcome == "completed") {
+      continue;
+    }
+    auto& seen = reasons[outcome];
+    auto it = std::find_if(seen.begin(), seen.end(), [&](const auto& r) { return r.first == reason; });
+    if (it == seen.end()) {
+      seen.emplace_back(reason, 1);
+    } else {
+      ++it->second;
+    }
+  }
+  if (counts.empty()) {
+    return "";
+  }
+  std::ostringstream out;
+  out << "outcomes:";
+  const char* sep = " ";
+  for (const auto& [outcome, n] : counts) {
+    out << sep << n << " " << outcome;
+    sep = ", ";
+  }
+  out << "\n";
+  for (const auto& [outcome, seen] : reasons) {
+    for (const auto& [reason, n] : seen) {
+      out << "  " << outcome << " (" << n << (n == 1 ? " match" : " matches") << "): "
+          << (reason.empty() ? "no reason recorded" : reason) << "\n";
+    }
+  }
+  return out.str();
+}
+
 Result<std::string> FormatResults(const json& results, const std::string& format) {
   std::ostringstream out;
   const json& ms = results["matches"];
@@ -333,7 +414,7 @@ Result<std::string> FormatResults(const json& results, const std::string& format
   }
   if (format == "csv") {
     out << "index,left,right,left_score,right_score,left_penalty,right_penalty,outcome,state,duration_s,log,"
-           "worker\n";
+           "worker,reason\n";
     for (const json& m : ms) {
       auto num = [&](const char* k) { return m.contains(k) && m[k].is_number() ? std::to_string(m[k].get<int64_t>()) : ""; };
       out << m["index"].get<int64_t>() << "," << CsvField(m["left"].get<std::string>()) << ","
@@ -341,7 +422,8 @@ Result<std::string> FormatResults(const json& results, const std::string& format
           << num("left_penalty") << "," << num("right_penalty") << "," << m.value("outcome", "") << ","
           << m["state"].get<std::string>() << ","
           << (m.contains("duration_ms") ? std::to_string(m["duration_ms"].get<int64_t>() / 1000.0) : "") << ","
-          << (LogOf(m) == "-" ? "" : LogOf(m)) << "," << m.value("worker", "") << "\n";
+          << (LogOf(m) == "-" ? "" : LogOf(m)) << "," << m.value("worker", "") << ","
+          << CsvField(ShortLine(ReasonOf(m), 1000)) << "\n";
     }
     return out.str();
   }
@@ -349,12 +431,19 @@ Result<std::string> FormatResults(const json& results, const std::string& format
     return kickoff::Status::InvalidArgument("--format takes text, csv, json or md, not '" + format + "'");
   }
   const bool md = format == "md";
-  const std::vector<std::string> head = {"#", "left", "right", "score", "outcome", "duration", "worker", "log"};
+  const std::vector<std::string> head = {"#",        "left",   "right", "score", "outcome",
+                                         "duration", "worker", "log",   "reason"};
   std::vector<std::vector<std::string>> rows;
   for (const json& m : ms) {
+    std::string reason = ShortLine(ReasonOf(m), 60);
+    if (md) {
+      for (size_t at = 0; (at = reason.find('|', at)) != std::string::npos; at += 2) {
+        reason.replace(at, 1, "\\|");
+      }
+    }
     rows.push_back({std::to_string(m["index"].get<int64_t>()), m["left"].get<std::string>(),
                     m["right"].get<std::string>(), ScoreOf(m), m.value("outcome", m["state"].get<std::string>()),
-                    Duration(m), m.value("worker", "-"), LogOf(m)});
+                    Duration(m), m.value("worker", "-"), LogOf(m), reason.empty() ? "-" : reason});
   }
   std::vector<size_t> w(head.size());
   for (size_t c = 0; c < head.size(); ++c) {
@@ -508,9 +597,17 @@ std::string SummaryTable(const json& results) {
 }
 
 int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
-  auto body = BuildSubmitBody(flags.submit);
+  std::vector<std::string> problems;
+  auto body = BuildSubmitBody(flags.submit, &problems);
   if (!body.ok()) {
     err << body.status().message() << "\n";
+    return 2;
+  }
+  for (const std::string& p : problems) {
+    err << p << "\n";
+  }
+  if (!problems.empty()) {
+    err << "kickoff run: the batch cannot start here; nothing was run\n";
     return 2;
   }
   // The reaper forks: before any thread of this process exists.

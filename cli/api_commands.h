@@ -7,6 +7,7 @@
 
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -29,10 +30,13 @@ struct SubmitFlags {
   std::string teams;
   std::string server;  // "" = the batch's server.profile next to it
   std::string label;
+  bool strict = false;  // submit: preflight problems are errors, not warnings
 };
 
-// Loads and checks the three files; the body of POST /v1/batches.
-Result<nlohmann::json> BuildSubmitBody(const SubmitFlags& flags);
+// Loads and checks the three files; the body of POST /v1/batches. With
+// problems given, the preflight of cli/preflight.h runs and fills it.
+Result<nlohmann::json> BuildSubmitBody(const SubmitFlags& flags,
+                                       std::vector<std::string>* problems = nullptr);
 
 int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ostream& out, std::ostream& err);
 // `kickoff batches [--label L] [--last K] [--format text|json|ids]`: newest
@@ -66,7 +70,12 @@ std::string SummaryTable(const nlohmann::json& results);
 int Datasets(client::ApiClient& api, const std::string& team, const std::string& batch, const std::string& format,
              std::ostream& out, std::ostream& err);
 Result<std::string> FormatDatasets(const nlohmann::json& datasets, const std::string& format);
-// One row per match in text, csv, md or json.
+// The end of `watch` and `run`: the count per outcome ("outcomes: 3 completed,
+// 1 invalid"), then per outcome the first line of each distinct reason with
+// the number of matches that gave it. "" when no match has ended.
+std::string OutcomeSummary(const nlohmann::json& results);
+// One row per match in text, csv, md or json; text and md have a short
+// reason column, csv the reason's first line.
 Result<std::string> FormatResults(const nlohmann::json& results, const std::string& format);
 // The one-line progress of `status` and `watch` from GET /v1/batches/ID:
 // done/planned, failures, running, rate, ETA, matches waiting for training

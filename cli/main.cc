@@ -26,7 +26,10 @@ int main(int argc, char** argv) {
       app.add_subcommand("validate", "Check matchup batches (and the team registry and server profile)");
   cmd_validate->add_option("files", validate.batches, "Matchup batch files")->required();
   cmd_validate->add_option("--teams", validate.teams, "Team registry to check team names against");
-  cmd_validate->add_option("--server", validate.server, "Server profile to check");
+  cmd_validate->add_option("--server", validate.server, "Server profile (default: the batch's profile, looked up)");
+  bool syntax_only = false;
+  cmd_validate->add_flag("--syntax-only", syntax_only,
+                         "Do not check that the server and teams can be started on this machine");
 
   kickoff::cli::SubmitFlags submit;
   bool wait = false;
@@ -36,6 +39,8 @@ int main(int argc, char** argv) {
   cmd_submit->add_option("--server", submit.server, "Server profile (default: the batch's profile)");
   cmd_submit->add_option("--label", submit.label, "Label, e.g. nightly-{name} ({name}: the batch's name)");
   cmd_submit->add_flag("--wait", wait, "Watch the batch to its end");
+  cmd_submit->add_flag("--strict", submit.strict,
+                       "Refuse to submit when the server or a team cannot be started on this machine");
   add_connect(cmd_submit);
 
   std::string batches_label, batches_format = "text";
@@ -142,6 +147,7 @@ int main(int argc, char** argv) {
   }
 
   if (*cmd_validate) {
+    validate.local_checks = !syntax_only;
     return kickoff::cli::RunValidate(validate, std::cout, std::cerr);
   }
   if (*cmd_extract) {

@@ -3,6 +3,7 @@ add_library(kickoff_core STATIC
   enums.cc
   match_spec.cc
   names.cc
+  placeholders.cc
   server_spec.cc
   sha256.cc
   status.cc

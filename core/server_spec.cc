@@ -112,6 +112,9 @@ json ServerSpec::ToJson() const {
   for (const auto& [k, v] : options) {
     j["options"][k] = v;
   }
+  if (!env.empty()) {
+    j["env"] = env;
+  }
   return j;
 }
 
@@ -123,8 +126,16 @@ Result<ServerSpec> ParseServerSpec(const json& doc, const std::string& source) {
     diag.Add("/name", "must be 1-64 characters of [A-Za-z0-9_.-]");
   }
   r.String("description", &spec.description, false);
-  if (r.String("binary", &spec.binary, true) && spec.binary.empty()) {
-    diag.Add("/binary", "must not be empty");
+  if (r.String("binary", &spec.binary, true)) {
+    if (spec.binary.empty()) {
+      diag.Add("/binary", "must not be empty");
+    } else if (auto bad = FindBadPlaceholder(spec.binary, PlaceholderSet::kServer)) {
+      diag.Add("/binary", "unknown placeholder " + *bad + " (known: " +
+                              KnownPlaceholders(PlaceholderSet::kServer) + ")");
+    }
+  }
+  if (const json* env = r.Member("env", false)) {
+    ReadEnvironment(*env, "/env", PlaceholderSet::kServer, diag, &spec.env);
   }
   if (const json* opts = r.Member("options", false)) {
     ReadServerOptions(*opts, "/options", diag, &spec.options);

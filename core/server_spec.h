@@ -7,8 +7,11 @@
 //     "name": "rcssserver",                 // [A-Za-z0-9_.-]{1,64}
 //     "description": "...",                 // optional
 //     "binary": "rcssserver",               // path, or a name looked up on PATH
-//     "options": {"server::auto_mode": true, ...}   // optional
+//     "options": {"server::auto_mode": true, ...},  // optional
+//     "env": {"LD_LIBRARY_PATH": "{env:KICKOFF_RCSS_PREFIX}/lib"}  // optional
 //   }
+// binary and env values take {run_dir} and {env:NAME} (core/placeholders.h);
+// env is added to the worker's environment for the server process.
 // Option names are "namespace::name" (server::, player::, CSVSaver:: for
 // rcssserver; minisim:: is minisim's own); values are booleans, numbers or
 // strings. The options a worker sets for every match (ports, log directories,
@@ -21,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/placeholders.h"
 #include "core/status.h"
 #include "core/strict_json.h"
 
@@ -46,6 +50,7 @@ struct ServerSpec {
   std::string description;
   std::string binary;
   ServerOptions options;
+  Environment env;
 
   nlohmann::json ToJson() const;
 };

@@ -12,68 +12,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string PlaceholderValue(const std::string& name, const ArgvValues& v) {
-  if (name == "host") return v.host;
-  if (name == "port") return std::to_string(v.port);
-  if (name == "coach_port") return std::to_string(v.coach_port);
-  if (name == "olcoach_port") return std::to_string(v.olcoach_port);
-  if (name == "team_name") return v.team_name;
-  if (name == "seed") return std::to_string(v.seed);
-  if (name == "run_dir") return v.run_dir;
-  if (name == "side") return v.side;
-  if (name == "model") return v.model;
-  return {};
-}
-
 }  // namespace
-
-const std::vector<std::string>& ArgvPlaceholders() {
-  static const std::vector<std::string> names = {"host",      "port", "coach_port", "olcoach_port",
-                                                 "team_name", "seed", "run_dir",    "side"};
-  return names;
-}
-
-std::optional<std::string> FindBadPlaceholder(const std::string& arg, bool allow_model) {
-  const auto& known = ArgvPlaceholders();
-  size_t pos = 0;
-  while ((pos = arg.find_first_of("{}", pos)) != std::string::npos) {
-    if (arg[pos] == '}') {
-      return std::string("}");
-    }
-    size_t end = arg.find('}', pos);
-    if (end == std::string::npos) {
-      return std::string("{");
-    }
-    std::string name = arg.substr(pos + 1, end - pos - 1);
-    if (std::find(known.begin(), known.end(), name) == known.end() && !(allow_model && name == "model")) {
-      return "{" + name + "}";
-    }
-    pos = end + 1;
-  }
-  return std::nullopt;
-}
-
-std::vector<std::string> ExpandArgv(const std::vector<std::string>& argv, const ArgvValues& v) {
-  std::vector<std::string> out;
-  out.reserve(argv.size());
-  for (const auto& arg : argv) {
-    std::string s;
-    size_t pos = 0;
-    while (true) {
-      size_t open = arg.find('{', pos);
-      if (open == std::string::npos) {
-        s.append(arg, pos);
-        break;
-      }
-      size_t close = arg.find('}', open);
-      s.append(arg, pos, open - pos);
-      s += PlaceholderValue(arg.substr(open + 1, close - open - 1), v);
-      pos = close + 1;
-    }
-    out.push_back(std::move(s));
-  }
-  return out;
-}
 
 json TeamSpec::ToJson() const {
   json j = {{"name", name},           {"team_name", team_name}, {"argv", argv},
@@ -86,6 +25,9 @@ json TeamSpec::ToJson() const {
   }
   for (const auto& [k, v] : server_options) {
     j["server_options"][k] = v;
+  }
+  if (!env.empty()) {
+    j["env"] = env;
   }
   return j;
 }
@@ -145,13 +87,9 @@ Result<TeamRegistry> TeamRegistry::Parse(const json& doc, const std::string& sou
         diag.Add(r.PointerOf("argv"), "must start with the program to run");
       }
       for (size_t a = 0; a < t.argv.size(); ++a) {
-        if (auto bad = FindBadPlaceholder(t.argv[a])) {
-          std::string known;
-          for (const auto& k : ArgvPlaceholders()) {
-            known += (known.empty() ? "{" : ", {") + k + "}";
-          }
+        if (auto bad = FindBadPlaceholder(t.argv[a], PlaceholderSet::kTeam)) {
           diag.Add(JsonPointerAppend(r.PointerOf("argv"), a),
-                   "unknown placeholder " + *bad + " (known: " + known + ")");
+                   "unknown placeholder " + *bad + " (known: " + KnownPlaceholders(PlaceholderSet::kTeam) + ")");
         }
       }
     }
@@ -159,7 +97,7 @@ Result<TeamRegistry> TeamRegistry::Parse(const json& doc, const std::string& sou
       bool has_model = false;
       for (size_t a = 0; a < t.model_argv.size(); ++a) {
         has_model = has_model || t.model_argv[a].find("{model}") != std::string::npos;
-        if (auto bad = FindBadPlaceholder(t.model_argv[a], true)) {
+        if (auto bad = FindBadPlaceholder(t.model_argv[a], PlaceholderSet::kModel)) {
           diag.Add(JsonPointerAppend(r.PointerOf("model_argv"), a), "unknown placeholder " + *bad);
         }
       }
@@ -170,7 +108,10 @@ Result<TeamRegistry> TeamRegistry::Parse(const json& doc, const std::string& sou
     if (r.String("working_dir", &t.working_dir, false)) {
       if (t.working_dir.empty()) {
         diag.Add(r.PointerOf("working_dir"), "must not be empty (leave it out for the run directory)");
-      } else if (std::filesystem::path(t.working_dir).is_relative()) {
+      } else if (auto bad = FindBadPlaceholder(t.working_dir, PlaceholderSet::kTeam)) {
+        diag.Add(r.PointerOf("working_dir"), "unknown placeholder " + *bad + " (known: " +
+                                                 KnownPlaceholders(PlaceholderSet::kTeam) + ")");
+      } else if (t.working_dir[0] != '{' && std::filesystem::path(t.working_dir).is_relative()) {
         t.working_dir = (std::filesystem::path(base_dir) / t.working_dir).lexically_normal().string();
       }
     }
@@ -178,6 +119,9 @@ Result<TeamRegistry> TeamRegistry::Parse(const json& doc, const std::string& sou
     r.Bool("detaches", &t.detaches, false);
     if (const json* opts = r.Member("server_options", false)) {
       ReadServerOptions(*opts, r.PointerOf("server_options"), diag, &t.server_options);
+    }
+    if (const json* env = r.Member("env", false)) {
+      ReadEnvironment(*env, r.PointerOf("env"), PlaceholderSet::kTeam, diag, &t.env);
     }
     r.Finish();
     reg.teams_.push_back(std::move(t));

@@ -13,15 +13,19 @@
 //         "detaches": false,                      // optional (false): the start command exits at
 //                                                 //   once and leaves its players running
 //         "server_options": {},                   // optional: options this team needs
+//         "env": {"LD_LIBRARY_PATH": "{env:KICKOFF_RCSS_PREFIX}/lib"},
+//                                                 // optional: added to the worker's environment
 //         "model_argv": ["--model", "{model}"]    // optional: appended to argv when a batch
 //                                                 //   gives the team a model ({model}: its file)
 //       }
 //     ]
 //   }
-// argv placeholders: {host} {port} {coach_port} {olcoach_port} {team_name}
-// {seed} {run_dir} {side}; model_argv also {model}. Any other {word} is an error. A program name
-// without '/' is looked up next to the kickoff binaries, then on PATH. argv is
-// executed directly, never through a shell.
+// argv, working_dir and env values take the placeholders of core/placeholders.h
+// ({host} {port} {coach_port} {olcoach_port} {team_name} {seed} {run_dir} {side}
+// {env:NAME}); model_argv also {model}. Any other {word} is an error. A relative
+// working_dir is resolved against the registry's directory unless it starts with a
+// placeholder. A program name without '/' is looked up next to the kickoff binaries,
+// then on PATH. argv is executed directly, never through a shell.
 #ifndef KICKOFF_CORE_TEAM_SPEC_H_
 #define KICKOFF_CORE_TEAM_SPEC_H_
 
@@ -32,6 +36,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/placeholders.h"
 #include "core/server_spec.h"
 #include "core/status.h"
 
@@ -42,37 +47,14 @@ struct TeamSpec {
   std::string team_name;
   std::vector<std::string> argv;
   std::vector<std::string> model_argv;  // appended when the team plays with a model
-  std::string working_dir;  // absolute, or "" for the match's run directory
+  std::string working_dir;  // absolute (or starting with a placeholder), or "" for the run directory
   bool synch_mode = true;
   bool detaches = false;
   ServerOptions server_options;
+  Environment env;  // added to the worker's environment for the team's processes
 
   nlohmann::json ToJson() const;
 };
-
-// Values for the argv placeholders of one process.
-struct ArgvValues {
-  std::string host;
-  int port = 0;
-  int coach_port = 0;
-  int olcoach_port = 0;
-  std::string team_name;
-  uint64_t seed = 0;
-  std::string run_dir;
-  std::string side;   // "l" or "r"
-  std::string model;  // the model file, for model_argv
-};
-
-// The placeholder names argv may use, without braces.
-const std::vector<std::string>& ArgvPlaceholders();
-
-// Returns the name of the first unknown or malformed placeholder in arg
-// ("{foo}", or "{" for an unclosed brace), or nullopt when arg is fine.
-// allow_model admits {model} (model_argv only).
-std::optional<std::string> FindBadPlaceholder(const std::string& arg, bool allow_model = false);
-
-// Substitutes every placeholder. argv must have passed validation.
-std::vector<std::string> ExpandArgv(const std::vector<std::string>& argv, const ArgvValues& v);
 
 class TeamRegistry {
  public:

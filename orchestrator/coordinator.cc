@@ -343,6 +343,7 @@ Result<json> Coordinator::Results(int64_t batch_id) {
       if (provenance.is_object() && provenance.contains("worker")) {
         row["worker"] = provenance["worker"];
       }
+      row["provenance"] = std::move(provenance);
     }
     KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(t.id));
     json names = json::array();

@@ -1,6 +1,11 @@
 #!/usr/bin/env bash
 # Installs every build and test dependency of kickoff from Debian 12's packages.
 # Idempotent: when everything is present it only runs dpkg-query and exits.
+# Usage: scripts/install-deps.sh [--real-stack]
+#   --real-stack  also what building rcssserver 19 from source needs beyond the
+#                 above (bison, flex, and libfl-dev for FlexLexer.h, which
+#                 flex only recommends): .ci/run passes it before
+#                 ../shared/rcss/build.sh.
 set -euo pipefail
 
 packages=(
@@ -18,6 +23,12 @@ packages=(
   clang-14 libclang-rt-14-dev
   slurm-wlm munge iproute2
 )
+if [[ ${1:-} == --real-stack ]]; then
+  packages+=(bison flex libfl-dev)
+elif [[ $# -gt 0 ]]; then
+  echo "usage: $0 [--real-stack]" >&2
+  exit 2
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -282,11 +282,12 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     }
   };
   auto launch = [&](const char* who, const std::vector<std::string>& argv, const std::string& cwd,
-                    std::unique_ptr<Process>* out) -> Status {
+                    const Environment& env, std::unique_ptr<Process>* out) -> Status {
     ProcessSpec spec;
     spec.argv = argv;
     spec.cwd = cwd;
-    spec.env = {{"RCSS_CONF_DIR", conf}};
+    spec.env = env;
+    spec.env["RCSS_CONF_DIR"] = conf;
     spec.stdout_path = job.run_dir + "/" + who + ".stdout";
     spec.stderr_path = job.run_dir + "/" + who + ".stderr";
     spec.cpus = job.cpus;
@@ -304,6 +305,39 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     return Status::Ok();
   };
 
+  // The profile's and the teams' placeholders that do not depend on the ports.
+  ArgvValues fixed;
+  fixed.run_dir = job.run_dir;
+  Result<std::string> server_binary = ExpandPlaceholders(job.server.binary, fixed);
+  Result<Environment> server_env = ExpandEnvironment(job.server.env, fixed);
+  for (const Status& s : {server_binary.status(), server_env.status()}) {
+    if (!s.ok()) {
+      rep.outcome = MatchOutcome::kSpawnFailed;
+      rep.detail = "server profile " + job.server.name + ": " + s.message() + " on this worker";
+      return rep;
+    }
+  }
+  std::string cwds[2];
+  for (int i = 0; i < 2; ++i) {
+    const TeamSpec& t = i == 0 ? job.left : job.right;
+    Result<std::string> cwd = ExpandPlaceholders(t.working_dir, fixed);
+    if (!cwd.ok()) {
+      rep.outcome = MatchOutcome::kSpawnFailed;
+      rep.detail = std::string(i == 0 ? "left" : "right") + " team " + t.name + ": working_dir: " +
+                   cwd.status().message() + " on this worker";
+      return rep;
+    }
+    cwds[i] = cwd->empty() ? job.run_dir : *cwd;
+    if (std::error_code dir_ec; !fs::is_directory(cwds[i], dir_ec)) {
+      rep.outcome = MatchOutcome::kTeamFailed;
+      rep.detail = std::string(i == 0 ? "left" : "right") + " team " + t.name +
+                   ": its working directory " + cwds[i] + " does not exist on this worker";
+      return rep;
+    }
+  }
+  const std::string& left_cwd = cwds[0];
+  const std::string& right_cwd = cwds[1];
+
   // 1-3: ports and the server, retried when the server finds its port taken.
   std::set<int> avoid;
   bool listening = false;
@@ -315,7 +349,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
       return rep;
     }
     block = std::move(b).value();
-    std::vector<std::string> argv = {job.server.binary};
+    std::vector<std::string> argv = {*server_binary};
     ServerOptions with_ports = options;
     with_ports["server::port"] = block->server();
     with_ports["server::coach_port"] = block->coach();
@@ -326,7 +360,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     fs::remove(job.run_dir + "/server.stderr", ec);
     block->ReleaseProbes();
     rep.timings["server_started_at_ms"] = NowMs();
-    Status s = launch("server", argv, job.run_dir, &server);
+    Status s = launch("server", argv, job.run_dir, *server_env, &server);
     if (!s.ok()) {
       rep.outcome = MatchOutcome::kSpawnFailed;
       rep.detail = "server: " + s.message();
@@ -377,7 +411,12 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   rep.timings["spawn_ms"] = ms_since(listen_at);
 
   // Teams: left, wait until it is in, right.
-  auto team_argv = [&](const TeamSpec& t, char side) {
+  // The command line and environment of a team's start command.
+  struct TeamCommand {
+    std::vector<std::string> argv;
+    Environment env;
+  };
+  auto team_command = [&](const TeamSpec& t, char side) -> Result<TeamCommand> {
     ArgvValues v;
     v.host = job.host;
     v.port = block->server();
@@ -388,14 +427,23 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     v.run_dir = job.run_dir;
     v.side = std::string(1, side);
     const std::string& model = side == 'l' ? job.left_model : job.right_model;
-    std::vector<std::string> argv = ExpandArgv(t.argv, v);
+    TeamCommand c;
+    KICKOFF_ASSIGN_OR_RETURN(c.argv, ExpandArgv(t.argv, v));
+    KICKOFF_ASSIGN_OR_RETURN(c.env, ExpandEnvironment(t.env, v));
     if (!model.empty()) {
       v.model = model;
-      for (std::string& a : ExpandArgv(t.model_argv, v)) {
-        argv.push_back(std::move(a));
-      }
+      KICKOFF_ASSIGN_OR_RETURN(std::vector<std::string> extra, ExpandArgv(t.model_argv, v));
+      c.argv.insert(c.argv.end(), extra.begin(), extra.end());
     }
-    return argv;
+    return c;
+  };
+  auto launch_team = [&](const char* who, const TeamSpec& t, const std::string& cwd,
+                         std::unique_ptr<Process>* out) -> Status {
+    Result<TeamCommand> c = team_command(t, who[0]);
+    if (!c.ok()) {
+      return Status::NotFound(c.status().message() + " on this worker");
+    }
+    return launch(who, c->argv, cwd, c->env, out);
   };
   auto connected = [&](const TeamSpec& t) {
     std::string rcl = ReadText(logs + "/incomplete.rcl", 1 << 20);
@@ -416,9 +464,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
       }
     }
   };
-  const std::string left_cwd = job.left.working_dir.empty() ? job.run_dir : job.left.working_dir;
-  const std::string right_cwd = job.right.working_dir.empty() ? job.run_dir : job.right.working_dir;
-  if (Status s = launch("left", team_argv(job.left, 'l'), left_cwd, &left); !s.ok()) {
+  if (Status s = launch_team("left", job.left, left_cwd, &left); !s.ok()) {
     rep.outcome = MatchOutcome::kSpawnFailed;
     rep.detail = "left team " + job.left.name + ": " + s.message();
     finish_processes();
@@ -452,7 +498,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
       return rep;
     }
   }
-  if (Status s = launch("right", team_argv(job.right, 'r'), right_cwd, &right); !s.ok()) {
+  if (Status s = launch_team("right", job.right, right_cwd, &right); !s.ok()) {
     rep.outcome = MatchOutcome::kSpawnFailed;
     rep.detail = "right team " + job.right.name + ": " + s.message();
     finish_processes();
@@ -556,9 +602,12 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   }
   rep.provenance["port"] = rep.port;
   json hashes = json::object();
-  for (auto [who, team, cwd] : {std::tuple{"server", static_cast<const TeamSpec*>(nullptr), job.run_dir},
-                                std::tuple{"left", &job.left, left_cwd}, std::tuple{"right", &job.right, right_cwd}}) {
-    std::string argv0 = team == nullptr ? job.server.binary : team->argv[0];
+  for (auto [who, cwd] : {std::pair{"server", job.run_dir}, std::pair{"left", left_cwd},
+                          std::pair{"right", right_cwd}}) {
+    if (!argv_json.contains(who)) {
+      continue;  // never started
+    }
+    const std::string argv0 = argv_json[who][0].get<std::string>();
     auto exe = ResolveProgram(argv0, cwd, SelfDirectory());
     if (exe.ok()) {
       if (auto d = ProgramHash(*exe); d.ok()) {

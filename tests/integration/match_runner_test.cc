@@ -241,6 +241,57 @@ TEST_F(MatchRunnerTest, MissingProgramIsSpawnFailed) {
   ExpectNothingLeft(job);
 }
 
+TEST_F(MatchRunnerTest, ProfileAndTeamEnvironmentsReachTheirProcesses) {
+  // The server is a wrapper that needs a variable only the profile sets; the
+  // left team one that needs the team's; {env:NAME} comes from the worker.
+  const std::string server = dir_.Write("server.sh", "#!/bin/sh\n[ \"$KICKOFF_SERVER_MARK\" = from-profile ] || exit 7\n"
+                                                     "echo \"$KICKOFF_SERVER_DIR\" > \"$KICKOFF_SERVER_DIR/server-env\"\n"
+                                                     "exec " + BinaryPath("minisim") + " \"$@\"\n");
+  const std::string team = dir_.Write("team.sh", "#!/bin/sh\necho \"$KICKOFF_TEAM_MARK\" > \"$KICKOFF_TEAM_FILE\"\n"
+                                                 "exec " + BinaryPath("minisim-team") + " \"$@\"\n");
+  for (const std::string& f : {server, team}) {
+    std::filesystem::permissions(f, std::filesystem::perms::owner_all);
+  }
+  ::setenv("KICKOFF_TEST_WORKER_VALUE", "worker-side", 1);
+  MatchJob job = Job();
+  job.server.binary = "{env:KICKOFF_TEST_SERVER_DIR}/server.sh";
+  ::setenv("KICKOFF_TEST_SERVER_DIR", dir_.path().c_str(), 1);
+  job.server.env = {{"KICKOFF_SERVER_MARK", "from-profile"}, {"KICKOFF_SERVER_DIR", "{run_dir}"}};
+  job.left.argv[0] = team;
+  job.left.env = {{"KICKOFF_TEAM_MARK", "{team_name} {side} {env:KICKOFF_TEST_WORKER_VALUE}"},
+                  {"KICKOFF_TEAM_FILE", "{run_dir}/team-env"}};
+  MatchReport r = Run(job);
+  EXPECT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
+  EXPECT_EQ(kickoff::testing::ReadFile(job.run_dir + "/team-env"), "CYRUS2018 l worker-side\n");
+  EXPECT_EQ(kickoff::testing::ReadFile(job.run_dir + "/server-env"), job.run_dir + "\n");
+  EXPECT_EQ(r.provenance["programs"]["server"]["path"], dir_.path() + "/server.sh");
+
+  ::unsetenv("KICKOFF_TEST_WORKER_VALUE");
+  MatchJob unset = job;
+  unset.run_dir = dir_.File("run-unset");
+  r = Run(unset);
+  EXPECT_EQ(r.outcome, MatchOutcome::kSpawnFailed);
+  EXPECT_EQ(r.detail, "left team Cyrus2018: env KICKOFF_TEAM_MARK: environment variable "
+                      "KICKOFF_TEST_WORKER_VALUE is not set on this worker");
+  ExpectNothingLeft(unset);
+  ::unsetenv("KICKOFF_TEST_SERVER_DIR");
+  unset.run_dir = dir_.File("run-unset-server");
+  r = Run(unset);
+  EXPECT_EQ(r.outcome, MatchOutcome::kSpawnFailed);
+  EXPECT_EQ(r.detail, "server profile minisim: environment variable KICKOFF_TEST_SERVER_DIR is not "
+                      "set on this worker");
+}
+
+TEST_F(MatchRunnerTest, ATeamWhoseWorkingDirectoryIsMissingIsTeamFailed) {
+  MatchJob job = Job();
+  job.right.working_dir = dir_.File("no-such-team-dir");
+  MatchReport r = Run(job);
+  EXPECT_EQ(r.outcome, MatchOutcome::kTeamFailed);
+  EXPECT_EQ(r.detail, "right team Helios2017: its working directory " + dir_.File("no-such-team-dir") +
+                          " does not exist on this worker");
+  ExpectNothingLeft(job);
+}
+
 TEST_F(MatchRunnerTest, ProcessesRunOnTheCpusTheyAreGiven) {
   const std::vector<int> allowed = AllowedCpus();
   ASSERT_FALSE(allowed.empty());

@@ -31,10 +31,50 @@ TEST(ResultsFormatTest, TablesSayWhichWorkerPlayedEachMatch) {
   EXPECT_THAT(*md, HasSubstr("| slurm-41_0-node7 |"));
   auto csv = FormatResults(TwoMatches(), "csv");
   ASSERT_TRUE(csv.ok());
-  EXPECT_THAT(*csv, HasSubstr(",duration_s,log,worker\n"));
-  EXPECT_THAT(*csv, HasSubstr(",slurm-41_0-node7\n"));
+  EXPECT_THAT(*csv, HasSubstr(",duration_s,log,worker,reason\n"));
+  EXPECT_THAT(*csv, HasSubstr(",slurm-41_0-node7,\n"));  // completed: no reason
   EXPECT_THAT(*csv, Not(HasSubstr(",-\n")));  // a match not played yet has an empty worker
   EXPECT_FALSE(FormatResults(TwoMatches(), "xml").ok());
+}
+
+json FourEndings() {
+  return json::parse(R"({"batch": 1, "matches": [
+    {"index": 0, "left": "A", "right": "B", "state": "done", "outcome": "completed",
+     "left_score": 1, "right_score": 0, "artifacts": [], "task": 1},
+    {"index": 1, "left": "B", "right": "A", "state": "done", "outcome": "invalid",
+     "detail": "players present at kick-off 11+11, at the end 10+11", "artifacts": [], "task": 2},
+    {"index": 2, "left": "A", "right": "B", "state": "failed", "outcome": "server_failed",
+     "detail": "the server exited before it listened (exit 127): rcssserver: error while loading shared libraries: librcssclangparser.so.18\nmore",
+     "error": "server_failed: ...", "artifacts": [], "task": 3},
+    {"index": 3, "left": "B", "right": "A", "state": "failed", "outcome": "server_failed",
+     "detail": "the server exited before it listened (exit 127): rcssserver: error while loading shared libraries: librcssclangparser.so.18",
+     "artifacts": [], "task": 4},
+    {"index": 4, "left": "A", "right": "B", "state": "failed", "error": "lease expired 3 times",
+     "artifacts": [], "task": 5},
+    {"index": 5, "left": "B", "right": "A", "state": "queued", "artifacts": [], "task": 6}]})");
+}
+
+TEST(ResultsFormatTest, TheEndOfABatchCountsOutcomesAndGivesEachDistinctReasonOnce) {
+  EXPECT_EQ(OutcomeSummary(FourEndings()),
+            "outcomes: 1 completed, 1 failed, 1 invalid, 2 server_failed\n"
+            "  failed (1 match): lease expired 3 times\n"
+            "  invalid (1 match): players present at kick-off 11+11, at the end 10+11\n"
+            "  server_failed (2 matches): the server exited before it listened (exit 127): rcssserver: "
+            "error while loading shared libraries: librcssclangparser.so.18\n");
+  EXPECT_EQ(OutcomeSummary(json::parse(R"({"matches": []})")), "");
+}
+
+TEST(ResultsFormatTest, EveryTableHasAShortReasonForMatchesThatDidNotComplete) {
+  auto text = FormatResults(FourEndings(), "text");
+  ASSERT_TRUE(text.ok());
+  EXPECT_THAT(*text, HasSubstr("reason"));
+  EXPECT_THAT(*text, HasSubstr("players present at kick-off 11+11, at the end 10+11"));
+  EXPECT_THAT(*text, HasSubstr("the server exited before it listened (exit 127): rcssserv..."));
+  EXPECT_THAT(*text, HasSubstr("lease expired 3 times"));
+  auto csv = FormatResults(FourEndings(), "csv");
+  ASSERT_TRUE(csv.ok());
+  EXPECT_THAT(*csv, HasSubstr(",\"players present at kick-off 11+11, at the end 10+11\"\n"));
+  EXPECT_THAT(*csv, Not(HasSubstr("more")));  // the first line only
 }
 
 // Matches after training count in the total while they wait, and are named

@@ -14,10 +14,14 @@ namespace {
 using ::testing::HasSubstr;
 using kickoff::testing::SourcePath;
 
-std::vector<std::string> ShippedBatches() {
+// The shipped batches for the minisim and example registries, or (real) those
+// for the real stack's (configs/teams/rcss-prefix.json).
+std::vector<std::string> ShippedBatches(bool real) {
   std::vector<std::string> files;
   for (const auto& e : std::filesystem::directory_iterator(SourcePath("configs/matchups"))) {
-    files.push_back(e.path().string());
+    if ((e.path().filename().string().rfind("real-", 0) == 0) == real) {
+      files.push_back(e.path().string());
+    }
   }
   std::sort(files.begin(), files.end());
   return files;
@@ -28,12 +32,62 @@ TEST(ValidateCommandTest, EveryShippedBatchIsValidOnBothRegistries) {
        {std::pair{"configs/teams/minisim.json", "configs/servers/minisim.json"},
         std::pair{"configs/teams/example-real.json", "configs/servers/rcssserver.json"}}) {
     std::ostringstream out, err;
-    ValidateOptions opts{ShippedBatches(), SourcePath(teams), SourcePath(server)};
+    ValidateOptions opts{ShippedBatches(false), SourcePath(teams), SourcePath(server)};
+    // The example registry's teams are not installed here.
+    opts.local_checks = std::string(teams).find("minisim") != std::string::npos;
     EXPECT_EQ(RunValidate(opts, out, err), 0) << err.str();
     EXPECT_EQ(err.str(), "");
     EXPECT_THAT(out.str(), HasSubstr("dataset-helios2017.json: 200 matches\n"));
     EXPECT_THAT(out.str(), HasSubstr("table3-cyrus2017-vs-cyrus2018.json: 600 matches\n"));
     EXPECT_THAT(out.str(), HasSubstr("ok: " + SourcePath("configs/matchups/demo.json")));
+  }
+  std::ostringstream out, err;
+  ValidateOptions real{ShippedBatches(true), SourcePath("configs/teams/rcss-prefix.json"), ""};
+  real.local_checks = false;
+  EXPECT_EQ(RunValidate(real, out, err), 0) << err.str();
+  EXPECT_THAT(out.str(), HasSubstr("real-cyrus2dbase-vs-helios-base.json: 40 matches\n"));
+}
+
+TEST(ValidateCommandTest, WhatCannotStartHereIsAnErrorNamingFileAndPointer) {
+  kickoff::testing::TempDir dir;
+  const std::string batch = dir.Write("matchups/b.json", R"({"name": "b",
+      "server": {"profile": "nowhere"}, "matchups": [{"left": "A", "right": "B", "rounds": 1}]})");
+  const std::string teams = dir.Write("teams.json", R"({"teams": [
+      {"name": "A", "team_name": "A", "argv": ["./start.sh"], "working_dir": "no-such-dir"},
+      {"name": "B", "team_name": "B", "argv": ["no-such-team-binary"]},
+      {"name": "C", "team_name": "C", "argv": ["{env:KICKOFF_TEST_UNSET}/start.sh"]}]})");
+  {
+    std::ostringstream out, err;
+    EXPECT_EQ(RunValidate(ValidateOptions{{batch}, teams, ""}, out, err), 2);
+    EXPECT_THAT(err.str(), HasSubstr(batch + ": /server/profile: no profile \"nowhere\": looked for " +
+                                     dir.File("servers/nowhere.json") + ", configs/servers/nowhere.json"));
+    EXPECT_EQ(out.str(), "");
+  }
+  const std::string server = dir.Write("servers/nowhere.json",
+                                       R"({"name": "nowhere", "binary": "/no/such/rcssserver"})");
+  {
+    std::ostringstream out, err;
+    EXPECT_EQ(RunValidate(ValidateOptions{{batch}, teams, ""}, out, err), 2);
+    EXPECT_THAT(err.str(), HasSubstr(server + ": /binary: /no/such/rcssserver: not an executable file"));
+    EXPECT_THAT(err.str(), HasSubstr(teams + ": /teams/0/working_dir: " + dir.File("no-such-dir") +
+                                     " is not a directory here"));
+    EXPECT_THAT(err.str(), HasSubstr(teams + ": /teams/1/argv/0: no-such-team-binary: not found"));
+    EXPECT_THAT(err.str(), ::testing::Not(HasSubstr("/teams/2")));  // C does not play
+  }
+  {
+    std::ostringstream out, err;
+    ValidateOptions syntax{{batch}, teams, ""};
+    syntax.local_checks = false;
+    EXPECT_EQ(RunValidate(syntax, out, err), 0) << err.str();
+  }
+  const std::string batch_c = dir.Write("matchups/c.json", R"({"name": "c",
+      "server": {"profile": "nowhere"}, "matchups": [{"left": "C", "right": "B", "rounds": 1}]})");
+  {
+    ::unsetenv("KICKOFF_TEST_UNSET");
+    std::ostringstream out, err;
+    EXPECT_EQ(RunValidate(ValidateOptions{{batch_c}, teams, ""}, out, err), 2);
+    EXPECT_THAT(err.str(), HasSubstr(teams + ": /teams/2/argv/0: {env:KICKOFF_TEST_UNSET}: the environment "
+                                     "variable KICKOFF_TEST_UNSET is not set here"));
   }
 }
 

@@ -32,6 +32,25 @@ TEST(ServerSpecTest, RejectsMissingBinaryAndBadOptions) {
               HasSubstr("s.json: /options/server::game_log_dir: is set by the worker"));
 }
 
+TEST(ServerSpecTest, TakesAnEnvironmentAndEnvPlaceholdersInItsBinary) {
+  Result<ServerSpec> s = ParseServerSpec(
+      json::parse(R"({"name": "r", "binary": "{env:PREFIX}/bin/rcssserver",
+                      "env": {"LD_LIBRARY_PATH": "{env:PREFIX}/lib"}})"),
+      "s.json");
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  EXPECT_EQ(s->env.at("LD_LIBRARY_PATH"), "{env:PREFIX}/lib");
+  Result<ServerSpec> again = ParseServerSpec(s->ToJson(), "payload");
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  EXPECT_EQ(again->env, s->env);
+  EXPECT_EQ(again->binary, s->binary);
+
+  Result<ServerSpec> bad = ParseServerSpec(
+      json::parse(R"({"name": "r", "binary": "{port}/rcssserver", "env": {"X": "{team_name}"}})"), "s.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(), HasSubstr("s.json: /binary: unknown placeholder {port} (known: {run_dir}, {env:NAME})"));
+  EXPECT_THAT(bad.status().message(), HasSubstr("s.json: /env/X: unknown placeholder {team_name}"));
+}
+
 TEST(ServerSpecTest, FormatsArgsTheWayRcssserverReadsThem) {
   EXPECT_EQ(FormatServerArg("server::port", 7000), "server::port=7000");
   EXPECT_EQ(FormatServerArg("server::synch_mode", true), "server::synch_mode=true");

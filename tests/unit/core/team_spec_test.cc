@@ -58,7 +58,7 @@ TEST(TeamSpecTest, ModelArgvPassesTheModelFile) {
   ASSERT_TRUE(reg.ok()) << reg.status().ToString();
   ArgvValues v;
   v.model = "/run/m.model";
-  EXPECT_EQ(ExpandArgv(reg->teams()[0].model_argv, v), std::vector<std::string>{"--model=/run/m.model"});
+  EXPECT_EQ(*ExpandArgv(reg->teams()[0].model_argv, v), std::vector<std::string>{"--model=/run/m.model"});
   EXPECT_EQ(reg->teams()[0].ToJson()["model_argv"], json::array({"--model={model}"}));
 }
 
@@ -88,9 +88,55 @@ TEST(TeamSpecTest, ExpandsArgvWithoutShell) {
   std::vector<std::string> argv = {"./start.sh", "-h", "{host}", "-p", "{port}",
                                    "-P", "{olcoach_port}", "-t", "{team_name}", "--seed={seed}",
                                    "$(rm -rf /)"};
-  EXPECT_EQ(ExpandArgv(argv, v),
+  EXPECT_EQ(*ExpandArgv(argv, v),
             (std::vector<std::string>{"./start.sh", "-h", "127.0.0.1", "-p", "7000", "-P", "7002", "-t",
                                       "HELIOS2017", "--seed=42", "$(rm -rf /)"}));
+}
+
+TEST(TeamSpecTest, EnvAndEnvPlaceholdersAreReadAndExpandedOnTheWorker) {
+  Result<TeamRegistry> r = TeamRegistry::Parse(json::parse(R"({"teams": [
+      {"name": "H", "team_name": "H", "working_dir": "{env:KICKOFF_TEST_PREFIX}/teams/h",
+       "argv": ["./start.sh", "-p", "{port}"],
+       "env": {"LD_LIBRARY_PATH": "{env:KICKOFF_TEST_PREFIX}/lib", "TEAM_LOG": "{run_dir}/h.log"}}]})"),
+                                               "teams.json", "/base");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  const TeamSpec& t = r->teams()[0];
+  // A working_dir that starts with a placeholder is the worker's to resolve.
+  EXPECT_EQ(t.working_dir, "{env:KICKOFF_TEST_PREFIX}/teams/h");
+  EXPECT_EQ(t.env.at("LD_LIBRARY_PATH"), "{env:KICKOFF_TEST_PREFIX}/lib");
+  // The registry survives its trip through the task payload.
+  Result<TeamRegistry> again = TeamRegistry::Parse(r->ToJson(), "payload", "/");
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  EXPECT_EQ(again->teams()[0].env, t.env);
+
+  ArgvValues v;
+  v.run_dir = "/run/7";
+  ::unsetenv("KICKOFF_TEST_PREFIX");
+  Result<Environment> unset = ExpandEnvironment(t.env, v);
+  ASSERT_FALSE(unset.ok());
+  EXPECT_EQ(unset.status().message(),
+            "env LD_LIBRARY_PATH: environment variable KICKOFF_TEST_PREFIX is not set");
+  ::setenv("KICKOFF_TEST_PREFIX", "/opt/rcss", 1);
+  Result<Environment> env = ExpandEnvironment(t.env, v);
+  ASSERT_TRUE(env.ok()) << env.status().message();
+  EXPECT_EQ(env->at("LD_LIBRARY_PATH"), "/opt/rcss/lib");
+  EXPECT_EQ(env->at("TEAM_LOG"), "/run/7/h.log");
+  EXPECT_EQ(*ExpandPlaceholders(t.working_dir, v), "/opt/rcss/teams/h");
+  ::unsetenv("KICKOFF_TEST_PREFIX");
+}
+
+TEST(TeamSpecTest, RejectsBadEnvironments) {
+  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"],
+                                        "env": {"1X": "a", "RCSS_CONF_DIR": "/c", "N": 3, "M": "{model}"}}]})"),
+              ::testing::AllOf(
+                  HasSubstr("teams.json: /teams/0/env/1X: an environment variable's name is"),
+                  HasSubstr("teams.json: /teams/0/env/RCSS_CONF_DIR: is set by the worker"),
+                  HasSubstr("teams.json: /teams/0/env/N: must be a string"),
+                  HasSubstr("teams.json: /teams/0/env/M: unknown placeholder {model}")));
+  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["{env:}"]}]})"),
+              HasSubstr("/teams/0/argv/0: unknown placeholder {env:}"));
+  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"], "working_dir": "{wd}"}]})"),
+              HasSubstr("/teams/0/working_dir: unknown placeholder {wd}"));
 }
 
 TEST(TeamSpecTest, ShippedRegistriesLoad) {
