@@ -194,7 +194,7 @@ class ExtractHandler : public PassDetector {
 
 Result<ExtractResult> ExtractLog(const std::string& log_path, const ExtractOptions& o) {
   ExtractResult res;
-  res.log_id = LogId(log_path);
+  res.log_id = o.log_id.empty() ? LogId(log_path) : o.log_id;
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
   if (ec) {
@@ -207,9 +207,12 @@ Result<ExtractResult> ExtractLog(const std::string& log_path, const ExtractOptio
   auto open_team = [&](const std::string& team) -> Status {
     auto& ws = writers[team];
     for (FeatureLevel level : o.levels) {
-      KICKOFF_ASSIGN_OR_RETURN(
-          std::unique_ptr<ShardWriter> w,
-          ShardWriter::Create(o.out_dir + "/" + ShardFileName(res.log_id, team, level, o.gzip), level, o.gzip));
+      const std::string path = o.out_dir + "/" + ShardFileName(res.log_id, team, level, o.gzip);
+      if (std::error_code exists_ec; !o.force && fs::exists(path, exists_ec)) {
+        return Status::AlreadyExists(path + " exists already (from log " + res.log_id +
+                                     " or another of that name): not replaced without --force");
+      }
+      KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<ShardWriter> w, ShardWriter::Create(path, level, o.gzip));
       ws.push_back(std::move(w));
     }
     return Status::Ok();

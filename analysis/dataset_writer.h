@@ -66,6 +66,8 @@ struct ExtractOptions {
   std::string out_dir;
   bool gzip = false;
   bool strict = false;  // any damaged line fails the extraction
+  std::string log_id;   // the id shards and rows carry; "" = LogId(log_path)
+  bool force = false;   // replace shards that exist; without it they are AlreadyExists
 };
 
 struct ShardInfo {
@@ -86,7 +88,8 @@ struct ExtractResult {
 
 // Reads one log and writes its shards into out_dir (created if needed). A
 // requested team that does not play in the log is InvalidArgument naming the
-// log and its teams; nothing is left behind on any error.
+// log and its teams; a shard that exists already is AlreadyExists unless
+// force; nothing is left behind on any error.
 Result<ExtractResult> ExtractLog(const std::string& log_path, const ExtractOptions& options);
 
 }  // namespace kickoff::analysis

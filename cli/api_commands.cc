@@ -85,7 +85,8 @@ std::string Duration(const json& m) {
 std::string LogOf(const json& m) {
   for (const auto& a : m.value("artifacts", json::array())) {
     if (a.value("name", "") == "game.rcg.gz") {
-      return "tasks/" + std::to_string(m.value("task", 0)) + "/artifacts/game.rcg.gz";
+      // Where the coordinator keeps it, under its data directory.
+      return "artifacts/" + std::to_string(m.value("task", 0)) + "/game.rcg.gz";
     }
   }
   return "-";

@@ -1,5 +1,7 @@
 #include "cli/extract_command.h"
 
+#include <algorithm>
+#include <filesystem>
 #include <map>
 
 #include "analysis/dataset_writer.h"
@@ -14,6 +16,16 @@ Result<std::vector<FeatureLevel>> ParseLevels(const std::string& level) {
     return std::vector<FeatureLevel>{*l};
   }
   return Status::InvalidArgument("--level: \"" + level + "\" is not one of low, mid, high, all");
+}
+
+std::string ShardLogId(const std::string& log_path) {
+  namespace fs = std::filesystem;
+  const fs::path p = fs::path(log_path).lexically_normal();
+  const std::string task = p.parent_path().filename().string();
+  const bool stored = (p.filename() == "game.rcg.gz" || p.filename() == "game.rcg") && !task.empty() &&
+                      std::all_of(task.begin(), task.end(), [](char c) { return c >= '0' && c <= '9'; }) &&
+                      p.parent_path().parent_path().filename() == "artifacts";
+  return stored ? "task" + task : analysis::LogId(log_path);
 }
 
 int RunExtract(const ExtractFlags& flags, std::ostream& out, std::ostream& err) {
@@ -31,7 +43,16 @@ int RunExtract(const ExtractFlags& flags, std::ostream& out, std::ostream& err) 
   int rc = 0;
   std::map<std::string, int64_t> total;
   int64_t logs_ok = 0;
+  std::map<std::string, std::string> log_of_id;  // each id's first log
   for (const std::string& log : flags.logs) {
+    o.log_id = ShardLogId(log);
+    o.force = flags.force;
+    if (auto [it, fresh] = log_of_id.emplace(o.log_id, log); !fresh) {
+      err << "kickoff extract: " << log << ": its shards would be named " << o.log_id
+          << ", as those of " << it->second << ": not extracted (rename one of them)\n";
+      rc = rc == 1 ? 1 : 2;
+      continue;
+    }
     Result<analysis::ExtractResult> r = analysis::ExtractLog(log, o);
     if (!r.ok()) {
       err << "kickoff extract: " << r.status().message() << "\n";

@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
   cmd_extract->add_option("--out", extract.out, "Output directory")->required();
   cmd_extract->add_flag("--gzip", extract.gzip, "Write .csv.gz shards");
   cmd_extract->add_flag("--strict", extract.strict, "Any damaged log line is an error");
+  cmd_extract->add_flag("--force", extract.force, "Replace shards that exist already");
 
   CLI::App* cmd_report = app.add_subcommand("report", "Comparison tables");
   cmd_report->require_subcommand(1);

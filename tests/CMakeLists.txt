@@ -92,3 +92,15 @@ target_link_libraries(kickoff_cluster_tests PRIVATE kickoff_cli kickoff_client k
 kickoff_set_defaults(kickoff_cluster_tests)
 add_dependencies(kickoff_cluster_tests minisim minisim-team kickoffd kickoff-worker)
 gtest_discover_tests(kickoff_cluster_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400 LABELS cluster)
+
+# The real stack (tests/real/): rcssserver 19 and real teams from the prefix in
+# KICKOFF_RCSS_PREFIX (.ci/run prepares it from ../shared/rcss); each test
+# skips, saying why, when it is unset.
+add_executable(kickoff_real_tests
+  real/real_stack_test.cc
+)
+target_link_libraries(kickoff_real_tests PRIVATE kickoff_cli kickoff_client kickoff_analysis kickoff_core
+  kickoff_test_support GTest::gtest_main ZLIB::ZLIB)
+kickoff_set_defaults(kickoff_real_tests)
+add_dependencies(kickoff_real_tests kickoffd kickoff-worker kickoff)
+gtest_discover_tests(kickoff_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400 LABELS real)

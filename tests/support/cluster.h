@@ -106,6 +106,21 @@ class Cluster {
     return r.ok() ? (*r)["id"].get<int64_t>() : 0;
   }
 
+  // Submits spec (a batch's JSON) with the registry and profile files given,
+  // as `kickoff submit` builds it.
+  int64_t SubmitWith(const json& spec, const std::string& teams, const std::string& server) {
+    const std::string path = dir_.Write("spec-" + std::to_string(submitted_++) + ".json", spec.dump());
+    auto body = cli::BuildSubmitBody(cli::SubmitFlags{path, teams, server, ""});
+    EXPECT_TRUE(body.ok()) << body.status().ToString();
+    if (!body.ok()) {
+      return 0;
+    }
+    client::ApiClient api(endpoint_);
+    auto r = api.Call("POST", "/v1/batches", *body);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return r.ok() ? (*r)["id"].get<int64_t>() : 0;
+  }
+
   // Submits a whole spec with the minisim registry and profile.
   int64_t SubmitSpec(const json& spec) {
     cli::SubmitFlags f{SourcePath("configs/matchups/demo.json"),
@@ -181,6 +196,7 @@ class Cluster {
   std::string host_;
   std::string token_file_;
   int starts_ = 0;
+  int submitted_ = 0;
   int port_first_ = 40000;
   std::string url_;
   client::Endpoint endpoint_;

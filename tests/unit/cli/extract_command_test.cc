@@ -49,6 +49,44 @@ TEST(ExtractCommandTest, PrintsSamplesPerLogAndATotal) {
   EXPECT_FALSE(std::filesystem::exists(dir.File("out/a.LEFT.mid.csv")));
 }
 
+TEST(ExtractCommandTest, StoredLogsGetAShardEachAndNothingIsReplacedSilently) {
+  TempDir dir;
+  ExtractFlags f;
+  // As the coordinator stores them: DATA/artifacts/TASK/game.rcg(.gz).
+  f.logs = {dir.Write("data/artifacts/1/game.rcg", OnePass()), dir.Write("data/artifacts/2/game.rcg", OnePass())};
+  f.teams = {"LEFT"};
+  f.level = "low";
+  f.out = dir.File("out");
+  std::ostringstream out, err;
+  EXPECT_EQ(RunExtract(f, out, err), 0) << err.str();
+  for (const char* shard : {"out/task1.LEFT.low.csv", "out/task2.LEFT.low.csv"}) {
+    const std::string text = kickoff::testing::ReadFile(dir.File(shard));
+    EXPECT_THAT(text, HasSubstr("\n" + std::string(shard).substr(4, 5) + ",")) << shard;  // the log column
+  }
+  EXPECT_EQ(ShardLogId("x/artifacts/12/game.rcg.gz"), "task12");
+  EXPECT_EQ(ShardLogId("x/artifacts/staging/game.rcg.gz"), "game");
+  EXPECT_EQ(ShardLogId("20261214-A_1-vs-B_2.rcg.gz"), "20261214-A_1-vs-B_2");
+
+  // Again into the same directory: refused, the shards untouched.
+  const std::string before = kickoff::testing::ReadFile(dir.File("out/task1.LEFT.low.csv"));
+  std::ostringstream out2, err2;
+  EXPECT_EQ(RunExtract(f, out2, err2), 2);
+  EXPECT_THAT(err2.str(), HasSubstr(dir.File("out/task1.LEFT.low.csv") + " exists already"));
+  EXPECT_THAT(out2.str(), HasSubstr("total: 0 of 2 logs"));
+  EXPECT_EQ(kickoff::testing::ReadFile(dir.File("out/task1.LEFT.low.csv")), before);
+  f.force = true;
+  std::ostringstream out3, err3;
+  EXPECT_EQ(RunExtract(f, out3, err3), 0) << err3.str();
+
+  // Two logs of one name in one run: the second is refused even with --force.
+  f.logs = {dir.Write("a/x.rcg", OnePass()), dir.Write("b/x.rcg", OnePass())};
+  std::ostringstream out4, err4;
+  EXPECT_EQ(RunExtract(f, out4, err4), 2);
+  EXPECT_THAT(err4.str(), HasSubstr(dir.File("b/x.rcg") + ": its shards would be named x, as those of " +
+                                    dir.File("a/x.rcg")));
+  EXPECT_THAT(out4.str(), HasSubstr("total: 1 of 2 logs"));
+}
+
 TEST(ExtractCommandTest, BadLogsAreReportedAndTheOthersGoOn) {
   TempDir dir;
   ExtractFlags f;

@@ -26,6 +26,7 @@ TEST(ResultsFormatTest, TablesSayWhichWorkerPlayedEachMatch) {
   EXPECT_THAT(*text, HasSubstr("worker"));
   EXPECT_THAT(*text, HasSubstr("slurm-41_0-node7"));
   EXPECT_THAT(*text, HasSubstr("2-1"));
+  EXPECT_THAT(*text, HasSubstr(" artifacts/11/game.rcg.gz "));  // where the coordinator keeps it
   auto md = FormatResults(TwoMatches(), "md");
   ASSERT_TRUE(md.ok());
   EXPECT_THAT(*md, HasSubstr("| slurm-41_0-node7 |"));
