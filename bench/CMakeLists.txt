@@ -30,3 +30,8 @@ add_executable(trainer_bench trainer_bench.cc)
 target_link_libraries(trainer_bench PRIVATE kickoff_trainer benchmark::benchmark)
 target_include_directories(trainer_bench PRIVATE ${PROJECT_SOURCE_DIR})
 kickoff_set_defaults(trainer_bench)
+
+add_executable(real_bench real_bench.cc)
+target_link_libraries(real_bench PRIVATE kickoff_orchestrator kickoff_worker kickoff_client benchmark::benchmark)
+target_compile_definitions(real_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+kickoff_set_defaults(real_bench)

@@ -2,6 +2,7 @@
 add_library(kickoff_cli STATIC
   api_commands.cc
   extract_command.cc
+  local_data.cc
   preflight.cc
   report_command.cc
   train_command.cc

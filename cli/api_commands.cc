@@ -82,11 +82,12 @@ std::string Duration(const json& m) {
   return buf;
 }
 
-std::string LogOf(const json& m) {
+std::string LogOf(const json& m, const std::string& root) {
   for (const auto& a : m.value("artifacts", json::array())) {
     if (a.value("name", "") == "game.rcg.gz") {
       // Where the coordinator keeps it, under its data directory.
-      return "artifacts/" + std::to_string(m.value("task", 0)) + "/game.rcg.gz";
+      return (root.empty() ? "" : (fs::path(root) / "").string()) + "artifacts/" +
+             std::to_string(m.value("task", 0)) + "/game.rcg.gz";
     }
   }
   return "-";
@@ -407,7 +408,7 @@ std::string OutcomeSummary(const json& results) {
   return out.str();
 }
 
-Result<std::string> FormatResults(const json& results, const std::string& format) {
+Result<std::string> FormatResults(const json& results, const std::string& format, const std::string& log_root) {
   std::ostringstream out;
   const json& ms = results["matches"];
   if (format == "json") {
@@ -423,7 +424,7 @@ Result<std::string> FormatResults(const json& results, const std::string& format
           << num("left_penalty") << "," << num("right_penalty") << "," << m.value("outcome", "") << ","
           << m["state"].get<std::string>() << ","
           << (m.contains("duration_ms") ? std::to_string(m["duration_ms"].get<int64_t>() / 1000.0) : "") << ","
-          << (LogOf(m) == "-" ? "" : LogOf(m)) << "," << m.value("worker", "") << ","
+          << (LogOf(m, log_root) == "-" ? "" : CsvField(LogOf(m, log_root))) << "," << m.value("worker", "") << ","
           << CsvField(ShortLine(ReasonOf(m), 1000)) << "\n";
     }
     return out.str();
@@ -444,7 +445,7 @@ Result<std::string> FormatResults(const json& results, const std::string& format
     }
     rows.push_back({std::to_string(m["index"].get<int64_t>()), m["left"].get<std::string>(),
                     m["right"].get<std::string>(), ScoreOf(m), m.value("outcome", m["state"].get<std::string>()),
-                    Duration(m), m.value("worker", "-"), LogOf(m), reason.empty() ? "-" : reason});
+                    Duration(m), m.value("worker", "-"), LogOf(m, log_root), reason.empty() ? "-" : reason});
   }
   std::vector<size_t> w(head.size());
   for (size_t c = 0; c < head.size(); ++c) {
@@ -477,12 +478,12 @@ Result<std::string> FormatResults(const json& results, const std::string& format
 }
 
 int Results(client::ApiClient& api, const std::string& batch, const std::string& format, std::ostream& out,
-            std::ostream& err) {
+            std::ostream& err, const std::string& log_root) {
   auto r = api.Call("GET", "/v1/batches/" + client::UrlEncode(batch) + "/results");
   if (!r.ok()) {
     return Fail(err, r.status());
   }
-  auto text = FormatResults(*r, format);
+  auto text = FormatResults(*r, format, log_root);
   if (!text.ok()) {
     err << text.status().message() << "\n";
     return 2;
@@ -579,8 +580,15 @@ std::string SummaryTable(const json& results) {
     r.ga += ga;
     (gf > ga ? r.w : (gf == ga ? r.d : r.l))++;
   }
+  // Name columns as wide as their longest name (at least the old 30 and 16), two spaces apart.
+  size_t team_w = 28, opp_w = 14;
+  for (const auto& key : order) {
+    team_w = std::max(team_w, key.first.size());
+    opp_w = std::max(opp_w, key.second.size());
+  }
+  const int tw = static_cast<int>(team_w) + 2, ow = static_cast<int>(opp_w) + 2;
   std::ostringstream out;
-  out << std::left << std::setw(30) << "team" << std::setw(16) << "opponent" << std::setw(9) << "matches"
+  out << std::left << std::setw(tw) << "team" << std::setw(ow) << "opponent" << std::setw(9) << "matches"
       << std::setw(16) << "for - against" << "W-D-L\n";
   for (const auto& key : order) {
     const Row& r = rows[key];
@@ -588,7 +596,7 @@ std::string SummaryTable(const json& results) {
     if (r.n > 0) {
       std::snprintf(score, sizeof score, "%.2f - %.2f", static_cast<double>(r.gf) / r.n, static_cast<double>(r.ga) / r.n);
     }
-    out << std::left << std::setw(30) << key.first << std::setw(16) << key.second << std::setw(9) << r.n
+    out << std::left << std::setw(tw) << key.first << std::setw(ow) << key.second << std::setw(9) << r.n
         << std::setw(16) << score << r.w << "-" << r.d << "-" << r.l << "\n";
   }
   if (left_out > 0) {

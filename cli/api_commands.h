@@ -49,8 +49,10 @@ int Status(client::ApiClient& api, const std::string& batch, std::ostream& out, 
 int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream& err);
 int Cancel(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err);
 int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err);
+// log_root: the data directory the logs are under, when it is read in place
+// (--data): the log column then gives each file's path.
 int Results(client::ApiClient& api, const std::string& batch, const std::string& format, std::ostream& out,
-            std::ostream& err);
+            std::ostream& err, const std::string& log_root = "");
 
 struct RunFlags {
   SubmitFlags submit;
@@ -76,7 +78,8 @@ Result<std::string> FormatDatasets(const nlohmann::json& datasets, const std::st
 std::string OutcomeSummary(const nlohmann::json& results);
 // One row per match in text, csv, md or json; text and md have a short
 // reason column, csv the reason's first line.
-Result<std::string> FormatResults(const nlohmann::json& results, const std::string& format);
+Result<std::string> FormatResults(const nlohmann::json& results, const std::string& format,
+                                  const std::string& log_root = "");
 // The one-line progress of `status` and `watch` from GET /v1/batches/ID:
 // done/planned, failures, running, rate, ETA, matches waiting for training
 // or never played, follow-up tasks.

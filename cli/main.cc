@@ -6,6 +6,7 @@
 
 #include "cli/api_commands.h"
 #include "cli/extract_command.h"
+#include "cli/local_data.h"
 #include "cli/report_command.h"
 #include "cli/train_command.h"
 #include "cli/validate_command.h"
@@ -19,6 +20,12 @@ int main(int argc, char** argv) {
   auto add_connect = [&](CLI::App* cmd) {
     cmd->add_option("--coordinator", connect.url, "Coordinator URL (or KICKOFF_URL)");
     cmd->add_option("--token-file", connect.token_file, "Bearer token file (or KICKOFF_TOKEN_FILE)");
+  };
+  // Commands that only read also read a data directory in place, without a kickoffd.
+  std::string read_data;
+  auto add_read = [&](CLI::App* cmd) {
+    add_connect(cmd);
+    cmd->add_option("--data", read_data, "Read this data directory in place (read-only), not a coordinator");
   };
 
   kickoff::cli::ValidateOptions validate;
@@ -49,12 +56,12 @@ int main(int argc, char** argv) {
   cmd_batches->add_option("--label", batches_label, "Only batches with this label");
   cmd_batches->add_option("--last", batches_last, "At most this many (default 20, 0 = all)");
   cmd_batches->add_option("--format", batches_format, "text, json or ids");
-  add_connect(cmd_batches);
+  add_read(cmd_batches);
 
   std::string batch;
   CLI::App* cmd_status = app.add_subcommand("status", "List batches, or show one");
   cmd_status->add_option("batch", batch, "Batch id");
-  add_connect(cmd_status);
+  add_read(cmd_status);
   int64_t watch_batch = 0;
   CLI::App* cmd_watch = app.add_subcommand("watch", "Follow a batch to its end");
   cmd_watch->add_option("batch", watch_batch, "Batch id")->required();
@@ -69,14 +76,14 @@ int main(int argc, char** argv) {
   CLI::App* cmd_results = app.add_subcommand("results", "One row per match of a batch");
   cmd_results->add_option("batch", batch, "Batch id")->required();
   cmd_results->add_option("--format", format, "text, csv, json or md");
-  add_connect(cmd_results);
+  add_read(cmd_results);
 
   std::string ds_team, ds_batch, ds_format = "text";
   CLI::App* cmd_datasets = app.add_subcommand("datasets", "Samples per team and level in the coordinator's shards");
   cmd_datasets->add_option("--team", ds_team, "Only this team (registry name)");
   cmd_datasets->add_option("--batch", ds_batch, "Only this batch");
   cmd_datasets->add_option("--format", ds_format, "text or json");
-  add_connect(cmd_datasets);
+  add_read(cmd_datasets);
 
   kickoff::cli::RunFlags run;
   CLI::App* cmd_run = app.add_subcommand("run", "Run a batch here: a private coordinator and local workers");
@@ -109,7 +116,7 @@ int main(int argc, char** argv) {
   cmd_table2->add_option("--batch", report_batches, "Only models trained by these batches (repeatable)");
   cmd_table2->add_option("--team", report_team, "Only this team");
   cmd_table2->add_option("--format", report_format, "text, md, csv or json");
-  add_connect(cmd_table2);
+  add_read(cmd_table2);
 
   kickoff::cli::Table3Flags table3;
   CLI::App* cmd_table3 = cmd_report->add_subcommand("table3", "Candidate against baseline per opponent, with statistics");
@@ -117,14 +124,14 @@ int main(int argc, char** argv) {
   cmd_table3->add_option("--baseline", table3.baseline, "Baseline team (default: the batch's report section)");
   cmd_table3->add_option("--candidate", table3.candidate, "Candidate team (default: the batch's report section)");
   cmd_table3->add_option("--format", table3.format, "text, md, csv or json");
-  add_connect(cmd_table3);
+  add_read(cmd_table3);
   kickoff::cli::CompareFlags compare;
   CLI::App* cmd_compare = cmd_report->add_subcommand("compare", "A batch against an earlier one: exit 3 on a regression");
   cmd_compare->add_option("--batch", compare.batch, "The new batch")->required();
   cmd_compare->add_option("--against", compare.against, "The old batch")->required();
   cmd_compare->add_option("--alpha", compare.alpha, "Significance level (default 0.05)");
   cmd_compare->add_option("--format", compare.format, "text, md or json");
-  add_connect(cmd_compare);
+  add_read(cmd_compare);
 
   kickoff::cli::TrainFlags train;
   CLI::App* cmd_train = app.add_subcommand("train", "Train the receiver-prediction network on shards (offline)");
@@ -162,7 +169,21 @@ int main(int argc, char** argv) {
     run.batch_scheduling = !run_no_sched_batch;
     return kickoff::cli::Run(run, std::cout, std::cerr);
   }
-  auto endpoint = kickoff::cli::ResolveEndpoint(connect);
+  std::unique_ptr<kickoff::cli::LocalData> local;
+  if (!read_data.empty()) {
+    if (!connect.url.empty()) {
+      std::cerr << "kickoff: give --coordinator or --data, not both\n";
+      return 2;
+    }
+    auto opened = kickoff::cli::LocalData::Open(read_data);
+    if (!opened.ok()) {
+      std::cerr << "kickoff: --data " << read_data << ": " << opened.status().message() << "\n";
+      return 2;
+    }
+    local = std::move(opened).value();
+  }
+  auto endpoint = local ? kickoff::Result<kickoff::client::Endpoint>(local->endpoint())
+                        : kickoff::cli::ResolveEndpoint(connect);
   if (!endpoint.ok()) {
     std::cerr << "kickoff: " << endpoint.status().message() << "\n";
     return 2;
@@ -199,7 +220,7 @@ int main(int argc, char** argv) {
     return kickoff::cli::ReportTable2(api, report_batches, report_team, report_format, std::cout, std::cerr);
   }
   if (*cmd_results) {
-    return kickoff::cli::Results(api, batch, format, std::cout, std::cerr);
+    return kickoff::cli::Results(api, batch, format, std::cout, std::cerr, read_data);
   }
   return 2;
 }

@@ -161,6 +161,24 @@ Result<std::unique_ptr<Database>> Database::Open(const std::string& path) {
   return db;
 }
 
+Result<std::unique_ptr<Database>> Database::OpenReadOnly(const std::string& path) {
+  sqlite3* raw = nullptr;
+  int rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
+  if (rc != SQLITE_OK) {
+    Status s = SqliteError(raw, rc, "open " + path + " for reading");
+    sqlite3_close_v2(raw);
+    return rc == SQLITE_CANTOPEN ? Status::NotFound(s.message()) : s;
+  }
+  std::unique_ptr<Database> db(new Database(raw, path));
+  sqlite3_extended_result_codes(raw, 1);
+  sqlite3_busy_timeout(raw, 5000);
+  // Fails on a file that is not a database.
+  if (Status s = db->Exec("SELECT count(*) FROM sqlite_schema"); !s.ok()) {
+    return s.WithPrefix(path);
+  }
+  return db;
+}
+
 Status Database::Configure() {
   KICKOFF_RETURN_IF_ERROR(Exec("PRAGMA foreign_keys = ON"));
   if (path_ != ":memory:") {

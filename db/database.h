@@ -98,6 +98,9 @@ class Database {
 
   // Opens (creating if missing) the database at path; ":memory:" works.
   static Result<std::unique_ptr<Database>> Open(const std::string& path);
+  // Opens an existing database for reading only (SQLITE_OPEN_READONLY; a
+  // write is an error). NotFound when path does not exist.
+  static Result<std::unique_ptr<Database>> OpenReadOnly(const std::string& path);
 
   // Runs one or more statements without results.
   Status Exec(std::string_view sql);

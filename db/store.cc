@@ -99,6 +99,17 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   return std::make_unique<Store>(std::move(db));
 }
 
+Result<std::unique_ptr<Store>> Store::OpenReadOnly(const std::string& path) {
+  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<Database> db, Database::OpenReadOnly(path));
+  KICKOFF_ASSIGN_OR_RETURN(int version, SchemaVersion(*db));
+  const int latest = EmbeddedMigrations().empty() ? 0 : EmbeddedMigrations().back().version;
+  if (version != latest) {
+    return Status::FailedPrecondition(path + ": schema version " + std::to_string(version) + ", this kickoff reads " +
+                                      std::to_string(latest) + " (run kickoffd of this version on it once)");
+  }
+  return std::make_unique<Store>(std::move(db));
+}
+
 Store::Store(std::unique_ptr<Database> db) : db_(std::move(db)), rng_(std::random_device{}()) {}
 
 std::string Store::NewAttemptId(int64_t task_id, int64_t attempt) {

@@ -158,6 +158,9 @@ class Store {
  public:
   // Opens path (":memory:" for tests) and migrates it to the latest schema.
   static Result<std::unique_ptr<Store>> Open(const std::string& path);
+  // Opens an existing database for reading only; FailedPrecondition when its
+  // schema is not the latest (a kickoffd of this version migrates it).
+  static Result<std::unique_ptr<Store>> OpenReadOnly(const std::string& path);
   // Wraps an open, migrated database.
   explicit Store(std::unique_ptr<Database> db);
   Store(const Store&) = delete;

@@ -102,6 +102,17 @@ Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_d
   return c;
 }
 
+Result<std::unique_ptr<Coordinator>> Coordinator::OpenReadOnly(const std::string& data_dir) {
+  const std::string db_path = data_dir + "/kickoff.db";
+  if (std::error_code ec; !fs::is_regular_file(db_path, ec)) {
+    return Status::NotFound(data_dir + ": no kickoff.db in it (not a kickoff data directory)");
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<db::Store> store, db::Store::OpenReadOnly(db_path));
+  std::unique_ptr<Coordinator> c(new Coordinator(std::move(store), data_dir, CoordinatorOptions{}));
+  c->read_only_ = true;
+  return c;
+}
+
 namespace {
 
 // The self-contained payload of a match task: the match, both teams' registry

@@ -37,6 +37,11 @@ class Coordinator {
   // Opens DATA/kickoff.db (migrating it) and DATA/artifacts/.
   static Result<std::unique_ptr<Coordinator>> Open(const std::string& data_dir,
                                                    CoordinatorOptions options);
+  // Opens a data directory for reading only (`kickoff results --data DIR`):
+  // nothing is created, migrated, queued or swept, and every call that would
+  // change something fails. NotFound when DIR holds no kickoff.db.
+  static Result<std::unique_ptr<Coordinator>> OpenReadOnly(const std::string& data_dir);
+  bool read_only() const { return read_only_; }
 
   // POST /v1/batches: {"spec": {...}, "teams": {...}, "server": {...}, "label": "..."}.
   // The spec is validated against the registry and profile it came with, which
@@ -134,6 +139,7 @@ class Coordinator {
   // Forgets the verified digests and upload owners under a staging path.
   void ForgetStaged(const std::string& prefix);
 
+  bool read_only_ = false;
   std::unique_ptr<db::Store> store_;
   std::string data_dir_;
   CoordinatorOptions options_;

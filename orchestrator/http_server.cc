@@ -243,7 +243,9 @@ asio::awaitable<void> HttpServer::ReapLoop() {
     if (ec || stopping_) {
       co_return;
     }
-    (void)coordinator_.ReapExpired(clock_());
+    if (!coordinator_.read_only()) {
+      (void)coordinator_.ReapExpired(clock_());
+    }
   }
 }
 

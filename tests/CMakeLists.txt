@@ -54,6 +54,7 @@ gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 add_executable(kickoff_integration_tests
   integration/extract_test.cc
   integration/kickoffd_test.cc
+  integration/local_data_test.cc
   integration/report_test.cc
   integration/security_test.cc
   integration/match_runner_test.cc

@@ -8,6 +8,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -519,9 +520,25 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   analysis::SummaryBuilder streamed_summary;
   LogStream rcg_stream(running_rcg, art + "/game.rcg.gz", &streamed_summary);
   LogStream rcl_stream(logs + "/incomplete.rcl", art + "/text.rcl.gz", nullptr);
+  // The executables each group runs, looked at once a second: a start
+  // script's players are known only from the processes it started.
+  std::map<std::string, std::set<std::string>> ran;
+  auto note_executables = [&] {
+    for (auto [who, p] : {std::pair{"server", &server}, std::pair{"left", &left}, std::pair{"right", &right}}) {
+      for (const std::string& exe : GroupExecutables((*p)->pid())) {
+        ran[who].insert(exe);
+      }
+    }
+  };
+  note_executables();  // the server listens and both teams have started
+  auto next_look = Clock::now() + 1s;
   while (stop == Stop::kNone) {
     rcg_stream.Pump();
     rcl_stream.Pump();
+    if (Clock::now() >= next_look) {
+      note_executables();
+      next_look = Clock::now() + 1s;
+    }
     if (cancel) {
       stop = Stop::kCancelled;
       break;
@@ -601,17 +618,27 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     rep.provenance["cpus"] = job.cpus;
   }
   rep.provenance["port"] = rep.port;
+  // Per process: the program its argv named (a start script, say), then
+  // every other executable its tree was seen running, each once.
   json hashes = json::object();
   for (auto [who, cwd] : {std::pair{"server", job.run_dir}, std::pair{"left", left_cwd},
                           std::pair{"right", right_cwd}}) {
     if (!argv_json.contains(who)) {
       continue;  // never started
     }
-    const std::string argv0 = argv_json[who][0].get<std::string>();
-    auto exe = ResolveProgram(argv0, cwd, SelfDirectory());
-    if (exe.ok()) {
-      if (auto d = ProgramHash(*exe); d.ok()) {
-        hashes[who] = {{"path", *exe}, {"sha256", *d}};
+    std::vector<std::string> paths;
+    if (auto exe = ResolveProgram(argv_json[who][0].get<std::string>(), cwd, SelfDirectory()); exe.ok()) {
+      paths.push_back(fs::path(*exe).lexically_normal().string());
+    }
+    for (const std::string& p : ran[who]) {
+      if (std::find(paths.begin(), paths.end(), p) == paths.end()) {
+        paths.push_back(p);
+      }
+    }
+    hashes[who] = json::array();
+    for (const std::string& p : paths) {
+      if (auto d = ProgramHash(p); d.ok()) {
+        hashes[who].push_back({{"path", p}, {"sha256", *d}});
       }
     }
   }

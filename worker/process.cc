@@ -73,8 +73,6 @@ class PosixProcess : public Process {
 
 }  // namespace
 
-
-
 std::string SchedulingPolicy(pid_t pid) {
   switch (::sched_getscheduler(pid)) {
     case SCHED_OTHER:
@@ -128,7 +126,8 @@ Result<std::string> ResolveProgram(const std::string& argv0, const std::string& 
   size_t start = 0;
   while (start <= dirs.size()) {
     size_t end = dirs.find(':', start);
-    std::string dir = dirs.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    std::string dir =
+        dirs.substr(start, end == std::string::npos ? std::string::npos : end - start);
     if (!dir.empty() && IsExecutable(dir + "/" + argv0)) {
       return dir + "/" + argv0;
     }
@@ -242,8 +241,47 @@ Result<std::unique_ptr<Process>> PosixLauncher::Launch(const ProcessSpec& spec) 
       sched_param param{};
       (void)::sched_setscheduler(0, SCHED_BATCH, &param);  // a hint; the provenance says what took
     }
-    ::execve(exe.c_str(), argv.data(), envp.data());
-    fail(3);
+    // This child stays as the holder of the command's whole tree: a
+    // sub-reaper, so that what the command leaves behind (a start script's
+    // players in the background) is re-parented to it and waited for here.
+    // Its exit, seen by the worker, then carries the CPU time of every
+    // process of the tree, and the command's own exit status.
+    ::prctl(PR_SET_CHILD_SUBREAPER, 1);
+    const pid_t command = ::fork();
+    if (command < 0) {
+      fail(5);
+    }
+    if (command == 0) {
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // the holder gone: gone too
+      ::execve(exe.c_str(), argv.data(), envp.data());
+      fail(3);
+    }
+    ::close(report[1]);
+    // TERM and INT to the group are for the command; the holder ends when
+    // the last of its tree has ended (KILL ends it at once).
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+      ::signal(sig, SIG_IGN);
+    }
+    int command_status = 0;
+    while (true) {
+      int st = 0;
+      const pid_t r = ::waitpid(-1, &st, 0);
+      if (r < 0 && errno == EINTR) {
+        continue;
+      }
+      if (r < 0) {
+        break;  // ECHILD: nothing of the tree is left
+      }
+      if (r == command) {
+        command_status = st;
+      }
+    }
+    if (WIFSIGNALED(command_status)) {
+      const int sig = WTERMSIG(command_status);
+      ::signal(sig, SIG_DFL);
+      ::kill(::getpid(), sig);
+    }
+    ::_exit(WIFEXITED(command_status) ? WEXITSTATUS(command_status) : 127);
   }
   ::setpgid(pid, pid);  // also here, so that no signal can race the child's own call
   ::close(report[1]);
@@ -256,6 +294,7 @@ Result<std::unique_ptr<Process>> PosixLauncher::Launch(const ProcessSpec& spec) 
     const char* stage = msg[0] == 1   ? "redirecting output of"
                         : msg[0] == 2 ? "entering the working directory of"
                         : msg[0] == 4 ? "binding to its CPUs"
+                        : msg[0] == 5 ? "forking"
                                       : "executing";
     return Status::InvalidArgument(std::string(stage) + " " + exe + ": " + std::strerror(msg[1]));
   }
@@ -295,7 +334,8 @@ bool GroupHoldsUdpPorts(pid_t pgid, const std::vector<int>& ports) {
   std::set<std::string> mine;
   for (pid_t pid : GroupMembers(pgid)) {
     std::error_code ec;
-    for (const auto& e : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec)) {
+    for (const auto& e :
+         std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec)) {
       std::error_code lec;
       auto target = std::filesystem::read_symlink(e.path(), lec);
       if (!lec) {
@@ -313,6 +353,21 @@ bool GroupHoldsUdpPorts(pid_t pgid, const std::vector<int>& ports) {
     }
   }
   return true;
+}
+
+std::set<std::string> GroupExecutables(pid_t pgid) {
+  std::error_code ec;
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  std::set<std::string> exes;
+  for (pid_t pid : GroupMembers(pgid)) {
+    std::error_code lec;
+    std::string exe =
+        std::filesystem::read_symlink("/proc/" + std::to_string(pid) + "/exe", lec).string();
+    if (!lec && !exe.empty() && exe != self) {
+      exes.insert(std::move(exe));
+    }
+  }
+  return exes;
 }
 
 std::vector<pid_t> GroupMembers(pid_t pgid) {

@@ -3,6 +3,14 @@
 // killed (SIGKILL) if the worker dies. Argv is executed directly, never
 // through a shell.
 //
+// The process the worker forks stays as the holder of the command's tree: it
+// forks and execs the command, is its sub-reaper (PR_SET_CHILD_SUBREAPER), so
+// what the command leaves running (a start script's players) is re-parented
+// to it, and it waits for every process of the tree before it exits with the
+// command's own status (or the signal that ended it). The holder ignores
+// TERM, INT and HUP, which the group's other members get. So a Process's exit
+// comes when its whole tree has ended, and carries the CPU time of all of it.
+//
 // ProcessLauncher is the narrow interface the match runner uses; PosixLauncher
 // is the real one (fork + execve). A Process is owned by one thread.
 #ifndef KICKOFF_WORKER_PROCESS_H_
@@ -14,6 +22,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -43,7 +52,7 @@ struct ProcessExit {
   bool exited = false;  // true: code is valid; false: killed by `signal`
   int code = 0;
   int signal = 0;
-  double user_seconds = 0;    // CPU time of the process itself
+  double user_seconds = 0;  // CPU time of the command and everything it started
   double system_seconds = 0;
 
   std::string ToString() const;  // "exit 0", "signal 9 (Killed)"
@@ -95,6 +104,10 @@ bool GroupHoldsUdpPorts(pid_t pgid, const std::vector<int>& ports);
 
 // The live (non-zombie) processes of group pgid.
 std::vector<pid_t> GroupMembers(pid_t pgid);
+
+// The executables (/proc/PID/exe) the live members of group pgid run, but
+// the holder's (this program's own binary).
+std::set<std::string> GroupExecutables(pid_t pgid);
 
 // True while any live (non-zombie) process belongs to group pgid.
 bool ProcessGroupHasMembers(pid_t pgid);

@@ -106,7 +106,7 @@ TEST_F(MatchRunnerTest, CompletedMatchWithScoreEvidenceAndArtifacts) {
   EXPECT_EQ(r.exit_status["server"], "exit 0");
   EXPECT_THAT(r.provenance["server_version"].get<std::string>(), HasSubstr("minisim"));
   EXPECT_THAT(r.provenance["seeds"].dump(), HasSubstr("Using given Hetero Player Seed: 11"));
-  EXPECT_EQ(r.provenance["programs"]["left"]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_EQ(r.provenance["programs"]["left"][0]["sha256"].get<std::string>().size(), 64u);
   EXPECT_THAT(r.provenance["argv"]["server"].dump(), HasSubstr("player::random_seed=11"));
   EXPECT_TRUE(r.timings.contains("kick_off_at_ms"));
   std::vector<std::string> names;
@@ -264,7 +264,13 @@ TEST_F(MatchRunnerTest, ProfileAndTeamEnvironmentsReachTheirProcesses) {
   EXPECT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
   EXPECT_EQ(kickoff::testing::ReadFile(job.run_dir + "/team-env"), "CYRUS2018 l worker-side\n");
   EXPECT_EQ(kickoff::testing::ReadFile(job.run_dir + "/server-env"), job.run_dir + "\n");
-  EXPECT_EQ(r.provenance["programs"]["server"]["path"], dir_.path() + "/server.sh");
+  EXPECT_EQ(r.provenance["programs"]["server"][0]["path"], dir_.path() + "/server.sh");
+  // What the wrapper exec'd was seen running, and is named too.
+  std::vector<std::string> server_programs;
+  for (const auto& p : r.provenance["programs"]["server"]) {
+    server_programs.push_back(p["path"]);
+  }
+  EXPECT_THAT(server_programs, ::testing::Contains(BinaryPath("minisim")));
 
   ::unsetenv("KICKOFF_TEST_WORKER_VALUE");
   MatchJob unset = job;
@@ -280,6 +286,33 @@ TEST_F(MatchRunnerTest, ProfileAndTeamEnvironmentsReachTheirProcesses) {
   EXPECT_EQ(r.outcome, MatchOutcome::kSpawnFailed);
   EXPECT_EQ(r.detail, "server profile minisim: environment variable KICKOFF_TEST_SERVER_DIR is not "
                       "set on this worker");
+}
+
+TEST_F(MatchRunnerTest, ADetachingTeamsCpuCountsEveryProcessItLeftRunning) {
+  // A start script in the helios-base manner: players in the background (and
+  // here a busy helper), then exit at once.
+  const std::string script = dir_.Write(
+      "start.sh", "#!/bin/sh\n(i=0; while [ $i -lt 400000 ]; do i=$((i+1)); done) &\n" + BinaryPath("minisim-team") +
+                      " \"$@\" &\nexit 0\n");
+  std::filesystem::permissions(script, std::filesystem::perms::owner_all);
+  MatchJob job = Job();
+  job.left.argv[0] = script;
+  job.left.detaches = true;
+  MatchReport r = Run(job);
+  ASSERT_EQ(r.outcome, MatchOutcome::kCompleted) << r.detail;
+  const double left = r.provenance["cpu_seconds"]["left"].get<double>();
+  const double right = r.provenance["cpu_seconds"]["right"].get<double>();
+  // The helper's loop alone takes a good part of a CPU-second; the script by itself a few ms.
+  EXPECT_GT(left, right + 0.1) << r.provenance["cpu_seconds"].dump();
+  std::vector<std::string> programs;
+  for (const auto& p : r.provenance["programs"]["left"]) {
+    programs.push_back(p["path"]);
+    EXPECT_EQ(p["sha256"].get<std::string>().size(), 64u);
+  }
+  ASSERT_FALSE(programs.empty());
+  EXPECT_EQ(programs[0], script);
+  EXPECT_THAT(programs, ::testing::Contains(BinaryPath("minisim-team")));
+  ExpectNothingLeft(job);
 }
 
 TEST_F(MatchRunnerTest, ATeamWhoseWorkingDirectoryIsMissingIsTeamFailed) {

@@ -144,7 +144,7 @@ TEST(RealStackTest, AShortMatchOfTwoHeliosBaseTeamsCompletesThroughTheWorker) {
 TEST(RealStackTest, APlayerKilledMidMatchMakesItInvalidWithItsEvidence) {
   SKIP_WITHOUT_REAL_STACK();
   Cluster c(30);
-  const int64_t batch = c.SubmitWith(ShortBatch("real-killed", 150), Teams(), Server());
+  const int64_t batch = c.SubmitWith(ShortBatch("real-killed", 80), Teams(), Server());
   c.StartWorker("real", 1);
   // Once the match has played a while, one field player of the left team goes.
   ASSERT_TRUE(WaitFor(
@@ -265,6 +265,13 @@ TEST(RealStackTest, ARealBatchRunHereGivesOneShardPerMatchAndLevel) {
     }
   }
   ASSERT_EQ(logs.size(), 4u);
+  // The results, read from the data directory in place, name each log file.
+  CommandOutput results =
+      RunCommand({BinaryPath("kickoff"), "results", "1", "--data", dir.File("data")});
+  ASSERT_EQ(results.code, 0) << results.err;
+  for (const std::string& log : logs) {
+    EXPECT_THAT(results.out, HasSubstr(" " + log + " "));
+  }
   std::vector<std::string> argv = {BinaryPath("kickoff"), "extract"};
   argv.insert(argv.end(), logs.begin(), logs.end());
   for (const char* a : {"--team", "HELIOS_BASE", "--out", "shards"}) {

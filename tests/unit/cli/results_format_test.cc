@@ -78,6 +78,15 @@ TEST(ResultsFormatTest, EveryTableHasAShortReasonForMatchesThatDidNotComplete) {
   EXPECT_THAT(*csv, Not(HasSubstr("more")));  // the first line only
 }
 
+TEST(ResultsFormatTest, ThePairingTableFitsLongTeamNames) {
+  const json results = json::parse(R"({"matches": [
+    {"left": "Cyrus2DBase", "right": "HeliosBaseOpponent", "outcome": "completed", "left_score": 2, "right_score": 1},
+    {"left": "HeliosBaseOpponent", "right": "Cyrus2DBase", "outcome": "completed", "left_score": 0, "right_score": 0}]})");
+  EXPECT_EQ(SummaryTable(results),
+            "team                          opponent            matches  for - against   W-D-L\n"
+            "Cyrus2DBase                   HeliosBaseOpponent  2        1.00 - 0.50     1-1-0\n");
+}
+
 // Matches after training count in the total while they wait, and are named
 // when the batch ended without them.
 TEST(ResultsFormatTest, TheProgressLineCountsMatchesAfterTraining) {
