@@ -41,7 +41,8 @@ std::string ExpandEnvOnly(const std::string& text) {
 
 void CheckProgram(const std::string& argv0, const std::string& cwd, const std::string& where,
                   std::vector<std::string>* problems) {
-  if (argv0.find('{') != std::string::npos) {
+  const bool relative = argv0.find('/') != std::string::npos && argv0[0] != '/';
+  if (argv0.find('{') != std::string::npos || (relative && cwd.find('{') != std::string::npos)) {
     return;  // a per-match placeholder: known only when the match starts
   }
   Result<std::string> exe = worker::ResolveProgram(argv0, cwd, worker::SelfDirectory());

@@ -55,7 +55,8 @@ TEST(ValidateCommandTest, WhatCannotStartHereIsAnErrorNamingFileAndPointer) {
   const std::string teams = dir.Write("teams.json", R"({"teams": [
       {"name": "A", "team_name": "A", "argv": ["./start.sh"], "working_dir": "no-such-dir"},
       {"name": "B", "team_name": "B", "argv": ["no-such-team-binary"]},
-      {"name": "C", "team_name": "C", "argv": ["{env:KICKOFF_TEST_UNSET}/start.sh"]}]})");
+      {"name": "C", "team_name": "C", "argv": ["{env:KICKOFF_TEST_UNSET}/start.sh"]},
+      {"name": "D", "team_name": "D", "argv": ["./start.sh"], "working_dir": "{run_dir}/team"}]})");
   {
     std::ostringstream out, err;
     EXPECT_EQ(RunValidate(ValidateOptions{{batch}, teams, ""}, out, err), 2);
@@ -88,6 +89,15 @@ TEST(ValidateCommandTest, WhatCannotStartHereIsAnErrorNamingFileAndPointer) {
     EXPECT_EQ(RunValidate(ValidateOptions{{batch_c}, teams, ""}, out, err), 2);
     EXPECT_THAT(err.str(), HasSubstr(teams + ": /teams/2/argv/0: {env:KICKOFF_TEST_UNSET}: the environment "
                                      "variable KICKOFF_TEST_UNSET is not set here"));
+  }
+  // A program relative to a per-match working directory is the worker's to find.
+  const std::string batch_d = dir.Write("matchups/d.json", R"({"name": "d",
+      "server": {"profile": "nowhere"}, "matchups": [{"left": "D", "right": "B", "rounds": 1}]})");
+  {
+    std::ostringstream out, err;
+    EXPECT_EQ(RunValidate(ValidateOptions{{batch_d}, teams, ""}, out, err), 2);
+    EXPECT_THAT(err.str(), ::testing::Not(HasSubstr("/teams/3")));
+    EXPECT_THAT(err.str(), HasSubstr("/teams/1/argv/0"));  // B still is checked
   }
 }
 
