@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "bench/headline.h"
+#include "core/match_spec.h"
 #include "bench/in_process_daemon.h"
 
 namespace {
@@ -80,6 +81,39 @@ void SubmitAndStatus(benchmark::State& state) {
   state.counters["ms status"] = status_ms / static_cast<double>(state.iterations());
 }
 BENCHMARK(SubmitAndStatus)->Name("api.batch_10k")->Iterations(3)->UseRealTime();
+
+// The expansion of 100,000 matches into their order, sides and seeds, as
+// 25,000 matchups of 4 rounds and as 1 matchup of 100,000: it was O(matches
+// x matchups) (11.4 s against 6.1 s through a whole submission, issue 19),
+// and is one comparison per distinct matchup size now.
+void Expand(benchmark::State& state) {
+  auto spec_of = [](int64_t matchups, int64_t rounds) {
+    kickoff::BatchSpec b;
+    b.name = "expand";
+    for (int64_t i = 0; i < matchups; ++i) {
+      kickoff::MatchupSpec m;
+      m.left = "L" + std::to_string(i);
+      m.right = "R" + std::to_string(i);
+      m.rounds = rounds;
+      b.matchups.push_back(m);
+    }
+    return b;
+  };
+  const kickoff::BatchSpec many = spec_of(25'000, 4), one = spec_of(1, 100'000);
+  double many_ms = 0, one_ms = 0;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(kickoff::ExpandBatch(many));
+    auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(kickoff::ExpandBatch(one));
+    auto t2 = std::chrono::steady_clock::now();
+    many_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+    one_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
+  }
+  state.counters["ms 25000x4"] = many_ms / static_cast<double>(state.iterations());
+  state.counters["ms 1x100000"] = one_ms / static_cast<double>(state.iterations());
+}
+BENCHMARK(Expand)->Name("core.expand_100k")->Iterations(5)->UseRealTime();
 
 }  // namespace
 

@@ -48,9 +48,13 @@ BatchRun RunBatch(int slots, bool pin_cpus) {
                                           {"rounds", Matches() / 2},
                                           {"swap_sides", true}}})},
                {"limits", {{"attempts", 1}}}};
+  // The shipped profile leaves its matches unbound (pin_cpus false, from
+  // these figures); the bound mode overrides it.
+  json server = kickoff::bench::SourceJson("configs/servers/rcssserver19.json");
+  server["pin_cpus"] = pin_cpus;
   json body = {{"spec", spec},
                {"teams", kickoff::bench::SourceJson("configs/teams/rcss-prefix.json")},
-               {"server", kickoff::bench::SourceJson("configs/servers/rcssserver19.json")}};
+               {"server", server}};
   kickoff::worker::PosixLauncher launcher(kickoff::worker::SelfDirectory());
   kickoff::worker::PortAllocator ports(46000, 47000, (dir / "locks").string());
   kickoff::worker::WorkerOptions wo;

@@ -21,7 +21,9 @@
 #include "core/server_spec.h"
 #include "core/strict_json.h"
 #include "core/team_spec.h"
+#include "core/utf8.h"
 #include "orchestrator/coordinator.h"
+#include "orchestrator/data_lock.h"
 #include "orchestrator/http_server.h"
 #include "orchestrator/token.h"
 #include "worker/worker_loop.h"
@@ -107,17 +109,10 @@ std::string ReasonOf(const json& m) {
   return "";
 }
 
-// The first line of text, cut to at most max characters (on a UTF-8 boundary).
+// The first line of text, cut to at most max bytes (on a UTF-8 boundary).
 std::string ShortLine(const std::string& text, size_t max) {
-  std::string line = text.substr(0, text.find('\n'));
-  if (line.size() <= max) {
-    return line;
-  }
-  size_t cut = max - 3;
-  while (cut > 0 && (static_cast<unsigned char>(line[cut]) & 0xC0) == 0x80) {
-    --cut;
-  }
-  return line.substr(0, cut) + "...";
+  const std::string line = text.substr(0, text.find('\n'));
+  return line.size() <= max ? ValidUtf8(line) : Utf8Head(line, max - 3) + "...";
 }
 
 std::string CsvField(const std::string& s) {
@@ -412,7 +407,7 @@ Result<std::string> FormatResults(const json& results, const std::string& format
   std::ostringstream out;
   const json& ms = results["matches"];
   if (format == "json") {
-    return ms.dump(2) + "\n";
+    return DumpJson(ms, 2) + "\n";
   }
   if (format == "csv") {
     out << "index,left,right,left_score,right_score,left_penalty,right_penalty,outcome,state,duration_s,log,"
@@ -494,7 +489,7 @@ int Results(client::ApiClient& api, const std::string& batch, const std::string&
 
 Result<std::string> FormatDatasets(const json& datasets, const std::string& format) {
   if (format == "json") {
-    return datasets.dump(2) + "\n";
+    return DumpJson(datasets, 2) + "\n";
   }
   if (format != "text") {
     return kickoff::Status::InvalidArgument("--format: \"" + format + "\" is not one of text, json");
@@ -626,6 +621,11 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
   }
   std::error_code ec;
   fs::create_directories(flags.data, ec);
+  auto lock = orchestrator::DataDirLock::Acquire(flags.data);
+  if (!lock.ok()) {
+    Fail(err, lock.status());
+    return 2;  // as kickoffd: the directory is another coordinator's
+  }
   auto token = orchestrator::ReadOrCreateToken(flags.data + "/token");
   if (!token.ok()) {
     return Fail(err, token.status());

@@ -4,6 +4,8 @@
 #include <map>
 #include <sstream>
 
+#include "core/utf8.h"
+
 namespace kickoff::cli {
 
 using nlohmann::json;
@@ -52,7 +54,7 @@ Result<std::string> FormatTable2(const json& models, const std::string& format) 
       }
       rows.push_back(row);
     }
-    return json{{"table2", rows}}.dump(2) + "\n";
+    return DumpJson(json{{"table2", rows}}, 2) + "\n";
   }
   if (format == "csv") {
     o << "team,level,top1,top2,samples,test_samples,batch,task\n";
@@ -270,9 +272,9 @@ Result<std::string> FormatTable3(const analysis::Table3& t, const std::string& t
                       {"goal_diff_change", r.difference.goal_diff_change},
                       {"welch_t", TestJson(r.difference.goal_diff_test)}});
     }
-    return json{{"title", title}, {"baseline", t.baseline}, {"candidate", t.candidate},
-                {"test", "Welch's two-sided t-test on per-match goal differences"}, {"rows", rows}}
-               .dump(2) +
+    return DumpJson(json{{"title", title}, {"baseline", t.baseline}, {"candidate", t.candidate},
+                         {"test", "Welch's two-sided t-test on per-match goal differences"}, {"rows", rows}},
+                    2) +
            "\n";
   }
   if (format == "csv") {
@@ -458,7 +460,7 @@ Result<std::string> FormatCompare(const std::vector<CompareRow>& rows, const std
                    {"win_rate_test", TestJson(r.difference.win_rate_test)},
                    {"regressed", r.regressed}});
     }
-    return json{{"title", title}, {"alpha", alpha}, {"regressions", regressions}, {"pairings", j}}.dump(2) + "\n";
+    return DumpJson(json{{"title", title}, {"alpha", alpha}, {"regressions", regressions}, {"pairings", j}}, 2) + "\n";
   }
   const bool md = format == "md";
   if (!md && format != "text") {

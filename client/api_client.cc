@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/strict_json.h"
+#include "core/utf8.h"
 
 namespace kickoff::client {
 namespace {
@@ -240,7 +241,7 @@ Result<HttpReply> ApiClient::Raw(const std::string& method, const std::string& t
 
 Result<json> ApiClient::Call(const std::string& method, const std::string& target,
                              const std::optional<json>& body) {
-  KICKOFF_ASSIGN_OR_RETURN(HttpReply r, Raw(method, target, body ? body->dump() : std::string()));
+  KICKOFF_ASSIGN_OR_RETURN(HttpReply r, Raw(method, target, body ? DumpJson(*body) : std::string()));
   if (r.status < 200 || r.status >= 300) {
     return StatusFromReply(r);
   }

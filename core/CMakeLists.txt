@@ -2,6 +2,7 @@ add_library(kickoff_core STATIC
   batch_spec.cc
   enums.cc
   match_spec.cc
+  messages.cc
   names.cc
   placeholders.cc
   server_spec.cc
@@ -9,6 +10,7 @@ add_library(kickoff_core STATIC
   status.cc
   strict_json.cc
   team_spec.cc
+  utf8.cc
 )
 target_include_directories(kickoff_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kickoff_core PUBLIC nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto)

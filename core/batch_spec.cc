@@ -294,7 +294,9 @@ Result<BatchSpec> ParseBatchSpec(const json& doc, const std::string& source) {
         }
       }
     }
-    r.PositiveInt("epochs", &t.epochs, false);
+    if (r.PositiveInt("epochs", &t.epochs, false) && t.epochs > kMaxEpochs) {
+      diag.Add("/train/epochs", "must be at most " + std::to_string(kMaxEpochs));
+    }
     r.Int("seed", &t.seed, false);
     r.PositiveInt("max_samples", &t.max_samples, false);
     r.Finish();

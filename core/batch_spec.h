@@ -73,6 +73,9 @@ struct ExtractSpec {
   std::vector<FeatureLevel> levels;
 };
 
+// Epochs of one training at most (they are counted in an int).
+inline constexpr int64_t kMaxEpochs = 1'000'000;
+
 struct TrainSpec {
   std::vector<std::string> teams;
   std::vector<FeatureLevel> levels;

@@ -1,5 +1,8 @@
 #include "core/match_spec.h"
 
+#include <deque>
+#include <map>
+
 #include "core/strict_json.h"
 
 namespace kickoff {
@@ -43,44 +46,64 @@ uint64_t MatchSeed(uint64_t batch_seed, int64_t index) {
 
 namespace {
 
-// The balanced interleave of the matchups `which` selects, numbered from first_index.
-void ExpandPhase(const BatchSpec& spec, bool after_training, int64_t first_index, std::vector<MatchSpec>* out) {
-  const size_t n = spec.matchups.size();
+// The balanced interleave of the matchups `which` selects, numbered from
+// first_index. Each match goes to the matchup furthest behind its share of
+// the first k+1 matches: the largest (k+1) * count_m - emitted_m * total
+// (exact in integers, < 2^41: see kMaxBatchMatches), ties to the earlier
+// matchup. Among matchups of one count that is the one with the fewest
+// matches so far, then the earliest: a queue per distinct count yields it,
+// so each match costs one comparison per distinct count, not per matchup.
+void ExpandPhase(const BatchSpec& spec, bool after_training, int64_t first_index,
+                 std::vector<MatchSpec>* out) {
+  struct Group {
+    int64_t count;
+    std::deque<size_t> queue;  // by (emitted, matchup): round robin
+  };
+  std::vector<Group> groups;
+  std::map<int64_t, size_t> group_of_count;
   int64_t total = 0;
-  for (const auto& m : spec.matchups) {
-    total += m.after_training == after_training ? m.MatchCount() : 0;
+  for (size_t m = 0; m < spec.matchups.size(); ++m) {
+    const MatchupSpec& mu = spec.matchups[m];
+    if (mu.after_training != after_training || mu.MatchCount() == 0) {
+      continue;
+    }
+    total += mu.MatchCount();
+    auto [it, added] = group_of_count.emplace(mu.MatchCount(), groups.size());
+    if (added) {
+      groups.push_back({mu.MatchCount(), {}});
+    }
+    groups[it->second].queue.push_back(m);
   }
-  std::vector<int64_t> emitted(n, 0);
+  std::vector<int64_t> emitted(spec.matchups.size(), 0);
   for (int64_t k = 0; k < total; ++k) {
-    // Pick the matchup furthest behind its share of the first k+1 matches:
-    // maximise (k+1) * count_m / total - emitted_m, compared exactly in
-    // integers; ties go to the earlier matchup.
-    size_t best = n;
+    Group* best = nullptr;
     int64_t best_deficit = 0;
-    for (size_t m = 0; m < n; ++m) {
-      if (spec.matchups[m].after_training != after_training) {
+    for (Group& g : groups) {
+      if (g.queue.empty()) {
         continue;
       }
-      int64_t count = spec.matchups[m].MatchCount();
-      if (emitted[m] == count) {
-        continue;
-      }
-      int64_t deficit = (k + 1) * count - emitted[m] * total;  // < 2^41: see kMaxBatchMatches
-      if (best == n || deficit > best_deficit) {
-        best = m;
+      const size_t m = g.queue.front();
+      const int64_t deficit = (k + 1) * g.count - emitted[m] * total;
+      if (best == nullptr || deficit > best_deficit ||
+          (deficit == best_deficit && m < best->queue.front())) {
+        best = &g;
         best_deficit = deficit;
       }
     }
-    const MatchupSpec& mu = spec.matchups[best];
+    const size_t m = best->queue.front();
+    best->queue.pop_front();
+    const MatchupSpec& mu = spec.matchups[m];
     MatchSpec ms;
     ms.index = first_index + k;
-    ms.matchup = static_cast<int64_t>(best);
-    ms.swapped = mu.swap_sides && emitted[best] % 2 == 1;
-    ms.round = mu.swap_sides ? emitted[best] / 2 : emitted[best];
+    ms.matchup = static_cast<int64_t>(m);
+    ms.swapped = mu.swap_sides && emitted[m] % 2 == 1;
+    ms.round = mu.swap_sides ? emitted[m] / 2 : emitted[m];
     ms.left = ms.swapped ? mu.right : mu.left;
     ms.right = ms.swapped ? mu.left : mu.right;
     ms.seed = MatchSeed(spec.seed, ms.index);
-    ++emitted[best];
+    if (++emitted[m] < best->count) {
+      best->queue.push_back(m);
+    }
     out->push_back(std::move(ms));
   }
 }

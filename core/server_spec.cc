@@ -115,6 +115,9 @@ json ServerSpec::ToJson() const {
   if (!env.empty()) {
     j["env"] = env;
   }
+  if (!pin_cpus) {
+    j["pin_cpus"] = false;
+  }
   return j;
 }
 
@@ -140,6 +143,7 @@ Result<ServerSpec> ParseServerSpec(const json& doc, const std::string& source) {
   if (const json* opts = r.Member("options", false)) {
     ReadServerOptions(*opts, "/options", diag, &spec.options);
   }
+  r.Bool("pin_cpus", &spec.pin_cpus, false);
   r.Finish();
   if (!diag.empty()) {
     return diag.ToStatus();

@@ -8,8 +8,12 @@
 //     "description": "...",                 // optional
 //     "binary": "rcssserver",               // path, or a name looked up on PATH
 //     "options": {"server::auto_mode": true, ...},  // optional
-//     "env": {"LD_LIBRARY_PATH": "{env:KICKOFF_RCSS_PREFIX}/lib"}  // optional
+//     "env": {"LD_LIBRARY_PATH": "{env:KICKOFF_RCSS_PREFIX}/lib"},  // optional
+//     "pin_cpus": false                     // optional, default true
 //   }
+// pin_cpus false: a worker that binds each slot's matches to its share of
+// the CPUs (the default, kickoff-worker --no-pin-cpus turns it off) leaves
+// this server's matches unbound; the README's real.batch figures say when.
 // binary and env values take {run_dir} and {env:NAME} (core/placeholders.h);
 // env is added to the worker's environment for the server process.
 // Option names are "namespace::name" (server::, player::, CSVSaver:: for
@@ -51,6 +55,7 @@ struct ServerSpec {
   std::string binary;
   ServerOptions options;
   Environment env;
+  bool pin_cpus = true;
 
   nlohmann::json ToJson() const;
 };

@@ -67,6 +67,12 @@ class StrictDomBuilder {
 
   bool StartContainer(json empty) {
     std::string pointer = PendingPointer();
+    if (stack_.size() >= kMaxJsonDepth) {
+      // Before the pointers of deeper levels cost memory and time quadratic in the depth.
+      error_ = (pointer.empty() ? "/" : pointer) + ": nested deeper than " + std::to_string(kMaxJsonDepth) +
+               " levels";
+      return false;
+    }
     Put(std::move(empty));
     stack_.push_back({last_, std::move(pointer)});
     return true;
@@ -258,6 +264,19 @@ bool ObjectReader::Int(std::string_view key, int64_t* out, bool required) {
   return true;
 }
 
+bool ObjectReader::Number(std::string_view key, double* out, bool required) {
+  const json* j = Find(key, required);
+  if (j == nullptr) {
+    return false;
+  }
+  if (!j->is_number()) {
+    diag_.Add(PointerOf(key), "must be a number, not " + std::string(TypeName(*j)));
+    return false;
+  }
+  *out = j->get<double>();
+  return true;
+}
+
 bool ObjectReader::PositiveInt(std::string_view key, int64_t* out, bool required) {
   const json* j = Find(key, required);
   if (j == nullptr) {
@@ -302,6 +321,15 @@ bool ObjectReader::StringArray(std::string_view key, std::vector<std::string>* o
 
 const json* ObjectReader::Member(std::string_view key, bool required) {
   return Find(key, required);
+}
+
+const json* ObjectReader::Object(std::string_view key, bool required) {
+  const json* j = Find(key, required);
+  if (j != nullptr && !j->is_object()) {
+    diag_.Add(PointerOf(key), "must be an object, not " + std::string(TypeName(*j)));
+    return nullptr;
+  }
+  return j;
 }
 
 void ObjectReader::Finish() {

@@ -24,8 +24,14 @@
 
 namespace kickoff {
 
+// Arrays and objects nest at most this deep in what ParseStrictJson accepts:
+// plenty for every config and message, and it keeps the memory and time of a
+// parse linear in the text.
+inline constexpr size_t kMaxJsonDepth = 64;
+
 // Parses text as JSON. On error the Status message is "<source>: ..." with the
-// line and column of a syntax error or the JSON pointer of a duplicate key.
+// line and column of a syntax error, the JSON pointer of a duplicate key, or
+// the pointer where kMaxJsonDepth was passed.
 Result<nlohmann::json> ParseStrictJson(std::string_view text, std::string_view source);
 
 // Reads a whole file and parses it with ParseStrictJson; errors name the path.
@@ -72,11 +78,15 @@ class ObjectReader {
   bool String(std::string_view key, std::string* out, bool required);
   bool Bool(std::string_view key, bool* out, bool required);
   bool Int(std::string_view key, int64_t* out, bool required);
+  // Any JSON number (integer or not).
+  bool Number(std::string_view key, double* out, bool required);
   // An integer >= 1 ("must be a positive integer" otherwise).
   bool PositiveInt(std::string_view key, int64_t* out, bool required);
   bool StringArray(std::string_view key, std::vector<std::string>* out, bool required);
   // The raw member (any type), for nested readers. nullptr when absent.
   const nlohmann::json* Member(std::string_view key, bool required);
+  // A member that must be an object ("must be an object" otherwise; nullptr then).
+  const nlohmann::json* Object(std::string_view key, bool required);
 
   // Reports every key that no getter asked for as "unknown key". Call last.
   void Finish();

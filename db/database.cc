@@ -1,5 +1,8 @@
 #include "db/database.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <sqlite3.h>
 
 namespace kickoff::db {
@@ -143,6 +146,14 @@ Database::~Database() {
 }
 
 Result<std::unique_ptr<Database>> Database::Open(const std::string& path) {
+  if (path != ":memory:") {
+    // A new database is the owner's alone (SQLite gives its -wal and -shm
+    // files the database file's mode); an existing one keeps its mode.
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    if (fd >= 0) {
+      ::close(fd);
+    }
+  }
   sqlite3* raw = nullptr;
   int rc = sqlite3_open_v2(path.c_str(), &raw,
                            SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);

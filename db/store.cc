@@ -1,5 +1,6 @@
 #include "db/store.h"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "db/migrations.h"
@@ -184,22 +185,22 @@ Result<std::vector<TaskRow>> Store::LeaseTasks(const LeaseRequest& req) {
   if (req.worker.empty()) {
     return Status::InvalidArgument("a lease needs a worker id");
   }
-  std::string sql = std::string("SELECT ") + kTaskColumns +
-                    " FROM tasks WHERE state = 'queued' AND kind IN (";
-  for (size_t i = 0; i < req.kinds.size(); ++i) {
-    sql += i == 0 ? "?" : ", ?";
-  }
-  sql += ") ORDER BY priority DESC, id LIMIT ?";
+  // One statement for every request: as many placeholders as there are
+  // kinds, the kinds asked for bound to them (repeated to fill them). A list
+  // as long as the request would compile and cache a statement per length.
+  static const std::string sql = std::string("SELECT ") + kTaskColumns +
+                                 " FROM tasks WHERE state = 'queued' AND kind IN (?, ?, ?) "
+                                 "ORDER BY priority DESC, id LIMIT ?";
+  static_assert(static_cast<int>(TaskKind::kTrain) == 2, "one placeholder per task kind");
 
   Transaction tx(*db_);
   KICKOFF_RETURN_IF_ERROR(tx.status());
   {
     KICKOFF_ASSIGN_OR_RETURN(ScopedStatement pick, db_->Prepared(sql));
-    int idx = 1;
-    for (TaskKind k : req.kinds) {
-      pick->Bind(idx++, Name(k));
+    for (int idx = 0; idx < 3; ++idx) {
+      pick->Bind(idx + 1, Name(req.kinds[std::min<size_t>(idx, req.kinds.size() - 1)]));
     }
-    pick->Bind(idx, req.slots);
+    pick->Bind(4, req.slots);
     while (true) {
       KICKOFF_ASSIGN_OR_RETURN(bool row, pick->Step());
       if (!row) {

@@ -2,10 +2,12 @@ find_package(Boost 1.81 REQUIRED CONFIG)
 
 add_library(kickoff_orchestrator STATIC
   coordinator.cc
+  data_lock.cc
   http_server.cc
   token.cc
 )
-target_link_libraries(kickoff_orchestrator PUBLIC kickoff_db kickoff_core Boost::headers Threads::Threads)
+target_link_libraries(kickoff_orchestrator PUBLIC kickoff_db kickoff_core Boost::headers Threads::Threads
+                      PRIVATE spdlog::spdlog)
 kickoff_set_defaults(kickoff_orchestrator)
 
 add_executable(kickoffd kickoffd_main.cc)

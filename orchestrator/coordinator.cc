@@ -10,6 +10,7 @@
 
 #include "core/batch_spec.h"
 #include "core/match_spec.h"
+#include "core/messages.h"
 #include "core/names.h"
 #include "core/server_spec.h"
 #include "core/sha256.h"
@@ -56,17 +57,11 @@ json StateCounts(const db::Progress& p, TaskKind k) {
 }
 
 Result<std::string> AttemptOf(const json& body) {
-  if (!body.is_object() || !body.contains("attempt_id") || !body["attempt_id"].is_string()) {
-    return Status::InvalidArgument("/attempt_id: missing or not a string");
+  Result<msg::AttemptRef> a = msg::AttemptRef::FromJson(body, "body");
+  if (!a.ok()) {
+    return Rebase(a.status(), "body");
   }
-  return body["attempt_id"].get<std::string>();
-}
-
-std::optional<int64_t> OptIntField(const json& j, const char* key) {
-  if (j.contains(key) && j[key].is_number_integer()) {
-    return j[key].get<int64_t>();
-  }
-  return std::nullopt;
+  return a->attempt_id;
 }
 
 }  // namespace
@@ -78,7 +73,13 @@ Coordinator::Coordinator(std::unique_ptr<db::Store> store, std::string data_dir,
 Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_dir,
                                                        CoordinatorOptions options) {
   std::error_code ec;
+  // A new artifacts directory is the owner's alone (logs and models are the
+  // team's work; downloads go through the API with the token).
+  const bool fresh = !fs::exists(data_dir + "/artifacts", ec);
   fs::create_directories(data_dir + "/artifacts/staging", ec);
+  if (!ec && fresh) {
+    fs::permissions(data_dir + "/artifacts", fs::perms::owner_all, ec);
+  }
   if (ec) {
     return Status::IoError(data_dir + "/artifacts: " + ec.message());
   }
@@ -368,44 +369,24 @@ Result<json> Coordinator::Results(int64_t batch_id) {
 }
 
 Result<json> Coordinator::Lease(const json& body, int64_t now_ms) {
-  Diagnostics diag("body");
-  ObjectReader r(body, "", diag);
-  db::LeaseRequest req;
-  req.now = now_ms;
-  req.lease_ms = options_.lease_ms;
-  if (r.String("worker", &req.worker, true) && req.worker.empty()) {
-    diag.Add("/worker", "must not be empty");
+  Result<msg::LeaseRequest> req = msg::LeaseRequest::FromJson(body, "body");
+  if (!req.ok()) {
+    return Rebase(req.status(), "body");
   }
-  std::vector<std::string> kinds;
-  if (r.StringArray("kinds", &kinds, true)) {
-    for (size_t i = 0; i < kinds.size(); ++i) {
-      auto k = ParseTaskKind(kinds[i]);
-      if (!k) {
-        diag.Add(JsonPointerAppend("/kinds", i), "unknown task kind \"" + kinds[i] + "\"");
-      } else {
-        req.kinds.push_back(*k);
-      }
-    }
-  }
-  if (r.Int("slots", &req.slots, true) && (req.slots < 0 || req.slots > 256)) {
-    diag.Add("/slots", "must be from 0 to 256");
-  }
-  r.Finish();
-  if (!diag.empty()) {
-    return Rebase(diag.ToStatus(), "body");
-  }
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> leased, store_->LeaseTasks(req));
-  json tasks = json::array();
+  db::LeaseRequest lease;
+  lease.now = now_ms;
+  lease.lease_ms = options_.lease_ms;
+  lease.worker = req->worker;
+  lease.kinds = req->kinds;
+  lease.slots = req->slots;
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> leased, store_->LeaseTasks(lease));
+  msg::LeaseReply reply;
+  reply.lease_ms = options_.lease_ms;
   for (const auto& t : leased) {
-    tasks.push_back({{"id", t.id},
-                     {"batch", t.batch_id},
-                     {"kind", std::string(Name(t.kind))},
-                     {"attempt", t.attempts},
-                     {"attempt_id", *t.attempt_id},
-                     {"lease_expires_at", *t.lease_expires_at},
-                     {"payload", json::parse(t.payload)}});
+    reply.tasks.push_back({t.id, t.batch_id, t.kind, t.attempts, *t.attempt_id,
+                           *t.lease_expires_at, json::parse(t.payload)});
   }
-  return json{{"tasks", tasks}, {"lease_ms", options_.lease_ms}};
+  return reply.ToJson();
 }
 
 Status Coordinator::Heartbeat(int64_t task_id, const json& body, int64_t now_ms) {
@@ -567,7 +548,8 @@ Status Coordinator::FinishUpload(const UploadSlot& slot, const FileDigest& recei
   std::string final_path = slot.path.substr(0, slot.path.size() - 5);  // drop ".part"
   fs::rename(slot.path, final_path, ec);
   if (ec) {
-    return Status::IoError(final_path + ": " + ec.message());
+    return Status::IoError("cannot store the upload of " + fs::path(final_path).filename().string() +
+                           ": " + ec.message());
   }
   staged_digests_[final_path] = received;  // the completion need not read the file again
   if (slot.offset > 0) {
@@ -590,18 +572,18 @@ Result<json> Coordinator::UploadState(int64_t task_id, const std::string& attemp
     if (auto it = staged_digests_.find(stored); it != staged_digests_.end()) {
       d = it->second;
     } else {
-      KICKOFF_ASSIGN_OR_RETURN(d, Sha256File(stored));  // staged before a restart
+      Result<FileDigest> read = Sha256File(stored);  // staged before a restart
+      if (!read.ok()) {
+        return Status::IoError("staged artifact " + name + " of task " + std::to_string(task_id) +
+                               " cannot be read");
+      }
+      d = *read;
       staged_digests_[stored] = d;
     }
-    return json{{"name", name},
-                {"received", d.size},
-                {"complete", true},
-                {"size", d.size},
-                {"sha256", d.sha256}};
+    return msg::UploadState{name, d.size, true, d.sha256}.ToJson();
   }
   const auto have = fs::file_size(stored + ".part", ec);
-  return json{
-      {"name", name}, {"received", ec ? 0 : static_cast<int64_t>(have)}, {"complete", false}};
+  return msg::UploadState{name, ec ? 0 : static_cast<int64_t>(have), false, ""}.ToJson();
 }
 
 Result<std::string> Coordinator::ArtifactPath(int64_t task_id, const std::string& name) {
@@ -618,26 +600,27 @@ Result<std::string> Coordinator::ArtifactPath(int64_t task_id, const std::string
 }
 
 Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t now_ms) {
+  Result<msg::Completion> in = msg::Completion::FromJson(body, "body");
+  if (!in.ok()) {
+    return Rebase(in.status(), "body");
+  }
   Diagnostics diag("body");
-  ObjectReader r(body, "", diag);
-  db::Completion c;
-  c.task_id = task_id;
-  c.now = now_ms;
-  r.String("attempt_id", &c.attempt_id, true);
-  r.Bool("success", &c.success, true);
-  r.String("error", &c.error, false);
-  std::vector<std::string> artifacts;
-  r.StringArray("artifacts", &artifacts, false);
-  const json* result = r.Member("result", false);
-  r.Finish();
-  for (size_t i = 0; i < artifacts.size(); ++i) {
-    if (!IsSafeFileName(artifacts[i])) {
+  for (size_t i = 0; i < in->artifacts.size(); ++i) {
+    if (!IsSafeFileName(in->artifacts[i])) {
       diag.Add(JsonPointerAppend("/artifacts", i), "not an allowed artifact name");
     }
   }
   if (!diag.empty()) {
     return Rebase(diag.ToStatus(), "body");
   }
+  db::Completion c;
+  c.task_id = task_id;
+  c.now = now_ms;
+  c.attempt_id = in->attempt_id;
+  c.success = in->success;
+  c.error = in->error;
+  const std::vector<std::string>& artifacts = in->artifacts;
+  const json* result = in->result ? &*in->result : nullptr;
   KICKOFF_ASSIGN_OR_RETURN(db::TaskRow task, store_->GetTask(task_id));
   if (task.state == TaskState::kCancelled && task.attempt_id == c.attempt_id) {
     return Status::Cancelled("task " + std::to_string(task_id) + " was cancelled");
@@ -647,30 +630,23 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
                                       " is not leased under attempt '" + c.attempt_id + "'");
   }
   if (result != nullptr && task.kind == TaskKind::kMatch) {
-    if (!result->is_object()) {
-      return Status::InvalidArgument("/result: must be an object");
+    std::optional<msg::MatchResult> mr = msg::MatchResult::FromJson(*result, "/result", diag);
+    if (!mr) {
+      return Rebase(diag.ToStatus(), "body");
     }
-    auto outcome = ParseMatchOutcome(result->value("outcome", ""));
-    if (!outcome) {
-      return Status::InvalidArgument("/result/outcome: unknown outcome \"" +
-                                     result->value("outcome", "") + "\"");
-    }
-    json payload = json::parse(task.payload);
+    const json payload = json::parse(task.payload);  // ours: written by Submit
     db::MatchResultRow m;
-    m.left_team = payload["match"].value("left", "");
-    m.right_team = payload["match"].value("right", "");
-    m.left_score = OptIntField(*result, "left_score");
-    m.right_score = OptIntField(*result, "right_score");
-    m.left_penalty = OptIntField(*result, "left_penalty");
-    m.right_penalty = OptIntField(*result, "right_penalty");
-    m.outcome = *outcome;
-    for (auto [key, field] :
-         {std::pair{"validity", &m.validity}, std::pair{"timings", &m.timings},
-          std::pair{"provenance", &m.provenance}, std::pair{"exit_status", &m.exit_status}}) {
-      if (result->contains(key)) {
-        *field = (*result)[key].dump();
-      }
-    }
+    m.left_team = payload["match"]["left"].get<std::string>();
+    m.right_team = payload["match"]["right"].get<std::string>();
+    m.left_score = mr->left_score;
+    m.right_score = mr->right_score;
+    m.left_penalty = mr->left_penalty;
+    m.right_penalty = mr->right_penalty;
+    m.outcome = mr->outcome;
+    m.validity = mr->validity.dump();
+    m.timings = mr->timings.dump();
+    m.provenance = mr->provenance.dump();
+    m.exit_status = mr->exit_status.dump();
     c.match_result = m;
   }
   if (task.kind == TaskKind::kExtract && c.success) {
@@ -685,22 +661,36 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   const std::string rel_dir = "artifacts/" + std::to_string(task_id);
   std::error_code ec;
   if (c.success) {
-    for (const std::string& name : artifacts) {
-      std::string staged = stage + "/" + name;
-      FileDigest d;
-      if (auto it = staged_digests_.find(staged);
-          it != staged_digests_.end() && fs::exists(staged)) {
-        d = it->second;
-        staged_digests_.erase(it);
-      } else {
-        KICKOFF_ASSIGN_OR_RETURN(d, Sha256File(staged));  // staged before a restart
+    // Every named artifact must have arrived before any is moved.
+    std::vector<FileDigest> digests;
+    for (size_t i = 0; i < artifacts.size(); ++i) {
+      const std::string staged = stage + "/" + artifacts[i];
+      if (!fs::exists(staged, ec)) {
+        return Status::InvalidArgument(JsonPointerAppend("/artifacts", i) + ": \"" + artifacts[i] +
+                                       "\" was not uploaded by this attempt");
       }
+      if (auto it = staged_digests_.find(staged); it != staged_digests_.end()) {
+        digests.push_back(it->second);
+      } else {
+        Result<FileDigest> d = Sha256File(staged);  // staged before a restart
+        if (!d.ok()) {
+          return Status::IoError("staged artifact " + artifacts[i] + " of task " +
+                                 std::to_string(task_id) + " cannot be read");
+        }
+        digests.push_back(*d);
+      }
+    }
+    for (size_t i = 0; i < artifacts.size(); ++i) {
+      const std::string& name = artifacts[i];
+      const std::string staged = stage + "/" + name;
+      staged_digests_.erase(staged);
       fs::create_directories(data_dir_ + "/" + rel_dir, ec);
       fs::rename(staged, data_dir_ + "/" + rel_dir + "/" + name, ec);
       if (ec) {
         return Status::IoError(rel_dir + "/" + name + ": " + ec.message());
       }
-      c.artifacts.push_back({task_id, name, d.size, d.sha256, rel_dir + "/" + name, now_ms});
+      c.artifacts.push_back(
+          {task_id, name, digests[i].size, digests[i].sha256, rel_dir + "/" + name, now_ms});
     }
   }
   for (db::ShardRow& sh : c.shards) {
@@ -736,38 +726,28 @@ Result<std::vector<db::ShardRow>> Coordinator::ShardsOfResult(
       teams.insert(t.get<std::string>());
     }
   }
-  if (result == nullptr || !result->is_object() || !result->contains("shards") ||
-      !(*result)["shards"].is_array()) {
+  if (result == nullptr) {
     return Status::InvalidArgument("/result/shards: an extract completion must list its shards");
   }
   Diagnostics diag("body");
+  std::optional<msg::ExtractResult> er = msg::ExtractResult::FromJson(*result, "/result", diag);
+  if (!er) {
+    return Rebase(diag.ToStatus(), "body");
+  }
   std::vector<db::ShardRow> out;
-  const json& shards = (*result)["shards"];
-  for (size_t i = 0; i < shards.size(); ++i) {
+  for (size_t i = 0; i < er->shards.size(); ++i) {
+    const msg::ShardResult& sh = er->shards[i];
     const std::string at = JsonPointerAppend("/result/shards", i);
-    ObjectReader r(shards[i], at, diag);
-    db::ShardRow row;
-    std::string level, artifact;
-    r.String("team", &row.team, true);
-    r.String("level", &level, true);
-    r.String("artifact", &artifact, true);
-    r.Int("samples", &row.samples, true);
-    r.Finish();
-    if (!diag.empty()) {
-      continue;
-    }
-    auto lvl = ParseFeatureLevel(level);
-    if (!lvl) {
-      diag.Add(at + "/level", "unknown level \"" + level + "\"");
-    } else if (teams.count(row.team) == 0) {
-      diag.Add(at + "/team", "team " + row.team + " is not one this task extracts");
-    } else if (std::find(artifacts.begin(), artifacts.end(), artifact) == artifacts.end()) {
-      diag.Add(at + "/artifact", "\"" + artifact + "\" is not an artifact of this completion");
-    } else if (row.samples < 0) {
-      diag.Add(at + "/samples", "must not be negative");
+    if (teams.count(sh.team) == 0) {
+      diag.Add(at + "/team", "team " + sh.team + " is not one this task extracts");
+    } else if (std::find(artifacts.begin(), artifacts.end(), sh.artifact) == artifacts.end()) {
+      diag.Add(at + "/artifact", "\"" + sh.artifact + "\" is not an artifact of this completion");
     } else {
-      row.level = *lvl;
-      row.path = artifact;  // made relative to DATA once the artifact is stored
+      db::ShardRow row;
+      row.team = sh.team;
+      row.level = sh.level;
+      row.samples = sh.samples;
+      row.path = sh.artifact;  // made relative to DATA once the artifact is stored
       out.push_back(row);
     }
   }
@@ -789,34 +769,21 @@ Result<db::ModelRow> Coordinator::ModelOfResult(const db::TaskRow& task, const j
                             " has no level in its payload");
   }
   row.level = *level;
-  if (result == nullptr || !result->is_object() || !result->contains("model")) {
+  if (result == nullptr) {
     return Status::InvalidArgument("/result/model: a train completion must name its model");
   }
   Diagnostics diag("body");
-  ObjectReader r((*result)["model"], "/result/model", diag);
-  std::string artifact;
-  r.String("artifact", &artifact, true);
-  r.Int("samples", &row.samples, true);
-  const json* metrics = r.Member("metrics", true);
-  r.Finish();
-  if (diag.empty()) {
-    if (std::find(artifacts.begin(), artifacts.end(), artifact) == artifacts.end()) {
-      diag.Add("/result/model/artifact",
-               "\"" + artifact + "\" is not an artifact of this completion");
-    }
-    if (!metrics->is_object() || !(*metrics)["top1"].is_number() ||
-        !(*metrics)["top2"].is_number()) {
-      diag.Add("/result/model/metrics", "must be an object with top1 and top2");
-    }
-    if (row.samples < 0) {
-      diag.Add("/result/model/samples", "must not be negative");
-    }
+  std::optional<msg::TrainResult> tr = msg::TrainResult::FromJson(*result, "/result", diag);
+  if (tr && std::find(artifacts.begin(), artifacts.end(), tr->artifact) == artifacts.end()) {
+    diag.Add("/result/model/artifact",
+             "\"" + tr->artifact + "\" is not an artifact of this completion");
   }
   if (!diag.empty()) {
     return Rebase(diag.ToStatus(), "body");
   }
-  row.metrics = metrics->dump();
-  row.path = artifact;  // made relative to DATA once the artifact is stored
+  row.samples = tr->samples;
+  row.metrics = tr->metrics.dump();
+  row.path = tr->artifact;  // made relative to DATA once the artifact is stored
   return row;
 }
 

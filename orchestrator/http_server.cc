@@ -4,9 +4,14 @@
 #include <boost/beast/core.hpp>
 #include <cerrno>
 #include <charconv>
+#include <cstdio>
 #include <optional>
 
+#include <spdlog/spdlog.h>
+
+#include "core/messages.h"
 #include "core/strict_json.h"
+#include "core/utf8.h"
 #include "orchestrator/upload_body.h"
 
 namespace kickoff::orchestrator {
@@ -81,7 +86,7 @@ StringResponse JsonResponse(int status, const json& body, unsigned version, bool
   res.set(http::field::content_type, "application/json");
   res.set(http::field::server, "kickoffd");
   res.keep_alive(keep_alive);
-  res.body() = body.dump();
+  res.body() = DumpJson(body);  // a detail may quote bytes of the request that are not UTF-8
   res.prepare_payload();
   return res;
 }
@@ -230,9 +235,26 @@ asio::awaitable<void> HttpServer::AcceptLoop() {
       if (stopping_ || ec == asio::error::operation_aborted) {
         co_return;
       }
-      continue;  // e.g. EMFILE: try again
+      // Out of descriptors (EMFILE, ENFILE) or memory: the next accept would
+      // fail the same way at once. Wait for open connections to end first.
+      if (++accept_failures_ == 1 || accept_failures_ % 100 == 0) {
+        spdlog::warn("kickoffd: accept failed ({} times in a row): {}; waiting 100 ms",
+                     accept_failures_, ec.message());
+      }
+      asio::steady_timer wait(io_, std::chrono::milliseconds(100));
+      co_await wait.async_wait(asio::as_tuple(asio::use_awaitable));
+      continue;
     }
-    asio::co_spawn(io_, Session(std::move(socket)), asio::detached);
+    accept_failures_ = 0;
+    asio::co_spawn(io_, Session(std::move(socket)), [](std::exception_ptr e) {
+      if (e) {
+        try {
+          std::rethrow_exception(e);
+        } catch (const std::exception& x) {
+          spdlog::error("kickoffd: a connection ended on an error: {}", ValidUtf8(x.what()));
+        }
+      }
+    });
   }
 }
 
@@ -265,6 +287,7 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
       break;  // closed, timed out, or not HTTP
     }
     const auto& req = header.get();
+    const std::string target_text(req.target());  // req is moved from once the body is read
     const unsigned version = req.version();
     const Target target = ParseTarget(std::string_view(req.target().data(), req.target().size()));
     const auto& seg = target.segments;
@@ -410,127 +433,7 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
         break;
       } else {
         body_text = std::move(sp.get().body());
-        const bool keep = sp.get().keep_alive();
-        const int64_t now = clock_();
-        json body;
-        auto parse = [&]() -> Status {
-          if (body_text.empty()) {
-            body = json::object();
-            return Status::Ok();
-          }
-          Result<json> j = ParseStrictJson(body_text, "body");
-          if (!j.ok()) {
-            return j.status();
-          }
-          body = std::move(j).value();
-          return Status::Ok();
-        };
-        auto id_at = [&](size_t i) { return seg.size() > i ? ToInt(seg[i]) : std::nullopt; };
-        const bool get = method == http::verb::get;
-        const bool post = method == http::verb::post;
-        if (Status ps = parse(); !ps.ok()) {
-          res = FromStatus(ps, version, keep);
-        } else if (health && get) {
-          res = JsonResponse(200, {{"ok", true}}, version, keep);
-        } else if (seg.size() == 1 && seg[0] == "metrics" && get) {
-          StringResponse m{http::status::ok, version};
-          m.set(http::field::content_type, "text/plain; version=0.0.4");
-          m.keep_alive(keep);
-          m.body() = coordinator_.Metrics();
-          m.prepare_payload();
-          res = std::move(m);
-        } else if (seg.size() < 2 || seg[0] != "v1") {
-          res = ErrorResponse(404, "no route " + std::string(req.target()), version, keep);
-        } else if (seg.size() == 2 && seg[1] == "batches" && post) {
-          res = FromResult(coordinator_.Submit(body, now), 201, version, keep);
-        } else if (seg.size() == 2 && seg[1] == "batches" && get) {
-          std::optional<std::string> label;
-          if (target.query.count("label")) {
-            label = target.query.at("label");
-          }
-          int64_t last =
-              target.query.count("last") ? ToInt(target.query.at("last")).value_or(0) : 0;
-          res = FromResult(coordinator_.ListBatches(label, last), 200, version, keep);
-        } else if (seg.size() >= 3 && seg[1] == "batches" && !id_at(2)) {
-          res = ErrorResponse(404, "no batch " + seg[2], version, keep);
-        } else if (seg.size() == 3 && seg[1] == "batches" && get) {
-          res = FromResult(coordinator_.ShowBatch(*id_at(2), now), 200, version, keep);
-        } else if (seg.size() == 4 && seg[1] == "batches" && seg[3] == "cancel" && post) {
-          res = FromResult(coordinator_.Cancel(*id_at(2), now), 200, version, keep);
-        } else if (seg.size() == 4 && seg[1] == "batches" && seg[3] == "retry" && post) {
-          res = FromResult(coordinator_.Retry(*id_at(2), now), 200, version, keep);
-        } else if (seg.size() == 4 && seg[1] == "batches" && seg[3] == "results" && get) {
-          res = FromResult(coordinator_.Results(*id_at(2)), 200, version, keep);
-        } else if (seg.size() == 2 && seg[1] == "datasets" && get) {
-          std::optional<std::string> team;
-          std::optional<int64_t> batch;
-          if (target.query.count("team")) {
-            team = target.query.at("team");
-          }
-          if (target.query.count("batch")) {
-            batch = ToInt(target.query.at("batch"));
-          }
-          if (target.query.count("batch") && !batch) {
-            res = ErrorResponse(400, "batch: not a batch id: " + target.query.at("batch"), version,
-                                keep);
-          } else {
-            const bool with_shards =
-                target.query.count("shards") && target.query.at("shards") == "1";
-            res = FromResult(coordinator_.Datasets(team, batch, with_shards), 200, version, keep);
-          }
-        } else if (seg.size() == 2 && seg[1] == "models" && get) {
-          std::optional<std::string> team;
-          if (target.query.count("team")) {
-            team = target.query.at("team");
-          }
-          std::vector<int64_t> batches;
-          bool bad_batch = false;
-          if (target.query.count("batch")) {
-            std::string list = target.query.at("batch");
-            for (size_t start = 0; start <= list.size();) {
-              size_t end = std::min(list.find(',', start), list.size());
-              auto id = ToInt(list.substr(start, end - start));
-              bad_batch = bad_batch || !id;
-              if (id) {
-                batches.push_back(*id);
-              }
-              start = end + 1;
-            }
-          }
-          if (bad_batch) {
-            res = ErrorResponse(400, "batch: not a list of batch ids: " + target.query.at("batch"),
-                                version, keep);
-          } else {
-            const bool curves = target.query.count("curves") && target.query.at("curves") == "1";
-            res = FromResult(coordinator_.Models(team, batches, curves), 200, version, keep);
-          }
-        } else if (seg.size() == 2 && seg[1] == "lease" && post) {
-          res = FromResult(coordinator_.Lease(body, now), 200, version, keep);
-        } else if (seg.size() >= 3 && seg[1] == "tasks" && !id_at(2)) {
-          res = ErrorResponse(404, "no task " + seg[2], version, keep);
-        } else if (seg.size() == 4 && seg[1] == "tasks" && seg[3] == "heartbeat" && post) {
-          Status s = coordinator_.Heartbeat(*id_at(2), body, now);
-          res = s.ok() ? JsonResponse(200,
-                                      {{"ok", true}, {"lease_ms", coordinator_.options().lease_ms}},
-                                      version, keep)
-                       : FromStatus(s, version, keep);
-        } else if (seg.size() == 4 && seg[1] == "tasks" && seg[3] == "release" && post) {
-          Status s = coordinator_.Release(*id_at(2), body, now);
-          res = s.ok() ? JsonResponse(200, {{"ok", true}}, version, keep)
-                       : FromStatus(s, version, keep);
-        } else if (seg.size() == 5 && seg[1] == "tasks" && seg[3] == "uploads" && get) {
-          const std::string attempt =
-              target.query.count("attempt_id") ? target.query.at("attempt_id") : "";
-          res =
-              FromResult(coordinator_.UploadState(*id_at(2), attempt, seg[4]), 200, version, keep);
-        } else if (seg.size() == 4 && seg[1] == "tasks" && seg[3] == "complete" && post) {
-          res = FromResult(coordinator_.Complete(*id_at(2), body, now), 200, version, keep);
-        } else {
-          res = ErrorResponse(
-              404,
-              "no route " + std::string(http::to_string(method)) + " " + std::string(req.target()),
-              version, keep);
-        }
+        res = Respond(method, target_text, target, body_text, version, sp.get().keep_alive());
       }
     }
     const bool keep = res->keep_alive();
@@ -558,6 +461,163 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
   }
   beast::error_code ec;
   stream.socket().shutdown(tcp::socket::shutdown_send, ec);
+}
+
+StringResponse HttpServer::Route(http::verb method, const std::string& target_text,
+                                 const Target& target, const std::string& body_text,
+                                 unsigned version, bool keep) {
+  const auto& seg = target.segments;
+  const bool health = seg.size() == 2 && seg[0] == "v1" && seg[1] == "health";
+  std::optional<StringResponse> res;
+  const int64_t now = clock_();
+  json body;
+  auto parse = [&]() -> Status {
+    if (body_text.empty() || method != http::verb::post) {
+      body = json::object();
+      return Status::Ok();
+    }
+    Result<json> j = ParseStrictJson(body_text, "body");
+    if (!j.ok()) {
+      return j.status();
+    }
+    body = std::move(j).value();
+    return Status::Ok();
+  };
+  auto id_at = [&](size_t i) { return seg.size() > i ? ToInt(seg[i]) : std::nullopt; };
+  const bool get = method == http::verb::get;
+  const bool post = method == http::verb::post;
+  if (!body_text.empty() && method != http::verb::post) {
+    res = ErrorResponse(400, std::string(http::to_string(method)) + " requests take no body",
+                        version, keep);
+  } else if (Status ps = parse(); !ps.ok()) {
+    res = FromStatus(ps, version, keep);
+  } else if (health && get) {
+    res = JsonResponse(200, {{"ok", true}}, version, keep);
+  } else if (seg.size() == 1 && seg[0] == "metrics" && get) {
+    StringResponse m{http::status::ok, version};
+    m.set(http::field::content_type, "text/plain; version=0.0.4");
+    m.keep_alive(keep);
+    m.body() = coordinator_.Metrics();
+    m.prepare_payload();
+    res = std::move(m);
+  } else if (seg.size() < 2 || seg[0] != "v1") {
+    res = ErrorResponse(404, "no route " + target_text, version, keep);
+  } else if (seg.size() == 2 && seg[1] == "batches" && post) {
+    res = FromResult(coordinator_.Submit(body, now), 201, version, keep);
+  } else if (seg.size() == 2 && seg[1] == "batches" && get) {
+    std::optional<std::string> label;
+    if (target.query.count("label")) {
+      label = target.query.at("label");
+    }
+    int64_t last =
+        target.query.count("last") ? ToInt(target.query.at("last")).value_or(0) : 0;
+    res = FromResult(coordinator_.ListBatches(label, last), 200, version, keep);
+  } else if (seg.size() >= 3 && seg[1] == "batches" && !id_at(2)) {
+    res = ErrorResponse(404, "no batch " + seg[2], version, keep);
+  } else if (seg.size() == 3 && seg[1] == "batches" && get) {
+    res = FromResult(coordinator_.ShowBatch(*id_at(2), now), 200, version, keep);
+  } else if (seg.size() == 4 && seg[1] == "batches" && seg[3] == "cancel" && post) {
+    res = FromResult(coordinator_.Cancel(*id_at(2), now), 200, version, keep);
+  } else if (seg.size() == 4 && seg[1] == "batches" && seg[3] == "retry" && post) {
+    res = FromResult(coordinator_.Retry(*id_at(2), now), 200, version, keep);
+  } else if (seg.size() == 4 && seg[1] == "batches" && seg[3] == "results" && get) {
+    res = FromResult(coordinator_.Results(*id_at(2)), 200, version, keep);
+  } else if (seg.size() == 2 && seg[1] == "datasets" && get) {
+    std::optional<std::string> team;
+    std::optional<int64_t> batch;
+    if (target.query.count("team")) {
+      team = target.query.at("team");
+    }
+    if (target.query.count("batch")) {
+      batch = ToInt(target.query.at("batch"));
+    }
+    if (target.query.count("batch") && !batch) {
+      res = ErrorResponse(400, "batch: not a batch id: " + target.query.at("batch"), version,
+                          keep);
+    } else {
+      const bool with_shards =
+          target.query.count("shards") && target.query.at("shards") == "1";
+      res = FromResult(coordinator_.Datasets(team, batch, with_shards), 200, version, keep);
+    }
+  } else if (seg.size() == 2 && seg[1] == "models" && get) {
+    std::optional<std::string> team;
+    if (target.query.count("team")) {
+      team = target.query.at("team");
+    }
+    std::vector<int64_t> batches;
+    bool bad_batch = false;
+    if (target.query.count("batch")) {
+      std::string list = target.query.at("batch");
+      for (size_t start = 0; start <= list.size();) {
+        size_t end = std::min(list.find(',', start), list.size());
+        auto id = ToInt(list.substr(start, end - start));
+        bad_batch = bad_batch || !id;
+        if (id) {
+          batches.push_back(*id);
+        }
+        start = end + 1;
+      }
+    }
+    if (bad_batch) {
+      res = ErrorResponse(400, "batch: not a list of batch ids: " + target.query.at("batch"),
+                          version, keep);
+    } else {
+      const bool curves = target.query.count("curves") && target.query.at("curves") == "1";
+      res = FromResult(coordinator_.Models(team, batches, curves), 200, version, keep);
+    }
+  } else if (seg.size() == 2 && seg[1] == "lease" && post) {
+    res = FromResult(coordinator_.Lease(body, now), 200, version, keep);
+  } else if (seg.size() >= 3 && seg[1] == "tasks" && !id_at(2)) {
+    res = ErrorResponse(404, "no task " + seg[2], version, keep);
+  } else if (seg.size() == 4 && seg[1] == "tasks" && seg[3] == "heartbeat" && post) {
+    Status s = coordinator_.Heartbeat(*id_at(2), body, now);
+    res = s.ok() ? JsonResponse(200, msg::HeartbeatReply{coordinator_.options().lease_ms}.ToJson(),
+                                version, keep)
+                 : FromStatus(s, version, keep);
+  } else if (seg.size() == 4 && seg[1] == "tasks" && seg[3] == "release" && post) {
+    Status s = coordinator_.Release(*id_at(2), body, now);
+    res = s.ok() ? JsonResponse(200, {{"ok", true}}, version, keep)
+                 : FromStatus(s, version, keep);
+  } else if (seg.size() == 5 && seg[1] == "tasks" && seg[3] == "uploads" && get) {
+    const std::string attempt =
+        target.query.count("attempt_id") ? target.query.at("attempt_id") : "";
+    res =
+        FromResult(coordinator_.UploadState(*id_at(2), attempt, seg[4]), 200, version, keep);
+  } else if (seg.size() == 4 && seg[1] == "tasks" && seg[3] == "complete" && post) {
+    res = FromResult(coordinator_.Complete(*id_at(2), body, now), 200, version, keep);
+  } else {
+    res = ErrorResponse(
+        404,
+        "no route " + std::string(http::to_string(method)) + " " + target_text,
+        version, keep);
+  }
+  return std::move(*res);
+}
+
+StringResponse HttpServer::Respond(http::verb method, const std::string& target_text,
+                                   const Target& target, const std::string& body_text,
+                                   unsigned version, bool keep) {
+  try {
+    return Route(method, target_text, target, body_text, version, keep);
+  } catch (const std::exception& e) {
+    // A fault of ours, not of the request: the client gets an id to quote,
+    // the log has the id with what went wrong, and the connection stays.
+    const std::string id = NextErrorId();
+    spdlog::error("kickoffd: error {}: {} {}: {}", id, std::string(http::to_string(method)),
+                  ValidUtf8(target_text), ValidUtf8(e.what()));
+    return JsonResponse(500,
+                        {{"error", "internal"},
+                         {"error_id", id},
+                         {"detail", "internal error " + id + " (kickoffd's log has it)"}},
+                        version, keep);
+  }
+}
+
+std::string HttpServer::NextErrorId() {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "E%llx-%llu", static_cast<unsigned long long>(clock_()),
+                static_cast<unsigned long long>(++errors_));
+  return buf;
 }
 
 }  // namespace kickoff::orchestrator

@@ -6,7 +6,8 @@
 //
 // Status codes: 400 bad input (the detail names the JSON pointer), 401 no or
 // wrong token, 404 unknown route or object, 409 stale attempt, 410 a task of a
-// cancelled batch, 413 body too large, 500 anything else.
+// cancelled batch, 413 body too large, 500 anything else (with an error_id that
+// kickoffd's log line also has).
 #ifndef KICKOFF_ORCHESTRATOR_HTTP_SERVER_H_
 #define KICKOFF_ORCHESTRATOR_HTTP_SERVER_H_
 
@@ -62,6 +63,17 @@ class HttpServer {
   boost::asio::awaitable<void> AcceptLoop();
   boost::asio::awaitable<void> Session(boost::asio::ip::tcp::socket socket);
   boost::asio::awaitable<void> ReapLoop();
+  using StringResponse = boost::beast::http::response<boost::beast::http::string_body>;
+  // The JSON routes (everything but artifact uploads and downloads).
+  StringResponse Route(boost::beast::http::verb method, const std::string& target_text,
+                       const Target& target, const std::string& body_text, unsigned version,
+                       bool keep);
+  // Route, with an exception that escapes it answered 500 with an error id
+  // that kickoffd's log line also has.
+  StringResponse Respond(boost::beast::http::verb method, const std::string& target_text,
+                         const Target& target, const std::string& body_text, unsigned version,
+                         bool keep);
+  std::string NextErrorId();
 
   boost::asio::io_context& io_;
   Coordinator& coordinator_;
@@ -72,6 +84,8 @@ class HttpServer {
   boost::asio::steady_timer reap_timer_;
   uint16_t port_ = 0;
   bool stopping_ = false;
+  uint64_t errors_ = 0;           // requests answered 500 since start
+  uint64_t accept_failures_ = 0;  // accepts failed in a row
 };
 
 }  // namespace kickoff::orchestrator

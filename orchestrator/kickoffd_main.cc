@@ -1,6 +1,7 @@
 // kickoffd: the coordinator daemon. Thin: flags, the token, the coordinator,
-// the HTTP server, signals. Exit 0 after SIGTERM/SIGINT, 2 on bad flags,
-// 1 when it cannot start.
+// the HTTP server, signals. Exit 0 after SIGTERM/SIGINT, 2 on bad flags, a
+// token file it refuses or a data directory another coordinator holds, 1
+// when it cannot start.
 #include <boost/asio.hpp>
 
 #include <CLI/CLI.hpp>
@@ -14,6 +15,7 @@
 
 #include "core/batch_spec.h"
 #include "orchestrator/coordinator.h"
+#include "orchestrator/data_lock.h"
 #include "orchestrator/http_server.h"
 #include "orchestrator/token.h"
 
@@ -75,11 +77,16 @@ int main(int argc, char** argv) {
   }
   std::error_code ec;
   std::filesystem::create_directories(data_dir, ec);
+  auto lock = kickoff::orchestrator::DataDirLock::Acquire(data_dir);
+  if (!lock.ok()) {
+    std::cerr << "kickoffd: " << lock.status().message() << "\n";
+    return lock.status().code() == kickoff::StatusCode::kFailedPrecondition ? 2 : 1;
+  }
   auto token = token_file.empty() ? kickoff::orchestrator::ReadOrCreateToken(data_dir + "/token")
-                                  : kickoff::orchestrator::ReadToken(token_file);
+                                  : kickoff::orchestrator::ReadServerToken(token_file);
   if (!token.ok()) {
     std::cerr << "kickoffd: " << token.status().message() << "\n";
-    return 1;
+    return token.status().code() == kickoff::StatusCode::kInvalidArgument ? 2 : 1;
   }
   kickoff::orchestrator::CoordinatorOptions copts;
   copts.lease_ms = lease_seconds * 1000;

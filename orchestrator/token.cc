@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -26,9 +27,29 @@ Result<std::string> ReadToken(const std::string& path) {
   return line.substr(a, b - a + 1);
 }
 
+Result<std::string> ReadServerToken(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    return Status::NotFound(path + ": cannot read the token file: " + std::strerror(errno));
+  }
+  if ((st.st_mode & 077) != 0) {
+    char mode[8];
+    std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    return Status::InvalidArgument(path + ": the token file can be read by others (mode " + mode +
+                                   "); make it the owner's alone: chmod 600 " + path);
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::string token, ReadToken(path));
+  if (token.size() < kMinTokenBytes) {
+    return Status::InvalidArgument(path + ": the token is " + std::to_string(token.size()) +
+                                   " bytes, fewer than " + std::to_string(kMinTokenBytes) +
+                                   "; write a longer one, e.g. openssl rand -hex 32 > " + path);
+  }
+  return token;
+}
+
 Result<std::string> ReadOrCreateToken(const std::string& path) {
   if (::access(path.c_str(), F_OK) == 0) {
-    return ReadToken(path);
+    return ReadServerToken(path);
   }
   std::random_device rd;
   static const char* kHex = "0123456789abcdef";

@@ -3,6 +3,7 @@
 #ifndef KICKOFF_ORCHESTRATOR_TOKEN_H_
 #define KICKOFF_ORCHESTRATOR_TOKEN_H_
 
+#include <cstddef>
 #include <string>
 
 #include "core/status.h"
@@ -11,7 +12,13 @@ namespace kickoff::orchestrator {
 
 // The first line of path, without surrounding whitespace; InvalidArgument when empty.
 Result<std::string> ReadToken(const std::string& path);
-// Reads path, creating it with a fresh token (mode 0600) when it does not exist.
+// A server's token: ReadToken, refusing (InvalidArgument, saying how to fix
+// it) a file that its group or others can read, as ssh does with a private
+// key, and a token shorter than kMinTokenBytes.
+inline constexpr size_t kMinTokenBytes = 16;
+Result<std::string> ReadServerToken(const std::string& path);
+// ReadServerToken, creating path with a fresh token (mode 0600) when it does
+// not exist.
 Result<std::string> ReadOrCreateToken(const std::string& path);
 
 }  // namespace kickoff::orchestrator

@@ -33,13 +33,19 @@ seed rcg_reader tests/fixtures/rcg/*.rcg
 seed rcl_reader tests/fixtures/rcg/*.rcl
 seed config configs/matchups/*.json configs/teams/*.json configs/servers/*.json
 seed http_request tests/fuzz/seeds/http/*
+seed api_json tests/fuzz/seeds/api/*
+seed worker_messages tests/fuzz/seeds/worker/*
 
 status=0
-for target in rcg_reader rcl_reader config http_request; do
+for target in rcg_reader rcl_reader config http_request api_json worker_messages; do
+  dict=()
+  if [[ -f tests/fuzz/${target%_json}.dict ]]; then
+    dict=(-dict="tests/fuzz/${target%_json}.dict")
+  fi
   log="$build_dir/fuzz-$target.log"
   if ! ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       "$build_dir/bin/fuzz_$target" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 \
-      -max_len=65536 -print_final_stats=1 -artifact_prefix="$build_dir/crash-$target-" \
+      -max_len=65536 -print_final_stats=1 "${dict[@]}" -artifact_prefix="$build_dir/crash-$target-" \
       "$build_dir/corpus/$target" >"$log" 2>&1; then
     echo "fuzz.$target: FAILED, see $log" >&2
     grep -E "ERROR|SUMMARY|runtime error|Test unit written" "$log" | head -20 >&2 || true

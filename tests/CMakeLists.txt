@@ -15,6 +15,10 @@ target_compile_definitions(kickoff_test_support PUBLIC
 target_link_libraries(kickoff_test_support PUBLIC GTest::gtest GTest::gmock)
 kickoff_set_defaults(kickoff_test_support)
 
+# A team that writes garbage and fails in several ways (tests/support/noisy_team.cc).
+add_executable(noisy-team support/noisy_team.cc)
+kickoff_set_defaults(noisy-team)
+
 # Unit tests mirror the tree: tests/unit/<folder>/<file>_test.cc.
 add_executable(kickoff_unit_tests
   unit/analysis/pass_detector_test.cc
@@ -29,11 +33,13 @@ add_executable(kickoff_unit_tests
   unit/cli/validate_command_test.cc
   unit/core/batch_spec_test.cc
   unit/core/match_spec_test.cc
+  unit/core/messages_test.cc
   unit/core/names_test.cc
   unit/core/server_spec_test.cc
   unit/core/status_test.cc
   unit/core/strict_json_test.cc
   unit/core/team_spec_test.cc
+  unit/core/utf8_test.cc
   unit/db/migrator_test.cc
   unit/db/store_test.cc
   unit/orchestrator/coordinator_test.cc
@@ -53,6 +59,7 @@ gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 # workers) as processes on loopback.
 add_executable(kickoff_integration_tests
   integration/extract_test.cc
+  integration/hostile_input_test.cc
   integration/kickoffd_test.cc
   integration/local_data_test.cc
   integration/report_test.cc
@@ -65,9 +72,9 @@ add_executable(kickoff_integration_tests
   integration/worker_e2e_test.cc
 )
 target_link_libraries(kickoff_integration_tests PRIVATE kickoff_cli kickoff_client kickoff_worker kickoff_trainer kickoff_analysis kickoff_core minisim_team_lib kickoff_test_support
-  GTest::gtest_main ZLIB::ZLIB)
+  GTest::gtest_main SQLite::SQLite3 ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_integration_tests)
-add_dependencies(kickoff_integration_tests minisim minisim-team kickoffd kickoff-worker kickoff)
+add_dependencies(kickoff_integration_tests minisim minisim-team noisy-team kickoffd kickoff-worker kickoff)
 gtest_discover_tests(kickoff_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The fault suite (tests/fault/): daemons and workers killed, full disks,

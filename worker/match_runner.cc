@@ -20,6 +20,7 @@
 #include "analysis/match_summary.h"
 #include "worker/log_stream.h"
 #include "core/sha256.h"
+#include "core/utf8.h"
 
 namespace kickoff::worker {
 namespace {
@@ -610,8 +611,8 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   rep.provenance["cpu_seconds"] = cpu;
   const std::string server_out = ReadText(job.run_dir + "/server.stdout", 1 << 16);
   const std::string server_err = ReadText(job.run_dir + "/server.stderr", 1 << 16);
-  rep.provenance["server_version"] = FirstLine(server_out);
-  rep.provenance["seeds"] = SeedLines(server_out);
+  rep.provenance["server_version"] = ValidUtf8(FirstLine(server_out));
+  rep.provenance["seeds"] = SeedLines(ValidUtf8(server_out));
   rep.provenance["argv"] = argv_json;
   rep.provenance["scheduling"] = scheduling;
   if (!job.cpus.empty()) {

@@ -9,11 +9,15 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <tuple>
 
 #include "analysis/dataset_writer.h"
+#include "core/batch_spec.h"
+#include "core/messages.h"
 #include "core/names.h"
 #include "core/sha256.h"
 #include "core/strict_json.h"
+#include "core/utf8.h"
 #include "trainer/train_job.h"
 
 namespace kickoff::worker {
@@ -23,10 +27,21 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace std::chrono_literals;
 
+// The last at most n bytes of a process's output, as valid UTF-8 (whatever
+// the team's locale wrote) cut on a character boundary, read from the end of
+// the file however large it is.
 std::string Tail(const std::string& path, size_t n) {
-  std::ifstream in(path, std::ios::binary);
-  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return s.size() > n ? s.substr(s.size() - n) : s;
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) {
+    return "";
+  }
+  const std::streamoff size = in.tellg();
+  const std::streamoff want = static_cast<std::streamoff>(n) + 3;  // the bytes of a character cut at the front
+  const std::streamoff start = size > want ? size - want : 0;
+  in.seekg(start);
+  std::string s(static_cast<size_t>(size - start), '\0');
+  in.read(s.data(), static_cast<std::streamsize>(s.size()));
+  return Utf8Tail(s, n);
 }
 
 bool IsFailure(MatchOutcome o) {
@@ -95,12 +110,17 @@ Status UploadArtifact(client::ApiClient& api, const std::string& worker, const s
         }
         continue;
       }
-      if (st->value("complete", false) && st->value("sha256", "") == d.sha256) {
+      Result<msg::UploadState> up = msg::UploadState::FromJson(*st, "upload state");
+      if (!up.ok()) {
+        last = up.status();
+        break;
+      }
+      if (up->complete && up->sha256 == d.sha256) {
         spdlog::info("worker {}: task {}: {} had arrived whole before the connection was lost",
                      worker, tid, name);
         return Status::Ok();
       }
-      offset = std::clamp<int64_t>(st->value("received", int64_t{0}), 0, d.size);
+      offset = std::clamp<int64_t>(up->received, 0, d.size);
       if (offset > 0) {
         spdlog::info("worker {}: task {}: resuming the upload of {} at byte {} of {}", worker, tid,
                      name, offset, d.size);
@@ -225,29 +245,83 @@ Result<ExtractJob> ExtractJobFromPayload(const json& payload) {
 }
 
 Result<MatchJob> MatchJobFromPayload(const json& payload, const std::string& run_dir) {
-  if (!payload.is_object()) {
-    return Status::InvalidArgument("task payload is not an object");
-  }
-  MatchJob job;
-  KICKOFF_ASSIGN_OR_RETURN(job.match, MatchSpec::FromJson(payload.value("match", json())));
-  for (auto [key, out] : {std::pair{"left", &job.left}, std::pair{"right", &job.right}}) {
-    KICKOFF_ASSIGN_OR_RETURN(TeamRegistry reg,
-                             TeamRegistry::Parse(json{{"teams", {payload.value(key, json())}}},
-                                                 std::string("payload ") + key, "/"));
-    *out = reg.teams().at(0);
-  }
-  KICKOFF_ASSIGN_OR_RETURN(job.server,
-                           ParseServerSpec(payload.value("server", json()), "payload server"));
   Diagnostics diag("payload");
-  ReadServerOptions(payload.value("batch_options", json::object()), "/batch_options", diag,
-                    &job.batch_options);
-  const json limits = payload.value("limits", json::object());
-  job.limits.attempts = limits.value("attempts", int64_t{3});
-  job.limits.match_seconds = limits.value("match_seconds", int64_t{0});
-  job.limits.stall_seconds = limits.value("stall_seconds", int64_t{60});
+  ObjectReader r(payload, "", diag);
+  const json* match = r.Member("match", true);
+  const json* left = r.Member("left", true);
+  const json* right = r.Member("right", true);
+  const json* server = r.Member("server", true);
+  const json* options = r.Object("batch_options", false);
+  const json* limits = r.Object("limits", false);
+  r.Object("models", false);  // read by RunMatch
+  r.Finish();
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  MatchJob job;
+  KICKOFF_ASSIGN_OR_RETURN(job.match, MatchSpec::FromJson(*match));
+  for (auto [key, team, out] :
+       {std::tuple{"left", left, &job.left}, std::tuple{"right", right, &job.right}}) {
+    KICKOFF_ASSIGN_OR_RETURN(TeamRegistry reg,
+                             TeamRegistry::Parse(json{{"teams", json::array({*team})}},
+                                                 std::string("payload ") + key, "/"));
+    *out = reg.teams().at(0);  // Parse read one team
+  }
+  KICKOFF_ASSIGN_OR_RETURN(job.server, ParseServerSpec(*server, "payload server"));
+  if (options != nullptr) {
+    ReadServerOptions(*options, "/batch_options", diag, &job.batch_options);
+  }
+  if (limits != nullptr) {
+    ObjectReader lr(*limits, "/limits", diag);
+    lr.PositiveInt("attempts", &job.limits.attempts, false);
+    lr.Int("match_seconds", &job.limits.match_seconds, false);
+    lr.Int("stall_seconds", &job.limits.stall_seconds, false);
+    lr.Finish();
+  }
   KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
   job.run_dir = run_dir;
   return job;
+}
+
+Result<TrainTask> TrainTaskFromPayload(const json& payload) {
+  Diagnostics diag("payload");
+  ObjectReader r(payload, "", diag);
+  TrainTask t;
+  int64_t epochs = 60, seed = 1;
+  std::string level_name;
+  r.PositiveInt("batch", &t.batch, true);
+  if (r.String("team", &t.job.team, true) && !IsSafeFileName(t.job.team)) {
+    diag.Add("/team", "not a safe file name");
+  }
+  if (r.String("level", &level_name, true)) {
+    if (auto level = ParseFeatureLevel(level_name); level) {
+      t.job.level = *level;
+    } else {
+      diag.Add("/level", "unknown level \"" + level_name + "\"");
+    }
+  }
+  if (r.PositiveInt("epochs", &epochs, false) && epochs > kMaxEpochs) {
+    diag.Add("/epochs", "must be at most " + std::to_string(kMaxEpochs));
+  }
+  r.Int("seed", &seed, false);
+  r.PositiveInt("max_samples", &t.job.max_samples, false);
+  const json* h = r.Member("hidden", false);
+  r.Finish();
+  if (h != nullptr && !h->is_array()) {
+    diag.Add("/hidden", "must be an array of layer widths");
+  } else if (h != nullptr) {
+    t.job.config.hidden.clear();
+    for (size_t i = 0; i < h->size(); ++i) {
+      const json& w = (*h)[i];
+      if (!w.is_number_integer() || w.get<int64_t>() < 1 || w.get<int64_t>() > 4096) {
+        diag.Add(JsonPointerAppend("/hidden", i), "must be a layer width from 1 to 4096");
+      } else {
+        t.job.config.hidden.push_back(static_cast<int>(w.get<int64_t>()));
+      }
+    }
+  }
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  t.job.config.epochs = static_cast<int>(epochs);
+  t.job.config.seed = static_cast<uint64_t>(seed);
+  return t;
 }
 
 Worker::Worker(client::Endpoint coordinator, WorkerOptions options, ProcessLauncher& launcher,
@@ -328,11 +402,18 @@ int Worker::Run() {
       std::this_thread::sleep_for(options_.poll);
       continue;
     }
-    auto r = api.Call("POST", "/v1/lease",
-                      json{{"worker", options_.name}, {"kinds", options_.kinds}, {"slots", free}});
-    if (!r.ok()) {
-      spdlog::warn("worker {}: lease: {}", options_.name, r.status().message());
-      if (r.status().code() == StatusCode::kPermissionDenied) {
+    msg::LeaseRequest ask{options_.name, {}, free};
+    for (const std::string& k : options_.kinds) {
+      if (auto kind = ParseTaskKind(k); kind) {
+        ask.kinds.push_back(*kind);
+      }
+    }
+    auto r = api.Call("POST", "/v1/lease", ask.ToJson());
+    Result<msg::LeaseReply> reply =
+        r.ok() ? msg::LeaseReply::FromJson(*r, "lease reply") : Result<msg::LeaseReply>(r.status());
+    if (!reply.ok()) {
+      spdlog::warn("worker {}: lease: {}", options_.name, reply.status().message());
+      if (reply.status().code() == StatusCode::kPermissionDenied) {
         stops_ = 2;
         continue;
       }
@@ -341,14 +422,33 @@ int Worker::Run() {
       continue;
     }
     backoff = options_.poll;
-    lease_ms_ = r->value("lease_ms", int64_t{60000});
-    const json& tasks = (*r)["tasks"];
-    for (const json& t : tasks) {
-      auto a = std::make_unique<Active>();
-      a->id = t["id"].get<int64_t>();
-      a->attempt_id = t["attempt_id"].get<std::string>();
-      Active* raw = a.get();
+    lease_ms_ = reply->lease_ms;
+    for (const msg::RefusedTask& bad : reply->refused) {
+      // A task this worker cannot read: reported failed with why, when the
+      // reply said which task and attempt it was; otherwise its lease expires.
+      spdlog::error("worker {}: task {}: {}", options_.name,
+                    bad.id ? std::to_string(*bad.id) : std::string("(no id)"), bad.reason);
+      if (bad.reportable && active_.count(bad.attempt_id) == 0) {
+        std::atomic<bool> never{false}, completing{false};
+        SendCompletion(api, options_.name, std::to_string(*bad.id),
+                       msg::Completion{bad.attempt_id, false, "the worker cannot read this task: " +
+                                                                  bad.reason, {}, std::nullopt}
+                           .ToJson(),
+                       never, completing, options_.retry_for);
+      }
+    }
+    const std::vector<msg::LeasedTask>& tasks = reply->tasks;
+    for (const msg::LeasedTask& t : tasks) {
       std::lock_guard<std::mutex> lock(mu_);
+      if (active_.count(t.attempt_id) != 0) {
+        spdlog::error("worker {}: lease reply: task {} under attempt {}, which runs already",
+                      options_.name, t.id, t.attempt_id);
+        continue;
+      }
+      auto a = std::make_unique<Active>();
+      a->id = t.id;
+      a->attempt_id = t.attempt_id;
+      Active* raw = a.get();
       std::set<int> taken;
       for (const auto& [id, other] : active_) {
         taken.insert(other->slot);
@@ -435,17 +535,32 @@ void Worker::Heartbeats() {
   }
 }
 
-void Worker::RunTask(Active* task, json lease) {
+void Worker::RunTask(Active* task, const msg::LeasedTask& lease) {
   const std::string run_dir = options_.work_dir + "/" + options_.name + "/task-" +
-                              std::to_string(task->id) + "-a" +
-                              std::to_string(lease.value("attempt", 0));
-  const std::string kind = lease.value("kind", "match");
-  if (kind == "extract") {
-    RunExtract(task, lease["payload"], run_dir);
-  } else if (kind == "train") {
-    RunTrain(task, lease["payload"], run_dir);
-  } else {
-    RunMatch(task, lease["payload"], run_dir);
+                              std::to_string(task->id) + "-a" + std::to_string(lease.attempt);
+  try {
+    switch (lease.kind) {
+      case TaskKind::kExtract:
+        RunExtract(task, lease.payload, run_dir);
+        break;
+      case TaskKind::kTrain:
+        RunTrain(task, lease.payload, run_dir);
+        break;
+      case TaskKind::kMatch:
+        RunMatch(task, lease.payload, run_dir);
+        break;
+    }
+  } catch (const std::exception& e) {
+    // A fault this worker did not foresee: the task fails with it, and the
+    // worker goes on with the next one.
+    const std::string why = std::string("the worker failed on this task: ") + ValidUtf8(e.what());
+    spdlog::error("worker {}: task {}: {}", options_.name, task->id, why);
+    if (!task->completing) {
+      client::ApiClient api(endpoint_);
+      SendCompletion(api, options_.name, std::to_string(task->id),
+                     msg::Completion{task->attempt_id, false, why, {}, std::nullopt}.ToJson(),
+                     task->cancel, task->completing, options_.retry_for);
+    }
   }
   std::error_code ec;
   fs::remove_all(run_dir, ec);
@@ -466,34 +581,54 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
     return;
   }
   // Models the teams play with: artifacts of the batch's train tasks.
-  if (payload.contains("models") && payload["models"].is_object()) {
-    std::error_code mec;
-    fs::create_directories(run_dir + "/models", mec);
-    for (const auto& [team, m] : payload["models"].items()) {
-      const std::string artifact = m.value("artifact", "");
-      const int64_t from = m.value("task", int64_t{0});
-      if (!IsSafeFileName(artifact) || !IsSafeFileName(team)) {
-        body["success"] = false;
-        body["error"] = "bad task payload: model artifact \"" + artifact + "\" of " + team;
-        SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
-                       options_.retry_for);
-        return;
-      }
-      const std::string path = run_dir + "/models/" + team + "." + artifact;
-      Status got =
-          api.Download("/v1/tasks/" + std::to_string(from) + "/artifacts/" + artifact, path);
-      if (!got.ok()) {
-        body["success"] = false;
-        body["error"] = "download of the model " + artifact + " of task " + std::to_string(from) +
-                        ": " + got.message();
-        SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
-                       options_.retry_for);
-        return;
-      }
-      (job->match.left == team ? job->left_model : job->right_model) = path;
+  Diagnostics mdiag("payload");
+  std::vector<std::tuple<std::string, std::string, int64_t>> models;  // team, artifact, task
+  ObjectReader pr(payload, "", mdiag);
+  if (const json* all = pr.Object("models", false); all != nullptr) {
+    for (auto it = all->begin(); it != all->end(); ++it) {
+      ObjectReader mr(it.value(), JsonPointerAppend("/models", it.key()), mdiag);
+      std::string artifact, team, level;
+      int64_t from = 0;
+      mr.String("artifact", &artifact, true);
+      mr.PositiveInt("task", &from, true);
+      mr.String("team", &team, false);
+      mr.String("level", &level, false);
+      mr.Finish();
+      models.emplace_back(it.key(), artifact, from);
     }
   }
-  if (options_.pin_cpus) {
+  if (!mdiag.empty()) {
+    body["success"] = false;
+    body["error"] = "bad task payload: " + mdiag.ToStatus().message();
+    SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
+                   options_.retry_for);
+    return;
+  }
+  if (!models.empty()) {
+    std::error_code mec;
+    fs::create_directories(run_dir + "/models", mec);
+  }
+  for (const auto& [team, artifact, from] : models) {
+    if (!IsSafeFileName(artifact) || !IsSafeFileName(team)) {
+      body["success"] = false;
+      body["error"] = "bad task payload: model artifact \"" + artifact + "\" of " + team;
+      SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
+                     options_.retry_for);
+      return;
+    }
+    const std::string path = run_dir + "/models/" + team + "." + artifact;
+    Status got = api.Download("/v1/tasks/" + std::to_string(from) + "/artifacts/" + artifact, path);
+    if (!got.ok()) {
+      body["success"] = false;
+      body["error"] = "download of the model " + artifact + " of task " + std::to_string(from) +
+                      ": " + got.message();
+      SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
+                     options_.retry_for);
+      return;
+    }
+    (job->match.left == team ? job->left_model : job->right_model) = path;
+  }
+  if (options_.pin_cpus && job->server.pin_cpus) {
     job->cpus = SlotCpus(AllowedCpus(), options_.slots, task->slot);
   }
   MatchRunner runner(launcher_, ports_, reaper_, options_.runner);
@@ -517,29 +652,30 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
   rep.timings["leased_at_ms"] = leased_at;
   rep.provenance["worker"] = options_.name;  // which worker, on which host, played it
   rep.provenance["host"] = HostName();
-  json result = {{"outcome", std::string(Name(rep.outcome))},
-                 {"validity", rep.validity},
-                 {"timings", rep.timings},
-                 {"provenance", rep.provenance},
-                 {"exit_status", rep.exit_status}};
+  msg::MatchResult result;
+  result.outcome = rep.outcome;
+  result.validity = rep.validity;
+  result.timings = rep.timings;
+  result.provenance = rep.provenance;
+  result.exit_status = rep.exit_status;
   if (rep.have_score) {
-    result["left_score"] = rep.left_score;
-    result["right_score"] = rep.right_score;
+    result.left_score = rep.left_score;
+    result.right_score = rep.right_score;
   }
-  if (rep.left_penalty) {
-    result["left_penalty"] = *rep.left_penalty;
-    result["right_penalty"] = *rep.right_penalty;
+  if (rep.left_penalty && rep.right_penalty) {
+    result.left_penalty = *rep.left_penalty;
+    result.right_penalty = *rep.right_penalty;
   }
   if (!rep.detail.empty()) {
-    result["provenance"]["detail"] = rep.detail;
+    result.provenance["detail"] = ValidUtf8(rep.detail);
   }
   const bool failed = IsFailure(rep.outcome);
   if (failed) {
     for (const char* who : {"server", "left", "right"}) {
-      result["provenance"]["stderr_tail"][who] = Tail(run_dir + "/" + who + ".stderr", 2048);
+      result.provenance["stderr_tail"][who] = Tail(run_dir + "/" + who + ".stderr", 2048);
     }
   }
-  json names = json::array();
+  std::vector<std::string> names;
   Status uploads;
   const auto upload_start = std::chrono::steady_clock::now();
   if (!failed) {
@@ -573,18 +709,19 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
     give_back();  // the uploads stopped because the task was cancelled or given back
     return;
   }
-  result["timings"]["uploads_ms"] = std::chrono::duration_cast<std::chrono::milliseconds>(
-                                        std::chrono::steady_clock::now() - upload_start)
-                                        .count();
-  body["success"] = !failed && uploads.ok();
+  result.timings["uploads_ms"] = std::chrono::duration_cast<std::chrono::milliseconds>(
+                                     std::chrono::steady_clock::now() - upload_start)
+                                     .count();
+  msg::Completion done{task->attempt_id, !failed && uploads.ok(), "", {}, result.ToJson()};
   if (failed) {
-    body["error"] = std::string(Name(rep.outcome)) + ": " + rep.detail;
+    done.error = std::string(Name(rep.outcome)) + ": " + ValidUtf8(rep.detail);
   } else if (!uploads.ok()) {
-    body["error"] = "artifact upload failed: " + uploads.message();
+    done.error = "artifact upload failed: " + uploads.message();
+  } else {
+    done.artifacts = names;
   }
-  body["result"] = result;
-  body["artifacts"] = uploads.ok() ? names : json::array();
-  SendCompletion(api, options_.name, tid, body, task->cancel, task->completing, options_.retry_for);
+  SendCompletion(api, options_.name, tid, done.ToJson(), task->cancel, task->completing,
+                 options_.retry_for);
 }
 
 void Worker::RunExtract(Active* task, const json& payload, const std::string& run_dir) {
@@ -678,36 +815,14 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
     SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
                    options_.retry_for);
   };
-  Diagnostics diag("payload");
-  ObjectReader r(payload, "", diag);
-  int64_t batch = 0, epochs = 60, seed = 1, max_samples = 50'000;
-  std::string team, level_name;
-  std::vector<int64_t> hidden;
-  r.Int("batch", &batch, true);
-  r.String("team", &team, true);
-  r.String("level", &level_name, true);
-  r.Int("epochs", &epochs, false);
-  r.Int("seed", &seed, false);
-  r.Int("max_samples", &max_samples, false);
-  const json* h = r.Member("hidden", false);
-  r.Finish();
-  auto level = ParseFeatureLevel(level_name);
-  if (!diag.empty() || !level || !IsSafeFileName(team)) {
-    return fail("bad task payload: " +
-                (diag.empty() ? "level or team" : diag.ToStatus().message()));
+  Result<TrainTask> parsed = TrainTaskFromPayload(payload);
+  if (!parsed.ok()) {
+    return fail("bad task payload: " + parsed.status().message());
   }
-  trainer::TrainJob job;
-  job.team = team;
-  job.level = *level;
-  job.config.epochs = static_cast<int>(epochs);
-  job.config.seed = static_cast<uint64_t>(seed);
-  job.max_samples = max_samples;
-  if (h != nullptr && h->is_array()) {
-    job.config.hidden.clear();
-    for (const json& w : *h) {
-      job.config.hidden.push_back(w.get<int>());
-    }
-  }
+  const int64_t batch = parsed->batch;
+  trainer::TrainJob job = parsed->job;
+  const std::string team = job.team;
+  const std::string level_name(Name(job.level));
   // The batch's shards of this team and level.
   auto listing = api.Call("GET", "/v1/datasets?batch=" + std::to_string(batch) +
                                      "&team=" + client::UrlEncode(team) + "&shards=1");
@@ -716,17 +831,36 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
   }
   std::error_code ec;
   fs::create_directories(run_dir + "/shards", ec);
-  for (const json& sh : (*listing)["shards"]) {
-    if (sh.value("level", "") != level_name) {
+  Diagnostics ldiag("datasets reply");
+  ObjectReader lr(*listing, "", ldiag);
+  const json* shards = lr.Member("shards", true);
+  if (shards != nullptr && !shards->is_array()) {
+    ldiag.Add("/shards", "must be an array");
+  }
+  if (!ldiag.empty()) {
+    return fail("listing the shards: " + ldiag.ToStatus().message());
+  }
+  for (size_t i = 0; i < shards->size(); ++i) {
+    // Only the members this task needs; the listing has more.
+    const json& sh = (*shards)[i];
+    const std::string at = "/shards/" + std::to_string(i);
+    if (!sh.is_object() || !sh.contains("level") || !sh.contains("artifact") ||
+        !sh.contains("task") || !sh.find("level")->is_string() ||
+        !sh.find("artifact")->is_string() || !sh.find("task")->is_number_integer()) {
+      return fail("listing the shards: datasets reply: " + at +
+                  ": needs level and artifact (strings) and task (an integer)");
+    }
+    if (sh.find("level")->get<std::string>() != level_name) {
       continue;
     }
-    const std::string name = sh.value("artifact", "");
+    const std::string name = sh.find("artifact")->get<std::string>();
     const std::string path = run_dir + "/shards/" + name;
     if (!IsSafeFileName(name)) {
       return fail("shard artifact name \"" + name + "\" is not a safe file name");
     }
     Status got = api.Download(
-        "/v1/tasks/" + std::to_string(sh.value("task", int64_t{0})) + "/artifacts/" + name, path);
+        "/v1/tasks/" + std::to_string(sh.find("task")->get<int64_t>()) + "/artifacts/" + name,
+        path);
     if (!got.ok()) {
       return fail("download of shard " + name + ": " + got.message());
     }

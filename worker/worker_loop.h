@@ -27,6 +27,8 @@
 #include <vector>
 
 #include "client/api_client.h"
+#include "core/messages.h"
+#include "trainer/train_job.h"
 #include "worker/match_runner.h"
 
 namespace kickoff::worker {
@@ -74,6 +76,15 @@ struct ExtractJob {
 
 Result<ExtractJob> ExtractJobFromPayload(const nlohmann::json& payload);
 
+// A train task: the batch whose shards it trains on, and the job (team,
+// level, network shape, epochs, seed, sample cap; no shards or paths yet).
+struct TrainTask {
+  int64_t batch = 0;
+  trainer::TrainJob job;
+};
+
+Result<TrainTask> TrainTaskFromPayload(const nlohmann::json& payload);
+
 // Builds a match job from a lease's payload (see Coordinator::Submit).
 Result<MatchJob> MatchJobFromPayload(const nlohmann::json& payload, const std::string& run_dir);
 
@@ -99,7 +110,7 @@ class Worker {
     std::thread thread;
   };
 
-  void RunTask(Active* task, nlohmann::json lease);
+  void RunTask(Active* task, const msg::LeasedTask& lease);
   void RunMatch(Active* task, const nlohmann::json& payload, const std::string& run_dir);
   void RunExtract(Active* task, const nlohmann::json& payload, const std::string& run_dir);
   void RunTrain(Active* task, const nlohmann::json& payload, const std::string& run_dir);

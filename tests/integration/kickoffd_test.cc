@@ -14,6 +14,7 @@
 #include "cli/api_commands.h"
 #include "client/api_client.h"
 #include "core/sha256.h"
+#include "tests/support/daemon.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/tcp_proxy.h"
 #include "tests/support/temp_dir.h"
@@ -24,42 +25,6 @@ namespace {
 using ::testing::HasSubstr;
 using nlohmann::json;
 using namespace std::chrono_literals;
-
-class Daemon {
- public:
-  explicit Daemon(const std::string& data, int lease_seconds = 2) : data_(data) {
-    std::filesystem::remove(data + "/kickoffd.addr");
-    proc_ = std::make_unique<Subprocess>(
-        std::vector<std::string>{BinaryPath("kickoffd"), "--data", data, "--listen", "127.0.0.1:0",
-                                 "--lease-seconds", std::to_string(lease_seconds)},
-        "", data + ".out", data + ".err");
-    WaitFor([&] { return std::filesystem::exists(data + "/kickoffd.addr") || !proc_->Running(); }, 10s);
-  }
-  client::Endpoint Endpoint(bool with_token = true) const {
-    std::string addr;
-    std::ifstream(data_ + "/kickoffd.addr") >> addr;
-    client::Endpoint e = *client::Endpoint::Parse(addr);
-    if (with_token) {
-      std::ifstream(data_ + "/token") >> e.token;
-    }
-    return e;
-  }
-  Subprocess& proc() { return *proc_; }
-
- private:
-  std::string data_;
-  std::unique_ptr<Subprocess> proc_;
-};
-
-json DemoBody(int rounds = 3) {
-  cli::SubmitFlags f{SourcePath("configs/matchups/demo.json"), SourcePath("configs/teams/minisim.json"),
-                     SourcePath("configs/servers/minisim.json"), "test"};
-  json body = *cli::BuildSubmitBody(f);
-  for (auto& m : body["spec"]["matchups"]) {
-    m["rounds"] = rounds;
-  }
-  return body;
-}
 
 class KickoffdTest : public ::testing::Test {
  protected:
@@ -226,6 +191,31 @@ TEST_F(KickoffdTest, TokensAreRequiredEverywhereButHealth) {
   auto perms = std::filesystem::status(dir_.File("data/token")).permissions();
   EXPECT_EQ(perms & (std::filesystem::perms::group_all | std::filesystem::perms::others_all),
             std::filesystem::perms::none);
+}
+
+TEST_F(KickoffdTest, BytesThatAreNotUtf8InATargetGetAnAnswerNotADroppedConnection) {
+  // The error detail quotes the target: before, building the reply threw and
+  // the connection was dropped with 0 bytes.
+  for (const char* target : {"/v1/batches/%FF", "/v1/batches?label=%FF%FE", "/v1/tasks/1/artifacts/%FF",
+                             "/v1/datasets?batch=%FF"}) {
+    auto r = api_.Raw("GET", target);
+    ASSERT_TRUE(r.ok()) << target << ": " << r.status().ToString();
+    // No batch has that label: an empty list. The others are refused with a 4xx.
+    const bool list = std::string(target).find("label=") != std::string::npos;
+    EXPECT_TRUE(list ? r->status == 200 : r->status >= 400 && r->status < 500) << target << ": " << r->body;
+    EXPECT_TRUE(json::accept(r->body)) << r->body;
+  }
+  client::ApiClient anonymous(daemon_.Endpoint(false));
+  auto health = anonymous.Raw("GET", "/v1/health?x=%FF", "", false);
+  ASSERT_TRUE(health.ok()) << health.status().ToString();
+  EXPECT_EQ(health->status, 200);
+  // A body deeper than the parser's limit is a 400 that says where.
+  std::string deep = "{\"worker\": " + std::string(10'000, '[') + std::string(10'000, ']') + "}";
+  auto lease = api_.Raw("POST", "/v1/lease", deep);
+  ASSERT_TRUE(lease.ok());
+  EXPECT_EQ(lease->status, 400);
+  EXPECT_THAT(lease->body, HasSubstr("nested deeper than 64 levels"));
+  EXPECT_EQ(anonymous.Raw("GET", "/v1/health", "", false)->status, 200);
 }
 
 TEST_F(KickoffdTest, BadInputGetsItsFourHundredAndTheDaemonKeepsServing) {

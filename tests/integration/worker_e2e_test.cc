@@ -2,6 +2,7 @@
 // submission to the last result, and a worker SIGKILLed in the middle of a match.
 #include <signal.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -79,6 +80,120 @@ TEST(WorkerE2eTest, SigkilledWorkerTakesItsMatchWithItAndAnotherFinishesIt) {
   }
   EXPECT_EQ(retried, 1);  // exactly the match that was running, once more
   EXPECT_EQ(c.MatchProcessesUnder(c.dir().File("work")), 0);
+}
+
+TEST(WorkerE2eTest, ATeamWhoseStderrIsNotUtf8FailsItsMatchAndTheWorkerGoesOn) {
+  // Real teams print what their authors' locale writes: a Latin-1 byte, and
+  // more than the 2 KB tail of two-byte characters (cut mid-character).
+  Cluster c(30);
+  std::string e_acute;
+  for (int i = 0; i < 1500; ++i) {
+    e_acute += "\\303\\251";
+  }
+  const std::string team = c.dir().Write(
+      "bad-team.sh", "#!/bin/sh\nprintf '" + e_acute + "' >&2\nprintf 'caf\\351 \\377\\376 after\\n' >&2\nexit 3\n");
+  std::filesystem::permissions(team, std::filesystem::perms::owner_all);
+  json reg = json::parse(ReadFile(SourcePath("configs/teams/minisim.json")));
+  for (json& t : reg["teams"]) {
+    if (t["name"] == "Helios2017") {
+      t["argv"] = json::array({team});
+    }
+  }
+  const std::string teams = c.dir().Write("teams.json", reg.dump());
+  json spec = json::parse(ReadFile(SourcePath("configs/matchups/demo.json")));
+  spec["matchups"] = json::array({spec["matchups"][0]});  // Cyrus2017 against Helios2017
+  spec["matchups"][0]["rounds"] = 1;
+  spec["matchups"][0]["swap_sides"] = true;
+  spec["limits"] = {{"attempts", 1}};
+  spec.erase("report");
+  const int64_t batch = c.SubmitWith(spec, teams, SourcePath("configs/servers/minisim.json"));
+  Subprocess& w = c.StartWorker("utf8", 1);
+  ASSERT_TRUE(WaitFor([&] { return c.Show(batch).value("state", "") == "finished"; }, 60s))
+      << c.Show(batch).dump();
+  const json results = c.Results(batch);
+  ASSERT_EQ(results["matches"].size(), 2u);
+  for (const json& m : results["matches"]) {
+    EXPECT_EQ(m.value("outcome", ""), "team_failed") << m.dump();
+    const std::string tail = m["provenance"]["stderr_tail"][m["left"] == "Helios2017" ? "left" : "right"];
+    ASSERT_GT(tail.size(), 100u);
+    // The Latin-1 and stray bytes replaced by U+FFFD, whole characters from the start.
+    EXPECT_EQ(tail.substr(tail.size() - 20), "caf\xEF\xBF\xBD \xEF\xBF\xBD\xEF\xBF\xBD after\n");
+    EXPECT_EQ(static_cast<unsigned char>(tail[0]), 0xC3) << "the tail starts inside a character";
+  }
+  EXPECT_FALSE(w.Wait(std::chrono::milliseconds(0)).has_value()) << "the worker died";
+  CommandOutput text = RunCommand({BinaryPath("kickoff"), "results", std::to_string(batch), "--coordinator",
+                                   c.url(), "--token-file", c.token_file()});
+  EXPECT_EQ(text.code, 0) << text.err;
+  EXPECT_THAT(text.out, HasSubstr("team_failed"));
+}
+
+TEST(WorkerE2eTest, ATeamThatWritesGarbageAndFailsEveryWayEndsEachMatchInAnOutcome) {
+  // tests/support/noisy_team.cc: random bytes, invalid UTF-8 and a 1 MiB
+  // line on stdout and stderr, then each way of failing.
+  Cluster c(30);
+  json reg = json::parse(ReadFile(SourcePath("configs/teams/minisim.json")));
+  const std::vector<std::string> modes = {"exit", "segv", "abort", "hang", "flood", "close"};
+  json spec = json::parse(ReadFile(SourcePath("configs/matchups/demo.json")));
+  spec["matchups"] = json::array();
+  for (const std::string& mode : modes) {
+    const std::string name = "Noisy" + std::string(1, static_cast<char>(std::toupper(mode[0]))) + mode.substr(1);
+    reg["teams"].push_back({{"name", name},
+                            {"team_name", name},
+                            {"argv", {BinaryPath("noisy-team"), "--fail", mode, "{host}", "{port}"}},
+                            {"synch_mode", true}});
+    spec["matchups"].push_back({{"left", "Helios2017"}, {"right", name}, {"rounds", 1}});
+  }
+  spec["limits"] = {{"attempts", 1}};
+  spec.erase("report");
+  const std::string teams = c.dir().Write("teams.json", reg.dump());
+  const int64_t batch = c.SubmitWith(spec, teams, SourcePath("configs/servers/minisim.json"));
+  Subprocess& w = c.StartWorker("noisy", 2);
+  ASSERT_TRUE(WaitFor([&] { return c.Show(batch).value("state", "") == "finished"; }, 150s))
+      << c.Show(batch).dump();
+  const json results = c.Results(batch);  // parsed: every text in it is valid UTF-8
+  ASSERT_EQ(results["matches"].size(), modes.size());
+  for (const json& m : results["matches"]) {
+    if (m["right"] == "NoisyHang") {
+      // It never connects: minisim plays the match without it, recorded
+      // invalid with its evidence (rcssserver waits for it: team_failed).
+      EXPECT_THAT(m.value("outcome", ""), ::testing::AnyOf("invalid", "team_failed")) << m.dump().substr(0, 2000);
+      continue;
+    }
+    EXPECT_EQ(m.value("outcome", ""), "team_failed") << m.dump().substr(0, 2000);
+    ASSERT_TRUE(m["provenance"].contains("stderr_tail")) << m["right"];
+    const std::string tail = m["provenance"]["stderr_tail"]["right"];
+    // The last 2 KB: 2047 x of the long line and its cut character, replaced.
+    EXPECT_EQ(tail, std::string(2047, 'x') + "\xEF\xBF\xBD") << m["right"];
+  }
+  EXPECT_FALSE(w.Wait(std::chrono::milliseconds(0)).has_value()) << "the worker died";
+}
+
+TEST(WorkerE2eTest, AProfileWithPinCpusFalseRunsItsMatchesUnboundOnAPinningWorker) {
+  if (::sysconf(_SC_NPROCESSORS_ONLN) < 2) {
+    GTEST_SKIP() << "one CPU: a 2-slot worker pins nothing anyway";
+  }
+  Cluster c(30);
+  json spec = json::parse(ReadFile(SourcePath("configs/matchups/demo.json")));
+  spec["matchups"] = json::array({spec["matchups"][0]});
+  spec["matchups"][0]["rounds"] = 1;
+  spec["matchups"][0]["swap_sides"] = true;
+  spec.erase("report");
+  json profile = json::parse(ReadFile(SourcePath("configs/servers/minisim.json")));
+  const int64_t pinned = c.SubmitWith(spec, SourcePath("configs/teams/minisim.json"),
+                                      c.dir().Write("pinned.json", profile.dump()));
+  profile["pin_cpus"] = false;
+  const int64_t unbound = c.SubmitWith(spec, SourcePath("configs/teams/minisim.json"),
+                                       c.dir().Write("unbound.json", profile.dump()));
+  c.StartWorker("pins", 2);
+  for (int64_t batch : {pinned, unbound}) {
+    ASSERT_TRUE(WaitFor([&] { return c.Show(batch).value("state", "") == "finished"; }, 90s))
+        << c.Show(batch).dump();
+    for (const json& m : c.Results(batch)["matches"]) {
+      EXPECT_EQ(m.value("outcome", ""), "completed") << m.dump();
+      // provenance.cpus is there only when the match was bound to its share.
+      EXPECT_EQ(m["provenance"].contains("cpus"), batch == pinned) << m["provenance"].dump();
+    }
+  }
 }
 
 TEST(WorkerE2eTest, FirstSigtermDrainsSecondCancelsAndReleases) {

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include <memory>
 #include <set>
 #include <nlohmann/json.hpp>
+
 #include <string>
 #include <vector>
 
@@ -40,7 +42,8 @@ class Cluster {
     port_first_ = 40000 + static_cast<int>((getpid() * 7 + next++) % 50) * 400;
     token_file_ = dir_.File("data/token");
     if (host_.rfind("127.", 0) != 0) {
-      token_file_ = dir_.Write("token", "kickoff-test-" + std::to_string(getpid()) + "\n");
+      token_file_ = dir_.Write("token", "kickoff-test-token-" + std::to_string(getpid()) + "\n");
+      ::chmod(token_file_.c_str(), 0600);  // kickoffd refuses a token file others can read
     }
     StartDaemon(host_ + ":0");
     std::string addr;

@@ -139,6 +139,63 @@ TEST(MatchSpecTest, SeedsAreDeterministicDistinctAndFitAnInt) {
   EXPECT_NE(ExpandBatch(b)[0].seed, a[0].seed);
 }
 
+// The order the expansion had when it scanned every matchup for every match
+// (O(matches x matchups)): the faster one must give exactly it, since match
+// indices and seeds follow from it.
+std::vector<std::pair<int64_t, bool>> ReferenceOrder(const BatchSpec& spec) {
+  std::vector<std::pair<int64_t, bool>> out;  // matchup, swapped
+  for (bool after : {false, true}) {
+    const size_t n = spec.matchups.size();
+    int64_t total = 0;
+    for (const auto& m : spec.matchups) {
+      total += m.after_training == after ? m.MatchCount() : 0;
+    }
+    std::vector<int64_t> emitted(n, 0);
+    for (int64_t k = 0; k < total; ++k) {
+      size_t best = n;
+      int64_t best_deficit = 0;
+      for (size_t m = 0; m < n; ++m) {
+        const int64_t count = spec.matchups[m].MatchCount();
+        if (spec.matchups[m].after_training != after || emitted[m] == count) {
+          continue;
+        }
+        const int64_t deficit = (k + 1) * count - emitted[m] * total;
+        if (best == n || deficit > best_deficit) {
+          best = m;
+          best_deficit = deficit;
+        }
+      }
+      out.emplace_back(static_cast<int64_t>(best),
+                       spec.matchups[best].swap_sides && emitted[best] % 2 == 1);
+      ++emitted[best];
+    }
+  }
+  return out;
+}
+
+TEST(MatchSpecTest, ExpansionKeepsTheOrderOfTheScanOverEveryMatchup) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<std::pair<int64_t, bool>> shape;
+    const int n = 1 + static_cast<int>(rng() % 12);
+    for (int i = 0; i < n; ++i) {
+      shape.emplace_back(static_cast<int64_t>(rng() % 6), rng() % 2 == 0);  // 0-5 rounds
+    }
+    BatchSpec b = MakeBatch(shape);
+    for (auto& m : b.matchups) {
+      m.after_training = rng() % 4 == 0;
+    }
+    const std::vector<MatchSpec> got = ExpandBatch(b);
+    const auto want = ReferenceOrder(b);
+    ASSERT_EQ(got.size(), want.size()) << "trial " << trial;
+    for (size_t k = 0; k < got.size(); ++k) {
+      ASSERT_EQ(got[k].matchup, want[k].first) << "trial " << trial << ", match " << k;
+      ASSERT_EQ(got[k].swapped, want[k].second) << "trial " << trial << ", match " << k;
+      ASSERT_EQ(got[k].index, static_cast<int64_t>(k));
+    }
+  }
+}
+
 TEST(MatchSpecTest, JsonRoundTrip) {
   MatchSpec m{5, 1, 2, true, "Cyrus2018", "Oxsy2017", 12345};
   Result<MatchSpec> back = MatchSpec::FromJson(m.ToJson());

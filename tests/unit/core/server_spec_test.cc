@@ -22,6 +22,20 @@ TEST(ServerSpecTest, ParsesProfile) {
   EXPECT_TRUE(OptionIsTrue(s->options["server::auto_mode"]));
 }
 
+TEST(ServerSpecTest, PinCpusIsABooleanThatDefaultsToTrueAndRoundTrips) {
+  Result<ServerSpec> s = ParseServerSpec(json::parse(R"({"name": "r", "binary": "b"})"), "s.json");
+  ASSERT_TRUE(s.ok());
+  EXPECT_TRUE(s->pin_cpus);
+  EXPECT_FALSE(s->ToJson().contains("pin_cpus"));
+  s = ParseServerSpec(json::parse(R"({"name": "r", "binary": "b", "pin_cpus": false})"), "s.json");
+  ASSERT_TRUE(s.ok());
+  EXPECT_FALSE(s->pin_cpus);
+  EXPECT_FALSE(ParseServerSpec(s->ToJson(), "again")->pin_cpus);
+  s = ParseServerSpec(json::parse(R"({"name": "r", "binary": "b", "pin_cpus": "no"})"), "s.json");
+  ASSERT_FALSE(s.ok());
+  EXPECT_THAT(s.status().message(), HasSubstr("s.json: /pin_cpus: must be true or false"));
+}
+
 TEST(ServerSpecTest, RejectsMissingBinaryAndBadOptions) {
   Result<ServerSpec> s = ParseServerSpec(
       json::parse(R"({"name": "x", "options": {"port": 6000, "server::game_log_dir": "/tmp"}})"), "s.json");

@@ -31,6 +31,23 @@ TEST(StrictJsonTest, TrailingGarbageIsAnError) {
   EXPECT_THAT(r.status().message(), HasSubstr("t.json: parse error at line 1, column 4"));
 }
 
+TEST(StrictJsonTest, NestingIsBoundedAndTheErrorNamesWhereItWasPassed) {
+  std::string ok(kMaxJsonDepth, '[');
+  ok += std::string(kMaxJsonDepth, ']');
+  EXPECT_TRUE(ParseStrictJson(ok, "body").ok());
+  // 40,000 levels: refused at once, at level 65, in time and memory linear in the text.
+  std::string deep = "{\"a\": ";
+  deep += std::string(40'000, '[');
+  deep += std::string(40'000, ']') + "}";
+  Result<nlohmann::json> r = ParseStrictJson(deep, "body");
+  ASSERT_FALSE(r.ok());
+  std::string pointer = "/a";
+  for (size_t i = 1; i < kMaxJsonDepth; ++i) {
+    pointer += "/0";
+  }
+  EXPECT_EQ(r.status().message(), "body: " + pointer + ": nested deeper than 64 levels");
+}
+
 TEST(StrictJsonTest, PointerEscaping) {
   EXPECT_EQ(JsonPointerAppend("/a", "b~c/d"), "/a/b~0c~1d");
   EXPECT_EQ(JsonPointerAppend("", size_t{3}), "/3");

@@ -134,7 +134,15 @@ TEST_F(CoordinatorTest, ExtractionPerMatchThenTrainingWhenAllExtractionsEnd) {
   no_top["metrics"].erase("top2");
   Stage(train[0], "Helios2017.low.model", "weights");
   EXPECT_THAT(Complete(train[0], {{"model", no_top}}, {"Helios2017.low.model"}).status().message(),
-              HasSubstr("/result/model/metrics: must be an object with top1 and top2"));
+              HasSubstr("/result/model/metrics: missing key \"top2\""));
+  // Without top1 (read out of bounds once; issue 19), and with a top1 that is not a number.
+  no_top = model;
+  no_top["metrics"].erase("top1");
+  EXPECT_THAT(Complete(train[0], {{"model", no_top}}, {"Helios2017.low.model"}).status().message(),
+              HasSubstr("/result/model/metrics: missing key \"top1\""));
+  no_top["metrics"]["top1"] = "high";
+  EXPECT_THAT(Complete(train[0], {{"model", no_top}}, {"Helios2017.low.model"}).status().message(),
+              HasSubstr("/result/model/metrics/top1: must be a number, not string"));
   CompleteOk(train[0], {{"model", model}}, {"Helios2017.low.model"});
   auto models = c_->Models(std::nullopt, {batch}, false);
   ASSERT_TRUE(models.ok()) << models.status().ToString();
@@ -202,7 +210,9 @@ TEST_F(CoordinatorTest, ExtractCompletionsMustListTheirUploadedShards) {
   EXPECT_THAT(r.status().message(), HasSubstr("/result/shards/0/artifact: \"b.csv\" is not an artifact"));
   // Listed but never uploaded: refused, nothing stored.
   r = Complete(ex, shard("Helios2017", "low", "a.csv"), {"a.csv"});
-  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(r.status().message(), HasSubstr("/artifacts/0: \"a.csv\" was not uploaded by this attempt"));
+  EXPECT_THAT(r.status().message(), ::testing::Not(HasSubstr(dir_.path())));  // no server paths
   EXPECT_EQ((*c_->Datasets(std::nullopt, std::nullopt, false))["datasets"].size(), 0u);
   // The task is still leased and completes once right.
   Stage(ex, "a.csv", "x");

@@ -1,0 +1,375 @@
+#include "core/messages.h"
+
+#include <algorithm>
+#include <set>
+
+namespace kickoff::msg {
+namespace {
+
+using nlohmann::json;
+
+json Names(const std::vector<std::string>& v) {
+  json out = json::array();
+  for (const auto& s : v) {
+    out.push_back(s);
+  }
+  return out;
+}
+
+// A free-form object member: copied when present (and an object).
+void ReadObject(ObjectReader& r, std::string_view key, json* out) {
+  if (const json* j = r.Object(key, false); j != nullptr) {
+    *out = *j;
+  }
+}
+
+// Two optional non-negative integers that come as a pair.
+void ReadPair(ObjectReader& r, Diagnostics& diag, const char* a, const char* b,
+              std::optional<int64_t>* va, std::optional<int64_t>* vb) {
+  for (auto [key, out] : {std::pair{a, va}, std::pair{b, vb}}) {
+    int64_t v = 0;
+    if (r.Int(key, &v, false)) {
+      if (v < 0) {
+        diag.Add(r.PointerOf(key), "must not be negative");
+      } else {
+        *out = v;
+      }
+    }
+  }
+  if (va->has_value() != vb->has_value()) {
+    diag.Add(r.pointer(), std::string("\"") + a + "\" and \"" + b + "\" come together");
+  }
+}
+
+void NonNegative(ObjectReader& r, Diagnostics& diag, std::string_view key, int64_t* out,
+                 bool required) {
+  if (r.Int(key, out, required) && *out < 0) {
+    diag.Add(r.PointerOf(key), "must not be negative");
+  }
+}
+
+}  // namespace
+
+json LeaseRequest::ToJson() const {
+  json k = json::array();
+  for (TaskKind kind : kinds) {
+    k.push_back(std::string(Name(kind)));
+  }
+  return json{{"worker", worker}, {"kinds", k}, {"slots", slots}};
+}
+
+Result<LeaseRequest> LeaseRequest::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  LeaseRequest req;
+  if (r.String("worker", &req.worker, true) && req.worker.empty()) {
+    diag.Add("/worker", "must not be empty");
+  }
+  std::vector<std::string> kinds;
+  if (r.StringArray("kinds", &kinds, true)) {
+    for (size_t i = 0; i < kinds.size(); ++i) {
+      auto k = ParseTaskKind(kinds[i]);
+      if (!k) {
+        diag.Add(JsonPointerAppend("/kinds", i), "unknown task kind \"" + kinds[i] + "\"");
+      } else if (std::find(req.kinds.begin(), req.kinds.end(), *k) == req.kinds.end()) {
+        req.kinds.push_back(*k);  // a kind named twice is asked for once
+      }
+    }
+  }
+  if (r.Int("slots", &req.slots, true) && (req.slots < 0 || req.slots > 256)) {
+    diag.Add("/slots", "must be from 0 to 256");
+  }
+  r.Finish();
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return req;
+}
+
+json LeasedTask::ToJson() const {
+  return json{{"id", id},
+              {"batch", batch},
+              {"kind", std::string(Name(kind))},
+              {"attempt", attempt},
+              {"attempt_id", attempt_id},
+              {"lease_expires_at", lease_expires_at},
+              {"payload", payload}};
+}
+
+json LeaseReply::ToJson() const {
+  json t = json::array();
+  for (const LeasedTask& task : tasks) {
+    t.push_back(task.ToJson());
+  }
+  return json{{"tasks", t}, {"lease_ms", lease_ms}};
+}
+
+Result<LeaseReply> LeaseReply::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  LeaseReply reply;
+  if (r.PositiveInt("lease_ms", &reply.lease_ms, true) && reply.lease_ms > 24 * 3600 * 1000) {
+    diag.Add("/lease_ms", "must be at most a day");
+  }
+  const json* tasks = r.Member("tasks", true);
+  r.Finish();
+  if (tasks != nullptr && !tasks->is_array()) {
+    diag.Add("/tasks", "must be an array");
+  }
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  std::set<int64_t> ids;
+  std::set<std::string> attempts;
+  for (size_t i = 0; i < tasks->size(); ++i) {
+    const std::string at = JsonPointerAppend("/tasks", i);
+    Diagnostics td{std::string(source)};
+    ObjectReader tr((*tasks)[i], at, td);
+    LeasedTask t;
+    std::string kind;
+    const bool have_id = tr.PositiveInt("id", &t.id, true);
+    const bool have_attempt = tr.String("attempt_id", &t.attempt_id, true) && !t.attempt_id.empty();
+    tr.PositiveInt("batch", &t.batch, true);
+    if (tr.String("kind", &kind, true) && !ParseTaskKind(kind)) {
+      td.Add(tr.PointerOf("kind"), "unknown task kind \"" + kind + "\"");
+    }
+    tr.PositiveInt("attempt", &t.attempt, true);
+    tr.Int("lease_expires_at", &t.lease_expires_at, true);
+    const json* payload = tr.Object("payload", true);
+    tr.Finish();
+    if (have_attempt && t.attempt_id.size() > 256) {
+      td.Add(tr.PointerOf("attempt_id"), "longer than 256 bytes");
+    }
+    const bool repeated =
+        (have_id && ids.count(t.id) != 0) || (have_attempt && attempts.count(t.attempt_id) != 0);
+    if (repeated) {
+      td.Add(at, "repeats the id or attempt_id of an earlier task of this reply");
+    }
+    if (!td.empty()) {
+      RefusedTask bad;
+      if (have_id) {
+        bad.id = t.id;
+      }
+      if (have_attempt) {
+        bad.attempt_id = t.attempt_id;
+      }
+      bad.reportable = have_id && have_attempt && !repeated && t.attempt_id.size() <= 256;
+      bad.reason = td.ToStatus().message();
+      reply.refused.push_back(std::move(bad));
+    } else {
+      t.kind = *ParseTaskKind(kind);
+      t.payload = *payload;
+      reply.tasks.push_back(std::move(t));
+    }
+    if (have_id) {
+      ids.insert(t.id);
+    }
+    if (have_attempt) {
+      attempts.insert(t.attempt_id);
+    }
+  }
+  return reply;
+}
+
+json AttemptRef::ToJson() const { return json{{"attempt_id", attempt_id}}; }
+
+Result<AttemptRef> AttemptRef::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  AttemptRef a;
+  r.String("attempt_id", &a.attempt_id, true);
+  r.Finish();
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return a;
+}
+
+json HeartbeatReply::ToJson() const { return json{{"ok", true}, {"lease_ms", lease_ms}}; }
+
+Result<HeartbeatReply> HeartbeatReply::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  HeartbeatReply h;
+  bool ok = false;
+  r.Bool("ok", &ok, true);
+  r.PositiveInt("lease_ms", &h.lease_ms, true);
+  r.Finish();
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return h;
+}
+
+json Completion::ToJson() const {
+  json j = {{"attempt_id", attempt_id}, {"success", success}};
+  if (!error.empty()) {
+    j["error"] = error;
+  }
+  if (!artifacts.empty()) {
+    j["artifacts"] = Names(artifacts);
+  }
+  if (result) {
+    j["result"] = *result;
+  }
+  return j;
+}
+
+Result<Completion> Completion::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  Completion c;
+  r.String("attempt_id", &c.attempt_id, true);
+  r.Bool("success", &c.success, true);
+  r.String("error", &c.error, false);
+  r.StringArray("artifacts", &c.artifacts, false);
+  if (const json* result = r.Object("result", false); result != nullptr) {
+    c.result = *result;
+  }
+  r.Finish();
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return c;
+}
+
+json MatchResult::ToJson() const {
+  json j = {{"outcome", std::string(Name(outcome))},
+            {"validity", validity},
+            {"timings", timings},
+            {"provenance", provenance},
+            {"exit_status", exit_status}};
+  if (left_score && right_score) {
+    j["left_score"] = *left_score;
+    j["right_score"] = *right_score;
+  }
+  if (left_penalty && right_penalty) {
+    j["left_penalty"] = *left_penalty;
+    j["right_penalty"] = *right_penalty;
+  }
+  return j;
+}
+
+std::optional<MatchResult> MatchResult::FromJson(const json& j, const std::string& pointer,
+                                                 Diagnostics& diag) {
+  const size_t errors = diag.errors().size();
+  ObjectReader r(j, pointer, diag);
+  MatchResult m;
+  std::string outcome;
+  if (r.String("outcome", &outcome, true)) {
+    if (auto o = ParseMatchOutcome(outcome); o) {
+      m.outcome = *o;
+    } else {
+      diag.Add(r.PointerOf("outcome"), "unknown outcome \"" + outcome + "\"");
+    }
+  }
+  ReadPair(r, diag, "left_score", "right_score", &m.left_score, &m.right_score);
+  ReadPair(r, diag, "left_penalty", "right_penalty", &m.left_penalty, &m.right_penalty);
+  ReadObject(r, "validity", &m.validity);
+  ReadObject(r, "timings", &m.timings);
+  ReadObject(r, "provenance", &m.provenance);
+  ReadObject(r, "exit_status", &m.exit_status);
+  r.Finish();
+  if (diag.errors().size() != errors) {
+    return std::nullopt;
+  }
+  return m;
+}
+
+json ExtractResult::ToJson() const {
+  json s = json::array();
+  for (const ShardResult& sh : shards) {
+    s.push_back({{"team", sh.team},
+                 {"level", std::string(Name(sh.level))},
+                 {"artifact", sh.artifact},
+                 {"samples", sh.samples}});
+  }
+  return json{{"shards", s}, {"log", log}, {"stats", stats}};
+}
+
+std::optional<ExtractResult> ExtractResult::FromJson(const json& j, const std::string& pointer,
+                                                     Diagnostics& diag) {
+  const size_t errors = diag.errors().size();
+  ObjectReader r(j, pointer, diag);
+  ExtractResult e;
+  const json* shards = r.Member("shards", true);
+  ReadObject(r, "log", &e.log);
+  ReadObject(r, "stats", &e.stats);
+  r.Finish();
+  const std::string at = r.PointerOf("shards");
+  if (shards != nullptr && !shards->is_array()) {
+    diag.Add(at, "must be an array");
+  } else if (shards != nullptr) {
+    for (size_t i = 0; i < shards->size(); ++i) {
+      ObjectReader sr((*shards)[i], JsonPointerAppend(at, i), diag);
+      ShardResult sh;
+      std::string level;
+      sr.String("team", &sh.team, true);
+      if (sr.String("level", &level, true)) {
+        if (auto l = ParseFeatureLevel(level); l) {
+          sh.level = *l;
+        } else {
+          diag.Add(sr.PointerOf("level"), "unknown level \"" + level + "\"");
+        }
+      }
+      sr.String("artifact", &sh.artifact, true);
+      NonNegative(sr, diag, "samples", &sh.samples, true);
+      sr.Finish();
+      e.shards.push_back(std::move(sh));
+    }
+  }
+  if (diag.errors().size() != errors) {
+    return std::nullopt;
+  }
+  return e;
+}
+
+json TrainResult::ToJson() const {
+  json m = metrics;
+  m["top1"] = top1;
+  m["top2"] = top2;
+  return json{{"model", {{"artifact", artifact}, {"samples", samples}, {"metrics", m}}}};
+}
+
+std::optional<TrainResult> TrainResult::FromJson(const json& j, const std::string& pointer,
+                                                 Diagnostics& diag) {
+  const size_t errors = diag.errors().size();
+  ObjectReader r(j, pointer, diag);
+  const json* model = r.Member("model", true);
+  r.Finish();
+  TrainResult t;
+  if (model != nullptr) {
+    ObjectReader mr(*model, r.PointerOf("model"), diag);
+    mr.String("artifact", &t.artifact, true);
+    NonNegative(mr, diag, "samples", &t.samples, true);
+    const json* metrics = mr.Object("metrics", true);
+    mr.Finish();
+    if (metrics != nullptr) {
+      // The rest of the metrics is the trainer's report, kept as it is.
+      ObjectReader xr(*metrics, mr.PointerOf("metrics"), diag);
+      xr.Number("top1", &t.top1, true);
+      xr.Number("top2", &t.top2, true);
+      t.metrics = *metrics;
+    }
+  }
+  if (diag.errors().size() != errors) {
+    return std::nullopt;
+  }
+  return t;
+}
+
+json UploadState::ToJson() const {
+  json j = {{"name", name}, {"received", received}, {"complete", complete}};
+  if (complete) {
+    j["size"] = received;
+    j["sha256"] = sha256;
+  }
+  return j;
+}
+
+Result<UploadState> UploadState::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  UploadState u;
+  int64_t size = 0;
+  r.String("name", &u.name, true);
+  NonNegative(r, diag, "received", &u.received, true);
+  r.Bool("complete", &u.complete, true);
+  r.Int("size", &size, u.complete);
+  r.String("sha256", &u.sha256, u.complete);
+  r.Finish();
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return u;
+}
+
+}  // namespace kickoff::msg

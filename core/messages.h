@@ -1,0 +1,164 @@
+// The messages between a worker and the coordinator, as types.
+//
+// Each message is read from JSON that came from another process with
+// FromJson, which checks every member with the strict reader (ObjectReader)
+// and names the JSON pointer of every problem: "<source>: /tasks/2/id: must be
+// an integer, not string". Nothing is read from outside JSON with
+// operator[], at(), get<>() or value(). ToJson writes the same shape.
+//
+// Free-form parts that only people read (a match's validity evidence,
+// timings, provenance, exit statuses; a log's damage report and pass
+// statistics) stay JSON objects, bounded by the parser's depth limit.
+//
+//   POST /v1/lease                 LeaseRequest  -> LeaseReply (LeasedTask...)
+//   POST /v1/tasks/ID/heartbeat    AttemptRef    -> HeartbeatReply
+//   POST /v1/tasks/ID/release      AttemptRef
+//   POST /v1/tasks/ID/complete     Completion (+ MatchResult / ExtractResult / TrainResult)
+//   GET  /v1/tasks/ID/uploads/NAME UploadState
+#ifndef KICKOFF_CORE_MESSAGES_H_
+#define KICKOFF_CORE_MESSAGES_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/enums.h"
+#include "core/status.h"
+#include "core/strict_json.h"
+
+namespace kickoff::msg {
+
+struct LeaseRequest {
+  std::string worker;
+  std::vector<TaskKind> kinds;  // each kind once
+  int64_t slots = 0;            // 0 to 256
+
+  nlohmann::json ToJson() const;
+  static Result<LeaseRequest> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+struct LeasedTask {
+  int64_t id = 0;
+  int64_t batch = 0;
+  TaskKind kind = TaskKind::kMatch;
+  int64_t attempt = 0;
+  std::string attempt_id;
+  int64_t lease_expires_at = 0;
+  nlohmann::json payload = nlohmann::json::object();  // read by the task's own reader
+
+  nlohmann::json ToJson() const;
+};
+
+// A task of a lease reply that could not be read. When its id and attempt
+// are known (and not those of another task of the reply), the worker reports
+// it failed with `reason`; otherwise its lease expires.
+struct RefusedTask {
+  std::optional<int64_t> id;
+  std::string attempt_id;  // empty when unknown
+  bool reportable = false;
+  std::string reason;
+};
+
+struct LeaseReply {
+  std::vector<LeasedTask> tasks;
+  int64_t lease_ms = 0;
+  std::vector<RefusedTask> refused;  // FromJson only
+
+  nlohmann::json ToJson() const;
+  // Fails when the reply itself cannot be read (not an object, `tasks` not an
+  // array, `lease_ms` not a positive integer). A task that cannot be read, or
+  // repeats the id or attempt of an earlier one, goes to `refused`.
+  static Result<LeaseReply> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+// {"attempt_id": ...}: heartbeats and releases.
+struct AttemptRef {
+  std::string attempt_id;
+
+  nlohmann::json ToJson() const;
+  static Result<AttemptRef> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+struct HeartbeatReply {
+  int64_t lease_ms = 0;
+
+  nlohmann::json ToJson() const;
+  static Result<HeartbeatReply> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+struct Completion {
+  std::string attempt_id;
+  bool success = false;
+  std::string error;
+  std::vector<std::string> artifacts;
+  std::optional<nlohmann::json> result;  // read by the task kind's result type
+
+  nlohmann::json ToJson() const;
+  static Result<Completion> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+// A match task's result (architecture.md §6 step 5).
+struct MatchResult {
+  MatchOutcome outcome = MatchOutcome::kCompleted;
+  std::optional<int64_t> left_score, right_score;      // both or neither, >= 0
+  std::optional<int64_t> left_penalty, right_penalty;  // both or neither, >= 0
+  nlohmann::json validity = nlohmann::json::object();
+  nlohmann::json timings = nlohmann::json::object();
+  nlohmann::json provenance = nlohmann::json::object();
+  nlohmann::json exit_status = nlohmann::json::object();
+
+  nlohmann::json ToJson() const;
+  // Errors are added to diag at pointer (e.g. "/result").
+  static std::optional<MatchResult> FromJson(const nlohmann::json& j, const std::string& pointer,
+                                             Diagnostics& diag);
+};
+
+struct ShardResult {
+  std::string team;  // the registry name
+  FeatureLevel level = FeatureLevel::kLow;
+  std::string artifact;
+  int64_t samples = 0;  // >= 0
+};
+
+// An extract task's result.
+struct ExtractResult {
+  std::vector<ShardResult> shards;
+  nlohmann::json log = nlohmann::json::object();    // id, left, right, damage
+  nlohmann::json stats = nlohmann::json::object();  // pass statistics
+
+  nlohmann::json ToJson() const;
+  static std::optional<ExtractResult> FromJson(const nlohmann::json& j, const std::string& pointer,
+                                               Diagnostics& diag);
+};
+
+// A train task's result: {"model": {"artifact", "samples", "metrics"}}, where
+// metrics has numbers top1 and top2 and whatever else the trainer reports.
+struct TrainResult {
+  std::string artifact;
+  int64_t samples = 0;  // >= 0
+  double top1 = 0, top2 = 0;
+  nlohmann::json metrics = nlohmann::json::object();
+
+  nlohmann::json ToJson() const;
+  static std::optional<TrainResult> FromJson(const nlohmann::json& j, const std::string& pointer,
+                                             Diagnostics& diag);
+};
+
+// What the coordinator holds of an artifact upload.
+struct UploadState {
+  std::string name;
+  int64_t received = 0;
+  bool complete = false;
+  std::string sha256;  // when complete
+
+  nlohmann::json ToJson() const;
+  static Result<UploadState> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+}  // namespace kickoff::msg
+
+#endif  // KICKOFF_CORE_MESSAGES_H_

@@ -1,0 +1,51 @@
+// What a worker reads from a coordinator, and a coordinator from a worker:
+// each input is parsed with the strict reader and read as every message
+// type of core/messages.h, and the tasks of a lease reply as the worker
+// reads them (MatchJobFromPayload, ExtractJobFromPayload,
+// TrainTaskFromPayload). Any input must give a value or a Status, never a
+// crash, an exception or undefined behaviour.
+#include <cstdint>
+#include <string_view>
+
+#include "core/messages.h"
+#include "core/strict_json.h"
+#include "worker/worker_loop.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace kickoff;
+  auto j = ParseStrictJson(std::string_view(reinterpret_cast<const char*>(data), size), "input");
+  if (!j.ok()) {
+    return 0;
+  }
+  if (auto reply = msg::LeaseReply::FromJson(*j, "lease reply"); reply.ok()) {
+    for (const msg::LeasedTask& t : reply->tasks) {
+      switch (t.kind) {
+        case TaskKind::kMatch:
+          (void)worker::MatchJobFromPayload(t.payload, "/nonexistent/run");
+          break;
+        case TaskKind::kExtract:
+          (void)worker::ExtractJobFromPayload(t.payload);
+          break;
+        case TaskKind::kTrain:
+          (void)worker::TrainTaskFromPayload(t.payload);
+          break;
+      }
+    }
+    (void)reply->ToJson().dump();
+  }
+  // A payload on its own, as any kind.
+  (void)worker::MatchJobFromPayload(*j, "/nonexistent/run");
+  (void)worker::ExtractJobFromPayload(*j);
+  (void)worker::TrainTaskFromPayload(*j);
+  (void)msg::LeaseRequest::FromJson(*j, "body");
+  (void)msg::AttemptRef::FromJson(*j, "body");
+  (void)msg::HeartbeatReply::FromJson(*j, "heartbeat reply");
+  (void)msg::UploadState::FromJson(*j, "upload state");
+  if (auto c = msg::Completion::FromJson(*j, "body"); c.ok() && c->result) {
+    Diagnostics diag("body");
+    (void)msg::MatchResult::FromJson(*c->result, "/result", diag);
+    (void)msg::ExtractResult::FromJson(*c->result, "/result", diag);
+    (void)msg::TrainResult::FromJson(*c->result, "/result", diag);
+  }
+  return 0;
+}

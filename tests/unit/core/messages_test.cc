@@ -1,0 +1,182 @@
+#include "core/messages.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace kickoff::msg {
+namespace {
+
+using ::testing::HasSubstr;
+using nlohmann::json;
+
+json GoodTask(int64_t id, const std::string& attempt) {
+  return {{"id", id},          {"batch", 1},
+          {"kind", "match"},   {"attempt", 1},
+          {"attempt_id", attempt}, {"lease_expires_at", 1000},
+          {"payload", json::object()}};
+}
+
+TEST(MessagesTest, LeaseReplyRoundTrip) {
+  LeaseReply r;
+  r.lease_ms = 60000;
+  r.tasks.push_back({7, 2, TaskKind::kTrain, 3, "7-3-ab", 123, {{"team", "T"}}});
+  Result<LeaseReply> back = LeaseReply::FromJson(r.ToJson(), "lease reply");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->tasks.size(), 1u);
+  EXPECT_EQ(back->tasks[0].id, 7);
+  EXPECT_EQ(back->tasks[0].kind, TaskKind::kTrain);
+  EXPECT_EQ(back->tasks[0].attempt_id, "7-3-ab");
+  EXPECT_EQ(back->tasks[0].payload["team"], "T");
+  EXPECT_TRUE(back->refused.empty());
+}
+
+// The shapes that made the worker abort (issue 19): the reply itself is
+// refused with the pointer, or the one task goes to `refused`.
+TEST(MessagesTest, LeaseRepliesTheWorkerDoesNotExpectAreRefusedWithWhere) {
+  struct Case {
+    json reply;
+    std::string error;  // of the whole reply; "" when only tasks are refused
+  };
+  const std::vector<Case> whole = {
+      {json::array(), "lease reply: /: must be an object, not array"},
+      {{{"tasks", 3}, {"lease_ms", 1000}}, "lease reply: /tasks: must be an array"},
+      {{{"tasks", json::array()}, {"lease_ms", "1000"}}, "lease reply: /lease_ms: must be a positive integer"},
+      {{{"tasks", json::array()}}, "lease reply: /: missing key \"lease_ms\""},
+      {{{"lease_ms", 1000}}, "lease reply: /: missing key \"tasks\""},
+      {{{"tasks", json::array()}, {"lease_ms", 0}}, "/lease_ms: must be a positive integer"},
+  };
+  for (const Case& c : whole) {
+    Result<LeaseReply> r = LeaseReply::FromJson(c.reply, "lease reply");
+    ASSERT_FALSE(r.ok()) << c.reply.dump();
+    EXPECT_THAT(r.status().message(), HasSubstr(c.error)) << c.reply.dump();
+  }
+
+  struct TaskCase {
+    json task;
+    std::string error;
+    bool reportable;
+  };
+  json no_id = GoodTask(1, "1-1-a");
+  no_id.erase("id");
+  json string_id = GoodTask(1, "1-1-a");
+  string_id["id"] = "1";
+  json huge_id = GoodTask(1, "1-1-a");
+  huge_id["id"] = 1e20;  // a number, not an integer: never task -9223372036854775808
+  json unsigned_id = GoodTask(1, "1-1-a");
+  unsigned_id["id"] = uint64_t{18446744073709551615u};
+  json no_attempt = GoodTask(1, "1-1-a");
+  no_attempt.erase("attempt_id");
+  json bad_kind = GoodTask(1, "1-1-a");
+  bad_kind["kind"] = "dance";
+  json payload_array = GoodTask(1, "1-1-a");
+  payload_array["payload"] = json::array();
+  json extra = GoodTask(1, "1-1-a");
+  extra["surprise"] = true;
+  const std::vector<TaskCase> tasks = {
+      {no_id, "/tasks/0: missing key \"id\"", false},
+      {string_id, "/tasks/0/id: must be a positive integer", false},
+      {huge_id, "/tasks/0/id: must be a positive integer", false},
+      {unsigned_id, "/tasks/0/id: must be a positive integer", false},
+      {no_attempt, "/tasks/0: missing key \"attempt_id\"", false},
+      {bad_kind, "/tasks/0/kind: unknown task kind \"dance\"", true},
+      {payload_array, "/tasks/0/payload: must be an object, not array", true},
+      {extra, "/tasks/0/surprise: unknown key", true},
+      {json(5), "/tasks/0: must be an object, not integer", false},
+  };
+  for (const TaskCase& c : tasks) {
+    json reply = {{"tasks", {c.task, GoodTask(2, "2-1-b")}}, {"lease_ms", 1000}};
+    Result<LeaseReply> r = LeaseReply::FromJson(reply, "lease reply");
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ASSERT_EQ(r->tasks.size(), 1u) << c.task.dump();  // the good one still runs
+    EXPECT_EQ(r->tasks[0].id, 2);
+    ASSERT_EQ(r->refused.size(), 1u) << c.task.dump();
+    EXPECT_THAT(r->refused[0].reason, HasSubstr(c.error)) << c.task.dump();
+    EXPECT_EQ(r->refused[0].reportable, c.reportable) << c.task.dump();
+  }
+}
+
+TEST(MessagesTest, ATaskRepeatedInOneReplyRunsOnce) {
+  json reply = {{"tasks", {GoodTask(1, "1-1-a"), GoodTask(1, "1-1-a"), GoodTask(3, "1-1-a")}},
+                {"lease_ms", 1000}};
+  Result<LeaseReply> r = LeaseReply::FromJson(reply, "lease reply");
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->tasks.size(), 1u);
+  ASSERT_EQ(r->refused.size(), 2u);
+  for (const RefusedTask& bad : r->refused) {
+    EXPECT_FALSE(bad.reportable);  // reporting it would fail the one that runs
+    EXPECT_THAT(bad.reason, HasSubstr("repeats the id or attempt_id of an earlier task"));
+  }
+}
+
+TEST(MessagesTest, MatchResultOutcomesThatAreNotOneAreRefused) {
+  for (const json& outcome : {json(5), json(nullptr), json("exploded"), json::array()}) {
+    Diagnostics diag("body");
+    auto m = MatchResult::FromJson({{"outcome", outcome}}, "/result", diag);
+    EXPECT_FALSE(m.has_value()) << outcome.dump();
+    EXPECT_THAT(diag.ToStatus().message(), HasSubstr("/result/outcome")) << outcome.dump();
+  }
+  Diagnostics diag("body");
+  auto m = MatchResult::FromJson({{"outcome", "completed"}, {"left_score", 2}}, "/result", diag);
+  EXPECT_FALSE(m.has_value());
+  EXPECT_THAT(diag.ToStatus().message(), HasSubstr("\"left_score\" and \"right_score\" come together"));
+  Diagnostics neg("body");
+  EXPECT_FALSE(MatchResult::FromJson({{"outcome", "completed"}, {"left_score", -1}, {"right_score", 0}},
+                                     "/result", neg));
+  EXPECT_THAT(neg.ToStatus().message(), HasSubstr("/result/left_score: must not be negative"));
+  Diagnostics ok("body");
+  MatchResult good;
+  good.outcome = MatchOutcome::kInvalid;
+  good.left_score = 1;
+  good.right_score = 0;
+  good.validity = {{"players", "10+11"}};
+  auto back = MatchResult::FromJson(good.ToJson(), "/result", ok);
+  ASSERT_TRUE(back.has_value()) << ok.ToStatus().ToString();
+  EXPECT_EQ(back->outcome, MatchOutcome::kInvalid);
+  EXPECT_EQ(back->left_score, 1);
+  EXPECT_EQ(back->validity["players"], "10+11");
+}
+
+TEST(MessagesTest, TrainResultsNeedNumbersForTop1AndTop2) {
+  json model = {{"artifact", "m"}, {"samples", 3}, {"metrics", {{"top1", 0.5}, {"top2", 0.7}, {"x", 1}}}};
+  Diagnostics diag("body");
+  auto t = TrainResult::FromJson({{"model", model}}, "/result", diag);
+  ASSERT_TRUE(t.has_value()) << diag.ToStatus().ToString();
+  EXPECT_EQ(t->top1, 0.5);
+  EXPECT_EQ(t->metrics["x"], 1);  // the trainer's report is kept
+  model["metrics"].erase("top1");
+  Diagnostics missing("body");
+  EXPECT_FALSE(TrainResult::FromJson({{"model", model}}, "/result", missing));
+  EXPECT_THAT(missing.ToStatus().message(), HasSubstr("/result/model/metrics: missing key \"top1\""));
+}
+
+TEST(MessagesTest, CompletionsAndSmallRepliesAreReadStrictly) {
+  Completion c{"1-1-a", false, "why", {"game.rcg.gz"}, json{{"outcome", "team_failed"}}};
+  Result<Completion> back = Completion::FromJson(c.ToJson(), "body");
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->error, "why");
+  EXPECT_EQ(back->artifacts, std::vector<std::string>{"game.rcg.gz"});
+  EXPECT_THAT(Completion::FromJson({{"attempt_id", "a"}, {"success", "yes"}}, "body").status().message(),
+              HasSubstr("body: /success: must be true or false"));
+  EXPECT_THAT(Completion::FromJson({{"attempt_id", "a"}, {"success", true}, {"result", 5}}, "body")
+                  .status()
+                  .message(),
+              HasSubstr("body: /result: must be an object, not integer"));
+  EXPECT_THAT(AttemptRef::FromJson({{"attempt_id", 5}}, "body").status().message(),
+              HasSubstr("/attempt_id: must be a string"));
+  EXPECT_THAT(HeartbeatReply::FromJson({{"ok", true}, {"lease_ms", "5"}}, "heartbeat reply").status().message(),
+              HasSubstr("/lease_ms: must be a positive integer"));
+  EXPECT_THAT(UploadState::FromJson({{"name", "a"}, {"received", 3}, {"complete", true}}, "upload state")
+                  .status()
+                  .message(),
+              HasSubstr("missing key \"sha256\""));
+  Result<UploadState> u = UploadState::FromJson(UploadState{"a", 3, false, ""}.ToJson(), "upload state");
+  ASSERT_TRUE(u.ok());
+  EXPECT_EQ(u->received, 3);
+  Result<LeaseRequest> lr =
+      LeaseRequest::FromJson({{"worker", "w"}, {"kinds", {"match", "match", "train"}}, {"slots", 2}}, "body");
+  ASSERT_TRUE(lr.ok());
+  EXPECT_EQ(lr->kinds.size(), 2u);  // named twice, asked for once
+}
+
+}  // namespace
+}  // namespace kickoff::msg
