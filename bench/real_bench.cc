@@ -8,7 +8,8 @@
 // process trees, worker/process.h), the machine's CPU limit for such matches
 // (cores x 3600 / CPU-s per match) and the share of it each mode reached, and
 // the per-match overhead (lease to server start, server exit to result
-// stored; medians). Without KICKOFF_RCSS_PREFIX it prints one line saying why.
+// stored, and of that the runner's part and the uploads; medians). Without
+// KICKOFF_RCSS_PREFIX it prints one line saying why.
 // KICKOFF_REAL_BENCH_MATCHES sets the matches per batch (default 8; even).
 #include <algorithm>
 #include <chrono>
@@ -30,6 +31,9 @@ struct BatchRun {
   int completed = 0;
   std::vector<double> server_cpu, left_cpu, right_cpu;
   std::vector<double> lease_to_start_ms, exit_to_stored_ms;
+  // Of exit to stored: the runner's part (teams gone, logs summarised and
+  // packed: timings.after_exit.packed_ms) and the uploads (timings.uploads_ms).
+  std::vector<double> packed_ms, uploads_ms;
 };
 
 int Matches() {
@@ -92,6 +96,8 @@ BatchRun RunBatch(int slots, bool pin_cpus) {
                                                           t["leased_at_ms"].get<int64_t>()));
       out.exit_to_stored_ms.push_back(static_cast<double>(m["finished_at_ms"].get<int64_t>() -
                                                           t["ended_at_ms"].get<int64_t>()));
+      out.packed_ms.push_back(t["after_exit"].value("packed_ms", -1.0));
+      out.uploads_ms.push_back(t.value("uploads_ms", -1.0));
     }
   }
   worker.Stop();
@@ -134,13 +140,15 @@ void RealBatch(benchmark::State& state) {
       return;
     }
   }
-  std::vector<double> server, left, right, starts, stored;
+  std::vector<double> server, left, right, starts, stored, packed, uploads;
   for (const BatchRun* run : {&one, &two, &unbound}) {
     server.insert(server.end(), run->server_cpu.begin(), run->server_cpu.end());
     left.insert(left.end(), run->left_cpu.begin(), run->left_cpu.end());
     right.insert(right.end(), run->right_cpu.begin(), run->right_cpu.end());
     starts.insert(starts.end(), run->lease_to_start_ms.begin(), run->lease_to_start_ms.end());
     stored.insert(stored.end(), run->exit_to_stored_ms.begin(), run->exit_to_stored_ms.end());
+    packed.insert(packed.end(), run->packed_ms.begin(), run->packed_ms.end());
+    uploads.insert(uploads.end(), run->uploads_ms.begin(), run->uploads_ms.end());
   }
   const double cpu_per_match = Mean(server) + Mean(left) + Mean(right);
   const double cores = static_cast<double>(std::thread::hardware_concurrency());
@@ -160,6 +168,8 @@ void RealBatch(benchmark::State& state) {
   state.counters["x of the limit with 2 slots unbound"] = per_hour(unbound) / limit;
   state.counters["ms lease to server start (median)"] = Median(starts);
   state.counters["ms server exit to result stored (median)"] = Median(stored);
+  state.counters["ms of it in the runner: teams gone, logs summarised and packed (median)"] = Median(packed);
+  state.counters["ms of it uploading the artifacts (median)"] = Median(uploads);
 }
 BENCHMARK(RealBatch)->Name("real.batch")->Iterations(1)->UseRealTime();
 
