@@ -8,14 +8,6 @@ namespace {
 
 using nlohmann::json;
 
-json Names(const std::vector<std::string>& v) {
-  json out = json::array();
-  for (const auto& s : v) {
-    out.push_back(s);
-  }
-  return out;
-}
-
 // A free-form object member: copied when present (and an object).
 void ReadObject(ObjectReader& r, std::string_view key, json* out) {
   if (const json* j = r.Object(key, false); j != nullptr) {
@@ -199,7 +191,7 @@ json Completion::ToJson() const {
     j["error"] = error;
   }
   if (!artifacts.empty()) {
-    j["artifacts"] = Names(artifacts);
+    j["artifacts"] = artifacts;
   }
   if (result) {
     j["result"] = *result;

@@ -204,7 +204,7 @@ TEST_F(HostileInputTest, LeaseKindsOfEveryLengthDoNotGrowTheStatementCache) {
   json kinds = json::array();
   for (int n = 1; n <= 1500; ++n) {
     kinds.push_back(n % 3 == 0 ? "train" : n % 3 == 1 ? "match" : "extract");
-    auto r = api_.Call("POST", "/v1/lease", json{{"worker", "w"}, {"kinds", kinds}, {"slots", 0 + 1}});
+    auto r = api_.Call("POST", "/v1/lease", json{{"worker", "w"}, {"kinds", kinds}, {"slots", 1}});
     ASSERT_TRUE(r.ok()) << n << ": " << r.status().ToString();
   }
   const int64_t after = StatusKb(pid, "VmRSS");
