@@ -18,6 +18,7 @@
 #include "cli/preflight.h"
 #include "cli/report_command.h"
 #include "core/batch_spec.h"
+#include "core/messages.h"
 #include "core/server_spec.h"
 #include "core/strict_json.h"
 #include "core/team_spec.h"
@@ -126,38 +127,39 @@ std::string CsvField(const std::string& s) {
   return q + "\"";
 }
 
+// A reply read into its type: the call's error, or the type's.
+template <class T>
+Result<T> Read(const Result<json>& reply, std::string_view what) {
+  if (!reply.ok()) {
+    return reply.status();
+  }
+  return T::FromJson(*reply, what);
+}
+
 }  // namespace
 
-std::string ProgressLine(const json& b) {
-  const json& m = b["matches"];
-  const json& mt = b["tasks"]["match"];
+std::string ProgressLine(const msg::BatchStatus& b) {
+  const msg::BatchStatus::Matches& m = b.matches;
   std::ostringstream line;
-  line << b.value("name", "") << " #" << b.value("id", 0) << ": " << m.value("done", 0) << "/"
-       << m.value("planned", m.value("total", 0)) << " done, " << m.value("failed", 0)
-       << " failed, " << mt.value("leased", 0) << " running";
-  if (m.value("waiting_for_training", 0) > 0) {
-    line << ", " << m.value("waiting_for_training", 0) << " wait for training";
+  line << b.name << " #" << b.id << ": " << m.done << "/" << m.planned << " done, " << m.failed
+       << " failed, " << b.match_tasks.leased << " running";
+  if (m.waiting_for_training > 0) {
+    line << ", " << m.waiting_for_training << " wait for training";
   }
-  if (m.value("not_played", 0) > 0) {
-    line << ", " << m.value("not_played", 0)
-         << (b.value("state", "") == "cancelled" ? " not played (cancelled before training ended)"
-                                                 : " not played (their models were not trained)");
+  if (m.not_played > 0) {
+    line << ", " << m.not_played
+         << (b.state == "cancelled" ? " not played (cancelled before training ended)"
+                                    : " not played (their models were not trained)");
   }
-  if (b["matches_per_hour"].is_number()) {
-    line << ", " << std::fixed << std::setprecision(0) << b["matches_per_hour"].get<double>()
-         << " matches/h";
+  if (b.matches_per_hour) {
+    line << ", " << std::fixed << std::setprecision(0) << *b.matches_per_hour << " matches/h";
   }
-  if (b["eta_seconds"].is_number() && b.value("state", "") == "running") {
-    line << ", ETA " << Clock(b["eta_seconds"].get<double>());
+  if (b.eta_seconds && b.state == "running") {
+    line << ", ETA " << Clock(*b.eta_seconds);
   }
-  for (const char* kind : {"extract", "train"}) {
-    const json& k = b["tasks"][kind];
-    int64_t total = 0;
-    for (const auto& [state, n] : k.items()) {
-      total += n.get<int64_t>();
-    }
-    if (total > 0) {
-      line << ", " << kind << " " << k.value("done", 0) << "/" << total;
+  for (auto [kind, counts] : {std::pair{"extract", &b.extract_tasks}, std::pair{"train", &b.train_tasks}}) {
+    if (counts->Total() > 0) {
+      line << ", " << kind << " " << counts->done << "/" << counts->Total();
     }
   }
   return line.str();
@@ -228,14 +230,13 @@ int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ost
     err << "kickoff submit: not submitted (--strict): the batch cannot start here\n";
     return 2;
   }
-  auto r = api.Call("POST", "/v1/batches", *body);
+  Result<msg::Submitted> r = Read<msg::Submitted>(api.Call("POST", "/v1/batches", *body), "the submission's reply");
   if (!r.ok()) {
     return Fail(err, r.status());
   }
-  out << "submitted batch " << (*r)["id"] << " (" << (*r)["name"].get<std::string>() << ", " << (*r)["matches"]
-      << " matches" << (body->contains("label") ? ", label " + (*body)["label"].get<std::string>() : "") << ")"
-      << std::endl;
-  return wait ? Watch(api, (*r)["id"].get<int64_t>(), out, err) : 0;
+  out << "submitted batch " << r->id << " (" << r->name << ", " << r->matches << " matches"
+      << (r->label ? ", label " + *r->label : "") << ")" << std::endl;
+  return wait ? Watch(api, r->id, out, err) : 0;
 }
 
 int Batches(client::ApiClient& api, const std::string& label, int64_t last, const std::string& format,
@@ -257,25 +258,26 @@ int Batches(client::ApiClient& api, const std::string& label, int64_t last, cons
     return Fail(err, r.status());
   }
   if (format == "json") {
-    out << r->dump(2) << "\n";
+    out << DumpJson(*r, 2) << "\n";
     return 0;
   }
+  Result<msg::BatchList> list = msg::BatchList::FromJson(*r, "the batch list");
+  if (!list.ok()) {
+    return Fail(err, list.status());
+  }
   if (format == "ids") {
-    for (const json& b : (*r)["batches"]) {
-      out << b["id"].get<int64_t>() << "\n";
+    for (const msg::BatchRow& b : list->batches) {
+      out << b.id << "\n";
     }
     return 0;
   }
   out << std::left << std::setw(6) << "id" << std::setw(34) << "name" << std::setw(24) << "label" << std::setw(12)
       << "matches" << "state\n";
-  for (const json& b : (*r)["batches"]) {
-    std::string state = b.value("cancelled", false) ? "cancelled" : (b["finished_at"].is_null() ? "running" : "finished");
-    out << std::left << std::setw(6) << b["id"].get<int64_t>() << std::setw(34)
-        << b["name"].get<std::string>() << std::setw(24)
-        << (b["label"].is_string() ? b["label"].get<std::string>() : "-") << std::setw(12)
-        << (std::to_string(b["matches_done"].get<int64_t>()) + "/" +
-            std::to_string(b.value("matches_planned", b["matches"].get<int64_t>())))
-        << state << "\n";
+  for (const msg::BatchRow& b : list->batches) {
+    out << std::left << std::setw(6) << b.id << std::setw(34) << b.name << std::setw(24)
+        << b.label.value_or("-") << std::setw(12)
+        << (std::to_string(b.matches_done) + "/" + std::to_string(b.matches_planned)) << b.State()
+        << "\n";
   }
   return 0;
 }
@@ -284,11 +286,12 @@ int Status(client::ApiClient& api, const std::string& batch, std::ostream& out, 
   if (batch.empty()) {
     return Batches(api, "", 20, "text", out, err);
   }
-  auto r = api.Call("GET", "/v1/batches/" + client::UrlEncode(batch));
+  Result<msg::BatchStatus> r = Read<msg::BatchStatus>(
+      api.Call("GET", "/v1/batches/" + client::UrlEncode(batch)), "the batch's status");
   if (!r.ok()) {
     return Fail(err, r.status());
   }
-  out << ProgressLine(*r) << " [" << (*r)["state"].get<std::string>() << "]\n";
+  out << ProgressLine(*r) << " [" << r->state << "]\n";
   return 0;
 }
 
@@ -296,15 +299,16 @@ int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream
   const bool tty = ::isatty(STDOUT_FILENO) != 0 && &out == &std::cout;
   std::string last;
   auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
-  json b;
+  msg::BatchStatus b;
   while (true) {
-    auto r = api.Call("GET", "/v1/batches/" + std::to_string(batch));
+    Result<msg::BatchStatus> r = Read<msg::BatchStatus>(
+        api.Call("GET", "/v1/batches/" + std::to_string(batch)), "the batch's status");
     if (!r.ok()) {
       return Fail(err, r.status());
     }
-    b = *r;
+    b = std::move(*r);
     std::string line = ProgressLine(b);
-    const bool over = b.value("state", "running") != "running";
+    const bool over = b.state != "running";
     auto now = std::chrono::steady_clock::now();
     if (tty) {
       out << "\r\033[K" << line << std::flush;
@@ -332,8 +336,8 @@ int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream
   }
   // Matches after training that were never queued (their model was not
   // trained, or the batch was cancelled first) have no row but count.
-  total += b["matches"].value("not_played", 0);
-  out << "batch " << batch << " " << b["state"].get<std::string>() << ": " << completed << " of " << total
+  total += b.matches.not_played;
+  out << "batch " << batch << " " << b.state << ": " << completed << " of " << total
       << " matches completed\n";
   out << OutcomeSummary(*res);
   return completed == total ? 0 : 1;
@@ -341,19 +345,25 @@ int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream
 
 int Cancel(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
   auto r = api.Call("POST", "/v1/batches/" + client::UrlEncode(batch) + "/cancel", json::object());
-  if (!r.ok()) {
-    return Fail(err, r.status());
+  Result<msg::BatchChanged> c =
+      r.ok() ? msg::BatchChanged::FromJson(*r, "cancelled_tasks", "the cancellation's reply")
+             : Result<msg::BatchChanged>(r.status());
+  if (!c.ok()) {
+    return Fail(err, c.status());
   }
-  out << "batch " << batch << ": " << (*r)["cancelled_tasks"] << " tasks cancelled\n";
+  out << "batch " << batch << ": " << c->tasks << " tasks cancelled\n";
   return 0;
 }
 
 int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
   auto r = api.Call("POST", "/v1/batches/" + client::UrlEncode(batch) + "/retry", json::object());
-  if (!r.ok()) {
-    return Fail(err, r.status());
+  Result<msg::BatchChanged> c =
+      r.ok() ? msg::BatchChanged::FromJson(*r, "requeued_tasks", "the retry's reply")
+             : Result<msg::BatchChanged>(r.status());
+  if (!c.ok()) {
+    return Fail(err, c.status());
   }
-  out << "batch " << batch << ": " << (*r)["requeued_tasks"] << " failed tasks queued again\n";
+  out << "batch " << batch << ": " << c->tasks << " failed tasks queued again\n";
   return 0;
 }
 
@@ -668,13 +678,14 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
   int rc = 1;
   {
     client::ApiClient api(ep);
-    auto r = api.Call("POST", "/v1/batches", *body);
+    Result<msg::Submitted> r =
+        Read<msg::Submitted>(api.Call("POST", "/v1/batches", *body), "the submission's reply");
     if (!r.ok()) {
       rc = Fail(err, r.status());
     } else {
-      const int64_t id = (*r)["id"].get<int64_t>();
-      out << "batch " << id << " (" << (*r)["name"].get<std::string>() << "): " << (*r)["matches"]
-          << " matches on " << wopts.slots << " local slots; data in " << flags.data << std::endl;
+      const int64_t id = r->id;
+      out << "batch " << id << " (" << r->name << "): " << r->matches << " matches on "
+          << wopts.slots << " local slots; data in " << flags.data << std::endl;
       rc = Watch(api, id, out, err);
       const json report = (*body)["spec"].value("report", json::object());
       if (report.value("kind", "") == "table3") {

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "client/api_client.h"
+#include "core/messages.h"
 #include "core/status.h"
 
 namespace kickoff::cli {
@@ -83,7 +84,7 @@ Result<std::string> FormatResults(const nlohmann::json& results, const std::stri
 // The one-line progress of `status` and `watch` from GET /v1/batches/ID:
 // done/planned, failures, running, rate, ETA, matches waiting for training
 // or never played, follow-up tasks.
-std::string ProgressLine(const nlohmann::json& batch);
+std::string ProgressLine(const msg::BatchStatus& batch);
 
 }  // namespace kickoff::cli
 

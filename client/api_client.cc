@@ -256,7 +256,7 @@ Result<json> ApiClient::Call(const std::string& method, const std::string& targe
 }
 
 Result<json> ApiClient::Upload(const std::string& target, const std::string& path,
-                               uint64_t offset) {
+                               uint64_t offset, std::optional<uint64_t> end) {
   // The header through Beast, then the file in large chunks straight to the
   // socket (Beast's file body moves 4 KiB at a time). Every chunk, and the
   // reply, has the client's timeout: a link that stops carrying data fails
@@ -267,10 +267,15 @@ Result<json> ApiClient::Upload(const std::string& target, const std::string& pat
   }
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(in, &std::fclose);
   std::error_code fec;
-  const uint64_t size = std::filesystem::file_size(path, fec);
+  const uint64_t file_size = std::filesystem::file_size(path, fec);
   if (fec) {
     return Status::NotFound(path + ": " + fec.message());
   }
+  if (end && *end > file_size) {
+    return Status::InvalidArgument(path + ": has " + std::to_string(file_size) + " bytes, not " +
+                                   std::to_string(*end));
+  }
+  const uint64_t size = end.value_or(file_size);
   if (offset > size || std::fseek(in, static_cast<long>(offset), SEEK_SET) != 0) {
     return Status::InvalidArgument(path + ": cannot start at byte " + std::to_string(offset) +
                                    " of " + std::to_string(size));

@@ -50,9 +50,10 @@ class ApiClient {
   // A JSON call: the parsed body of a 2xx reply, else the Status for it.
   Result<nlohmann::json> Call(const std::string& method, const std::string& target,
                               const std::optional<nlohmann::json>& body = std::nullopt);
-  // PUT the file's bytes from `offset` on to target (streamed).
+  // PUT the file's bytes from `offset` on to target (streamed): to its end,
+  // or to `end` (a file that may grow past it).
   Result<nlohmann::json> Upload(const std::string& target, const std::string& path,
-                                uint64_t offset = 0);
+                                uint64_t offset = 0, std::optional<uint64_t> end = std::nullopt);
   // GET target into path (streamed; written to path.part, then renamed).
   Status Download(const std::string& target, const std::string& path);
 

@@ -40,6 +40,39 @@ void NonNegative(ObjectReader& r, Diagnostics& diag, std::string_view key, int64
   }
 }
 
+// A member that may be null: nullopt then (and when absent).
+void NullableInt(ObjectReader& r, std::string_view key, std::optional<int64_t>* out,
+                 bool required) {
+  const json* j = r.Member(key, required);
+  int64_t v = 0;
+  if (j != nullptr && !j->is_null() && r.Int(key, &v, true)) {
+    *out = v;
+  }
+}
+
+void NullableString(ObjectReader& r, std::string_view key, std::optional<std::string>* out,
+                    bool required) {
+  const json* j = r.Member(key, required);
+  std::string v;
+  if (j != nullptr && !j->is_null() && r.String(key, &v, true)) {
+    *out = std::move(v);
+  }
+}
+
+void NullableNumber(ObjectReader& r, std::string_view key, std::optional<double>* out,
+                    bool required) {
+  const json* j = r.Member(key, required);
+  double v = 0;
+  if (j != nullptr && !j->is_null() && r.Number(key, &v, true)) {
+    *out = v;
+  }
+}
+
+template <class T>
+json OrNull(const std::optional<T>& v) {
+  return v ? json(*v) : json(nullptr);
+}
+
 }  // namespace
 
 json LeaseRequest::ToJson() const {
@@ -362,6 +395,187 @@ Result<UploadState> UploadState::FromJson(const json& j, std::string_view source
   r.Finish();
   KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
   return u;
+}
+
+json Submitted::ToJson() const {
+  return {{"id", id}, {"name", name}, {"matches", matches}, {"label", OrNull(label)}};
+}
+
+Result<Submitted> Submitted::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  Submitted s;
+  r.PositiveInt("id", &s.id, true);
+  r.String("name", &s.name, true);
+  NonNegative(r, diag, "matches", &s.matches, true);
+  NullableString(r, "label", &s.label, false);
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return s;
+}
+
+std::string BatchRow::State() const {
+  return cancelled ? "cancelled" : (finished_at ? "finished" : "running");
+}
+
+json BatchList::ToJson() const {
+  json rows = json::array();
+  for (const BatchRow& b : batches) {
+    rows.push_back({{"id", b.id},
+                    {"name", b.name},
+                    {"label", OrNull(b.label)},
+                    {"created_at", b.created_at},
+                    {"finished_at", OrNull(b.finished_at)},
+                    {"cancelled", b.cancelled},
+                    {"matches", b.matches},
+                    {"matches_planned", b.matches_planned},
+                    {"matches_done", b.matches_done},
+                    {"matches_failed", b.matches_failed}});
+  }
+  return {{"batches", rows}};
+}
+
+Result<BatchList> BatchList::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  BatchList list;
+  const json* rows = r.Member("batches", true);
+  if (rows != nullptr && !rows->is_array()) {
+    diag.Add("/batches", "must be an array");
+  } else if (rows != nullptr) {
+    for (size_t i = 0; i < rows->size(); ++i) {
+      ObjectReader br((*rows)[i], JsonPointerAppend("/batches", i), diag);
+      BatchRow b;
+      br.PositiveInt("id", &b.id, true);
+      br.String("name", &b.name, true);
+      NullableString(br, "label", &b.label, false);
+      br.Int("created_at", &b.created_at, false);
+      NullableInt(br, "finished_at", &b.finished_at, false);
+      br.Bool("cancelled", &b.cancelled, false);
+      NonNegative(br, diag, "matches", &b.matches, true);
+      b.matches_planned = b.matches;
+      NonNegative(br, diag, "matches_planned", &b.matches_planned, false);
+      NonNegative(br, diag, "matches_done", &b.matches_done, true);
+      NonNegative(br, diag, "matches_failed", &b.matches_failed, false);
+      list.batches.push_back(std::move(b));
+    }
+  }
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return list;
+}
+
+namespace {
+
+json CountsJson(const TaskCounts& c) {
+  return {{"queued", c.queued},
+          {"leased", c.leased},
+          {"done", c.done},
+          {"failed", c.failed},
+          {"cancelled", c.cancelled}};
+}
+
+void ReadCounts(ObjectReader& tasks, Diagnostics& diag, std::string_view kind, TaskCounts* c) {
+  const json* j = tasks.Object(kind, false);
+  if (j == nullptr) {
+    return;
+  }
+  ObjectReader r(*j, tasks.PointerOf(kind), diag);
+  for (auto [state, out] : {std::pair{"queued", &c->queued}, std::pair{"leased", &c->leased},
+                            std::pair{"done", &c->done}, std::pair{"failed", &c->failed},
+                            std::pair{"cancelled", &c->cancelled}}) {
+    NonNegative(r, diag, state, out, false);
+  }
+}
+
+}  // namespace
+
+json BatchStatus::ToJson() const {
+  return {{"id", id},
+          {"name", name},
+          {"label", OrNull(label)},
+          {"created_at", created_at},
+          {"finished_at", OrNull(finished_at)},
+          {"cancelled_at", OrNull(cancelled_at)},
+          {"state", state},
+          {"tasks",
+           {{"match", CountsJson(match_tasks)},
+            {"extract", CountsJson(extract_tasks)},
+            {"train", CountsJson(train_tasks)}}},
+          {"matches",
+           {{"total", matches.total},
+            {"done", matches.done},
+            {"failed", matches.failed},
+            {"cancelled", matches.cancelled},
+            {"planned", matches.planned},
+            {"waiting_for_training", matches.waiting_for_training},
+            {"not_played", matches.not_played}}},
+          {"matches_per_hour", OrNull(matches_per_hour)},
+          {"eta_seconds", OrNull(eta_seconds)},
+          {"spec", spec}};
+}
+
+Result<BatchStatus> BatchStatus::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  BatchStatus b;
+  r.PositiveInt("id", &b.id, true);
+  r.String("name", &b.name, true);
+  NullableString(r, "label", &b.label, false);
+  r.Int("created_at", &b.created_at, false);
+  NullableInt(r, "finished_at", &b.finished_at, false);
+  NullableInt(r, "cancelled_at", &b.cancelled_at, false);
+  if (r.String("state", &b.state, true) && b.state != "running" && b.state != "finished" &&
+      b.state != "cancelled") {
+    diag.Add("/state", "must be running, finished or cancelled, not \"" + b.state + "\"");
+  }
+  if (const json* tasks = r.Object("tasks", true); tasks != nullptr) {
+    ObjectReader tr(*tasks, "/tasks", diag);
+    ReadCounts(tr, diag, "match", &b.match_tasks);
+    ReadCounts(tr, diag, "extract", &b.extract_tasks);
+    ReadCounts(tr, diag, "train", &b.train_tasks);
+  }
+  if (const json* m = r.Object("matches", true); m != nullptr) {
+    ObjectReader mr(*m, "/matches", diag);
+    NonNegative(mr, diag, "total", &b.matches.total, true);
+    NonNegative(mr, diag, "done", &b.matches.done, true);
+    NonNegative(mr, diag, "failed", &b.matches.failed, false);
+    NonNegative(mr, diag, "cancelled", &b.matches.cancelled, false);
+    b.matches.planned = b.matches.total;
+    NonNegative(mr, diag, "planned", &b.matches.planned, false);
+    NonNegative(mr, diag, "waiting_for_training", &b.matches.waiting_for_training, false);
+    NonNegative(mr, diag, "not_played", &b.matches.not_played, false);
+  }
+  NullableNumber(r, "matches_per_hour", &b.matches_per_hour, false);
+  NullableNumber(r, "eta_seconds", &b.eta_seconds, false);
+  ReadObject(r, "spec", &b.spec);
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return b;
+}
+
+json BatchChanged::ToJson(std::string_view key) const {
+  return {{"id", id}, {std::string(key), tasks}};
+}
+
+Result<BatchChanged> BatchChanged::FromJson(const json& j, std::string_view key,
+                                            std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  BatchChanged c;
+  r.PositiveInt("id", &c.id, true);
+  NonNegative(r, diag, key, &c.tasks, true);
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return c;
+}
+
+json PartReceived::ToJson() const { return {{"received", received}}; }
+
+Result<PartReceived> PartReceived::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  PartReceived p;
+  NonNegative(r, diag, "received", &p.received, true);
+  r.Finish();
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return p;
 }
 
 }  // namespace kickoff::msg

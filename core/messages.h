@@ -15,6 +15,16 @@
 //   POST /v1/tasks/ID/release      AttemptRef
 //   POST /v1/tasks/ID/complete     Completion (+ MatchResult / ExtractResult / TrainResult)
 //   GET  /v1/tasks/ID/uploads/NAME UploadState
+//   PUT  /v1/tasks/ID/artifacts/NAME?...&partial=1  -> PartReceived
+//
+// And what kickoffd answers the CLI (the read API). These views are read
+// without refusing unknown keys, so that a newer kickoffd can add to them:
+//
+//   POST /v1/batches               -> Submitted
+//   GET  /v1/batches               -> BatchList (BatchRow...)
+//   GET  /v1/batches/ID            -> BatchStatus
+//   POST /v1/batches/ID/cancel     -> BatchChanged (cancelled_tasks)
+//   POST /v1/batches/ID/retry      -> BatchChanged (requeued_tasks)
 #ifndef KICKOFF_CORE_MESSAGES_H_
 #define KICKOFF_CORE_MESSAGES_H_
 
@@ -157,6 +167,88 @@ struct UploadState {
 
   nlohmann::json ToJson() const;
   static Result<UploadState> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+// The reply to a partial upload: what the coordinator holds of the file now.
+struct PartReceived {
+  int64_t received = 0;
+
+  nlohmann::json ToJson() const;
+  static Result<PartReceived> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+// ---- The read API ----
+
+struct Submitted {
+  int64_t id = 0;
+  std::string name;
+  int64_t matches = 0;
+  std::optional<std::string> label;
+
+  nlohmann::json ToJson() const;
+  static Result<Submitted> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+struct BatchRow {
+  int64_t id = 0;
+  std::string name;
+  std::optional<std::string> label;
+  int64_t created_at = 0;
+  std::optional<int64_t> finished_at;
+  bool cancelled = false;
+  int64_t matches = 0;          // queued so far
+  int64_t matches_planned = 0;  // with the matches after training
+  int64_t matches_done = 0;
+  int64_t matches_failed = 0;
+
+  // "cancelled", "finished" or "running".
+  std::string State() const;
+};
+
+struct BatchList {
+  std::vector<BatchRow> batches;  // newest first
+
+  nlohmann::json ToJson() const;
+  static Result<BatchList> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+// The tasks of one kind of a batch, by state.
+struct TaskCounts {
+  int64_t queued = 0, leased = 0, done = 0, failed = 0, cancelled = 0;
+
+  int64_t Total() const { return queued + leased + done + failed + cancelled; }
+};
+
+struct BatchStatus {
+  int64_t id = 0;
+  std::string name;
+  std::optional<std::string> label;
+  int64_t created_at = 0;
+  std::optional<int64_t> finished_at, cancelled_at;
+  std::string state;  // "running", "finished" or "cancelled"
+  TaskCounts match_tasks, extract_tasks, train_tasks;
+  struct Matches {
+    int64_t total = 0;  // queued so far
+    int64_t done = 0, failed = 0, cancelled = 0;
+    int64_t planned = 0;  // with the matches after training
+    int64_t waiting_for_training = 0;
+    int64_t not_played = 0;  // after training, never to be queued
+  } matches;
+  std::optional<double> matches_per_hour, eta_seconds;
+  nlohmann::json spec = nlohmann::json::object();  // as stored; ParseBatchSpec reads it
+
+  nlohmann::json ToJson() const;
+  static Result<BatchStatus> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+// Cancel ("cancelled_tasks") and retry ("requeued_tasks").
+struct BatchChanged {
+  int64_t id = 0;
+  int64_t tasks = 0;
+
+  nlohmann::json ToJson(std::string_view key) const;
+  static Result<BatchChanged> FromJson(const nlohmann::json& j, std::string_view key,
+                                       std::string_view source);
 };
 
 }  // namespace kickoff::msg

@@ -47,13 +47,10 @@ Status Rebase(const Status& s, const std::string& part) {
   return Status(s.code(), out);
 }
 
-json StateCounts(const db::Progress& p, TaskKind k) {
-  json j = json::object();
-  for (TaskState s : {TaskState::kQueued, TaskState::kLeased, TaskState::kDone, TaskState::kFailed,
-                      TaskState::kCancelled}) {
-    j[std::string(Name(s))] = p.Count(k, s);
-  }
-  return j;
+msg::TaskCounts CountsOf(const db::Progress& p, TaskKind k) {
+  return {p.Count(k, TaskState::kQueued), p.Count(k, TaskState::kLeased),
+          p.Count(k, TaskState::kDone), p.Count(k, TaskState::kFailed),
+          p.Count(k, TaskState::kCancelled)};
 }
 
 Result<std::string> AttemptOf(const json& body) {
@@ -204,7 +201,7 @@ Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
         {TaskKind::kMatch, m.index, spec->priority, payload.dump(), spec->limits.attempts});
   }
   KICKOFF_ASSIGN_OR_RETURN(int64_t id, store_->CreateBatch(nb, now_ms));
-  return json{{"id", id}, {"name", spec->name}, {"matches", spec->MatchCount()}};
+  return msg::Submitted{id, spec->name, spec->MatchCount(), nb.label}.ToJson();
 }
 
 namespace {
@@ -232,66 +229,59 @@ PlannedMatches Planned(const db::BatchRow& b, const json& spec_doc, int64_t queu
 
 Result<json> Coordinator::ListBatches(const std::optional<std::string>& label, int64_t last) {
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::BatchRow> rows, store_->ListBatches(label, last));
-  json out = json::array();
+  msg::BatchList list;
   for (const auto& b : rows) {
     KICKOFF_ASSIGN_OR_RETURN(db::Progress p, store_->GetProgress(b.id));
-    const int64_t queued = p.Total(TaskKind::kMatch);
-    const int64_t planned = Planned(b, json::parse(b.spec), queued).planned;
-    out.push_back({{"id", b.id},
-                   {"name", b.name},
-                   {"label", b.label ? json(*b.label) : json(nullptr)},
-                   {"created_at", b.created_at},
-                   {"finished_at", b.finished_at ? json(*b.finished_at) : json(nullptr)},
-                   {"cancelled", b.cancelled_at.has_value()},
-                   {"matches", queued},
-                   {"matches_planned", planned},
-                   {"matches_done", p.Count(TaskKind::kMatch, TaskState::kDone)},
-                   {"matches_failed", p.Count(TaskKind::kMatch, TaskState::kFailed)}});
+    msg::BatchRow row;
+    row.id = b.id;
+    row.name = b.name;
+    row.label = b.label;
+    row.created_at = b.created_at;
+    row.finished_at = b.finished_at;
+    row.cancelled = b.cancelled_at.has_value();
+    row.matches = p.Total(TaskKind::kMatch);
+    row.matches_planned = Planned(b, json::parse(b.spec), row.matches).planned;
+    row.matches_done = p.Count(TaskKind::kMatch, TaskState::kDone);
+    row.matches_failed = p.Count(TaskKind::kMatch, TaskState::kFailed);
+    list.batches.push_back(std::move(row));
   }
-  return json{{"batches", out}};
+  return list.ToJson();
 }
 
 Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
   KICKOFF_ASSIGN_OR_RETURN(db::Progress p, store_->GetProgress(batch_id));
   KICKOFF_ASSIGN_OR_RETURN(db::Store::MatchTimes t, store_->GetMatchTimes(batch_id));
-  json j = {{"id", b.id},
-            {"name", b.name},
-            {"label", b.label ? json(*b.label) : json(nullptr)},
-            {"created_at", b.created_at},
-            {"finished_at", b.finished_at ? json(*b.finished_at) : json(nullptr)},
-            {"cancelled_at", b.cancelled_at ? json(*b.cancelled_at) : json(nullptr)},
-            {"state", b.cancelled_at ? "cancelled" : (b.finished_at ? "finished" : "running")},
-            {"tasks",
-             {{"match", StateCounts(p, TaskKind::kMatch)},
-              {"extract", StateCounts(p, TaskKind::kExtract)},
-              {"train", StateCounts(p, TaskKind::kTrain)}}}};
-  const int64_t total = p.Total(TaskKind::kMatch);
-  const int64_t done = p.Count(TaskKind::kMatch, TaskState::kDone);
-  const int64_t failed = p.Count(TaskKind::kMatch, TaskState::kFailed);
-  const int64_t cancelled = p.Count(TaskKind::kMatch, TaskState::kCancelled);
-  json spec_j = json::parse(b.spec);
-  const PlannedMatches later = Planned(b, spec_j, total);
-  const int64_t planned = later.planned;
-  j["matches"] = {{"total", total},
-                  {"done", done},
-                  {"failed", failed},
-                  {"cancelled", cancelled},
-                  {"planned", planned},
-                  {"waiting_for_training", later.waiting_for_training},
-                  {"not_played", later.not_played}};
-  j["matches_per_hour"] = nullptr;
-  j["eta_seconds"] = nullptr;
-  if (t.first_started && done > 0) {
+  msg::BatchStatus s;
+  s.id = b.id;
+  s.name = b.name;
+  s.label = b.label;
+  s.created_at = b.created_at;
+  s.finished_at = b.finished_at;
+  s.cancelled_at = b.cancelled_at;
+  s.state = b.cancelled_at ? "cancelled" : (b.finished_at ? "finished" : "running");
+  s.match_tasks = CountsOf(p, TaskKind::kMatch);
+  s.extract_tasks = CountsOf(p, TaskKind::kExtract);
+  s.train_tasks = CountsOf(p, TaskKind::kTrain);
+  s.matches.total = p.Total(TaskKind::kMatch);
+  s.matches.done = p.Count(TaskKind::kMatch, TaskState::kDone);
+  s.matches.failed = p.Count(TaskKind::kMatch, TaskState::kFailed);
+  s.matches.cancelled = p.Count(TaskKind::kMatch, TaskState::kCancelled);
+  s.spec = json::parse(b.spec);
+  const PlannedMatches later = Planned(b, s.spec, s.matches.total);
+  s.matches.planned = later.planned;
+  s.matches.waiting_for_training = later.waiting_for_training;
+  s.matches.not_played = later.not_played;
+  if (t.first_started && s.matches.done > 0) {
     const int64_t end = b.finished_at ? *b.finished_at : now_ms;
     const double hours = std::max<double>(1.0, static_cast<double>(end - *t.first_started)) / 3.6e6;
-    const double rate = static_cast<double>(done) / hours;
-    j["matches_per_hour"] = rate;
-    const int64_t remaining = planned - done - failed - cancelled;
-    j["eta_seconds"] = b.finished_at ? 0.0 : static_cast<double>(remaining) / rate * 3600.0;
+    const double rate = static_cast<double>(s.matches.done) / hours;
+    s.matches_per_hour = rate;
+    const int64_t remaining =
+        s.matches.planned - s.matches.done - s.matches.failed - s.matches.cancelled;
+    s.eta_seconds = b.finished_at ? 0.0 : static_cast<double>(remaining) / rate * 3600.0;
   }
-  j["spec"] = std::move(spec_j);
-  return j;
+  return s.ToJson();
 }
 
 Result<json> Coordinator::Cancel(int64_t batch_id, int64_t now_ms) {
@@ -299,12 +289,12 @@ Result<json> Coordinator::Cancel(int64_t batch_id, int64_t now_ms) {
   if (n > 0) {
     DropStaleStaging(std::nullopt);
   }
-  return json{{"id", batch_id}, {"cancelled_tasks", n}};
+  return msg::BatchChanged{batch_id, n}.ToJson("cancelled_tasks");
 }
 
 Result<json> Coordinator::Retry(int64_t batch_id, int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(int64_t n, store_->RetryFailed(batch_id, now_ms));
-  return json{{"id", batch_id}, {"requeued_tasks", n}};
+  return msg::BatchChanged{batch_id, n}.ToJson("requeued_tasks");
 }
 
 Result<json> Coordinator::Results(int64_t batch_id) {
@@ -410,6 +400,10 @@ void Coordinator::ForgetStaged(const std::string& prefix) {
        it != upload_owners_.end() && it->first.rfind(prefix, 0) == 0;) {
     it = upload_owners_.erase(it);
   }
+  for (auto it = part_hashes_.lower_bound(prefix);
+       it != part_hashes_.end() && it->first.rfind(prefix, 0) == 0;) {
+    it = part_hashes_.erase(it);
+  }
 }
 
 namespace {
@@ -481,10 +475,6 @@ Result<Coordinator::UploadSlot> Coordinator::BeginUpload(int64_t task_id,
                                                          const std::string& attempt_id,
                                                          const std::string& name,
                                                          int64_t declared_size, int64_t offset) {
-  if (!IsSafeFileName(name)) {
-    return Status::InvalidArgument("artifact name \"" + name +
-                                   "\" is not allowed (1-128 of [A-Za-z0-9_.-])");
-  }
   if (declared_size < 0 || declared_size > options_.max_upload_bytes) {
     return Status::ResourceExhausted("an artifact may have at most " +
                                      std::to_string(options_.max_upload_bytes) + " bytes");
@@ -494,20 +484,51 @@ Result<Coordinator::UploadSlot> Coordinator::BeginUpload(int64_t task_id,
                                    " is outside the declared size " +
                                    std::to_string(declared_size));
   }
+  return ClaimPart(task_id, attempt_id, name, offset, false);
+}
+
+Result<Coordinator::UploadSlot> Coordinator::BeginPartialUpload(int64_t task_id,
+                                                                const std::string& attempt_id,
+                                                                const std::string& name,
+                                                                int64_t offset, int64_t length) {
+  if (offset < 0 || length < 0 || offset > options_.max_upload_bytes - length) {
+    return Status::ResourceExhausted("an artifact may have at most " +
+                                     std::to_string(options_.max_upload_bytes) + " bytes");
+  }
+  return ClaimPart(task_id, attempt_id, name, offset, true);
+}
+
+Result<Coordinator::UploadSlot> Coordinator::ClaimPart(int64_t task_id,
+                                                       const std::string& attempt_id,
+                                                       const std::string& name, int64_t offset,
+                                                       bool part) {
+  if (!IsSafeFileName(name)) {
+    return Status::InvalidArgument("artifact name \"" + name +
+                                   "\" is not allowed (1-128 of [A-Za-z0-9_.-])");
+  }
   KICKOFF_ASSIGN_OR_RETURN(std::string dir, LiveStagingDir(task_id, attempt_id));
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) {
     return Status::IoError(ec.message());
   }
-  UploadSlot slot{dir + "/" + name + ".part", offset, ++next_claim_};
+  UploadSlot slot{dir + "/" + name + ".part", offset, ++next_claim_, nullptr};
   if (offset > 0) {
     const auto have = fs::file_size(slot.path, ec);
     if (ec || static_cast<int64_t>(have) < offset) {
-      return Status::FailedPrecondition("cannot resume " + name + " at byte " +
-                                        std::to_string(offset) + ": kickoffd has " +
-                                        std::to_string(ec ? 0 : have) + " bytes of it");
+      return Status::FailedPrecondition("cannot " + std::string(part ? "append to " : "resume ") +
+                                        name + " at byte " + std::to_string(offset) +
+                                        ": kickoffd has " + std::to_string(ec ? 0 : have) +
+                                        " bytes of it");
     }
+  }
+  // A kept hash serves the one request that starts where it ends; any new
+  // upload of the file makes it stale.
+  if (auto it = part_hashes_.find(slot.path); it != part_hashes_.end()) {
+    if (offset > 0 && it->second.bytes == offset) {
+      slot.prefix = std::move(it->second.hash);
+    }
+    part_hashes_.erase(it);
   }
   upload_owners_[slot.path] = slot.claim;
   return slot;
@@ -529,14 +550,34 @@ void Coordinator::AbandonUpload(const UploadSlot& slot, bool keep_part) {
   }
 }
 
-Status Coordinator::FinishUpload(const UploadSlot& slot, const FileDigest& received,
-                                 int64_t declared_size, const std::string& declared_sha256) {
+Status Coordinator::EndPartialUpload(const UploadSlot& slot, std::shared_ptr<Sha256> hash,
+                                     int64_t bytes, int64_t reread) {
   if (!OwnsUpload(slot)) {
     return Status::FailedPrecondition(
         "this upload no longer owns its file: a newer upload of the artifact replaced it, or its "
         "attempt ended");
   }
   upload_owners_.erase(slot.path);
+  bytes_reread_ += reread;
+  if (part_hashes_.size() >= kMaxPartHashes) {
+    part_hashes_.erase(part_hashes_.begin());  // its final upload reads the part again
+  }
+  part_hashes_[slot.path] = PartHash{bytes, std::move(hash)};
+  ++parts_received_;
+  bytes_in_parts_ += bytes - slot.offset;
+  return Status::Ok();
+}
+
+Status Coordinator::FinishUpload(const UploadSlot& slot, const FileDigest& received,
+                                 int64_t declared_size, const std::string& declared_sha256,
+                                 int64_t reread) {
+  if (!OwnsUpload(slot)) {
+    return Status::FailedPrecondition(
+        "this upload no longer owns its file: a newer upload of the artifact replaced it, or its "
+        "attempt ended");
+  }
+  upload_owners_.erase(slot.path);
+  bytes_reread_ += reread;
   std::error_code ec;
   if (received.size != declared_size || received.sha256 != declared_sha256) {
     fs::remove(slot.path, ec);
@@ -552,7 +593,7 @@ Status Coordinator::FinishUpload(const UploadSlot& slot, const FileDigest& recei
                            ": " + ec.message());
   }
   staged_digests_[final_path] = received;  // the completion need not read the file again
-  if (slot.offset > 0) {
+  if (slot.offset > 0 && slot.prefix == nullptr) {  // not the end of a file sent in parts
     ++uploads_resumed_;
     bytes_resumed_ += slot.offset;
   }
@@ -1058,7 +1099,18 @@ std::string Coordinator::Metrics() {
       << "# HELP kickoff_upload_bytes_resumed_total Bytes that resumed uploads did not send "
          "again.\n"
          "# TYPE kickoff_upload_bytes_resumed_total counter\n"
-      << "kickoff_upload_bytes_resumed_total " << bytes_resumed_ << "\n";
+      << "kickoff_upload_bytes_resumed_total " << bytes_resumed_ << "\n"
+      << "# HELP kickoff_upload_parts_total Partial uploads of files still being written (logs "
+         "while their match runs)\n"
+         "# TYPE kickoff_upload_parts_total counter\n"
+      << "kickoff_upload_parts_total " << parts_received_ << "\n"
+      << "# HELP kickoff_upload_part_bytes_total Bytes that arrived in partial uploads\n"
+         "# TYPE kickoff_upload_part_bytes_total counter\n"
+      << "kickoff_upload_part_bytes_total " << bytes_in_parts_ << "\n"
+      << "# HELP kickoff_upload_bytes_rehashed_total Bytes of parts hashed again by the upload "
+         "that went on with them (no kept hash: a resumption, a part cut off, a restart)\n"
+         "# TYPE kickoff_upload_bytes_rehashed_total counter\n"
+      << "kickoff_upload_bytes_rehashed_total " << bytes_reread_ << "\n";
   return out.str();
 }
 

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
+#include <limits>
 #include <optional>
 
 #include <spdlog/spdlog.h>
@@ -312,7 +313,9 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
 
     // Artifact upload: PUT /v1/tasks/ID/artifacts/NAME?attempt_id=&size=&sha256=[&offset=],
     // streamed to disk. With offset=N the body is the file from byte N on: the rest of an upload
-    // cut off.
+    // cut off, or the end of a file sent in parts. A part: ?attempt_id=&offset=N&partial=1, the
+    // next bytes of a file still being written (a log while its match runs), with a
+    // Content-Length; N is what kickoffd holds of it (0 starts it again).
     const bool artifact_route = seg.size() == 5 && segment_is(0, "v1") && segment_is(1, "tasks") &&
                                 segment_is(3, "artifacts");
     if (!res && artifact_route && method == http::verb::put) {
@@ -322,15 +325,27 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
                                                  : std::optional<int64_t>(0);
       std::string sha = target.query.count("sha256") ? target.query.at("sha256") : "";
       std::string attempt = target.query.count("attempt_id") ? target.query.at("attempt_id") : "";
+      const bool partial = target.query.count("partial") > 0;
       Result<Coordinator::UploadSlot> slot = Status::InvalidArgument(
-          "upload needs ?attempt_id=, size= and sha256= (and offset= a number)");
+          partial ? "a partial upload needs ?attempt_id=, offset= a number, partial=1 and a "
+                    "Content-Length"
+                  : "upload needs ?attempt_id=, size= and sha256= (and offset= a number)");
+      const auto length = header.content_length();
       if (!task) {
         slot = Status::NotFound("no task " + seg[2]);
+      } else if (partial) {
+        if (target.query.at("partial") == "1" && offset && length && !attempt.empty() &&
+            *length <= static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
+          slot = coordinator_.BeginPartialUpload(*task, attempt, seg[4], *offset,
+                                                 static_cast<int64_t>(*length));
+        }
       } else if (size && offset && sha.size() == 64 && !attempt.empty()) {
         slot = coordinator_.BeginUpload(*task, attempt, seg[4], *size, *offset);
       }
-      if (slot.ok() && header.content_length() &&
-          *header.content_length() > static_cast<uint64_t>(*size - slot->offset)) {
+      if (slot.ok() && partial) {
+        size = slot->offset + static_cast<int64_t>(*length);  // what the part holds after it
+      }
+      if (slot.ok() && length && *length > static_cast<uint64_t>(*size - slot->offset)) {
         coordinator_.AbandonUpload(*slot, true);
         slot =
             Status::ResourceExhausted("the body (" + std::to_string(*header.content_length()) +
@@ -342,9 +357,9 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
         http::request_parser<HashingFileBody> fp(std::move(header));
         fp.body_limit(static_cast<uint64_t>(*size - slot->offset));
         const Coordinator::UploadSlot owned = *slot;
-        if (std::error_code fec = fp.get().body().Open(owned.path, owned.offset, [this, owned] {
-              return coordinator_.OwnsUpload(owned);
-            })) {
+        if (std::error_code fec = fp.get().body().Open(
+                owned.path, owned.offset,
+                [this, owned] { return coordinator_.OwnsUpload(owned); }, owned.prefix)) {
           coordinator_.AbandonUpload(owned, false);
           res = ErrorResponse(507, "cannot store the upload: " + fec.message(), version, false);
         } else {
@@ -380,8 +395,17 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
             coordinator_.AbandonUpload(owned, false);
             res = ErrorResponse(507, "cannot store the upload: the file could not be closed",
                                 version, false);
+          } else if (partial) {
+            auto& part = fp.get().body();
+            const int64_t reread = part.reread();
+            Status s = coordinator_.EndPartialUpload(owned, part.TakeHash(), part.bytes(), reread);
+            res = s.ok() ? JsonResponse(202, msg::PartReceived{part.bytes()}.ToJson(), version,
+                                        fp.get().keep_alive())
+                         : FromStatus(s, version, fp.get().keep_alive());
           } else {
-            Status s = coordinator_.FinishUpload(owned, fp.get().body().Digest(), *size, sha);
+            auto& file = fp.get().body();
+            const int64_t reread = file.reread();
+            Status s = coordinator_.FinishUpload(owned, file.Digest(), *size, sha, reread);
             res = s.ok() ? JsonResponse(201, {{"stored", seg[4]}, {"size", *size}}, version,
                                         fp.get().keep_alive())
                          : FromStatus(s, version, fp.get().keep_alive());

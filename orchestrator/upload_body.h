@@ -29,7 +29,11 @@ struct HashingFileBody {
    public:
     value_type() = default;
     value_type(value_type&& o) noexcept
-        : fd_(o.fd_), owner_(std::move(o.owner_)), hash_(std::move(o.hash_)), bytes_(o.bytes_) {
+        : fd_(o.fd_),
+          owner_(std::move(o.owner_)),
+          hash_(std::move(o.hash_)),
+          bytes_(o.bytes_),
+          reread_(o.reread_) {
       o.fd_ = -1;
     }
     value_type& operator=(value_type&& o) noexcept {
@@ -39,6 +43,7 @@ struct HashingFileBody {
         owner_ = std::move(o.owner_);
         hash_ = std::move(o.hash_);
         bytes_ = o.bytes_;
+        reread_ = o.reread_;
         o.fd_ = -1;
       }
       return *this;
@@ -46,27 +51,31 @@ struct HashingFileBody {
     ~value_type() { Close(); }
 
     // Creates (or truncates) path, 0600. With offset > 0 the body resumes
-    // an upload: the file is cut to its first `offset` bytes, which are
-    // hashed, and the body is appended to them. `owner` is asked before
-    // every write; when it says no, the write fails with ECANCELED.
+    // an upload: the file is cut to its first `offset` bytes and the body
+    // is appended to them. Those bytes are hashed again, unless `prefix` is
+    // their hash (kept from the request that wrote them). `owner` is asked
+    // before every write; when it says no, the write fails with ECANCELED.
     std::error_code Open(const std::string& path, int64_t offset = 0,
-                         std::function<bool()> owner = {}) {
+                         std::function<bool()> owner = {},
+                         std::shared_ptr<Sha256> prefix = nullptr) {
       Close();
-      hash_ = std::make_unique<Sha256>();
-      bytes_ = 0;
+      const bool hashed = offset > 0 && prefix != nullptr;
+      hash_ = hashed ? std::move(prefix) : std::make_shared<Sha256>();
+      bytes_ = hashed ? offset : 0;
+      reread_ = 0;
       owner_ = std::move(owner);
       fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | (offset > 0 ? 0 : O_TRUNC) | O_CLOEXEC, 0600);
       if (fd_ < 0) {
         return {errno, std::generic_category()};
       }
       if (offset > 0) {
-        if (::ftruncate(fd_, offset) != 0) {
+        if (::ftruncate(fd_, offset) != 0 || ::lseek(fd_, offset, SEEK_SET) != offset) {
           return {errno, std::generic_category()};
         }
-        std::vector<char> chunk(1 << 16);
+        std::vector<char> chunk(hashed ? 0 : 1 << 16);
         while (bytes_ < offset) {
-          const ssize_t n =
-              ::read(fd_, chunk.data(), std::min<size_t>(chunk.size(), offset - bytes_));
+          const ssize_t n = ::pread(fd_, chunk.data(),
+                                    std::min<size_t>(chunk.size(), offset - bytes_), bytes_);
           if (n < 0 && errno == EINTR) {
             continue;
           }
@@ -75,6 +84,7 @@ struct HashingFileBody {
           }
           hash_->Update(std::string_view(chunk.data(), static_cast<size_t>(n)));
           bytes_ += n;
+          reread_ += n;
         }
       }
       return {};
@@ -90,6 +100,12 @@ struct HashingFileBody {
     }
     // What has arrived so far; call once, after the body is complete.
     FileDigest Digest() { return {hash_ ? hash_->HexDigest() : Sha256Hex(""), bytes_}; }
+    // Instead of Digest(): the hash of the file so far, for a later request
+    // that appends to it.
+    std::shared_ptr<Sha256> TakeHash() { return std::move(hash_); }
+    int64_t bytes() const { return bytes_; }
+    // Bytes of the file before the offset that Open() had to hash again.
+    int64_t reread() const { return reread_; }
 
     std::error_code Write(const char* data, size_t n) {
       if (owner_ && !owner_()) {
@@ -115,8 +131,9 @@ struct HashingFileBody {
    private:
     int fd_ = -1;
     std::function<bool()> owner_;
-    std::unique_ptr<Sha256> hash_;
+    std::shared_ptr<Sha256> hash_;
     int64_t bytes_ = 0;
+    int64_t reread_ = 0;
   };
 
   class reader {

@@ -75,7 +75,10 @@ target_link_libraries(kickoff_integration_tests PRIVATE kickoff_cli kickoff_clie
   GTest::gtest_main SQLite::SQLite3 ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_integration_tests)
 add_dependencies(kickoff_integration_tests minisim minisim-team noisy-team kickoffd kickoff-worker kickoff)
-gtest_discover_tests(kickoff_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+# The whole study on minisim (WorkerE2eTest.RetrainingOnAMinisimDatasetBeatsTheBaselines:
+# 48 full matches and two trainings) takes about 160 s alone on 2 cores and has passed
+# 300 s beside the cluster and real-stack tests: 600 s catches a hang all the same.
+gtest_discover_tests(kickoff_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The fault suite (tests/fault/): daemons and workers killed, full disks,
 # broken uploads, a crowd of clients. Real processes on loopback.

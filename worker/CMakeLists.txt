@@ -1,5 +1,6 @@
 add_library(kickoff_worker STATIC
   group_reaper.cc
+  growing_upload.cc
   log_stream.cc
   match_runner.cc
   port_allocator.cc

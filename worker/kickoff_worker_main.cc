@@ -74,6 +74,14 @@ int main(int argc, char** argv) {
   app.add_option("--min-free-mb", min_free_mb,
                  "Lease nothing while the work directory has less free disk (MB)")
       ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
+  int64_t part_kb = 512;
+  app.add_option("--upload-part-kb", part_kb,
+                 "A match's logs go to the coordinator while they grow, in parts of at least this "
+                 "many KiB (0: whole, after the match)")
+      ->check(CLI::Range(int64_t{0}, int64_t{1} << 30));
+  int part_ms = 1000;
+  app.add_option("--upload-part-ms", part_ms, "How often the growing logs are looked at (ms)")
+      ->check(CLI::Range(10, 3'600'000));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -129,6 +137,8 @@ int main(int argc, char** argv) {
   options.runner.batch_scheduling = !no_sched_batch;
   options.retry_for = std::chrono::seconds(retry_for);
   options.min_free_bytes = min_free_mb << 20;
+  options.part_bytes = part_kb << 10;
+  options.part_period = std::chrono::milliseconds(part_ms);
   kickoff::worker::Worker worker(*endpoint, options, launcher, ports, &reaper);
   std::thread watcher([&] {
     const timespec tick{0, 100'000'000};

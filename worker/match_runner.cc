@@ -238,6 +238,11 @@ std::chrono::seconds MatchRunner::Deadline(const ServerOptions& o, const LimitsS
   return std::chrono::seconds(static_cast<int64_t>(cycles * step + waits) + 60);
 }
 
+std::vector<MatchArtifact> StreamedLogs(const std::string& run_dir) {
+  return {{"game.rcg.gz", run_dir + "/artifacts/game.rcg.gz"},
+          {"text.rcl.gz", run_dir + "/artifacts/text.rcl.gz"}};
+}
+
 MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<bool>& cancel) {
   // The server and the teams run in other directories: only absolute paths.
   MatchJob absolute_job = relative_job;
@@ -519,15 +524,18 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   const std::string art = job.run_dir + "/artifacts";
   fs::create_directories(art, ec);
   analysis::SummaryBuilder streamed_summary;
-  LogStream rcg_stream(running_rcg, art + "/game.rcg.gz", &streamed_summary);
-  LogStream rcl_stream(logs + "/incomplete.rcl", art + "/text.rcl.gz", nullptr);
+  const std::vector<MatchArtifact> stream_to = StreamedLogs(job.run_dir);
+  LogStream rcg_stream(running_rcg, stream_to[0].path, &streamed_summary);
+  LogStream rcl_stream(logs + "/incomplete.rcl", stream_to[1].path, nullptr);
   // The executables each group runs, looked at once a second: a start
   // script's players are known only from the processes it started.
   std::map<std::string, std::set<std::string>> ran;
   auto note_executables = [&] {
     for (auto [who, p] : {std::pair{"server", &server}, std::pair{"left", &left}, std::pair{"right", &right}}) {
       for (const std::string& exe : GroupExecutables((*p)->pid())) {
-        ran[who].insert(exe);
+        if (ran[who].insert(exe).second) {
+          (void)ProgramHash(exe);  // hashed now, while the match runs, not after it
+        }
       }
     }
   };
@@ -576,23 +584,39 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     std::this_thread::sleep_for(50ms);
   }
   const auto end_at = Clock::now();
+  json after_exit = json::object();  // where the time between the server's exit and the result goes
+  auto since_exit = [&] {
+    return std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - end_at).count();
+  };
+  // The logs: read to their ends, their streamed copies closed, the game log
+  // summarised. Once the server has exited its logs are whole, so this runs
+  // while the teams leave; after any other stop, once every process is gone.
+  std::string rcg, rcl;
+  bool rcg_streamed = false, rcl_streamed = false;
+  auto finish_logs = [&] {
+    rcg = FindLog(logs, ".rcg");
+    rcl = FindLog(logs, ".rcl");
+    rcg_streamed = !rcg.empty() && rcg_stream.Finish(rcg).ok();
+    rcl_streamed = !rcl.empty() && rcl_stream.Finish(rcl).ok();
+    after_exit["logs_closed_ms"] = since_exit();
+  };
   if (stop == Stop::kServerExit) {
+    finish_logs();
     // Teams leave by themselves at time_over or when the server goes silent.
-    auto until = Clock::now() + options_.leave_grace;
+    auto until = end_at + options_.leave_grace;
     while (Clock::now() < until && (left->GroupAlive() || right->GroupAlive())) {
       left->Poll();
       right->Poll();
       std::this_thread::sleep_for(20ms);
     }
   }
-  json after_exit = json::object();  // where the time between the server's exit and the result goes
-  auto since_exit = [&] {
-    return std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - end_at).count();
-  };
   after_exit["teams_left_ms"] = since_exit();
   finish_processes();
   block.reset();
   after_exit["processes_gone_ms"] = since_exit();
+  if (stop != Stop::kServerExit) {
+    finish_logs();
+  }
 
   // 5: the result.
   rep.timings["started_at_ms"] = started_ms;
@@ -645,13 +669,9 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   }
   rep.provenance["programs"] = hashes;
 
-  const std::string rcg = FindLog(logs, ".rcg");
-  const std::string rcl = FindLog(logs, ".rcl");
   analysis::MatchSummary summary;
   bool have_log = false;
   // The streamed copies count when they are the final logs read to their ends.
-  const bool rcg_streamed = !rcg.empty() && rcg_stream.Finish(rcg).ok();
-  const bool rcl_streamed = !rcl.empty() && rcl_stream.Finish(rcl).ok();
   rep.provenance["streamed_logs"] = {{"rcg", rcg_streamed}, {"rcl", rcl_streamed}};
   if (!rcg.empty()) {
     auto s = rcg_streamed ? Result<analysis::MatchSummary>(streamed_summary.summary()) : analysis::SummarizeRcg(rcg);
@@ -730,7 +750,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   for (auto [src, name] : {std::pair{rcg, "game.rcg.gz"}, std::pair{rcl, "text.rcl.gz"}}) {
     const bool streamed = name[0] == 'g' ? rcg_streamed : rcl_streamed;
     if (streamed) {
-      rep.artifacts.push_back({name, art + "/" + name});
+      rep.artifacts.push_back({name, art + "/" + name, true});
     } else if (!src.empty()) {
       logs_to_pack.emplace_back(src, name);
     }

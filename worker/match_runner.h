@@ -56,7 +56,14 @@ struct MatchJob {
 struct MatchArtifact {
   std::string name;  // "game.rcg.gz", "text.rcl.gz", "server.stdout", ...
   std::string path;
+  bool streamed = false;  // a log written while the match ran (StreamedLogs)
 };
+
+// The logs a match compresses while the server writes them (LogStream), in
+// its run directory: game.rcg.gz and text.rcl.gz. While the match runs they
+// only grow; at its end they are its artifacts as they are when
+// provenance.streamed_logs says so (else they were written again).
+std::vector<MatchArtifact> StreamedLogs(const std::string& run_dir);
 
 struct MatchReport {
   MatchOutcome outcome = MatchOutcome::kServerFailed;

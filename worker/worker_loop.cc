@@ -6,9 +6,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <condition_variable>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <set>
+#include <thread>
 #include <tuple>
 
 #include "analysis/dataset_writer.h"
@@ -80,16 +84,31 @@ class Retry {
   std::chrono::milliseconds backoff_{200};
 };
 
+std::string ArtifactTarget(const std::string& tid, const std::string& name,
+                           const std::string& attempt_id) {
+  return "/v1/tasks/" + tid + "/artifacts/" + name + "?attempt_id=" + client::UrlEncode(attempt_id);
+}
+
 // PUT one artifact of an attempt. While the coordinator cannot be reached it
 // tries again; before each new try it asks how much of the file arrived and
-// sends only the rest (nothing at all when it was stored whole).
+// sends only the rest (nothing at all when it was stored whole). When it was
+// sent in parts while it was written (`parts`, not stopped), only the rest
+// is sent and hashed.
 Status UploadArtifact(client::ApiClient& api, const std::string& worker, const std::string& tid,
                       const std::string& attempt_id, const std::string& name,
                       const std::string& path, const std::atomic<bool>& cancel,
-                      std::chrono::seconds retry_for) {
-  KICKOFF_ASSIGN_OR_RETURN(FileDigest d, Sha256File(path));
-  const std::string target = "/v1/tasks/" + tid + "/artifacts/" + name +
-                             "?attempt_id=" + client::UrlEncode(attempt_id) +
+                      std::chrono::seconds retry_for, GrowingUpload* parts = nullptr) {
+  std::optional<FileDigest> streamed = parts != nullptr ? parts->Finish() : std::nullopt;
+  if (parts != nullptr && !streamed && !parts->why().empty()) {
+    spdlog::info("worker {}: task {}: {} is sent whole: {}", worker, tid, name, parts->why());
+  }
+  FileDigest d;
+  if (streamed) {
+    d = *streamed;
+  } else {
+    KICKOFF_ASSIGN_OR_RETURN(d, Sha256File(path));
+  }
+  const std::string target = ArtifactTarget(tid, name, attempt_id) +
                              "&size=" + std::to_string(d.size) + "&sha256=" + d.sha256;
   const std::string state =
       "/v1/tasks/" + tid + "/uploads/" + name + "?attempt_id=" + client::UrlEncode(attempt_id);
@@ -97,7 +116,7 @@ Status UploadArtifact(client::ApiClient& api, const std::string& worker, const s
   bool resume = true;  // false once kickoffd refused to resume
   Status last;
   for (int attempt = 0;; ++attempt) {
-    int64_t offset = 0;
+    int64_t offset = attempt == 0 && streamed ? parts->sent() : 0;
     if (attempt > 0 && resume) {
       auto st = api.Call("GET", state);
       if (!st.ok()) {
@@ -632,7 +651,40 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
     job->cpus = SlotCpus(AllowedCpus(), options_.slots, task->slot);
   }
   MatchRunner runner(launcher_, ports_, reaper_, options_.runner);
+  // The logs go in parts while the match runs, from a thread of their own
+  // on its own connection.
+  std::map<std::string, std::unique_ptr<GrowingUpload>> parts;
+  for (const MatchArtifact& log : StreamedLogs(run_dir)) {
+    parts[log.name] = std::make_unique<GrowingUpload>(
+        log.path, ArtifactTarget(tid, log.name, task->attempt_id), options_.part_bytes);
+  }
+  std::mutex parts_mu;
+  std::condition_variable parts_cv;
+  bool match_over = false;
+  std::thread sender;
+  if (options_.part_bytes > 0) {
+    sender = std::thread([&] {
+      client::ApiClient own(endpoint_);
+      std::unique_lock<std::mutex> lock(parts_mu);
+      while (!parts_cv.wait_for(lock, options_.part_period, [&] { return match_over; })) {
+        lock.unlock();
+        for (auto& [name, part] : parts) {
+          part->SendPart(own);
+        }
+        lock.lock();
+      }
+    });
+  }
   MatchReport rep = runner.Run(*job, task->cancel);
+  {
+    std::lock_guard<std::mutex> lock(parts_mu);
+    match_over = true;
+  }
+  parts_cv.notify_all();
+  if (sender.joinable()) {
+    sender.join();
+  }
+
   auto give_back = [&] {
     if (task->released_on_stop) {
       auto r =
@@ -685,8 +737,11 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
     auto uploader = [&] {
       client::ApiClient own(endpoint_);
       for (size_t i; (i = next++) < rep.artifacts.size();) {
+        // A log written again after the match is not the file the parts came from.
+        auto part = rep.artifacts[i].streamed ? parts.find(rep.artifacts[i].name) : parts.end();
         done[i] = UploadArtifact(own, options_.name, tid, task->attempt_id, rep.artifacts[i].name,
-                                 rep.artifacts[i].path, task->cancel, options_.retry_for);
+                                 rep.artifacts[i].path, task->cancel, options_.retry_for,
+                                 part == parts.end() ? nullptr : part->second.get());
       }
     };
     std::vector<std::thread> threads;

@@ -29,6 +29,7 @@
 #include "client/api_client.h"
 #include "core/messages.h"
 #include "trainer/train_job.h"
+#include "worker/growing_upload.h"
 #include "worker/match_runner.h"
 
 namespace kickoff::worker {
@@ -48,6 +49,11 @@ struct WorkerOptions {
   std::chrono::seconds retry_for{1800};
   // Nothing is leased while the work directory has less free space.
   int64_t min_free_bytes = int64_t{1} << 30;
+  // A match's compressed logs go to the coordinator in parts while they
+  // grow (GrowingUpload): looked at every part_period, a part once it has
+  // part_bytes new; at the end only the rest is left. 0 sends them whole.
+  int64_t part_bytes = int64_t{512} << 10;
+  std::chrono::milliseconds part_period{1'000};
   RunnerOptions runner;
 };
 

@@ -134,7 +134,10 @@ TEST(FaultTest, AnUploadWhoseConnectionGoesSilentIsResumedOnANewOne) {
   // open and silent, as over a link that went down.
   proxy.HoldAfter("/artifacts/game.rcg.gz", 100000, 1);
   const int64_t batch = c.Submit(1, 300, json::object(), 1);  // 2 matches
-  c.StartWorker("w1", 2, "http://127.0.0.1:" + std::to_string(proxy.port()), {"--http-timeout", "2"});
+  // The logs go whole, after the match (parts, and a part cut off, are
+  // KickoffdUploadTest's).
+  c.StartWorker("w1", 2, "http://127.0.0.1:" + std::to_string(proxy.port()),
+                {"--http-timeout", "2", "--upload-part-kb", "0"});
   ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
   EXPECT_EQ(proxy.held(), 1);
   const json results = c.Results(batch);

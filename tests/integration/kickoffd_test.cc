@@ -18,6 +18,7 @@
 #include "tests/support/subprocess.h"
 #include "tests/support/tcp_proxy.h"
 #include "tests/support/temp_dir.h"
+#include "worker/growing_upload.h"
 
 namespace kickoff::testing {
 namespace {
@@ -336,6 +337,216 @@ TEST(KickoffdUploadTest, AnUploadCutOffIsResumedWhereItStopped) {
   EXPECT_THAT(metrics->body, HasSubstr("kickoff_upload_bytes_resumed_total 80000"));
   // The attempt is over: its upload state is no longer served.
   EXPECT_EQ(api.Call("GET", state).status().code(), StatusCode::kFailedPrecondition);
+}
+
+// The value of a counter in kickoffd's /metrics (-1 when it is not there).
+int64_t Counter(client::ApiClient& api, const std::string& name) {
+  auto m = api.Raw("GET", "/metrics");
+  const std::string key = "\n" + name + " ";
+  const size_t at = m.ok() ? m->body.find(key) : std::string::npos;
+  return at == std::string::npos ? -1 : std::stoll(m->body.substr(at + key.size()));
+}
+
+TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHashedThen) {
+  TempDir dir;
+  auto daemon = std::make_unique<Daemon>(dir.File("data"), 60);
+  auto api = std::make_unique<client::ApiClient>(daemon->Endpoint());
+  ASSERT_TRUE(api->Call("POST", "/v1/batches", DemoBody(1)).ok());
+  auto lease =
+      api->Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
+  ASSERT_TRUE(lease.ok());
+  const json task = (*lease)["tasks"][0];
+  const std::string tid = std::to_string(task["id"].get<int64_t>());
+  const std::string base =
+      "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + client::UrlEncode(task["attempt_id"]);
+  std::string content;
+  for (int i = 0; content.size() < 300000; ++i) {
+    content += std::to_string(i * 7919) + ",";
+  }
+  const std::string file = dir.Write("game.rcg.gz", content.substr(0, 100000));
+  auto grow_to = [&](size_t n) {
+    std::ofstream(file, std::ios::app) << content.substr(std::filesystem::file_size(file),
+                                                        n - std::filesystem::file_size(file));
+  };
+
+  // Parts of at least 1000 bytes: 100000, nothing while the file stands
+  // still, then 150000 more.
+  worker::GrowingUpload parts(file, base, 1000);
+  parts.SendPart(*api);
+  EXPECT_EQ(parts.sent(), 100000);
+  parts.SendPart(*api);
+  EXPECT_EQ(parts.parts(), 1);
+  grow_to(250000);
+  parts.SendPart(*api);
+  ASSERT_EQ(parts.parts(), 2) << parts.why();
+  EXPECT_EQ(api->Call("GET", "/v1/tasks/" + tid + "/uploads/game.rcg.gz?attempt_id=" +
+                               client::UrlEncode(task["attempt_id"]))
+                ->at("received"),
+            250000);
+
+  // A part starts within what kickoffd holds, and only with the rest of the
+  // query right.
+  auto wrong = api->Raw("PUT", base + "&offset=250001&partial=1", "abc");
+  EXPECT_EQ(wrong->status, 409) << wrong->body;
+  EXPECT_THAT(wrong->body, HasSubstr("cannot append to game.rcg.gz at byte 250001: kickoffd has 250000"));
+  EXPECT_EQ(api->Raw("PUT", base + "&offset=250000&partial=yes", "abc")->status, 400);
+  EXPECT_EQ(api->Raw("PUT", "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=other&offset=0&partial=1", "abc")->status, 409);
+
+  // The file complete: its digest from the parts' hash and the end alone,
+  // which is all the final upload sends.
+  grow_to(content.size());
+  std::optional<FileDigest> whole = parts.Finish();
+  ASSERT_TRUE(whole.has_value());
+  EXPECT_EQ(whole->sha256, Sha256Hex(content));
+  EXPECT_EQ(whole->size, static_cast<int64_t>(content.size()));
+  const std::string put = base + "&size=" + std::to_string(content.size()) + "&sha256=" + whole->sha256;
+  auto end = api->Upload(put + "&offset=250000", file, 250000);
+  ASSERT_TRUE(end.ok()) << end.status().ToString();
+  EXPECT_EQ(Counter(*api, "kickoff_upload_parts_total"), 2);
+  EXPECT_EQ(Counter(*api, "kickoff_upload_part_bytes_total"), 250000);
+  EXPECT_EQ(Counter(*api, "kickoff_upload_bytes_rehashed_total"), 0);
+  EXPECT_EQ(Counter(*api, "kickoff_uploads_resumed_total"), 0);  // parts are not a resumption
+
+  // Another artifact in parts across a restart of kickoffd: the kept hash is
+  // gone, so the final upload hashes the part again, and the file is right.
+  const std::string rcl = dir.Write("text.rcl.gz", content.substr(0, 120000));
+  const std::string rcl_base =
+      "/v1/tasks/" + tid + "/artifacts/text.rcl.gz?attempt_id=" + client::UrlEncode(task["attempt_id"]);
+  worker::GrowingUpload rcl_parts(rcl, rcl_base, 1);
+  rcl_parts.SendPart(*api);
+  ASSERT_EQ(rcl_parts.sent(), 120000) << rcl_parts.why();
+  api.reset();
+  daemon.reset();
+  daemon = std::make_unique<Daemon>(dir.File("data"), 60);
+  api = std::make_unique<client::ApiClient>(daemon->Endpoint());
+  std::ofstream(rcl, std::ios::app) << content.substr(120000);
+  std::optional<FileDigest> rcl_whole = rcl_parts.Finish();
+  ASSERT_TRUE(rcl_whole.has_value());
+  auto rcl_end = api->Upload(rcl_base + "&size=" + std::to_string(content.size()) + "&sha256=" +
+                                 rcl_whole->sha256 + "&offset=120000",
+                             rcl, 120000);
+  ASSERT_TRUE(rcl_end.ok()) << rcl_end.status().ToString();
+  EXPECT_EQ(Counter(*api, "kickoff_upload_bytes_rehashed_total"), 120000);
+
+  auto done = api->Call("POST", "/v1/tasks/" + tid + "/complete",
+                        json{{"attempt_id", task["attempt_id"]},
+                             {"success", true},
+                             {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}},
+                             {"artifacts", {"game.rcg.gz", "text.rcl.gz"}}});
+  ASSERT_TRUE(done.ok()) << done.status().ToString();
+  for (const char* name : {"game.rcg.gz", "text.rcl.gz"}) {
+    const std::string back = dir.File(std::string("back.") + name);
+    ASSERT_TRUE(api->Download("/v1/tasks/" + tid + "/artifacts/" + name, back).ok());
+    EXPECT_EQ(ReadFile(back), content) << name;
+  }
+}
+
+TEST(KickoffdUploadTest, APartCutOffIsSentAgainFromWhereTheLastOneEnded) {
+  TempDir dir;
+  Daemon daemon(dir.File("data"), 60);
+  client::ApiClient api(daemon.Endpoint());
+  ASSERT_TRUE(api.Call("POST", "/v1/batches", DemoBody(1)).ok());
+  auto lease = api.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
+  ASSERT_TRUE(lease.ok());
+  const json task = (*lease)["tasks"][0];
+  const std::string tid = std::to_string(task["id"].get<int64_t>());
+  const std::string base =
+      "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + client::UrlEncode(task["attempt_id"]);
+  std::string content;
+  for (int i = 0; content.size() < 300000; ++i) {
+    content += std::to_string(i * 104729) + ";";
+  }
+  const std::string file = dir.Write("game.rcg.gz", content.substr(0, 100000));
+  worker::GrowingUpload parts(file, base, 1);
+  parts.SendPart(api);
+  ASSERT_EQ(parts.sent(), 100000) << parts.why();
+
+  // The next part goes through a link that goes silent after 50 kB: it fails
+  // after the client's timeout, the parts go on, and the one after it starts
+  // again at 100000 on a new connection (kickoffd cuts what the silent one
+  // left, and hashes its first 100000 bytes again: their kept hash went with
+  // the part cut off).
+  TcpProxy proxy(daemon.Endpoint().port);
+  proxy.HoldAfter("/artifacts/game.rcg.gz", 50000, 1);
+  client::Endpoint via = daemon.Endpoint();
+  via.port = static_cast<uint16_t>(proxy.port());
+  via.timeout = 1s;
+  client::ApiClient slow(via);
+  std::ofstream(file, std::ios::app) << content.substr(100000, 150000);
+  parts.SendPart(slow);
+  EXPECT_EQ(proxy.held(), 1);
+  EXPECT_FALSE(parts.broken()) << parts.why();
+  EXPECT_EQ(parts.sent(), 100000);
+  parts.SendPart(slow);
+  ASSERT_EQ(parts.sent(), 250000) << parts.why();
+  EXPECT_EQ(Counter(api, "kickoff_upload_bytes_rehashed_total"), 100000);
+
+  std::ofstream(file, std::ios::app) << content.substr(250000);
+  std::optional<FileDigest> whole = parts.Finish();
+  ASSERT_TRUE(whole.has_value());
+  EXPECT_EQ(whole->sha256, Sha256Hex(content));
+  auto end = api.Upload(base + "&size=" + std::to_string(content.size()) + "&sha256=" +
+                            whole->sha256 + "&offset=250000",
+                        file, 250000);
+  ASSERT_TRUE(end.ok()) << end.status().ToString();
+  EXPECT_EQ(Counter(api, "kickoff_upload_bytes_rehashed_total"), 100000);  // the end alone
+  auto state = api.Call("GET", "/v1/tasks/" + tid + "/uploads/game.rcg.gz?attempt_id=" +
+                                   client::UrlEncode(task["attempt_id"]));
+  ASSERT_TRUE(state.ok());
+  EXPECT_EQ((*state)["sha256"], Sha256Hex(content));
+}
+
+TEST(GrowingUploadTest, AFileReplacedOrCutStopsThePartsAndTheUploadIsWhole) {
+  TempDir dir;
+  const std::string file = dir.Write("log.gz", std::string(5000, 'a'));
+  // No kickoffd at all: parts are tried again, 5 in a row, then stopped, and
+  // Finish() says to send the file whole.
+  client::ApiClient nowhere(*client::Endpoint::Parse("127.0.0.1:1"));
+  worker::GrowingUpload unreachable(file, "/v1/tasks/1/artifacts/log.gz?attempt_id=a", 1);
+  for (int i = 0; i < 4; ++i) {
+    unreachable.SendPart(nowhere);
+  }
+  EXPECT_FALSE(unreachable.broken());
+  unreachable.SendPart(nowhere);
+  EXPECT_TRUE(unreachable.broken());
+  EXPECT_THAT(unreachable.why(), HasSubstr("could not be reached for 5 parts in a row"));
+  EXPECT_FALSE(unreachable.Finish().has_value());
+
+  TempDir data_dir;
+  Daemon daemon(data_dir.File("data"), 60);
+  client::ApiClient api(daemon.Endpoint());
+  ASSERT_TRUE(api.Call("POST", "/v1/batches", DemoBody(1)).ok());
+  auto lease =
+      api.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 2}});
+  ASSERT_TRUE(lease.ok());
+  std::vector<std::string> bases;
+  for (const json& t : (*lease)["tasks"]) {
+    bases.push_back("/v1/tasks/" + std::to_string(t["id"].get<int64_t>()) +
+                    "/artifacts/log.gz?attempt_id=" + client::UrlEncode(t["attempt_id"]));
+  }
+  ASSERT_EQ(bases.size(), 2u);
+  // A part refused (an attempt that is not the task's) stops the parts at once.
+  worker::GrowingUpload refused(file, bases[0] + "x", 1);
+  refused.SendPart(api);
+  EXPECT_THAT(refused.why(), HasSubstr("a part was refused"));
+  EXPECT_THAT(refused.why(), HasSubstr("stale attempt"));
+  EXPECT_FALSE(refused.Finish().has_value());
+
+  worker::GrowingUpload replaced(file, bases[0], 1);
+  replaced.SendPart(api);
+  ASSERT_EQ(replaced.parts(), 1) << replaced.why();
+  const std::string other = dir.Write("other.gz", std::string(9000, 'b'));
+  std::filesystem::rename(other, file);
+  replaced.SendPart(api);
+  EXPECT_THAT(replaced.why(), HasSubstr("was replaced"));
+  EXPECT_FALSE(replaced.Finish().has_value());
+
+  worker::GrowingUpload cut(file, bases[1], 1);
+  cut.SendPart(api);
+  ASSERT_EQ(cut.parts(), 1) << cut.why();
+  std::filesystem::resize_file(file, 100);
+  EXPECT_FALSE(cut.Finish().has_value());
+  EXPECT_THAT(cut.why(), HasSubstr("is not the file the parts came from"));
 }
 
 TEST(KickoffdStartTest, RefusesNonLoopbackWithoutToken) {

@@ -14,6 +14,7 @@
 
 #include "analysis/dataset_writer.h"
 #include "analysis/line_reader.h"
+#include "analysis/match_summary.h"
 #include "cli/api_commands.h"
 #include "client/api_client.h"
 #include "tests/support/cluster.h"
@@ -194,6 +195,39 @@ TEST(WorkerE2eTest, AProfileWithPinCpusFalseRunsItsMatchesUnboundOnAPinningWorke
       EXPECT_EQ(m["provenance"].contains("cpus"), batch == pinned) << m["provenance"].dump();
     }
   }
+}
+
+// The logs go to kickoffd in parts while the match runs (here parts of 1 KiB,
+// looked at every 20 ms); the stored log is whole, and no byte of a part is
+// hashed twice by kickoffd.
+TEST(WorkerE2eTest, LogsArriveInPartsWhileTheMatchRunsAndAreStoredWhole) {
+  Cluster c(30);
+  const int64_t batch = c.Submit(1, 500, json::object(), 1);  // 2 matches of 1000 cycles
+  c.StartWorker("w1", 2, "", {"--upload-part-kb", "1", "--upload-part-ms", "20"});
+  ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
+  const json results = c.Results(batch);
+  ASSERT_EQ(results["matches"].size(), 2u);
+  for (const json& m : results["matches"]) {
+    ASSERT_EQ(m.value("outcome", ""), "completed") << m.dump();
+    const std::string tid = std::to_string(m["task"].get<int64_t>());
+    const std::string log = c.dir().File("m" + tid + ".rcg.gz");
+    ASSERT_TRUE(c.Download("/v1/tasks/" + tid + "/artifacts/game.rcg.gz", log).ok());
+    auto summary = analysis::SummarizeRcg(log);
+    ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+    EXPECT_TRUE(summary->time_over);
+    EXPECT_EQ(summary->left_score, m["left_score"]);
+    EXPECT_EQ(summary->right_score, m["right_score"]);
+  }
+  client::ApiClient api(c.endpoint());
+  const std::string metrics = api.Raw("GET", "/metrics")->body;
+  auto counter = [&](const std::string& name) {
+    const size_t at = metrics.find("\n" + name + " ");
+    return at == std::string::npos ? -1 : std::stoll(metrics.substr(at + name.size() + 2));
+  };
+  EXPECT_GE(counter("kickoff_upload_parts_total"), 4) << metrics;  // both logs of both matches
+  EXPECT_GT(counter("kickoff_upload_part_bytes_total"), 0);
+  EXPECT_EQ(counter("kickoff_upload_bytes_rehashed_total"), 0);
+  EXPECT_EQ(counter("kickoff_uploads_resumed_total"), 0);
 }
 
 TEST(WorkerE2eTest, FirstSigtermDrainsSecondCancelsAndReleases) {

@@ -169,6 +169,7 @@ class Cluster {
     client::ApiClient api(endpoint_);
     return api.Download(target, path);
   }
+  const client::Endpoint& endpoint() const { return endpoint_; }
   const TempDir& dir() const { return dir_; }
   const std::string& url() const { return url_; }
   const std::string& token_file() const { return token_file_; }

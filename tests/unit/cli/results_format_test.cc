@@ -97,7 +97,11 @@ TEST(ResultsFormatTest, TheProgressLineCountsMatchesAfterTraining) {
     "tasks": {"match": {"queued": 0, "leased": 0, "done": 2, "failed": 0, "cancelled": 0},
               "extract": {"queued": 0, "leased": 0, "done": 2, "failed": 0, "cancelled": 0},
               "train": {"queued": 0, "leased": 1, "done": 0, "failed": 0, "cancelled": 0}}})");
-  EXPECT_EQ(ProgressLine(b),
+  auto line = [](const json& status) {
+    Result<msg::BatchStatus> read = msg::BatchStatus::FromJson(status, "status");
+    return read.ok() ? ProgressLine(*read) : read.status().message();
+  };
+  EXPECT_EQ(line(b),
             "exp #4: 2/3 done, 0 failed, 0 running, 1 wait for training, extract 2/2, train 0/1");
   b["state"] = "finished";
   b["matches"]["waiting_for_training"] = 0;
@@ -105,13 +109,18 @@ TEST(ResultsFormatTest, TheProgressLineCountsMatchesAfterTraining) {
   b["tasks"]["train"]["leased"] = 0;
   b["tasks"]["train"]["failed"] = 1;
   EXPECT_THAT(
-      ProgressLine(b),
+      line(b),
       HasSubstr("2/3 done, 0 failed, 0 running, 1 not played (their models were not trained)"));
   b["state"] = "cancelled";
-  EXPECT_THAT(ProgressLine(b), HasSubstr("1 not played (cancelled before training ended)"));
+  EXPECT_THAT(line(b), HasSubstr("1 not played (cancelled before training ended)"));
   // A coordinator from before "planned": done/total as it was.
   b["matches"].erase("planned");
-  EXPECT_THAT(ProgressLine(b), HasSubstr("exp #4: 2/2 done"));
+  EXPECT_THAT(line(b), HasSubstr("exp #4: 2/2 done"));
+  // What the CLI cannot read is named, not guessed at.
+  b["matches"]["done"] = "2";
+  b["state"] = "paused";
+  EXPECT_EQ(line(b), "status: /state: must be running, finished or cancelled, not \"paused\"\n"
+                     "status: /matches/done: must be an integer, not string");
 }
 
 }  // namespace

@@ -178,5 +178,64 @@ TEST(MessagesTest, CompletionsAndSmallRepliesAreReadStrictly) {
   EXPECT_EQ(lr->kinds.size(), 2u);  // named twice, asked for once
 }
 
+// The read API's views: what kickoffd writes, the CLI reads back the same;
+// what it cannot read is named by pointer; keys it does not know are left.
+TEST(MessagesTest, TheReadApiViewsRoundTripAndNameWhatIsWrong) {
+  BatchList list;
+  list.batches.push_back({7, "exp", "nightly", 100, std::nullopt, false, 4, 6, 2, 1});
+  list.batches.push_back({6, "old", std::nullopt, 90, 95, true, 2, 2, 1, 0});
+  Result<BatchList> back = BatchList::FromJson(list.ToJson(), "the batch list");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->batches.size(), 2u);
+  EXPECT_EQ(back->batches[0].label, "nightly");
+  EXPECT_EQ(back->batches[0].State(), "running");
+  EXPECT_EQ(back->batches[0].matches_planned, 6);
+  EXPECT_EQ(back->batches[1].label, std::nullopt);
+  EXPECT_EQ(back->batches[1].State(), "cancelled");
+  json bad = list.ToJson();
+  bad["batches"][1]["id"] = "6";
+  bad["batches"][0]["matches_done"] = -1;
+  bad["batches"][0]["from_a_newer_kickoffd"] = true;
+  EXPECT_EQ(BatchList::FromJson(bad, "the batch list").status().message(),
+            "the batch list: /batches/0/matches_done: must not be negative\n"
+            "the batch list: /batches/1/id: must be a positive integer");
+
+  BatchStatus st;
+  st.id = 7;
+  st.name = "exp";
+  st.state = "running";
+  st.match_tasks = {1, 2, 3, 0, 0};
+  st.train_tasks = {0, 1, 0, 0, 0};
+  st.matches = {6, 3, 0, 0, 8, 2, 0};
+  st.matches_per_hour = 40.5;
+  st.spec = {{"name", "exp"}};
+  Result<BatchStatus> sb = BatchStatus::FromJson(st.ToJson(), "status");
+  ASSERT_TRUE(sb.ok()) << sb.status().ToString();
+  EXPECT_EQ(sb->match_tasks.leased, 2);
+  EXPECT_EQ(sb->train_tasks.Total(), 1);
+  EXPECT_EQ(sb->matches.planned, 8);
+  EXPECT_EQ(sb->matches_per_hour, 40.5);
+  EXPECT_EQ(sb->eta_seconds, std::nullopt);
+  EXPECT_EQ(sb->spec, st.spec);
+  json no_tasks = st.ToJson();
+  no_tasks.erase("tasks");
+  no_tasks["eta_seconds"] = "soon";
+  EXPECT_EQ(BatchStatus::FromJson(no_tasks, "status").status().message(),
+            "status: /: missing key \"tasks\"\n"
+            "status: /eta_seconds: must be a number, not string");
+
+  Result<Submitted> sub = Submitted::FromJson(Submitted{3, "exp", 40, "n"}.ToJson(), "reply");
+  ASSERT_TRUE(sub.ok());
+  EXPECT_EQ(sub->label, "n");
+  Result<BatchChanged> ch =
+      BatchChanged::FromJson(BatchChanged{3, 5}.ToJson("cancelled_tasks"), "cancelled_tasks", "reply");
+  ASSERT_TRUE(ch.ok());
+  EXPECT_EQ(ch->tasks, 5);
+  EXPECT_THAT(BatchChanged::FromJson(BatchChanged{3, 5}.ToJson("cancelled_tasks"), "requeued_tasks", "reply")
+                  .status()
+                  .message(),
+              HasSubstr("missing key \"requeued_tasks\""));
+}
+
 }  // namespace
 }  // namespace kickoff::msg

@@ -1,0 +1,123 @@
+#include "worker/growing_upload.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <vector>
+
+#include "core/messages.h"
+
+namespace kickoff::worker {
+
+GrowingUpload::GrowingUpload(std::string path, std::string target, int64_t min_part)
+    : path_(std::move(path)), target_(std::move(target)), min_part_(min_part) {}
+
+void GrowingUpload::Stop(std::string why) {
+  broken_ = true;
+  why_ = std::move(why);
+}
+
+bool GrowingUpload::HashRange(int64_t from, int64_t to) {
+  std::FILE* in = std::fopen(path_.c_str(), "rb");
+  if (in == nullptr) {
+    return false;
+  }
+  std::vector<char> chunk(1 << 16);
+  bool ok = std::fseek(in, static_cast<long>(from), SEEK_SET) == 0;
+  for (int64_t at = from; ok && at < to;) {
+    const size_t n = std::fread(chunk.data(), 1, std::min<int64_t>(chunk.size(), to - at), in);
+    ok = n > 0;
+    hash_->Update(std::string_view(chunk.data(), n));
+    at += static_cast<int64_t>(n);
+  }
+  std::fclose(in);
+  return ok;
+}
+
+void GrowingUpload::SendPart(client::ApiClient& api) {
+  struct stat st {};
+  if (broken_ || ::stat(path_.c_str(), &st) != 0) {
+    return;  // stopped, or not written yet
+  }
+  if (parts_ > 0 && (st.st_ino != inode_ || st.st_dev != device_)) {
+    Stop(path_ + " was replaced");
+    return;
+  }
+  const int64_t size = st.st_size;
+  if (size < sent_) {
+    Stop(path_ + " shrank");
+    return;
+  }
+  if (size - sent_ < min_part_) {
+    return;
+  }
+  inode_ = st.st_ino;
+  device_ = st.st_dev;
+  const std::string target = target_ + "&offset=" + std::to_string(sent_) + "&partial=1";
+  auto r = api.Upload(target, path_, static_cast<uint64_t>(sent_), static_cast<uint64_t>(size));
+  if (!r.ok()) {
+    // A link that failed may come back: the next part starts again where the
+    // last one that arrived ended. Anything else ends the parts.
+    if (r.status().code() == StatusCode::kUnavailable && ++failures_ < kMaxFailures) {
+      return;
+    }
+    Stop(r.status().code() == StatusCode::kUnavailable
+             ? "kickoffd could not be reached for " + std::to_string(kMaxFailures) +
+                   " parts in a row: " + r.status().message()
+             : "a part was refused: " + r.status().message());
+    return;
+  }
+  Result<msg::PartReceived> got = msg::PartReceived::FromJson(*r, "part reply");
+  if (!got.ok() || got->received != size) {
+    Stop(got.ok() ? "kickoffd holds " + std::to_string(got->received) + " bytes, not " +
+                        std::to_string(size)
+                  : got.status().message());
+    return;
+  }
+  // Hashed once it arrived (from the page cache): a part cut off leaves the
+  // hash as it was.
+  if (!HashRange(sent_, size)) {
+    Stop(path_ + ": cannot read what was sent");
+    return;
+  }
+  sent_ = size;
+  ++parts_;
+  failures_ = 0;
+}
+
+std::optional<FileDigest> GrowingUpload::Finish() {
+  if (broken_ || parts_ == 0) {
+    return std::nullopt;
+  }
+  struct stat st {};
+  if (::stat(path_.c_str(), &st) != 0 || st.st_ino != inode_ || st.st_dev != device_ ||
+      st.st_size < sent_) {
+    Stop(path_ + " is not the file the parts came from");
+    return std::nullopt;
+  }
+  std::FILE* in = std::fopen(path_.c_str(), "rb");
+  if (in == nullptr || std::fseek(in, static_cast<long>(sent_), SEEK_SET) != 0) {
+    if (in != nullptr) {
+      std::fclose(in);
+    }
+    Stop(path_ + ": cannot read its end");
+    return std::nullopt;
+  }
+  std::vector<char> chunk(1 << 16);
+  int64_t size = sent_;
+  for (size_t n; (n = std::fread(chunk.data(), 1, chunk.size(), in)) > 0;) {
+    hash_->Update(std::string_view(chunk.data(), n));
+    size += static_cast<int64_t>(n);
+  }
+  const bool read_error = std::ferror(in) != 0;
+  std::fclose(in);
+  if (read_error) {
+    Stop(path_ + ": cannot read its end");
+    return std::nullopt;
+  }
+  broken_ = true;  // the hash is spent
+  return FileDigest{hash_->HexDigest(), size};
+}
+
+}  // namespace kickoff::worker
