@@ -204,7 +204,7 @@ bool ParseRcgLine(std::string_view line, int version, RcgHandler& h, std::string
       *what = "bad player_type";
       return false;
     }
-    h.OnPlayerType(std::atoi(params["id"].c_str()), params);
+    h.OnPlayerType(std::atoi(params.find("id")->second.c_str()), params);
     return true;
   }
   return true;  // records this reader does not model (draw, ...) are skipped

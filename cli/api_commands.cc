@@ -64,33 +64,32 @@ std::string Clock(double seconds) {
   return buf;
 }
 
-std::string ScoreOf(const json& m) {
-  if (!m.contains("left_score") || m["left_score"].is_null()) {
+std::string ScoreOf(const msg::MatchRow& m) {
+  if (!m.left_score || !m.right_score) {
     return "-";
   }
-  std::string s = std::to_string(m["left_score"].get<int64_t>()) + "-" + std::to_string(m["right_score"].get<int64_t>());
-  if (m.contains("left_penalty") && m["left_penalty"].is_number()) {
-    s += " (" + std::to_string(m["left_penalty"].get<int64_t>()) + "-" +
-         std::to_string(m["right_penalty"].get<int64_t>()) + " pen)";
+  std::string s = std::to_string(*m.left_score) + "-" + std::to_string(*m.right_score);
+  if (m.left_penalty && m.right_penalty) {
+    s += " (" + std::to_string(*m.left_penalty) + "-" + std::to_string(*m.right_penalty) + " pen)";
   }
   return s;
 }
 
-std::string Duration(const json& m) {
-  if (!m.contains("duration_ms")) {
+std::string Duration(const msg::MatchRow& m) {
+  if (!m.duration_ms) {
     return "-";
   }
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1fs", m["duration_ms"].get<double>() / 1000.0);
+  std::snprintf(buf, sizeof buf, "%.1fs", static_cast<double>(*m.duration_ms) / 1000.0);
   return buf;
 }
 
-std::string LogOf(const json& m, const std::string& root) {
-  for (const auto& a : m.value("artifacts", json::array())) {
-    if (a.value("name", "") == "game.rcg.gz") {
+std::string LogOf(const msg::MatchRow& m, const std::string& root) {
+  for (const msg::StoredArtifact& a : m.artifacts) {
+    if (a.name == "game.rcg.gz") {
       // Where the coordinator keeps it, under its data directory.
       return (root.empty() ? "" : (fs::path(root) / "").string()) + "artifacts/" +
-             std::to_string(m.value("task", 0)) + "/game.rcg.gz";
+             std::to_string(m.task) + "/game.rcg.gz";
     }
   }
   return "-";
@@ -98,13 +97,13 @@ std::string LogOf(const json& m, const std::string& root) {
 
 // Why a match did not complete: the runner's detail, else the task's last
 // error; "" for a completed match.
-std::string ReasonOf(const json& m) {
-  if (m.value("outcome", "") == "completed") {
+std::string ReasonOf(const msg::MatchRow& m) {
+  if (m.outcome == "completed") {
     return "";
   }
-  for (const char* key : {"detail", "error"}) {
-    if (m.contains(key) && m[key].is_string() && !m[key].get_ref<const std::string&>().empty()) {
-      return m[key].get<std::string>();
+  for (const std::optional<std::string>* why : {&m.detail, &m.error}) {
+    if (*why && !(*why)->empty()) {
+      return **why;
     }
   }
   return "";
@@ -191,7 +190,8 @@ Result<client::Endpoint> ResolveEndpoint(const ConnectFlags& flags) {
   return e;
 }
 
-Result<json> BuildSubmitBody(const SubmitFlags& flags, std::vector<std::string>* problems) {
+Result<json> BuildSubmitBody(const SubmitFlags& flags, std::vector<std::string>* problems,
+                             BatchSpec* parsed) {
   KICKOFF_ASSIGN_OR_RETURN(json spec_doc, ReadStrictJsonFile(flags.spec));
   KICKOFF_ASSIGN_OR_RETURN(BatchSpec spec, ParseBatchSpec(spec_doc, flags.spec));
   if (flags.teams.empty()) {
@@ -211,6 +211,9 @@ Result<json> BuildSubmitBody(const SubmitFlags& flags, std::vector<std::string>*
       label.replace(at, 6, spec.name);
     }
     body["label"] = label;
+  }
+  if (parsed != nullptr) {
+    *parsed = std::move(spec);
   }
   return body;
 }
@@ -325,14 +328,15 @@ int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream
   if (tty) {
     out << "\n";
   }
-  auto res = api.Call("GET", "/v1/batches/" + std::to_string(batch) + "/results");
+  Result<msg::BatchResults> res = Read<msg::BatchResults>(
+      api.Call("GET", "/v1/batches/" + std::to_string(batch) + "/results"), "the batch's results");
   if (!res.ok()) {
     return Fail(err, res.status());
   }
   int64_t completed = 0, total = 0;
-  for (const json& m : (*res)["matches"]) {
+  for (const msg::MatchRow& m : res->matches) {
     ++total;
-    completed += m.value("outcome", "") == "completed" ? 1 : 0;
+    completed += m.outcome == "completed" ? 1 : 0;
   }
   // Matches after training that were never queued (their model was not
   // trained, or the batch was cancelled first) have no row but count.
@@ -367,13 +371,13 @@ int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, s
   return 0;
 }
 
-std::string OutcomeSummary(const json& results) {
+std::string OutcomeSummary(const msg::BatchResults& results) {
   std::map<std::string, int64_t> counts;
   // outcome -> first line of each distinct reason, in the order first seen, with its count.
   std::map<std::string, std::vector<std::pair<std::string, int64_t>>> reasons;
-  for (const json& m : results["matches"]) {
-    const std::string state = m.value("state", "");
-    std::string outcome = m.value("outcome", "");
+  for (const msg::MatchRow& m : results.matches) {
+    const std::string& state = m.state;
+    std::string outcome = m.outcome.value_or("");
     if (outcome.empty()) {
       if (state != "failed" && state != "cancelled") {
         continue;  // still to be played
@@ -413,24 +417,28 @@ std::string OutcomeSummary(const json& results) {
   return out.str();
 }
 
-Result<std::string> FormatResults(const json& results, const std::string& format, const std::string& log_root) {
+Result<std::string> FormatResults(const msg::BatchResults& results, const std::string& format,
+                                  const std::string& log_root) {
   std::ostringstream out;
-  const json& ms = results["matches"];
+  const std::vector<msg::MatchRow>& ms = results.matches;
   if (format == "json") {
-    return DumpJson(ms, 2) + "\n";
+    json rows = json::array();
+    for (const msg::MatchRow& m : ms) {
+      rows.push_back(msg::BatchResults::RowJson(m));
+    }
+    return DumpJson(rows, 2) + "\n";
   }
   if (format == "csv") {
     out << "index,left,right,left_score,right_score,left_penalty,right_penalty,outcome,state,duration_s,log,"
            "worker,reason\n";
-    for (const json& m : ms) {
-      auto num = [&](const char* k) { return m.contains(k) && m[k].is_number() ? std::to_string(m[k].get<int64_t>()) : ""; };
-      out << m["index"].get<int64_t>() << "," << CsvField(m["left"].get<std::string>()) << ","
-          << CsvField(m["right"].get<std::string>()) << "," << num("left_score") << "," << num("right_score") << ","
-          << num("left_penalty") << "," << num("right_penalty") << "," << m.value("outcome", "") << ","
-          << m["state"].get<std::string>() << ","
-          << (m.contains("duration_ms") ? std::to_string(m["duration_ms"].get<int64_t>() / 1000.0) : "") << ","
-          << (LogOf(m, log_root) == "-" ? "" : CsvField(LogOf(m, log_root))) << "," << m.value("worker", "") << ","
-          << CsvField(ShortLine(ReasonOf(m), 1000)) << "\n";
+    auto num = [](const std::optional<int64_t>& v) { return v ? std::to_string(*v) : ""; };
+    for (const msg::MatchRow& m : ms) {
+      out << m.index << "," << CsvField(m.left) << "," << CsvField(m.right) << "," << num(m.left_score)
+          << "," << num(m.right_score) << "," << num(m.left_penalty) << "," << num(m.right_penalty)
+          << "," << m.outcome.value_or("") << "," << m.state << ","
+          << (m.duration_ms ? std::to_string(static_cast<double>(*m.duration_ms) / 1000.0) : "") << ","
+          << (LogOf(m, log_root) == "-" ? "" : CsvField(LogOf(m, log_root))) << ","
+          << m.worker.value_or("") << "," << CsvField(ShortLine(ReasonOf(m), 1000)) << "\n";
     }
     return out.str();
   }
@@ -441,16 +449,16 @@ Result<std::string> FormatResults(const json& results, const std::string& format
   const std::vector<std::string> head = {"#",        "left",   "right", "score", "outcome",
                                          "duration", "worker", "log",   "reason"};
   std::vector<std::vector<std::string>> rows;
-  for (const json& m : ms) {
+  for (const msg::MatchRow& m : ms) {
     std::string reason = ShortLine(ReasonOf(m), 60);
     if (md) {
       for (size_t at = 0; (at = reason.find('|', at)) != std::string::npos; at += 2) {
         reason.replace(at, 1, "\\|");
       }
     }
-    rows.push_back({std::to_string(m["index"].get<int64_t>()), m["left"].get<std::string>(),
-                    m["right"].get<std::string>(), ScoreOf(m), m.value("outcome", m["state"].get<std::string>()),
-                    Duration(m), m.value("worker", "-"), LogOf(m, log_root), reason.empty() ? "-" : reason});
+    rows.push_back({std::to_string(m.index), m.left, m.right, ScoreOf(m), m.outcome.value_or(m.state),
+                    Duration(m), m.worker.value_or("-"), LogOf(m, log_root),
+                    reason.empty() ? "-" : reason});
   }
   std::vector<size_t> w(head.size());
   for (size_t c = 0; c < head.size(); ++c) {
@@ -484,7 +492,12 @@ Result<std::string> FormatResults(const json& results, const std::string& format
 
 int Results(client::ApiClient& api, const std::string& batch, const std::string& format, std::ostream& out,
             std::ostream& err, const std::string& log_root) {
-  auto r = api.Call("GET", "/v1/batches/" + client::UrlEncode(batch) + "/results");
+  if (format != "text" && format != "md" && format != "csv" && format != "json") {
+    err << "--format takes text, csv, json or md, not '" << format << "'\n";
+    return 2;
+  }
+  Result<msg::BatchResults> r = Read<msg::BatchResults>(
+      api.Call("GET", "/v1/batches/" + client::UrlEncode(batch) + "/results"), "the batch's results");
   if (!r.ok()) {
     return Fail(err, r.status());
   }
@@ -497,32 +510,31 @@ int Results(client::ApiClient& api, const std::string& batch, const std::string&
   return 0;
 }
 
-Result<std::string> FormatDatasets(const json& datasets, const std::string& format) {
+Result<std::string> FormatDatasets(const msg::DatasetList& datasets, const std::string& format) {
   if (format == "json") {
-    return DumpJson(datasets, 2) + "\n";
+    return DumpJson(datasets.ToJson(), 2) + "\n";
   }
   if (format != "text") {
     return kickoff::Status::InvalidArgument("--format: \"" + format + "\" is not one of text, json");
   }
-  const json& rows = datasets["datasets"];
-  if (rows.empty()) {
+  if (datasets.datasets.empty()) {
     return std::string("no dataset shards yet\n");
   }
   std::ostringstream o;
   char line[160];
   std::snprintf(line, sizeof line, "%-20s %-5s %10s %7s  %s\n", "team", "level", "samples", "shards", "batches");
   o << line;
-  for (const json& d : rows) {
+  for (const msg::DatasetSum& d : datasets.datasets) {
     std::string batches;
-    for (const json& b : d["batches"]) {
+    for (int64_t b : d.batches) {
       if (!batches.empty()) {
         batches += ',';
       }
-      batches += std::to_string(b.get<int64_t>());
+      batches += std::to_string(b);
     }
-    std::snprintf(line, sizeof line, "%-20s %-5s %10lld %7lld  %s\n", d["team"].get<std::string>().c_str(),
-                  d["level"].get<std::string>().c_str(), static_cast<long long>(d["samples"].get<int64_t>()),
-                  static_cast<long long>(d["shards"].get<int64_t>()), batches.c_str());
+    std::snprintf(line, sizeof line, "%-20s %-5s %10lld %7lld  %s\n", d.team.c_str(),
+                  std::string(Name(d.level)).c_str(), static_cast<long long>(d.samples),
+                  static_cast<long long>(d.shards), batches.c_str());
     o << line;
   }
   return o.str();
@@ -539,7 +551,7 @@ int Datasets(client::ApiClient& api, const std::string& team, const std::string&
   if (!batch.empty()) {
     target += sep + "batch=" + client::UrlEncode(batch);
   }
-  auto r = api.Call("GET", target);
+  Result<msg::DatasetList> r = Read<msg::DatasetList>(api.Call("GET", target), "the datasets");
   if (!r.ok()) {
     return Fail(err, r.status());
   }
@@ -552,7 +564,7 @@ int Datasets(client::ApiClient& api, const std::string& team, const std::string&
   return 0;
 }
 
-std::string SummaryTable(const json& results) {
+std::string SummaryTable(const msg::BatchResults& results) {
   struct Row {
     int64_t n = 0, gf = 0, ga = 0, w = 0, d = 0, l = 0;
   };
@@ -560,8 +572,9 @@ std::string SummaryTable(const json& results) {
   std::vector<std::pair<std::string, std::string>> order;
   std::map<std::pair<std::string, std::string>, Row> rows;
   int64_t left_out = 0;
-  for (const json& m : results["matches"]) {
-    std::string a = m["left"].get<std::string>(), b = m["right"].get<std::string>();
+  for (const msg::MatchRow& m : results.matches) {
+    const std::string& a = m.left;
+    const std::string& b = m.right;
     auto key = std::make_pair(a, b);
     bool flipped = false;
     if (rows.count(key) == 0 && rows.count({b, a}) != 0) {
@@ -571,11 +584,11 @@ std::string SummaryTable(const json& results) {
       order.push_back(key);
       rows[key];
     }
-    if (m.value("outcome", "") != "completed") {
+    if (m.outcome != "completed" || !m.left_score || !m.right_score) {
       ++left_out;
       continue;
     }
-    int64_t gf = m["left_score"].get<int64_t>(), ga = m["right_score"].get<int64_t>();
+    int64_t gf = *m.left_score, ga = *m.right_score;
     if (flipped) {
       std::swap(gf, ga);
     }
@@ -612,7 +625,8 @@ std::string SummaryTable(const json& results) {
 
 int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
   std::vector<std::string> problems;
-  auto body = BuildSubmitBody(flags.submit, &problems);
+  BatchSpec spec;
+  auto body = BuildSubmitBody(flags.submit, &problems, &spec);
   if (!body.ok()) {
     err << body.status().message() << "\n";
     return 2;
@@ -687,21 +701,24 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
       out << "batch " << id << " (" << r->name << "): " << r->matches << " matches on "
           << wopts.slots << " local slots; data in " << flags.data << std::endl;
       rc = Watch(api, id, out, err);
-      const json report = (*body)["spec"].value("report", json::object());
-      if (report.value("kind", "") == "table3") {
+      if (spec.report.kind == ReportKind::kTable3) {
         Table3Flags t3;
         t3.batches = {std::to_string(id)};
         out << "\n";
         ReportTable3(api, t3, out, err);
-      } else if (auto res = api.Call("GET", "/v1/batches/" + std::to_string(id) + "/results"); res.ok()) {
+      } else if (auto res = Read<msg::BatchResults>(
+                     api.Call("GET", "/v1/batches/" + std::to_string(id) + "/results"),
+                     "the batch's results");
+                 res.ok()) {
         out << "\n" << SummaryTable(*res);
       }
-      if (report.value("kind", "") == "table2") {
+      if (spec.report.kind == ReportKind::kTable2) {
         out << "\n";
         ReportTable2(api, {std::to_string(id)}, "", "text", out, err);
       }
-      if ((*body)["spec"].contains("extract")) {
-        auto ds = api.Call("GET", "/v1/datasets?batch=" + std::to_string(id));
+      if (spec.extract) {
+        auto ds = Read<msg::DatasetList>(api.Call("GET", "/v1/datasets?batch=" + std::to_string(id)),
+                                         "the datasets");
         if (ds.ok()) {
           out << "\ndatasets of batch " << id << ":\n" << *FormatDatasets(*ds, "text");
         }

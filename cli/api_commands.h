@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "client/api_client.h"
+#include "core/batch_spec.h"
 #include "core/messages.h"
 #include "core/status.h"
 
@@ -35,9 +36,11 @@ struct SubmitFlags {
 };
 
 // Loads and checks the three files; the body of POST /v1/batches. With
-// problems given, the preflight of cli/preflight.h runs and fills it.
+// problems given, the preflight of cli/preflight.h runs and fills it; with
+// parsed given, it gets the batch spec read.
 Result<nlohmann::json> BuildSubmitBody(const SubmitFlags& flags,
-                                       std::vector<std::string>* problems = nullptr);
+                                       std::vector<std::string>* problems = nullptr,
+                                       BatchSpec* parsed = nullptr);
 
 int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ostream& out, std::ostream& err);
 // `kickoff batches [--label L] [--last K] [--format text|json|ids]`: newest
@@ -66,20 +69,20 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err);
 
 // Per pairing, each team's view folded over both sides: matches, mean score
 // for-against, wins/draws/losses (completed matches only). Text.
-std::string SummaryTable(const nlohmann::json& results);
+std::string SummaryTable(const msg::BatchResults& results);
 
 // `kickoff datasets [--team NAME] [--batch B] [--format text|json]`: samples
 // per team and level over the stored shards.
 int Datasets(client::ApiClient& api, const std::string& team, const std::string& batch, const std::string& format,
              std::ostream& out, std::ostream& err);
-Result<std::string> FormatDatasets(const nlohmann::json& datasets, const std::string& format);
+Result<std::string> FormatDatasets(const msg::DatasetList& datasets, const std::string& format);
 // The end of `watch` and `run`: the count per outcome ("outcomes: 3 completed,
 // 1 invalid"), then per outcome the first line of each distinct reason with
 // the number of matches that gave it. "" when no match has ended.
-std::string OutcomeSummary(const nlohmann::json& results);
+std::string OutcomeSummary(const msg::BatchResults& results);
 // One row per match in text, csv, md or json; text and md have a short
 // reason column, csv the reason's first line.
-Result<std::string> FormatResults(const nlohmann::json& results, const std::string& format,
+Result<std::string> FormatResults(const msg::BatchResults& results, const std::string& format,
                                   const std::string& log_root = "");
 // The one-line progress of `status` and `watch` from GET /v1/batches/ID:
 // done/planned, failures, running, rate, ETA, matches waiting for training

@@ -4,6 +4,7 @@
 #include <map>
 #include <sstream>
 
+#include "core/batch_spec.h"
 #include "core/utf8.h"
 
 namespace kickoff::cli {
@@ -22,19 +23,18 @@ std::string Num(double v) {
 
 }  // namespace
 
-Result<std::string> FormatTable2(const json& models, const std::string& format) {
+Result<std::string> FormatTable2(const msg::ModelList& models, const std::string& format) {
   if (format != "text" && format != "md" && format != "csv" && format != "json") {
     return kickoff::Status::InvalidArgument("--format: \"" + format + "\" is not one of text, md, csv, json");
   }
-  // team -> level -> the newest model's row (the answer is oldest first).
-  std::map<std::string, std::map<std::string, json>> cells;
+  // team -> level -> the newest model (the answer is oldest first).
+  std::map<std::string, std::map<std::string, const msg::ModelListed*>> cells;
   std::vector<std::string> teams;
-  for (const json& m : models["models"]) {
-    const std::string team = m.value("team", "");
-    if (cells.count(team) == 0) {
-      teams.push_back(team);
+  for (const msg::ModelListed& m : models.models) {
+    if (cells.count(m.team) == 0) {
+      teams.push_back(m.team);
     }
-    cells[team][m.value("level", "")] = m;
+    cells[m.team][std::string(Name(m.level))] = &m;
   }
   std::ostringstream o;
   if (format == "json") {
@@ -43,13 +43,13 @@ Result<std::string> FormatTable2(const json& models, const std::string& format) 
       json row = {{"team", team}};
       for (const char* level : kLevels) {
         if (auto it = cells[team].find(level); it != cells[team].end()) {
-          const json& mt = it->second["metrics"];
-          row[level] = {{"top1", mt.value("top1", 0.0)},
-                        {"top2", mt.value("top2", 0.0)},
-                        {"samples", it->second.value("samples", 0)},
-                        {"test_samples", mt.contains("split") ? mt["split"]["test"].value("samples", 0) : 0},
-                        {"batch", it->second.value("batch", 0)},
-                        {"task", it->second.value("task", 0)}};
+          const msg::ModelListed& m = *it->second;
+          row[level] = {{"top1", m.top1},
+                        {"top2", m.top2},
+                        {"samples", m.samples},
+                        {"test_samples", m.test_samples.value_or(0)},
+                        {"batch", m.batch},
+                        {"task", m.task}};
         }
       }
       rows.push_back(row);
@@ -61,11 +61,9 @@ Result<std::string> FormatTable2(const json& models, const std::string& format) 
     for (const auto& team : teams) {
       for (const char* level : kLevels) {
         if (auto it = cells[team].find(level); it != cells[team].end()) {
-          const json& mt = it->second["metrics"];
-          o << team << "," << level << "," << Num(mt.value("top1", 0.0)) << "," << Num(mt.value("top2", 0.0)) << ","
-            << it->second.value("samples", 0) << ","
-            << (mt.contains("split") ? mt["split"]["test"].value("samples", 0) : 0) << ","
-            << it->second.value("batch", 0) << "," << it->second.value("task", 0) << "\n";
+          const msg::ModelListed& m = *it->second;
+          o << team << "," << level << "," << Num(m.top1) << "," << Num(m.top2) << "," << m.samples
+            << "," << m.test_samples.value_or(0) << "," << m.batch << "," << m.task << "\n";
         }
       }
     }
@@ -76,9 +74,8 @@ Result<std::string> FormatTable2(const json& models, const std::string& format) 
     if (it == cells[team].end()) {
       return "-";
     }
-    const json& mt = it->second["metrics"];
-    return Num(mt.value("top1", 0.0)) + " / " + Num(mt.value("top2", 0.0)) + " (" +
-           std::to_string(it->second.value("samples", 0)) + ")";
+    const msg::ModelListed& m = *it->second;
+    return Num(m.top1) + " / " + Num(m.top2) + " (" + std::to_string(m.samples) + ")";
   };
   if (format == "md") {
     o << "| team | low | mid | high |\n|---|---|---|---|\n";
@@ -119,7 +116,9 @@ int ReportTable2(client::ApiClient& api, const std::vector<std::string>& batches
   if (!team.empty()) {
     target += sep + "team=" + client::UrlEncode(team);
   }
-  auto r = api.Call("GET", target);
+  auto reply = api.Call("GET", target);
+  Result<msg::ModelList> r =
+      reply.ok() ? msg::ModelList::FromJson(*reply, "the models") : Result<msg::ModelList>(reply.status());
   if (!r.ok()) {
     err << "kickoff report table2: " << r.status().message() << "\n";
     return r.status().code() == StatusCode::kInvalidArgument ? 2 : 1;
@@ -223,17 +222,28 @@ json TestJson(const analysis::TestResult& t) {
   return {{"statistic", t.statistic}, {"df", t.df}, {"p", t.p}};
 }
 
-Result<json> FetchBatch(client::ApiClient& api, const std::string& id, json* results) {
+// A batch: its status, its spec as submitted and its results, each read
+// into its type.
+struct FetchedBatch {
+  msg::BatchStatus status;
+  BatchSpec spec;
+  msg::BatchResults results;
+};
+
+Result<FetchedBatch> FetchBatch(client::ApiClient& api, const std::string& id) {
+  FetchedBatch f;
   auto b = api.Call("GET", "/v1/batches/" + client::UrlEncode(id));
   if (!b.ok()) {
     return b.status();
   }
+  KICKOFF_ASSIGN_OR_RETURN(f.status, msg::BatchStatus::FromJson(*b, "the batch's status"));
+  KICKOFF_ASSIGN_OR_RETURN(f.spec, ParseBatchSpec(f.status.spec, "the batch's spec"));
   auto r = api.Call("GET", "/v1/batches/" + client::UrlEncode(id) + "/results");
   if (!r.ok()) {
     return r.status();
   }
-  *results = std::move(r).value();
-  return b;
+  KICKOFF_ASSIGN_OR_RETURN(f.results, msg::BatchResults::FromJson(*r, "the batch's results"));
+  return f;
 }
 
 int ApiFailure(std::ostream& err, const std::string& what, const kickoff::Status& s) {
@@ -243,19 +253,17 @@ int ApiFailure(std::ostream& err, const std::string& what, const kickoff::Status
 
 }  // namespace
 
-std::vector<analysis::MatchRecord> RecordsOf(const json& results) {
+std::vector<analysis::MatchRecord> RecordsOf(const msg::BatchResults& results) {
   std::vector<analysis::MatchRecord> out;
-  for (const json& m : results.value("matches", json::array())) {
+  for (const msg::MatchRow& m : results.matches) {
     analysis::MatchRecord r;
-    r.left = m.value("left", "");
-    r.right = m.value("right", "");
-    if (m.contains("left_score") && m["left_score"].is_number_integer()) {
-      r.left_score = m["left_score"].get<int>();
+    r.left = m.left;
+    r.right = m.right;
+    if (m.left_score && m.right_score) {
+      r.left_score = static_cast<int>(*m.left_score);
+      r.right_score = static_cast<int>(*m.right_score);
     }
-    if (m.contains("right_score") && m["right_score"].is_number_integer()) {
-      r.right_score = m["right_score"].get<int>();
-    }
-    r.outcome = m.value("outcome", "");
+    r.outcome = m.outcome.value_or("");
     out.push_back(std::move(r));
   }
   return out;
@@ -362,36 +370,22 @@ int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream&
   std::vector<analysis::MatchRecord> records;
   std::string baseline = flags.baseline, candidate = flags.candidate, names;
   for (const std::string& id : flags.batches) {
-    json results;
-    Result<json> b = FetchBatch(api, id, &results);
+    Result<FetchedBatch> b = FetchBatch(api, id);
     if (!b.ok()) {
       return ApiFailure(err, "kickoff report table3: batch " + id, b.status());
     }
     if (baseline.empty()) {
-      const json report = (*b)["spec"].value("report", json::object());
-      baseline = report.value("baseline", "");
-      candidate = report.value("candidate", "");
+      baseline = b->spec.report.baseline;
+      candidate = b->spec.report.candidate;
     }
-    names += (names.empty() ? "" : ", ") + id + " (" + b->value("name", "") + ")";
+    names += (names.empty() ? "" : ", ") + id + " (" + b->status.name + ")";
     // A batch that plays matchups after training (the study's second part)
     // is reported on those matches only: the first part built the datasets.
-    int64_t first_part = 0;
-    bool has_second_part = false;
-    for (const json& m : (*b)["spec"].value("matchups", json::array())) {
-      const bool later = m.value("after_training", false) || m.contains("models");
-      has_second_part = has_second_part || later;
-      if (!later) {
-        first_part += m.value("rounds", int64_t{0}) * (m.value("swap_sides", false) ? 2 : 1);
-      }
-    }
-    if (has_second_part) {
-      json kept = {{"matches", json::array()}};
-      for (const json& m : results.value("matches", json::array())) {
-        if (m.value("index", int64_t{0}) >= first_part) {
-          kept["matches"].push_back(m);
-        }
-      }
-      results = std::move(kept);
+    msg::BatchResults& results = b->results;
+    const int64_t first_part = b->spec.MatchesBeforeTraining();
+    if (first_part < b->spec.MatchCount()) {
+      std::erase_if(results.matches,
+                    [&](const msg::MatchRow& m) { return m.index < first_part; });
       names += " after training";
     }
     auto rs = RecordsOf(results);
@@ -514,28 +508,27 @@ int ReportCompare(client::ApiClient& api, const CompareFlags& flags, std::ostrea
     err << "kickoff report compare: --alpha must be between 0 and 1\n";
     return 2;
   }
-  json new_results, old_results;
-  Result<json> nb = FetchBatch(api, flags.batch, &new_results);
+  Result<FetchedBatch> nb = FetchBatch(api, flags.batch);
   if (!nb.ok()) {
     return ApiFailure(err, "kickoff report compare: batch " + flags.batch, nb.status());
   }
-  Result<json> ob = FetchBatch(api, flags.against, &old_results);
+  Result<FetchedBatch> ob = FetchBatch(api, flags.against);
   if (!ob.ok()) {
     return ApiFailure(err, "kickoff report compare: batch " + flags.against, ob.status());
   }
   std::vector<std::pair<std::string, std::string>> pairings;
-  for (const json& m : (*nb)["spec"].value("matchups", json::array())) {
-    pairings.emplace_back(m.value("left", ""), m.value("right", ""));
+  for (const MatchupSpec& m : nb->spec.matchups) {
+    pairings.emplace_back(m.left, m.right);
   }
-  auto rows = ComparePairings(pairings, RecordsOf(old_results), RecordsOf(new_results), flags.alpha);
+  auto rows = ComparePairings(pairings, RecordsOf(ob->results), RecordsOf(nb->results), flags.alpha);
   if (rows.empty()) {
     err << "kickoff report compare: batches " << flags.batch << " and " << flags.against
         << " have no pairing in common\n";
     return 2;
   }
   auto text = FormatCompare(rows,
-                            "Batch " + flags.batch + " (" + nb->value("name", "") + ") against batch " +
-                                flags.against + " (" + ob->value("name", "") + ")",
+                            "Batch " + flags.batch + " (" + nb->status.name + ") against batch " +
+                                flags.against + " (" + ob->status.name + ")",
                             flags.alpha, flags.format);
   if (!text.ok()) {
     err << "kickoff report compare: " << text.status().message() << "\n";

@@ -14,18 +14,19 @@
 
 #include "analysis/comparison.h"
 #include "client/api_client.h"
+#include "core/messages.h"
 #include "core/status.h"
 
 namespace kickoff::cli {
 
 // Renders a GET /v1/models answer.
-Result<std::string> FormatTable2(const nlohmann::json& models, const std::string& format);
+Result<std::string> FormatTable2(const msg::ModelList& models, const std::string& format);
 
 int ReportTable2(client::ApiClient& api, const std::vector<std::string>& batches, const std::string& team,
                  const std::string& format, std::ostream& out, std::ostream& err);
 
 // The match records of a GET /v1/batches/ID/results answer.
-std::vector<analysis::MatchRecord> RecordsOf(const nlohmann::json& results);
+std::vector<analysis::MatchRecord> RecordsOf(const msg::BatchResults& results);
 
 // `kickoff report table3 --batch B [--batch B2 ...] [--baseline TEAM --candidate TEAM]
 //  [--format text|md|csv|json]`. Baseline and candidate default to the first

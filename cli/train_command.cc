@@ -3,8 +3,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 
 #include "cli/extract_command.h"
+#include "core/strict_json.h"
 #include "trainer/train_job.h"
 
 namespace kickoff::cli {
@@ -15,6 +17,26 @@ std::string Fixed3(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f", v);
   return buf;
+}
+
+// A number of the trainer's metrics by its path, read with the strict
+// reader; 0 when it is not there.
+double MetricAt(const nlohmann::json& metrics, std::initializer_list<const char*> path) {
+  Diagnostics ignored("metrics");
+  const nlohmann::json* at = &metrics;
+  const char* last = nullptr;
+  for (const char* key : path) {
+    if (last != nullptr) {
+      at = ObjectReader(*at, "", ignored).Object(last, false);
+      if (at == nullptr) {
+        return 0;
+      }
+    }
+    last = key;
+  }
+  double v = 0;
+  ObjectReader(*at, "", ignored).Number(last, &v, false);
+  return v;
 }
 
 int CodeFor(const kickoff::Status& s) {
@@ -77,17 +99,20 @@ int RunTrain(const TrainFlags& flags, std::ostream& out, std::ostream& err) {
     }
     const auto& j = *m;
     std::ofstream(base + ".metrics.json") << j.dump(2) << "\n";
-    out << lname << ": " << j["samples"] << " samples from " << j["matches"] << " matches (train "
-        << j["split"]["train"]["samples"] << ", validation " << j["split"]["validation"]["samples"] << ", test "
-        << j["split"]["test"]["samples"] << " from " << j["split"]["test"]["matches"] << " held-out matches), best epoch "
-        << j["best_epoch"] << "; model " << job.model_path << "\n";
-    out << "top-1: " << Fixed3(j["top1"].get<double>()) << "\n";
-    out << "top-2: " << Fixed3(j["top2"].get<double>()) << "\n";
-    const auto& b = j["baselines"];
-    out << "baselines (test): most frequent receiver top-1 " << Fixed3(b["most_frequent"]["top1"].get<double>())
-        << " top-2 " << Fixed3(b["most_frequent"]["top2"].get<double>()) << "; nearest team-mate top-1 "
-        << Fixed3(b["nearest_teammate"]["top1"].get<double>()) << " top-2 "
-        << Fixed3(b["nearest_teammate"]["top2"].get<double>()) << "\n";
+    auto n = [&](std::initializer_list<const char*> path) {
+      return static_cast<long long>(MetricAt(j, path));
+    };
+    out << lname << ": " << n({"samples"}) << " samples from " << n({"matches"}) << " matches (train "
+        << n({"split", "train", "samples"}) << ", validation " << n({"split", "validation", "samples"})
+        << ", test " << n({"split", "test", "samples"}) << " from " << n({"split", "test", "matches"})
+        << " held-out matches), best epoch " << n({"best_epoch"}) << "; model " << job.model_path << "\n";
+    out << "top-1: " << Fixed3(MetricAt(j, {"top1"})) << "\n";
+    out << "top-2: " << Fixed3(MetricAt(j, {"top2"})) << "\n";
+    out << "baselines (test): most frequent receiver top-1 "
+        << Fixed3(MetricAt(j, {"baselines", "most_frequent", "top1"})) << " top-2 "
+        << Fixed3(MetricAt(j, {"baselines", "most_frequent", "top2"})) << "; nearest team-mate top-1 "
+        << Fixed3(MetricAt(j, {"baselines", "nearest_teammate", "top1"})) << " top-2 "
+        << Fixed3(MetricAt(j, {"baselines", "nearest_teammate", "top2"})) << "\n";
   }
   return 0;
 }

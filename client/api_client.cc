@@ -23,13 +23,14 @@ namespace http = beast::http;
 using asio::ip::tcp;
 using nlohmann::json;
 
+// An error reply's detail ({"error", "detail"}), read strictly: else its body.
 Status StatusFromReply(const HttpReply& r) {
   std::string detail = r.body;
-  json j = json::parse(r.body, nullptr, false);
-  if (j.is_object() && j.contains("detail") && j["detail"].is_string()) {
-    detail = j["detail"].get<std::string>();
-  }
-  return Status(StatusForHttp(r.status), "HTTP " + std::to_string(r.status) + ": " + detail);
+  const json j = json::parse(r.body, nullptr, false);
+  Diagnostics ignored("error reply");
+  ObjectReader reader(j, "", ignored);
+  reader.String("detail", &detail, false);
+  return Status(StatusForHttp(r.status), "HTTP " + std::to_string(r.status) + ": " + ValidUtf8(detail));
 }
 
 }  // namespace

@@ -164,6 +164,14 @@ int64_t BatchSpec::MatchCount() const {
   return n;
 }
 
+int64_t BatchSpec::MatchesBeforeTraining() const {
+  int64_t n = 0;
+  for (const auto& m : matchups) {
+    n += m.after_training || !m.models.empty() ? 0 : m.MatchCount();
+  }
+  return n;
+}
+
 json BatchSpec::ToJson() const {
   json j;
   j["name"] = name;
@@ -285,11 +293,11 @@ Result<BatchSpec> ParseBatchSpec(const json& doc, const std::string& source) {
         diag.Add("/train/hidden", "must be a non-empty array of layer widths");
       } else {
         for (size_t i = 0; i < hidden->size(); ++i) {
-          const json& w = (*hidden)[i];
-          if (!w.is_number_integer() || w.get<int64_t>() < 1 || w.get<int64_t>() > 4096) {
+          const std::optional<int64_t> w = AsInt((*hidden)[i]);
+          if (!w || *w < 1 || *w > 4096) {
             diag.Add(JsonPointerAppend("/train/hidden", i), "must be an integer from 1 to 4096");
           } else {
-            t.hidden.push_back(w.get<int64_t>());
+            t.hidden.push_back(*w);
           }
         }
       }

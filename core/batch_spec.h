@@ -107,6 +107,9 @@ struct BatchSpec {
   ReportSpec report;
 
   int64_t MatchCount() const;
+  // The matches queued at submission: those of the matchups that do not
+  // wait for training (they come first in the order of match indexes).
+  int64_t MatchesBeforeTraining() const;
   // The spec in its file format (a parse of it gives the same spec).
   nlohmann::json ToJson() const;
 };

@@ -25,6 +25,9 @@
 //   GET  /v1/batches/ID            -> BatchStatus
 //   POST /v1/batches/ID/cancel     -> BatchChanged (cancelled_tasks)
 //   POST /v1/batches/ID/retry      -> BatchChanged (requeued_tasks)
+//   GET  /v1/batches/ID/results    -> BatchResults (MatchRow...)
+//   GET  /v1/datasets              -> DatasetList (DatasetSum..., ShardListed...)
+//   GET  /v1/models                -> ModelList (ModelListed...)
 #ifndef KICKOFF_CORE_MESSAGES_H_
 #define KICKOFF_CORE_MESSAGES_H_
 
@@ -249,6 +252,94 @@ struct BatchChanged {
   nlohmann::json ToJson(std::string_view key) const;
   static Result<BatchChanged> FromJson(const nlohmann::json& j, std::string_view key,
                                        std::string_view source);
+};
+
+struct StoredArtifact {
+  std::string name;
+  int64_t size = 0;
+  std::string sha256;
+};
+
+// One match of a batch, with its result once there is one.
+struct MatchRow {
+  int64_t task = 0;
+  int64_t index = 0;
+  std::string state;  // the task's: queued, leased, done, failed, cancelled
+  int64_t attempts = 0;
+  std::string left, right;
+  int64_t seed = 0;
+  std::optional<int64_t> duration_ms, finished_at_ms;
+  std::optional<std::string> error;  // the task's last error
+  // From the result:
+  std::optional<std::string> outcome;
+  std::optional<int64_t> left_score, right_score, left_penalty, right_penalty;
+  std::optional<int64_t> port;
+  std::optional<std::string> detail, worker;
+  nlohmann::json validity = nlohmann::json::object();
+  nlohmann::json timings = nlohmann::json::object();
+  nlohmann::json provenance = nlohmann::json::object();
+  std::vector<StoredArtifact> artifacts;
+
+  bool has_result() const { return outcome.has_value(); }
+};
+
+struct BatchResults {
+  int64_t batch = 0;
+  std::vector<MatchRow> matches;
+
+  nlohmann::json ToJson() const;
+  static nlohmann::json RowJson(const MatchRow& m);
+  static Result<BatchResults> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+// The samples of one team and level over the stored shards.
+struct DatasetSum {
+  std::string team;
+  FeatureLevel level = FeatureLevel::kLow;
+  int64_t samples = 0;
+  int64_t shards = 0;
+  std::vector<int64_t> batches;
+};
+
+// One stored shard: an artifact of an extract task.
+struct ShardListed {
+  int64_t task = 0;
+  int64_t batch = 0;
+  std::string team;
+  FeatureLevel level = FeatureLevel::kLow;
+  int64_t samples = 0;
+  std::string artifact;
+};
+
+struct DatasetList {
+  std::vector<DatasetSum> datasets;
+  std::optional<std::vector<ShardListed>> shards;  // with ?shards=1
+
+  nlohmann::json ToJson() const;
+  static Result<DatasetList> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+// A trained model and what its training reported.
+struct ModelListed {
+  int64_t task = 0;
+  int64_t batch = 0;
+  std::string team;
+  FeatureLevel level = FeatureLevel::kLow;
+  int64_t samples = 0;
+  std::string artifact;
+  int64_t created_at = 0;
+  // From metrics: the test set's top-1 and top-2 (required) and its size
+  // (metrics.split.test.samples, when there).
+  double top1 = 0, top2 = 0;
+  std::optional<int64_t> test_samples;
+  nlohmann::json metrics = nlohmann::json::object();  // all of it, as the trainer wrote it
+};
+
+struct ModelList {
+  std::vector<ModelListed> models;  // oldest first
+
+  nlohmann::json ToJson() const;
+  static Result<ModelList> FromJson(const nlohmann::json& j, std::string_view source);
 };
 
 }  // namespace kickoff::msg

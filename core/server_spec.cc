@@ -79,10 +79,10 @@ void ReadServerOptions(const json& value, const std::string& pointer, Diagnostic
 
 std::string FormatServerArg(const std::string& name, const json& value) {
   std::string out = name + "=";
-  if (value.is_string()) {
-    out += "'" + value.get<std::string>() + "'";
-  } else if (value.is_boolean()) {
-    out += value.get<bool>() ? "true" : "false";
+  if (auto text = AsString(value)) {
+    out += "'" + *text + "'";
+  } else if (auto flag = AsBool(value)) {
+    out += *flag ? "true" : "false";
   } else {
     out += value.dump();
   }
@@ -90,14 +90,14 @@ std::string FormatServerArg(const std::string& name, const json& value) {
 }
 
 bool OptionIsTrue(const json& value) {
-  if (value.is_boolean()) {
-    return value.get<bool>();
+  if (auto flag = AsBool(value)) {
+    return *flag;
   }
-  if (value.is_number_integer()) {
-    return value.get<int64_t>() == 1;
+  if (auto n = AsInt(value)) {
+    return *n == 1;
   }
-  if (value.is_string()) {
-    std::string s = value.get<std::string>();
+  if (auto text = AsString(value)) {
+    std::string s = *text;
     std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
     return s == "true" || s == "on" || s == "1";
   }

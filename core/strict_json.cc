@@ -1,5 +1,7 @@
 #include "core/strict_json.h"
 
+#include <limits>
+
 #include <fstream>
 #include <sstream>
 
@@ -148,6 +150,28 @@ Result<json> ReadStrictJsonFile(const std::string& path) {
     return Status::IoError(path + ": read error");
   }
   return ParseStrictJson(buf.str(), path);
+}
+
+std::optional<std::string> AsString(const json& v) {
+  return v.is_string() ? std::optional<std::string>(v.get<std::string>()) : std::nullopt;
+}
+
+std::optional<bool> AsBool(const json& v) {
+  return v.is_boolean() ? std::optional<bool>(v.get<bool>()) : std::nullopt;
+}
+
+std::optional<int64_t> AsInt(const json& v) {
+  if (v.is_number_unsigned()) {
+    const uint64_t u = v.get<uint64_t>();
+    return u <= static_cast<uint64_t>(std::numeric_limits<int64_t>::max())
+               ? std::optional<int64_t>(static_cast<int64_t>(u))
+               : std::nullopt;
+  }
+  return v.is_number_integer() ? std::optional<int64_t>(v.get<int64_t>()) : std::nullopt;
+}
+
+std::optional<double> AsNumber(const json& v) {
+  return v.is_number() ? std::optional<double>(v.get<double>()) : std::nullopt;
 }
 
 std::string JsonPointerAppend(std::string_view pointer, std::string_view key) {

@@ -41,6 +41,13 @@ Result<nlohmann::json> ReadStrictJsonFile(const std::string& path);
 std::string JsonPointerAppend(std::string_view pointer, std::string_view key);
 std::string JsonPointerAppend(std::string_view pointer, size_t index);
 
+// A JSON scalar as its type, or nullopt when it is another type (nothing is
+// converted: "1" is no integer, 1.5 is no integer, 1 is a number).
+std::optional<std::string> AsString(const nlohmann::json& v);
+std::optional<bool> AsBool(const nlohmann::json& v);
+std::optional<int64_t> AsInt(const nlohmann::json& v);
+std::optional<double> AsNumber(const nlohmann::json& v);
+
 class Diagnostics {
  public:
   explicit Diagnostics(std::string source) : source_(std::move(source)) {}

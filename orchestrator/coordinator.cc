@@ -113,6 +113,19 @@ Result<std::unique_ptr<Coordinator>> Coordinator::OpenReadOnly(const std::string
 
 namespace {
 
+// The match of a stored match task's payload (written by Submit or
+// TriggerFollowUps), read with the strict reader.
+Result<MatchSpec> StoredMatch(const std::string& payload_text) {
+  const json payload = json::parse(payload_text, nullptr, false);
+  Diagnostics diag("stored payload");
+  ObjectReader r(payload, "", diag);
+  const json* m = r.Object("match", true);
+  if (m == nullptr) {
+    return Status::Internal(diag.ToStatus().message());
+  }
+  return MatchSpec::FromJson(*m);
+}
+
 // The self-contained payload of a match task: the match, both teams' registry
 // entries, the server profile, the batch's options and limits.
 json MatchPayload(const MatchSpec& m, const BatchSpec& spec, const json& teams,
@@ -122,12 +135,19 @@ json MatchPayload(const MatchSpec& m, const BatchSpec& spec, const json& teams,
     batch_options[k] = v;
   }
   json left, right;
-  for (const json& t : teams["teams"]) {
-    if (t["name"] == m.left) {
-      left = t;
-    }
-    if (t["name"] == m.right) {
-      right = t;
+  Diagnostics ignored("registry");  // teams->ToJson(), or the batch's stored copy of it
+  ObjectReader tr(teams, "", ignored);
+  if (const json* list = tr.Member("teams", false); list != nullptr && list->is_array()) {
+    for (const json& t : *list) {
+      ObjectReader er(t, "", ignored);
+      std::string name;
+      er.String("name", &name, false);
+      if (name == m.left) {
+        left = t;
+      }
+      if (name == m.right) {
+        right = t;
+      }
     }
   }
   return {{"match", m.ToJson()},
@@ -308,54 +328,60 @@ Result<json> Coordinator::Results(int64_t batch_id) {
   for (const auto& r : results) {
     by_task[r.task_id] = &r;
   }
-  json rows = json::array();
+  msg::BatchResults view;
+  view.batch = batch_id;
   for (const auto& t : tasks) {
-    json payload = json::parse(t.payload, nullptr, false);
-    const json& m = payload.is_object() ? payload["match"] : json();
-    json row = {{"task", t.id},
-                {"index", t.seq},
-                {"state", std::string(Name(t.state))},
-                {"attempts", t.attempts},
-                {"left", m.value("left", "")},
-                {"right", m.value("right", "")},
-                {"seed", m.value("seed", 0)}};
+    msg::MatchRow row;
+    row.task = t.id;
+    row.index = t.seq;
+    row.state = std::string(Name(t.state));
+    row.attempts = t.attempts;
+    // The payload and the result's parts were checked when they were stored;
+    // read them as strictly as any JSON, ignoring what does not fit.
+    Diagnostics ignored("stored");
+    const json payload = json::parse(t.payload, nullptr, false);
+    ObjectReader pr(payload, "", ignored);
+    if (const json* m = pr.Object("match", false); m != nullptr) {
+      ObjectReader mr(*m, "/match", ignored);
+      mr.String("left", &row.left, false);
+      mr.String("right", &row.right, false);
+      mr.Int("seed", &row.seed, false);
+    }
     if (t.started_at && t.finished_at) {
-      row["duration_ms"] = *t.finished_at - *t.started_at;
-      row["finished_at_ms"] = *t.finished_at;
+      row.duration_ms = *t.finished_at - *t.started_at;
+      row.finished_at_ms = *t.finished_at;
     }
-    if (t.last_error) {
-      row["error"] = *t.last_error;
-    }
+    row.error = t.last_error;
     if (auto it = by_task.find(t.id); it != by_task.end()) {
       const db::MatchResultRow& r = *it->second;
-      row["outcome"] = std::string(Name(r.outcome));
-      row["left_score"] = r.left_score ? json(*r.left_score) : json(nullptr);
-      row["right_score"] = r.right_score ? json(*r.right_score) : json(nullptr);
-      row["left_penalty"] = r.left_penalty ? json(*r.left_penalty) : json(nullptr);
-      row["right_penalty"] = r.right_penalty ? json(*r.right_penalty) : json(nullptr);
-      row["validity"] = json::parse(r.validity, nullptr, false);
-      row["timings"] = json::parse(r.timings, nullptr, false);
-      json provenance = json::parse(r.provenance, nullptr, false);
-      if (provenance.is_object() && provenance.contains("port")) {
-        row["port"] = provenance["port"];
+      row.outcome = std::string(Name(r.outcome));
+      row.left_score = r.left_score;
+      row.right_score = r.right_score;
+      row.left_penalty = r.left_penalty;
+      row.right_penalty = r.right_penalty;
+      row.validity = json::parse(r.validity, nullptr, false);
+      row.timings = json::parse(r.timings, nullptr, false);
+      row.provenance = json::parse(r.provenance, nullptr, false);
+      ObjectReader vr(row.provenance, "", ignored);
+      int64_t port = 0;
+      std::string detail, worker;
+      if (vr.Int("port", &port, false)) {
+        row.port = port;
       }
-      if (provenance.is_object() && provenance.contains("detail")) {
-        row["detail"] = provenance["detail"];
+      if (vr.String("detail", &detail, false)) {
+        row.detail = detail;
       }
-      if (provenance.is_object() && provenance.contains("worker")) {
-        row["worker"] = provenance["worker"];
+      if (vr.String("worker", &worker, false)) {
+        row.worker = worker;
       }
-      row["provenance"] = std::move(provenance);
     }
     KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(t.id));
-    json names = json::array();
     for (const auto& a : arts) {
-      names.push_back({{"name", a.name}, {"size", a.size}, {"sha256", a.sha256}});
+      row.artifacts.push_back({a.name, a.size, a.sha256});
     }
-    row["artifacts"] = names;
-    rows.push_back(row);
+    view.matches.push_back(std::move(row));
   }
-  return json{{"batch", batch_id}, {"matches", rows}};
+  return view.ToJson();
 }
 
 Result<json> Coordinator::Lease(const json& body, int64_t now_ms) {
@@ -675,10 +701,10 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
     if (!mr) {
       return Rebase(diag.ToStatus(), "body");
     }
-    const json payload = json::parse(task.payload);  // ours: written by Submit
+    KICKOFF_ASSIGN_OR_RETURN(MatchSpec match, StoredMatch(task.payload));
     db::MatchResultRow m;
-    m.left_team = payload["match"]["left"].get<std::string>();
-    m.right_team = payload["match"]["right"].get<std::string>();
+    m.left_team = match.left;
+    m.right_team = match.right;
     m.left_score = mr->left_score;
     m.right_score = mr->right_score;
     m.left_penalty = mr->left_penalty;
@@ -761,12 +787,11 @@ Result<std::vector<db::ShardRow>> Coordinator::ShardsOfResult(
   // {"shards": [{"team": "Helios2017", "level": "low", "artifact": "NAME", "samples": 12}, ...]}:
   // one per team and level of the task, each an artifact of this completion.
   const json payload = json::parse(task.payload, nullptr, false);
-  std::set<std::string> teams;
-  if (payload.is_object() && payload.contains("teams")) {
-    for (const auto& t : payload["teams"]) {
-      teams.insert(t.get<std::string>());
-    }
-  }
+  Diagnostics ignored("stored payload");
+  ObjectReader pr(payload, "", ignored);
+  std::vector<std::string> names;
+  pr.StringArray("teams", &names, false);
+  const std::set<std::string> teams(names.begin(), names.end());
   if (result == nullptr) {
     return Status::InvalidArgument("/result/shards: an extract completion must list its shards");
   }
@@ -802,9 +827,13 @@ Result<db::ModelRow> Coordinator::ModelOfResult(const db::TaskRow& task, const j
                                                 const std::vector<std::string>& artifacts) {
   // {"model": {"artifact": NAME, "samples": N, "metrics": {"top1": ..., "top2": ..., ...}}}
   const json payload = json::parse(task.payload, nullptr, false);
+  Diagnostics ignored("stored payload");
+  ObjectReader pr(payload, "", ignored);
   db::ModelRow row;
-  row.team = payload.is_object() ? payload.value("team", "") : "";
-  auto level = ParseFeatureLevel(payload.is_object() ? payload.value("level", "") : "");
+  std::string level_name;
+  pr.String("team", &row.team, false);
+  pr.String("level", &level_name, false);
+  auto level = ParseFeatureLevel(level_name);
   if (!level) {
     return Status::Internal("train task " + std::to_string(task.id) +
                             " has no level in its payload");
@@ -831,27 +860,28 @@ Result<db::ModelRow> Coordinator::ModelOfResult(const db::TaskRow& task, const j
 Result<json> Coordinator::Models(const std::optional<std::string>& team,
                                  const std::vector<int64_t>& batches, bool with_curves) {
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ModelRow> rows, store_->ListModels(team));
-  json out = {{"models", json::array()}};
+  msg::ModelList list;
   for (const auto& m : rows) {
     if (!batches.empty() &&
         std::find(batches.begin(), batches.end(), m.batch_id) == batches.end()) {
       continue;
     }
-    json metrics = json::parse(m.metrics, nullptr, false);
-    if (!with_curves && metrics.is_object()) {
-      metrics.erase("curve");
-      metrics.erase("confusion");
+    msg::ModelListed row;
+    row.task = m.task_id;
+    row.batch = m.batch_id;
+    row.team = m.team;
+    row.level = m.level;
+    row.samples = m.samples;
+    row.artifact = m.path.substr(m.path.rfind('/') + 1);
+    row.created_at = m.created_at;
+    row.metrics = json::parse(m.metrics, nullptr, false);
+    if (!with_curves && row.metrics.is_object()) {
+      row.metrics.erase("curve");
+      row.metrics.erase("confusion");
     }
-    out["models"].push_back({{"task", m.task_id},
-                             {"batch", m.batch_id},
-                             {"team", m.team},
-                             {"level", std::string(Name(m.level))},
-                             {"samples", m.samples},
-                             {"artifact", m.path.substr(m.path.rfind('/') + 1)},
-                             {"created_at", m.created_at},
-                             {"metrics", metrics}});
+    list.models.push_back(std::move(row));
   }
-  return out;
+  return list.ToJson();
 }
 
 Result<json> Coordinator::Datasets(const std::optional<std::string>& team,
@@ -863,33 +893,25 @@ Result<json> Coordinator::Datasets(const std::optional<std::string>& team,
     std::set<int64_t> batches;
   };
   std::map<std::pair<std::string, int>, Sum> sums;
-  json shards = json::array();
+  msg::DatasetList list;
+  if (with_shards) {
+    list.shards.emplace();
+  }
   for (const auto& r : rows) {
     Sum& s = sums[{r.team, static_cast<int>(r.level)}];
     s.samples += r.samples;
     ++s.shards;
     s.batches.insert(r.batch_id);
     if (with_shards) {
-      shards.push_back({{"task", r.task_id},
-                        {"batch", r.batch_id},
-                        {"team", r.team},
-                        {"level", std::string(Name(r.level))},
-                        {"samples", r.samples},
-                        {"artifact", r.path.substr(r.path.rfind('/') + 1)}});
+      list.shards->push_back({r.task_id, r.batch_id, r.team, r.level, r.samples,
+                              r.path.substr(r.path.rfind('/') + 1)});
     }
   }
-  json out = {{"datasets", json::array()}};
   for (const auto& [key, s] : sums) {
-    out["datasets"].push_back({{"team", key.first},
-                               {"level", std::string(Name(static_cast<FeatureLevel>(key.second)))},
-                               {"samples", s.samples},
-                               {"shards", s.shards},
-                               {"batches", json(s.batches)}});
+    list.datasets.push_back({key.first, static_cast<FeatureLevel>(key.second), s.samples, s.shards,
+                             std::vector<int64_t>(s.batches.begin(), s.batches.end())});
   }
-  if (with_shards) {
-    out["shards"] = std::move(shards);
-  }
-  return out;
+  return list.ToJson();
 }
 
 Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
@@ -930,8 +952,7 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
       }
       {
         // Matches after training (with models or not) come after the datasets.
-        const json mp0 = json::parse(m->payload, nullptr, false);
-        auto ms = MatchSpec::FromJson(mp0.is_object() ? mp0.value("match", json()) : json());
+        Result<MatchSpec> ms = StoredMatch(m->payload);
         if (!ms.ok() || ms->matchup < 0 ||
             ms->matchup >= static_cast<int64_t>(spec->matchups.size()) ||
             spec->matchups[static_cast<size_t>(ms->matchup)].after_training) {
@@ -941,14 +962,24 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
       // The teams to extract that play in this match, with the names the
       // game log knows them by.
       const json mp = json::parse(m->payload, nullptr, false);
+      Diagnostics ignored("stored payload");
+      ObjectReader pr(mp, "", ignored);
+      std::map<std::string, std::string> log_name_of;  // registry name -> the game log's
+      for (const char* side : {"left", "right"}) {
+        if (const json* entry = pr.Object(side, false); entry != nullptr) {
+          ObjectReader er(*entry, "", ignored);
+          std::string name, team_name;
+          er.String("name", &name, false);
+          er.String("team_name", &team_name, false);
+          log_name_of[name] = team_name;
+        }
+      }
       json teams = json::array();
       json log_teams = json::object();
       for (const auto& team : spec->extract->teams) {
-        for (const char* side : {"left", "right"}) {
-          if (mp.is_object() && mp.value(side, json::object()).value("name", "") == team) {
-            teams.push_back(team);
-            log_teams[team] = mp[side].value("team_name", "");
-          }
+        if (auto it = log_name_of.find(team); it != log_name_of.end()) {
+          teams.push_back(team);
+          log_teams[team] = it->second;
         }
       }
       if (teams.empty()) {

@@ -320,12 +320,13 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
                                 segment_is(3, "artifacts");
     if (!res && artifact_route && method == http::verb::put) {
       auto task = ToInt(seg[2]);
-      auto size = target.query.count("size") ? ToInt(target.query.at("size")) : std::nullopt;
-      auto offset = target.query.count("offset") ? ToInt(target.query.at("offset"))
-                                                 : std::optional<int64_t>(0);
-      std::string sha = target.query.count("sha256") ? target.query.at("sha256") : "";
-      std::string attempt = target.query.count("attempt_id") ? target.query.at("attempt_id") : "";
-      const bool partial = target.query.count("partial") > 0;
+      auto size = target.Get("size") ? ToInt(*target.Get("size")) : std::nullopt;
+      auto offset =
+          target.Get("offset") ? ToInt(*target.Get("offset")) : std::optional<int64_t>(0);
+      const std::string sha = target.Get("sha256").value_or("");
+      const std::string attempt = target.Get("attempt_id").value_or("");
+      const std::optional<std::string> partial_value = target.Get("partial");
+      const bool partial = partial_value.has_value();
       Result<Coordinator::UploadSlot> slot = Status::InvalidArgument(
           partial ? "a partial upload needs ?attempt_id=, offset= a number, partial=1 and a "
                     "Content-Length"
@@ -334,7 +335,7 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
       if (!task) {
         slot = Status::NotFound("no task " + seg[2]);
       } else if (partial) {
-        if (target.query.at("partial") == "1" && offset && length && !attempt.empty() &&
+        if (partial_value == "1" && offset && length && !attempt.empty() &&
             *length <= static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
           slot = coordinator_.BeginPartialUpload(*task, attempt, seg[4], *offset,
                                                  static_cast<int64_t>(*length));
@@ -529,12 +530,8 @@ StringResponse HttpServer::Route(http::verb method, const std::string& target_te
   } else if (seg.size() == 2 && seg[1] == "batches" && post) {
     res = FromResult(coordinator_.Submit(body, now), 201, version, keep);
   } else if (seg.size() == 2 && seg[1] == "batches" && get) {
-    std::optional<std::string> label;
-    if (target.query.count("label")) {
-      label = target.query.at("label");
-    }
-    int64_t last =
-        target.query.count("last") ? ToInt(target.query.at("last")).value_or(0) : 0;
+    const std::optional<std::string> label = target.Get("label");
+    const int64_t last = ToInt(target.Get("last").value_or("0")).value_or(0);
     res = FromResult(coordinator_.ListBatches(label, last), 200, version, keep);
   } else if (seg.size() >= 3 && seg[1] == "batches" && !id_at(2)) {
     res = ErrorResponse(404, "no batch " + seg[2], version, keep);
@@ -547,31 +544,21 @@ StringResponse HttpServer::Route(http::verb method, const std::string& target_te
   } else if (seg.size() == 4 && seg[1] == "batches" && seg[3] == "results" && get) {
     res = FromResult(coordinator_.Results(*id_at(2)), 200, version, keep);
   } else if (seg.size() == 2 && seg[1] == "datasets" && get) {
-    std::optional<std::string> team;
-    std::optional<int64_t> batch;
-    if (target.query.count("team")) {
-      team = target.query.at("team");
-    }
-    if (target.query.count("batch")) {
-      batch = ToInt(target.query.at("batch"));
-    }
-    if (target.query.count("batch") && !batch) {
-      res = ErrorResponse(400, "batch: not a batch id: " + target.query.at("batch"), version,
-                          keep);
+    const std::optional<std::string> team = target.Get("team");
+    const std::optional<std::string> batch_text = target.Get("batch");
+    const std::optional<int64_t> batch = batch_text ? ToInt(*batch_text) : std::nullopt;
+    if (batch_text && !batch) {
+      res = ErrorResponse(400, "batch: not a batch id: " + *batch_text, version, keep);
     } else {
-      const bool with_shards =
-          target.query.count("shards") && target.query.at("shards") == "1";
+      const bool with_shards = target.Get("shards") == "1";
       res = FromResult(coordinator_.Datasets(team, batch, with_shards), 200, version, keep);
     }
   } else if (seg.size() == 2 && seg[1] == "models" && get) {
-    std::optional<std::string> team;
-    if (target.query.count("team")) {
-      team = target.query.at("team");
-    }
+    const std::optional<std::string> team = target.Get("team");
     std::vector<int64_t> batches;
     bool bad_batch = false;
-    if (target.query.count("batch")) {
-      std::string list = target.query.at("batch");
+    const std::string list = target.Get("batch").value_or("");
+    if (target.Get("batch")) {
       for (size_t start = 0; start <= list.size();) {
         size_t end = std::min(list.find(',', start), list.size());
         auto id = ToInt(list.substr(start, end - start));
@@ -583,10 +570,9 @@ StringResponse HttpServer::Route(http::verb method, const std::string& target_te
       }
     }
     if (bad_batch) {
-      res = ErrorResponse(400, "batch: not a list of batch ids: " + target.query.at("batch"),
-                          version, keep);
+      res = ErrorResponse(400, "batch: not a list of batch ids: " + list, version, keep);
     } else {
-      const bool curves = target.query.count("curves") && target.query.at("curves") == "1";
+      const bool curves = target.Get("curves") == "1";
       res = FromResult(coordinator_.Models(team, batches, curves), 200, version, keep);
     }
   } else if (seg.size() == 2 && seg[1] == "lease" && post) {
@@ -603,8 +589,7 @@ StringResponse HttpServer::Route(http::verb method, const std::string& target_te
     res = s.ok() ? JsonResponse(200, {{"ok", true}}, version, keep)
                  : FromStatus(s, version, keep);
   } else if (seg.size() == 5 && seg[1] == "tasks" && seg[3] == "uploads" && get) {
-    const std::string attempt =
-        target.query.count("attempt_id") ? target.query.at("attempt_id") : "";
+    const std::string attempt = target.Get("attempt_id").value_or("");
     res =
         FromResult(coordinator_.UploadState(*id_at(2), attempt, seg[4]), 200, version, keep);
   } else if (seg.size() == 4 && seg[1] == "tasks" && seg[3] == "complete" && post) {

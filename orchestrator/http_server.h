@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,12 @@ struct HttpLimits {
 struct Target {
   std::vector<std::string> segments;
   std::map<std::string, std::string> query;
+
+  // A query parameter's value; nullopt when it is not there.
+  std::optional<std::string> Get(const std::string& name) const {
+    auto it = query.find(name);
+    return it == query.end() ? std::nullopt : std::optional<std::string>(it->second);
+  }
 };
 Target ParseTarget(std::string_view target);
 

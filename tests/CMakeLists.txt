@@ -48,6 +48,7 @@ add_executable(kickoff_unit_tests
   unit/trainer/dataset_test.cc
   unit/trainer/mlp_test.cc
   unit/worker/log_stream_test.cc
+  unit/source_rules_test.cc
 )
 target_link_libraries(kickoff_unit_tests PRIVATE
   kickoff_cli kickoff_orchestrator kickoff_worker kickoff_db kickoff_trainer kickoff_analysis kickoff_core minisim_server_lib kickoff_test_support GTest::gtest_main

@@ -64,12 +64,12 @@ int64_t OptInt(const ServerOptions& o, const std::string& name, int64_t def) {
   if (it == o.end()) {
     return def;
   }
-  if (it->second.is_number()) {
-    return it->second.get<int64_t>();
+  if (auto n = AsNumber(it->second)) {
+    return static_cast<int64_t>(*n);
   }
-  if (it->second.is_string()) {
+  if (auto text = AsString(it->second)) {
     try {
-      return std::stoll(it->second.get<std::string>());
+      return std::stoll(*text);
     } catch (...) {
       return def;
     }
@@ -265,6 +265,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   const auto deadline = Deadline(options, job.limits);
   const auto stall_after = std::chrono::seconds(job.limits.stall_seconds);
   json argv_json = json::object();
+  std::map<std::string, std::string> program_of;  // who -> argv[0]
   json scheduling = json::object();  // the policy each process got
   const bool batch_scheduling =
       options_.batch_scheduling && OptBool(options, "server::synch_mode", false);
@@ -300,6 +301,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     spec.cpus = job.cpus;
     spec.batch_scheduling = batch_scheduling;
     argv_json[who] = argv;
+    program_of[who] = argv.empty() ? "" : argv[0];
     auto r = launcher_.Launch(spec);
     if (!r.ok()) {
       return r.status();
@@ -648,11 +650,11 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   json hashes = json::object();
   for (auto [who, cwd] : {std::pair{"server", job.run_dir}, std::pair{"left", left_cwd},
                           std::pair{"right", right_cwd}}) {
-    if (!argv_json.contains(who)) {
+    if (program_of.count(who) == 0) {
       continue;  // never started
     }
     std::vector<std::string> paths;
-    if (auto exe = ResolveProgram(argv_json[who][0].get<std::string>(), cwd, SelfDirectory()); exe.ok()) {
+    if (auto exe = ResolveProgram(program_of[who], cwd, SelfDirectory()); exe.ok()) {
       paths.push_back(fs::path(*exe).lexically_normal().string());
     }
     for (const std::string& p : ran[who]) {
@@ -671,6 +673,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
 
   analysis::MatchSummary summary;
   bool have_log = false;
+  std::string log_error;  // why the game log could not be read
   // The streamed copies count when they are the final logs read to their ends.
   rep.provenance["streamed_logs"] = {{"rcg", rcg_streamed}, {"rcl", rcl_streamed}};
   if (!rcg.empty()) {
@@ -696,7 +699,8 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
                       {"catches", summary.catches},
                       {"damaged_lines", summary.damaged_lines}};
     } else {
-      rep.validity["log_error"] = s.status().message();
+      log_error = s.status().message();
+      rep.validity["log_error"] = log_error;
     }
   }
   after_exit["summarised_ms"] = since_exit();
@@ -730,7 +734,7 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
     rep.detail = "the server ended with " + server->Poll()->ToString();
   } else if (!have_log) {
     rep.outcome = MatchOutcome::kServerFailed;
-    rep.detail = rcg.empty() ? "no game log" : rep.validity.value("log_error", "unreadable game log");
+    rep.detail = rcg.empty() ? "no game log" : log_error.empty() ? "unreadable game log" : log_error;
   } else if (!summary.time_over) {
     rep.outcome = MatchOutcome::kServerFailed;
     rep.detail = "the server stopped at cycle " + std::to_string(summary.last_time) + " without time_over";

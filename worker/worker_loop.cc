@@ -251,11 +251,12 @@ Result<ExtractJob> ExtractJobFromPayload(const json& payload) {
     job.levels.push_back(*level);
   }
   for (const auto& t : job.teams) {
-    if (log_teams == nullptr || !log_teams->is_object() || !(*log_teams).contains(t) ||
-        !(*log_teams)[t].is_string()) {
+    Diagnostics ignored("payload");
+    std::string name;
+    if (log_teams == nullptr || !ObjectReader(*log_teams, "/log_teams", ignored).String(t, &name, false)) {
       return Status::InvalidArgument("payload: /log_teams: no log name for team " + t);
     }
-    job.log_names[t] = (*log_teams)[t].get<std::string>();
+    job.log_names[t] = name;
   }
   if (!IsSafeFileName(job.artifact) || !IsSafeFileName(job.log_id)) {
     return Status::InvalidArgument("payload: artifact or log id is not a safe file name");
@@ -329,11 +330,11 @@ Result<TrainTask> TrainTaskFromPayload(const json& payload) {
   } else if (h != nullptr) {
     t.job.config.hidden.clear();
     for (size_t i = 0; i < h->size(); ++i) {
-      const json& w = (*h)[i];
-      if (!w.is_number_integer() || w.get<int64_t>() < 1 || w.get<int64_t>() > 4096) {
+      const std::optional<int64_t> w = AsInt((*h)[i]);
+      if (!w || *w < 1 || *w > 4096) {
         diag.Add(JsonPointerAppend("/hidden", i), "must be a layer width from 1 to 4096");
       } else {
-        t.job.config.hidden.push_back(static_cast<int>(w.get<int64_t>()));
+        t.job.config.hidden.push_back(static_cast<int>(*w));
       }
     }
   }
@@ -886,36 +887,21 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
   }
   std::error_code ec;
   fs::create_directories(run_dir + "/shards", ec);
-  Diagnostics ldiag("datasets reply");
-  ObjectReader lr(*listing, "", ldiag);
-  const json* shards = lr.Member("shards", true);
-  if (shards != nullptr && !shards->is_array()) {
-    ldiag.Add("/shards", "must be an array");
+  Result<msg::DatasetList> listed = msg::DatasetList::FromJson(*listing, "datasets reply");
+  if (!listed.ok() || !listed->shards) {
+    return fail("listing the shards: " + (listed.ok() ? std::string("datasets reply: no \"shards\"")
+                                                      : listed.status().message()));
   }
-  if (!ldiag.empty()) {
-    return fail("listing the shards: " + ldiag.ToStatus().message());
-  }
-  for (size_t i = 0; i < shards->size(); ++i) {
-    // Only the members this task needs; the listing has more.
-    const json& sh = (*shards)[i];
-    const std::string at = "/shards/" + std::to_string(i);
-    if (!sh.is_object() || !sh.contains("level") || !sh.contains("artifact") ||
-        !sh.contains("task") || !sh.find("level")->is_string() ||
-        !sh.find("artifact")->is_string() || !sh.find("task")->is_number_integer()) {
-      return fail("listing the shards: datasets reply: " + at +
-                  ": needs level and artifact (strings) and task (an integer)");
-    }
-    if (sh.find("level")->get<std::string>() != level_name) {
+  for (const msg::ShardListed& sh : *listed->shards) {
+    if (sh.level != job.level) {
       continue;
     }
-    const std::string name = sh.find("artifact")->get<std::string>();
+    const std::string& name = sh.artifact;
     const std::string path = run_dir + "/shards/" + name;
     if (!IsSafeFileName(name)) {
       return fail("shard artifact name \"" + name + "\" is not a safe file name");
     }
-    Status got = api.Download(
-        "/v1/tasks/" + std::to_string(sh.find("task")->get<int64_t>()) + "/artifacts/" + name,
-        path);
+    Status got = api.Download("/v1/tasks/" + std::to_string(sh.task) + "/artifacts/" + name, path);
     if (!got.ok()) {
       return fail("download of shard " + name + ": " + got.message());
     }
@@ -944,9 +930,18 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
   }
   body["success"] = true;
   body["artifacts"] = {model_name, metrics_name};
-  body["result"] = {
-      {"model",
-       {{"artifact", model_name}, {"samples", (*metrics)["samples"]}, {"metrics", *metrics}}}};
+  msg::TrainResult result;
+  result.artifact = model_name;
+  result.metrics = *metrics;
+  Diagnostics mdiag("the trainer's metrics");
+  ObjectReader mr(*metrics, "", mdiag);
+  mr.Int("samples", &result.samples, true);
+  mr.Number("top1", &result.top1, true);
+  mr.Number("top2", &result.top2, true);
+  if (!mdiag.empty()) {
+    return fail("training: " + mdiag.ToStatus().message());
+  }
+  body["result"] = result.ToJson();
   SendCompletion(api, options_.name, tid, body, task->cancel, task->completing, options_.retry_for);
 }
 

@@ -1,6 +1,6 @@
-// What a worker reads from a coordinator, and a coordinator from a worker:
-// each input is parsed with the strict reader and read as every message
-// type of core/messages.h, and the tasks of a lease reply as the worker
+// What a worker reads from a coordinator, a coordinator from a worker, and
+// the CLI from a coordinator: each input is parsed with the strict reader and
+// read as every message type of core/messages.h, and the tasks of a lease reply as the worker
 // reads them (MatchJobFromPayload, ExtractJobFromPayload,
 // TrainTaskFromPayload). Any input must give a value or a Status, never a
 // crash, an exception or undefined behaviour.
@@ -46,6 +46,27 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     (void)msg::MatchResult::FromJson(*c->result, "/result", diag);
     (void)msg::ExtractResult::FromJson(*c->result, "/result", diag);
     (void)msg::TrainResult::FromJson(*c->result, "/result", diag);
+  }
+  // What the CLI reads from kickoffd; each view read back is written again.
+  (void)msg::PartReceived::FromJson(*j, "part reply");
+  if (auto v = msg::Submitted::FromJson(*j, "reply"); v.ok()) {
+    (void)v->ToJson().dump();
+  }
+  if (auto v = msg::BatchList::FromJson(*j, "batch list"); v.ok()) {
+    (void)v->ToJson().dump();
+  }
+  if (auto v = msg::BatchStatus::FromJson(*j, "status"); v.ok()) {
+    (void)v->ToJson().dump();
+  }
+  (void)msg::BatchChanged::FromJson(*j, "cancelled_tasks", "reply");
+  if (auto v = msg::BatchResults::FromJson(*j, "results"); v.ok()) {
+    (void)v->ToJson().dump();
+  }
+  if (auto v = msg::DatasetList::FromJson(*j, "datasets"); v.ok()) {
+    (void)v->ToJson().dump();
+  }
+  if (auto v = msg::ModelList::FromJson(*j, "models"); v.ok()) {
+    (void)v->ToJson().dump();
   }
   return 0;
 }

@@ -10,7 +10,7 @@ namespace {
 
 using nlohmann::json;
 
-json Models() {
+json ModelsJson() {
   auto m = [](int64_t task, const std::string& team, const std::string& level, double t1, double t2, int64_t n) {
     return json{{"task", task},
                 {"batch", 3},
@@ -23,6 +23,12 @@ json Models() {
   return {{"models",
            {m(10, "Helios2017", "low", 0.1, 0.2, 900), m(11, "Helios2017", "low", 0.41, 0.694, 3003),
             m(12, "Helios2017", "high", 0.5654, 0.7912, 3003), m(13, "Gliders2016", "mid", 0.333, 0.5, 70)}}};
+}
+
+msg::ModelList Models() {
+  Result<msg::ModelList> r = msg::ModelList::FromJson(ModelsJson(), "models");
+  EXPECT_TRUE(r.ok()) << r.status().ToString();
+  return r.ok() ? *r : msg::ModelList{};
 }
 
 TEST(ReportTable2Test, TextKeepsTheNewestModelPerTeamAndLevel) {
@@ -53,7 +59,16 @@ TEST(ReportTable2Test, MarkdownCsvAndJson) {
   EXPECT_EQ(parsed["table2"][0]["high"]["top1"], 0.5654);
   EXPECT_FALSE(parsed["table2"][0].contains("mid"));
   EXPECT_EQ(FormatTable2(Models(), "xml").status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(*FormatTable2(json{{"models", json::array()}}, "text"), "no trained models yet\n");
+  EXPECT_EQ(*FormatTable2(msg::ModelList{}, "text"), "no trained models yet\n");
+}
+
+TEST(ReportTable2Test, AModelWithoutTop1OrWithAnUnknownLevelIsNamed) {
+  json j = ModelsJson();
+  j["models"][1]["metrics"].erase("top1");
+  j["models"][2]["level"] = "ultra";
+  EXPECT_EQ(msg::ModelList::FromJson(j, "the models").status().message(),
+            "the models: /models/1/metrics: missing key \"top1\"\n"
+            "the models: /models/2/level: must be low, mid or high, not \"ultra\"");
 }
 
 }  // namespace

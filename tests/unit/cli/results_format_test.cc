@@ -11,13 +11,20 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using nlohmann::json;
 
-json TwoMatches() {
-  return json::parse(R"({"batch": 3, "matches": [
+// A results reply, read as the CLI reads it.
+msg::BatchResults Read(const json& j) {
+  Result<msg::BatchResults> r = msg::BatchResults::FromJson(j, "results");
+  EXPECT_TRUE(r.ok()) << r.status().ToString();
+  return r.ok() ? *r : msg::BatchResults{};
+}
+
+msg::BatchResults TwoMatches() {
+  return Read(json::parse(R"({"batch": 3, "matches": [
     {"index": 0, "left": "Cyrus2017", "right": "Helios2017", "state": "done", "outcome": "completed",
      "left_score": 2, "right_score": 1, "duration_ms": 2500, "worker": "slurm-41_0-node7",
      "artifacts": [{"name": "game.rcg.gz"}], "task": 11},
     {"index": 1, "left": "Helios2017", "right": "Cyrus2017", "state": "queued", "attempts": 0,
-     "artifacts": [], "task": 12}]})");
+     "artifacts": [], "task": 12}]})"));
 }
 
 TEST(ResultsFormatTest, TablesSayWhichWorkerPlayedEachMatch) {
@@ -38,8 +45,8 @@ TEST(ResultsFormatTest, TablesSayWhichWorkerPlayedEachMatch) {
   EXPECT_FALSE(FormatResults(TwoMatches(), "xml").ok());
 }
 
-json FourEndings() {
-  return json::parse(R"({"batch": 1, "matches": [
+msg::BatchResults FourEndings() {
+  return Read(json::parse(R"({"batch": 1, "matches": [
     {"index": 0, "left": "A", "right": "B", "state": "done", "outcome": "completed",
      "left_score": 1, "right_score": 0, "artifacts": [], "task": 1},
     {"index": 1, "left": "B", "right": "A", "state": "done", "outcome": "invalid",
@@ -52,7 +59,7 @@ json FourEndings() {
      "artifacts": [], "task": 4},
     {"index": 4, "left": "A", "right": "B", "state": "failed", "error": "lease expired 3 times",
      "artifacts": [], "task": 5},
-    {"index": 5, "left": "B", "right": "A", "state": "queued", "artifacts": [], "task": 6}]})");
+    {"index": 5, "left": "B", "right": "A", "state": "queued", "artifacts": [], "task": 6}]})"));
 }
 
 TEST(ResultsFormatTest, TheEndOfABatchCountsOutcomesAndGivesEachDistinctReasonOnce) {
@@ -62,7 +69,7 @@ TEST(ResultsFormatTest, TheEndOfABatchCountsOutcomesAndGivesEachDistinctReasonOn
             "  invalid (1 match): players present at kick-off 11+11, at the end 10+11\n"
             "  server_failed (2 matches): the server exited before it listened (exit 127): rcssserver: "
             "error while loading shared libraries: librcssclangparser.so.18\n");
-  EXPECT_EQ(OutcomeSummary(json::parse(R"({"matches": []})")), "");
+  EXPECT_EQ(OutcomeSummary(Read(json::parse(R"({"matches": []})"))), "");
 }
 
 TEST(ResultsFormatTest, EveryTableHasAShortReasonForMatchesThatDidNotComplete) {
@@ -78,10 +85,23 @@ TEST(ResultsFormatTest, EveryTableHasAShortReasonForMatchesThatDidNotComplete) {
   EXPECT_THAT(*csv, Not(HasSubstr("more")));  // the first line only
 }
 
+TEST(ResultsFormatTest, AResultsReplyTheCliCannotReadIsNamedByPointer) {
+  json bad = json::parse(R"({"matches": [
+    {"task": 1, "index": 0, "state": "done", "left": "A", "right": "B", "outcome": "completed",
+     "left_score": 2, "right_score": null},
+    {"task": "2", "index": 1, "state": "done", "left": "A", "right": "B", "artifacts": 3}]})");
+  EXPECT_EQ(msg::BatchResults::FromJson(bad, "the batch's results").status().message(),
+            "the batch's results: /matches/0: \"left_score\" and \"right_score\" come together\n"
+            "the batch's results: /matches/1/task: must be a positive integer\n"
+            "the batch's results: /matches/1/artifacts: must be an array");
+}
+
 TEST(ResultsFormatTest, ThePairingTableFitsLongTeamNames) {
-  const json results = json::parse(R"({"matches": [
-    {"left": "Cyrus2DBase", "right": "HeliosBaseOpponent", "outcome": "completed", "left_score": 2, "right_score": 1},
-    {"left": "HeliosBaseOpponent", "right": "Cyrus2DBase", "outcome": "completed", "left_score": 0, "right_score": 0}]})");
+  const msg::BatchResults results = Read(json::parse(R"({"matches": [
+    {"task": 1, "index": 0, "state": "done", "left": "Cyrus2DBase", "right": "HeliosBaseOpponent",
+     "outcome": "completed", "left_score": 2, "right_score": 1},
+    {"task": 2, "index": 1, "state": "done", "left": "HeliosBaseOpponent", "right": "Cyrus2DBase",
+     "outcome": "completed", "left_score": 0, "right_score": 0}]})"));
   EXPECT_EQ(SummaryTable(results),
             "team                          opponent            matches  for - against   W-D-L\n"
             "Cyrus2DBase                   HeliosBaseOpponent  2        1.00 - 0.50     1-1-0\n");
