@@ -347,28 +347,29 @@ int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream
   return completed == total ? 0 : 1;
 }
 
-int Cancel(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
-  auto r = api.Call("POST", "/v1/batches/" + client::UrlEncode(batch) + "/cancel", json::object());
-  Result<msg::BatchChanged> c =
-      r.ok() ? msg::BatchChanged::FromJson(*r, "cancelled_tasks", "the cancellation's reply")
-             : Result<msg::BatchChanged>(r.status());
+namespace {
+
+// POST /v1/batches/B/ACTION, whose reply counts the tasks it changed under `key`.
+int ChangeBatch(client::ApiClient& api, const std::string& batch, const std::string& action,
+                const char* key, const std::string& done, std::ostream& out, std::ostream& err) {
+  auto r = api.Call("POST", "/v1/batches/" + client::UrlEncode(batch) + "/" + action, json::object());
+  Result<msg::BatchChanged> c = r.ok() ? msg::BatchChanged::FromJson(*r, key, "the " + action + " reply")
+                                       : Result<msg::BatchChanged>(r.status());
   if (!c.ok()) {
     return Fail(err, c.status());
   }
-  out << "batch " << batch << ": " << c->tasks << " tasks cancelled\n";
+  out << "batch " << batch << ": " << c->tasks << " " << done << "\n";
   return 0;
 }
 
+}  // namespace
+
+int Cancel(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
+  return ChangeBatch(api, batch, "cancel", "cancelled_tasks", "tasks cancelled", out, err);
+}
+
 int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
-  auto r = api.Call("POST", "/v1/batches/" + client::UrlEncode(batch) + "/retry", json::object());
-  Result<msg::BatchChanged> c =
-      r.ok() ? msg::BatchChanged::FromJson(*r, "requeued_tasks", "the retry's reply")
-             : Result<msg::BatchChanged>(r.status());
-  if (!c.ok()) {
-    return Fail(err, c.status());
-  }
-  out << "batch " << batch << ": " << c->tasks << " failed tasks queued again\n";
-  return 0;
+  return ChangeBatch(api, batch, "retry", "requeued_tasks", "failed tasks queued again", out, err);
 }
 
 std::string OutcomeSummary(const msg::BatchResults& results) {

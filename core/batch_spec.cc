@@ -167,7 +167,7 @@ int64_t BatchSpec::MatchCount() const {
 int64_t BatchSpec::MatchesBeforeTraining() const {
   int64_t n = 0;
   for (const auto& m : matchups) {
-    n += m.after_training || !m.models.empty() ? 0 : m.MatchCount();
+    n += m.after_training ? 0 : m.MatchCount();  // models imply after_training
   }
   return n;
 }

@@ -576,8 +576,7 @@ void Coordinator::AbandonUpload(const UploadSlot& slot, bool keep_part) {
   }
 }
 
-Status Coordinator::EndPartialUpload(const UploadSlot& slot, std::shared_ptr<Sha256> hash,
-                                     int64_t bytes, int64_t reread) {
+Status Coordinator::ReleaseUpload(const UploadSlot& slot, int64_t reread) {
   if (!OwnsUpload(slot)) {
     return Status::FailedPrecondition(
         "this upload no longer owns its file: a newer upload of the artifact replaced it, or its "
@@ -585,6 +584,12 @@ Status Coordinator::EndPartialUpload(const UploadSlot& slot, std::shared_ptr<Sha
   }
   upload_owners_.erase(slot.path);
   bytes_reread_ += reread;
+  return Status::Ok();
+}
+
+Status Coordinator::EndPartialUpload(const UploadSlot& slot, std::shared_ptr<Sha256> hash,
+                                     int64_t bytes, int64_t reread) {
+  KICKOFF_RETURN_IF_ERROR(ReleaseUpload(slot, reread));
   if (part_hashes_.size() >= kMaxPartHashes) {
     part_hashes_.erase(part_hashes_.begin());  // its final upload reads the part again
   }
@@ -597,13 +602,7 @@ Status Coordinator::EndPartialUpload(const UploadSlot& slot, std::shared_ptr<Sha
 Status Coordinator::FinishUpload(const UploadSlot& slot, const FileDigest& received,
                                  int64_t declared_size, const std::string& declared_sha256,
                                  int64_t reread) {
-  if (!OwnsUpload(slot)) {
-    return Status::FailedPrecondition(
-        "this upload no longer owns its file: a newer upload of the artifact replaced it, or its "
-        "attempt ended");
-  }
-  upload_owners_.erase(slot.path);
-  bytes_reread_ += reread;
+  KICKOFF_RETURN_IF_ERROR(ReleaseUpload(slot, reread));
   std::error_code ec;
   if (received.size != declared_size || received.sha256 != declared_sha256) {
     fs::remove(slot.path, ec);
@@ -1029,10 +1028,7 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
     }
     // Once training has ended: the matchups that play after it, with the
     // fresh models. A matchup whose model was not trained is left out.
-    int64_t first_phase = 0;
-    for (const MatchupSpec& mu : spec->matchups) {
-      first_phase += mu.after_training ? 0 : mu.MatchCount();
-    }
+    const int64_t first_phase = spec->MatchesBeforeTraining();
     if (first_phase < spec->MatchCount() && p.Total(TaskKind::kTrain) > 0 &&
         open(TaskKind::kTrain) == 0 && p.Total(TaskKind::kMatch) == first_phase) {
       const std::vector<MatchSpec> all =

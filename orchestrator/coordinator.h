@@ -150,6 +150,9 @@ class Coordinator {
   // least that much, and is cut there.
   Result<UploadSlot> ClaimPart(int64_t task_id, const std::string& attempt_id,
                                const std::string& name, int64_t offset, bool part);
+  // The body of an upload ended: the slot gives up its file (FailedPrecondition
+  // when a newer upload took it); `reread` bytes were hashed again.
+  Status ReleaseUpload(const UploadSlot& slot, int64_t reread);
   std::string StagingDir(int64_t task_id, const std::string& attempt_id) const;
   // The attempt's staging directory, checked: the task is leased under it.
   Result<std::string> LiveStagingDir(int64_t task_id, const std::string& attempt_id);

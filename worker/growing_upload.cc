@@ -96,28 +96,13 @@ std::optional<FileDigest> GrowingUpload::Finish() {
     Stop(path_ + " is not the file the parts came from");
     return std::nullopt;
   }
-  std::FILE* in = std::fopen(path_.c_str(), "rb");
-  if (in == nullptr || std::fseek(in, static_cast<long>(sent_), SEEK_SET) != 0) {
-    if (in != nullptr) {
-      std::fclose(in);
-    }
-    Stop(path_ + ": cannot read its end");
-    return std::nullopt;
-  }
-  std::vector<char> chunk(1 << 16);
-  int64_t size = sent_;
-  for (size_t n; (n = std::fread(chunk.data(), 1, chunk.size(), in)) > 0;) {
-    hash_->Update(std::string_view(chunk.data(), n));
-    size += static_cast<int64_t>(n);
-  }
-  const bool read_error = std::ferror(in) != 0;
-  std::fclose(in);
-  if (read_error) {
+  // The file is complete: its end is what the parts did not send.
+  if (!HashRange(sent_, st.st_size)) {
     Stop(path_ + ": cannot read its end");
     return std::nullopt;
   }
   broken_ = true;  // the hash is spent
-  return FileDigest{hash_->HexDigest(), size};
+  return FileDigest{hash_->HexDigest(), static_cast<int64_t>(st.st_size)};
 }
 
 }  // namespace kickoff::worker

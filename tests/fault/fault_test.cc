@@ -99,8 +99,10 @@ TEST(FaultTest, WorkerKilledMidUploadLeavesNothingHalfStored) {
   // The victim's upload of its first game log stops after 100 kB.
   proxy.HoldAfter("/artifacts/game.rcg.gz", 100000);
   const int64_t batch = c.Submit(1, 300, json::object(), 1);  // 2 matches
-  Subprocess& victim =
-      c.StartWorker("victim", 1, "http://127.0.0.1:" + std::to_string(proxy.port()));
+  // Logs go whole, after the match: a part of the other log, staged while
+  // the match ran, would be a second part file.
+  Subprocess& victim = c.StartWorker("victim", 1, "http://127.0.0.1:" + std::to_string(proxy.port()),
+                                     {"--upload-part-kb", "0"});
   ASSERT_TRUE(WaitFor([&] { return proxy.held() >= 1; }, 60s))
       << "the victim never uploaded a game log";
   ASSERT_TRUE(WaitFor([&] { return PartialUploads(c) == 1; }, 5s))
