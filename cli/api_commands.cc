@@ -685,6 +685,7 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
   wopts.name = "local-" + std::to_string(::getpid());
   wopts.pin_cpus = flags.pin_cpus;
   wopts.runner.batch_scheduling = flags.batch_scheduling;
+  wopts.runner.leave_grace = std::chrono::milliseconds(flags.team_leave_ms);
   wopts.slots = flags.workers > 0 ? flags.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   wopts.work_dir = flags.data + "/work";
   worker::Worker worker(ep, wopts, launcher, ports, &reaper);

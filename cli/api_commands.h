@@ -63,6 +63,7 @@ struct RunFlags {
   int workers = 0;  // 0: the number of cores
   bool pin_cpus = true;  // each local slot on its own share of the CPUs
   bool batch_scheduling = true;  // synch-mode matches under SCHED_BATCH
+  int team_leave_ms = 0;  // teams leaving by themselves after the server, then stopped
   std::string data = "./kickoff-data";
 };
 int Run(const RunFlags& flags, std::ostream& out, std::ostream& err);

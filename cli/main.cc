@@ -97,6 +97,10 @@ int main(int argc, char** argv) {
   bool run_no_sched_batch = false;
   cmd_run->add_flag("--no-sched-batch", run_no_sched_batch,
                     "Run synch-mode matches with the normal scheduling policy (default: SCHED_BATCH)");
+  cmd_run->add_option("--team-leave-ms", run.team_leave_ms,
+                      "How long the teams may take to leave by themselves after the server has exited "
+                      "and its logs are closed; then they are stopped (ms)")
+      ->check(CLI::Range(0, 600'000));
 
   kickoff::cli::ExtractFlags extract;
   CLI::App* cmd_extract = app.add_subcommand("extract", "Write pass-sample shards from game logs (offline)");

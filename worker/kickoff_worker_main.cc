@@ -82,6 +82,11 @@ int main(int argc, char** argv) {
   int part_ms = 1000;
   app.add_option("--upload-part-ms", part_ms, "How often the growing logs are looked at (ms)")
       ->check(CLI::Range(10, 3'600'000));
+  int team_leave_ms = 0;
+  app.add_option("--team-leave-ms", team_leave_ms,
+                 "How long the teams may take to leave by themselves after the server has exited "
+                 "and its logs are closed; then they are stopped (ms)")
+      ->check(CLI::Range(0, 600'000));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -135,6 +140,7 @@ int main(int argc, char** argv) {
   options.work_dir = work_dir;
   options.pin_cpus = !no_pin;
   options.runner.batch_scheduling = !no_sched_batch;
+  options.runner.leave_grace = std::chrono::milliseconds(team_leave_ms);
   options.retry_for = std::chrono::seconds(retry_for);
   options.min_free_bytes = min_free_mb << 20;
   options.part_bytes = part_kb << 10;

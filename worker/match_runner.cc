@@ -604,12 +604,19 @@ MatchReport MatchRunner::Run(const MatchJob& relative_job, const std::atomic<boo
   };
   if (stop == Stop::kServerExit) {
     finish_logs();
-    // Teams leave by themselves at time_over or when the server goes silent.
-    auto until = end_at + options_.leave_grace;
+    // Teams leave by themselves when they see the server gone, within a
+    // cycle or so; what is left of them after leave_grace is stopped.
+    auto until = Clock::now() + options_.leave_grace;
     while (Clock::now() < until && (left->GroupAlive() || right->GroupAlive())) {
       left->Poll();
       right->Poll();
-      std::this_thread::sleep_for(20ms);
+      std::this_thread::sleep_for(5ms);
+    }
+    after_exit["teams_stopped"] = json::array();
+    for (auto [who, p] : {std::pair{"left", &left}, std::pair{"right", &right}}) {
+      if ((*p)->GroupAlive()) {
+        after_exit["teams_stopped"].push_back(who);
+      }
     }
   }
   after_exit["teams_left_ms"] = since_exit();

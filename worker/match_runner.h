@@ -82,7 +82,11 @@ struct MatchReport {
 struct RunnerOptions {
   std::chrono::milliseconds connect_timeout{30'000};  // for a team's first player
   std::chrono::milliseconds listen_timeout{10'000};   // for the server's ports
-  std::chrono::milliseconds leave_grace{3'000};       // teams leaving after the server
+  // How long the teams may take to leave by themselves once the server has
+  // exited and its logs are closed; then they are stopped (TERM, KILL after
+  // kill_grace). The match is over by then: 0 stops them at once. A team
+  // that writes something of its own as it exits needs more.
+  std::chrono::milliseconds leave_grace{0};
   std::chrono::milliseconds kill_grace{2'000};        // between TERM and KILL
   int port_retries = 5;
   // The match's processes run under SCHED_BATCH when the server is in synch

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -417,9 +418,13 @@ void TerminateGroups(const std::vector<Process*>& processes, std::chrono::millis
   for (Process* p : processes) {
     p->SignalGroup(SIGTERM);
   }
+  // Most groups are gone within milliseconds of the TERM: look again soon,
+  // then less often.
   auto deadline = std::chrono::steady_clock::now() + grace;
+  std::chrono::milliseconds pause{1};
   while (any_alive() && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(pause);
+    pause = std::min(pause * 2, std::chrono::milliseconds(20));
   }
   for (int i = 0; i < 250 && any_alive(); ++i) {
     for (Process* p : processes) {

@@ -70,7 +70,6 @@ class MatchRunnerTest : public ::testing::Test {
 
   MatchReport Run(const MatchJob& job, RunnerOptions opts = {}) {
     opts.connect_timeout = 3s;
-    opts.leave_grace = 1s;
     opts.kill_grace = 500ms;
     MatchRunner runner(launcher_, ports_, nullptr, opts);
     std::atomic<bool> cancel{false};
@@ -313,6 +312,36 @@ TEST_F(MatchRunnerTest, ADetachingTeamsCpuCountsEveryProcessItLeftRunning) {
   EXPECT_EQ(programs[0], script);
   EXPECT_THAT(programs, ::testing::Contains(BinaryPath("minisim-team")));
   ExpectNothingLeft(job);
+}
+
+// A team that stays after the server has exited: its player, then a script
+// that goes on for a while.
+TEST_F(MatchRunnerTest, TeamsStillThereOnceTheLogsAreClosedAreStopped) {
+  const std::string script = dir_.Write(
+      "linger.sh", "#!/bin/sh\n" + BinaryPath("minisim-team") + " \"$@\"\nsleep 0.5\nexit 0\n");
+  std::filesystem::permissions(script, std::filesystem::perms::owner_all);
+  MatchJob job = Job();
+  job.left.argv[0] = script;
+  MatchReport stopped = Run(job);
+  ASSERT_EQ(stopped.outcome, MatchOutcome::kCompleted) << stopped.detail;
+  EXPECT_EQ(stopped.timings["after_exit"]["teams_stopped"], nlohmann::json::array({"left"}));
+  EXPECT_EQ(stopped.exit_status["left"], "signal 15 (Terminated)");
+  EXPECT_EQ(stopped.exit_status["right"], "exit 0");
+  // Stopped, not waited for: well before the script's half second is over.
+  EXPECT_LT(stopped.timings["after_exit"]["processes_gone_ms"].get<int64_t>(), 400);
+  ExpectNothingLeft(job);
+
+  // Given the time, the same team leaves by itself.
+  MatchJob again = Job();
+  again.left.argv[0] = script;
+  RunnerOptions patient;
+  patient.leave_grace = 5s;
+  MatchReport left = Run(again, patient);
+  ASSERT_EQ(left.outcome, MatchOutcome::kCompleted) << left.detail;
+  EXPECT_EQ(left.timings["after_exit"]["teams_stopped"], nlohmann::json::array());
+  EXPECT_EQ(left.exit_status["left"], "exit 0");
+  EXPECT_GE(left.timings["after_exit"]["teams_left_ms"].get<int64_t>(), 400);
+  ExpectNothingLeft(again);
 }
 
 TEST_F(MatchRunnerTest, ATeamWhoseWorkingDirectoryIsMissingIsTeamFailed) {
