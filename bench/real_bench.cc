@@ -34,6 +34,7 @@ struct BatchRun {
   // Of exit to stored: the runner's part (teams gone, logs summarised and
   // packed: timings.after_exit.packed_ms) and the uploads (timings.uploads_ms).
   std::vector<double> packed_ms, uploads_ms;
+  std::vector<double> teams_left_ms;  // of the runner's part: until the teams were gone or stopped
 };
 
 int Matches() {
@@ -97,6 +98,7 @@ BatchRun RunBatch(int slots, bool pin_cpus) {
       out.exit_to_stored_ms.push_back(static_cast<double>(m["finished_at_ms"].get<int64_t>() -
                                                           t["ended_at_ms"].get<int64_t>()));
       out.packed_ms.push_back(t["after_exit"].value("packed_ms", -1.0));
+      out.teams_left_ms.push_back(t["after_exit"].value("teams_left_ms", -1.0));
       out.uploads_ms.push_back(t.value("uploads_ms", -1.0));
     }
   }
@@ -140,7 +142,7 @@ void RealBatch(benchmark::State& state) {
       return;
     }
   }
-  std::vector<double> server, left, right, starts, stored, packed, uploads;
+  std::vector<double> server, left, right, starts, stored, packed, uploads, teams_left;
   for (const BatchRun* run : {&one, &two, &unbound}) {
     server.insert(server.end(), run->server_cpu.begin(), run->server_cpu.end());
     left.insert(left.end(), run->left_cpu.begin(), run->left_cpu.end());
@@ -149,6 +151,7 @@ void RealBatch(benchmark::State& state) {
     stored.insert(stored.end(), run->exit_to_stored_ms.begin(), run->exit_to_stored_ms.end());
     packed.insert(packed.end(), run->packed_ms.begin(), run->packed_ms.end());
     uploads.insert(uploads.end(), run->uploads_ms.begin(), run->uploads_ms.end());
+    teams_left.insert(teams_left.end(), run->teams_left_ms.begin(), run->teams_left_ms.end());
   }
   const double cpu_per_match = Mean(server) + Mean(left) + Mean(right);
   const double cores = static_cast<double>(std::thread::hardware_concurrency());
@@ -169,6 +172,7 @@ void RealBatch(benchmark::State& state) {
   state.counters["ms lease to server start (median)"] = Median(starts);
   state.counters["ms server exit to result stored (median)"] = Median(stored);
   state.counters["ms of it in the runner: teams gone, logs summarised and packed (median)"] = Median(packed);
+  state.counters["ms of the runner's part until the teams were gone (median)"] = Median(teams_left);
   state.counters["ms of it uploading the artifacts (median)"] = Median(uploads);
 }
 BENCHMARK(RealBatch)->Name("real.batch")->Iterations(1)->UseRealTime();

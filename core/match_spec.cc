@@ -14,10 +14,9 @@ json MatchSpec::ToJson() const {
           {"left", left},   {"right", right},     {"seed", seed}};
 }
 
-Result<MatchSpec> MatchSpec::FromJson(const json& j) {
-  Diagnostics diag("match spec");
+MatchSpec ReadMatchSpec(const json& j, const std::string& pointer, Diagnostics& diag) {
   MatchSpec m;
-  ObjectReader r(j, "", diag);
+  ObjectReader r(j, pointer, diag);
   r.Int("index", &m.index, true);
   r.Int("matchup", &m.matchup, true);
   r.Int("round", &m.round, true);
@@ -29,6 +28,12 @@ Result<MatchSpec> MatchSpec::FromJson(const json& j) {
     m.seed = static_cast<uint64_t>(seed);
   }
   r.Finish();
+  return m;
+}
+
+Result<MatchSpec> MatchSpec::FromJson(const json& j) {
+  Diagnostics diag("match spec");
+  MatchSpec m = ReadMatchSpec(j, "", diag);
   if (!diag.empty()) {
     return diag.ToStatus();
   }

@@ -16,6 +16,7 @@
 
 #include "core/batch_spec.h"
 #include "core/status.h"
+#include "core/strict_json.h"
 
 namespace kickoff {
 
@@ -32,6 +33,9 @@ struct MatchSpec {
   static Result<MatchSpec> FromJson(const nlohmann::json& j);
   bool operator==(const MatchSpec&) const = default;
 };
+
+// Reads a match at pointer, reporting to diag.
+MatchSpec ReadMatchSpec(const nlohmann::json& j, const std::string& pointer, Diagnostics& diag);
 
 // The seed of match `index` of a batch seeded with batch_seed: well mixed,
 // below 2^31 so that rcssserver takes it as player::random_seed.

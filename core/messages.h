@@ -61,7 +61,7 @@ struct LeasedTask {
   int64_t attempt = 0;
   std::string attempt_id;
   int64_t lease_expires_at = 0;
-  nlohmann::json payload = nlohmann::json::object();  // read by the task's own reader
+  nlohmann::json payload = nlohmann::json::object();  // read as its kind's type (core/task_payloads.h)
 
   nlohmann::json ToJson() const;
 };

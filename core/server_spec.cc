@@ -121,30 +121,35 @@ json ServerSpec::ToJson() const {
   return j;
 }
 
-Result<ServerSpec> ParseServerSpec(const json& doc, const std::string& source) {
-  Diagnostics diag(source);
+ServerSpec ReadServerSpec(const json& doc, const std::string& pointer, Diagnostics& diag) {
   ServerSpec spec;
-  ObjectReader r(doc, "", diag);
+  ObjectReader r(doc, pointer, diag);
   if (r.String("name", &spec.name, true) && !IsValidConfigName(spec.name)) {
-    diag.Add("/name", "must be 1-64 characters of [A-Za-z0-9_.-]");
+    diag.Add(r.PointerOf("name"), "must be 1-64 characters of [A-Za-z0-9_.-]");
   }
   r.String("description", &spec.description, false);
   if (r.String("binary", &spec.binary, true)) {
     if (spec.binary.empty()) {
-      diag.Add("/binary", "must not be empty");
+      diag.Add(r.PointerOf("binary"), "must not be empty");
     } else if (auto bad = FindBadPlaceholder(spec.binary, PlaceholderSet::kServer)) {
-      diag.Add("/binary", "unknown placeholder " + *bad + " (known: " +
-                              KnownPlaceholders(PlaceholderSet::kServer) + ")");
+      diag.Add(r.PointerOf("binary"), "unknown placeholder " + *bad + " (known: " +
+                                          KnownPlaceholders(PlaceholderSet::kServer) + ")");
     }
   }
   if (const json* env = r.Member("env", false)) {
-    ReadEnvironment(*env, "/env", PlaceholderSet::kServer, diag, &spec.env);
+    ReadEnvironment(*env, r.PointerOf("env"), PlaceholderSet::kServer, diag, &spec.env);
   }
   if (const json* opts = r.Member("options", false)) {
-    ReadServerOptions(*opts, "/options", diag, &spec.options);
+    ReadServerOptions(*opts, r.PointerOf("options"), diag, &spec.options);
   }
   r.Bool("pin_cpus", &spec.pin_cpus, false);
   r.Finish();
+  return spec;
+}
+
+Result<ServerSpec> ParseServerSpec(const json& doc, const std::string& source) {
+  Diagnostics diag(source);
+  ServerSpec spec = ReadServerSpec(doc, "", diag);
   if (!diag.empty()) {
     return diag.ToStatus();
   }

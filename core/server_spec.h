@@ -60,6 +60,8 @@ struct ServerSpec {
   nlohmann::json ToJson() const;
 };
 
+// Reads a profile at pointer, reporting to diag.
+ServerSpec ReadServerSpec(const nlohmann::json& doc, const std::string& pointer, Diagnostics& diag);
 // Parses a profile; errors are "<source>: <pointer>: <message>" lines.
 Result<ServerSpec> ParseServerSpec(const nlohmann::json& doc, const std::string& source);
 Result<ServerSpec> LoadServerSpec(const std::string& path);

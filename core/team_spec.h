@@ -39,6 +39,7 @@
 #include "core/placeholders.h"
 #include "core/server_spec.h"
 #include "core/status.h"
+#include "core/strict_json.h"
 
 namespace kickoff {
 
@@ -55,6 +56,12 @@ struct TeamSpec {
 
   nlohmann::json ToJson() const;
 };
+
+// Reads one registry entry at pointer, reporting to diag; a relative
+// working_dir is resolved against base_dir. Names are not checked for
+// duplicates (that is the registry's).
+TeamSpec ReadTeamSpec(const nlohmann::json& entry, const std::string& pointer,
+                      const std::string& base_dir, Diagnostics& diag);
 
 class TeamRegistry {
  public:

@@ -11,6 +11,7 @@
 #include "core/batch_spec.h"
 #include "core/match_spec.h"
 #include "core/messages.h"
+#include "core/task_payloads.h"
 #include "core/names.h"
 #include "core/server_spec.h"
 #include "core/sha256.h"
@@ -113,52 +114,36 @@ Result<std::unique_ptr<Coordinator>> Coordinator::OpenReadOnly(const std::string
 
 namespace {
 
-// The match of a stored match task's payload (written by Submit or
-// TriggerFollowUps), read with the strict reader.
-Result<MatchSpec> StoredMatch(const std::string& payload_text) {
-  const json payload = json::parse(payload_text, nullptr, false);
-  Diagnostics diag("stored payload");
-  ObjectReader r(payload, "", diag);
-  const json* m = r.Object("match", true);
-  if (m == nullptr) {
-    return Status::Internal(diag.ToStatus().message());
+// A stored task's payload (written by Submit or TriggerFollowUps), read as
+// strictly as any JSON: a payload that does not read is an internal error.
+template <typename Payload>
+Result<Payload> StoredPayload(const db::TaskRow& task) {
+  const json j = json::parse(task.payload, nullptr, false);
+  Result<Payload> p = Payload::FromJson(j, "stored payload of task " + std::to_string(task.id));
+  if (!p.ok()) {
+    return Status::Internal(p.status().message());
   }
-  return MatchSpec::FromJson(*m);
+  return p;
 }
 
 // The self-contained payload of a match task: the match, both teams' registry
 // entries, the server profile, the batch's options and limits.
-json MatchPayload(const MatchSpec& m, const BatchSpec& spec, const json& teams,
-                  const json& server) {
-  json batch_options = json::object();
-  for (const auto& [k, v] : spec.server_options) {
-    batch_options[k] = v;
+Result<msg::MatchPayload> PayloadOf(const MatchSpec& m, const BatchSpec& spec,
+                                    const TeamRegistry& teams, const ServerSpec& server) {
+  const TeamSpec* left = teams.Find(m.left);
+  const TeamSpec* right = teams.Find(m.right);
+  if (left == nullptr || right == nullptr) {
+    return Status::Internal("match " + std::to_string(m.index) + ": team " +
+                            (left == nullptr ? m.left : m.right) + " is not in the batch's registry");
   }
-  json left, right;
-  Diagnostics ignored("registry");  // teams->ToJson(), or the batch's stored copy of it
-  ObjectReader tr(teams, "", ignored);
-  if (const json* list = tr.Member("teams", false); list != nullptr && list->is_array()) {
-    for (const json& t : *list) {
-      ObjectReader er(t, "", ignored);
-      std::string name;
-      er.String("name", &name, false);
-      if (name == m.left) {
-        left = t;
-      }
-      if (name == m.right) {
-        right = t;
-      }
-    }
-  }
-  return {{"match", m.ToJson()},
-          {"left", left},
-          {"right", right},
-          {"server", server},
-          {"batch_options", batch_options},
-          {"limits",
-           {{"attempts", spec.limits.attempts},
-            {"match_seconds", spec.limits.match_seconds},
-            {"stall_seconds", spec.limits.stall_seconds}}}};
+  msg::MatchPayload p;
+  p.match = m;
+  p.left = *left;
+  p.right = *right;
+  p.server = server;
+  p.batch_options = spec.server_options;
+  p.limits = spec.limits;
+  return p;
 }
 
 }  // namespace
@@ -202,7 +187,6 @@ Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
     return Rebase(v, "spec");
   }
 
-  const json server_j = server->ToJson();
   db::NewBatch nb;
   nb.name = spec->name;
   if (has_label) {
@@ -210,15 +194,14 @@ Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
   }
   nb.spec = spec->ToJson().dump();
   nb.teams = teams->ToJson().dump();
-  nb.server = server_j.dump();
-  const json teams_j = teams->ToJson();
+  nb.server = server->ToJson().dump();
   for (const MatchSpec& m : ExpandBatch(*spec)) {
     if (spec->matchups[static_cast<size_t>(m.matchup)].after_training) {
       continue;  // queued once training has ended (TriggerFollowUps)
     }
-    json payload = MatchPayload(m, *spec, teams_j, server_j);
-    nb.tasks.push_back(
-        {TaskKind::kMatch, m.index, spec->priority, payload.dump(), spec->limits.attempts});
+    KICKOFF_ASSIGN_OR_RETURN(msg::MatchPayload payload, PayloadOf(m, *spec, *teams, *server));
+    nb.tasks.push_back({TaskKind::kMatch, m.index, spec->priority, payload.ToJson().dump(),
+                        spec->limits.attempts});
   }
   KICKOFF_ASSIGN_OR_RETURN(int64_t id, store_->CreateBatch(nb, now_ms));
   return msg::Submitted{id, spec->name, spec->MatchCount(), nb.label}.ToJson();
@@ -336,16 +319,10 @@ Result<json> Coordinator::Results(int64_t batch_id) {
     row.index = t.seq;
     row.state = std::string(Name(t.state));
     row.attempts = t.attempts;
-    // The payload and the result's parts were checked when they were stored;
-    // read them as strictly as any JSON, ignoring what does not fit.
-    Diagnostics ignored("stored");
-    const json payload = json::parse(t.payload, nullptr, false);
-    ObjectReader pr(payload, "", ignored);
-    if (const json* m = pr.Object("match", false); m != nullptr) {
-      ObjectReader mr(*m, "/match", ignored);
-      mr.String("left", &row.left, false);
-      mr.String("right", &row.right, false);
-      mr.Int("seed", &row.seed, false);
+    if (Result<msg::MatchPayload> p = StoredPayload<msg::MatchPayload>(t); p.ok()) {
+      row.left = p->match.left;
+      row.right = p->match.right;
+      row.seed = static_cast<int64_t>(p->match.seed);
     }
     if (t.started_at && t.finished_at) {
       row.duration_ms = *t.finished_at - *t.started_at;
@@ -362,6 +339,7 @@ Result<json> Coordinator::Results(int64_t batch_id) {
       row.validity = json::parse(r.validity, nullptr, false);
       row.timings = json::parse(r.timings, nullptr, false);
       row.provenance = json::parse(r.provenance, nullptr, false);
+      Diagnostics ignored("stored");  // the result's parts were checked when they were stored
       ObjectReader vr(row.provenance, "", ignored);
       int64_t port = 0;
       std::string detail, worker;
@@ -700,7 +678,8 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
     if (!mr) {
       return Rebase(diag.ToStatus(), "body");
     }
-    KICKOFF_ASSIGN_OR_RETURN(MatchSpec match, StoredMatch(task.payload));
+    KICKOFF_ASSIGN_OR_RETURN(msg::MatchPayload payload, StoredPayload<msg::MatchPayload>(task));
+    const MatchSpec& match = payload.match;
     db::MatchResultRow m;
     m.left_team = match.left;
     m.right_team = match.right;
@@ -785,12 +764,8 @@ Result<std::vector<db::ShardRow>> Coordinator::ShardsOfResult(
     const db::TaskRow& task, const json* result, const std::vector<std::string>& artifacts) {
   // {"shards": [{"team": "Helios2017", "level": "low", "artifact": "NAME", "samples": 12}, ...]}:
   // one per team and level of the task, each an artifact of this completion.
-  const json payload = json::parse(task.payload, nullptr, false);
-  Diagnostics ignored("stored payload");
-  ObjectReader pr(payload, "", ignored);
-  std::vector<std::string> names;
-  pr.StringArray("teams", &names, false);
-  const std::set<std::string> teams(names.begin(), names.end());
+  KICKOFF_ASSIGN_OR_RETURN(msg::ExtractPayload payload, StoredPayload<msg::ExtractPayload>(task));
+  const std::set<std::string> teams(payload.teams.begin(), payload.teams.end());
   if (result == nullptr) {
     return Status::InvalidArgument("/result/shards: an extract completion must list its shards");
   }
@@ -825,19 +800,10 @@ Result<std::vector<db::ShardRow>> Coordinator::ShardsOfResult(
 Result<db::ModelRow> Coordinator::ModelOfResult(const db::TaskRow& task, const json* result,
                                                 const std::vector<std::string>& artifacts) {
   // {"model": {"artifact": NAME, "samples": N, "metrics": {"top1": ..., "top2": ..., ...}}}
-  const json payload = json::parse(task.payload, nullptr, false);
-  Diagnostics ignored("stored payload");
-  ObjectReader pr(payload, "", ignored);
+  KICKOFF_ASSIGN_OR_RETURN(msg::TrainPayload payload, StoredPayload<msg::TrainPayload>(task));
   db::ModelRow row;
-  std::string level_name;
-  pr.String("team", &row.team, false);
-  pr.String("level", &level_name, false);
-  auto level = ParseFeatureLevel(level_name);
-  if (!level) {
-    return Status::Internal("train task " + std::to_string(task.id) +
-                            " has no level in its payload");
-  }
-  row.level = *level;
+  row.team = payload.team;
+  row.level = payload.level;
   if (result == nullptr) {
     return Status::InvalidArgument("/result/model: a train completion must name its model");
   }
@@ -940,63 +906,48 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
     for (const auto& m : matches) {
       match_of[m.id] = &m;
     }
-    json levels = json::array();
-    for (auto l : spec->extract->levels) {
-      levels.push_back(std::string(Name(l)));
-    }
     for (const auto& r : results) {
       const db::TaskRow* m = match_of[r.task_id];
       if (r.outcome != MatchOutcome::kCompleted || m == nullptr || have.count(m->seq) != 0) {
         continue;
       }
-      {
-        // Matches after training (with models or not) come after the datasets.
-        Result<MatchSpec> ms = StoredMatch(m->payload);
-        if (!ms.ok() || ms->matchup < 0 ||
-            ms->matchup >= static_cast<int64_t>(spec->matchups.size()) ||
-            spec->matchups[static_cast<size_t>(ms->matchup)].after_training) {
-          continue;
-        }
+      Result<msg::MatchPayload> stored = StoredPayload<msg::MatchPayload>(*m);
+      if (!stored.ok()) {
+        continue;  // not a match this version wrote: nothing to extract from it
+      }
+      const msg::MatchPayload& mp = *stored;
+      // Matches after training (with models or not) come after the datasets.
+      if (mp.match.matchup < 0 || mp.match.matchup >= static_cast<int64_t>(spec->matchups.size()) ||
+          spec->matchups[static_cast<size_t>(mp.match.matchup)].after_training) {
+        continue;
       }
       // The teams to extract that play in this match, with the names the
       // game log knows them by.
-      const json mp = json::parse(m->payload, nullptr, false);
-      Diagnostics ignored("stored payload");
-      ObjectReader pr(mp, "", ignored);
-      std::map<std::string, std::string> log_name_of;  // registry name -> the game log's
-      for (const char* side : {"left", "right"}) {
-        if (const json* entry = pr.Object(side, false); entry != nullptr) {
-          ObjectReader er(*entry, "", ignored);
-          std::string name, team_name;
-          er.String("name", &name, false);
-          er.String("team_name", &team_name, false);
-          log_name_of[name] = team_name;
+      msg::ExtractPayload payload;
+      for (const std::string& team : spec->extract->teams) {
+        for (const TeamSpec* side : {&mp.left, &mp.right}) {
+          if (side->name == team) {
+            payload.log_names[team] = side->team_name;
+          }
+        }
+        if (payload.log_names.count(team) != 0) {
+          payload.teams.push_back(team);
         }
       }
-      json teams = json::array();
-      json log_teams = json::object();
-      for (const auto& team : spec->extract->teams) {
-        if (auto it = log_name_of.find(team); it != log_name_of.end()) {
-          teams.push_back(team);
-          log_teams[team] = it->second;
-        }
-      }
-      if (teams.empty()) {
+      if (payload.teams.empty()) {
         continue;
       }
       char log_id[64];
       std::snprintf(log_id, sizeof log_id, "b%lld-m%05lld", static_cast<long long>(batch_id),
                     static_cast<long long>(m->seq));
-      json payload = {{"match_task", r.task_id},
-                      {"artifact", "game.rcg.gz"},
-                      {"teams", teams},
-                      {"log_teams", log_teams},
-                      {"levels", levels},
-                      {"log_id", std::string(log_id) + "-" + r.left_team + "-vs-" + r.right_team},
-                      {"left", r.left_team},
-                      {"right", r.right_team}};
-      add.push_back(
-          {TaskKind::kExtract, m->seq, spec->priority, payload.dump(), spec->limits.attempts});
+      payload.match_task = r.task_id;
+      payload.artifact = "game.rcg.gz";
+      payload.log_id = std::string(log_id) + "-" + r.left_team + "-vs-" + r.right_team;
+      payload.left = r.left_team;
+      payload.right = r.right_team;
+      payload.levels = spec->extract->levels;
+      add.push_back({TaskKind::kExtract, m->seq, spec->priority, payload.ToJson().dump(),
+                     spec->limits.attempts});
     }
   }
   if (!add.empty()) {
@@ -1013,15 +964,16 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
       int64_t seq = 0;
       for (const auto& team : spec->train->teams) {
         for (auto level : spec->train->levels) {
-          json payload = {{"batch", batch_id},
-                          {"team", team},
-                          {"level", std::string(Name(level))},
-                          {"hidden", spec->train->hidden},
-                          {"epochs", spec->train->epochs},
-                          {"seed", spec->train->seed},
-                          {"max_samples", spec->train->max_samples}};
-          train.push_back(
-              {TaskKind::kTrain, seq++, spec->priority, payload.dump(), spec->limits.attempts});
+          msg::TrainPayload payload;
+          payload.batch = batch_id;
+          payload.team = team;
+          payload.level = level;
+          payload.hidden = spec->train->hidden;
+          payload.epochs = spec->train->epochs;
+          payload.seed = spec->train->seed;
+          payload.max_samples = spec->train->max_samples;
+          train.push_back({TaskKind::kTrain, seq++, spec->priority, payload.ToJson().dump(),
+                           spec->limits.attempts});
         }
       }
       KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, train, now_ms));
@@ -1043,15 +995,19 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
         }
         return found;
       };
-      const json teams_j = json::parse(b.teams);
-      const json server_j = json::parse(b.server);
+      KICKOFF_ASSIGN_OR_RETURN(TeamRegistry teams,
+                               TeamRegistry::Parse(json::parse(b.teams, nullptr, false),
+                                                   "stored teams of batch " + std::to_string(batch_id), "/"));
+      KICKOFF_ASSIGN_OR_RETURN(ServerSpec server,
+                               ParseServerSpec(json::parse(b.server, nullptr, false),
+                                               "stored server of batch " + std::to_string(batch_id)));
       std::vector<db::NewTask> later;
       for (const MatchSpec& m : all) {
         const MatchupSpec& mu = spec->matchups[static_cast<size_t>(m.matchup)];
         if (!mu.after_training) {
           continue;
         }
-        json payload = MatchPayload(m, *spec, teams_j, server_j);
+        KICKOFF_ASSIGN_OR_RETURN(msg::MatchPayload payload, PayloadOf(m, *spec, teams, server));
         bool complete = true;
         for (const auto& [team, use] : mu.models) {
           const db::ModelRow* row = model_of(use);
@@ -1059,14 +1015,12 @@ Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
             complete = false;
             break;
           }
-          payload["models"][team] = {{"task", row->task_id},
-                                     {"artifact", row->path.substr(row->path.rfind('/') + 1)},
-                                     {"team", use.team},
-                                     {"level", std::string(Name(use.level))}};
+          payload.models[team] = {row->task_id, row->path.substr(row->path.rfind('/') + 1),
+                                  use.team, use.level};
         }
         if (complete) {
-          later.push_back(
-              {TaskKind::kMatch, m.index, spec->priority, payload.dump(), spec->limits.attempts});
+          later.push_back({TaskKind::kMatch, m.index, spec->priority, payload.ToJson().dump(),
+                           spec->limits.attempts});
         }
       }
       if (!later.empty()) {

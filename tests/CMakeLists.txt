@@ -37,6 +37,7 @@ add_executable(kickoff_unit_tests
   unit/core/names_test.cc
   unit/core/server_spec_test.cc
   unit/core/status_test.cc
+  unit/core/task_payloads_test.cc
   unit/core/strict_json_test.cc
   unit/core/team_spec_test.cc
   unit/core/utf8_test.cc

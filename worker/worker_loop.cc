@@ -228,120 +228,27 @@ std::vector<int> AllowedCpus() {
   return out;
 }
 
-Result<ExtractJob> ExtractJobFromPayload(const json& payload) {
-  Diagnostics diag("payload");
-  ObjectReader r(payload, "", diag);
-  ExtractJob job;
-  r.Int("match_task", &job.match_task, true);
-  r.String("artifact", &job.artifact, true);
-  r.String("log_id", &job.log_id, true);
-  r.StringArray("teams", &job.teams, true);
-  r.String("left", &job.left, false);
-  r.String("right", &job.right, false);
-  std::vector<std::string> levels;
-  r.StringArray("levels", &levels, true);
-  const json* log_teams = r.Member("log_teams", true);
-  r.Finish();
-  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
-  for (const auto& l : levels) {
-    auto level = ParseFeatureLevel(l);
-    if (!level) {
-      return Status::InvalidArgument("payload: /levels: unknown level \"" + l + "\"");
-    }
-    job.levels.push_back(*level);
-  }
-  for (const auto& t : job.teams) {
-    Diagnostics ignored("payload");
-    std::string name;
-    if (log_teams == nullptr || !ObjectReader(*log_teams, "/log_teams", ignored).String(t, &name, false)) {
-      return Status::InvalidArgument("payload: /log_teams: no log name for team " + t);
-    }
-    job.log_names[t] = name;
-  }
-  if (!IsSafeFileName(job.artifact) || !IsSafeFileName(job.log_id)) {
-    return Status::InvalidArgument("payload: artifact or log id is not a safe file name");
-  }
-  return job;
-}
-
-Result<MatchJob> MatchJobFromPayload(const json& payload, const std::string& run_dir) {
-  Diagnostics diag("payload");
-  ObjectReader r(payload, "", diag);
-  const json* match = r.Member("match", true);
-  const json* left = r.Member("left", true);
-  const json* right = r.Member("right", true);
-  const json* server = r.Member("server", true);
-  const json* options = r.Object("batch_options", false);
-  const json* limits = r.Object("limits", false);
-  r.Object("models", false);  // read by RunMatch
-  r.Finish();
-  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+MatchJob MatchJobOf(const msg::MatchPayload& payload, const std::string& run_dir) {
   MatchJob job;
-  KICKOFF_ASSIGN_OR_RETURN(job.match, MatchSpec::FromJson(*match));
-  for (auto [key, team, out] :
-       {std::tuple{"left", left, &job.left}, std::tuple{"right", right, &job.right}}) {
-    KICKOFF_ASSIGN_OR_RETURN(TeamRegistry reg,
-                             TeamRegistry::Parse(json{{"teams", json::array({*team})}},
-                                                 std::string("payload ") + key, "/"));
-    *out = reg.teams().at(0);  // Parse read one team
-  }
-  KICKOFF_ASSIGN_OR_RETURN(job.server, ParseServerSpec(*server, "payload server"));
-  if (options != nullptr) {
-    ReadServerOptions(*options, "/batch_options", diag, &job.batch_options);
-  }
-  if (limits != nullptr) {
-    ObjectReader lr(*limits, "/limits", diag);
-    lr.PositiveInt("attempts", &job.limits.attempts, false);
-    lr.Int("match_seconds", &job.limits.match_seconds, false);
-    lr.Int("stall_seconds", &job.limits.stall_seconds, false);
-    lr.Finish();
-  }
-  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  job.match = payload.match;
+  job.left = payload.left;
+  job.right = payload.right;
+  job.server = payload.server;
+  job.batch_options = payload.batch_options;
+  job.limits = payload.limits;
   job.run_dir = run_dir;
   return job;
 }
 
-Result<TrainTask> TrainTaskFromPayload(const json& payload) {
-  Diagnostics diag("payload");
-  ObjectReader r(payload, "", diag);
-  TrainTask t;
-  int64_t epochs = 60, seed = 1;
-  std::string level_name;
-  r.PositiveInt("batch", &t.batch, true);
-  if (r.String("team", &t.job.team, true) && !IsSafeFileName(t.job.team)) {
-    diag.Add("/team", "not a safe file name");
-  }
-  if (r.String("level", &level_name, true)) {
-    if (auto level = ParseFeatureLevel(level_name); level) {
-      t.job.level = *level;
-    } else {
-      diag.Add("/level", "unknown level \"" + level_name + "\"");
-    }
-  }
-  if (r.PositiveInt("epochs", &epochs, false) && epochs > kMaxEpochs) {
-    diag.Add("/epochs", "must be at most " + std::to_string(kMaxEpochs));
-  }
-  r.Int("seed", &seed, false);
-  r.PositiveInt("max_samples", &t.job.max_samples, false);
-  const json* h = r.Member("hidden", false);
-  r.Finish();
-  if (h != nullptr && !h->is_array()) {
-    diag.Add("/hidden", "must be an array of layer widths");
-  } else if (h != nullptr) {
-    t.job.config.hidden.clear();
-    for (size_t i = 0; i < h->size(); ++i) {
-      const std::optional<int64_t> w = AsInt((*h)[i]);
-      if (!w || *w < 1 || *w > 4096) {
-        diag.Add(JsonPointerAppend("/hidden", i), "must be a layer width from 1 to 4096");
-      } else {
-        t.job.config.hidden.push_back(static_cast<int>(*w));
-      }
-    }
-  }
-  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
-  t.job.config.epochs = static_cast<int>(epochs);
-  t.job.config.seed = static_cast<uint64_t>(seed);
-  return t;
+trainer::TrainJob TrainJobOf(const msg::TrainPayload& payload) {
+  trainer::TrainJob job;
+  job.team = payload.team;
+  job.level = payload.level;
+  job.max_samples = payload.max_samples;
+  job.config.hidden.assign(payload.hidden.begin(), payload.hidden.end());
+  job.config.epochs = static_cast<int>(payload.epochs);
+  job.config.seed = static_cast<uint64_t>(payload.seed);
+  return job;
 }
 
 Worker::Worker(client::Endpoint coordinator, WorkerOptions options, ProcessLauncher& launcher,
@@ -591,51 +498,25 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
   const int64_t leased_at = NowMs();
   client::ApiClient api(endpoint_);
   const std::string tid = std::to_string(task->id);
-  auto job = MatchJobFromPayload(payload, run_dir);
+  Result<msg::MatchPayload> read = msg::MatchPayload::FromJson(payload, "payload");
   json body = {{"attempt_id", task->attempt_id}};
-  if (!job.ok()) {
+  if (!read.ok()) {
     body["success"] = false;
-    body["error"] = "bad task payload: " + job.status().message();
+    body["error"] = "bad task payload: " + read.status().message();
     SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
                    options_.retry_for);
     return;
   }
+  MatchJob job = MatchJobOf(*read, run_dir);
   // Models the teams play with: artifacts of the batch's train tasks.
-  Diagnostics mdiag("payload");
-  std::vector<std::tuple<std::string, std::string, int64_t>> models;  // team, artifact, task
-  ObjectReader pr(payload, "", mdiag);
-  if (const json* all = pr.Object("models", false); all != nullptr) {
-    for (auto it = all->begin(); it != all->end(); ++it) {
-      ObjectReader mr(it.value(), JsonPointerAppend("/models", it.key()), mdiag);
-      std::string artifact, team, level;
-      int64_t from = 0;
-      mr.String("artifact", &artifact, true);
-      mr.PositiveInt("task", &from, true);
-      mr.String("team", &team, false);
-      mr.String("level", &level, false);
-      mr.Finish();
-      models.emplace_back(it.key(), artifact, from);
-    }
-  }
-  if (!mdiag.empty()) {
-    body["success"] = false;
-    body["error"] = "bad task payload: " + mdiag.ToStatus().message();
-    SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
-                   options_.retry_for);
-    return;
-  }
+  const std::map<std::string, msg::ModelRef>& models = read->models;
   if (!models.empty()) {
     std::error_code mec;
     fs::create_directories(run_dir + "/models", mec);
   }
-  for (const auto& [team, artifact, from] : models) {
-    if (!IsSafeFileName(artifact) || !IsSafeFileName(team)) {
-      body["success"] = false;
-      body["error"] = "bad task payload: model artifact \"" + artifact + "\" of " + team;
-      SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
-                     options_.retry_for);
-      return;
-    }
+  for (const auto& [team, ref] : models) {
+    const std::string& artifact = ref.artifact;
+    const int64_t from = ref.task;
     const std::string path = run_dir + "/models/" + team + "." + artifact;
     Status got = api.Download("/v1/tasks/" + std::to_string(from) + "/artifacts/" + artifact, path);
     if (!got.ok()) {
@@ -646,10 +527,10 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
                      options_.retry_for);
       return;
     }
-    (job->match.left == team ? job->left_model : job->right_model) = path;
+    (job.match.left == team ? job.left_model : job.right_model) = path;
   }
-  if (options_.pin_cpus && job->server.pin_cpus) {
-    job->cpus = SlotCpus(AllowedCpus(), options_.slots, task->slot);
+  if (options_.pin_cpus && job.server.pin_cpus) {
+    job.cpus = SlotCpus(AllowedCpus(), options_.slots, task->slot);
   }
   MatchRunner runner(launcher_, ports_, reaper_, options_.runner);
   // The logs go in parts while the match runs, from a thread of their own
@@ -676,15 +557,24 @@ void Worker::RunMatch(Active* task, const json& payload, const std::string& run_
       }
     });
   }
-  MatchReport rep = runner.Run(*job, task->cancel);
-  {
-    std::lock_guard<std::mutex> lock(parts_mu);
-    match_over = true;
-  }
-  parts_cv.notify_all();
-  if (sender.joinable()) {
-    sender.join();
-  }
+  // The sender stops once the match is over, however Run ends: a thread
+  // still joinable at the end of its scope would end the worker.
+  auto stop_sender = [&] {
+    {
+      std::lock_guard<std::mutex> lock(parts_mu);
+      match_over = true;
+    }
+    parts_cv.notify_all();
+    if (sender.joinable()) {
+      sender.join();
+    }
+  };
+  struct StopOnExit {
+    decltype(stop_sender)& stop;
+    ~StopOnExit() { stop(); }
+  } stop_on_exit{stop_sender};
+  MatchReport rep = runner.Run(job, task->cancel);
+  stop_sender();
 
   auto give_back = [&] {
     if (task->released_on_stop) {
@@ -790,7 +680,7 @@ void Worker::RunExtract(Active* task, const json& payload, const std::string& ru
     SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
                    options_.retry_for);
   };
-  Result<ExtractJob> job = ExtractJobFromPayload(payload);
+  Result<msg::ExtractPayload> job = msg::ExtractPayload::FromJson(payload, "payload");
   if (!job.ok()) {
     return fail("bad task payload: " + job.status().message());
   }
@@ -871,12 +761,12 @@ void Worker::RunTrain(Active* task, const json& payload, const std::string& run_
     SendCompletion(api, options_.name, tid, body, task->cancel, task->completing,
                    options_.retry_for);
   };
-  Result<TrainTask> parsed = TrainTaskFromPayload(payload);
+  Result<msg::TrainPayload> parsed = msg::TrainPayload::FromJson(payload, "payload");
   if (!parsed.ok()) {
     return fail("bad task payload: " + parsed.status().message());
   }
   const int64_t batch = parsed->batch;
-  trainer::TrainJob job = parsed->job;
+  trainer::TrainJob job = TrainJobOf(*parsed);
   const std::string team = job.team;
   const std::string level_name(Name(job.level));
   // The batch's shards of this team and level.

@@ -30,6 +30,7 @@
 #include "core/messages.h"
 #include "trainer/train_job.h"
 #include "worker/growing_upload.h"
+#include "core/task_payloads.h"
 #include "worker/match_runner.h"
 
 namespace kickoff::worker {
@@ -68,31 +69,13 @@ std::vector<int> SlotCpus(const std::vector<int>& allowed, int slots, int slot);
 // The CPUs this process may run on.
 std::vector<int> AllowedCpus();
 
-// An extract task: the game log artifact of a finished match, the teams to
-// extract (registry names, with the names the log knows them by) and levels.
-struct ExtractJob {
-  int64_t match_task = 0;
-  std::string artifact;
-  std::string log_id;
-  std::string left, right;  // the match's teams
-  std::vector<std::string> teams;
-  std::map<std::string, std::string> log_names;
-  std::vector<FeatureLevel> levels;
-};
+// A match task's job, from its payload (see Coordinator::Submit); the
+// models' files are set once they are downloaded.
+MatchJob MatchJobOf(const msg::MatchPayload& payload, const std::string& run_dir);
 
-Result<ExtractJob> ExtractJobFromPayload(const nlohmann::json& payload);
-
-// A train task: the batch whose shards it trains on, and the job (team,
-// level, network shape, epochs, seed, sample cap; no shards or paths yet).
-struct TrainTask {
-  int64_t batch = 0;
-  trainer::TrainJob job;
-};
-
-Result<TrainTask> TrainTaskFromPayload(const nlohmann::json& payload);
-
-// Builds a match job from a lease's payload (see Coordinator::Submit).
-Result<MatchJob> MatchJobFromPayload(const nlohmann::json& payload, const std::string& run_dir);
+// A train task's job, from its payload: team, level, network shape, epochs,
+// seed, sample cap; no shards or paths yet.
+trainer::TrainJob TrainJobOf(const msg::TrainPayload& payload);
 
 class Worker {
  public:

@@ -1,15 +1,47 @@
 // What a worker reads from a coordinator, a coordinator from a worker, and
 // the CLI from a coordinator: each input is parsed with the strict reader and
 // read as every message type of core/messages.h, and the tasks of a lease reply as the worker
-// reads them (MatchJobFromPayload, ExtractJobFromPayload,
-// TrainTaskFromPayload). Any input must give a value or a Status, never a
+// reads them (core/task_payloads.h, then MatchJobOf and TrainJobOf). Any input must give a value or a Status, never a
 // crash, an exception or undefined behaviour.
 #include <cstdint>
 #include <string_view>
 
 #include "core/messages.h"
+#include "core/task_payloads.h"
 #include "core/strict_json.h"
 #include "worker/worker_loop.h"
+
+namespace {
+
+using namespace kickoff;
+
+// A payload as the worker reads it, and written back as the coordinator
+// writes it: what reads must write and read again the same.
+void ReadMatch(const nlohmann::json& j) {
+  if (auto p = msg::MatchPayload::FromJson(j, "payload"); p.ok()) {
+    (void)worker::MatchJobOf(*p, "/nonexistent/run");
+    if (!msg::MatchPayload::FromJson(p->ToJson(), "again").ok()) {
+      __builtin_trap();
+    }
+  }
+}
+void ReadExtract(const nlohmann::json& j) {
+  if (auto p = msg::ExtractPayload::FromJson(j, "payload"); p.ok()) {
+    if (!msg::ExtractPayload::FromJson(p->ToJson(), "again").ok()) {
+      __builtin_trap();
+    }
+  }
+}
+void ReadTrain(const nlohmann::json& j) {
+  if (auto p = msg::TrainPayload::FromJson(j, "payload"); p.ok()) {
+    (void)worker::TrainJobOf(*p);
+    if (!msg::TrainPayload::FromJson(p->ToJson(), "again").ok()) {
+      __builtin_trap();
+    }
+  }
+}
+
+}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace kickoff;
@@ -21,22 +53,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (const msg::LeasedTask& t : reply->tasks) {
       switch (t.kind) {
         case TaskKind::kMatch:
-          (void)worker::MatchJobFromPayload(t.payload, "/nonexistent/run");
+          ReadMatch(t.payload);
           break;
         case TaskKind::kExtract:
-          (void)worker::ExtractJobFromPayload(t.payload);
+          ReadExtract(t.payload);
           break;
         case TaskKind::kTrain:
-          (void)worker::TrainTaskFromPayload(t.payload);
+          ReadTrain(t.payload);
           break;
       }
     }
     (void)reply->ToJson().dump();
   }
   // A payload on its own, as any kind.
-  (void)worker::MatchJobFromPayload(*j, "/nonexistent/run");
-  (void)worker::ExtractJobFromPayload(*j);
-  (void)worker::TrainTaskFromPayload(*j);
+  ReadMatch(*j);
+  ReadExtract(*j);
+  ReadTrain(*j);
   (void)msg::LeaseRequest::FromJson(*j, "body");
   (void)msg::AttemptRef::FromJson(*j, "body");
   (void)msg::HeartbeatReply::FromJson(*j, "heartbeat reply");

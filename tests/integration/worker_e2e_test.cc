@@ -5,6 +5,8 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <atomic>
+#include <stdexcept>
 #include <thread>
 
 #include <unistd.h>
@@ -21,6 +23,9 @@
 #include "trainer/predict.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/temp_dir.h"
+#include "worker/port_allocator.h"
+#include "worker/process.h"
+#include "worker/worker_loop.h"
 
 namespace kickoff::testing {
 namespace {
@@ -126,6 +131,70 @@ TEST(WorkerE2eTest, ATeamWhoseStderrIsNotUtf8FailsItsMatchAndTheWorkerGoesOn) {
                                    c.url(), "--token-file", c.token_file()});
   EXPECT_EQ(text.code, 0) << text.err;
   EXPECT_THAT(text.out, HasSubstr("team_failed"));
+}
+
+// A launcher that throws on its first launch, as a fault the worker did not
+// foresee would, and launches for real after that.
+class ThrowsOnceLauncher : public worker::ProcessLauncher {
+ public:
+  explicit ThrowsOnceLauncher(worker::ProcessLauncher& real) : real_(real) {}
+  Result<std::unique_ptr<worker::Process>> Launch(const worker::ProcessSpec& spec) override {
+    if (!thrown_.exchange(true)) {
+      throw std::runtime_error("a fault nobody foresaw \xff in the launcher");
+    }
+    return real_.Launch(spec);
+  }
+
+ private:
+  worker::ProcessLauncher& real_;
+  std::atomic<bool> thrown_{false};
+};
+
+TEST(WorkerE2eTest, ATaskWhoseRunThrowsFailsWithTheReasonAndTheWorkerGoesOn) {
+  Cluster c(30);
+  json spec = json::parse(ReadFile(SourcePath("configs/matchups/demo.json")));
+  spec["matchups"] = json::array({spec["matchups"][0]});
+  spec["matchups"][0]["rounds"] = 1;
+  spec["matchups"][0]["swap_sides"] = true;
+  spec["server"]["options"] = {{"server::half_time", 100}};
+  spec["limits"] = {{"attempts", 1}};
+  spec.erase("report");
+  const int64_t batch = c.SubmitWith(spec, SourcePath("configs/teams/minisim.json"),
+                                     SourcePath("configs/servers/minisim.json"));
+  // The worker in this process, with the launcher that throws, and its
+  // logs in parts (the sender thread must not outlive the throw).
+  worker::PosixLauncher posix(BinaryPath(""));
+  ThrowsOnceLauncher launcher(posix);
+  worker::PortAllocator ports(c.port_first(), c.port_first() + 400, c.dir().File("locks"));
+  worker::WorkerOptions options;
+  options.name = "thrower";
+  options.slots = 1;
+  options.work_dir = c.dir().File("work");
+  options.min_free_bytes = 64 << 20;
+  options.part_period = 20ms;
+  worker::Worker w(c.endpoint(), options, launcher, ports, nullptr);
+  std::thread run([&] { w.Run(); });
+  const bool finished = WaitFor([&] { return c.Show(batch).value("state", "") == "finished"; }, 60s);
+  w.Stop();
+  w.Stop();
+  run.join();
+  ASSERT_TRUE(finished) << c.Show(batch).dump();
+  const json results = c.Results(batch);
+  ASSERT_EQ(results["matches"].size(), 2u);
+  int failed = 0, completed = 0;
+  for (const json& m : results["matches"]) {
+    if (m.value("state", "") == "failed") {
+      ++failed;
+      EXPECT_EQ(m.value("error", ""),
+                "the worker failed on this task: a fault nobody foresaw \xEF\xBF\xBD in the launcher");
+    } else {
+      ++completed;
+      EXPECT_EQ(m.value("outcome", ""), "completed") << m.dump();
+    }
+  }
+  EXPECT_EQ(failed, 1) << results.dump();
+  EXPECT_EQ(completed, 1) << results.dump();
+  EXPECT_EQ(Cluster::MatchProcessesUnder(c.dir().File("work")), 0);
 }
 
 TEST(WorkerE2eTest, ATeamThatWritesGarbageAndFailsEveryWayEndsEachMatchInAnOutcome) {
