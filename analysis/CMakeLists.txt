@@ -1,3 +1,4 @@
+find_package(Boost 1.81 REQUIRED CONFIG)  # Boost.Math's distributions (header-only)
 add_library(kickoff_analysis STATIC
   line_reader.cc
   comparison.cc
@@ -8,5 +9,5 @@ add_library(kickoff_analysis STATIC
   rcl_reader.cc
   stats.cc
 )
-target_link_libraries(kickoff_analysis PUBLIC kickoff_core PRIVATE ZLIB::ZLIB)
+target_link_libraries(kickoff_analysis PUBLIC kickoff_core PRIVATE Boost::headers ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_analysis)

@@ -1,48 +1,24 @@
 #include "analysis/stats.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include <boost/math/distributions/normal.hpp>
+#include <boost/math/distributions/students_t.hpp>
 
 namespace kickoff::analysis {
 namespace {
 
-constexpr double kZ95 = 1.959963984540054;
+namespace bm = boost::math;
+// Out of a distribution's domain the answer is NaN (and overflow infinite),
+// never an exception in the middle of a report.
+using NoThrow = bm::policies::policy<bm::policies::domain_error<bm::policies::ignore_error>,
+                                     bm::policies::overflow_error<bm::policies::ignore_error>,
+                                     bm::policies::evaluation_error<bm::policies::ignore_error>>;
 
-// Continued fraction of the incomplete beta function (modified Lentz).
-double BetaContinuedFraction(double a, double b, double x) {
-  constexpr int kMaxIterations = 300;
-  constexpr double kEps = 1e-15;
-  constexpr double kTiny = 1e-300;
-  const double qab = a + b, qap = a + 1, qam = a - 1;
-  double c = 1, d = 1 - qab * x / qap;
-  if (std::fabs(d) < kTiny) {
-    d = kTiny;
-  }
-  d = 1 / d;
-  double h = d;
-  for (int m = 1; m <= kMaxIterations; ++m) {
-    const double m2 = 2.0 * m;
-    double aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-    d = 1 + aa * d;
-    d = std::fabs(d) < kTiny ? kTiny : d;
-    c = 1 + aa / c;
-    c = std::fabs(c) < kTiny ? kTiny : c;
-    d = 1 / d;
-    h *= d * c;
-    aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-    d = 1 + aa * d;
-    d = std::fabs(d) < kTiny ? kTiny : d;
-    c = 1 + aa / c;
-    c = std::fabs(c) < kTiny ? kTiny : c;
-    d = 1 / d;
-    const double del = d * c;
-    h *= del;
-    if (std::fabs(del - 1) < kEps) {
-      break;
-    }
-  }
-  return h;
-}
+// The two-sided 95% point of the standard normal.
+const double kZ95 = bm::quantile(bm::normal_distribution<double, NoThrow>(), 0.975);
 
 double Mean(const std::vector<double>& v) {
   double s = 0;
@@ -65,41 +41,23 @@ double Variance(const std::vector<double>& v, double mean) {
 
 }  // namespace
 
-double RegularizedIncompleteBeta(double a, double b, double x) {
-  if (x <= 0) {
-    return 0;
-  }
-  if (x >= 1) {
-    return 1;
-  }
-  const double front =
-      std::exp(std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x));
-  if (x < (a + 1) / (a + b + 2)) {
-    return front * BetaContinuedFraction(a, b, x) / a;
-  }
-  return 1 - front * BetaContinuedFraction(b, a, 1 - x) / b;
-}
-
 double StudentTCdf(double t, double df) {
   if (std::isinf(t)) {
     return t > 0 ? 1 : 0;
   }
-  const double x = df / (df + t * t);
-  const double tail = 0.5 * RegularizedIncompleteBeta(df / 2, 0.5, x);
-  return t > 0 ? 1 - tail : tail;
+  return bm::cdf(bm::students_t_distribution<double, NoThrow>(df), t);
 }
 
 double StudentTQuantile(double p, double df) {
-  // Bisection on the CDF: monotone, and 200 halvings reach double precision.
-  double lo = -1e3, hi = 1e3;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (StudentTCdf(mid, df) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
+  return bm::quantile(bm::students_t_distribution<double, NoThrow>(df), p);
 }
 
-double NormalCdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+double NormalCdf(double z) {
+  if (std::isinf(z)) {
+    return z > 0 ? 1 : 0;
+  }
+  return bm::cdf(bm::normal_distribution<double, NoThrow>(), z);
+}
 
 Summary Summarise(const std::vector<double>& values) {
   Summary s;

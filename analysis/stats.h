@@ -1,7 +1,7 @@
 // Statistics for the reports: means with t intervals, Wilson intervals for
 // rates, Welch's two-sample t-test, a two-proportion z-test, and the
-// distributions behind them (Student's t via the regularised incomplete beta
-// function, the normal via erfc). Pure functions, no state.
+// distributions behind them (Student's t and the normal, from Boost.Math).
+// Pure functions, no state.
 #ifndef KICKOFF_ANALYSIS_STATS_H_
 #define KICKOFF_ANALYSIS_STATS_H_
 
@@ -41,8 +41,7 @@ TestResult WelchT(const std::vector<double>& a, const std::vector<double>& b);
 // Two-sided z-test of the difference of two proportions (pooled variance).
 TestResult TwoProportionZ(int64_t successes_a, int64_t n_a, int64_t successes_b, int64_t n_b);
 
-// Distributions.
-double RegularizedIncompleteBeta(double a, double b, double x);
+// Distributions (boost/math/distributions): NaN outside their domains.
 double StudentTCdf(double t, double df);
 double StudentTQuantile(double p, double df);  // p in (0, 1)
 double NormalCdf(double z);

@@ -16,17 +16,12 @@
 #include <thread>
 
 #include "client/api_client.h"
+#include "core/clock.h"
 #include "core/strict_json.h"
 #include "orchestrator/coordinator.h"
 #include "orchestrator/http_server.h"
 
 namespace kickoff::bench {
-
-inline int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 // A file of the source tree, parsed.
 inline nlohmann::json SourceJson(const std::string& relative) {

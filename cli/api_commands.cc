@@ -18,10 +18,12 @@
 #include "cli/preflight.h"
 #include "cli/report_command.h"
 #include "core/batch_spec.h"
+#include "core/clock.h"
 #include "core/messages.h"
 #include "core/server_spec.h"
 #include "core/strict_json.h"
 #include "core/team_spec.h"
+#include "core/token_file.h"
 #include "core/utf8.h"
 #include "orchestrator/coordinator.h"
 #include "orchestrator/data_lock.h"
@@ -34,12 +36,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 std::string ReadFirstLine(const std::string& path) {
   std::ifstream in(path);
@@ -182,10 +178,7 @@ Result<client::Endpoint> ResolveEndpoint(const ConnectFlags& flags) {
   }
   KICKOFF_ASSIGN_OR_RETURN(client::Endpoint e, client::Endpoint::Parse(url));
   if (!token_file.empty()) {
-    e.token = ReadFirstLine(token_file);
-    if (e.token.empty()) {
-      return kickoff::Status::InvalidArgument(token_file + ": no token in it");
-    }
+    KICKOFF_ASSIGN_OR_RETURN(e.token, ReadTokenFile(token_file));
   }
   return e;
 }

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "core/train_defaults.h"
+
 namespace kickoff::cli {
 
 struct TrainFlags {
@@ -18,13 +20,13 @@ struct TrainFlags {
   std::string level = "all";
   std::string data;
   std::string out;
-  std::vector<int> hidden = {256, 64};
-  int epochs = 60;
-  int batch = 128;
-  int patience = 10;
-  double learning_rate = 1e-3;
-  uint64_t seed = 1;
-  int64_t max_samples = 50'000;
+  std::vector<int> hidden{train_defaults::kHidden.begin(), train_defaults::kHidden.end()};
+  int epochs = train_defaults::kEpochs;
+  int batch = train_defaults::kBatchSize;
+  int patience = train_defaults::kPatience;
+  double learning_rate = train_defaults::kLearningRate;
+  uint64_t seed = train_defaults::kSeed;
+  int64_t max_samples = train_defaults::kMaxSamples;
 };
 
 // Per level: a progress line per epoch, then the test set's

@@ -11,6 +11,7 @@ add_library(kickoff_core STATIC
   status.cc
   strict_json.cc
   team_spec.cc
+  token_file.cc
   utf8.cc
 )
 target_include_directories(kickoff_core PUBLIC ${PROJECT_SOURCE_DIR})

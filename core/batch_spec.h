@@ -36,6 +36,7 @@
 #include "core/enums.h"
 #include "core/server_spec.h"
 #include "core/status.h"
+#include "core/train_defaults.h"
 #include "core/team_spec.h"
 
 namespace kickoff {
@@ -79,10 +80,10 @@ inline constexpr int64_t kMaxEpochs = 1'000'000;
 struct TrainSpec {
   std::vector<std::string> teams;
   std::vector<FeatureLevel> levels;
-  std::vector<int64_t> hidden = {256, 64};
-  int64_t epochs = 60;
-  int64_t seed = 1;
-  int64_t max_samples = 50'000;  // dataset-spec.md §2.5
+  std::vector<int64_t> hidden{train_defaults::kHidden.begin(), train_defaults::kHidden.end()};
+  int64_t epochs = train_defaults::kEpochs;
+  int64_t seed = train_defaults::kSeed;
+  int64_t max_samples = train_defaults::kMaxSamples;
 };
 
 enum class ReportKind { kNone, kTable3, kTable2 };

@@ -27,6 +27,7 @@
 #include "core/server_spec.h"
 #include "core/status.h"
 #include "core/team_spec.h"
+#include "core/train_defaults.h"
 
 namespace kickoff::msg {
 
@@ -67,10 +68,11 @@ struct TrainPayload {
   int64_t batch = 0;  // whose shards it trains on
   std::string team;   // a safe file name
   FeatureLevel level = FeatureLevel::kHigh;
-  std::vector<int64_t> hidden = {256, 64};  // layer widths, 1 to 4096
-  int64_t epochs = 60;                      // 1 to kMaxEpochs
-  int64_t seed = 1;
-  int64_t max_samples = 50'000;
+  std::vector<int64_t> hidden{train_defaults::kHidden.begin(),  // layer widths, 1 to 4096
+                              train_defaults::kHidden.end()};
+  int64_t epochs = train_defaults::kEpochs;  // 1 to kMaxEpochs
+  int64_t seed = train_defaults::kSeed;
+  int64_t max_samples = train_defaults::kMaxSamples;
 
   nlohmann::json ToJson() const;
   static Result<TrainPayload> FromJson(const nlohmann::json& j, std::string_view source);

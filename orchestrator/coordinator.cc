@@ -11,11 +11,11 @@
 #include "core/batch_spec.h"
 #include "core/match_spec.h"
 #include "core/messages.h"
-#include "core/task_payloads.h"
 #include "core/names.h"
 #include "core/server_spec.h"
 #include "core/sha256.h"
 #include "core/strict_json.h"
+#include "core/task_payloads.h"
 #include "core/team_spec.h"
 
 namespace kickoff::orchestrator {

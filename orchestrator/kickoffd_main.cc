@@ -14,18 +14,13 @@
 #include <iostream>
 
 #include "core/batch_spec.h"
+#include "core/clock.h"
 #include "orchestrator/coordinator.h"
 #include "orchestrator/data_lock.h"
 #include "orchestrator/http_server.h"
 #include "orchestrator/token.h"
 
 namespace {
-
-int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 bool IsLoopback(const std::string& host) {
   boost::system::error_code ec;
@@ -102,7 +97,7 @@ int main(int argc, char** argv) {
   std::signal(SIGXFSZ, SIG_IGN);
   std::signal(SIGPIPE, SIG_IGN);
   boost::asio::io_context io;
-  kickoff::orchestrator::HttpServer server(io, **coordinator, *token, NowMs);
+  kickoff::orchestrator::HttpServer server(io, **coordinator, *token, kickoff::NowMs);
   if (auto s = server.Listen(host, static_cast<uint16_t>(port)); !s.ok()) {
     std::cerr << "kickoffd: " << s.message() << "\n";
     return 1;

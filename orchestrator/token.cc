@@ -10,22 +10,9 @@
 #include <fstream>
 #include <random>
 
-namespace kickoff::orchestrator {
+#include "core/token_file.h"
 
-Result<std::string> ReadToken(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    return Status::NotFound(path + ": cannot read the token file");
-  }
-  std::string line;
-  std::getline(in, line);
-  size_t a = line.find_first_not_of(" \t\r\n");
-  size_t b = line.find_last_not_of(" \t\r\n");
-  if (a == std::string::npos) {
-    return Status::InvalidArgument(path + ": the token file is empty");
-  }
-  return line.substr(a, b - a + 1);
-}
+namespace kickoff::orchestrator {
 
 Result<std::string> ReadServerToken(const std::string& path) {
   struct stat st {};
@@ -38,7 +25,7 @@ Result<std::string> ReadServerToken(const std::string& path) {
     return Status::InvalidArgument(path + ": the token file can be read by others (mode " + mode +
                                    "); make it the owner's alone: chmod 600 " + path);
   }
-  KICKOFF_ASSIGN_OR_RETURN(std::string token, ReadToken(path));
+  KICKOFF_ASSIGN_OR_RETURN(std::string token, ReadTokenFile(path));
   if (token.size() < kMinTokenBytes) {
     return Status::InvalidArgument(path + ": the token is " + std::to_string(token.size()) +
                                    " bytes, fewer than " + std::to_string(kMinTokenBytes) +

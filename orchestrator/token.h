@@ -10,9 +10,7 @@
 
 namespace kickoff::orchestrator {
 
-// The first line of path, without surrounding whitespace; InvalidArgument when empty.
-Result<std::string> ReadToken(const std::string& path);
-// A server's token: ReadToken, refusing (InvalidArgument, saying how to fix
+// A server's token: ReadTokenFile (core/token_file.h), refusing (InvalidArgument, saying how to fix
 // it) a file that its group or others can read, as ssh does with a private
 // key, and a token shorter than kMinTokenBytes.
 inline constexpr size_t kMinTokenBytes = 16;

@@ -19,17 +19,18 @@
 #include <Eigen/Dense>
 
 #include "core/status.h"
+#include "core/train_defaults.h"
 #include "trainer/dataset.h"
 
 namespace kickoff::trainer {
 
 struct TrainConfig {
-  std::vector<int> hidden = {256, 64};
-  int epochs = 60;
-  int batch_size = 128;
-  double learning_rate = 1e-3;
-  int patience = 10;  // epochs without a better validation top-1 before stopping
-  uint64_t seed = 1;
+  std::vector<int> hidden{train_defaults::kHidden.begin(), train_defaults::kHidden.end()};
+  int epochs = train_defaults::kEpochs;
+  int batch_size = train_defaults::kBatchSize;
+  double learning_rate = train_defaults::kLearningRate;
+  int patience = train_defaults::kPatience;  // epochs without a better validation top-1 before stopping
+  uint64_t seed = train_defaults::kSeed;
 };
 
 struct EpochStats {

@@ -13,6 +13,7 @@
 
 #include "core/enums.h"
 #include "core/status.h"
+#include "core/train_defaults.h"
 #include "trainer/mlp.h"
 
 namespace kickoff::trainer {
@@ -22,7 +23,7 @@ struct TrainJob {
   FeatureLevel level = FeatureLevel::kHigh;
   std::vector<std::string> shards;
   TrainConfig config;
-  int64_t max_samples = 50'000;  // dataset-spec.md §2.5
+  int64_t max_samples = train_defaults::kMaxSamples;
   double validation_share = 0.15, test_share = 0.15;
   std::string model_path;  // written when training succeeds
 };

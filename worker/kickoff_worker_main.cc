@@ -9,25 +9,11 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <iostream>
 #include <thread>
 
+#include "core/token_file.h"
 #include "worker/worker_loop.h"
-
-namespace {
-
-std::string ReadTokenFile(const std::string& path) {
-  std::ifstream in(path);
-  std::string t;
-  std::getline(in, t);
-  while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ')) {
-    t.pop_back();
-  }
-  return t;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"kickoff-worker: runs matches for a kickoff coordinator"};
@@ -109,11 +95,12 @@ int main(int argc, char** argv) {
   }
   endpoint->timeout = std::chrono::seconds(http_timeout);
   if (!token_file.empty()) {
-    endpoint->token = ReadTokenFile(token_file);
-    if (endpoint->token.empty()) {
-      std::cerr << "kickoff-worker: " << token_file << ": no token in it\n";
+    auto token = kickoff::ReadTokenFile(token_file);
+    if (!token.ok()) {
+      std::cerr << "kickoff-worker: " << token.status().message() << "\n";
       return 2;
     }
+    endpoint->token = *token;
   }
   kickoff::worker::GroupReaper reaper;
   if (auto s = reaper.Start(); !s.ok()) {

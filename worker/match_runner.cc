@@ -18,9 +18,10 @@
 #include <thread>
 
 #include "analysis/match_summary.h"
-#include "worker/log_stream.h"
+#include "core/clock.h"
 #include "core/sha256.h"
 #include "core/utf8.h"
+#include "worker/log_stream.h"
 
 namespace kickoff::worker {
 namespace {
@@ -52,12 +53,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
-
-int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 int64_t OptInt(const ServerOptions& o, const std::string& name, int64_t def) {
   auto it = o.find(name);

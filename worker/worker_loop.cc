@@ -17,6 +17,7 @@
 
 #include "analysis/dataset_writer.h"
 #include "core/batch_spec.h"
+#include "core/clock.h"
 #include "core/messages.h"
 #include "core/names.h"
 #include "core/sha256.h"
@@ -50,12 +51,6 @@ std::string Tail(const std::string& path, size_t n) {
 
 bool IsFailure(MatchOutcome o) {
   return o != MatchOutcome::kCompleted && o != MatchOutcome::kInvalid;
-}
-
-int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
 }
 
 // Retries of a delivery while the coordinator cannot be reached: backoff

@@ -25,6 +25,7 @@
 #include <string>
 #include <thread>
 
+#include "core/clock.h"
 #include "orchestrator/coordinator.h"
 #include "orchestrator/http_server.h"
 
@@ -39,12 +40,6 @@ struct FuzzDaemon {
 };
 
 inline FuzzDaemon* g_daemon = nullptr;
-
-inline int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 inline void StartFuzzDaemon() {
 

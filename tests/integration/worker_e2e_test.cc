@@ -471,7 +471,15 @@ TEST(WorkerE2eTest, RetrainingOnAMinisimDatasetBeatsTheBaselines) {
   ASSERT_TRUE(c.WaitFinished(batch, 900s)) << c.Show(batch).dump();
   json show = c.Show(batch);
   EXPECT_EQ(show["tasks"]["match"]["done"], 48);
-  EXPECT_EQ(show["tasks"]["extract"]["done"], 48);
+  if (show["tasks"]["extract"]["done"] != 48) {
+    // Each match that did not complete gives no dataset: say which and why.
+    for (const json& m : c.Results(batch)["matches"]) {
+      if (m.value("outcome", "") != "completed") {
+        ADD_FAILURE() << "match " << m.value("index", -1) << ": " << m.dump();
+      }
+    }
+  }
+  EXPECT_EQ(show["tasks"]["extract"]["done"], 48) << show.dump();
   ASSERT_EQ(show["tasks"]["train"]["done"], 2) << ReadFile(c.dir().File("w1.out"));
   json models = c.Get("/v1/models?batch=" + std::to_string(batch) + "&curves=1");
   ASSERT_EQ(models["models"].size(), 2u) << models.dump();
