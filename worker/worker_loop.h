@@ -28,9 +28,9 @@
 
 #include "client/api_client.h"
 #include "core/messages.h"
+#include "core/task_payloads.h"
 #include "trainer/train_job.h"
 #include "worker/growing_upload.h"
-#include "core/task_payloads.h"
 #include "worker/match_runner.h"
 
 namespace kickoff::worker {
