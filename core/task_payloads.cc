@@ -127,8 +127,9 @@ json ExtractPayload::ToJson() const {
   for (const auto& [team, name] : log_names) {
     names[team] = name;
   }
-  return {{"match_task", match_task}, {"artifact", artifact}, {"log_id", log_id},
-          {"left", left},             {"right", right},       {"teams", teams},
+  return {{"match_task", match_task}, {"artifact", artifact},
+          {"log_id", log_id},         {"left", left},
+          {"right", right},           {"teams", teams},
           {"log_teams", names},       {"levels", LevelNames(levels)}};
 }
 
@@ -170,9 +171,9 @@ Result<ExtractPayload> ExtractPayload::FromJson(const json& j, std::string_view 
 }
 
 json TrainPayload::ToJson() const {
-  return {{"batch", batch},   {"team", team},     {"level", std::string(Name(level))},
-          {"hidden", hidden}, {"epochs", epochs}, {"seed", seed},
-          {"max_samples", max_samples}};
+  return {
+      {"batch", batch},   {"team", team}, {"level", std::string(Name(level))}, {"hidden", hidden},
+      {"epochs", epochs}, {"seed", seed}, {"max_samples", max_samples}};
 }
 
 Result<TrainPayload> TrainPayload::FromJson(const json& j, std::string_view source) {

@@ -15,11 +15,10 @@
 
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/batch_spec.h"
 #include "core/enums.h"
@@ -53,9 +52,9 @@ struct MatchPayload {
 
 struct ExtractPayload {
   int64_t match_task = 0;
-  std::string artifact;  // the match's game log, a safe file name
-  std::string log_id;    // names the shards, a safe file name
-  std::string left, right;  // the match's teams (registry names)
+  std::string artifact;            // the match's game log, a safe file name
+  std::string log_id;              // names the shards, a safe file name
+  std::string left, right;         // the match's teams (registry names)
   std::vector<std::string> teams;  // the teams to extract, each with its name in the log:
   std::map<std::string, std::string> log_names;
   std::vector<FeatureLevel> levels;

@@ -319,10 +319,18 @@ Result<json> Coordinator::Results(int64_t batch_id) {
     row.index = t.seq;
     row.state = std::string(Name(t.state));
     row.attempts = t.attempts;
-    if (Result<msg::MatchPayload> p = StoredPayload<msg::MatchPayload>(t); p.ok()) {
-      row.left = p->match.left;
-      row.right = p->match.right;
-      row.seed = static_cast<int64_t>(p->match.seed);
+    {
+      // Only the match of the stored payload: a read view need not check
+      // the team entries and profile again for every row.
+      Diagnostics ignored("stored payload");
+      const json payload = json::parse(t.payload, nullptr, false);
+      ObjectReader pr(payload, "", ignored);
+      if (const json* m = pr.Object("match", false)) {
+        const MatchSpec match = ReadMatchSpec(*m, "/match", ignored);
+        row.left = match.left;
+        row.right = match.right;
+        row.seed = static_cast<int64_t>(match.seed);
+      }
     }
     if (t.started_at && t.finished_at) {
       row.duration_ms = *t.finished_at - *t.started_at;

@@ -1,15 +1,15 @@
 #include "core/task_payloads.h"
 
-#include <functional>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <functional>
 
 namespace kickoff::msg {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 TeamSpec Team(const std::string& name, const std::string& team_name) {
   TeamSpec t;
@@ -66,10 +66,12 @@ TEST(TaskPayloadsTest, AMatchPayloadThatDoesNotFitSaysWhere) {
   };
   const std::vector<Case> cases = {
       {[](json& j) { j.erase("server"); }, "missing key \"server\""},
-      {[](json& j) { j["left"]["argv"] = json::array(); }, "payload: /left/argv: must start with the program"},
+      {[](json& j) { j["left"]["argv"] = json::array(); },
+       "payload: /left/argv: must start with the program"},
       {[](json& j) { j["right"]["name"] = "Oxsy2017"; }, "are not the match's"},
       {[](json& j) { j["match"]["seed"] = "x"; }, "payload: /match/seed:"},
-      {[](json& j) { j["limits"]["attempts"] = 0; }, "payload: /limits/attempts: must be a positive integer"},
+      {[](json& j) { j["limits"]["attempts"] = 0; },
+       "payload: /limits/attempts: must be a positive integer"},
       {[](json& j) { j["models"]["Cyrus2018"]["artifact"] = "../../etc/passwd"; },
        "payload: /models/Cyrus2018/artifact: \"../../etc/passwd\" is not a safe file name"},
       {[](json& j) { j["models"]["Oxsy2017"] = j["models"]["Cyrus2018"]; },
