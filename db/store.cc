@@ -120,11 +120,15 @@ std::string Store::NewAttemptId(int64_t task_id, int64_t attempt) {
   return buf;
 }
 
-Status Store::InsertTasks(int64_t batch_id, const std::vector<NewTask>& tasks, int64_t now) {
+Result<int64_t> Store::InsertTasks(int64_t batch_id, const std::vector<NewTask>& tasks,
+                                   int64_t now, bool if_absent) {
+  static const std::string insert =
+      "INSERT INTO tasks (batch_id, seq, kind, state, priority, payload, max_attempts, "
+      "created_at, updated_at) VALUES (?, ?, ?, 'queued', ?, ?, ?, ?, ?)";
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
-      db_->Prepared("INSERT INTO tasks (batch_id, seq, kind, state, priority, payload, max_attempts, "
-                   "created_at, updated_at) VALUES (?, ?, ?, 'queued', ?, ?, ?, ?, ?)"));
+      db_->Prepared(if_absent ? insert + " ON CONFLICT (batch_id, kind, seq) DO NOTHING" : insert));
+  int64_t added = 0;
   for (const NewTask& t : tasks) {
     if (t.max_attempts < 1) {
       return Status::InvalidArgument("task " + std::to_string(t.seq) + ": max_attempts must be >= 1");
@@ -139,8 +143,9 @@ Status Store::InsertTasks(int64_t batch_id, const std::vector<NewTask>& tasks, i
         .Bind(7, now)
         .Bind(8, now);
     KICKOFF_RETURN_IF_ERROR(st->Run());
+    added += db_->Changes();
   }
-  return Status::Ok();
+  return added;
 }
 
 Result<int64_t> Store::CreateBatch(const NewBatch& batch, int64_t now) {
@@ -153,7 +158,7 @@ Result<int64_t> Store::CreateBatch(const NewBatch& batch, int64_t now) {
   st->Bind(5, batch.server).Bind(6, now);
   KICKOFF_RETURN_IF_ERROR(st->Run());
   int64_t id = db_->LastInsertRowId();
-  KICKOFF_RETURN_IF_ERROR(InsertTasks(id, batch.tasks, now));
+  KICKOFF_RETURN_IF_ERROR(InsertTasks(id, batch.tasks, now, false).status());
   if (batch.tasks.empty()) {
     KICKOFF_RETURN_IF_ERROR(MaybeFinishBatch(id, now));
   }
@@ -161,20 +166,25 @@ Result<int64_t> Store::CreateBatch(const NewBatch& batch, int64_t now) {
   return id;
 }
 
-Status Store::EnqueueTasks(int64_t batch_id, const std::vector<NewTask>& tasks, int64_t now) {
+Result<int64_t> Store::EnqueueTasks(int64_t batch_id, const std::vector<NewTask>& tasks,
+                                    int64_t now) {
   Transaction tx(*db_);
   KICKOFF_RETURN_IF_ERROR(tx.status());
   KICKOFF_ASSIGN_OR_RETURN(BatchRow b, GetBatch(batch_id));
   if (b.cancelled_at) {
     return Status::FailedPrecondition("batch " + std::to_string(batch_id) + " is cancelled");
   }
-  KICKOFF_RETURN_IF_ERROR(InsertTasks(batch_id, tasks, now));
+  KICKOFF_ASSIGN_OR_RETURN(int64_t added, InsertTasks(batch_id, tasks, now, true));
+  if (added == 0) {
+    return int64_t{0};
+  }
   // New work reopens a batch that had looked finished.
   KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st,
                            db_->Prepared("UPDATE batches SET finished_at = NULL WHERE id = ?"));
   st->Bind(1, batch_id);
   KICKOFF_RETURN_IF_ERROR(st->Run());
-  return tx.Commit();
+  KICKOFF_RETURN_IF_ERROR(tx.Commit());
+  return added;
 }
 
 Result<std::vector<TaskRow>> Store::LeaseTasks(const LeaseRequest& req) {

@@ -170,8 +170,11 @@ class Store {
 
   // Creates a batch with its tasks, all queued. Returns the batch id.
   Result<int64_t> CreateBatch(const NewBatch& batch, int64_t now);
-  // Adds queued tasks to an existing, unfinished batch (follow-up tasks).
-  Status EnqueueTasks(int64_t batch_id, const std::vector<NewTask>& tasks, int64_t now);
+  // Adds queued tasks to an existing batch that is not cancelled (follow-up
+  // tasks), reopening it if it had finished. A task whose kind and seq the
+  // batch already has is left as it is, so that planning a step again adds
+  // nothing. Returns how many were added.
+  Result<int64_t> EnqueueTasks(int64_t batch_id, const std::vector<NewTask>& tasks, int64_t now);
 
   // Leases up to req.slots queued tasks of req.kinds, highest priority first,
   // then in creation order. Each leased task gets a fresh attempt id.
@@ -218,7 +221,10 @@ class Store {
   Result<std::vector<std::pair<std::string, int64_t>>> CountOutcomes();
 
  private:
-  Status InsertTasks(int64_t batch_id, const std::vector<NewTask>& tasks, int64_t now);
+  // Returns how many were inserted; with if_absent a task whose kind and seq
+  // the batch already has is left as it is (without, it is an error).
+  Result<int64_t> InsertTasks(int64_t batch_id, const std::vector<NewTask>& tasks, int64_t now,
+                              bool if_absent);
   // Sets the batch's finished_at when none of its tasks can change any more.
   Status MaybeFinishBatch(int64_t batch_id, int64_t now);
   // The task if it is leased under attempt_id; FailedPrecondition otherwise.

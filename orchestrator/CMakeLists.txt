@@ -3,6 +3,7 @@ find_package(Boost 1.81 REQUIRED CONFIG)
 add_library(kickoff_orchestrator STATIC
   coordinator.cc
   data_lock.cc
+  follow_ups.cc
   http_server.cc
   token.cc
 )

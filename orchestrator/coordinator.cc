@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/batch_spec.h"
+#include "core/clock.h"
 #include "core/match_spec.h"
 #include "core/messages.h"
 #include "core/names.h"
@@ -17,6 +18,7 @@
 #include "core/strict_json.h"
 #include "core/task_payloads.h"
 #include "core/team_spec.h"
+#include "orchestrator/follow_ups.h"
 
 namespace kickoff::orchestrator {
 namespace {
@@ -85,14 +87,11 @@ Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_d
                            db::Store::Open(data_dir + "/kickoff.db"));
   std::unique_ptr<Coordinator> c(new Coordinator(std::move(store), data_dir, options));
   // A completion is committed before its follow-ups are queued: a daemon that
-  // died in between queues them now (TriggerFollowUps adds only what is missing).
-  const int64_t now_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
-                             std::chrono::system_clock::now().time_since_epoch())
-                             .count();
+  // died in between queues them now (the store keeps the tasks a batch has).
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::BatchRow> batches,
                            c->store_->ListBatches(std::nullopt, 0));
   for (const db::BatchRow& b : batches) {
-    KICKOFF_RETURN_IF_ERROR(c->TriggerFollowUps(b.id, now_ms)
+    KICKOFF_RETURN_IF_ERROR(c->RecoverFollowUps(b.id, NowMs())
                                 .WithPrefix("follow-ups of batch " + std::to_string(b.id)));
   }
   // Parts of attempts that expired, were given back or cancelled while the
@@ -114,7 +113,7 @@ Result<std::unique_ptr<Coordinator>> Coordinator::OpenReadOnly(const std::string
 
 namespace {
 
-// A stored task's payload (written by Submit or TriggerFollowUps), read as
+// A stored task's payload (planned by follow_ups.h), read as
 // strictly as any JSON: a payload that does not read is an internal error.
 template <typename Payload>
 Result<Payload> StoredPayload(const db::TaskRow& task) {
@@ -123,26 +122,6 @@ Result<Payload> StoredPayload(const db::TaskRow& task) {
   if (!p.ok()) {
     return Status::Internal(p.status().message());
   }
-  return p;
-}
-
-// The self-contained payload of a match task: the match, both teams' registry
-// entries, the server profile, the batch's options and limits.
-Result<msg::MatchPayload> PayloadOf(const MatchSpec& m, const BatchSpec& spec,
-                                    const TeamRegistry& teams, const ServerSpec& server) {
-  const TeamSpec* left = teams.Find(m.left);
-  const TeamSpec* right = teams.Find(m.right);
-  if (left == nullptr || right == nullptr) {
-    return Status::Internal("match " + std::to_string(m.index) + ": team " +
-                            (left == nullptr ? m.left : m.right) + " is not in the batch's registry");
-  }
-  msg::MatchPayload p;
-  p.match = m;
-  p.left = *left;
-  p.right = *right;
-  p.server = server;
-  p.batch_options = spec.server_options;
-  p.limits = spec.limits;
   return p;
 }
 
@@ -187,48 +166,21 @@ Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
     return Rebase(v, "spec");
   }
 
+  auto plan = std::make_shared<BatchPlan>(BatchPlan{0, *std::move(spec), *std::move(teams),
+                                                     *std::move(server)});
   db::NewBatch nb;
-  nb.name = spec->name;
+  nb.name = plan->spec.name;
   if (has_label) {
     nb.label = label;
   }
-  nb.spec = spec->ToJson().dump();
-  nb.teams = teams->ToJson().dump();
-  nb.server = server->ToJson().dump();
-  for (const MatchSpec& m : ExpandBatch(*spec)) {
-    if (spec->matchups[static_cast<size_t>(m.matchup)].after_training) {
-      continue;  // queued once training has ended (TriggerFollowUps)
-    }
-    KICKOFF_ASSIGN_OR_RETURN(msg::MatchPayload payload, PayloadOf(m, *spec, *teams, *server));
-    nb.tasks.push_back({TaskKind::kMatch, m.index, spec->priority, payload.ToJson().dump(),
-                        spec->limits.attempts});
-  }
-  KICKOFF_ASSIGN_OR_RETURN(int64_t id, store_->CreateBatch(nb, now_ms));
-  return msg::Submitted{id, spec->name, spec->MatchCount(), nb.label}.ToJson();
+  nb.spec = plan->spec.ToJson().dump();
+  nb.teams = plan->teams.ToJson().dump();
+  nb.server = plan->server.ToJson().dump();
+  KICKOFF_ASSIGN_OR_RETURN(nb.tasks, FirstPhaseTasks(*plan));
+  KICKOFF_ASSIGN_OR_RETURN(plan->id, store_->CreateBatch(nb, now_ms));
+  plans_[plan->id] = plan;
+  return msg::Submitted{plan->id, plan->spec.name, plan->spec.MatchCount(), nb.label}.ToJson();
 }
-
-namespace {
-
-// A batch's matches beyond those queued so far: matches after training are
-// queued only once training has ended, and only those whose models were
-// trained. Until the batch ends they wait; once it has ended, those never
-// queued were not played.
-struct PlannedMatches {
-  int64_t planned = 0;
-  int64_t waiting_for_training = 0;
-  int64_t not_played = 0;
-};
-
-PlannedMatches Planned(const db::BatchRow& b, const json& spec_doc, int64_t queued) {
-  Result<BatchSpec> spec = ParseBatchSpec(spec_doc, "stored spec");
-  PlannedMatches out;
-  out.planned = spec.ok() ? std::max(queued, spec->MatchCount()) : queued;
-  const bool ended = b.finished_at.has_value() || b.cancelled_at.has_value();
-  (ended ? out.not_played : out.waiting_for_training) = out.planned - queued;
-  return out;
-}
-
-}  // namespace
 
 Result<json> Coordinator::ListBatches(const std::optional<std::string>& label, int64_t last) {
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::BatchRow> rows, store_->ListBatches(label, last));
@@ -243,7 +195,7 @@ Result<json> Coordinator::ListBatches(const std::optional<std::string>& label, i
     row.finished_at = b.finished_at;
     row.cancelled = b.cancelled_at.has_value();
     row.matches = p.Total(TaskKind::kMatch);
-    row.matches_planned = Planned(b, json::parse(b.spec), row.matches).planned;
+    row.matches_planned = PlannedMatchesOf(b, row.matches).planned;
     row.matches_done = p.Count(TaskKind::kMatch, TaskState::kDone);
     row.matches_failed = p.Count(TaskKind::kMatch, TaskState::kFailed);
     list.batches.push_back(std::move(row));
@@ -271,7 +223,7 @@ Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
   s.matches.failed = p.Count(TaskKind::kMatch, TaskState::kFailed);
   s.matches.cancelled = p.Count(TaskKind::kMatch, TaskState::kCancelled);
   s.spec = json::parse(b.spec);
-  const PlannedMatches later = Planned(b, s.spec, s.matches.total);
+  const PlannedMatches later = PlannedMatchesOf(b, s.matches.total);
   s.matches.planned = later.planned;
   s.matches.waiting_for_training = later.waiting_for_training;
   s.matches.not_played = later.not_played;
@@ -674,6 +626,7 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   const std::vector<std::string>& artifacts = in->artifacts;
   const json* result = in->result ? &*in->result : nullptr;
   KICKOFF_ASSIGN_OR_RETURN(db::TaskRow task, store_->GetTask(task_id));
+  std::vector<FinishedMatch> finished;  // what the follow-ups plan from
   if (task.state == TaskState::kCancelled && task.attempt_id == c.attempt_id) {
     return Status::Cancelled("task " + std::to_string(task_id) + " was cancelled");
   }
@@ -687,7 +640,8 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
       return Rebase(diag.ToStatus(), "body");
     }
     KICKOFF_ASSIGN_OR_RETURN(msg::MatchPayload payload, StoredPayload<msg::MatchPayload>(task));
-    const MatchSpec& match = payload.match;
+    finished.push_back({task.id, task.seq, mr->outcome, payload});
+    const MatchSpec& match = finished.back().payload.match;
     db::MatchResultRow m;
     m.left_team = match.left;
     m.right_team = match.right;
@@ -764,7 +718,7 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
     sum += static_cast<double>(now_ms - *task.started_at) / 1000.0;
     ++count;
   }
-  KICKOFF_RETURN_IF_ERROR(TriggerFollowUps(task.batch_id, now_ms));
+  KICKOFF_RETURN_IF_ERROR(PlanFollowUps(task.batch_id, finished, now_ms));
   return json{{"task", task_id}, {"state", std::string(Name(next))}};
 }
 
@@ -887,156 +841,102 @@ Result<json> Coordinator::Datasets(const std::optional<std::string>& team,
   return list.ToJson();
 }
 
-Status Coordinator::TriggerFollowUps(int64_t batch_id, int64_t now_ms) {
-  // Extraction is queued one task per match as its result arrives; training
-  // once every match and every extraction of the batch has ended.
+Result<std::shared_ptr<const BatchPlan>> Coordinator::PlanOf(const db::BatchRow& b) {
+  if (auto it = plans_.find(b.id); it != plans_.end()) {
+    return it->second;
+  }
+  const std::string of = " of batch " + std::to_string(b.id);
+  Result<BatchSpec> spec = ParseBatchSpec(json::parse(b.spec, nullptr, false), "stored spec" + of);
+  if (!spec.ok()) {
+    return std::shared_ptr<const BatchPlan>();  // not a spec this version wrote: no follow-ups
+  }
+  KICKOFF_ASSIGN_OR_RETURN(
+      TeamRegistry teams,
+      TeamRegistry::Parse(json::parse(b.teams, nullptr, false), "stored teams" + of, "/"));
+  KICKOFF_ASSIGN_OR_RETURN(ServerSpec server, ParseServerSpec(json::parse(b.server, nullptr, false),
+                                                              "stored server" + of));
+  auto plan = std::make_shared<const BatchPlan>(
+      BatchPlan{b.id, *std::move(spec), std::move(teams), std::move(server)});
+  plans_[b.id] = plan;
+  return plan;
+}
+
+PlannedMatches Coordinator::PlannedMatchesOf(const db::BatchRow& b, int64_t queued) {
+  Result<std::shared_ptr<const BatchPlan>> plan = PlanOf(b);
+  const bool ended = b.finished_at.has_value() || b.cancelled_at.has_value();
+  return Planned(plan.ok() ? plan->get() : nullptr, ended, queued);
+}
+
+Status Coordinator::PlanFollowUps(int64_t batch_id, const std::vector<FinishedMatch>& finished,
+                                  int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
-  if (b.cancelled_at) {
+  KICKOFF_ASSIGN_OR_RETURN(std::shared_ptr<const BatchPlan> plan, PlanOf(b));
+  if (b.cancelled_at || plan == nullptr || (!plan->spec.extract && !plan->spec.train)) {
     return Status::Ok();
-  }
-  Result<BatchSpec> spec = ParseBatchSpec(json::parse(b.spec), "stored spec");
-  if (!spec.ok() || (!spec->extract && !spec->train)) {
-    return Status::Ok();
-  }
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> extracts,
-                           store_->ListTasks(batch_id, TaskKind::kExtract));
-  std::set<int64_t> have;
-  for (const auto& t : extracts) {
-    have.insert(t.seq);
   }
   std::vector<db::NewTask> add;
-  if (spec->extract) {
-    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::MatchResultRow> results,
-                             store_->ListMatchResults(batch_id));
-    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> matches,
-                             store_->ListTasks(batch_id, TaskKind::kMatch));
-    std::map<int64_t, const db::TaskRow*> match_of;
-    for (const auto& m : matches) {
-      match_of[m.id] = &m;
-    }
-    for (const auto& r : results) {
-      const db::TaskRow* m = match_of[r.task_id];
-      if (r.outcome != MatchOutcome::kCompleted || m == nullptr || have.count(m->seq) != 0) {
-        continue;
-      }
-      Result<msg::MatchPayload> stored = StoredPayload<msg::MatchPayload>(*m);
-      if (!stored.ok()) {
-        continue;  // not a match this version wrote: nothing to extract from it
-      }
-      const msg::MatchPayload& mp = *stored;
-      // Matches after training (with models or not) come after the datasets.
-      if (mp.match.matchup < 0 || mp.match.matchup >= static_cast<int64_t>(spec->matchups.size()) ||
-          spec->matchups[static_cast<size_t>(mp.match.matchup)].after_training) {
-        continue;
-      }
-      // The teams to extract that play in this match, with the names the
-      // game log knows them by.
-      msg::ExtractPayload payload;
-      for (const std::string& team : spec->extract->teams) {
-        for (const TeamSpec* side : {&mp.left, &mp.right}) {
-          if (side->name == team) {
-            payload.log_names[team] = side->team_name;
-          }
-        }
-        if (payload.log_names.count(team) != 0) {
-          payload.teams.push_back(team);
-        }
-      }
-      if (payload.teams.empty()) {
-        continue;
-      }
-      char log_id[64];
-      std::snprintf(log_id, sizeof log_id, "b%lld-m%05lld", static_cast<long long>(batch_id),
-                    static_cast<long long>(m->seq));
-      payload.match_task = r.task_id;
-      payload.artifact = "game.rcg.gz";
-      payload.log_id = std::string(log_id) + "-" + r.left_team + "-vs-" + r.right_team;
-      payload.left = r.left_team;
-      payload.right = r.right_team;
-      payload.levels = spec->extract->levels;
-      add.push_back({TaskKind::kExtract, m->seq, spec->priority, payload.ToJson().dump(),
-                     spec->limits.attempts});
+  for (const FinishedMatch& m : finished) {
+    if (std::optional<db::NewTask> t = ExtractTaskFor(*plan, m)) {
+      add.push_back(*std::move(t));
     }
   }
   if (!add.empty()) {
-    KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, add, now_ms));
+    KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, add, now_ms).status());
   }
-  if (spec->train) {
-    KICKOFF_ASSIGN_OR_RETURN(db::Progress p, store_->GetProgress(batch_id));
-    auto open = [&](TaskKind k) {
-      return p.Count(k, TaskState::kQueued) + p.Count(k, TaskState::kLeased);
-    };
-    if (open(TaskKind::kMatch) == 0 && open(TaskKind::kExtract) == 0 &&
-        p.Total(TaskKind::kTrain) == 0) {
-      std::vector<db::NewTask> train;
-      int64_t seq = 0;
-      for (const auto& team : spec->train->teams) {
-        for (auto level : spec->train->levels) {
-          msg::TrainPayload payload;
-          payload.batch = batch_id;
-          payload.team = team;
-          payload.level = level;
-          payload.hidden = spec->train->hidden;
-          payload.epochs = spec->train->epochs;
-          payload.seed = spec->train->seed;
-          payload.max_samples = spec->train->max_samples;
-          train.push_back({TaskKind::kTrain, seq++, spec->priority, payload.ToJson().dump(),
-                           spec->limits.attempts});
-        }
-      }
-      KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, train, now_ms));
+  if (!plan->spec.train) {
+    return Status::Ok();
+  }
+  KICKOFF_ASSIGN_OR_RETURN(db::Progress p, store_->GetProgress(batch_id));
+  const PhaseState state = PhaseState::Of(p);
+  if (std::vector<db::NewTask> train = TrainingTasks(*plan, state); !train.empty()) {
+    KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, train, now_ms).status());
+  }
+  if (!AfterTrainingIsDue(*plan, state)) {
+    return Status::Ok();
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ModelRow> rows, store_->ListModels(std::nullopt));
+  std::vector<TrainedModel> models;
+  for (const db::ModelRow& row : rows) {
+    if (row.batch_id == batch_id) {
+      models.push_back({row.task_id, row.team, row.level, row.path.substr(row.path.rfind('/') + 1)});
     }
-    // Once training has ended: the matchups that play after it, with the
-    // fresh models. A matchup whose model was not trained is left out.
-    const int64_t first_phase = spec->MatchesBeforeTraining();
-    if (first_phase < spec->MatchCount() && p.Total(TaskKind::kTrain) > 0 &&
-        open(TaskKind::kTrain) == 0 && p.Total(TaskKind::kMatch) == first_phase) {
-      const std::vector<MatchSpec> all =
-          ExpandBatch(*spec);  // only once, when the second part starts
-      KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ModelRow> models, store_->ListModels(std::nullopt));
-      auto model_of = [&](const ModelUse& use) -> const db::ModelRow* {
-        const db::ModelRow* found = nullptr;
-        for (const auto& row : models) {
-          if (row.batch_id == batch_id && row.team == use.team && row.level == use.level) {
-            found = &row;  // the newest
-          }
-        }
-        return found;
-      };
-      KICKOFF_ASSIGN_OR_RETURN(TeamRegistry teams,
-                               TeamRegistry::Parse(json::parse(b.teams, nullptr, false),
-                                                   "stored teams of batch " + std::to_string(batch_id), "/"));
-      KICKOFF_ASSIGN_OR_RETURN(ServerSpec server,
-                               ParseServerSpec(json::parse(b.server, nullptr, false),
-                                               "stored server of batch " + std::to_string(batch_id)));
-      std::vector<db::NewTask> later;
-      for (const MatchSpec& m : all) {
-        const MatchupSpec& mu = spec->matchups[static_cast<size_t>(m.matchup)];
-        if (!mu.after_training) {
-          continue;
-        }
-        KICKOFF_ASSIGN_OR_RETURN(msg::MatchPayload payload, PayloadOf(m, *spec, teams, server));
-        bool complete = true;
-        for (const auto& [team, use] : mu.models) {
-          const db::ModelRow* row = model_of(use);
-          if (row == nullptr) {
-            complete = false;
-            break;
-          }
-          payload.models[team] = {row->task_id, row->path.substr(row->path.rfind('/') + 1),
-                                  use.team, use.level};
-        }
-        if (complete) {
-          later.push_back({TaskKind::kMatch, m.index, spec->priority, payload.ToJson().dump(),
-                           spec->limits.attempts});
-        }
-      }
-      if (!later.empty()) {
-        KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, later, now_ms));
-      }
-    }
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::NewTask> later, AfterTrainingTasks(*plan, models));
+  if (!later.empty()) {
+    KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, later, now_ms).status());
   }
   return Status::Ok();
+}
+
+Status Coordinator::RecoverFollowUps(int64_t batch_id, int64_t now_ms) {
+  // Every completed match without its extract task, then the phases.
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> extracts,
+                           store_->ListTasks(batch_id, TaskKind::kExtract));
+  std::set<int64_t> have;
+  for (const db::TaskRow& t : extracts) {
+    have.insert(t.seq);
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::MatchResultRow> results,
+                           store_->ListMatchResults(batch_id));
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> matches,
+                           store_->ListTasks(batch_id, TaskKind::kMatch));
+  std::map<int64_t, const db::TaskRow*> match_of;
+  for (const db::TaskRow& m : matches) {
+    match_of[m.id] = &m;
+  }
+  std::vector<FinishedMatch> finished;
+  for (const db::MatchResultRow& r : results) {
+    auto it = match_of.find(r.task_id);
+    if (r.outcome != MatchOutcome::kCompleted || it == match_of.end() ||
+        have.count(it->second->seq) != 0) {
+      continue;
+    }
+    Result<msg::MatchPayload> payload = StoredPayload<msg::MatchPayload>(*it->second);
+    if (payload.ok()) {  // else not a match this version wrote: nothing to extract from it
+      finished.push_back({r.task_id, it->second->seq, r.outcome, *std::move(payload)});
+    }
+  }
+  return PlanFollowUps(batch_id, finished, now_ms);
 }
 
 Result<int64_t> Coordinator::ReapExpired(int64_t now_ms) {

@@ -15,12 +15,17 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "core/sha256.h"
 #include "core/status.h"
 #include "db/store.h"
 
 namespace kickoff::orchestrator {
+
+struct BatchPlan;      // follow_ups.h
+struct FinishedMatch;  // follow_ups.h
+struct PlannedMatches;  // follow_ups.h
 
 struct CoordinatorOptions {
   int64_t lease_ms = 60'000;
@@ -138,7 +143,18 @@ class Coordinator {
 
  private:
   Coordinator(std::unique_ptr<db::Store> store, std::string data_dir, CoordinatorOptions options);
-  Status TriggerFollowUps(int64_t batch_id, int64_t now_ms);
+  // A batch's spec, registry and server profile, parsed once and kept (they
+  // do not change); null when the stored spec is not one this version reads.
+  Result<std::shared_ptr<const BatchPlan>> PlanOf(const db::BatchRow& b);
+  // The batch's matches, planned and queued (follow_ups.h, Planned).
+  PlannedMatches PlannedMatchesOf(const db::BatchRow& b, int64_t queued);
+  // Queues what follows from `finished` (matches whose results were just
+  // stored) and from the batch's phases (follow_ups.h).
+  Status PlanFollowUps(int64_t batch_id, const std::vector<FinishedMatch>& finished,
+                       int64_t now_ms);
+  // At start: the follow-ups of every completed match of the batch that has
+  // none, in case kickoffd stopped between a completion and its follow-ups.
+  Status RecoverFollowUps(int64_t batch_id, int64_t now_ms);
   // The shard rows an extract task's completion reports.
   Result<db::ModelRow> ModelOfResult(const db::TaskRow& task, const nlohmann::json* result,
                                      const std::vector<std::string>& artifacts);
@@ -169,6 +185,7 @@ class Coordinator {
   std::unique_ptr<db::Store> store_;
   std::string data_dir_;
   CoordinatorOptions options_;
+  std::map<int64_t, std::shared_ptr<const BatchPlan>> plans_;  // by batch id
   // Metrics kept in memory since start.
   std::map<std::string, int64_t> matches_by_outcome_;
   std::map<std::string, std::pair<double, int64_t>> durations_;  // kind -> (sum s, count)

@@ -44,6 +44,7 @@ add_executable(kickoff_unit_tests
   unit/db/migrator_test.cc
   unit/db/store_test.cc
   unit/orchestrator/coordinator_test.cc
+  unit/orchestrator/follow_ups_test.cc
   unit/sim/options_test.cc
   unit/sim/world_test.cc
   unit/trainer/dataset_test.cc

@@ -236,7 +236,7 @@ TEST_F(StoreTest, CancelStopsQueuedAndLeasedTasks) {
   EXPECT_EQ(store_->GetBatch(b)->cancelled_at, 3000);
   EXPECT_EQ(store_->GetBatch(b)->finished_at, 3000);
   EXPECT_TRUE(Lease(5, 4000).empty());
-  EXPECT_EQ(store_->EnqueueTasks(b, {{TaskKind::kExtract, 0, 0, "{}", 1}}, 5000).code(),
+  EXPECT_EQ(store_->EnqueueTasks(b, {{TaskKind::kExtract, 0, 0, "{}", 1}}, 5000).status().code(),
             StatusCode::kFailedPrecondition);
 }
 
@@ -254,11 +254,18 @@ TEST_F(StoreTest, FollowUpTasksReopenAFinishedBatch) {
   TaskRow t = Lease(1, 2000).at(0);
   ASSERT_TRUE(store_->Complete(Success(t, 2500)).ok());
   EXPECT_TRUE(store_->GetBatch(b)->finished_at.has_value());
-  ASSERT_TRUE(store_->EnqueueTasks(b, {{TaskKind::kExtract, 0, 0, "{}", 2}}, 2600).ok());
+  EXPECT_EQ(*store_->EnqueueTasks(b, {{TaskKind::kExtract, 0, 0, "{\"first\": 1}", 2}}, 2600), 1);
   EXPECT_FALSE(store_->GetBatch(b)->finished_at.has_value());
-  // seq is unique per batch and kind.
-  EXPECT_EQ(store_->EnqueueTasks(b, {{TaskKind::kExtract, 0, 0, "{}", 2}}, 2700).code(),
-            StatusCode::kAlreadyExists);
+  // seq is unique per batch and kind: a task the batch has is kept as it is.
+  EXPECT_EQ(*store_->EnqueueTasks(b,
+                                  {{TaskKind::kExtract, 0, 0, "{}", 2},
+                                   {TaskKind::kExtract, 1, 0, "{\"second\": 1}", 2}},
+                                  2700),
+            1);
+  Result<std::vector<TaskRow>> extracts = store_->ListTasks(b, TaskKind::kExtract);
+  ASSERT_TRUE(extracts.ok());
+  ASSERT_EQ(extracts->size(), 2u);
+  EXPECT_EQ(extracts->at(0).payload, "{\"first\": 1}");
 
   TaskRow ex = Lease(1, 3000, {TaskKind::kExtract}).at(0);
   Completion c;
@@ -273,6 +280,17 @@ TEST_F(StoreTest, FollowUpTasksReopenAFinishedBatch) {
   EXPECT_EQ((*shards)[0].samples, 812);
   EXPECT_EQ((*shards)[0].batch_id, b);
   EXPECT_TRUE(store_->ListShards(std::string("Helios2017"), FeatureLevel::kLow)->empty());
+}
+
+TEST_F(StoreTest, FollowUpsTheBatchHasAlreadyLeaveItFinished) {
+  int64_t b = MakeBatch(1);
+  ASSERT_TRUE(store_->Complete(Success(Lease(1, 2000).at(0), 2500)).ok());
+  ASSERT_EQ(*store_->EnqueueTasks(b, {{TaskKind::kExtract, 0, 0, "{}", 2}}, 2600), 1);
+  ASSERT_TRUE(store_->Complete(Success(Lease(1, 3000, {TaskKind::kExtract}).at(0), 3500)).ok());
+  ASSERT_EQ(store_->GetBatch(b)->finished_at, 3500);
+  EXPECT_EQ(*store_->EnqueueTasks(b, {{TaskKind::kExtract, 0, 0, "{}", 2}}, 4000), 0);
+  EXPECT_EQ(store_->GetBatch(b)->finished_at, 3500);
+  EXPECT_EQ(store_->GetProgress(b)->Count(TaskKind::kExtract, TaskState::kDone), 1);
 }
 
 TEST_F(StoreTest, StateSurvivesReopening) {
