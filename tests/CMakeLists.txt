@@ -1,6 +1,7 @@
 include(GoogleTest)
 
 add_library(kickoff_test_support STATIC
+  support/fake_launcher.cc
   support/minisim_run.cc
   support/rcg_builder.cc
   support/rcg_scan.cc
@@ -12,7 +13,7 @@ target_include_directories(kickoff_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(kickoff_test_support PUBLIC
   KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   KICKOFF_BINARY_DIR="${PROJECT_BINARY_DIR}")
-target_link_libraries(kickoff_test_support PUBLIC GTest::gtest GTest::gmock)
+target_link_libraries(kickoff_test_support PUBLIC kickoff_worker GTest::gtest GTest::gmock)
 kickoff_set_defaults(kickoff_test_support)
 
 # A team that writes garbage and fails in several ways (tests/support/noisy_team.cc).
@@ -50,6 +51,8 @@ add_executable(kickoff_unit_tests
   unit/trainer/dataset_test.cc
   unit/trainer/mlp_test.cc
   unit/worker/log_stream_test.cc
+  unit/worker/match_outcome_test.cc
+  unit/worker/match_runner_test.cc
   unit/source_rules_test.cc
 )
 target_link_libraries(kickoff_unit_tests PRIVATE

@@ -2,9 +2,13 @@ add_library(kickoff_worker STATIC
   group_reaper.cc
   growing_upload.cc
   log_stream.cc
+  match_evidence.cc
+  match_outcome.cc
+  match_run.cc
   match_runner.cc
   port_allocator.cc
   process.cc
+  run_files.cc
   worker_loop.cc
 )
 target_link_libraries(kickoff_worker PUBLIC kickoff_client kickoff_analysis kickoff_trainer kickoff_core

@@ -28,6 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/batch_spec.h"
+#include "core/clock.h"
 #include "core/enums.h"
 #include "core/match_spec.h"
 #include "core/server_spec.h"
@@ -96,9 +97,11 @@ struct RunnerOptions {
 
 class MatchRunner {
  public:
+  // The clock is what deadlines and waits are measured on (a fake one in
+  // tests, with a fake launcher).
   MatchRunner(ProcessLauncher& launcher, PortAllocator& ports, GroupReaper* reaper,
-              RunnerOptions options = {})
-      : launcher_(launcher), ports_(ports), reaper_(reaper), options_(options) {}
+              RunnerOptions options = {}, SteadyClock& clock = SteadyClock::Real())
+      : launcher_(launcher), ports_(ports), reaper_(reaper), options_(options), clock_(clock) {}
 
   MatchReport Run(const MatchJob& job, const std::atomic<bool>& cancel);
 
@@ -114,6 +117,7 @@ class MatchRunner {
   PortAllocator& ports_;
   GroupReaper* reaper_;
   RunnerOptions options_;
+  SteadyClock& clock_;
 };
 
 }  // namespace kickoff::worker

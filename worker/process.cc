@@ -66,6 +66,11 @@ class PosixProcess : public Process {
     return GroupAlive();
   }
   bool GroupAlive() const override { return ProcessGroupHasMembers(pid_); }
+  bool HoldsUdpPorts(const std::vector<int>& ports) const override {
+    return GroupHoldsUdpPorts(pid_, ports);
+  }
+  std::set<std::string> Executables() const override { return GroupExecutables(pid_); }
+  std::string Scheduling() const override { return SchedulingPolicy(pid_); }
 
  private:
   pid_t pid_;

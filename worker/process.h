@@ -12,7 +12,8 @@
 // comes when its whole tree has ended, and carries the CPU time of all of it.
 //
 // ProcessLauncher is the narrow interface the match runner uses; PosixLauncher
-// is the real one (fork + execve). A Process is owned by one thread.
+// is the real one (fork + execve), tests/support/fake_launcher.h a scripted
+// one. A Process is owned by one thread.
 #ifndef KICKOFF_WORKER_PROCESS_H_
 #define KICKOFF_WORKER_PROCESS_H_
 
@@ -67,6 +68,13 @@ class Process {
   // Signals the whole process group; true while the group has members.
   virtual bool SignalGroup(int sig) = 0;
   virtual bool GroupAlive() const = 0;
+  // What the group does, from /proc for a real process: whether its members
+  // hold UDP sockets bound to every one of ports (GroupHoldsUdpPorts), the
+  // executables they run (GroupExecutables), the scheduling policy the
+  // process got (SchedulingPolicy).
+  virtual bool HoldsUdpPorts(const std::vector<int>& ports) const = 0;
+  virtual std::set<std::string> Executables() const = 0;
+  virtual std::string Scheduling() const = 0;
 };
 
 class ProcessLauncher {
