@@ -1,14 +1,19 @@
 add_library(kickoff_worker STATIC
+  delivery.cc
+  extract_task.cc
   group_reaper.cc
   growing_upload.cc
+  host.cc
   log_stream.cc
   match_evidence.cc
   match_outcome.cc
   match_run.cc
   match_runner.cc
+  match_task.cc
   port_allocator.cc
   process.cc
   run_files.cc
+  train_task.cc
   worker_loop.cc
 )
 target_link_libraries(kickoff_worker PUBLIC kickoff_client kickoff_analysis kickoff_trainer kickoff_core

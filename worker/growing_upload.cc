@@ -10,8 +10,12 @@
 
 namespace kickoff::worker {
 
-GrowingUpload::GrowingUpload(std::string path, std::string target, int64_t min_part)
-    : path_(std::move(path)), target_(std::move(target)), min_part_(min_part) {}
+GrowingUpload::GrowingUpload(std::string path, client::routes::ArtifactPut where, int64_t min_part)
+    : path_(std::move(path)), where_(std::move(where)), min_part_(min_part) {
+  where_.size.reset();
+  where_.sha256.reset();
+  where_.partial = true;
+}
 
 void GrowingUpload::Stop(std::string why) {
   broken_ = true;
@@ -54,7 +58,8 @@ void GrowingUpload::SendPart(client::ApiClient& api) {
   }
   inode_ = st.st_ino;
   device_ = st.st_dev;
-  const std::string target = target_ + "&offset=" + std::to_string(sent_) + "&partial=1";
+  where_.offset = sent_;
+  const std::string target = client::routes::ArtifactUpload(where_);
   auto r = api.Upload(target, path_, static_cast<uint64_t>(sent_), static_cast<uint64_t>(size));
   if (!r.ok()) {
     // A link that failed may come back: the next part starts again where the

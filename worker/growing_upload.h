@@ -22,15 +22,16 @@
 #include <string>
 
 #include "client/api_client.h"
+#include "client/routes.h"
 #include "core/sha256.h"
 
 namespace kickoff::worker {
 
 class GrowingUpload {
  public:
-  // target: "/v1/tasks/ID/artifacts/NAME?attempt_id=A"; a part is sent once
-  // at least min_part bytes are new.
-  GrowingUpload(std::string path, std::string target, int64_t min_part);
+  // where: the task, artifact name and attempt (its offset and partial are
+  // set for each part); a part is sent once at least min_part bytes are new.
+  GrowingUpload(std::string path, client::routes::ArtifactPut where, int64_t min_part);
 
   // Sends what was appended since the last part, when it is enough.
   void SendPart(client::ApiClient& api);
@@ -51,7 +52,8 @@ class GrowingUpload {
   // Feeds bytes [from, to) of the file to the hash; false when unreadable.
   bool HashRange(int64_t from, int64_t to);
 
-  std::string path_, target_;
+  std::string path_;
+  client::routes::ArtifactPut where_;
   int64_t min_part_;
   std::unique_ptr<Sha256> hash_ = std::make_unique<Sha256>();
   int64_t sent_ = 0;

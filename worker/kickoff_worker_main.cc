@@ -135,17 +135,18 @@ int main(int argc, char** argv) {
   kickoff::worker::Worker worker(*endpoint, options, launcher, ports, &reaper);
   std::thread watcher([&] {
     const timespec tick{0, 100'000'000};
-    while (worker.stops() < 3) {
+    while (worker.stop_level() < kickoff::worker::StopLevel::kStopped) {
       const int sig = sigtimedwait(&stop_signals, nullptr, &tick);
       if (sig <= 0) {
         continue;
       }
-      const bool cancel = release_on_term || worker.stops() >= 1;
+      const bool cancel =
+          release_on_term || worker.stop_level() != kickoff::worker::StopLevel::kRunning;
       spdlog::info("kickoff-worker {}: {}: {}", name, strsignal(sig),
                    cancel ? "cancelling running tasks and giving their leases back"
                           : "no new tasks, running ones finish (a second signal cancels them)");
       worker.Stop();
-      if (cancel && worker.stops() < 2) {
+      if (cancel && worker.stop_level() < kickoff::worker::StopLevel::kGivingBack) {
         worker.Stop();
       }
     }

@@ -7,7 +7,9 @@
 //
 // Stop(): the first call stops leasing and lets running matches finish; the
 // second cancels them and gives their leases back (a match that fails
-// meanwhile is given back too, not reported). Uploads and completions are
+// meanwhile is given back too, not reported); StopLevel says which. The
+// executors of the three task kinds are in task_executors.h, their
+// deliveries in delivery.h. Uploads and completions are
 // tried again while the coordinator cannot be reached, an interrupted upload
 // resumed where it stopped; nothing is leased while the work directory is
 // short of disk. A task whose heartbeat is
@@ -31,51 +33,20 @@
 #include "core/task_payloads.h"
 #include "trainer/train_job.h"
 #include "worker/growing_upload.h"
+#include "worker/host.h"
 #include "worker/match_runner.h"
+#include "worker/task_env.h"
+#include "worker/task_executors.h"
 
 namespace kickoff::worker {
 
-struct WorkerOptions {
-  std::string name;  // worker id in leases
-  int slots = 1;
-  std::string work_dir;  // run directories live in work_dir/name/
-  std::chrono::milliseconds poll{300};
-  std::vector<std::string> kinds = {"match", "extract", "train"};  // task kinds it leases
-  // Each slot's matches run on their own share of the worker's CPUs (see
-  // SlotCpus): a minisim or rcssserver match passes a datagram per player
-  // and cycle between its processes, cheaper when they share a core.
-  bool pin_cpus = false;
-  // How long an upload or a completion is tried again while the
-  // coordinator cannot be reached (a lease lost meanwhile ends it sooner).
-  std::chrono::seconds retry_for{1800};
-  // Nothing is leased while the work directory has less free space.
-  int64_t min_free_bytes = int64_t{1} << 30;
-  // A match's compressed logs go to the coordinator in parts while they
-  // grow (GrowingUpload): looked at every part_period, a part once it has
-  // part_bytes new; at the end only the rest is left. 0 sends them whole.
-  int64_t part_bytes = int64_t{512} << 10;
-  std::chrono::milliseconds part_period{1'000};
-  RunnerOptions runner;
+// How far a worker has been told to stop (Worker::Stop).
+enum class StopLevel {
+  kRunning,     // leasing
+  kDraining,    // no new tasks; running ones finish
+  kGivingBack,  // running tasks cancelled, their leases given back
+  kStopped,     // nothing runs any more: Run() is returning
 };
-
-// This machine's host name ("" when unknown).
-std::string HostName();
-// Bytes free to unprivileged users in dir's filesystem; -1 when unknown.
-int64_t FreeBytes(const std::string& dir);
-
-// The CPUs of slot `slot` of `slots`: an equal, contiguous share of
-// `allowed`; empty (no pinning) when there are fewer CPUs than slots or one slot.
-std::vector<int> SlotCpus(const std::vector<int>& allowed, int slots, int slot);
-// The CPUs this process may run on.
-std::vector<int> AllowedCpus();
-
-// A match task's job, from its payload (see Coordinator::Submit); the
-// models' files are set once they are downloaded.
-MatchJob MatchJobOf(const msg::MatchPayload& payload, const std::string& run_dir);
-
-// A train task's job, from its payload: team, level, network shape, epochs,
-// seed, sample cap; no shards or paths yet.
-trainer::TrainJob TrainJobOf(const msg::TrainPayload& payload);
 
 class Worker {
  public:
@@ -84,26 +55,25 @@ class Worker {
   ~Worker();
 
   int Run();
-  void Stop();  // thread-safe, async-signal-unsafe: call from a normal thread
-  int stops() const { return stops_; }
+  // Draining at the first call, giving back from the second on.
+  // Thread-safe, async-signal-unsafe: call from a normal thread.
+  void Stop();
+  StopLevel stop_level() const { return stop_; }
 
  private:
-  struct Active {
-    int64_t id;
-    std::string attempt_id;
-    std::atomic<bool> cancel{false};
-    std::atomic<bool> done{false};
-    std::atomic<bool> completing{false};  // its completion is being sent
-    bool released_on_stop = false;
-    int slot = 0;  // which of the worker's slots it occupies
-    std::thread thread;
-  };
-
-  void RunTask(Active* task, const msg::LeasedTask& lease);
-  void RunMatch(Active* task, const nlohmann::json& payload, const std::string& run_dir);
-  void RunExtract(Active* task, const nlohmann::json& payload, const std::string& run_dir);
-  void RunTrain(Active* task, const nlohmann::json& payload, const std::string& run_dir);
+  // Raises the stop level to at least `level`; returns the level now.
+  StopLevel RaiseStop(StopLevel level);
+  // One lease request for up to `free` tasks, each started on its thread.
+  enum class Leased { kSome, kNone, kFailed, kRefused };
+  Leased LeaseAndStart(client::ApiClient& api, int free);
+  // Reports the tasks of a lease reply this worker cannot read.
+  void ReportRefused(client::ApiClient& api, const std::vector<msg::RefusedTask>& refused);
+  void Start(const msg::LeasedTask& lease);
+  void RunTask(RunningTask* task, const msg::LeasedTask& lease);
   void Heartbeats();
+  // Renews the leases of the running tasks; false when the coordinator
+  // cannot be reached.
+  bool BeatOnce(client::ApiClient& api);
   void Reap();
   // Whether the work directory has the free space a task needs (warns, at
   // most once a minute, when not).
@@ -111,17 +81,15 @@ class Worker {
 
   client::Endpoint endpoint_;
   WorkerOptions options_;
-  ProcessLauncher& launcher_;
-  PortAllocator& ports_;
-  GroupReaper* reaper_;
-  std::atomic<int> stops_{0};
+  TaskEnv env_;
+  std::atomic<StopLevel> stop_{StopLevel::kRunning};
   std::atomic<int64_t> lease_ms_{60'000};
   bool low_disk_ = false;  // the last check found too little space
   std::chrono::steady_clock::time_point last_disk_warning_;
   std::mutex mu_;
   // By attempt id: a task whose lease expired can come back to this worker
   // (a new attempt) while its old attempt is still winding down.
-  std::map<std::string, std::unique_ptr<Active>> active_;
+  std::map<std::string, std::unique_ptr<RunningTask>> active_;
 };
 
 }  // namespace kickoff::worker

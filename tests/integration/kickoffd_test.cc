@@ -13,6 +13,7 @@
 
 #include "cli/api_commands.h"
 #include "client/api_client.h"
+#include "client/routes.h"
 #include "core/sha256.h"
 #include "tests/support/daemon.h"
 #include "tests/support/subprocess.h"
@@ -357,8 +358,9 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
   ASSERT_TRUE(lease.ok());
   const json task = (*lease)["tasks"][0];
   const std::string tid = std::to_string(task["id"].get<int64_t>());
-  const std::string base =
-      "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + client::UrlEncode(task["attempt_id"]);
+  const client::routes::ArtifactPut base{task["id"].get<int64_t>(), "game.rcg.gz",
+                                         task["attempt_id"].get<std::string>()};
+  const std::string base_url = client::routes::ArtifactUpload(base);
   std::string content;
   for (int i = 0; content.size() < 300000; ++i) {
     content += std::to_string(i * 7919) + ",";
@@ -386,10 +388,10 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
 
   // A part starts within what kickoffd holds, and only with the rest of the
   // query right.
-  auto wrong = api->Raw("PUT", base + "&offset=250001&partial=1", "abc");
+  auto wrong = api->Raw("PUT", base_url + "&offset=250001&partial=1", "abc");
   EXPECT_EQ(wrong->status, 409) << wrong->body;
   EXPECT_THAT(wrong->body, HasSubstr("cannot append to game.rcg.gz at byte 250001: kickoffd has 250000"));
-  EXPECT_EQ(api->Raw("PUT", base + "&offset=250000&partial=yes", "abc")->status, 400);
+  EXPECT_EQ(api->Raw("PUT", base_url + "&offset=250000&partial=yes", "abc")->status, 400);
   EXPECT_EQ(api->Raw("PUT", "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=other&offset=0&partial=1", "abc")->status, 409);
 
   // The file complete: its digest from the parts' hash and the end alone,
@@ -399,7 +401,7 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
   ASSERT_TRUE(whole.has_value());
   EXPECT_EQ(whole->sha256, Sha256Hex(content));
   EXPECT_EQ(whole->size, static_cast<int64_t>(content.size()));
-  const std::string put = base + "&size=" + std::to_string(content.size()) + "&sha256=" + whole->sha256;
+  const std::string put = base_url + "&size=" + std::to_string(content.size()) + "&sha256=" + whole->sha256;
   auto end = api->Upload(put + "&offset=250000", file, 250000);
   ASSERT_TRUE(end.ok()) << end.status().ToString();
   EXPECT_EQ(Counter(*api, "kickoff_upload_parts_total"), 2);
@@ -410,8 +412,9 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
   // Another artifact in parts across a restart of kickoffd: the kept hash is
   // gone, so the final upload hashes the part again, and the file is right.
   const std::string rcl = dir.Write("text.rcl.gz", content.substr(0, 120000));
-  const std::string rcl_base =
-      "/v1/tasks/" + tid + "/artifacts/text.rcl.gz?attempt_id=" + client::UrlEncode(task["attempt_id"]);
+  const client::routes::ArtifactPut rcl_base{task["id"].get<int64_t>(), "text.rcl.gz",
+                                             task["attempt_id"].get<std::string>()};
+  const std::string rcl_base_url = client::routes::ArtifactUpload(rcl_base);
   worker::GrowingUpload rcl_parts(rcl, rcl_base, 1);
   rcl_parts.SendPart(*api);
   ASSERT_EQ(rcl_parts.sent(), 120000) << rcl_parts.why();
@@ -422,7 +425,7 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
   std::ofstream(rcl, std::ios::app) << content.substr(120000);
   std::optional<FileDigest> rcl_whole = rcl_parts.Finish();
   ASSERT_TRUE(rcl_whole.has_value());
-  auto rcl_end = api->Upload(rcl_base + "&size=" + std::to_string(content.size()) + "&sha256=" +
+  auto rcl_end = api->Upload(rcl_base_url + "&size=" + std::to_string(content.size()) + "&sha256=" +
                                  rcl_whole->sha256 + "&offset=120000",
                              rcl, 120000);
   ASSERT_TRUE(rcl_end.ok()) << rcl_end.status().ToString();
@@ -450,8 +453,9 @@ TEST(KickoffdUploadTest, APartCutOffIsSentAgainFromWhereTheLastOneEnded) {
   ASSERT_TRUE(lease.ok());
   const json task = (*lease)["tasks"][0];
   const std::string tid = std::to_string(task["id"].get<int64_t>());
-  const std::string base =
-      "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + client::UrlEncode(task["attempt_id"]);
+  const client::routes::ArtifactPut base{task["id"].get<int64_t>(), "game.rcg.gz",
+                                         task["attempt_id"].get<std::string>()};
+  const std::string base_url = client::routes::ArtifactUpload(base);
   std::string content;
   for (int i = 0; content.size() < 300000; ++i) {
     content += std::to_string(i * 104729) + ";";
@@ -485,7 +489,7 @@ TEST(KickoffdUploadTest, APartCutOffIsSentAgainFromWhereTheLastOneEnded) {
   std::optional<FileDigest> whole = parts.Finish();
   ASSERT_TRUE(whole.has_value());
   EXPECT_EQ(whole->sha256, Sha256Hex(content));
-  auto end = api.Upload(base + "&size=" + std::to_string(content.size()) + "&sha256=" +
+  auto end = api.Upload(base_url + "&size=" + std::to_string(content.size()) + "&sha256=" +
                             whole->sha256 + "&offset=250000",
                         file, 250000);
   ASSERT_TRUE(end.ok()) << end.status().ToString();
@@ -502,7 +506,7 @@ TEST(GrowingUploadTest, AFileReplacedOrCutStopsThePartsAndTheUploadIsWhole) {
   // No kickoffd at all: parts are tried again, 5 in a row, then stopped, and
   // Finish() says to send the file whole.
   client::ApiClient nowhere(*client::Endpoint::Parse("127.0.0.1:1"));
-  worker::GrowingUpload unreachable(file, "/v1/tasks/1/artifacts/log.gz?attempt_id=a", 1);
+  worker::GrowingUpload unreachable(file, {1, "log.gz", "a"}, 1);
   for (int i = 0; i < 4; ++i) {
     unreachable.SendPart(nowhere);
   }
@@ -519,14 +523,15 @@ TEST(GrowingUploadTest, AFileReplacedOrCutStopsThePartsAndTheUploadIsWhole) {
   auto lease =
       api.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 2}});
   ASSERT_TRUE(lease.ok());
-  std::vector<std::string> bases;
+  std::vector<client::routes::ArtifactPut> bases;
   for (const json& t : (*lease)["tasks"]) {
-    bases.push_back("/v1/tasks/" + std::to_string(t["id"].get<int64_t>()) +
-                    "/artifacts/log.gz?attempt_id=" + client::UrlEncode(t["attempt_id"]));
+    bases.push_back({t["id"].get<int64_t>(), "log.gz", t["attempt_id"].get<std::string>()});
   }
   ASSERT_EQ(bases.size(), 2u);
   // A part refused (an attempt that is not the task's) stops the parts at once.
-  worker::GrowingUpload refused(file, bases[0] + "x", 1);
+  client::routes::ArtifactPut stale = bases[0];
+  stale.attempt_id += "x";
+  worker::GrowingUpload refused(file, stale, 1);
   refused.SendPart(api);
   EXPECT_THAT(refused.why(), HasSubstr("a part was refused"));
   EXPECT_THAT(refused.why(), HasSubstr("stale attempt"));

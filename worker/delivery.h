@@ -1,0 +1,41 @@
+// How a task's work reaches the coordinator: its artifacts (an interrupted
+// upload resumed where it stopped, the rest of a log that went in parts) and
+// its completion, each tried again while the coordinator cannot be reached,
+// until the task is cancelled or WorkerOptions::retry_for has passed.
+#ifndef KICKOFF_WORKER_DELIVERY_H_
+#define KICKOFF_WORKER_DELIVERY_H_
+
+#include <string>
+
+#include "client/api_client.h"
+#include "core/messages.h"
+#include "core/status.h"
+#include "worker/growing_upload.h"
+#include "worker/task_env.h"
+
+namespace kickoff::worker {
+
+// PUTs one artifact of the task's attempt. Before each new try it asks how
+// much of the file arrived and sends only the rest (nothing when it was
+// stored whole). With `parts` (the file went in parts while it was
+// written), only what the parts did not carry is sent and hashed.
+Status UploadArtifact(client::ApiClient& api, const WorkerOptions& options, const RunningTask& task,
+                      const std::string& name, const std::string& path,
+                      GrowingUpload* parts = nullptr);
+
+// POSTs the completion. `completing` is set first: from then on a refused
+// heartbeat can be the coordinator answering after it stored it.
+void SendCompletion(client::ApiClient& api, const WorkerOptions& options, RunningTask& task,
+                    const msg::Completion& done);
+
+// The task failed with `why` (logged as a warning of `what`).
+void SendFailure(client::ApiClient& api, const WorkerOptions& options, RunningTask& task,
+                 const std::string& what, const std::string& why);
+
+// Gives the task's lease back when the worker is stopping with its leases
+// given back (else the task is simply dropped and its lease expires).
+void GiveBackOnStop(client::ApiClient& api, const WorkerOptions& options, RunningTask& task);
+
+}  // namespace kickoff::worker
+
+#endif  // KICKOFF_WORKER_DELIVERY_H_

@@ -1,0 +1,93 @@
+// The extract executor (task_executors.h).
+#include <filesystem>
+#include <map>
+
+#include "analysis/dataset_writer.h"
+#include "client/routes.h"
+#include "core/names.h"
+#include "worker/delivery.h"
+#include "worker/task_executors.h"
+
+namespace kickoff::worker {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// What the coordinator stores of an extraction: the shards (each an
+// artifact), the log's identity and the pass statistics.
+json ResultOf(const analysis::ExtractResult& r, const json& shards) {
+  const analysis::PassStats& st = r.stats;
+  return {{"shards", shards},
+          {"log",
+           {{"id", r.log_id},
+            {"left", r.left},
+            {"right", r.right},
+            {"damaged_lines", r.damaged_lines},
+            {"first_damage", r.first_damage}}},
+          {"stats",
+           {{"shows", st.shows},
+            {"touches", st.touches},
+            {"kicks", st.kicks},
+            {"samples_left", st.samples[0]},
+            {"samples_right", st.samples[1]},
+            {"intercepted", st.intercepted},
+            {"self_touches", st.self_touches},
+            {"contested", st.contested},
+            {"segment_ended", st.segment_ended}}}};
+}
+
+}  // namespace
+
+void RunExtractTask(const TaskEnv& env, RunningTask& task, const json& payload) {
+  client::ApiClient api(env.endpoint);
+  auto fail = [&](const std::string& why) { SendFailure(api, env.options, task, "extract", why); };
+  Result<msg::ExtractPayload> job = msg::ExtractPayload::FromJson(payload, "payload");
+  if (!job.ok()) {
+    return fail("bad task payload: " + job.status().message());
+  }
+  std::error_code ec;
+  fs::create_directories(task.run_dir, ec);
+  // The log keeps its id as its file name, so that the shards carry it.
+  const std::string log = task.run_dir + "/" + job->log_id + ".rcg.gz";
+  if (Status got = api.Download(client::routes::Artifact(job->match_task, job->artifact), log);
+      !got.ok()) {
+    return fail("download of " + job->artifact + " of task " + std::to_string(job->match_task) +
+                ": " + got.message());
+  }
+  if (task.cancel) {
+    return;
+  }
+  analysis::ExtractOptions o;
+  std::map<std::string, std::string> team_of;  // log name -> registry name
+  for (const auto& t : job->teams) {
+    o.teams.push_back(job->log_names[t]);
+    team_of[job->log_names[t]] = t;
+  }
+  o.levels = job->levels;
+  o.out_dir = task.run_dir + "/shards";
+  o.gzip = true;
+  Result<analysis::ExtractResult> r = analysis::ExtractLog(log, o);
+  if (!r.ok()) {
+    return fail("extraction: " + r.status().message());
+  }
+  json shards = json::array();
+  std::vector<std::string> names;
+  for (const analysis::ShardInfo& sh : r->shards) {
+    const std::string name = fs::path(sh.path).filename().string();
+    if (task.cancel) {
+      return;
+    }
+    if (Status up = UploadArtifact(api, env.options, task, name, sh.path); !up.ok()) {
+      return fail("artifact upload failed: " + up.message());
+    }
+    names.push_back(name);
+    shards.push_back({{"team", team_of[sh.team]},
+                      {"level", std::string(Name(sh.level))},
+                      {"artifact", name},
+                      {"samples", sh.samples}});
+  }
+  SendCompletion(api, env.options, task, {task.attempt_id, true, "", names, ResultOf(*r, shards)});
+}
+
+}  // namespace kickoff::worker

@@ -1,0 +1,127 @@
+// The train executor (task_executors.h).
+#include <filesystem>
+#include <fstream>
+
+#include "client/routes.h"
+#include "core/names.h"
+#include "core/strict_json.h"
+#include "worker/delivery.h"
+#include "worker/task_executors.h"
+
+namespace kickoff::worker {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// Downloads the batch's shards of the job's team and level into
+// run_dir/shards and adds them to the job (stopping early, Ok, when the
+// task is cancelled); why not when it cannot.
+Status DownloadShards(client::ApiClient& api, const RunningTask& task, int64_t batch,
+                      trainer::TrainJob& job) {
+  auto listing = api.Call("GET", client::routes::Datasets({job.team, std::to_string(batch), true}));
+  if (!listing.ok()) {
+    return listing.status().WithPrefix("listing the shards");
+  }
+  Result<msg::DatasetList> listed = msg::DatasetList::FromJson(*listing, "datasets reply");
+  if (!listed.ok() || !listed->shards) {
+    return Status::InvalidArgument(
+        "listing the shards: " +
+        (listed.ok() ? std::string("datasets reply: no \"shards\"") : listed.status().message()));
+  }
+  std::error_code ec;
+  fs::create_directories(task.run_dir + "/shards", ec);
+  for (const msg::ShardListed& sh : *listed->shards) {
+    if (sh.level != job.level) {
+      continue;
+    }
+    const std::string& name = sh.artifact;
+    if (!IsSafeFileName(name)) {
+      return Status::InvalidArgument("shard artifact name \"" + name +
+                                     "\" is not a safe file name");
+    }
+    const std::string path = task.run_dir + "/shards/" + name;
+    Status got = api.Download(client::routes::Artifact(sh.task, name), path);
+    if (!got.ok()) {
+      return got.WithPrefix("download of shard " + name);
+    }
+    job.shards.push_back(path);
+    if (task.cancel) {
+      return Status::Ok();  // the caller sees the cancel
+    }
+  }
+  return Status::Ok();
+}
+
+// The result of a training from the trainer's metrics: its sample count
+// and accuracies, read strictly.
+Result<msg::TrainResult> ResultOf(const std::string& model_name, const json& metrics) {
+  msg::TrainResult result;
+  result.artifact = model_name;
+  result.metrics = metrics;
+  Diagnostics diag("the trainer's metrics");
+  ObjectReader r(metrics, "", diag);
+  r.Int("samples", &result.samples, true);
+  r.Number("top1", &result.top1, true);
+  r.Number("top2", &result.top2, true);
+  if (!diag.empty()) {
+    return diag.ToStatus();
+  }
+  return result;
+}
+
+}  // namespace
+
+trainer::TrainJob TrainJobOf(const msg::TrainPayload& payload) {
+  trainer::TrainJob job;
+  job.team = payload.team;
+  job.level = payload.level;
+  job.max_samples = payload.max_samples;
+  job.config.hidden.assign(payload.hidden.begin(), payload.hidden.end());
+  job.config.epochs = static_cast<int>(payload.epochs);
+  job.config.seed = static_cast<uint64_t>(payload.seed);
+  return job;
+}
+
+void RunTrainTask(const TaskEnv& env, RunningTask& task, const json& payload) {
+  client::ApiClient api(env.endpoint);
+  auto fail = [&](const std::string& why) { SendFailure(api, env.options, task, "train", why); };
+  Result<msg::TrainPayload> parsed = msg::TrainPayload::FromJson(payload, "payload");
+  if (!parsed.ok()) {
+    return fail("bad task payload: " + parsed.status().message());
+  }
+  trainer::TrainJob job = TrainJobOf(*parsed);
+  const std::string level_name(Name(job.level));
+  if (Status got = DownloadShards(api, task, parsed->batch, job); !got.ok()) {
+    return fail(got.message());
+  }
+  if (task.cancel) {
+    return;
+  }
+  if (job.shards.empty()) {
+    return fail("batch " + std::to_string(parsed->batch) + " has no " + level_name + " shards of " +
+                job.team);
+  }
+  const std::string model_name = job.team + "." + level_name + ".model";
+  const std::string metrics_name = job.team + "." + level_name + ".metrics.json";
+  job.model_path = task.run_dir + "/" + model_name;
+  Result<json> metrics = trainer::TrainLevel(job);
+  if (!metrics.ok()) {
+    return fail("training: " + metrics.status().message());
+  }
+  Result<msg::TrainResult> result = ResultOf(model_name, *metrics);
+  if (!result.ok()) {
+    return fail("training: " + result.status().message());
+  }
+  std::ofstream(task.run_dir + "/" + metrics_name) << metrics->dump(2) << "\n";
+  for (const std::string& name : {model_name, metrics_name}) {
+    Status up = UploadArtifact(api, env.options, task, name, task.run_dir + "/" + name);
+    if (!up.ok()) {
+      return fail("artifact upload failed: " + up.message());
+    }
+  }
+  SendCompletion(api, env.options, task,
+                 {task.attempt_id, true, "", {model_name, metrics_name}, result->ToJson()});
+}
+
+}  // namespace kickoff::worker
