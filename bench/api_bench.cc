@@ -8,6 +8,7 @@
 #include "bench/headline.h"
 #include "core/match_spec.h"
 #include "bench/in_process_daemon.h"
+#include "client/routes.h"
 
 namespace {
 
@@ -29,19 +30,19 @@ json Body(int64_t rounds) {
 void LeaseComplete(benchmark::State& state) {
   InProcessDaemon d("api-bench");
   kickoff::client::ApiClient api(d.endpoint());
-  if (auto r = api.Call("POST", "/v1/batches", Body(5000)); !r.ok()) {
+  if (auto r = api.Call("POST", kickoff::client::routes::Batches(), Body(5000)); !r.ok()) {
     state.SkipWithError(r.status().ToString().c_str());
     return;
   }
   int64_t cycles = 0;
   for (auto _ : state) {
-    auto lease = api.Call("POST", "/v1/lease", json{{"worker", "bench"}, {"kinds", {"match"}}, {"slots", 1}});
+    auto lease = api.Call("POST", kickoff::client::routes::Lease(), json{{"worker", "bench"}, {"kinds", {"match"}}, {"slots", 1}});
     if (!lease.ok() || (*lease)["tasks"].empty()) {
       state.SkipWithError("lease failed");
       return;
     }
     const json& t = (*lease)["tasks"][0];
-    auto done = api.Call("POST", "/v1/tasks/" + std::to_string(t["id"].get<int64_t>()) + "/complete",
+    auto done = api.Call("POST", kickoff::client::routes::TaskAction(t["id"].get<int64_t>(), "complete"),
                          json{{"attempt_id", t["attempt_id"]},
                               {"success", true},
                               {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}}});
@@ -62,13 +63,13 @@ void SubmitAndStatus(benchmark::State& state) {
   double submit_ms = 0, status_ms = 0;
   for (auto _ : state) {
     auto t0 = std::chrono::steady_clock::now();
-    auto r = api.Call("POST", "/v1/batches", body);
+    auto r = api.Call("POST", kickoff::client::routes::Batches(), body);
     auto t1 = std::chrono::steady_clock::now();
     if (!r.ok() || (*r)["matches"] != 10000) {
       state.SkipWithError(r.ok() ? "wrong match count" : r.status().ToString().c_str());
       return;
     }
-    auto s = api.Call("GET", "/v1/batches/" + std::to_string((*r)["id"].get<int64_t>()));
+    auto s = api.Call("GET", kickoff::client::routes::Batch(std::to_string((*r)["id"].get<int64_t>())));
     auto t2 = std::chrono::steady_clock::now();
     if (!s.ok()) {
       state.SkipWithError("status failed");

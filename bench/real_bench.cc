@@ -19,6 +19,7 @@
 
 #include "bench/headline.h"
 #include "bench/in_process_daemon.h"
+#include "client/routes.h"
 #include "worker/worker_loop.h"
 
 namespace {
@@ -71,18 +72,18 @@ BatchRun RunBatch(int slots, bool pin_cpus) {
   kickoff::worker::Worker worker(daemon.endpoint(), wo, launcher, ports, nullptr);
   kickoff::client::ApiClient api(daemon.endpoint());
   const auto t0 = std::chrono::steady_clock::now();
-  auto r = api.Call("POST", "/v1/batches", body);
+  auto r = api.Call("POST", kickoff::client::routes::Batches(), body);
   std::thread wt([&] { worker.Run(); });
   const std::string id = r.ok() ? std::to_string((*r)["id"].get<int64_t>()) : "0";
   while (r.ok()) {
-    auto s = api.Call("GET", "/v1/batches/" + id);
+    auto s = api.Call("GET", kickoff::client::routes::Batch(id));
     if (!s.ok() || (*s)["state"] != "running") {
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (auto res = api.Call("GET", "/v1/batches/" + id + "/results"); res.ok()) {
+  if (auto res = api.Call("GET", kickoff::client::routes::BatchResults(id)); res.ok()) {
     for (const json& m : (*res)["matches"]) {
       if (m.value("outcome", "") != "completed") {
         continue;

@@ -17,6 +17,7 @@
 #include "bench/cpu_capacity.h"
 #include "bench/headline.h"
 #include "bench/in_process_daemon.h"
+#include "client/routes.h"
 #include "worker/worker_loop.h"
 
 namespace {
@@ -83,11 +84,11 @@ BatchRun RunBatch(int slots, bool pin_cpus = true) {
     kickoff::client::ApiClient api(ep);
     auto t0 = std::chrono::steady_clock::now();
     const auto [busy0, total0] = CpuJiffies();
-    auto r = api.Call("POST", "/v1/batches", body);
+    auto r = api.Call("POST", kickoff::client::routes::Batches(), body);
     std::thread wt([&] { worker.Run(); });
     const std::string id = r.ok() ? std::to_string((*r)["id"].get<int64_t>()) : "0";
     while (r.ok()) {
-      auto s = api.Call("GET", "/v1/batches/" + id);
+      auto s = api.Call("GET", kickoff::client::routes::Batch(id));
       if (!s.ok() || (*s)["state"] != "running") {
         break;
       }
@@ -97,7 +98,7 @@ BatchRun RunBatch(int slots, bool pin_cpus = true) {
     const auto [busy1, total1] = CpuJiffies();
     out.cores_busy = (busy1 - busy0) / std::max(1.0, total1 - total0) *
                      static_cast<double>(std::thread::hardware_concurrency());
-    auto res = api.Call("GET", "/v1/batches/" + id + "/results");
+    auto res = api.Call("GET", kickoff::client::routes::BatchResults(id));
     if (res.ok()) {
       for (const json& m : (*res)["matches"]) {
         if (m.value("outcome", "") != "completed") {

@@ -4,6 +4,8 @@
 #include <map>
 #include <sstream>
 
+#include "cli/exit_code.h"
+#include "client/routes.h"
 #include "core/batch_spec.h"
 #include "core/utf8.h"
 
@@ -103,25 +105,17 @@ Result<std::string> FormatTable2(const msg::ModelList& models, const std::string
 
 int ReportTable2(client::ApiClient& api, const std::vector<std::string>& batches, const std::string& team,
                  const std::string& format, std::ostream& out, std::ostream& err) {
-  std::string target = "/v1/models";
-  std::string sep = "?";
-  if (!batches.empty()) {
-    std::string list;
-    for (const auto& b : batches) {
-      list += (list.empty() ? "" : ",") + b;
-    }
-    target += sep + "batch=" + client::UrlEncode(list);
-    sep = "&";
-  }
+  client::routes::ModelQuery q;
+  q.batches = batches;
   if (!team.empty()) {
-    target += sep + "team=" + client::UrlEncode(team);
+    q.team = team;
   }
-  auto reply = api.Call("GET", target);
+  auto reply = api.Call("GET", client::routes::Models(q));
   Result<msg::ModelList> r =
       reply.ok() ? msg::ModelList::FromJson(*reply, "the models") : Result<msg::ModelList>(reply.status());
   if (!r.ok()) {
     err << "kickoff report table2: " << r.status().message() << "\n";
-    return r.status().code() == StatusCode::kInvalidArgument ? 2 : 1;
+    return ExitCodeFor(r.status());
   }
   auto text = FormatTable2(*r, format);
   if (!text.ok()) {
@@ -232,13 +226,13 @@ struct FetchedBatch {
 
 Result<FetchedBatch> FetchBatch(client::ApiClient& api, const std::string& id) {
   FetchedBatch f;
-  auto b = api.Call("GET", "/v1/batches/" + client::UrlEncode(id));
+  auto b = api.Call("GET", client::routes::Batch(id));
   if (!b.ok()) {
     return b.status();
   }
   KICKOFF_ASSIGN_OR_RETURN(f.status, msg::BatchStatus::FromJson(*b, "the batch's status"));
   KICKOFF_ASSIGN_OR_RETURN(f.spec, ParseBatchSpec(f.status.spec, "the batch's spec"));
-  auto r = api.Call("GET", "/v1/batches/" + client::UrlEncode(id) + "/results");
+  auto r = api.Call("GET", client::routes::BatchResults(id));
   if (!r.ok()) {
     return r.status();
   }
@@ -248,7 +242,7 @@ Result<FetchedBatch> FetchBatch(client::ApiClient& api, const std::string& id) {
 
 int ApiFailure(std::ostream& err, const std::string& what, const kickoff::Status& s) {
   err << what << ": " << s.message() << "\n";
-  return s.code() == StatusCode::kUnavailable || s.code() == StatusCode::kIoError ? 1 : 2;
+  return ExitCodeFor(s);
 }
 
 }  // namespace

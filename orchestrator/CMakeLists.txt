@@ -1,7 +1,10 @@
 find_package(Boost 1.81 REQUIRED CONFIG)
 
 add_library(kickoff_orchestrator STATIC
+  api_routes.cc
+  artifact_staging.cc
   coordinator.cc
+  coordinator_views.cc
   data_lock.cc
   follow_ups.cc
   http_server.cc

@@ -20,6 +20,8 @@
 #include "core/sha256.h"
 #include "core/status.h"
 #include "db/store.h"
+#include "orchestrator/artifact_staging.h"
+#include "orchestrator/data_dir.h"
 
 namespace kickoff::orchestrator {
 
@@ -69,56 +71,9 @@ class Coordinator {
   // The named artifacts must have been uploaded under this attempt.
   Result<nlohmann::json> Complete(int64_t task_id, const nlohmann::json& body, int64_t now_ms);
 
-  // Uploads: the HTTP layer streams the body to the slot BeginUpload() gives,
-  // hashing it on arrival; FinishUpload() then compares what was received
-  // with the declared size and sha256, and keeps the file for the completion
-  // (or removes it).
-  //
-  // An upload cut off halfway keeps its NAME.part under the attempt's staging
-  // directory: UploadState() tells how many bytes arrived, and a BeginUpload()
-  // with that offset resumes it (the body then carries the bytes from
-  // `offset` on). The newest BeginUpload() of a file owns it: writes of an
-  // older connection that is still open are refused (OwnsUpload). Parts go
-  // with the task's staging directory when the task completes, and with the
-  // attempt's when it can no longer complete: its lease expired or was given
-  // back, its batch was cancelled (also found at start).
-  //
-  // A file still being written (a log while its match runs) can arrive in
-  // parts: BeginPartialUpload() writes `length` bytes at `offset`, at most
-  // the part's size (the part is cut there, as for a resumption; 0 starts it
-  // again), and EndPartialUpload() keeps the hash
-  // of the part so far in memory, so that the final upload (BeginUpload()
-  // at the part's size, with the whole file's size and sha256) hashes only
-  // its own bytes. Without a kept hash (after a restart, or a part cut off)
-  // the part is read and hashed again.
-  struct UploadSlot {
-    std::string path;    // DIR/NAME.part
-    int64_t offset = 0;  // where the body starts in the file
-    uint64_t claim = 0;  // who owns the file now
-    // The hash of the part's first `offset` bytes when it was kept.
-    std::shared_ptr<Sha256> prefix;
-  };
-  Result<UploadSlot> BeginUpload(int64_t task_id, const std::string& attempt_id,
-                                 const std::string& name, int64_t declared_size,
-                                 int64_t offset = 0);
-  Result<UploadSlot> BeginPartialUpload(int64_t task_id, const std::string& attempt_id,
-                                        const std::string& name, int64_t offset, int64_t length);
-  bool OwnsUpload(const UploadSlot& slot) const;
-  // `received`: the digest of the whole file (the part before offset
-  // included); `reread`: how many bytes before the offset were hashed again.
-  Status FinishUpload(const UploadSlot& slot, const FileDigest& received, int64_t declared_size,
-                      const std::string& declared_sha256, int64_t reread = 0);
-  // A part's body arrived whole: `hash` covers the part's first `bytes`
-  // (`reread` of them hashed again from the file).
-  Status EndPartialUpload(const UploadSlot& slot, std::shared_ptr<Sha256> hash, int64_t bytes,
-                          int64_t reread = 0);
-  // The body ended early (keep_part: the connection went away, the part
-  // stays for a resumption) or was refused (the part is removed).
-  void AbandonUpload(const UploadSlot& slot, bool keep_part);
-  // GET /v1/tasks/ID/uploads/NAME?attempt_id=: {"name", "received": bytes so
-  // far, "complete": whether it was stored whole (then "size" and "sha256")}.
-  Result<nlohmann::json> UploadState(int64_t task_id, const std::string& attempt_id,
-                                     const std::string& name);
+  // Uploads of live attempts (artifact_staging.h), until a completion
+  // adopts them.
+  ArtifactStaging& staging() { return staging_; }
   // The stored file of an artifact.
   Result<std::string> ArtifactPath(int64_t task_id, const std::string& name);
 
@@ -161,52 +116,16 @@ class Coordinator {
   Result<std::vector<db::ShardRow>> ShardsOfResult(const db::TaskRow& task,
                                                    const nlohmann::json* result,
                                                    const std::vector<std::string>& artifacts);
-  // Claims DIR/NAME.part of a live attempt for an upload (or, with part, a
-  // partial upload) whose body starts at offset: the part must hold at
-  // least that much, and is cut there.
-  Result<UploadSlot> ClaimPart(int64_t task_id, const std::string& attempt_id,
-                               const std::string& name, int64_t offset, bool part);
-  // The body of an upload ended: the slot gives up its file (FailedPrecondition
-  // when a newer upload took it); `reread` bytes were hashed again.
-  Status ReleaseUpload(const UploadSlot& slot, int64_t reread);
-  std::string StagingDir(int64_t task_id, const std::string& attempt_id) const;
-  // The attempt's staging directory, checked: the task is leased under it.
-  Result<std::string> LiveStagingDir(int64_t task_id, const std::string& attempt_id);
-  // Removes what the staging area holds for attempts that can no longer
-  // complete (every attempt of a task that is not leased, the earlier ones
-  // of a task that is), of one task or of all. An upload of such an attempt
-  // still arriving is refused at its next bytes: it no longer owns its part.
-  // Returns how many attempts' directories went.
-  int64_t DropStaleStaging(std::optional<int64_t> task_id);
-  // Forgets the verified digests and upload owners under a staging path.
-  void ForgetStaged(const std::string& prefix);
 
   bool read_only_ = false;
   std::unique_ptr<db::Store> store_;
-  std::string data_dir_;
+  DataDir dir_;
   CoordinatorOptions options_;
+  ArtifactStaging staging_;
   std::map<int64_t, std::shared_ptr<const BatchPlan>> plans_;  // by batch id
   // Metrics kept in memory since start.
   std::map<std::string, int64_t> matches_by_outcome_;
   std::map<std::string, std::pair<double, int64_t>> durations_;  // kind -> (sum s, count)
-  std::map<std::string, FileDigest>
-      staged_digests_;                             // verified uploads waiting for their completion
-  std::map<std::string, uint64_t> upload_owners_;  // part path -> claim of its newest upload
-  uint64_t next_claim_ = 0;
-  // Part path -> the hash of its first `bytes`, for the request that appends
-  // next (at most kMaxPartHashes; one is dropped when more arrive).
-  struct PartHash {
-    int64_t bytes = 0;
-    std::shared_ptr<Sha256> hash;
-  };
-  static constexpr size_t kMaxPartHashes = 65'536;
-  std::map<std::string, PartHash> part_hashes_;
-  int64_t uploads_resumed_ = 0;  // stored whole by a resumption
-  int64_t bytes_resumed_ = 0;    // bytes those did not need to send again
-  int64_t parts_received_ = 0;   // partial uploads of files still being written
-  int64_t bytes_in_parts_ = 0;   // their bytes
-  int64_t bytes_reread_ = 0;     // bytes of parts hashed again for a final upload
-  int64_t staged_attempts_dropped_ = 0;
 };
 
 }  // namespace kickoff::orchestrator

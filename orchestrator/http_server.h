@@ -12,8 +12,8 @@
 #define KICKOFF_ORCHESTRATOR_HTTP_SERVER_H_
 
 #include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
-
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "core/status.h"
+#include "orchestrator/api_routes.h"
 #include "orchestrator/coordinator.h"
 
 namespace kickoff::orchestrator {
@@ -31,24 +32,8 @@ struct HttpLimits {
   std::chrono::seconds idle_timeout{120};
 };
 
-// A request target split into path segments and decoded query parameters.
-struct Target {
-  std::vector<std::string> segments;
-  std::map<std::string, std::string> query;
-
-  // A query parameter's value; nullopt when it is not there.
-  std::optional<std::string> Get(const std::string& name) const {
-    auto it = query.find(name);
-    return it == query.end() ? std::nullopt : std::optional<std::string>(it->second);
-  }
-};
-Target ParseTarget(std::string_view target);
-
 // Compares without leaking where the first difference is.
 bool ConstantTimeEquals(std::string_view a, std::string_view b);
-
-// The HTTP status for a Status code.
-int HttpStatusFor(StatusCode code);
 
 class HttpServer {
  public:
@@ -67,19 +52,45 @@ class HttpServer {
   void Stop();
 
  private:
+  using StringResponse = boost::beast::http::response<boost::beast::http::string_body>;
+  using Request = boost::beast::http::request<boost::beast::http::empty_body>;
+  using HeaderParser = boost::beast::http::request_parser<boost::beast::http::empty_body>;
+  // What a request comes to.
+  struct Answer {
+    std::optional<StringResponse> response;  // to write; none: the connection ends here
+    bool body_read = false;                  // the request's body was consumed
+    bool sent = false;                       // a download: the answer went already,
+    bool keep = false;                       // and the connection goes on
+  };
+
   boost::asio::awaitable<void> AcceptLoop();
+  // Reads a request's header, hands it to Upload, Download or JsonRequest,
+  // writes the answer; until the connection ends.
   boost::asio::awaitable<void> Session(boost::asio::ip::tcp::socket socket);
   boost::asio::awaitable<void> ReapLoop();
-  using StringResponse = boost::beast::http::response<boost::beast::http::string_body>;
-  // The JSON routes (everything but artifact uploads and downloads).
-  StringResponse Route(boost::beast::http::verb method, const std::string& target_text,
-                       const Target& target, const std::string& body_text, unsigned version,
-                       bool keep);
-  // Route, with an exception that escapes it answered 500 with an error id
-  // that kickoffd's log line also has.
+  // 401 unless the request has the token (or is the health check).
+  std::optional<StringResponse> Authenticate(const Request& req, const Target& target,
+                                             unsigned version) const;
+  // The staging slot an upload's query asks for; `size` is what the file
+  // holds once the body is in.
+  Result<ArtifactStaging::UploadSlot> BeginUpload(const Target& target,
+                                                  std::optional<uint64_t> length, int64_t* size);
+  boost::asio::awaitable<Answer> Upload(boost::beast::tcp_stream& stream,
+                                        boost::beast::flat_buffer& buffer, HeaderParser& header,
+                                        const Target& target);
+  boost::asio::awaitable<Answer> Download(boost::beast::tcp_stream& stream, const Request& req,
+                                          const Target& target);
+  boost::asio::awaitable<Answer> JsonRequest(boost::beast::tcp_stream& stream,
+                                             boost::beast::flat_buffer& buffer,
+                                             HeaderParser& header, const std::string& target_text);
+  // Writes the answer; with the body unread and the connection ending,
+  // drains what the client still sends. Whether the connection goes on.
+  boost::asio::awaitable<bool> Write(boost::beast::tcp_stream& stream, StringResponse& res,
+                                     bool unread_body);
+  // The router's answer, with an exception that escapes it answered 500
+  // with an error id that kickoffd's log line also has.
   StringResponse Respond(boost::beast::http::verb method, const std::string& target_text,
-                         const Target& target, const std::string& body_text, unsigned version,
-                         bool keep);
+                         const std::string& body_text, unsigned version, bool keep);
   std::string NextErrorId();
 
   boost::asio::io_context& io_;
@@ -87,6 +98,7 @@ class HttpServer {
   std::string token_;
   Clock clock_;
   HttpLimits limits_;
+  ApiRouter router_;
   boost::asio::ip::tcp::acceptor acceptor_;
   boost::asio::steady_timer reap_timer_;
   uint16_t port_ = 0;

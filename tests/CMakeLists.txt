@@ -32,6 +32,7 @@ add_executable(kickoff_unit_tests
   unit/cli/results_format_test.cc
   unit/cli/train_command_test.cc
   unit/cli/validate_command_test.cc
+  unit/client/routes_test.cc
   unit/core/batch_spec_test.cc
   unit/core/match_spec_test.cc
   unit/core/messages_test.cc
@@ -44,6 +45,8 @@ add_executable(kickoff_unit_tests
   unit/core/utf8_test.cc
   unit/db/migrator_test.cc
   unit/db/store_test.cc
+  unit/orchestrator/api_routes_test.cc
+  unit/orchestrator/artifact_staging_test.cc
   unit/orchestrator/coordinator_test.cc
   unit/orchestrator/follow_ups_test.cc
   unit/sim/options_test.cc

@@ -62,13 +62,13 @@ class CoordinatorTest : public ::testing::Test {
   }
   // Uploads an artifact of the task's attempt.
   void Stage(const json& task, const std::string& name, const std::string& content) {
-    auto slot = c_->BeginUpload(task["id"].get<int64_t>(), task["attempt_id"], name,
+    auto slot = c_->staging().BeginUpload(task["id"].get<int64_t>(), task["attempt_id"], name,
                                 static_cast<int64_t>(content.size()));
     ASSERT_TRUE(slot.ok()) << slot.status().ToString();
     std::ofstream(slot->path, std::ios::binary) << content;
     auto d = Sha256File(slot->path);
     ASSERT_TRUE(d.ok());
-    ASSERT_TRUE(c_->FinishUpload(*slot, *d, d->size, d->sha256).ok());
+    ASSERT_TRUE(c_->staging().FinishUpload(*slot, *d, d->size, d->sha256).ok());
   }
   // Completes an extract task with one low-level Helios2017 shard.
   void CompleteExtract(const json& task, int64_t samples) {
@@ -271,12 +271,12 @@ TEST_F(CoordinatorTest, UploadsAreRefusedForStaleAttemptsAndBadNames) {
   ASSERT_TRUE(c_->Submit(Body(false), now_).ok());
   json t = LeaseAll("match")[0];
   const int64_t id = t["id"];
-  EXPECT_EQ(c_->BeginUpload(id, "1-1-0000", "game.rcg.gz", 10).status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_EQ(c_->BeginUpload(id, t["attempt_id"], "../escape", 10).status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(c_->BeginUpload(id, t["attempt_id"], "a/b", 10).status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(c_->BeginUpload(id, t["attempt_id"], "game.rcg.gz", -1).status().code(),
+  EXPECT_EQ(c_->staging().BeginUpload(id, "1-1-0000", "game.rcg.gz", 10).status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(c_->staging().BeginUpload(id, t["attempt_id"], "../escape", 10).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(c_->staging().BeginUpload(id, t["attempt_id"], "a/b", 10).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(c_->staging().BeginUpload(id, t["attempt_id"], "game.rcg.gz", -1).status().code(),
             StatusCode::kResourceExhausted);
-  EXPECT_TRUE(c_->BeginUpload(id, t["attempt_id"], "game.rcg.gz", 10).ok());
+  EXPECT_TRUE(c_->staging().BeginUpload(id, t["attempt_id"], "game.rcg.gz", 10).ok());
 }
 
 // Matches after training wait for it, and those whose model was not trained
@@ -342,7 +342,7 @@ TEST_F(CoordinatorTest, StagedUploadsOfAttemptsThatCanNoLongerCompleteAreDropped
   };
   // An upload cut off: its part, not yet finished.
   auto begin_part = [&](const json& task) {
-    auto slot = c_->BeginUpload(task["id"].get<int64_t>(), task["attempt_id"], "game.rcg.gz", 10);
+    auto slot = c_->staging().BeginUpload(task["id"].get<int64_t>(), task["attempt_id"], "game.rcg.gz", 10);
     EXPECT_TRUE(slot.ok()) << slot.status().ToString();
     std::ofstream(slot->path, std::ios::binary) << "half";
     return *slot;
@@ -354,14 +354,14 @@ TEST_F(CoordinatorTest, StagedUploadsOfAttemptsThatCanNoLongerCompleteAreDropped
   ASSERT_EQ(tasks.size(), 2u);
 
   // Given back: the part goes, and the upload still arriving is refused.
-  Coordinator::UploadSlot cut = begin_part(tasks[0]);
+  ArtifactStaging::UploadSlot cut = begin_part(tasks[0]);
   EXPECT_EQ(staged_files(), 1);
   ASSERT_TRUE(
       c_->Release(tasks[0]["id"], json{{"attempt_id", tasks[0]["attempt_id"]}}, ++now_).ok());
   EXPECT_EQ(staged_files(), 0);
   auto d = Sha256File(cut.path);
   EXPECT_FALSE(d.ok());
-  EXPECT_FALSE(c_->OwnsUpload(cut));
+  EXPECT_FALSE(c_->staging().OwnsUpload(cut));
 
   // Expired: a finished upload and a part of the same attempt go.
   Stage(tasks[1], "game.rcl.gz", "text log");

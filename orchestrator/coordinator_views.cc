@@ -1,0 +1,267 @@
+// The coordinator's read views (the JSON of GET /v1/batches, /v1/batches/B,
+// /v1/batches/B/results, /v1/models, /v1/datasets) and its metrics text
+// (GET /metrics): Coordinator's methods that only read.
+#include <algorithm>
+#include <set>
+#include <sstream>
+
+#include "core/messages.h"
+#include "core/names.h"
+#include "orchestrator/coordinator.h"
+#include "orchestrator/follow_ups.h"
+
+namespace kickoff::orchestrator {
+namespace {
+
+using nlohmann::json;
+
+msg::TaskCounts CountsOf(const db::Progress& p, TaskKind k) {
+  return {p.Count(k, TaskState::kQueued), p.Count(k, TaskState::kLeased),
+          p.Count(k, TaskState::kDone), p.Count(k, TaskState::kFailed),
+          p.Count(k, TaskState::kCancelled)};
+}
+
+}  // namespace
+
+Result<json> Coordinator::ListBatches(const std::optional<std::string>& label, int64_t last) {
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::BatchRow> rows, store_->ListBatches(label, last));
+  msg::BatchList list;
+  for (const auto& b : rows) {
+    KICKOFF_ASSIGN_OR_RETURN(db::Progress p, store_->GetProgress(b.id));
+    msg::BatchRow row;
+    row.id = b.id;
+    row.name = b.name;
+    row.label = b.label;
+    row.created_at = b.created_at;
+    row.finished_at = b.finished_at;
+    row.cancelled = b.cancelled_at.has_value();
+    row.matches = p.Total(TaskKind::kMatch);
+    row.matches_planned = PlannedMatchesOf(b, row.matches).planned;
+    row.matches_done = p.Count(TaskKind::kMatch, TaskState::kDone);
+    row.matches_failed = p.Count(TaskKind::kMatch, TaskState::kFailed);
+    list.batches.push_back(std::move(row));
+  }
+  return list.ToJson();
+}
+
+Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
+  KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
+  KICKOFF_ASSIGN_OR_RETURN(db::Progress p, store_->GetProgress(batch_id));
+  KICKOFF_ASSIGN_OR_RETURN(db::Store::MatchTimes t, store_->GetMatchTimes(batch_id));
+  msg::BatchStatus s;
+  s.id = b.id;
+  s.name = b.name;
+  s.label = b.label;
+  s.created_at = b.created_at;
+  s.finished_at = b.finished_at;
+  s.cancelled_at = b.cancelled_at;
+  s.state = b.cancelled_at ? "cancelled" : (b.finished_at ? "finished" : "running");
+  s.match_tasks = CountsOf(p, TaskKind::kMatch);
+  s.extract_tasks = CountsOf(p, TaskKind::kExtract);
+  s.train_tasks = CountsOf(p, TaskKind::kTrain);
+  s.matches.total = p.Total(TaskKind::kMatch);
+  s.matches.done = p.Count(TaskKind::kMatch, TaskState::kDone);
+  s.matches.failed = p.Count(TaskKind::kMatch, TaskState::kFailed);
+  s.matches.cancelled = p.Count(TaskKind::kMatch, TaskState::kCancelled);
+  s.spec = json::parse(b.spec);
+  const PlannedMatches later = PlannedMatchesOf(b, s.matches.total);
+  s.matches.planned = later.planned;
+  s.matches.waiting_for_training = later.waiting_for_training;
+  s.matches.not_played = later.not_played;
+  if (t.first_started && s.matches.done > 0) {
+    const int64_t end = b.finished_at ? *b.finished_at : now_ms;
+    const double hours = std::max<double>(1.0, static_cast<double>(end - *t.first_started)) / 3.6e6;
+    const double rate = static_cast<double>(s.matches.done) / hours;
+    s.matches_per_hour = rate;
+    const int64_t remaining =
+        s.matches.planned - s.matches.done - s.matches.failed - s.matches.cancelled;
+    s.eta_seconds = b.finished_at ? 0.0 : static_cast<double>(remaining) / rate * 3600.0;
+  }
+  return s.ToJson();
+}
+
+Result<json> Coordinator::Results(int64_t batch_id) {
+  KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
+  (void)b;
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> tasks,
+                           store_->ListTasks(batch_id, TaskKind::kMatch));
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::MatchResultRow> results,
+                           store_->ListMatchResults(batch_id));
+  std::map<int64_t, const db::MatchResultRow*> by_task;
+  for (const auto& r : results) {
+    by_task[r.task_id] = &r;
+  }
+  msg::BatchResults view;
+  view.batch = batch_id;
+  for (const auto& t : tasks) {
+    msg::MatchRow row;
+    row.task = t.id;
+    row.index = t.seq;
+    row.state = std::string(Name(t.state));
+    row.attempts = t.attempts;
+    {
+      // Only the match of the stored payload: a read view need not check
+      // the team entries and profile again for every row.
+      Diagnostics ignored("stored payload");
+      const json payload = json::parse(t.payload, nullptr, false);
+      ObjectReader pr(payload, "", ignored);
+      if (const json* m = pr.Object("match", false)) {
+        const MatchSpec match = ReadMatchSpec(*m, "/match", ignored);
+        row.left = match.left;
+        row.right = match.right;
+        row.seed = static_cast<int64_t>(match.seed);
+      }
+    }
+    if (t.started_at && t.finished_at) {
+      row.duration_ms = *t.finished_at - *t.started_at;
+      row.finished_at_ms = *t.finished_at;
+    }
+    row.error = t.last_error;
+    if (auto it = by_task.find(t.id); it != by_task.end()) {
+      const db::MatchResultRow& r = *it->second;
+      row.outcome = std::string(Name(r.outcome));
+      row.left_score = r.left_score;
+      row.right_score = r.right_score;
+      row.left_penalty = r.left_penalty;
+      row.right_penalty = r.right_penalty;
+      row.validity = json::parse(r.validity, nullptr, false);
+      row.timings = json::parse(r.timings, nullptr, false);
+      row.provenance = json::parse(r.provenance, nullptr, false);
+      Diagnostics ignored("stored");  // the result's parts were checked when they were stored
+      ObjectReader vr(row.provenance, "", ignored);
+      int64_t port = 0;
+      std::string detail, worker;
+      if (vr.Int("port", &port, false)) {
+        row.port = port;
+      }
+      if (vr.String("detail", &detail, false)) {
+        row.detail = detail;
+      }
+      if (vr.String("worker", &worker, false)) {
+        row.worker = worker;
+      }
+    }
+    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(t.id));
+    for (const auto& a : arts) {
+      row.artifacts.push_back({a.name, a.size, a.sha256});
+    }
+    view.matches.push_back(std::move(row));
+  }
+  return view.ToJson();
+}
+
+Result<json> Coordinator::Models(const std::optional<std::string>& team,
+                                 const std::vector<int64_t>& batches, bool with_curves) {
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ModelRow> rows, store_->ListModels(team));
+  msg::ModelList list;
+  for (const auto& m : rows) {
+    if (!batches.empty() &&
+        std::find(batches.begin(), batches.end(), m.batch_id) == batches.end()) {
+      continue;
+    }
+    msg::ModelListed row;
+    row.task = m.task_id;
+    row.batch = m.batch_id;
+    row.team = m.team;
+    row.level = m.level;
+    row.samples = m.samples;
+    row.artifact = m.path.substr(m.path.rfind('/') + 1);
+    row.created_at = m.created_at;
+    row.metrics = json::parse(m.metrics, nullptr, false);
+    if (!with_curves && row.metrics.is_object()) {
+      row.metrics.erase("curve");
+      row.metrics.erase("confusion");
+    }
+    list.models.push_back(std::move(row));
+  }
+  return list.ToJson();
+}
+
+Result<json> Coordinator::Datasets(const std::optional<std::string>& team,
+                                   std::optional<int64_t> batch_id, bool with_shards) {
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ShardRow> rows,
+                           store_->ListShards(team, std::nullopt, batch_id));
+  struct Sum {
+    int64_t samples = 0, shards = 0;
+    std::set<int64_t> batches;
+  };
+  std::map<std::pair<std::string, int>, Sum> sums;
+  msg::DatasetList list;
+  if (with_shards) {
+    list.shards.emplace();
+  }
+  for (const auto& r : rows) {
+    Sum& s = sums[{r.team, static_cast<int>(r.level)}];
+    s.samples += r.samples;
+    ++s.shards;
+    s.batches.insert(r.batch_id);
+    if (with_shards) {
+      list.shards->push_back({r.task_id, r.batch_id, r.team, r.level, r.samples,
+                              r.path.substr(r.path.rfind('/') + 1)});
+    }
+  }
+  for (const auto& [key, s] : sums) {
+    list.datasets.push_back({key.first, static_cast<FeatureLevel>(key.second), s.samples, s.shards,
+                             std::vector<int64_t>(s.batches.begin(), s.batches.end())});
+  }
+  return list.ToJson();
+}
+
+std::string Coordinator::Metrics() {
+  const ArtifactStaging::Counters& staged = staging_.counters();
+  std::ostringstream out;
+  out << "# HELP kickoff_tasks Tasks by kind and state.\n# TYPE kickoff_tasks gauge\n";
+  if (auto p = store_->GetTotalProgress(); p.ok()) {
+    for (TaskKind k : {TaskKind::kMatch, TaskKind::kExtract, TaskKind::kTrain}) {
+      for (TaskState s : {TaskState::kQueued, TaskState::kLeased, TaskState::kDone,
+                          TaskState::kFailed, TaskState::kCancelled}) {
+        out << "kickoff_tasks{kind=\"" << Name(k) << "\",state=\"" << Name(s) << "\"} "
+            << p->Count(k, s) << "\n";
+      }
+    }
+  }
+  out << "# HELP kickoff_match_results Stored match results by outcome.\n# TYPE "
+         "kickoff_match_results gauge\n";
+  if (auto o = store_->CountOutcomes(); o.ok()) {
+    for (const auto& [outcome, n] : *o) {
+      out << "kickoff_match_results{outcome=\"" << outcome << "\"} " << n << "\n";
+    }
+  }
+  out << "# HELP kickoff_matches_reported_total Match reports received since start, by outcome.\n"
+         "# TYPE kickoff_matches_reported_total counter\n";
+  for (const auto& [outcome, n] : matches_by_outcome_) {
+    out << "kickoff_matches_reported_total{outcome=\"" << outcome << "\"} " << n << "\n";
+  }
+  out << "# HELP kickoff_task_duration_seconds Lease-to-completion time of tasks since start.\n"
+         "# TYPE kickoff_task_duration_seconds summary\n";
+  for (const auto& [kind, sc] : durations_) {
+    out << "kickoff_task_duration_seconds_sum{kind=\"" << kind << "\"} " << sc.first << "\n";
+    out << "kickoff_task_duration_seconds_count{kind=\"" << kind << "\"} " << sc.second << "\n";
+  }
+  out << "# HELP kickoff_uploads_resumed_total Uploads resumed where an earlier connection left "
+         "off.\n"
+         "# TYPE kickoff_uploads_resumed_total counter\n"
+      << "kickoff_uploads_resumed_total " << staged.uploads_resumed << "\n"
+      << "# HELP kickoff_staged_attempts_dropped_total Attempts whose staged uploads were removed "
+         "because they can no longer complete (expired, given back, cancelled).\n"
+         "# TYPE kickoff_staged_attempts_dropped_total counter\n"
+      << "kickoff_staged_attempts_dropped_total " << staged.attempts_dropped << "\n"
+      << "# HELP kickoff_upload_bytes_resumed_total Bytes that resumed uploads did not send "
+         "again.\n"
+         "# TYPE kickoff_upload_bytes_resumed_total counter\n"
+      << "kickoff_upload_bytes_resumed_total " << staged.bytes_resumed << "\n"
+      << "# HELP kickoff_upload_parts_total Partial uploads of files still being written (logs "
+         "while their match runs)\n"
+         "# TYPE kickoff_upload_parts_total counter\n"
+      << "kickoff_upload_parts_total " << staged.parts_received << "\n"
+      << "# HELP kickoff_upload_part_bytes_total Bytes that arrived in partial uploads\n"
+         "# TYPE kickoff_upload_part_bytes_total counter\n"
+      << "kickoff_upload_part_bytes_total " << staged.bytes_in_parts << "\n"
+      << "# HELP kickoff_upload_bytes_rehashed_total Bytes of parts hashed again by the upload "
+         "that went on with them (no kept hash: a resumption, a part cut off, a restart)\n"
+         "# TYPE kickoff_upload_bytes_rehashed_total counter\n"
+      << "kickoff_upload_bytes_rehashed_total " << staged.bytes_reread << "\n";
+  return out.str();
+}
+
+}  // namespace kickoff::orchestrator

@@ -1,0 +1,117 @@
+// The route table on a real coordinator, without sockets.
+#include "orchestrator/api_routes.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/strict_json.h"
+#include "tests/support/temp_dir.h"
+
+namespace kickoff::orchestrator {
+namespace {
+
+using kickoff::testing::SourcePath;
+using nlohmann::json;
+using ::testing::HasSubstr;
+
+class ApiRouterTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto c = Coordinator::Open(dir_.File("data"), {});
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    c_ = std::move(c).value();
+    router_ = std::make_unique<ApiRouter>(*c_);
+  }
+  ApiResponse Call(std::string_view method, std::string_view target, const json& body = json()) {
+    return router_->Handle(method, target, body.is_null() ? "" : body.dump(), 1000);
+  }
+  json Submission() {
+    json spec = *ReadStrictJsonFile(SourcePath("configs/matchups/demo.json"));
+    spec["matchups"] = json::array({spec["matchups"][0]});
+    spec["matchups"][0]["rounds"] = 1;
+    spec.erase("report");
+    return {{"spec", spec},
+            {"teams", *ReadStrictJsonFile(SourcePath("configs/teams/minisim.json"))},
+            {"server", *ReadStrictJsonFile(SourcePath("configs/servers/minisim.json"))}};
+  }
+
+  kickoff::testing::TempDir dir_;
+  std::unique_ptr<Coordinator> c_;
+  std::unique_ptr<ApiRouter> router_;
+};
+
+TEST_F(ApiRouterTest, ABatchGoesInAndIsListedShownCancelledAndRetried) {
+  ApiResponse submitted = Call("POST", "/v1/batches", Submission());
+  ASSERT_EQ(submitted.status, 201) << submitted.body.dump();
+  const std::string id = std::to_string(submitted.body["id"].get<int64_t>());
+  ApiResponse list = Call("GET", "/v1/batches?last=5");
+  EXPECT_EQ(list.status, 200);
+  EXPECT_EQ(list.body["batches"].size(), 1u);
+  EXPECT_EQ(Call("GET", "/v1/batches/" + id).body["id"].get<int64_t>(), std::stoll(id));
+  EXPECT_EQ(Call("GET", "/v1/batches/" + id + "/results").status, 200);
+  ApiResponse retried = Call("POST", "/v1/batches/" + id + "/retry", json::object());
+  EXPECT_EQ(retried.status, 200);
+  EXPECT_EQ(retried.body["requeued_tasks"], 0);
+  EXPECT_EQ(Call("POST", "/v1/batches/" + id + "/cancel", json::object()).status, 200);
+  EXPECT_EQ(Call("POST", "/v1/batches/" + id + "/retry", json::object()).status, 409);
+}
+
+TEST_F(ApiRouterTest, AWorkerLeasesBeatsAndCompletesThroughTheTable) {
+  ASSERT_EQ(Call("POST", "/v1/batches", Submission()).status, 201);
+  ApiResponse lease =
+      Call("POST", "/v1/lease", {{"worker", "w"}, {"kinds", {"match"}}, {"slots", 1}});
+  ASSERT_EQ(lease.status, 200) << lease.body.dump();
+  const json task = lease.body["tasks"][0];
+  const std::string tid = std::to_string(task["id"].get<int64_t>());
+  const json attempt = {{"attempt_id", task["attempt_id"]}};
+  ApiResponse beat = Call("POST", "/v1/tasks/" + tid + "/heartbeat", attempt);
+  EXPECT_EQ(beat.status, 200);
+  EXPECT_EQ(beat.body["lease_ms"], 60'000);
+  ApiResponse up = Call("GET", "/v1/tasks/" + tid + "/uploads/game.rcg.gz?attempt_id=" +
+                                   task["attempt_id"].get<std::string>());
+  EXPECT_EQ(up.status, 200);
+  EXPECT_EQ(up.body["complete"], false);
+  ApiResponse done = Call("POST", "/v1/tasks/" + tid + "/complete",
+                          {{"attempt_id", task["attempt_id"]}, {"success", false}, {"error", "x"}});
+  EXPECT_EQ(done.status, 200) << done.body.dump();
+  EXPECT_EQ(Call("POST", "/v1/tasks/" + tid + "/heartbeat", attempt).status, 409);
+}
+
+TEST_F(ApiRouterTest, QueriesAreReadAndBadOnesSaySo) {
+  EXPECT_EQ(Call("GET", "/v1/datasets?team=Helios2017&shards=1").status, 200);
+  ApiResponse bad = Call("GET", "/v1/datasets?batch=x");
+  EXPECT_EQ(bad.status, 400);
+  EXPECT_EQ(bad.body["detail"], "batch: not a batch id: x");
+  EXPECT_EQ(Call("GET", "/v1/models?batch=1,2&curves=1").status, 200);
+  EXPECT_EQ(Call("GET", "/v1/models?batch=1,,2").body["detail"],
+            "batch: not a list of batch ids: 1,,2");
+}
+
+TEST_F(ApiRouterTest, UnknownRoutesIdsAndBodiesAreRefusedWithWhy) {
+  ApiResponse none = Call("GET", "/v1/nothing/here?x=1");
+  EXPECT_EQ(none.status, 404);
+  EXPECT_EQ(none.body["error"], "not_found");
+  EXPECT_EQ(none.body["detail"], "no route GET /v1/nothing/here?x=1");
+  EXPECT_EQ(Call("DELETE", "/v1/batches").body["detail"], "no route DELETE /v1/batches");
+  EXPECT_EQ(Call("GET", "/v1/batches/abc").body["detail"], "no batch abc");
+  EXPECT_EQ(Call("POST", "/v1/tasks/x/heartbeat", json::object()).body["detail"], "no task x");
+  EXPECT_EQ(Call("GET", "/v1/batches/7").status, 404);
+  ApiResponse body_on_get = router_->Handle("GET", "/v1/batches", "{}", 1000);
+  EXPECT_EQ(body_on_get.status, 400);
+  EXPECT_EQ(body_on_get.body["detail"], "GET requests take no body");
+  ApiResponse not_json = router_->Handle("POST", "/v1/batches", "{\"spec\": ", 1000);
+  EXPECT_EQ(not_json.status, 400);
+  EXPECT_THAT(not_json.body["detail"].get<std::string>(), HasSubstr("body"));
+}
+
+TEST_F(ApiRouterTest, HealthAndMetrics) {
+  EXPECT_EQ(Call("GET", "/v1/health").body, json({{"ok", true}}));
+  ApiResponse m = Call("GET", "/metrics");
+  EXPECT_EQ(m.status, 200);
+  ASSERT_TRUE(m.text.has_value());
+  EXPECT_EQ(m.content_type, "text/plain; version=0.0.4");
+  EXPECT_THAT(*m.text, HasSubstr("kickoff_tasks{kind=\"match\",state=\"queued\"}"));
+}
+
+}  // namespace
+}  // namespace kickoff::orchestrator
