@@ -5,6 +5,7 @@ add_library(kickoff_cli STATIC
   local_data.cc
   preflight.cc
   report_command.cc
+  run_command.cc
   train_command.cc
   validate_command.cc
 )

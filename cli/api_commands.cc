@@ -13,23 +13,16 @@
 #include <sstream>
 #include <thread>
 
-#include <boost/asio/io_context.hpp>
-
+#include "cli/exit_code.h"
 #include "cli/preflight.h"
-#include "cli/report_command.h"
+#include "client/routes.h"
 #include "core/batch_spec.h"
-#include "core/clock.h"
 #include "core/messages.h"
 #include "core/server_spec.h"
 #include "core/strict_json.h"
 #include "core/team_spec.h"
 #include "core/token_file.h"
 #include "core/utf8.h"
-#include "orchestrator/coordinator.h"
-#include "orchestrator/data_lock.h"
-#include "orchestrator/http_server.h"
-#include "orchestrator/token.h"
-#include "worker/worker_loop.h"
 
 namespace kickoff::cli {
 namespace {
@@ -49,7 +42,7 @@ std::string ReadFirstLine(const std::string& path) {
 
 int Fail(std::ostream& err, const kickoff::Status& s) {
   err << "kickoff: " << s.message() << "\n";
-  return s.code() == StatusCode::kInvalidArgument || s.code() == StatusCode::kNotFound ? 2 : 1;
+  return ExitCodeFor(s);
 }
 
 std::string Clock(double seconds) {
@@ -226,7 +219,7 @@ int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ost
     err << "kickoff submit: not submitted (--strict): the batch cannot start here\n";
     return 2;
   }
-  Result<msg::Submitted> r = Read<msg::Submitted>(api.Call("POST", "/v1/batches", *body), "the submission's reply");
+  Result<msg::Submitted> r = Read<msg::Submitted>(api.Call("POST", client::routes::Batches(), *body), "the submission's reply");
   if (!r.ok()) {
     return Fail(err, r.status());
   }
@@ -245,11 +238,8 @@ int Batches(client::ApiClient& api, const std::string& label, int64_t last, cons
     err << "--last: must not be negative\n";
     return 2;
   }
-  std::string target = "/v1/batches?last=" + std::to_string(last);
-  if (!label.empty()) {
-    target += "&label=" + client::UrlEncode(label);
-  }
-  auto r = api.Call("GET", target);
+  auto r = api.Call("GET", client::routes::BatchList(
+                               last, label.empty() ? std::nullopt : std::optional(label)));
   if (!r.ok()) {
     return Fail(err, r.status());
   }
@@ -278,12 +268,12 @@ int Batches(client::ApiClient& api, const std::string& label, int64_t last, cons
   return 0;
 }
 
-int Status(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
+int PrintStatus(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
   if (batch.empty()) {
     return Batches(api, "", 20, "text", out, err);
   }
   Result<msg::BatchStatus> r = Read<msg::BatchStatus>(
-      api.Call("GET", "/v1/batches/" + client::UrlEncode(batch)), "the batch's status");
+      api.Call("GET", client::routes::Batch(batch)), "the batch's status");
   if (!r.ok()) {
     return Fail(err, r.status());
   }
@@ -298,7 +288,7 @@ int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream
   msg::BatchStatus b;
   while (true) {
     Result<msg::BatchStatus> r = Read<msg::BatchStatus>(
-        api.Call("GET", "/v1/batches/" + std::to_string(batch)), "the batch's status");
+        api.Call("GET", client::routes::Batch(std::to_string(batch))), "the batch's status");
     if (!r.ok()) {
       return Fail(err, r.status());
     }
@@ -322,7 +312,7 @@ int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream
     out << "\n";
   }
   Result<msg::BatchResults> res = Read<msg::BatchResults>(
-      api.Call("GET", "/v1/batches/" + std::to_string(batch) + "/results"), "the batch's results");
+      api.Call("GET", client::routes::BatchResults(std::to_string(batch))), "the batch's results");
   if (!res.ok()) {
     return Fail(err, res.status());
   }
@@ -345,7 +335,7 @@ namespace {
 // POST /v1/batches/B/ACTION, whose reply counts the tasks it changed under `key`.
 int ChangeBatch(client::ApiClient& api, const std::string& batch, const std::string& action,
                 const char* key, const std::string& done, std::ostream& out, std::ostream& err) {
-  auto r = api.Call("POST", "/v1/batches/" + client::UrlEncode(batch) + "/" + action, json::object());
+  auto r = api.Call("POST", client::routes::BatchAction(batch, action), json::object());
   Result<msg::BatchChanged> c = r.ok() ? msg::BatchChanged::FromJson(*r, key, "the " + action + " reply")
                                        : Result<msg::BatchChanged>(r.status());
   if (!c.ok()) {
@@ -491,7 +481,7 @@ int Results(client::ApiClient& api, const std::string& batch, const std::string&
     return 2;
   }
   Result<msg::BatchResults> r = Read<msg::BatchResults>(
-      api.Call("GET", "/v1/batches/" + client::UrlEncode(batch) + "/results"), "the batch's results");
+      api.Call("GET", client::routes::BatchResults(batch)), "the batch's results");
   if (!r.ok()) {
     return Fail(err, r.status());
   }
@@ -536,16 +526,15 @@ Result<std::string> FormatDatasets(const msg::DatasetList& datasets, const std::
 
 int Datasets(client::ApiClient& api, const std::string& team, const std::string& batch, const std::string& format,
              std::ostream& out, std::ostream& err) {
-  std::string target = "/v1/datasets";
-  std::string sep = "?";
+  client::routes::DatasetQuery q;
   if (!team.empty()) {
-    target += sep + "team=" + client::UrlEncode(team);
-    sep = "&";
+    q.team = team;
   }
   if (!batch.empty()) {
-    target += sep + "batch=" + client::UrlEncode(batch);
+    q.batch = batch;
   }
-  Result<msg::DatasetList> r = Read<msg::DatasetList>(api.Call("GET", target), "the datasets");
+  Result<msg::DatasetList> r =
+      Read<msg::DatasetList>(api.Call("GET", client::routes::Datasets(q)), "the datasets");
   if (!r.ok()) {
     return Fail(err, r.status());
   }
@@ -617,118 +606,5 @@ std::string SummaryTable(const msg::BatchResults& results) {
   return out.str();
 }
 
-int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
-  std::vector<std::string> problems;
-  BatchSpec spec;
-  auto body = BuildSubmitBody(flags.submit, &problems, &spec);
-  if (!body.ok()) {
-    err << body.status().message() << "\n";
-    return 2;
-  }
-  for (const std::string& p : problems) {
-    err << p << "\n";
-  }
-  if (!problems.empty()) {
-    err << "kickoff run: the batch cannot start here; nothing was run\n";
-    return 2;
-  }
-  // The reaper forks: before any thread of this process exists.
-  worker::GroupReaper reaper;
-  if (auto s = reaper.Start(); !s.ok()) {
-    return Fail(err, s);
-  }
-  std::error_code ec;
-  fs::create_directories(flags.data, ec);
-  auto lock = orchestrator::DataDirLock::Acquire(flags.data);
-  if (!lock.ok()) {
-    Fail(err, lock.status());
-    return 2;  // as kickoffd: the directory is another coordinator's
-  }
-  auto token = orchestrator::ReadOrCreateToken(flags.data + "/token");
-  if (!token.ok()) {
-    return Fail(err, token.status());
-  }
-  orchestrator::CoordinatorOptions copts;
-  copts.lease_ms = 30'000;
-  auto coordinator = orchestrator::Coordinator::Open(flags.data, copts);
-  if (!coordinator.ok()) {
-    return Fail(err, coordinator.status());
-  }
-  boost::asio::io_context io;
-  orchestrator::HttpServer server(io, **coordinator, *token, NowMs);
-  if (auto s = server.Listen("127.0.0.1", 0); !s.ok()) {
-    return Fail(err, s);
-  }
-  server.Start();
-  auto guard = boost::asio::make_work_guard(io);
-  std::thread io_thread([&] { io.run(); });
-  {
-    std::ofstream addr(flags.data + "/kickoffd.addr");
-    addr << "127.0.0.1:" << server.port() << "\n";
-  }
-  client::Endpoint ep;
-  ep.host = "127.0.0.1";
-  ep.port = server.port();
-  ep.token = *token;
-
-  worker::PosixLauncher launcher(worker::SelfDirectory());
-  worker::PortAllocator ports(worker::kDefaultFirstPort, worker::kDefaultEndPort,
-                              worker::PortAllocator::DefaultLockDir());
-  worker::WorkerOptions wopts;
-  wopts.name = "local-" + std::to_string(::getpid());
-  wopts.pin_cpus = flags.pin_cpus;
-  wopts.runner.batch_scheduling = flags.batch_scheduling;
-  wopts.runner.leave_grace = std::chrono::milliseconds(flags.team_leave_ms);
-  wopts.slots = flags.workers > 0 ? flags.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  wopts.work_dir = flags.data + "/work";
-  worker::Worker worker(ep, wopts, launcher, ports, &reaper);
-  std::thread worker_thread([&] { worker.Run(); });
-
-  int rc = 1;
-  {
-    client::ApiClient api(ep);
-    Result<msg::Submitted> r =
-        Read<msg::Submitted>(api.Call("POST", "/v1/batches", *body), "the submission's reply");
-    if (!r.ok()) {
-      rc = Fail(err, r.status());
-    } else {
-      const int64_t id = r->id;
-      out << "batch " << id << " (" << r->name << "): " << r->matches << " matches on "
-          << wopts.slots << " local slots; data in " << flags.data << std::endl;
-      rc = Watch(api, id, out, err);
-      if (spec.report.kind == ReportKind::kTable3) {
-        Table3Flags t3;
-        t3.batches = {std::to_string(id)};
-        out << "\n";
-        ReportTable3(api, t3, out, err);
-      } else if (auto res = Read<msg::BatchResults>(
-                     api.Call("GET", "/v1/batches/" + std::to_string(id) + "/results"),
-                     "the batch's results");
-                 res.ok()) {
-        out << "\n" << SummaryTable(*res);
-      }
-      if (spec.report.kind == ReportKind::kTable2) {
-        out << "\n";
-        ReportTable2(api, {std::to_string(id)}, "", "text", out, err);
-      }
-      if (spec.extract) {
-        auto ds = Read<msg::DatasetList>(api.Call("GET", "/v1/datasets?batch=" + std::to_string(id)),
-                                         "the datasets");
-        if (ds.ok()) {
-          out << "\ndatasets of batch " << id << ":\n" << *FormatDatasets(*ds, "text");
-        }
-      }
-    }
-  }
-  worker.Stop();
-  worker.Stop();
-  worker_thread.join();
-  server.Stop();
-  guard.reset();
-  io.stop();
-  io_thread.join();
-  fs::remove(flags.data + "/kickoffd.addr", ec);
-  return rc;
-}
 
 }  // namespace kickoff::cli

@@ -1,5 +1,5 @@
 // The CLI's coordinator commands: submit, status, watch, cancel, retry,
-// results, and the embedded `kickoff run`. Each returns the process exit
+// results, datasets (the embedded `kickoff run` is run_command.h). Each returns the process exit
 // code: 0 ok, 1 the work failed (a match did not complete, the coordinator
 // said no), 2 bad input.
 #ifndef KICKOFF_CLI_API_COMMANDS_H_
@@ -47,7 +47,7 @@ int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ost
 // first; K = 0 means all; `ids` prints one batch id a line (for scripts).
 int Batches(client::ApiClient& api, const std::string& label, int64_t last, const std::string& format,
             std::ostream& out, std::ostream& err);
-int Status(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err);
+int PrintStatus(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err);
 // Polls until the batch ends; a live line on a terminal, plain lines otherwise.
 // 0 when every match completed.
 int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream& err);
@@ -58,15 +58,6 @@ int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, s
 int Results(client::ApiClient& api, const std::string& batch, const std::string& format, std::ostream& out,
             std::ostream& err, const std::string& log_root = "");
 
-struct RunFlags {
-  SubmitFlags submit;
-  int workers = 0;  // 0: the number of cores
-  bool pin_cpus = true;  // each local slot on its own share of the CPUs
-  bool batch_scheduling = true;  // synch-mode matches under SCHED_BATCH
-  int team_leave_ms = 0;  // teams leaving by themselves after the server, then stopped
-  std::string data = "./kickoff-data";
-};
-int Run(const RunFlags& flags, std::ostream& out, std::ostream& err);
 
 // Per pairing, each team's view folded over both sides: matches, mean score
 // for-against, wins/draws/losses (completed matches only). Text.

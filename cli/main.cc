@@ -1,230 +1,293 @@
 // kickoff: the user's command line. Thin: parse flags, run a command, map its
-// result to the exit code (0 ok, 1 the work failed, 2 bad input).
-#include <iostream>
-
+// result to the exit code (cli/exit_code.h: 0 ok, 1 the work failed, 2 bad
+// input). Each command is its flags and a function: one that runs here, or
+// one that talks to a coordinator (or reads a data directory in place).
 #include <CLI/CLI.hpp>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <vector>
 
 #include "cli/api_commands.h"
+#include "cli/exit_code.h"
 #include "cli/extract_command.h"
 #include "cli/local_data.h"
 #include "cli/report_command.h"
+#include "cli/run_command.h"
 #include "cli/train_command.h"
 #include "cli/validate_command.h"
+
+namespace {
+
+namespace cli = kickoff::cli;
+using kickoff::client::ApiClient;
+
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> here;              // runs without a coordinator
+  std::function<int(ApiClient&)> remote;  // with one
+};
+
+// Where the commands that talk to a coordinator find it.
+struct Connection {
+  cli::ConnectFlags flags;
+  std::string read_data;  // --data: a data directory read in place instead
+
+  void AddTo(CLI::App* cmd) {
+    cmd->add_option("--coordinator", flags.url, "Coordinator URL (or KICKOFF_URL)");
+    cmd->add_option("--token-file", flags.token_file, "Bearer token file (or KICKOFF_TOKEN_FILE)");
+  }
+  // Commands that only read also read a data directory in place.
+  void AddReadTo(CLI::App* cmd) {
+    AddTo(cmd);
+    cmd->add_option("--data", read_data,
+                    "Read this data directory in place (read-only), not a coordinator");
+  }
+  int Run(const std::function<int(ApiClient&)>& command) const;
+};
+
+int Connection::Run(const std::function<int(ApiClient&)>& command) const {
+  std::unique_ptr<cli::LocalData> local;
+  if (!read_data.empty()) {
+    if (!flags.url.empty()) {
+      std::cerr << "kickoff: give --coordinator or --data, not both\n";
+      return cli::kExitBadInput;
+    }
+    auto opened = cli::LocalData::Open(read_data);
+    if (!opened.ok()) {
+      std::cerr << "kickoff: --data " << read_data << ": " << opened.status().message() << "\n";
+      return cli::kExitBadInput;
+    }
+    local = std::move(opened).value();
+  }
+  auto endpoint = local ? kickoff::Result<kickoff::client::Endpoint>(local->endpoint())
+                        : cli::ResolveEndpoint(flags);
+  if (!endpoint.ok()) {
+    std::cerr << "kickoff: " << endpoint.status().message() << "\n";
+    return cli::kExitBadInput;
+  }
+  ApiClient api(*endpoint);
+  return command(api);
+}
+
+void AddOffline(CLI::App& app, std::vector<Command>& cmds) {
+  auto validate = std::make_shared<cli::ValidateOptions>();
+  auto syntax_only = std::make_shared<bool>(false);
+  CLI::App* v = app.add_subcommand(
+      "validate", "Check matchup batches (and the team registry and server profile)");
+  v->add_option("files", validate->batches, "Matchup batch files")->required();
+  v->add_option("--teams", validate->teams, "Team registry to check team names against");
+  v->add_option("--server", validate->server,
+                "Server profile (default: the batch's profile, looked up)");
+  v->add_flag("--syntax-only", *syntax_only,
+              "Do not check that the server and teams can be started on this machine");
+  cmds.push_back({v, [=] {
+                    validate->local_checks = !*syntax_only;
+                    return cli::RunValidate(*validate, std::cout, std::cerr);
+                  }});
+
+  auto extract = std::make_shared<cli::ExtractFlags>();
+  CLI::App* e = app.add_subcommand("extract", "Write pass-sample shards from game logs (offline)");
+  e->add_option("logs", extract->logs, "Game logs (.rcg or .rcg.gz)")->required();
+  e->add_option("--team", extract->teams, "Passing team, as named in the logs (repeatable)")
+      ->required();
+  e->add_option("--level", extract->level, "low, mid, high or all (default all)");
+  e->add_option("--out", extract->out, "Output directory")->required();
+  e->add_flag("--gzip", extract->gzip, "Write .csv.gz shards");
+  e->add_flag("--strict", extract->strict, "Any damaged log line is an error");
+  e->add_flag("--force", extract->force, "Replace shards that exist already");
+  cmds.push_back({e, [=] { return cli::RunExtract(*extract, std::cout, std::cerr); }});
+
+  auto train = std::make_shared<cli::TrainFlags>();
+  CLI::App* t =
+      app.add_subcommand("train", "Train the receiver-prediction network on shards (offline)");
+  t->add_option("--team", train->team, "Passing team, as in the shard names")->required();
+  t->add_option("--level", train->level, "low, mid, high or all (default all)");
+  t->add_option("--data", train->data, "Directory of shards")->required();
+  t->add_option("--out", train->out, "Directory for the models and metrics")->required();
+  t->add_option("--hidden", train->hidden, "Hidden layer sizes (default 256,64)")->delimiter(',');
+  t->add_option("--epochs", train->epochs, "Most epochs (default 60)");
+  t->add_option("--batch", train->batch, "Mini-batch size (default 128)");
+  t->add_option("--patience", train->patience,
+                "Epochs without a better validation top-1 (default 10)");
+  t->add_option("--learning-rate", train->learning_rate, "Adam step size (default 0.001)");
+  t->add_option("--seed", train->seed, "Seed of the split, sampling and weights (default 1)");
+  t->add_option("--max-samples", train->max_samples, "Cap on the samples used (default 50000)");
+  cmds.push_back({t, [=] { return cli::RunTrain(*train, std::cout, std::cerr); }});
+}
+
+void AddRun(CLI::App& app, std::vector<Command>& cmds) {
+  auto run = std::make_shared<cli::RunFlags>();
+  auto no_pin = std::make_shared<bool>(false);
+  auto no_sched_batch = std::make_shared<bool>(false);
+  CLI::App* r =
+      app.add_subcommand("run", "Run a batch here: a private coordinator and local workers");
+  r->add_option("spec", run->submit.spec, "Matchup batch file")->required();
+  r->add_option("--teams", run->submit.teams, "Team registry")->required();
+  r->add_option("--server", run->submit.server, "Server profile (default: the batch's profile)");
+  r->add_option("--workers", run->workers, "Local slots (default: the number of cores)");
+  r->add_option("--data", run->data, "Data directory (database, logs)");
+  r->add_flag("--no-pin-cpus", *no_pin,
+              "Let every match run on all CPUs (default: one share per slot)");
+  r->add_flag("--no-sched-batch", *no_sched_batch,
+              "Run synch-mode matches with the normal scheduling policy (default: SCHED_BATCH)");
+  r->add_option("--team-leave-ms", run->team_leave_ms,
+                "How long the teams may take to leave by themselves after the server has exited "
+                "and its logs are closed; then they are stopped (ms)")
+      ->check(CLI::Range(0, 600'000));
+  cmds.push_back({r, [=] {
+                    run->pin_cpus = !*no_pin;
+                    run->batch_scheduling = !*no_sched_batch;
+                    return cli::Run(*run, std::cout, std::cerr);
+                  }});
+}
+
+void AddBatchCommands(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
+  auto submit = std::make_shared<cli::SubmitFlags>();
+  auto wait = std::make_shared<bool>(false);
+  CLI::App* s = app.add_subcommand("submit", "Queue a batch on a coordinator");
+  s->add_option("spec", submit->spec, "Matchup batch file")->required();
+  s->add_option("--teams", submit->teams, "Team registry")->required();
+  s->add_option("--server", submit->server, "Server profile (default: the batch's profile)");
+  s->add_option("--label", submit->label, "Label, e.g. nightly-{name} ({name}: the batch's name)");
+  s->add_flag("--wait", *wait, "Watch the batch to its end");
+  s->add_flag("--strict", submit->strict,
+              "Refuse to submit when the server or a team cannot be started on this machine");
+  conn.AddTo(s);
+  cmds.push_back({s, nullptr, [=](ApiClient& api) {
+                    return cli::Submit(api, *submit, *wait, std::cout, std::cerr);
+                  }});
+
+  auto label = std::make_shared<std::string>();
+  auto format = std::make_shared<std::string>("text");
+  auto last = std::make_shared<int64_t>(20);
+  CLI::App* b = app.add_subcommand("batches", "List batches, newest first");
+  b->add_option("--label", *label, "Only batches with this label");
+  b->add_option("--last", *last, "At most this many (default 20, 0 = all)");
+  b->add_option("--format", *format, "text, json or ids");
+  conn.AddReadTo(b);
+  cmds.push_back({b, nullptr, [=](ApiClient& api) {
+                    return cli::Batches(api, *label, *last, *format, std::cout, std::cerr);
+                  }});
+
+  // One batch: status, watch, cancel, retry.
+  auto batch = std::make_shared<std::string>();
+  auto watch_batch = std::make_shared<int64_t>(0);
+  CLI::App* st = app.add_subcommand("status", "List batches, or show one");
+  st->add_option("batch", *batch, "Batch id");
+  conn.AddReadTo(st);
+  cmds.push_back({st, nullptr, [=](ApiClient& api) {
+                    return cli::PrintStatus(api, *batch, std::cout, std::cerr);
+                  }});
+  CLI::App* w = app.add_subcommand("watch", "Follow a batch to its end");
+  w->add_option("batch", *watch_batch, "Batch id")->required();
+  conn.AddTo(w);
+  cmds.push_back({w, nullptr, [=](ApiClient& api) {
+                    return cli::Watch(api, *watch_batch, std::cout, std::cerr);
+                  }});
+  for (auto [name, help, action] :
+       {std::tuple{"cancel", "Cancel a batch", &cli::Cancel},
+        std::tuple{"retry", "Queue a batch's failed tasks again", &cli::Retry}}) {
+    CLI::App* c = app.add_subcommand(name, help);
+    c->add_option("batch", *batch, "Batch id")->required();
+    conn.AddTo(c);
+    cmds.push_back({c, nullptr, [=, act = action](ApiClient& api) {
+                      return act(api, *batch, std::cout, std::cerr);
+                    }});
+  }
+}
+
+void AddResultCommands(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
+  auto batch = std::make_shared<std::string>();
+  auto format = std::make_shared<std::string>("text");
+  CLI::App* r = app.add_subcommand("results", "One row per match of a batch");
+  r->add_option("batch", *batch, "Batch id")->required();
+  r->add_option("--format", *format, "text, csv, json or md");
+  conn.AddReadTo(r);
+  cmds.push_back({r, nullptr, [=, &conn](ApiClient& api) {
+                    return cli::Results(api, *batch, *format, std::cout, std::cerr, conn.read_data);
+                  }});
+
+  auto team = std::make_shared<std::string>();
+  auto ds_batch = std::make_shared<std::string>();
+  auto ds_format = std::make_shared<std::string>("text");
+  CLI::App* d =
+      app.add_subcommand("datasets", "Samples per team and level in the coordinator's shards");
+  d->add_option("--team", *team, "Only this team (registry name)");
+  d->add_option("--batch", *ds_batch, "Only this batch");
+  d->add_option("--format", *ds_format, "text or json");
+  conn.AddReadTo(d);
+  cmds.push_back({d, nullptr, [=](ApiClient& api) {
+                    return cli::Datasets(api, *team, *ds_batch, *ds_format, std::cout, std::cerr);
+                  }});
+}
+
+void AddReports(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
+  CLI::App* report = app.add_subcommand("report", "Comparison tables");
+  report->require_subcommand(1);
+  auto batches = std::make_shared<std::vector<std::string>>();
+  auto team = std::make_shared<std::string>();
+  auto format = std::make_shared<std::string>("text");
+  CLI::App* t2 =
+      report->add_subcommand("table2", "Receiver prediction accuracy per team and level");
+  t2->add_option("--batch", *batches, "Only models trained by these batches (repeatable)");
+  t2->add_option("--team", *team, "Only this team");
+  t2->add_option("--format", *format, "text, md, csv or json");
+  conn.AddReadTo(t2);
+  cmds.push_back({t2, nullptr, [=](ApiClient& api) {
+                    return cli::ReportTable2(api, *batches, *team, *format, std::cout, std::cerr);
+                  }});
+
+  auto table3 = std::make_shared<cli::Table3Flags>();
+  CLI::App* t3 =
+      report->add_subcommand("table3", "Candidate against baseline per opponent, with statistics");
+  t3->add_option("--batch", table3->batches, "Batch (repeatable: results are pooled)")->required();
+  t3->add_option("--baseline", table3->baseline,
+                 "Baseline team (default: the batch's report section)");
+  t3->add_option("--candidate", table3->candidate,
+                 "Candidate team (default: the batch's report section)");
+  t3->add_option("--format", table3->format, "text, md, csv or json");
+  conn.AddReadTo(t3);
+  cmds.push_back({t3, nullptr, [=](ApiClient& api) {
+                    return cli::ReportTable3(api, *table3, std::cout, std::cerr);
+                  }});
+
+  auto compare = std::make_shared<cli::CompareFlags>();
+  CLI::App* c =
+      report->add_subcommand("compare", "A batch against an earlier one: exit 3 on a regression");
+  c->add_option("--batch", compare->batch, "The new batch")->required();
+  c->add_option("--against", compare->against, "The old batch")->required();
+  c->add_option("--alpha", compare->alpha, "Significance level (default 0.05)");
+  c->add_option("--format", compare->format, "text, md or json");
+  conn.AddReadTo(c);
+  cmds.push_back({c, nullptr, [=](ApiClient& api) {
+                    return cli::ReportCompare(api, *compare, std::cout, std::cerr);
+                  }});
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"kickoff: RoboCup 2D experiments at scale"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "kickoff 0.1.0");
-
-  kickoff::cli::ConnectFlags connect;
-  auto add_connect = [&](CLI::App* cmd) {
-    cmd->add_option("--coordinator", connect.url, "Coordinator URL (or KICKOFF_URL)");
-    cmd->add_option("--token-file", connect.token_file, "Bearer token file (or KICKOFF_TOKEN_FILE)");
-  };
-  // Commands that only read also read a data directory in place, without a kickoffd.
-  std::string read_data;
-  auto add_read = [&](CLI::App* cmd) {
-    add_connect(cmd);
-    cmd->add_option("--data", read_data, "Read this data directory in place (read-only), not a coordinator");
-  };
-
-  kickoff::cli::ValidateOptions validate;
-  CLI::App* cmd_validate =
-      app.add_subcommand("validate", "Check matchup batches (and the team registry and server profile)");
-  cmd_validate->add_option("files", validate.batches, "Matchup batch files")->required();
-  cmd_validate->add_option("--teams", validate.teams, "Team registry to check team names against");
-  cmd_validate->add_option("--server", validate.server, "Server profile (default: the batch's profile, looked up)");
-  bool syntax_only = false;
-  cmd_validate->add_flag("--syntax-only", syntax_only,
-                         "Do not check that the server and teams can be started on this machine");
-
-  kickoff::cli::SubmitFlags submit;
-  bool wait = false;
-  CLI::App* cmd_submit = app.add_subcommand("submit", "Queue a batch on a coordinator");
-  cmd_submit->add_option("spec", submit.spec, "Matchup batch file")->required();
-  cmd_submit->add_option("--teams", submit.teams, "Team registry")->required();
-  cmd_submit->add_option("--server", submit.server, "Server profile (default: the batch's profile)");
-  cmd_submit->add_option("--label", submit.label, "Label, e.g. nightly-{name} ({name}: the batch's name)");
-  cmd_submit->add_flag("--wait", wait, "Watch the batch to its end");
-  cmd_submit->add_flag("--strict", submit.strict,
-                       "Refuse to submit when the server or a team cannot be started on this machine");
-  add_connect(cmd_submit);
-
-  std::string batches_label, batches_format = "text";
-  int64_t batches_last = 20;
-  CLI::App* cmd_batches = app.add_subcommand("batches", "List batches, newest first");
-  cmd_batches->add_option("--label", batches_label, "Only batches with this label");
-  cmd_batches->add_option("--last", batches_last, "At most this many (default 20, 0 = all)");
-  cmd_batches->add_option("--format", batches_format, "text, json or ids");
-  add_read(cmd_batches);
-
-  std::string batch;
-  CLI::App* cmd_status = app.add_subcommand("status", "List batches, or show one");
-  cmd_status->add_option("batch", batch, "Batch id");
-  add_read(cmd_status);
-  int64_t watch_batch = 0;
-  CLI::App* cmd_watch = app.add_subcommand("watch", "Follow a batch to its end");
-  cmd_watch->add_option("batch", watch_batch, "Batch id")->required();
-  add_connect(cmd_watch);
-  CLI::App* cmd_cancel = app.add_subcommand("cancel", "Cancel a batch");
-  cmd_cancel->add_option("batch", batch, "Batch id")->required();
-  add_connect(cmd_cancel);
-  CLI::App* cmd_retry = app.add_subcommand("retry", "Queue a batch's failed tasks again");
-  cmd_retry->add_option("batch", batch, "Batch id")->required();
-  add_connect(cmd_retry);
-  std::string format = "text";
-  CLI::App* cmd_results = app.add_subcommand("results", "One row per match of a batch");
-  cmd_results->add_option("batch", batch, "Batch id")->required();
-  cmd_results->add_option("--format", format, "text, csv, json or md");
-  add_read(cmd_results);
-
-  std::string ds_team, ds_batch, ds_format = "text";
-  CLI::App* cmd_datasets = app.add_subcommand("datasets", "Samples per team and level in the coordinator's shards");
-  cmd_datasets->add_option("--team", ds_team, "Only this team (registry name)");
-  cmd_datasets->add_option("--batch", ds_batch, "Only this batch");
-  cmd_datasets->add_option("--format", ds_format, "text or json");
-  add_read(cmd_datasets);
-
-  kickoff::cli::RunFlags run;
-  CLI::App* cmd_run = app.add_subcommand("run", "Run a batch here: a private coordinator and local workers");
-  cmd_run->add_option("spec", run.submit.spec, "Matchup batch file")->required();
-  cmd_run->add_option("--teams", run.submit.teams, "Team registry")->required();
-  cmd_run->add_option("--server", run.submit.server, "Server profile (default: the batch's profile)");
-  cmd_run->add_option("--workers", run.workers, "Local slots (default: the number of cores)");
-  cmd_run->add_option("--data", run.data, "Data directory (database, logs)");
-  bool run_no_pin = false;
-  cmd_run->add_flag("--no-pin-cpus", run_no_pin, "Let every match run on all CPUs (default: one share per slot)");
-  bool run_no_sched_batch = false;
-  cmd_run->add_flag("--no-sched-batch", run_no_sched_batch,
-                    "Run synch-mode matches with the normal scheduling policy (default: SCHED_BATCH)");
-  cmd_run->add_option("--team-leave-ms", run.team_leave_ms,
-                      "How long the teams may take to leave by themselves after the server has exited "
-                      "and its logs are closed; then they are stopped (ms)")
-      ->check(CLI::Range(0, 600'000));
-
-  kickoff::cli::ExtractFlags extract;
-  CLI::App* cmd_extract = app.add_subcommand("extract", "Write pass-sample shards from game logs (offline)");
-  cmd_extract->add_option("logs", extract.logs, "Game logs (.rcg or .rcg.gz)")->required();
-  cmd_extract->add_option("--team", extract.teams, "Passing team, as named in the logs (repeatable)")->required();
-  cmd_extract->add_option("--level", extract.level, "low, mid, high or all (default all)");
-  cmd_extract->add_option("--out", extract.out, "Output directory")->required();
-  cmd_extract->add_flag("--gzip", extract.gzip, "Write .csv.gz shards");
-  cmd_extract->add_flag("--strict", extract.strict, "Any damaged log line is an error");
-  cmd_extract->add_flag("--force", extract.force, "Replace shards that exist already");
-
-  CLI::App* cmd_report = app.add_subcommand("report", "Comparison tables");
-  cmd_report->require_subcommand(1);
-  std::vector<std::string> report_batches;
-  std::string report_team, report_format = "text";
-  CLI::App* cmd_table2 = cmd_report->add_subcommand("table2", "Receiver prediction accuracy per team and level");
-  cmd_table2->add_option("--batch", report_batches, "Only models trained by these batches (repeatable)");
-  cmd_table2->add_option("--team", report_team, "Only this team");
-  cmd_table2->add_option("--format", report_format, "text, md, csv or json");
-  add_read(cmd_table2);
-
-  kickoff::cli::Table3Flags table3;
-  CLI::App* cmd_table3 = cmd_report->add_subcommand("table3", "Candidate against baseline per opponent, with statistics");
-  cmd_table3->add_option("--batch", table3.batches, "Batch (repeatable: results are pooled)")->required();
-  cmd_table3->add_option("--baseline", table3.baseline, "Baseline team (default: the batch's report section)");
-  cmd_table3->add_option("--candidate", table3.candidate, "Candidate team (default: the batch's report section)");
-  cmd_table3->add_option("--format", table3.format, "text, md, csv or json");
-  add_read(cmd_table3);
-  kickoff::cli::CompareFlags compare;
-  CLI::App* cmd_compare = cmd_report->add_subcommand("compare", "A batch against an earlier one: exit 3 on a regression");
-  cmd_compare->add_option("--batch", compare.batch, "The new batch")->required();
-  cmd_compare->add_option("--against", compare.against, "The old batch")->required();
-  cmd_compare->add_option("--alpha", compare.alpha, "Significance level (default 0.05)");
-  cmd_compare->add_option("--format", compare.format, "text, md or json");
-  add_read(cmd_compare);
-
-  kickoff::cli::TrainFlags train;
-  CLI::App* cmd_train = app.add_subcommand("train", "Train the receiver-prediction network on shards (offline)");
-  cmd_train->add_option("--team", train.team, "Passing team, as in the shard names")->required();
-  cmd_train->add_option("--level", train.level, "low, mid, high or all (default all)");
-  cmd_train->add_option("--data", train.data, "Directory of shards")->required();
-  cmd_train->add_option("--out", train.out, "Directory for the models and metrics")->required();
-  cmd_train->add_option("--hidden", train.hidden, "Hidden layer sizes (default 256,64)")->delimiter(',');
-  cmd_train->add_option("--epochs", train.epochs, "Most epochs (default 60)");
-  cmd_train->add_option("--batch", train.batch, "Mini-batch size (default 128)");
-  cmd_train->add_option("--patience", train.patience, "Epochs without a better validation top-1 (default 10)");
-  cmd_train->add_option("--learning-rate", train.learning_rate, "Adam step size (default 0.001)");
-  cmd_train->add_option("--seed", train.seed, "Seed of the split, sampling and weights (default 1)");
-  cmd_train->add_option("--max-samples", train.max_samples, "Cap on the samples used (default 50000)");
-
+  Connection conn;
+  std::vector<Command> cmds;
+  AddOffline(app, cmds);
+  AddRun(app, cmds);
+  AddBatchCommands(app, conn, cmds);
+  AddResultCommands(app, conn, cmds);
+  AddReports(app, conn, cmds);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    const int rc = app.exit(e);
+    return rc == 0 ? cli::kExitOk : cli::kExitBadInput;
   }
-
-  if (*cmd_validate) {
-    validate.local_checks = !syntax_only;
-    return kickoff::cli::RunValidate(validate, std::cout, std::cerr);
-  }
-  if (*cmd_extract) {
-    return kickoff::cli::RunExtract(extract, std::cout, std::cerr);
-  }
-  if (*cmd_train) {
-    return kickoff::cli::RunTrain(train, std::cout, std::cerr);
-  }
-  if (*cmd_run) {
-    run.pin_cpus = !run_no_pin;
-    run.batch_scheduling = !run_no_sched_batch;
-    return kickoff::cli::Run(run, std::cout, std::cerr);
-  }
-  std::unique_ptr<kickoff::cli::LocalData> local;
-  if (!read_data.empty()) {
-    if (!connect.url.empty()) {
-      std::cerr << "kickoff: give --coordinator or --data, not both\n";
-      return 2;
+  for (const Command& c : cmds) {
+    if (*c.app) {
+      return c.here ? c.here() : conn.Run(c.remote);
     }
-    auto opened = kickoff::cli::LocalData::Open(read_data);
-    if (!opened.ok()) {
-      std::cerr << "kickoff: --data " << read_data << ": " << opened.status().message() << "\n";
-      return 2;
-    }
-    local = std::move(opened).value();
   }
-  auto endpoint = local ? kickoff::Result<kickoff::client::Endpoint>(local->endpoint())
-                        : kickoff::cli::ResolveEndpoint(connect);
-  if (!endpoint.ok()) {
-    std::cerr << "kickoff: " << endpoint.status().message() << "\n";
-    return 2;
-  }
-  kickoff::client::ApiClient api(*endpoint);
-  if (*cmd_submit) {
-    return kickoff::cli::Submit(api, submit, wait, std::cout, std::cerr);
-  }
-  if (*cmd_batches) {
-    return kickoff::cli::Batches(api, batches_label, batches_last, batches_format, std::cout, std::cerr);
-  }
-  if (*cmd_status) {
-    return kickoff::cli::Status(api, batch, std::cout, std::cerr);
-  }
-  if (*cmd_watch) {
-    return kickoff::cli::Watch(api, watch_batch, std::cout, std::cerr);
-  }
-  if (*cmd_cancel) {
-    return kickoff::cli::Cancel(api, batch, std::cout, std::cerr);
-  }
-  if (*cmd_retry) {
-    return kickoff::cli::Retry(api, batch, std::cout, std::cerr);
-  }
-  if (*cmd_datasets) {
-    return kickoff::cli::Datasets(api, ds_team, ds_batch, ds_format, std::cout, std::cerr);
-  }
-  if (*cmd_table3) {
-    return kickoff::cli::ReportTable3(api, table3, std::cout, std::cerr);
-  }
-  if (*cmd_compare) {
-    return kickoff::cli::ReportCompare(api, compare, std::cout, std::cerr);
-  }
-  if (*cmd_table2) {
-    return kickoff::cli::ReportTable2(api, report_batches, report_team, report_format, std::cout, std::cerr);
-  }
-  if (*cmd_results) {
-    return kickoff::cli::Results(api, batch, format, std::cout, std::cerr, read_data);
-  }
-  return 2;
+  return cli::kExitBadInput;
 }

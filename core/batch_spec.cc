@@ -228,144 +228,119 @@ json BatchSpec::ToJson() const {
   return j;
 }
 
-Result<BatchSpec> ParseBatchSpec(const json& doc, const std::string& source) {
-  Diagnostics diag(source);
-  BatchSpec spec;
-  ObjectReader top(doc, "", diag);
-  if (top.String("name", &spec.name, true) && !IsValidConfigName(spec.name)) {
-    diag.Add("/name", std::string(kNameRule));
-  }
-  top.String("description", &spec.description, false);
+namespace {
 
-  if (const json* server = top.Member("server", false)) {
-    ObjectReader r(*server, "/server", diag);
-    if (r.String("profile", &spec.server_profile, false) &&
-        !IsValidConfigName(spec.server_profile)) {
-      diag.Add("/server/profile", std::string(kNameRule));
-    }
-    if (const json* opts = r.Member("options", false)) {
-      ReadServerOptions(*opts, "/server/options", diag, &spec.server_options);
-    }
-    r.Finish();
+void ReadServerSection(const json& server, Diagnostics& diag, BatchSpec& spec) {
+  ObjectReader r(server, "/server", diag);
+  if (r.String("profile", &spec.server_profile, false) && !IsValidConfigName(spec.server_profile)) {
+    diag.Add("/server/profile", std::string(kNameRule));
   }
+  if (const json* opts = r.Member("options", false)) {
+    ReadServerOptions(*opts, "/server/options", diag, &spec.server_options);
+  }
+  r.Finish();
+}
 
-  int64_t seed = 1;
-  if (top.Int("seed", &seed, false)) {
-    if (seed < 0) {
-      diag.Add("/seed", "must be a non-negative integer");
-    }
-    spec.seed = static_cast<uint64_t>(seed);
+void ReadLimits(const json& limits, Diagnostics& diag, LimitsSpec& out) {
+  ObjectReader r(limits, "/limits", diag);
+  r.PositiveInt("attempts", &out.attempts, false);
+  if (r.Int("match_seconds", &out.match_seconds, false) && out.match_seconds < 0) {
+    diag.Add("/limits/match_seconds", "must be 0 (derived) or a positive number of seconds");
   }
-  top.Int("priority", &spec.priority, false);
+  r.PositiveInt("stall_seconds", &out.stall_seconds, false);
+  r.Finish();
+}
 
-  if (const json* matchups = top.Member("matchups", true)) {
-    ReadMatchups(*matchups, diag, &spec.matchups);
-  }
+ExtractSpec ReadExtract(const json& extract, Diagnostics& diag) {
+  ObjectReader r(extract, "/extract", diag);
+  ExtractSpec e;
+  ReadTeamList(r, diag, &e.teams);
+  ReadLevels(r, diag, &e.levels);
+  r.Finish();
+  return e;
+}
 
-  if (const json* limits = top.Member("limits", false)) {
-    ObjectReader r(*limits, "/limits", diag);
-    r.PositiveInt("attempts", &spec.limits.attempts, false);
-    if (r.Int("match_seconds", &spec.limits.match_seconds, false) &&
-        spec.limits.match_seconds < 0) {
-      diag.Add("/limits/match_seconds", "must be 0 (derived) or a positive number of seconds");
-    }
-    r.PositiveInt("stall_seconds", &spec.limits.stall_seconds, false);
-    r.Finish();
+void ReadHidden(const json& hidden, Diagnostics& diag, std::vector<int64_t>* out) {
+  out->clear();
+  if (!hidden.is_array() || hidden.empty()) {
+    diag.Add("/train/hidden", "must be a non-empty array of layer widths");
+    return;
   }
-
-  if (const json* extract = top.Member("extract", false)) {
-    ObjectReader r(*extract, "/extract", diag);
-    ExtractSpec e;
-    ReadTeamList(r, diag, &e.teams);
-    ReadLevels(r, diag, &e.levels);
-    r.Finish();
-    spec.extract = std::move(e);
-  }
-
-  if (const json* train = top.Member("train", false)) {
-    ObjectReader r(*train, "/train", diag);
-    TrainSpec t;
-    ReadTeamList(r, diag, &t.teams);
-    ReadLevels(r, diag, &t.levels);
-    if (const json* hidden = r.Member("hidden", false)) {
-      t.hidden.clear();
-      if (!hidden->is_array() || hidden->empty()) {
-        diag.Add("/train/hidden", "must be a non-empty array of layer widths");
-      } else {
-        for (size_t i = 0; i < hidden->size(); ++i) {
-          const std::optional<int64_t> w = AsInt((*hidden)[i]);
-          if (!w || *w < 1 || *w > 4096) {
-            diag.Add(JsonPointerAppend("/train/hidden", i), "must be an integer from 1 to 4096");
-          } else {
-            t.hidden.push_back(*w);
-          }
-        }
-      }
-    }
-    if (r.PositiveInt("epochs", &t.epochs, false) && t.epochs > kMaxEpochs) {
-      diag.Add("/train/epochs", "must be at most " + std::to_string(kMaxEpochs));
-    }
-    r.Int("seed", &t.seed, false);
-    r.PositiveInt("max_samples", &t.max_samples, false);
-    r.Finish();
-    spec.train = std::move(t);
-  }
-
-  if (const json* report = top.Member("report", false)) {
-    ObjectReader r(*report, "/report", diag);
-    std::string kind;
-    if (r.String("kind", &kind, true)) {
-      if (kind == "table3") {
-        spec.report.kind = ReportKind::kTable3;
-      } else if (kind == "table2") {
-        spec.report.kind = ReportKind::kTable2;
-      } else if (kind == "none") {
-        spec.report.kind = ReportKind::kNone;
-      } else {
-        diag.Add("/report/kind", "unknown report kind \"" + kind + "\" (table3, table2 or none)");
-      }
-    }
-    bool needs_pair = spec.report.kind == ReportKind::kTable3;
-    r.String("baseline", &spec.report.baseline, needs_pair);
-    r.String("candidate", &spec.report.candidate, needs_pair);
-    r.Finish();
-  }
-  top.Finish();
-
-  // Cross-field checks, only on what parsed.
-  int64_t total = 0;
-  for (const auto& m : spec.matchups) {
-    total += m.MatchCount();
-  }
-  if (total > kMaxBatchMatches) {
-    diag.Add("/matchups", "the batch has " + std::to_string(total) + " matches or more; the limit is " +
-                              std::to_string(kMaxBatchMatches) + " (split it into several batches)");
-  }
-  std::set<std::string> playing = MatchupTeams(spec);
-  if (spec.extract) {
-    CheckTeamsPlay(spec.extract->teams, playing, "/extract/teams", diag);
-  }
-  if (spec.train) {
-    if (!spec.extract) {
-      diag.Add("/train", "needs an \"extract\" section that produces its datasets");
+  for (size_t i = 0; i < hidden.size(); ++i) {
+    const std::optional<int64_t> w = AsInt(hidden[i]);
+    if (!w || *w < 1 || *w > 4096) {
+      diag.Add(JsonPointerAppend("/train/hidden", i), "must be an integer from 1 to 4096");
     } else {
-      for (size_t i = 0; i < spec.train->teams.size(); ++i) {
-        const auto& et = spec.extract->teams;
-        if (std::find(et.begin(), et.end(), spec.train->teams[i]) == et.end()) {
-          diag.Add(JsonPointerAppend("/train/teams", i),
-                   "team \"" + spec.train->teams[i] + "\" is not in /extract/teams");
-        }
-      }
-      for (size_t i = 0; i < spec.train->levels.size(); ++i) {
-        const auto& el = spec.extract->levels;
-        if (std::find(el.begin(), el.end(), spec.train->levels[i]) == el.end()) {
-          diag.Add(JsonPointerAppend("/train/levels", i),
-                   "level \"" + std::string(Name(spec.train->levels[i])) +
-                       "\" is not in /extract/levels");
-        }
-      }
+      out->push_back(*w);
     }
   }
+}
+
+TrainSpec ReadTrain(const json& train, Diagnostics& diag) {
+  ObjectReader r(train, "/train", diag);
+  TrainSpec t;
+  ReadTeamList(r, diag, &t.teams);
+  ReadLevels(r, diag, &t.levels);
+  if (const json* hidden = r.Member("hidden", false)) {
+    ReadHidden(*hidden, diag, &t.hidden);
+  }
+  if (r.PositiveInt("epochs", &t.epochs, false) && t.epochs > kMaxEpochs) {
+    diag.Add("/train/epochs", "must be at most " + std::to_string(kMaxEpochs));
+  }
+  r.Int("seed", &t.seed, false);
+  r.PositiveInt("max_samples", &t.max_samples, false);
+  r.Finish();
+  return t;
+}
+
+ReportSpec ReadReport(const json& report, Diagnostics& diag) {
+  ObjectReader r(report, "/report", diag);
+  ReportSpec out;
+  std::string kind;
+  if (r.String("kind", &kind, true)) {
+    if (kind == "table3") {
+      out.kind = ReportKind::kTable3;
+    } else if (kind == "table2") {
+      out.kind = ReportKind::kTable2;
+    } else if (kind == "none") {
+      out.kind = ReportKind::kNone;
+    } else {
+      diag.Add("/report/kind", "unknown report kind \"" + kind + "\" (table3, table2 or none)");
+    }
+  }
+  const bool needs_pair = out.kind == ReportKind::kTable3;
+  r.String("baseline", &out.baseline, needs_pair);
+  r.String("candidate", &out.candidate, needs_pair);
+  r.Finish();
+  return out;
+}
+
+// Training needs the extraction of its teams at its levels.
+void CheckTrainAgainstExtract(const BatchSpec& spec, Diagnostics& diag) {
+  if (!spec.extract) {
+    diag.Add("/train", "needs an \"extract\" section that produces its datasets");
+    return;
+  }
+  const auto& et = spec.extract->teams;
+  const auto& el = spec.extract->levels;
+  for (size_t i = 0; i < spec.train->teams.size(); ++i) {
+    if (std::find(et.begin(), et.end(), spec.train->teams[i]) == et.end()) {
+      diag.Add(JsonPointerAppend("/train/teams", i),
+               "team \"" + spec.train->teams[i] + "\" is not in /extract/teams");
+    }
+  }
+  for (size_t i = 0; i < spec.train->levels.size(); ++i) {
+    if (std::find(el.begin(), el.end(), spec.train->levels[i]) == el.end()) {
+      diag.Add(JsonPointerAppend("/train/levels", i),
+               "level \"" + std::string(Name(spec.train->levels[i])) +
+                   "\" is not in /extract/levels");
+    }
+  }
+}
+
+// A matchup after training needs the training, and a model it plays with
+// needs its team and level trained.
+void CheckMatchupsAfterTraining(const BatchSpec& spec, Diagnostics& diag) {
   for (size_t i = 0; i < spec.matchups.size(); ++i) {
     const MatchupSpec& m = spec.matchups[i];
     const std::string p = JsonPointerAppend("/matchups", i);
@@ -384,6 +359,9 @@ Result<BatchSpec> ParseBatchSpec(const json& doc, const std::string& source) {
       }
     }
   }
+}
+
+void CheckReport(const BatchSpec& spec, const std::set<std::string>& playing, Diagnostics& diag) {
   if (spec.report.kind == ReportKind::kTable3) {
     for (const char* key : {"baseline", "candidate"}) {
       const std::string& team = key[0] == 'b' ? spec.report.baseline : spec.report.candidate;
@@ -398,7 +376,67 @@ Result<BatchSpec> ParseBatchSpec(const json& doc, const std::string& source) {
   if (spec.report.kind == ReportKind::kTable2 && !spec.train) {
     diag.Add("/report/kind", "table2 needs a \"train\" section");
   }
+}
 
+// The checks across sections, only on what parsed.
+void CheckAcrossSections(const BatchSpec& spec, Diagnostics& diag) {
+  int64_t total = 0;
+  for (const auto& m : spec.matchups) {
+    total += m.MatchCount();
+  }
+  if (total > kMaxBatchMatches) {
+    diag.Add("/matchups", "the batch has " + std::to_string(total) + " matches or more; the limit is " +
+                              std::to_string(kMaxBatchMatches) + " (split it into several batches)");
+  }
+  const std::set<std::string> playing = MatchupTeams(spec);
+  if (spec.extract) {
+    CheckTeamsPlay(spec.extract->teams, playing, "/extract/teams", diag);
+  }
+  if (spec.train) {
+    CheckTrainAgainstExtract(spec, diag);
+  }
+  CheckMatchupsAfterTraining(spec, diag);
+  CheckReport(spec, playing, diag);
+}
+
+}  // namespace
+
+Result<BatchSpec> ParseBatchSpec(const json& doc, const std::string& source) {
+  Diagnostics diag(source);
+  BatchSpec spec;
+  ObjectReader top(doc, "", diag);
+  if (top.String("name", &spec.name, true) && !IsValidConfigName(spec.name)) {
+    diag.Add("/name", std::string(kNameRule));
+  }
+  top.String("description", &spec.description, false);
+  if (const json* server = top.Member("server", false)) {
+    ReadServerSection(*server, diag, spec);
+  }
+  int64_t seed = 1;
+  if (top.Int("seed", &seed, false)) {
+    if (seed < 0) {
+      diag.Add("/seed", "must be a non-negative integer");
+    }
+    spec.seed = static_cast<uint64_t>(seed);
+  }
+  top.Int("priority", &spec.priority, false);
+  if (const json* matchups = top.Member("matchups", true)) {
+    ReadMatchups(*matchups, diag, &spec.matchups);
+  }
+  if (const json* limits = top.Member("limits", false)) {
+    ReadLimits(*limits, diag, spec.limits);
+  }
+  if (const json* extract = top.Member("extract", false)) {
+    spec.extract = ReadExtract(*extract, diag);
+  }
+  if (const json* train = top.Member("train", false)) {
+    spec.train = ReadTrain(*train, diag);
+  }
+  if (const json* report = top.Member("report", false)) {
+    spec.report = ReadReport(*report, diag);
+  }
+  top.Finish();
+  CheckAcrossSections(spec, diag);
   if (!diag.empty()) {
     return diag.ToStatus();
   }

@@ -5,6 +5,7 @@ add_library(kickoff_orchestrator STATIC
   artifact_staging.cc
   coordinator.cc
   coordinator_views.cc
+  daemon.cc
   data_lock.cc
   follow_ups.cc
   http_server.cc

@@ -14,6 +14,7 @@ add_library(kickoff_worker STATIC
   process.cc
   run_files.cc
   train_task.cc
+  worker_host.cc
   worker_loop.cc
 )
 target_link_libraries(kickoff_worker PUBLIC kickoff_client kickoff_analysis kickoff_trainer kickoff_core

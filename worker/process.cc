@@ -146,163 +146,192 @@ Result<std::string> ResolveProgram(const std::string& argv0, const std::string& 
                           ") or on PATH");
 }
 
-Result<std::unique_ptr<Process>> PosixLauncher::Launch(const ProcessSpec& spec) {
+namespace {
+
+// Everything the child needs, prepared before fork: after it, only
+// async-signal-safe calls.
+struct ChildPlan {
+  std::string exe;
+  std::vector<std::string> env_strings;
+  std::vector<char*> argv, envp;
+  cpu_set_t cpus;
+  pid_t parent = 0;
+};
+
+Result<std::unique_ptr<ChildPlan>> PlanChild(const ProcessSpec& spec,
+                                             const std::string& search_dir) {
   if (spec.argv.empty()) {
     return Status::InvalidArgument("no program to run");
   }
   if (!spec.cwd.empty() && !std::filesystem::is_directory(spec.cwd)) {
     return Status::NotFound(spec.cwd + ": working directory does not exist");
   }
-  KICKOFF_ASSIGN_OR_RETURN(std::string exe, ResolveProgram(spec.argv[0], spec.cwd, search_dir_));
-
-  // Everything the child needs is prepared before fork: after it, only
-  // async-signal-safe calls.
-  std::vector<std::string> env_strings;
+  auto plan = std::make_unique<ChildPlan>();
+  KICKOFF_ASSIGN_OR_RETURN(plan->exe, ResolveProgram(spec.argv[0], spec.cwd, search_dir));
   for (char** e = environ; *e != nullptr; ++e) {
     std::string kv = *e;
     if (spec.env.count(kv.substr(0, kv.find('='))) == 0) {
-      env_strings.push_back(std::move(kv));
+      plan->env_strings.push_back(std::move(kv));
     }
   }
   for (const auto& [k, v] : spec.env) {
-    env_strings.push_back(k + "=" + v);
+    plan->env_strings.push_back(k + "=" + v);
   }
-  std::vector<char*> argv, envp;
   for (const auto& a : spec.argv) {
-    argv.push_back(const_cast<char*>(a.c_str()));
+    plan->argv.push_back(const_cast<char*>(a.c_str()));
   }
-  argv.push_back(nullptr);
-  for (auto& e : env_strings) {
-    envp.push_back(e.data());
+  plan->argv.push_back(nullptr);
+  for (auto& e : plan->env_strings) {
+    plan->envp.push_back(e.data());
   }
-  envp.push_back(nullptr);
-  const pid_t parent = ::getpid();
-  cpu_set_t cpus;
-  CPU_ZERO(&cpus);
+  plan->envp.push_back(nullptr);
+  plan->parent = ::getpid();
+  CPU_ZERO(&plan->cpus);
   for (int c : spec.cpus) {
     if (c < 0 || c >= CPU_SETSIZE) {
       return Status::InvalidArgument("no CPU " + std::to_string(c));
     }
-    CPU_SET(c, &cpus);
+    CPU_SET(c, &plan->cpus);
   }
+  return plan;
+}
 
-  int report[2];  // the child writes errno here when exec fails
+// In the child: tells the parent which stage failed, with errno, and ends.
+[[noreturn]] void ReportFailure(int report_fd, int stage) {
+  int msg[2] = {stage, errno};
+  (void)!::write(report_fd, msg, sizeof msg);
+  ::_exit(127);
+}
+
+// In the child: its own group, killed with the worker, default signals,
+// stdin from /dev/null and output to files, no other descriptor of the
+// worker, its directory, CPUs and scheduling policy.
+void SetUpChild(const ProcessSpec& spec, const ChildPlan& plan, int report_fd) {
+  ::setpgid(0, 0);
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != plan.parent) {
+    ::_exit(127);  // the worker died before prctl took effect
+  }
+  sigset_t none;
+  sigemptyset(&none);
+  ::sigprocmask(SIG_SETMASK, &none, nullptr);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGCHLD}) {
+    ::signal(sig, SIG_DFL);
+  }
+  const int in = ::open("/dev/null", O_RDONLY);
+  const int out = ::open(spec.stdout_path.empty() ? "/dev/null" : spec.stdout_path.c_str(),
+                         O_WRONLY | O_CREAT | O_APPEND, 0644);
+  const int err = ::open(spec.stderr_path.empty() ? "/dev/null" : spec.stderr_path.c_str(),
+                         O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (in < 0 || out < 0 || err < 0 || ::dup2(in, 0) < 0 || ::dup2(out, 1) < 0 ||
+      ::dup2(err, 2) < 0) {
+    ReportFailure(report_fd, 1);
+  }
+  // No descriptor of the worker (sockets, the database, other matches'
+  // files) reaches the match; the report pipe is close-on-exec.
+  if (report_fd > 3) {
+    ::syscall(SYS_close_range, 3u, static_cast<unsigned>(report_fd - 1), 0u);
+  }
+  if (::syscall(SYS_close_range, static_cast<unsigned>(report_fd + 1), ~0u, 0u) != 0) {
+    for (int fd = 3; fd < 65536; ++fd) {  // kernels before 5.9
+      if (fd != report_fd) {
+        ::close(fd);
+      }
+    }
+  }
+  if (!spec.cwd.empty() && ::chdir(spec.cwd.c_str()) != 0) {
+    ReportFailure(report_fd, 2);
+  }
+  if (!spec.cpus.empty() && ::sched_setaffinity(0, sizeof plan.cpus, &plan.cpus) != 0) {
+    ReportFailure(report_fd, 4);
+  }
+  if (spec.batch_scheduling) {
+    sched_param param{};
+    (void)::sched_setscheduler(0, SCHED_BATCH, &param);  // a hint; the provenance says what took
+  }
+}
+
+// In the child: it stays as the holder of the command's whole tree, a
+// sub-reaper, so that what the command leaves behind (a start script's
+// players in the background) is re-parented to it and waited for here. Its
+// exit, seen by the worker, then carries the CPU time of every process of
+// the tree, and the command's own exit status.
+[[noreturn]] void HoldCommand(const ChildPlan& plan, int report_fd) {
+  ::prctl(PR_SET_CHILD_SUBREAPER, 1);
+  const pid_t command = ::fork();
+  if (command < 0) {
+    ReportFailure(report_fd, 5);
+  }
+  if (command == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // the holder gone: gone too
+    ::execve(plan.exe.c_str(), plan.argv.data(), plan.envp.data());
+    ReportFailure(report_fd, 3);
+  }
+  ::close(report_fd);
+  // TERM and INT to the group are for the command; the holder ends when the
+  // last of its tree has ended (KILL ends it at once).
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    ::signal(sig, SIG_IGN);
+  }
+  int command_status = 0;
+  while (true) {
+    int st = 0;
+    const pid_t r = ::waitpid(-1, &st, 0);
+    if (r < 0 && errno == EINTR) {
+      continue;
+    }
+    if (r < 0) {
+      break;  // ECHILD: nothing of the tree is left
+    }
+    if (r == command) {
+      command_status = st;
+    }
+  }
+  if (WIFSIGNALED(command_status)) {
+    const int sig = WTERMSIG(command_status);
+    ::signal(sig, SIG_DFL);
+    ::kill(::getpid(), sig);
+  }
+  ::_exit(WIFEXITED(command_status) ? WEXITSTATUS(command_status) : 127);
+}
+
+Status StartFailure(const int msg[2], const std::string& exe) {
+  const char* stage = msg[0] == 1   ? "redirecting output of"
+                      : msg[0] == 2 ? "entering the working directory of"
+                      : msg[0] == 4 ? "binding to its CPUs"
+                      : msg[0] == 5 ? "forking"
+                                    : "executing";
+  return Status::InvalidArgument(std::string(stage) + " " + exe + ": " + std::strerror(msg[1]));
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Process>> PosixLauncher::Launch(const ProcessSpec& spec) {
+  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<ChildPlan> plan, PlanChild(spec, search_dir_));
+  int report[2];  // the child writes the failed stage and errno here
   if (::pipe2(report, O_CLOEXEC) != 0) {
     return Status::IoError(std::string("pipe: ") + std::strerror(errno));
   }
-  pid_t pid = ::fork();
+  const pid_t pid = ::fork();
   if (pid < 0) {
-    int e = errno;
+    const int e = errno;
     ::close(report[0]);
     ::close(report[1]);
     return Status::ResourceExhausted(std::string("fork: ") + std::strerror(e));
   }
   if (pid == 0) {
-    auto fail = [&](int stage) {
-      int msg[2] = {stage, errno};
-      (void)!::write(report[1], msg, sizeof msg);
-      ::_exit(127);
-    };
-    ::setpgid(0, 0);
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) {
-      ::_exit(127);  // the worker died before prctl took effect
-    }
-    sigset_t none;
-    sigemptyset(&none);
-    ::sigprocmask(SIG_SETMASK, &none, nullptr);
-    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGCHLD}) {
-      ::signal(sig, SIG_DFL);
-    }
-    int in = ::open("/dev/null", O_RDONLY);
-    int out = ::open(spec.stdout_path.empty() ? "/dev/null" : spec.stdout_path.c_str(),
-                     O_WRONLY | O_CREAT | O_APPEND, 0644);
-    int err = ::open(spec.stderr_path.empty() ? "/dev/null" : spec.stderr_path.c_str(),
-                     O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (in < 0 || out < 0 || err < 0) {
-      fail(1);
-    }
-    if (::dup2(in, 0) < 0 || ::dup2(out, 1) < 0 || ::dup2(err, 2) < 0) {
-      fail(1);
-    }
-    // No descriptor of the worker (sockets, the database, other matches'
-    // files) reaches the match; the report pipe is close-on-exec.
-    if (report[1] > 3) {
-      ::syscall(SYS_close_range, 3u, static_cast<unsigned>(report[1] - 1), 0u);
-    }
-    if (::syscall(SYS_close_range, static_cast<unsigned>(report[1] + 1), ~0u, 0u) != 0) {
-      for (int fd = 3; fd < 65536; ++fd) {  // kernels before 5.9
-        if (fd != report[1]) {
-          ::close(fd);
-        }
-      }
-    }
-    if (!spec.cwd.empty() && ::chdir(spec.cwd.c_str()) != 0) {
-      fail(2);
-    }
-    if (!spec.cpus.empty() && ::sched_setaffinity(0, sizeof cpus, &cpus) != 0) {
-      fail(4);
-    }
-    if (spec.batch_scheduling) {
-      sched_param param{};
-      (void)::sched_setscheduler(0, SCHED_BATCH, &param);  // a hint; the provenance says what took
-    }
-    // This child stays as the holder of the command's whole tree: a
-    // sub-reaper, so that what the command leaves behind (a start script's
-    // players in the background) is re-parented to it and waited for here.
-    // Its exit, seen by the worker, then carries the CPU time of every
-    // process of the tree, and the command's own exit status.
-    ::prctl(PR_SET_CHILD_SUBREAPER, 1);
-    const pid_t command = ::fork();
-    if (command < 0) {
-      fail(5);
-    }
-    if (command == 0) {
-      ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // the holder gone: gone too
-      ::execve(exe.c_str(), argv.data(), envp.data());
-      fail(3);
-    }
-    ::close(report[1]);
-    // TERM and INT to the group are for the command; the holder ends when
-    // the last of its tree has ended (KILL ends it at once).
-    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
-      ::signal(sig, SIG_IGN);
-    }
-    int command_status = 0;
-    while (true) {
-      int st = 0;
-      const pid_t r = ::waitpid(-1, &st, 0);
-      if (r < 0 && errno == EINTR) {
-        continue;
-      }
-      if (r < 0) {
-        break;  // ECHILD: nothing of the tree is left
-      }
-      if (r == command) {
-        command_status = st;
-      }
-    }
-    if (WIFSIGNALED(command_status)) {
-      const int sig = WTERMSIG(command_status);
-      ::signal(sig, SIG_DFL);
-      ::kill(::getpid(), sig);
-    }
-    ::_exit(WIFEXITED(command_status) ? WEXITSTATUS(command_status) : 127);
+    SetUpChild(spec, *plan, report[1]);
+    HoldCommand(*plan, report[1]);
   }
   ::setpgid(pid, pid);  // also here, so that no signal can race the child's own call
   ::close(report[1]);
   int msg[2] = {0, 0};
-  ssize_t n = ::read(report[0], msg, sizeof msg);
+  const ssize_t n = ::read(report[0], msg, sizeof msg);
   ::close(report[0]);
   if (n == static_cast<ssize_t>(sizeof msg)) {
     int st;
     ::waitpid(pid, &st, 0);
-    const char* stage = msg[0] == 1   ? "redirecting output of"
-                        : msg[0] == 2 ? "entering the working directory of"
-                        : msg[0] == 4 ? "binding to its CPUs"
-                        : msg[0] == 5 ? "forking"
-                                      : "executing";
-    return Status::InvalidArgument(std::string(stage) + " " + exe + ": " + std::strerror(msg[1]));
+    return StartFailure(msg, plan->exe);
   }
   return std::unique_ptr<Process>(new PosixProcess(pid));
 }
