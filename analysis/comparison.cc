@@ -12,7 +12,8 @@ int64_t TeamView::LeftOut() const {
   return n;
 }
 
-TeamView ViewOf(const std::vector<MatchRecord>& records, const std::string& team, const std::string& opponent) {
+TeamView ViewOf(const std::vector<MatchRecord>& records, const std::string& team,
+                const std::string& opponent) {
   TeamView v;
   v.team = team;
   v.opponent = opponent;
@@ -58,7 +59,8 @@ Table3 BuildTable3(const std::vector<MatchRecord>& records, const std::string& b
   t.candidate = candidate;
   std::vector<std::string> opponents;
   auto add = [&](const std::string& o) {
-    if (o != baseline && o != candidate && std::find(opponents.begin(), opponents.end(), o) == opponents.end()) {
+    if (o != baseline && o != candidate &&
+        std::find(opponents.begin(), opponents.end(), o) == opponents.end()) {
       opponents.push_back(o);
     }
   };

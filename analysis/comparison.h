@@ -39,7 +39,8 @@ struct TeamView {
 };
 
 // team's matches against opponent among records.
-TeamView ViewOf(const std::vector<MatchRecord>& records, const std::string& team, const std::string& opponent);
+TeamView ViewOf(const std::vector<MatchRecord>& records, const std::string& team,
+                const std::string& opponent);
 
 // b against a: the difference of the mean goal differences (b - a) with
 // Welch's t-test, and of the win rates with a two-proportion z-test.

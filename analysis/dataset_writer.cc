@@ -4,8 +4,8 @@
 
 #include <cerrno>
 #include <charconv>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
 
@@ -72,7 +72,8 @@ std::string LogId(const std::string& path) {
   return name;
 }
 
-std::string ShardFileName(const std::string& log_id, const std::string& team, FeatureLevel level, bool gzip) {
+std::string ShardFileName(const std::string& log_id, const std::string& team, FeatureLevel level,
+                          bool gzip) {
   return log_id + "." + team + "." + std::string(Name(level)) + (gzip ? ".csv.gz" : ".csv");
 }
 
@@ -87,7 +88,8 @@ std::string ShardHeader(FeatureLevel level) {
   return h;
 }
 
-void AppendShardRow(const std::string& log_id, const PassSample& s, FeatureLevel level, std::string* out) {
+void AppendShardRow(const std::string& log_id, const PassSample& s, FeatureLevel level,
+                    std::string* out) {
   AppendText(log_id, out);
   out->push_back(',');
   AppendInt(s.cycle, out);
@@ -113,10 +115,12 @@ void AppendShardRow(const std::string& log_id, const PassSample& s, FeatureLevel
   out->push_back('\n');
 }
 
-Result<std::unique_ptr<ShardWriter>> ShardWriter::Create(const std::string& path, FeatureLevel level, bool gzip) {
+Result<std::unique_ptr<ShardWriter>> ShardWriter::Create(const std::string& path,
+                                                         FeatureLevel level, bool gzip) {
   std::unique_ptr<ShardWriter> w(new ShardWriter(path, level, gzip));
   const std::string part = path + ".part";
-  w->file_ = gzip ? static_cast<void*>(gzopen(part.c_str(), "wb6")) : static_cast<void*>(std::fopen(part.c_str(), "wb"));
+  w->file_ = gzip ? static_cast<void*>(gzopen(part.c_str(), "wb6"))
+                  : static_cast<void*>(std::fopen(part.c_str(), "wb"));
   if (w->file_ == nullptr) {
     return Status::IoError(part + ": cannot create: " + std::strerror(errno));
   }
@@ -151,7 +155,8 @@ Status ShardWriter::Flush() {
     ok = std::fwrite(buf_.data(), 1, buf_.size(), static_cast<FILE*>(file_)) == buf_.size();
   }
   buf_.clear();
-  return ok ? Status::Ok() : Status::IoError(path_ + ".part: write failed: " + std::strerror(errno));
+  return ok ? Status::Ok()
+            : Status::IoError(path_ + ".part: write failed: " + std::strerror(errno));
 }
 
 Status ShardWriter::Write(const std::string& log_id, const PassSample& s) {
@@ -212,7 +217,8 @@ Result<ExtractResult> ExtractLog(const std::string& log_path, const ExtractOptio
         return Status::AlreadyExists(path + " exists already (from log " + res.log_id +
                                      " or another of that name): not replaced without --force");
       }
-      KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<ShardWriter> w, ShardWriter::Create(path, level, o.gzip));
+      KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<ShardWriter> w,
+                               ShardWriter::Create(path, level, o.gzip));
       ws.push_back(std::move(w));
     }
     return Status::Ok();
@@ -261,13 +267,15 @@ Result<ExtractResult> ExtractLog(const std::string& log_path, const ExtractOptio
   }
   for (const auto& t : teams) {
     if (t != res.left && t != res.right) {
-      return Status::InvalidArgument(log_path + ": team " + t + " does not play in this log (left " + res.left +
-                                     ", right " + res.right + ")");
+      return Status::InvalidArgument(log_path + ": team " + t +
+                                     " does not play in this log (left " + res.left + ", right " +
+                                     res.right + ")");
     }
   }
   for (const auto& t : teams) {
     if (!writers.count(t)) {
-      KICKOFF_RETURN_IF_ERROR(open_team(t));  // a team without samples still gets its (empty) shards
+      KICKOFF_RETURN_IF_ERROR(
+          open_team(t));  // a team without samples still gets its (empty) shards
     }
   }
   for (const auto& t : teams) {

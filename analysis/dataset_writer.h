@@ -25,18 +25,21 @@ namespace kickoff::analysis {
 // `.rcg.gz`.
 std::string LogId(const std::string& path);
 
-std::string ShardFileName(const std::string& log_id, const std::string& team, FeatureLevel level, bool gzip);
+std::string ShardFileName(const std::string& log_id, const std::string& team, FeatureLevel level,
+                          bool gzip);
 
 // The header line of a level's shard (without the newline).
 std::string ShardHeader(FeatureLevel level);
 
 // Appends one sample's row (with its newline) to *out.
-void AppendShardRow(const std::string& log_id, const PassSample& s, FeatureLevel level, std::string* out);
+void AppendShardRow(const std::string& log_id, const PassSample& s, FeatureLevel level,
+                    std::string* out);
 
 class ShardWriter {
  public:
   // Creates path + ".part" and writes the header.
-  static Result<std::unique_ptr<ShardWriter>> Create(const std::string& path, FeatureLevel level, bool gzip);
+  static Result<std::unique_ptr<ShardWriter>> Create(const std::string& path, FeatureLevel level,
+                                                     bool gzip);
   ~ShardWriter();  // an unfinished writer removes its .part file
   ShardWriter(const ShardWriter&) = delete;
   ShardWriter& operator=(const ShardWriter&) = delete;
@@ -48,7 +51,8 @@ class ShardWriter {
   const std::string& path() const { return path_; }
 
  private:
-  ShardWriter(std::string path, FeatureLevel level, bool gzip) : path_(std::move(path)), level_(level), gzip_(gzip) {}
+  ShardWriter(std::string path, FeatureLevel level, bool gzip)
+      : path_(std::move(path)), level_(level), gzip_(gzip) {}
   Status Flush();
 
   std::string path_;

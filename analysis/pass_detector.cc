@@ -68,7 +68,9 @@ double PassDetector::KickableArea(int type) const {
   return t.player_size + t.kickable_margin + ball_size_;
 }
 
-void PassDetector::OnPlayMode(int /*time*/, std::string_view mode) { mode_play_on_ = mode == "play_on"; }
+void PassDetector::OnPlayMode(int /*time*/, std::string_view mode) {
+  mode_play_on_ = mode == "play_on";
+}
 
 void PassDetector::OnTeam(const RcgTeam& team) {
   left_ = team.left;

@@ -28,12 +28,12 @@ namespace kickoff::analysis {
 TeamFrame ToTeamFrame(const RcgShow& show, char passing_side);
 
 struct PassSample {
-  int cycle = 0;       // time of record t
-  char side = 0;       // passing side, 'l' or 'r'
-  std::string team;    // passing team's name in the log
+  int cycle = 0;     // time of record t
+  char side = 0;     // passing side, 'l' or 'r'
+  std::string team;  // passing team's name in the log
   std::string opponent;
-  int passer = 0;      // unum of A
-  int receiver = 0;    // unum of B (label = receiver - 1)
+  int passer = 0;               // unum of A
+  int receiver = 0;             // unum of B (label = receiver - 1)
   double passer_ball_dist = 0;  // metres, at record t
   FeatureVector features{};
 };
@@ -46,11 +46,11 @@ struct PassStats {
   int64_t kicks = 0;           // of which kicks
   int64_t rejected_kicks = 0;  // kick-counter rises beyond the distance guard
   int64_t rejected_tackles = 0;
-  std::array<int64_t, 2> samples{};   // by passing side (0 left, 1 right)
-  int64_t intercepted = 0;     // next touch by an opponent
-  int64_t self_touches = 0;    // next touch by the kicker again
-  int64_t contested = 0;       // dropped: several players touched at once
-  int64_t segment_ended = 0;   // dropped: the play segment ended first
+  std::array<int64_t, 2> samples{};  // by passing side (0 left, 1 right)
+  int64_t intercepted = 0;           // next touch by an opponent
+  int64_t self_touches = 0;          // next touch by the kicker again
+  int64_t contested = 0;             // dropped: several players touched at once
+  int64_t segment_ended = 0;         // dropped: the play segment ended first
 };
 
 class PassDetector : public RcgHandler {
@@ -91,7 +91,7 @@ class PassDetector : public RcgHandler {
   RcgShow prev_;               // record t, once known
   bool prev_play_on_ = false;
   bool have_prev_ = false;
-  RcgShow pending_;            // record of the candidate kick
+  RcgShow pending_;  // record of the candidate kick
   bool have_pending_ = false;
   size_t pending_passer_ = 0;
 };

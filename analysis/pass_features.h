@@ -66,7 +66,9 @@ inline double Nd(double d) { return d / kDistanceScale; }
 inline double Na(double deg) { return (deg + 180.0) / 360.0; }
 inline double Nf(double deg) { return deg / 180.0; }
 
-inline double Dist(double ax, double ay, double bx, double by) { return std::hypot(bx - ax, by - ay); }
+inline double Dist(double ax, double ay, double bx, double by) {
+  return std::hypot(bx - ax, by - ay);
+}
 
 inline std::string SlotName(int slot) {  // 0-based slot
   char buf[8];

@@ -110,7 +110,8 @@ bool ParseShow(SexpCursor& c, RcgShow* show, std::string* what) {
   while (c.PeekOpen()) {
     RcgPlayer p;
     if (!c.Open() || !ParsePlayer(c, &p)) {
-      *what = "show " + std::to_string(show->time) + ": bad player " + std::to_string(show->player_count + 1);
+      *what = "show " + std::to_string(show->time) + ": bad player " +
+              std::to_string(show->player_count + 1);
       return false;
     }
     show->players[static_cast<size_t>((p.side == 'l' ? 0 : 11) + p.unum - 1)] = p;
@@ -230,7 +231,8 @@ Status ReadRcg(const std::string& path, RcgHandler& handler, const RcgReadOption
         handler.OnHeader(version);
         continue;
       }
-      return Status::InvalidArgument(path + ":1: not a text game log (expected ULG4, ULG5 or ULG6, got '" +
+      return Status::InvalidArgument(path +
+                                     ":1: not a text game log (expected ULG4, ULG5 or ULG6, got '" +
                                      line.substr(0, 16) + "')");
     }
     std::string what;

@@ -23,9 +23,21 @@
 namespace kickoff::analysis {
 
 // Counter indexes of a show's (c ...) group.
-enum RcgCounter { kRcgKick = 0, kRcgDash, kRcgTurn, kRcgCatch, kRcgMove, kRcgTurnNeck,
-                  kRcgChangeView, kRcgSay, kRcgTackle, kRcgPointTo, kRcgAttentionTo,
-                  kRcgChangeFocus, kRcgCounters };
+enum RcgCounter {
+  kRcgKick = 0,
+  kRcgDash,
+  kRcgTurn,
+  kRcgCatch,
+  kRcgMove,
+  kRcgTurnNeck,
+  kRcgChangeView,
+  kRcgSay,
+  kRcgTackle,
+  kRcgPointTo,
+  kRcgAttentionTo,
+  kRcgChangeFocus,
+  kRcgCounters
+};
 
 struct RcgPlayer {
   char side = 0;  // 'l' or 'r'

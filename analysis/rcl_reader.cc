@@ -23,7 +23,8 @@ bool ParseRclLine(std::string_view line, RclHandler& h, std::string* what) {
   const size_t comma = line.find(',');
   int time = 0, stoppage = 0;
   if (tab == std::string_view::npos || comma == std::string_view::npos || comma > tab ||
-      !ToInt(line.substr(0, comma), &time) || !ToInt(line.substr(comma + 1, tab - comma - 1), &stoppage)) {
+      !ToInt(line.substr(0, comma), &time) ||
+      !ToInt(line.substr(comma + 1, tab - comma - 1), &stoppage)) {
     *what = "expected 'TIME,STOPPAGE<TAB>...'";
     return false;
   }
@@ -96,8 +97,9 @@ Status ReadRcl(const std::string& path, RclHandler& handler, const RcgReadOption
   bool complete = true;
   auto damage = [&](const std::string& what) -> Status {
     handler.OnDamage(in->line_number(), what);
-    return options.strict ? Status::Corruption(path + ":" + std::to_string(in->line_number()) + ": " + what)
-                          : Status::Ok();
+    return options.strict
+               ? Status::Corruption(path + ":" + std::to_string(in->line_number()) + ": " + what)
+               : Status::Ok();
   };
   while (in->Next(&line, &complete)) {
     std::string what;

@@ -1,11 +1,10 @@
 #include "analysis/stats.h"
 
 #include <algorithm>
-#include <cmath>
-#include <limits>
-
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
+#include <cmath>
+#include <limits>
 
 namespace kickoff::analysis {
 namespace {
@@ -66,7 +65,8 @@ Summary Summarise(const std::vector<double>& values) {
   s.sd = std::sqrt(Variance(values, s.mean));
   s.ci95 = {s.mean, s.mean};
   if (s.n >= 2) {
-    const double half = StudentTQuantile(0.975, static_cast<double>(s.n - 1)) * s.sd / std::sqrt(static_cast<double>(s.n));
+    const double half = StudentTQuantile(0.975, static_cast<double>(s.n - 1)) * s.sd /
+                        std::sqrt(static_cast<double>(s.n));
     s.ci95 = {s.mean - half, s.mean + half};
   }
   return s;
@@ -101,8 +101,9 @@ TestResult WelchT(const std::vector<double>& a, const std::vector<double>& b) {
     return r;
   }
   r.statistic = (ma - mb) / std::sqrt(va + vb);
-  r.df = (va + vb) * (va + vb) /
-         (va * va / static_cast<double>(a.size() - 1) + vb * vb / static_cast<double>(b.size() - 1));
+  r.df =
+      (va + vb) * (va + vb) /
+      (va * va / static_cast<double>(a.size() - 1) + vb * vb / static_cast<double>(b.size() - 1));
   r.p = 2 * StudentTCdf(-std::fabs(r.statistic), r.df);
   return r;
 }
@@ -116,7 +117,8 @@ TestResult TwoProportionZ(int64_t sa, int64_t na, int64_t sb, int64_t nb) {
   const double pa = static_cast<double>(sa) / static_cast<double>(na);
   const double pb = static_cast<double>(sb) / static_cast<double>(nb);
   const double pool = static_cast<double>(sa + sb) / static_cast<double>(na + nb);
-  const double se = std::sqrt(pool * (1 - pool) * (1.0 / static_cast<double>(na) + 1.0 / static_cast<double>(nb)));
+  const double se = std::sqrt(pool * (1 - pool) *
+                              (1.0 / static_cast<double>(na) + 1.0 / static_cast<double>(nb)));
   if (se == 0) {
     r.p = pa == pb ? 1 : 0;
     return r;

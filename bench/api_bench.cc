@@ -6,15 +6,15 @@
 #include <thread>
 
 #include "bench/headline.h"
-#include "core/match_spec.h"
 #include "bench/in_process_daemon.h"
 #include "client/routes.h"
+#include "core/match_spec.h"
 
 namespace {
 
-using nlohmann::json;
 using kickoff::bench::InProcessDaemon;
 using kickoff::bench::SourceJson;
+using nlohmann::json;
 
 json Body(int64_t rounds) {
   json spec = SourceJson("configs/matchups/demo.json");
@@ -36,23 +36,26 @@ void LeaseComplete(benchmark::State& state) {
   }
   int64_t cycles = 0;
   for (auto _ : state) {
-    auto lease = api.Call("POST", kickoff::client::routes::Lease(), json{{"worker", "bench"}, {"kinds", {"match"}}, {"slots", 1}});
+    auto lease = api.Call("POST", kickoff::client::routes::Lease(),
+                          json{{"worker", "bench"}, {"kinds", {"match"}}, {"slots", 1}});
     if (!lease.ok() || (*lease)["tasks"].empty()) {
       state.SkipWithError("lease failed");
       return;
     }
     const json& t = (*lease)["tasks"][0];
-    auto done = api.Call("POST", kickoff::client::routes::TaskAction(t["id"].get<int64_t>(), "complete"),
-                         json{{"attempt_id", t["attempt_id"]},
-                              {"success", true},
-                              {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}}});
+    auto done = api.Call(
+        "POST", kickoff::client::routes::TaskAction(t["id"].get<int64_t>(), "complete"),
+        json{{"attempt_id", t["attempt_id"]},
+             {"success", true},
+             {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}}});
     if (!done.ok()) {
       state.SkipWithError(done.status().ToString().c_str());
       return;
     }
     ++cycles;
   }
-  state.counters["round trips/s"] = benchmark::Counter(static_cast<double>(cycles), benchmark::Counter::kIsRate);
+  state.counters["round trips/s"] =
+      benchmark::Counter(static_cast<double>(cycles), benchmark::Counter::kIsRate);
 }
 BENCHMARK(LeaseComplete)->Name("api.lease_complete_http")->Iterations(2000)->UseRealTime();
 
@@ -69,7 +72,8 @@ void SubmitAndStatus(benchmark::State& state) {
       state.SkipWithError(r.ok() ? "wrong match count" : r.status().ToString().c_str());
       return;
     }
-    auto s = api.Call("GET", kickoff::client::routes::Batch(std::to_string((*r)["id"].get<int64_t>())));
+    auto s =
+        api.Call("GET", kickoff::client::routes::Batch(std::to_string((*r)["id"].get<int64_t>())));
     auto t2 = std::chrono::steady_clock::now();
     if (!s.ok()) {
       state.SkipWithError("status failed");

@@ -66,7 +66,9 @@ void Extract(benchmark::State& state, const std::string& log, const fs::path& ou
   state.counters["MB peak RSS"] = static_cast<double>(ru.ru_maxrss) / 1024.0;
 }
 
-fs::path Scratch() { return fs::temp_directory_path() / ("kickoff-bench-extract-" + std::to_string(getpid())); }
+fs::path Scratch() {
+  return fs::temp_directory_path() / ("kickoff-bench-extract-" + std::to_string(getpid()));
+}
 
 void MinisimLog(benchmark::State& state) {
   static std::string log;
@@ -86,7 +88,8 @@ BENCHMARK(MinisimLog)->Name("extract.minisim_full_log_all_levels")->Iterations(5
 
 void RealLog(benchmark::State& state) {
   const char* env = std::getenv("KICKOFF_SHARED_DATA");
-  const std::string dir = env != nullptr ? env : std::string(KICKOFF_SOURCE_DIR) + "/../shared/data";
+  const std::string dir =
+      env != nullptr ? env : std::string(KICKOFF_SOURCE_DIR) + "/../shared/data";
   Extract(state, dir + "/20261214023140-LEFT_1-vs-RIGHT_4.rcg.gz", Scratch() / "out");
 }
 BENCHMARK(RealLog)->Name("extract.rcssserver19_log_gz_all_levels")->Iterations(5)->UseRealTime();

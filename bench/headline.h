@@ -7,9 +7,9 @@
 #ifndef KICKOFF_BENCH_HEADLINE_H_
 #define KICKOFF_BENCH_HEADLINE_H_
 
-#include <cstdio>
-
 #include <benchmark/benchmark.h>
+
+#include <cstdio>
 
 namespace kickoff::bench {
 
@@ -19,7 +19,8 @@ class HeadlineReporter : public benchmark::BenchmarkReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs) {
       if (run.error_occurred) {
-        std::printf("%s: error %s\n", run.run_name.function_name.c_str(), run.error_message.c_str());
+        std::printf("%s: error %s\n", run.run_name.function_name.c_str(),
+                    run.error_message.c_str());
         continue;
       }
       for (const auto& [unit, counter] : run.counters) {
@@ -34,13 +35,13 @@ class HeadlineReporter : public benchmark::BenchmarkReporter {
 }  // namespace kickoff::bench
 
 // Use instead of BENCHMARK_MAIN().
-#define KICKOFF_BENCHMARK_MAIN()                                 \
-  int main(int argc, char** argv) {                              \
-    benchmark::Initialize(&argc, argv);                          \
-    kickoff::bench::HeadlineReporter reporter;                   \
-    benchmark::RunSpecifiedBenchmarks(&reporter);                \
-    benchmark::Shutdown();                                       \
-    return 0;                                                    \
+#define KICKOFF_BENCHMARK_MAIN()                  \
+  int main(int argc, char** argv) {               \
+    benchmark::Initialize(&argc, argv);           \
+    kickoff::bench::HeadlineReporter reporter;    \
+    benchmark::RunSpecifiedBenchmarks(&reporter); \
+    benchmark::Shutdown();                        \
+    return 0;                                     \
   }
 
 #endif  // KICKOFF_BENCH_HEADLINE_H_

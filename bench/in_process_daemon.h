@@ -8,7 +8,6 @@
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/post.hpp>
-
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -31,7 +30,8 @@ inline nlohmann::json SourceJson(const std::string& relative) {
 class InProcessDaemon {
  public:
   explicit InProcessDaemon(const std::string& tag)
-      : dir_(std::filesystem::temp_directory_path() / ("kickoff-" + tag + "-" + std::to_string(::getpid()))) {
+      : dir_(std::filesystem::temp_directory_path() /
+             ("kickoff-" + tag + "-" + std::to_string(::getpid()))) {
     std::filesystem::remove_all(dir_);
     coordinator_ = std::move(orchestrator::Coordinator::Open(dir_.string(), {})).value();
     server_ = std::make_unique<orchestrator::HttpServer>(io_, *coordinator_, "bench-token", NowMs);

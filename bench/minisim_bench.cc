@@ -16,8 +16,8 @@
 namespace {
 
 void FullMatch(benchmark::State& state) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("kickoff-bench-match-" + std::to_string(getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("kickoff-bench-match-" + std::to_string(getpid()));
   double seconds = 0;
   int port = 41000;
   for (auto _ : state) {
@@ -33,12 +33,14 @@ void FullMatch(benchmark::State& state) {
 }
 BENCHMARK(FullMatch)->Name("minisim.full_match_wall")->Iterations(3)->UseRealTime();
 
-double Seconds(const timeval& t) { return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_usec) / 1e6; }
+double Seconds(const timeval& t) {
+  return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_usec) / 1e6;
+}
 
 // Three matches each way, alternating, so that drift of the machine hits both.
 void OneCore(benchmark::State& state) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("kickoff-bench-core-" + std::to_string(getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("kickoff-bench-core-" + std::to_string(getpid()));
   cpu_set_t allowed;
   CPU_ZERO(&allowed);
   sched_getaffinity(0, sizeof allowed, &allowed);
@@ -61,10 +63,10 @@ void OneCore(benchmark::State& state) {
         return;
       }
       totals[batch].wall += s;
-      totals[batch].cpu += Seconds(after.ru_utime) - Seconds(before.ru_utime) + Seconds(after.ru_stime) -
-                           Seconds(before.ru_stime);
-      totals[batch].switches += static_cast<double>(after.ru_nvcsw - before.ru_nvcsw + after.ru_nivcsw -
-                                                    before.ru_nivcsw);
+      totals[batch].cpu += Seconds(after.ru_utime) - Seconds(before.ru_utime) +
+                           Seconds(after.ru_stime) - Seconds(before.ru_stime);
+      totals[batch].switches += static_cast<double>(after.ru_nvcsw - before.ru_nvcsw +
+                                                    after.ru_nivcsw - before.ru_nivcsw);
     }
   }
   std::filesystem::remove_all(dir);

@@ -23,7 +23,9 @@
 
 namespace kickoff::bench {
 
-inline std::string BinDir() { return std::filesystem::read_symlink("/proc/self/exe").parent_path().string(); }
+inline std::string BinDir() {
+  return std::filesystem::read_symlink("/proc/self/exe").parent_path().string();
+}
 
 // Where a match's processes run: cpu >= 0 binds them to that CPU; batch puts
 // them under SCHED_BATCH, as the worker does for synch-mode matches.
@@ -32,7 +34,8 @@ struct Placement {
   bool batch = false;
 };
 
-inline pid_t Spawn(const std::vector<std::string>& argv, const std::string& out, Placement where = {}) {
+inline pid_t Spawn(const std::vector<std::string>& argv, const std::string& out,
+                   Placement where = {}) {
   pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
@@ -88,20 +91,29 @@ inline double PlayMinisimMatch(const std::filesystem::path& dir, int* port, Plac
   }
   const std::string p = std::to_string(*port);
   const std::string logs = (dir / "logs").string();
-  std::vector<std::string> server = {
-      bin + "/minisim", "server::port=" + p,
-      "server::coach_port=" + std::to_string(*port + 1), "server::olcoach_port=" + std::to_string(*port + 2),
-      "server::auto_mode=true", "server::synch_mode=true", "server::connect_wait=600",
-      "server::kick_off_wait=20", "server::game_over_wait=1", "server::nr_extra_halfs=0",
-      "server::penalty_shoot_outs=false", "server::game_log_dir='" + logs + "'",
-      "server::text_log_dir='" + logs + "'", "player::random_seed=1", "CSVSaver::save=true",
-      "CSVSaver::filename='" + (dir / "results.csv").string() + "'"};
+  std::vector<std::string> server = {bin + "/minisim",
+                                     "server::port=" + p,
+                                     "server::coach_port=" + std::to_string(*port + 1),
+                                     "server::olcoach_port=" + std::to_string(*port + 2),
+                                     "server::auto_mode=true",
+                                     "server::synch_mode=true",
+                                     "server::connect_wait=600",
+                                     "server::kick_off_wait=20",
+                                     "server::game_over_wait=1",
+                                     "server::nr_extra_halfs=0",
+                                     "server::penalty_shoot_outs=false",
+                                     "server::game_log_dir='" + logs + "'",
+                                     "server::text_log_dir='" + logs + "'",
+                                     "player::random_seed=1",
+                                     "CSVSaver::save=true",
+                                     "CSVSaver::filename='" + (dir / "results.csv").string() + "'"};
   setenv("RCSS_CONF_DIR", (dir / "conf").c_str(), 1);
   auto start = std::chrono::steady_clock::now();
   pid_t s = Spawn(server, (dir / "server.out").string(), where);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   auto team = [&](const char* name, const char* style, const char* seed) {
-    return Spawn({bin + "/minisim-team", "-h", "127.0.0.1", "-p", p, "-t", name, "--style", style, "--seed", seed},
+    return Spawn({bin + "/minisim-team", "-h", "127.0.0.1", "-p", p, "-t", name, "--style", style,
+                  "--seed", seed},
                  (dir / (std::string(name) + ".out")).string(), where);
   };
   pid_t l = team("CYRUS2018", "cyrus2018", "1");
@@ -109,7 +121,8 @@ inline double PlayMinisimMatch(const std::filesystem::path& dir, int* port, Plac
   pid_t r = team("HELIOS2017", "helios2017", "2");
   int st = 0;
   waitpid(s, &st, 0);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (pid_t pid : {l, r}) {
     kill(-pid, SIGKILL);
     waitpid(pid, nullptr, 0);

@@ -172,7 +172,8 @@ void RealBatch(benchmark::State& state) {
   state.counters["x of the limit with 2 slots unbound"] = per_hour(unbound) / limit;
   state.counters["ms lease to server start (median)"] = Median(starts);
   state.counters["ms server exit to result stored (median)"] = Median(stored);
-  state.counters["ms of it in the runner: teams gone, logs summarised and packed (median)"] = Median(packed);
+  state.counters["ms of it in the runner: teams gone, logs summarised and packed (median)"] =
+      Median(packed);
   state.counters["ms of the runner's part until the teams were gone (median)"] = Median(teams_left);
   state.counters["ms of it uploading the artifacts (median)"] = Median(uploads);
 }

@@ -1,10 +1,10 @@
 // Store figures: bulk enqueue of 100,000 tasks, and lease+complete cycles.
 // Both run on a real database file in WAL mode under $TMPDIR.
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <string>
-
-#include <unistd.h>
 
 #include "bench/headline.h"
 #include "db/store.h"
@@ -58,9 +58,13 @@ void BulkEnqueue(benchmark::State& state) {
     }
     tasks += n;
   }
-  state.counters["tasks/s"] = benchmark::Counter(static_cast<double>(tasks), benchmark::Counter::kIsRate);
+  state.counters["tasks/s"] =
+      benchmark::Counter(static_cast<double>(tasks), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BulkEnqueue)->Name("store.bulk_enqueue_100k")->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BulkEnqueue)
+    ->Name("store.bulk_enqueue_100k")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 void LeaseComplete(benchmark::State& state) {
   auto store = db::Store::Open(FreshPath("lease.db"));
@@ -98,7 +102,8 @@ void LeaseComplete(benchmark::State& state) {
     }
     ++cycles;
   }
-  state.counters["cycles/s"] = benchmark::Counter(static_cast<double>(cycles), benchmark::Counter::kIsRate);
+  state.counters["cycles/s"] =
+      benchmark::Counter(static_cast<double>(cycles), benchmark::Counter::kIsRate);
 }
 BENCHMARK(LeaseComplete)->Name("store.lease_complete")->Iterations(10'000);
 

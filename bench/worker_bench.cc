@@ -29,9 +29,10 @@ struct BatchRun {
   double wall_s = 0;
   std::vector<double> lease_to_start_ms;
   std::vector<double> exit_to_stored_ms;
-  std::vector<double> packed_ms;   // of that: the runner (processes gone, log summarised, logs packed)
+  std::vector<double>
+      packed_ms;  // of that: the runner (processes gone, log summarised, logs packed)
   std::vector<double> uploads_ms;  // of that: the artifact uploads
-  double cores_busy = 0;            // the machine's, on average over the run (/proc/stat)
+  double cores_busy = 0;           // the machine's, on average over the run (/proc/stat)
   int completed = 0;
 };
 
@@ -92,7 +93,8 @@ BatchRun RunBatch(int slots, bool pin_cpus = true) {
       if (!s.ok() || (*s)["state"] != "running") {
         break;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(250));  // light: the matches need the CPUs
+      std::this_thread::sleep_for(
+          std::chrono::milliseconds(250));  // light: the matches need the CPUs
     }
     out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto [busy1, total1] = CpuJiffies();
@@ -106,10 +108,10 @@ BatchRun RunBatch(int slots, bool pin_cpus = true) {
         }
         ++out.completed;
         const json& t = m["timings"];
-        out.lease_to_start_ms.push_back(
-            static_cast<double>(t["server_started_at_ms"].get<int64_t>() - t["leased_at_ms"].get<int64_t>()));
-        out.exit_to_stored_ms.push_back(
-            static_cast<double>(m["finished_at_ms"].get<int64_t>() - t["ended_at_ms"].get<int64_t>()));
+        out.lease_to_start_ms.push_back(static_cast<double>(
+            t["server_started_at_ms"].get<int64_t>() - t["leased_at_ms"].get<int64_t>()));
+        out.exit_to_stored_ms.push_back(static_cast<double>(m["finished_at_ms"].get<int64_t>() -
+                                                            t["ended_at_ms"].get<int64_t>()));
         out.packed_ms.push_back(t["after_exit"].value("packed_ms", -1.0));
         out.uploads_ms.push_back(t.value("uploads_ms", -1.0));
       }

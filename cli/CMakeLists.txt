@@ -1,10 +1,12 @@
 # The CLI's commands live in a library so tests can run them in-process.
 add_library(kickoff_cli STATIC
   api_commands.cc
+  batch_views.cc
   extract_command.cc
   local_data.cc
   preflight.cc
   report_command.cc
+  table2_report.cc
   run_command.cc
   train_command.cc
   validate_command.cc

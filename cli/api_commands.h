@@ -5,11 +5,10 @@
 #ifndef KICKOFF_CLI_API_COMMANDS_H_
 #define KICKOFF_CLI_API_COMMANDS_H_
 
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "client/api_client.h"
 #include "core/batch_spec.h"
@@ -42,12 +41,14 @@ Result<nlohmann::json> BuildSubmitBody(const SubmitFlags& flags,
                                        std::vector<std::string>* problems = nullptr,
                                        BatchSpec* parsed = nullptr);
 
-int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ostream& out, std::ostream& err);
+int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ostream& out,
+           std::ostream& err);
 // `kickoff batches [--label L] [--last K] [--format text|json|ids]`: newest
 // first; K = 0 means all; `ids` prints one batch id a line (for scripts).
-int Batches(client::ApiClient& api, const std::string& label, int64_t last, const std::string& format,
-            std::ostream& out, std::ostream& err);
-int PrintStatus(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err);
+int Batches(client::ApiClient& api, const std::string& label, int64_t last,
+            const std::string& format, std::ostream& out, std::ostream& err);
+int PrintStatus(client::ApiClient& api, const std::string& batch, std::ostream& out,
+                std::ostream& err);
 // Polls until the batch ends; a live line on a terminal, plain lines otherwise.
 // 0 when every match completed.
 int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream& err);
@@ -55,9 +56,8 @@ int Cancel(client::ApiClient& api, const std::string& batch, std::ostream& out, 
 int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err);
 // log_root: the data directory the logs are under, when it is read in place
 // (--data): the log column then gives each file's path.
-int Results(client::ApiClient& api, const std::string& batch, const std::string& format, std::ostream& out,
-            std::ostream& err, const std::string& log_root = "");
-
+int Results(client::ApiClient& api, const std::string& batch, const std::string& format,
+            std::ostream& out, std::ostream& err, const std::string& log_root = "");
 
 // Per pairing, each team's view folded over both sides: matches, mean score
 // for-against, wins/draws/losses (completed matches only). Text.
@@ -65,8 +65,8 @@ std::string SummaryTable(const msg::BatchResults& results);
 
 // `kickoff datasets [--team NAME] [--batch B] [--format text|json]`: samples
 // per team and level over the stored shards.
-int Datasets(client::ApiClient& api, const std::string& team, const std::string& batch, const std::string& format,
-             std::ostream& out, std::ostream& err);
+int Datasets(client::ApiClient& api, const std::string& team, const std::string& batch,
+             const std::string& format, std::ostream& out, std::ostream& err);
 Result<std::string> FormatDatasets(const msg::DatasetList& datasets, const std::string& format);
 // The end of `watch` and `run`: the count per outcome ("outcomes: 3 completed,
 // 1 invalid"), then per outcome the first line of each distinct reason with

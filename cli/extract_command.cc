@@ -22,9 +22,10 @@ std::string ShardLogId(const std::string& log_path) {
   namespace fs = std::filesystem;
   const fs::path p = fs::path(log_path).lexically_normal();
   const std::string task = p.parent_path().filename().string();
-  const bool stored = (p.filename() == "game.rcg.gz" || p.filename() == "game.rcg") && !task.empty() &&
-                      std::all_of(task.begin(), task.end(), [](char c) { return c >= '0' && c <= '9'; }) &&
-                      p.parent_path().parent_path().filename() == "artifacts";
+  const bool stored =
+      (p.filename() == "game.rcg.gz" || p.filename() == "game.rcg") && !task.empty() &&
+      std::all_of(task.begin(), task.end(), [](char c) { return c >= '0' && c <= '9'; }) &&
+      p.parent_path().parent_path().filename() == "artifacts";
   return stored ? "task" + task : analysis::LogId(log_path);
 }
 
@@ -56,7 +57,8 @@ int RunExtract(const ExtractFlags& flags, std::ostream& out, std::ostream& err) 
     Result<analysis::ExtractResult> r = analysis::ExtractLog(log, o);
     if (!r.ok()) {
       err << "kickoff extract: " << r.status().message() << "\n";
-      const bool io = r.status().code() == StatusCode::kIoError || r.status().code() == StatusCode::kResourceExhausted;
+      const bool io = r.status().code() == StatusCode::kIoError ||
+                      r.status().code() == StatusCode::kResourceExhausted;
       rc = io ? 1 : (rc == 1 ? 1 : 2);
       continue;
     }
@@ -71,7 +73,8 @@ int RunExtract(const ExtractFlags& flags, std::ostream& out, std::ostream& err) 
       }
     }
     const auto& st = r->stats;
-    out << " (" << st.shows << " shows, " << st.kicks << " kicks, " << st.self_touches << " self touches, " << st.intercepted << " intercepted, " << st.contested << " contested, "
+    out << " (" << st.shows << " shows, " << st.kicks << " kicks, " << st.self_touches
+        << " self touches, " << st.intercepted << " intercepted, " << st.contested << " contested, "
         << st.segment_ended << " ended by a stoppage)";
     if (r->damaged_lines > 0) {
       out << "; " << r->damaged_lines << " damaged lines skipped, first at " << r->first_damage;

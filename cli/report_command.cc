@@ -15,123 +15,6 @@ using nlohmann::json;
 
 namespace {
 
-const char* const kLevels[] = {"low", "mid", "high"};
-
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f", v);
-  return buf;
-}
-
-}  // namespace
-
-Result<std::string> FormatTable2(const msg::ModelList& models, const std::string& format) {
-  if (format != "text" && format != "md" && format != "csv" && format != "json") {
-    return kickoff::Status::InvalidArgument("--format: \"" + format + "\" is not one of text, md, csv, json");
-  }
-  // team -> level -> the newest model (the answer is oldest first).
-  std::map<std::string, std::map<std::string, const msg::ModelListed*>> cells;
-  std::vector<std::string> teams;
-  for (const msg::ModelListed& m : models.models) {
-    if (cells.count(m.team) == 0) {
-      teams.push_back(m.team);
-    }
-    cells[m.team][std::string(Name(m.level))] = &m;
-  }
-  std::ostringstream o;
-  if (format == "json") {
-    json rows = json::array();
-    for (const auto& team : teams) {
-      json row = {{"team", team}};
-      for (const char* level : kLevels) {
-        if (auto it = cells[team].find(level); it != cells[team].end()) {
-          const msg::ModelListed& m = *it->second;
-          row[level] = {{"top1", m.top1},
-                        {"top2", m.top2},
-                        {"samples", m.samples},
-                        {"test_samples", m.test_samples.value_or(0)},
-                        {"batch", m.batch},
-                        {"task", m.task}};
-        }
-      }
-      rows.push_back(row);
-    }
-    return DumpJson(json{{"table2", rows}}, 2) + "\n";
-  }
-  if (format == "csv") {
-    o << "team,level,top1,top2,samples,test_samples,batch,task\n";
-    for (const auto& team : teams) {
-      for (const char* level : kLevels) {
-        if (auto it = cells[team].find(level); it != cells[team].end()) {
-          const msg::ModelListed& m = *it->second;
-          o << team << "," << level << "," << Num(m.top1) << "," << Num(m.top2) << "," << m.samples
-            << "," << m.test_samples.value_or(0) << "," << m.batch << "," << m.task << "\n";
-        }
-      }
-    }
-    return o.str();
-  }
-  auto cell = [&](const std::string& team, const char* level) -> std::string {
-    auto it = cells[team].find(level);
-    if (it == cells[team].end()) {
-      return "-";
-    }
-    const msg::ModelListed& m = *it->second;
-    return Num(m.top1) + " / " + Num(m.top2) + " (" + std::to_string(m.samples) + ")";
-  };
-  if (format == "md") {
-    o << "| team | low | mid | high |\n|---|---|---|---|\n";
-    for (const auto& team : teams) {
-      o << "| " << team << " | " << cell(team, "low") << " | " << cell(team, "mid") << " | " << cell(team, "high")
-        << " |\n";
-    }
-    o << "\nEach cell: top-1 / top-2 accuracy on held-out matches (samples in the dataset).\n";
-    return o.str();
-  }
-  if (teams.empty()) {
-    return std::string("no trained models yet\n");
-  }
-  o << "Table 2: receiver prediction, top-1 / top-2 accuracy on held-out matches (samples)\n";
-  char line[256];
-  std::snprintf(line, sizeof line, "%-20s %-24s %-24s %-24s\n", "team", "low (92)", "mid (352)", "high (385)");
-  o << line;
-  for (const auto& team : teams) {
-    std::snprintf(line, sizeof line, "%-20s %-24s %-24s %-24s\n", team.c_str(), cell(team, "low").c_str(),
-                  cell(team, "mid").c_str(), cell(team, "high").c_str());
-    o << line;
-  }
-  return o.str();
-}
-
-int ReportTable2(client::ApiClient& api, const std::vector<std::string>& batches, const std::string& team,
-                 const std::string& format, std::ostream& out, std::ostream& err) {
-  client::routes::ModelQuery q;
-  q.batches = batches;
-  if (!team.empty()) {
-    q.team = team;
-  }
-  auto reply = api.Call("GET", client::routes::Models(q));
-  Result<msg::ModelList> r =
-      reply.ok() ? msg::ModelList::FromJson(*reply, "the models") : Result<msg::ModelList>(reply.status());
-  if (!r.ok()) {
-    err << "kickoff report table2: " << r.status().message() << "\n";
-    return ExitCodeFor(r.status());
-  }
-  auto text = FormatTable2(*r, format);
-  if (!text.ok()) {
-    err << "kickoff report table2: " << text.status().message() << "\n";
-    return 2;
-  }
-  out << *text;
-  return 0;
-}
-
-}  // namespace kickoff::cli
-
-namespace kickoff::cli {
-
-namespace {
-
 std::string Fixed(double v, int decimals) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
@@ -155,7 +38,8 @@ std::string ScoreCell(const analysis::TeamView& v) {
   if (v.valid == 0) {
     return "- (n=0)";
   }
-  return Fixed(v.mean_for, 1) + " – " + Fixed(v.mean_against, 1) + " (n=" + std::to_string(v.valid) + ")";
+  return Fixed(v.mean_for, 1) + " – " + Fixed(v.mean_against, 1) +
+         " (n=" + std::to_string(v.valid) + ")";
 }
 
 std::string Wdl(const analysis::TeamView& v) {
@@ -174,7 +58,8 @@ std::string WinRateCell(const analysis::TeamView& v) {
   if (v.valid == 0) {
     return "-";
   }
-  return Fixed(v.win_rate, 2) + " [" + Fixed(v.win_rate_ci.low, 2) + ", " + Fixed(v.win_rate_ci.high, 2) + "]";
+  return Fixed(v.win_rate, 2) + " [" + Fixed(v.win_rate_ci.low, 2) + ", " +
+         Fixed(v.win_rate_ci.high, 2) + "]";
 }
 
 std::string LeftOutText(const analysis::TeamView& v) {
@@ -195,18 +80,20 @@ std::string Pad(const std::string& s, size_t width) {
 }
 
 json ViewJson(const analysis::TeamView& v) {
-  return {{"team", v.team},
-          {"valid", v.valid},
-          {"left_out", v.left_out},
-          {"mean_for", v.mean_for},
-          {"mean_against", v.mean_against},
-          {"wins", v.wins},
-          {"draws", v.draws},
-          {"losses", v.losses},
-          {"goal_diff", {{"mean", v.goal_difference.mean},
-                         {"sd", v.goal_difference.sd},
-                         {"ci95", {v.goal_difference.ci95.low, v.goal_difference.ci95.high}}}},
-          {"win_rate", {{"rate", v.win_rate}, {"wilson95", {v.win_rate_ci.low, v.win_rate_ci.high}}}}};
+  return {
+      {"team", v.team},
+      {"valid", v.valid},
+      {"left_out", v.left_out},
+      {"mean_for", v.mean_for},
+      {"mean_against", v.mean_against},
+      {"wins", v.wins},
+      {"draws", v.draws},
+      {"losses", v.losses},
+      {"goal_diff",
+       {{"mean", v.goal_difference.mean},
+        {"sd", v.goal_difference.sd},
+        {"ci95", {v.goal_difference.ci95.low, v.goal_difference.ci95.high}}}},
+      {"win_rate", {{"rate", v.win_rate}, {"wilson95", {v.win_rate_ci.low, v.win_rate_ci.high}}}}};
 }
 
 json TestJson(const analysis::TestResult& t) {
@@ -263,77 +150,92 @@ std::vector<analysis::MatchRecord> RecordsOf(const msg::BatchResults& results) {
   return out;
 }
 
-Result<std::string> FormatTable3(const analysis::Table3& t, const std::string& title, const std::string& format) {
+namespace {
+
+std::string Table3Json(const analysis::Table3& t, const std::string& title) {
+  json rows = json::array();
+  for (const auto& r : t.rows) {
+    rows.push_back({{"opponent", r.opponent},
+                    {"baseline", ViewJson(r.baseline)},
+                    {"candidate", ViewJson(r.candidate)},
+                    {"goal_diff_change", r.difference.goal_diff_change},
+                    {"welch_t", TestJson(r.difference.goal_diff_test)}});
+  }
+  return DumpJson(json{{"title", title},
+                       {"baseline", t.baseline},
+                       {"candidate", t.candidate},
+                       {"test", "Welch's two-sided t-test on per-match goal differences"},
+                       {"rows", rows}},
+                  2) +
+         "\n";
+}
+
+std::string Table3Csv(const analysis::Table3& t) {
   std::ostringstream o;
-  if (format == "json") {
-    json rows = json::array();
-    for (const auto& r : t.rows) {
-      rows.push_back({{"opponent", r.opponent},
-                      {"baseline", ViewJson(r.baseline)},
-                      {"candidate", ViewJson(r.candidate)},
-                      {"goal_diff_change", r.difference.goal_diff_change},
-                      {"welch_t", TestJson(r.difference.goal_diff_test)}});
-    }
-    return DumpJson(json{{"title", title}, {"baseline", t.baseline}, {"candidate", t.candidate},
-                         {"test", "Welch's two-sided t-test on per-match goal differences"}, {"rows", rows}},
-                    2) +
-           "\n";
-  }
-  if (format == "csv") {
-    o << "opponent,team,role,valid,left_out,mean_for,mean_against,wins,draws,losses,goal_diff,goal_diff_ci_low,"
-         "goal_diff_ci_high,win_rate,win_rate_ci_low,win_rate_ci_high,goal_diff_change,welch_t,welch_df,p\n";
-    for (const auto& r : t.rows) {
-      for (const auto* v : {&r.baseline, &r.candidate}) {
-        const bool cand = v == &r.candidate;
-        o << r.opponent << "," << v->team << "," << (cand ? "candidate" : "baseline") << "," << v->valid << ","
-          << v->LeftOut() << "," << Fixed(v->mean_for, 4) << "," << Fixed(v->mean_against, 4) << "," << v->wins
-          << "," << v->draws << "," << v->losses << "," << Fixed(v->goal_difference.mean, 4) << ","
-          << Fixed(v->goal_difference.ci95.low, 4) << "," << Fixed(v->goal_difference.ci95.high, 4) << ","
-          << Fixed(v->win_rate, 4) << "," << Fixed(v->win_rate_ci.low, 4) << "," << Fixed(v->win_rate_ci.high, 4);
-        const auto& test = r.difference.goal_diff_test;
-        if (cand && test.valid) {
-          o << "," << Fixed(r.difference.goal_diff_change, 4) << "," << Fixed(test.statistic, 4) << ","
-            << Fixed(test.df, 2) << "," << Fixed(test.p, 4) << "\n";
-        } else {
-          o << ",,,,\n";
-        }
+  o << "opponent,team,role,valid,left_out,mean_for,mean_against,wins,draws,losses,goal_diff,goal_"
+       "diff_ci_low,"
+       "goal_diff_ci_high,win_rate,win_rate_ci_low,win_rate_ci_high,goal_diff_change,welch_t,"
+       "welch_df,p\n";
+  for (const auto& r : t.rows) {
+    for (const auto* v : {&r.baseline, &r.candidate}) {
+      const bool cand = v == &r.candidate;
+      o << r.opponent << "," << v->team << "," << (cand ? "candidate" : "baseline") << ","
+        << v->valid << "," << v->LeftOut() << "," << Fixed(v->mean_for, 4) << ","
+        << Fixed(v->mean_against, 4) << "," << v->wins << "," << v->draws << "," << v->losses << ","
+        << Fixed(v->goal_difference.mean, 4) << "," << Fixed(v->goal_difference.ci95.low, 4) << ","
+        << Fixed(v->goal_difference.ci95.high, 4) << "," << Fixed(v->win_rate, 4) << ","
+        << Fixed(v->win_rate_ci.low, 4) << "," << Fixed(v->win_rate_ci.high, 4);
+      const auto& test = r.difference.goal_diff_test;
+      if (cand && test.valid) {
+        o << "," << Fixed(r.difference.goal_diff_change, 4) << "," << Fixed(test.statistic, 4)
+          << "," << Fixed(test.df, 2) << "," << Fixed(test.p, 4) << "\n";
+      } else {
+        o << ",,,,\n";
       }
     }
-    return o.str();
   }
-  if (format == "md") {
-    o << "**" << title << "**\n\n";
-    o << "| opponent | " << t.baseline << " | " << t.candidate << " | " << t.candidate << " − " << t.baseline
-      << " goal diff | p (Welch) |\n|---|---|---|---|---|\n";
-    for (const auto& r : t.rows) {
-      o << "| " << r.opponent << " | " << ScoreCell(r.baseline) << " | " << ScoreCell(r.candidate) << " | "
-        << (r.difference.goal_diff_test.valid ? Signed(r.difference.goal_diff_change, 2) : "-") << " | "
-        << PValue(r.difference.goal_diff_test) << " |\n";
+  return o.str();
+}
+
+std::string Table3Markdown(const analysis::Table3& t, const std::string& title) {
+  std::ostringstream o;
+  o << "**" << title << "**\n\n";
+  o << "| opponent | " << t.baseline << " | " << t.candidate << " | " << t.candidate << " − "
+    << t.baseline << " goal diff | p (Welch) |\n|---|---|---|---|---|\n";
+  for (const auto& r : t.rows) {
+    o << "| " << r.opponent << " | " << ScoreCell(r.baseline) << " | " << ScoreCell(r.candidate)
+      << " | "
+      << (r.difference.goal_diff_test.valid ? Signed(r.difference.goal_diff_change, 2) : "-")
+      << " | " << PValue(r.difference.goal_diff_test) << " |\n";
+  }
+  o << "\n| opponent | team | W-D-L | goal diff [95% CI] | win rate [95% Wilson] | left out |\n"
+       "|---|---|---|---|---|---|\n";
+  for (const auto& r : t.rows) {
+    for (const auto* v : {&r.baseline, &r.candidate}) {
+      o << "| " << r.opponent << " | " << v->team << " | " << Wdl(*v) << " | " << GoalDiffCell(*v)
+        << " | " << WinRateCell(*v) << " | " << (v->LeftOut() > 0 ? LeftOutText(*v) : "0")
+        << " |\n";
     }
-    o << "\n| opponent | team | W-D-L | goal diff [95% CI] | win rate [95% Wilson] | left out |\n"
-         "|---|---|---|---|---|---|\n";
-    for (const auto& r : t.rows) {
-      for (const auto* v : {&r.baseline, &r.candidate}) {
-        o << "| " << r.opponent << " | " << v->team << " | " << Wdl(*v) << " | " << GoalDiffCell(*v) << " | "
-          << WinRateCell(*v) << " | " << (v->LeftOut() > 0 ? LeftOutText(*v) : "0") << " |\n";
-      }
-    }
-    o << "\nCells: mean goals for – against per match from the team's side (n = valid matches). "
-         "Goal difference with a 95% t interval, win rate with a 95% Wilson interval; the test is Welch's "
-         "two-sided t-test on per-match goal differences.\n";
-    return o.str();
   }
-  if (format != "text") {
-    return kickoff::Status::InvalidArgument("--format: \"" + format + "\" is not one of text, md, csv, json");
-  }
+  o << "\nCells: mean goals for – against per match from the team's side (n = valid matches). "
+       "Goal difference with a 95% t interval, win rate with a 95% Wilson interval; the test is "
+       "Welch's "
+       "two-sided t-test on per-match goal differences.\n";
+  return o.str();
+}
+
+std::string Table3Text(const analysis::Table3& t, const std::string& title) {
+  std::ostringstream o;
   o << title << "\n";
-  o << Pad("opponent", 16) << Pad(t.baseline, 22) << Pad(t.candidate, 22) << "goal diff change   p (Welch)\n";
+  o << Pad("opponent", 16) << Pad(t.baseline, 22) << Pad(t.candidate, 22)
+    << "goal diff change   p (Welch)\n";
   for (const auto& r : t.rows) {
     o << Pad(r.opponent, 16) << Pad(ScoreCell(r.baseline), 22) << Pad(ScoreCell(r.candidate), 22)
       << Pad(r.difference.goal_diff_test.valid ? Signed(r.difference.goal_diff_change, 2) : "-", 19)
       << PValue(r.difference.goal_diff_test) << "\n";
   }
-  o << "\n" << Pad("opponent", 16) << Pad("team", 16) << Pad("W-D-L", 10) << Pad("goal diff [95% CI]", 24)
+  o << "\n"
+    << Pad("opponent", 16) << Pad("team", 16) << Pad("W-D-L", 10) << Pad("goal diff [95% CI]", 24)
     << "win rate [95% Wilson]\n";
   std::string left_out;
   for (const auto& r : t.rows) {
@@ -341,18 +243,42 @@ Result<std::string> FormatTable3(const analysis::Table3& t, const std::string& t
       o << Pad(v == &r.baseline ? r.opponent : "", 16) << Pad(v->team, 16) << Pad(Wdl(*v), 10)
         << Pad(GoalDiffCell(*v), 24) << WinRateCell(*v) << "\n";
       if (v->LeftOut() > 0) {
-        left_out += (left_out.empty() ? "" : "; ") + v->team + " v " + r.opponent + ": " + LeftOutText(*v);
+        left_out +=
+            (left_out.empty() ? "" : "; ") + v->team + " v " + r.opponent + ": " + LeftOutText(*v);
       }
     }
   }
   o << "\nleft out (not completed): " << (left_out.empty() ? "none" : left_out) << "\n";
-  o << "Cells: mean goals for – against per match, from the team's side whichever side it played (n = valid "
-       "matches).\nGoal difference: mean with a 95% t interval; win rate with a 95% Wilson interval; p: Welch's "
+  o << "Cells: mean goals for – against per match, from the team's side whichever side it played "
+       "(n = valid "
+       "matches).\nGoal difference: mean with a 95% t interval; win rate with a 95% Wilson "
+       "interval; p: Welch's "
        "two-sided t-test of the candidate's against the baseline's per-match goal differences.\n";
   return o.str();
 }
 
-int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream& out, std::ostream& err) {
+}  // namespace
+
+Result<std::string> FormatTable3(const analysis::Table3& t, const std::string& title,
+                                 const std::string& format) {
+  if (format == "json") {
+    return Table3Json(t, title);
+  }
+  if (format == "csv") {
+    return Table3Csv(t);
+  }
+  if (format == "md") {
+    return Table3Markdown(t, title);
+  }
+  if (format != "text") {
+    return kickoff::Status::InvalidArgument("--format: \"" + format +
+                                            "\" is not one of text, md, csv, json");
+  }
+  return Table3Text(t, title);
+}
+
+int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream& out,
+                 std::ostream& err) {
   if (flags.batches.empty()) {
     err << "kickoff report table3: --batch is required\n";
     return 2;
@@ -378,8 +304,7 @@ int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream&
     msg::BatchResults& results = b->results;
     const int64_t first_part = b->spec.MatchesBeforeTraining();
     if (first_part < b->spec.MatchCount()) {
-      std::erase_if(results.matches,
-                    [&](const msg::MatchRow& m) { return m.index < first_part; });
+      std::erase_if(results.matches, [&](const msg::MatchRow& m) { return m.index < first_part; });
       names += " after training";
     }
     auto rs = RecordsOf(results);
@@ -387,17 +312,20 @@ int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream&
   }
   if (baseline.empty() || candidate.empty()) {
     err << "kickoff report table3: batch " << flags.batches[0]
-        << " has no report section with a baseline and a candidate: give --baseline and --candidate\n";
+        << " has no report section with a baseline and a candidate: give --baseline and "
+           "--candidate\n";
     return 2;
   }
   analysis::Table3 t = analysis::BuildTable3(records, baseline, candidate);
   if (t.rows.empty()) {
-    err << "kickoff report table3: neither " << baseline << " nor " << candidate << " plays in batch " << names
-        << "\n";
+    err << "kickoff report table3: neither " << baseline << " nor " << candidate
+        << " plays in batch " << names << "\n";
     return 2;
   }
-  auto text = FormatTable3(t, "Table 3: " + candidate + " (candidate) against " + baseline + " (baseline); batch " + names,
-                           flags.format);
+  auto text = FormatTable3(
+      t,
+      "Table 3: " + candidate + " (candidate) against " + baseline + " (baseline); batch " + names,
+      flags.format);
   if (!text.ok()) {
     err << "kickoff report table3: " << text.status().message() << "\n";
     return 2;
@@ -406,9 +334,10 @@ int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream&
   return 0;
 }
 
-std::vector<CompareRow> ComparePairings(const std::vector<std::pair<std::string, std::string>>& pairings,
-                                        const std::vector<analysis::MatchRecord>& old_records,
-                                        const std::vector<analysis::MatchRecord>& new_records, double alpha) {
+std::vector<CompareRow> ComparePairings(
+    const std::vector<std::pair<std::string, std::string>>& pairings,
+    const std::vector<analysis::MatchRecord>& old_records,
+    const std::vector<analysis::MatchRecord>& new_records, double alpha) {
   std::vector<CompareRow> rows;
   for (const auto& [team, opponent] : pairings) {
     CompareRow r;
@@ -421,15 +350,16 @@ std::vector<CompareRow> ComparePairings(const std::vector<std::pair<std::string,
     }
     r.difference = analysis::Difference(r.old_view, r.new_view);
     const auto& d = r.difference;
-    r.regressed = (d.goal_diff_test.valid && d.goal_diff_change < 0 && d.goal_diff_test.p < alpha) ||
-                  (d.win_rate_test.valid && d.win_rate_change < 0 && d.win_rate_test.p < alpha);
+    r.regressed =
+        (d.goal_diff_test.valid && d.goal_diff_change < 0 && d.goal_diff_test.p < alpha) ||
+        (d.win_rate_test.valid && d.win_rate_change < 0 && d.win_rate_test.p < alpha);
     rows.push_back(std::move(r));
   }
   return rows;
 }
 
-Result<std::string> FormatCompare(const std::vector<CompareRow>& rows, const std::string& title, double alpha,
-                                  const std::string& format) {
+Result<std::string> FormatCompare(const std::vector<CompareRow>& rows, const std::string& title,
+                                  double alpha, const std::string& format) {
   int regressions = 0;
   for (const auto& r : rows) {
     regressions += r.regressed ? 1 : 0;
@@ -448,52 +378,68 @@ Result<std::string> FormatCompare(const std::vector<CompareRow>& rows, const std
                    {"win_rate_test", TestJson(r.difference.win_rate_test)},
                    {"regressed", r.regressed}});
     }
-    return DumpJson(json{{"title", title}, {"alpha", alpha}, {"regressions", regressions}, {"pairings", j}}, 2) + "\n";
+    return DumpJson(json{{"title", title},
+                         {"alpha", alpha},
+                         {"regressions", regressions},
+                         {"pairings", j}},
+                    2) +
+           "\n";
   }
   const bool md = format == "md";
   if (!md && format != "text") {
-    return kickoff::Status::InvalidArgument("--format: \"" + format + "\" is not one of text, md, json");
+    return kickoff::Status::InvalidArgument("--format: \"" + format +
+                                            "\" is not one of text, md, json");
   }
-  auto change = [](const analysis::TeamView& a, const analysis::TeamView& b, double d, int decimals) {
+  auto change = [](const analysis::TeamView& a, const analysis::TeamView& b, double d,
+                   int decimals) {
     return a.valid == 0 || b.valid == 0 ? std::string("-") : Signed(d, decimals);
   };
   if (md) {
-    o << "**" << title << "**\n\n| team | opponent | old goal diff (n) | new goal diff (n) | change | p (Welch) | "
-         "old win rate | new win rate | change | p (z) | |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+    o << "**" << title
+      << "**\n\n| team | opponent | old goal diff (n) | new goal diff (n) | change | p (Welch) | "
+         "old win rate | new win rate | change | p (z) | "
+         "|\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   } else {
     o << title << "\n"
-      << Pad("team", 14) << Pad("opponent", 14) << Pad("goal diff old → new", 26) << Pad("change", 8)
-      << Pad("p", 8) << Pad("win rate old → new", 20) << Pad("change", 8) << Pad("p", 8) << "\n";
+      << Pad("team", 14) << Pad("opponent", 14) << Pad("goal diff old → new", 26)
+      << Pad("change", 8) << Pad("p", 8) << Pad("win rate old → new", 20) << Pad("change", 8)
+      << Pad("p", 8) << "\n";
   }
   for (const auto& r : rows) {
     const auto& d = r.difference;
-    const std::string gd = (r.old_view.valid ? Signed(r.old_view.goal_difference.mean, 2) : "-") + " (" +
-                           std::to_string(r.old_view.valid) + ") → " +
-                           (r.new_view.valid ? Signed(r.new_view.goal_difference.mean, 2) : "-") + " (" +
-                           std::to_string(r.new_view.valid) + ")";
+    const std::string gd = (r.old_view.valid ? Signed(r.old_view.goal_difference.mean, 2) : "-") +
+                           " (" + std::to_string(r.old_view.valid) + ") → " +
+                           (r.new_view.valid ? Signed(r.new_view.goal_difference.mean, 2) : "-") +
+                           " (" + std::to_string(r.new_view.valid) + ")";
     const std::string wr = Fixed(r.old_view.win_rate, 2) + " → " + Fixed(r.new_view.win_rate, 2);
     const std::string mark = r.regressed ? "REGRESSION" : "";
     if (md) {
-      o << "| " << r.team << " | " << r.opponent << " | " << Signed(r.old_view.goal_difference.mean, 2) << " ("
-        << r.old_view.valid << ") | " << Signed(r.new_view.goal_difference.mean, 2) << " (" << r.new_view.valid
-        << ") | " << change(r.old_view, r.new_view, d.goal_diff_change, 2) << " | " << PValue(d.goal_diff_test)
-        << " | " << Fixed(r.old_view.win_rate, 2) << " | " << Fixed(r.new_view.win_rate, 2) << " | "
-        << change(r.old_view, r.new_view, d.win_rate_change, 2) << " | " << PValue(d.win_rate_test) << " | "
-        << (r.regressed ? "**REGRESSION**" : "") << " |\n";
+      o << "| " << r.team << " | " << r.opponent << " | "
+        << Signed(r.old_view.goal_difference.mean, 2) << " (" << r.old_view.valid << ") | "
+        << Signed(r.new_view.goal_difference.mean, 2) << " (" << r.new_view.valid << ") | "
+        << change(r.old_view, r.new_view, d.goal_diff_change, 2) << " | "
+        << PValue(d.goal_diff_test) << " | " << Fixed(r.old_view.win_rate, 2) << " | "
+        << Fixed(r.new_view.win_rate, 2) << " | "
+        << change(r.old_view, r.new_view, d.win_rate_change, 2) << " | " << PValue(d.win_rate_test)
+        << " | " << (r.regressed ? "**REGRESSION**" : "") << " |\n";
     } else {
       o << Pad(r.team, 14) << Pad(r.opponent, 14) << Pad(gd, 26)
-        << Pad(change(r.old_view, r.new_view, d.goal_diff_change, 2), 8) << Pad(PValue(d.goal_diff_test), 8)
-        << Pad(wr, 20) << Pad(change(r.old_view, r.new_view, d.win_rate_change, 2), 8)
+        << Pad(change(r.old_view, r.new_view, d.goal_diff_change, 2), 8)
+        << Pad(PValue(d.goal_diff_test), 8) << Pad(wr, 20)
+        << Pad(change(r.old_view, r.new_view, d.win_rate_change, 2), 8)
         << Pad(PValue(d.win_rate_test), 8) << mark << "\n";
     }
   }
-  o << (md ? "\n" : "") << (regressions == 0 ? "no regression" : std::to_string(regressions) + " regression(s)")
+  o << (md ? "\n" : "")
+    << (regressions == 0 ? "no regression" : std::to_string(regressions) + " regression(s)")
     << " at alpha " << Fixed(alpha, 3)
-    << " (a drop in mean goal difference, Welch's two-sided t-test, or in win rate, two-proportion z-test)\n";
+    << " (a drop in mean goal difference, Welch's two-sided t-test, or in win rate, two-proportion "
+       "z-test)\n";
   return o.str();
 }
 
-int ReportCompare(client::ApiClient& api, const CompareFlags& flags, std::ostream& out, std::ostream& err) {
+int ReportCompare(client::ApiClient& api, const CompareFlags& flags, std::ostream& out,
+                  std::ostream& err) {
   if (flags.batch.empty() || flags.against.empty()) {
     err << "kickoff report compare: --batch and --against are required\n";
     return 2;
@@ -514,7 +460,8 @@ int ReportCompare(client::ApiClient& api, const CompareFlags& flags, std::ostrea
   for (const MatchupSpec& m : nb->spec.matchups) {
     pairings.emplace_back(m.left, m.right);
   }
-  auto rows = ComparePairings(pairings, RecordsOf(ob->results), RecordsOf(nb->results), flags.alpha);
+  auto rows =
+      ComparePairings(pairings, RecordsOf(ob->results), RecordsOf(nb->results), flags.alpha);
   if (rows.empty()) {
     err << "kickoff report compare: batches " << flags.batch << " and " << flags.against
         << " have no pairing in common\n";

@@ -6,11 +6,10 @@
 #ifndef KICKOFF_CLI_REPORT_COMMAND_H_
 #define KICKOFF_CLI_REPORT_COMMAND_H_
 
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "analysis/comparison.h"
 #include "client/api_client.h"
@@ -22,8 +21,9 @@ namespace kickoff::cli {
 // Renders a GET /v1/models answer.
 Result<std::string> FormatTable2(const msg::ModelList& models, const std::string& format);
 
-int ReportTable2(client::ApiClient& api, const std::vector<std::string>& batches, const std::string& team,
-                 const std::string& format, std::ostream& out, std::ostream& err);
+int ReportTable2(client::ApiClient& api, const std::vector<std::string>& batches,
+                 const std::string& team, const std::string& format, std::ostream& out,
+                 std::ostream& err);
 
 // The match records of a GET /v1/batches/ID/results answer.
 std::vector<analysis::MatchRecord> RecordsOf(const msg::BatchResults& results);
@@ -36,8 +36,10 @@ struct Table3Flags {
   std::string baseline, candidate;
   std::string format = "text";
 };
-Result<std::string> FormatTable3(const analysis::Table3& t, const std::string& title, const std::string& format);
-int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream& out, std::ostream& err);
+Result<std::string> FormatTable3(const analysis::Table3& t, const std::string& title,
+                                 const std::string& format);
+int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream& out,
+                 std::ostream& err);
 
 // `kickoff report compare --batch NEW --against OLD [--alpha 0.05] [--format text|md|json]`:
 // every pairing of NEW's matchups (seen from the matchup's left team) that
@@ -50,17 +52,19 @@ struct CompareRow {
   analysis::ViewDifference difference;  // new against old
   bool regressed = false;
 };
-std::vector<CompareRow> ComparePairings(const std::vector<std::pair<std::string, std::string>>& pairings,
-                                        const std::vector<analysis::MatchRecord>& old_records,
-                                        const std::vector<analysis::MatchRecord>& new_records, double alpha);
-Result<std::string> FormatCompare(const std::vector<CompareRow>& rows, const std::string& title, double alpha,
-                                  const std::string& format);
+std::vector<CompareRow> ComparePairings(
+    const std::vector<std::pair<std::string, std::string>>& pairings,
+    const std::vector<analysis::MatchRecord>& old_records,
+    const std::vector<analysis::MatchRecord>& new_records, double alpha);
+Result<std::string> FormatCompare(const std::vector<CompareRow>& rows, const std::string& title,
+                                  double alpha, const std::string& format);
 struct CompareFlags {
   std::string batch, against;
   double alpha = 0.05;
   std::string format = "text";
 };
-int ReportCompare(client::ApiClient& api, const CompareFlags& flags, std::ostream& out, std::ostream& err);
+int ReportCompare(client::ApiClient& api, const CompareFlags& flags, std::ostream& out,
+                  std::ostream& err);
 
 }  // namespace kickoff::cli
 

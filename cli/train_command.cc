@@ -53,7 +53,8 @@ int RunTrain(const TrainFlags& flags, std::ostream& out, std::ostream& err) {
   }
   if (flags.epochs <= 0 || flags.batch <= 0 || flags.patience <= 0 || flags.learning_rate <= 0 ||
       flags.max_samples <= 0) {
-    err << "kickoff train: --epochs, --batch, --patience, --learning-rate and --max-samples must be positive\n";
+    err << "kickoff train: --epochs, --batch, --patience, --learning-rate and --max-samples must "
+           "be positive\n";
     return 2;
   }
   std::error_code ec;
@@ -70,8 +71,8 @@ int RunTrain(const TrainFlags& flags, std::ostream& out, std::ostream& err) {
       return 2;
     }
     if (shards->empty()) {
-      err << "kickoff train: " << flags.data << ": no shards of " << flags.team << " at level " << lname
-          << " (files *." << flags.team << "." << lname << ".csv or .csv.gz)\n";
+      err << "kickoff train: " << flags.data << ": no shards of " << flags.team << " at level "
+          << lname << " (files *." << flags.team << "." << lname << ".csv or .csv.gz)\n";
       return 2;
     }
     trainer::TrainJob job;
@@ -89,9 +90,9 @@ int RunTrain(const TrainFlags& flags, std::ostream& out, std::ostream& err) {
     job.model_path = base + ".model";
     out << lname << ": " << shards->size() << " shards of " << flags.team << std::endl;
     Result<nlohmann::json> m = trainer::TrainLevel(job, [&](const trainer::EpochStats& e) {
-      out << lname << " epoch " << e.epoch << "/" << flags.epochs << ": train loss " << Fixed3(e.train_loss)
-          << ", validation loss " << Fixed3(e.validation_loss) << ", top-1 " << Fixed3(e.validation_top1)
-          << ", top-2 " << Fixed3(e.validation_top2) << std::endl;
+      out << lname << " epoch " << e.epoch << "/" << flags.epochs << ": train loss "
+          << Fixed3(e.train_loss) << ", validation loss " << Fixed3(e.validation_loss) << ", top-1 "
+          << Fixed3(e.validation_top1) << ", top-2 " << Fixed3(e.validation_top2) << std::endl;
     });
     if (!m.ok()) {
       err << "kickoff train: " << lname << ": " << m.status().message() << "\n";
@@ -102,15 +103,17 @@ int RunTrain(const TrainFlags& flags, std::ostream& out, std::ostream& err) {
     auto n = [&](std::initializer_list<const char*> path) {
       return static_cast<long long>(MetricAt(j, path));
     };
-    out << lname << ": " << n({"samples"}) << " samples from " << n({"matches"}) << " matches (train "
-        << n({"split", "train", "samples"}) << ", validation " << n({"split", "validation", "samples"})
-        << ", test " << n({"split", "test", "samples"}) << " from " << n({"split", "test", "matches"})
-        << " held-out matches), best epoch " << n({"best_epoch"}) << "; model " << job.model_path << "\n";
+    out << lname << ": " << n({"samples"}) << " samples from " << n({"matches"})
+        << " matches (train " << n({"split", "train", "samples"}) << ", validation "
+        << n({"split", "validation", "samples"}) << ", test " << n({"split", "test", "samples"})
+        << " from " << n({"split", "test", "matches"}) << " held-out matches), best epoch "
+        << n({"best_epoch"}) << "; model " << job.model_path << "\n";
     out << "top-1: " << Fixed3(MetricAt(j, {"top1"})) << "\n";
     out << "top-2: " << Fixed3(MetricAt(j, {"top2"})) << "\n";
     out << "baselines (test): most frequent receiver top-1 "
         << Fixed3(MetricAt(j, {"baselines", "most_frequent", "top1"})) << " top-2 "
-        << Fixed3(MetricAt(j, {"baselines", "most_frequent", "top2"})) << "; nearest team-mate top-1 "
+        << Fixed3(MetricAt(j, {"baselines", "most_frequent", "top2"}))
+        << "; nearest team-mate top-1 "
         << Fixed3(MetricAt(j, {"baselines", "nearest_teammate", "top1"})) << " top-2 "
         << Fixed3(MetricAt(j, {"baselines", "nearest_teammate", "top2"})) << "\n";
   }

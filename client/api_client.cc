@@ -30,7 +30,8 @@ Status StatusFromReply(const HttpReply& r) {
   Diagnostics ignored("error reply");
   ObjectReader reader(j, "", ignored);
   reader.String("detail", &detail, false);
-  return Status(StatusForHttp(r.status), "HTTP " + std::to_string(r.status) + ": " + ValidUtf8(detail));
+  return Status(StatusForHttp(r.status),
+                "HTTP " + std::to_string(r.status) + ": " + ValidUtf8(detail));
 }
 
 }  // namespace
@@ -242,7 +243,8 @@ Result<HttpReply> ApiClient::Raw(const std::string& method, const std::string& t
 
 Result<json> ApiClient::Call(const std::string& method, const std::string& target,
                              const std::optional<json>& body) {
-  KICKOFF_ASSIGN_OR_RETURN(HttpReply r, Raw(method, target, body ? DumpJson(*body) : std::string()));
+  KICKOFF_ASSIGN_OR_RETURN(HttpReply r,
+                           Raw(method, target, body ? DumpJson(*body) : std::string()));
   if (r.status < 200 || r.status >= 300) {
     return StatusFromReply(r);
   }
@@ -256,8 +258,8 @@ Result<json> ApiClient::Call(const std::string& method, const std::string& targe
   return j;
 }
 
-Result<json> ApiClient::Upload(const std::string& target, const std::string& path,
-                               uint64_t offset, std::optional<uint64_t> end) {
+Result<json> ApiClient::Upload(const std::string& target, const std::string& path, uint64_t offset,
+                               std::optional<uint64_t> end) {
   // The header through Beast, then the file in large chunks straight to the
   // socket (Beast's file body moves 4 KiB at a time). Every chunk, and the
   // reply, has the client's timeout: a link that stops carrying data fails

@@ -3,6 +3,7 @@ add_library(kickoff_core STATIC
   enums.cc
   match_spec.cc
   messages.cc
+  messages_views.cc
   task_payloads.cc
   names.cc
   placeholders.cc

@@ -15,9 +15,12 @@ constexpr std::string_view kNameRule = "must be 1-64 characters of [A-Za-z0-9_.-
 
 std::string_view ReportKindName(ReportKind k) {
   switch (k) {
-    case ReportKind::kNone: return "none";
-    case ReportKind::kTable3: return "table3";
-    case ReportKind::kTable2: return "table2";
+    case ReportKind::kNone:
+      return "none";
+    case ReportKind::kTable3:
+      return "table3";
+    case ReportKind::kTable2:
+      return "table2";
   }
   return "none";
 }
@@ -92,7 +95,8 @@ void ReadMatchups(const json& value, Diagnostics& diag, std::vector<MatchupSpec>
     r.Bool("after_training", &m.after_training, false);
     if (const json* models = r.Member("models", false)) {
       if (!models->is_object() || models->empty()) {
-        diag.Add(p + "/models", "must be an object: {\"TEAM\": {\"team\": DATASET_TEAM, \"level\": LEVEL}}");
+        diag.Add(p + "/models",
+                 "must be an object: {\"TEAM\": {\"team\": DATASET_TEAM, \"level\": LEVEL}}");
       } else {
         for (const auto& [team, use] : models->items()) {
           const std::string mp = p + "/models/" + team;
@@ -120,7 +124,8 @@ void ReadMatchups(const json& value, Diagnostics& diag, std::vector<MatchupSpec>
       auto key = std::minmax(m.left, m.right);
       if (!seen.insert({key.first + (m.after_training ? "\n2" : "\n1"), key.second}).second) {
         diag.Add(p, "pairing " + m.left + " vs " + m.right + " appears twice" +
-                        (m.after_training ? " after training" : "") + " (merge the two into one matchup)");
+                        (m.after_training ? " after training" : "") +
+                        " (merge the two into one matchup)");
       }
     }
     out->push_back(std::move(m));
@@ -195,7 +200,8 @@ json BatchSpec::ToJson() const {
   j["priority"] = priority;
   j["matchups"] = json::array();
   for (const auto& m : matchups) {
-    json mj = {{"left", m.left}, {"right", m.right}, {"rounds", m.rounds}, {"swap_sides", m.swap_sides}};
+    json mj = {
+        {"left", m.left}, {"right", m.right}, {"rounds", m.rounds}, {"swap_sides", m.swap_sides}};
     if (m.after_training) {
       mj["after_training"] = true;
     }
@@ -331,9 +337,9 @@ void CheckTrainAgainstExtract(const BatchSpec& spec, Diagnostics& diag) {
   }
   for (size_t i = 0; i < spec.train->levels.size(); ++i) {
     if (std::find(el.begin(), el.end(), spec.train->levels[i]) == el.end()) {
-      diag.Add(JsonPointerAppend("/train/levels", i),
-               "level \"" + std::string(Name(spec.train->levels[i])) +
-                   "\" is not in /extract/levels");
+      diag.Add(
+          JsonPointerAppend("/train/levels", i),
+          "level \"" + std::string(Name(spec.train->levels[i])) + "\" is not in /extract/levels");
     }
   }
 }
@@ -345,14 +351,17 @@ void CheckMatchupsAfterTraining(const BatchSpec& spec, Diagnostics& diag) {
     const MatchupSpec& m = spec.matchups[i];
     const std::string p = JsonPointerAppend("/matchups", i);
     if (m.after_training && !spec.train) {
-      diag.Add(p, "plays after training (models or after_training), but the batch has no \"train\" section");
+      diag.Add(p,
+               "plays after training (models or after_training), but the batch has no \"train\" "
+               "section");
       continue;
     }
     for (const auto& [team, use] : m.models) {
       const auto& tt = spec.train->teams;
       const auto& tl = spec.train->levels;
       if (std::find(tt.begin(), tt.end(), use.team) == tt.end()) {
-        diag.Add(p + "/models/" + team + "/team", "no model of \"" + use.team + "\": it is not in /train/teams");
+        diag.Add(p + "/models/" + team + "/team",
+                 "no model of \"" + use.team + "\": it is not in /train/teams");
       } else if (std::find(tl.begin(), tl.end(), use.level) == tl.end()) {
         diag.Add(p + "/models/" + team + "/level",
                  "level \"" + std::string(Name(use.level)) + "\" is not in /train/levels");
@@ -366,7 +375,8 @@ void CheckReport(const BatchSpec& spec, const std::set<std::string>& playing, Di
     for (const char* key : {"baseline", "candidate"}) {
       const std::string& team = key[0] == 'b' ? spec.report.baseline : spec.report.candidate;
       if (!team.empty() && playing.count(team) == 0) {
-        diag.Add(std::string("/report/") + key, "team \"" + team + "\" plays in none of the matchups");
+        diag.Add(std::string("/report/") + key,
+                 "team \"" + team + "\" plays in none of the matchups");
       }
     }
     if (!spec.report.baseline.empty() && spec.report.baseline == spec.report.candidate) {
@@ -385,8 +395,9 @@ void CheckAcrossSections(const BatchSpec& spec, Diagnostics& diag) {
     total += m.MatchCount();
   }
   if (total > kMaxBatchMatches) {
-    diag.Add("/matchups", "the batch has " + std::to_string(total) + " matches or more; the limit is " +
-                              std::to_string(kMaxBatchMatches) + " (split it into several batches)");
+    diag.Add("/matchups", "the batch has " + std::to_string(total) +
+                              " matches or more; the limit is " + std::to_string(kMaxBatchMatches) +
+                              " (split it into several batches)");
   }
   const std::set<std::string> playing = MatchupTeams(spec);
   if (spec.extract) {
@@ -467,7 +478,8 @@ Status ValidateBatch(const BatchSpec& spec, const std::string& source, const Tea
     for (const auto& [team, use] : m.models) {
       const TeamSpec* t = teams.Find(team);
       if (t != nullptr && t->model_argv.empty()) {
-        diag.Add(p + "/models/" + team, "team \"" + team + "\" takes no model: its registry entry in " +
+        diag.Add(p + "/models/" + team, "team \"" + team +
+                                            "\" takes no model: its registry entry in " +
                                             teams.source() + " has no model_argv");
       }
     }

@@ -27,17 +27,16 @@
 
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "core/enums.h"
 #include "core/server_spec.h"
 #include "core/status.h"
-#include "core/train_defaults.h"
 #include "core/team_spec.h"
+#include "core/train_defaults.h"
 
 namespace kickoff {
 
@@ -64,9 +63,9 @@ struct MatchupSpec {
 };
 
 struct LimitsSpec {
-  int64_t attempts = 3;       // runs of one task before it is failed
-  int64_t match_seconds = 0;  // wall-clock deadline; 0 = derived by the worker
-  int64_t stall_seconds = 60; // no log progress for this long = stalled
+  int64_t attempts = 3;        // runs of one task before it is failed
+  int64_t match_seconds = 0;   // wall-clock deadline; 0 = derived by the worker
+  int64_t stall_seconds = 60;  // no log progress for this long = stalled
 };
 
 struct ExtractSpec {

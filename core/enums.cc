@@ -69,9 +69,12 @@ std::optional<FeatureLevel> ParseFeatureLevel(std::string_view s) { return Parse
 
 int FeatureCount(FeatureLevel level) {
   switch (level) {
-    case FeatureLevel::kLow: return 92;
-    case FeatureLevel::kMid: return 352;
-    case FeatureLevel::kHigh: return 385;
+    case FeatureLevel::kLow:
+      return 92;
+    case FeatureLevel::kMid:
+      return 352;
+    case FeatureLevel::kHigh:
+      return 385;
   }
   return 0;
 }

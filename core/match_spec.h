@@ -9,10 +9,9 @@
 #define KICKOFF_CORE_MATCH_SPEC_H_
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/batch_spec.h"
 #include "core/status.h"
@@ -27,7 +26,7 @@ struct MatchSpec {
   bool swapped = false;  // true when the matchup's right team plays on the left
   std::string left;      // registry names
   std::string right;
-  uint64_t seed = 0;     // drives player::random_seed and the teams' {seed}
+  uint64_t seed = 0;  // drives player::random_seed and the teams' {seed}
 
   nlohmann::json ToJson() const;
   static Result<MatchSpec> FromJson(const nlohmann::json& j);

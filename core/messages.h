@@ -32,12 +32,11 @@
 #define KICKOFF_CORE_MESSAGES_H_
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/enums.h"
 #include "core/status.h"
@@ -61,7 +60,8 @@ struct LeasedTask {
   int64_t attempt = 0;
   std::string attempt_id;
   int64_t lease_expires_at = 0;
-  nlohmann::json payload = nlohmann::json::object();  // read as its kind's type (core/task_payloads.h)
+  nlohmann::json payload =
+      nlohmann::json::object();  // read as its kind's type (core/task_payloads.h)
 
   nlohmann::json ToJson() const;
 };

@@ -62,7 +62,8 @@ void ReadServerOptions(const json& value, const std::string& pointer, Diagnostic
       diag.Add(p, "option names look like \"server::name\"");
       continue;
     }
-    const std::string& option = name;  // a structured binding cannot be captured before C++20 in clang 14
+    const std::string& option =
+        name;  // a structured binding cannot be captured before C++20 in clang 14
     auto reserved = std::find_if(kReserved.begin(), kReserved.end(),
                                  [&](const Reserved& r) { return r.name == option; });
     if (reserved != kReserved.end()) {

@@ -24,9 +24,8 @@
 #define KICKOFF_CORE_SERVER_SPEC_H_
 
 #include <map>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "core/placeholders.h"
 #include "core/status.h"

@@ -106,7 +106,9 @@ class SexpCursor {
   }
 
  private:
-  static bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\0'; }
+  static bool IsSpace(char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\0';
+  }
   void SkipSpace() {
     while (i_ < s_.size() && IsSpace(s_[i_])) {
       ++i_;

@@ -1,8 +1,7 @@
 #include "core/strict_json.h"
 
-#include <limits>
-
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace kickoff {
@@ -71,8 +70,8 @@ class StrictDomBuilder {
     std::string pointer = PendingPointer();
     if (stack_.size() >= kMaxJsonDepth) {
       // Before the pointers of deeper levels cost memory and time quadratic in the depth.
-      error_ = (pointer.empty() ? "/" : pointer) + ": nested deeper than " + std::to_string(kMaxJsonDepth) +
-               " levels";
+      error_ = (pointer.empty() ? "/" : pointer) + ": nested deeper than " +
+               std::to_string(kMaxJsonDepth) + " levels";
       return false;
     }
     Put(std::move(empty));
@@ -315,8 +314,7 @@ bool ObjectReader::PositiveInt(std::string_view key, int64_t* out, bool required
   return true;
 }
 
-bool ObjectReader::StringArray(std::string_view key, std::vector<std::string>* out,
-                               bool required) {
+bool ObjectReader::StringArray(std::string_view key, std::vector<std::string>* out, bool required) {
   const json* j = Find(key, required);
   if (j == nullptr) {
     return false;

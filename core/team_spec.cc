@@ -15,8 +15,9 @@ using nlohmann::json;
 }  // namespace
 
 json TeamSpec::ToJson() const {
-  json j = {{"name", name},           {"team_name", team_name}, {"argv", argv},
-            {"synch_mode", synch_mode}, {"detaches", detaches}, {"server_options", json::object()}};
+  json j = {{"name", name},         {"team_name", team_name},
+            {"argv", argv},         {"synch_mode", synch_mode},
+            {"detaches", detaches}, {"server_options", json::object()}};
   if (!working_dir.empty()) {
     j["working_dir"] = working_dir;
   }
@@ -67,7 +68,8 @@ TeamSpec ReadTeamSpec(const json& entry, const std::string& pointer, const std::
     for (size_t a = 0; a < t.argv.size(); ++a) {
       if (auto bad = FindBadPlaceholder(t.argv[a], PlaceholderSet::kTeam)) {
         diag.Add(JsonPointerAppend(r.PointerOf("argv"), a),
-                 "unknown placeholder " + *bad + " (known: " + KnownPlaceholders(PlaceholderSet::kTeam) + ")");
+                 "unknown placeholder " + *bad +
+                     " (known: " + KnownPlaceholders(PlaceholderSet::kTeam) + ")");
       }
     }
   }
@@ -85,7 +87,8 @@ TeamSpec ReadTeamSpec(const json& entry, const std::string& pointer, const std::
   }
   if (r.String("working_dir", &t.working_dir, false)) {
     if (t.working_dir.empty()) {
-      diag.Add(r.PointerOf("working_dir"), "must not be empty (leave it out for the run directory)");
+      diag.Add(r.PointerOf("working_dir"),
+               "must not be empty (leave it out for the run directory)");
     } else if (auto bad = FindBadPlaceholder(t.working_dir, PlaceholderSet::kTeam)) {
       diag.Add(r.PointerOf("working_dir"), "unknown placeholder " + *bad + " (known: " +
                                                KnownPlaceholders(PlaceholderSet::kTeam) + ")");

@@ -30,11 +30,10 @@
 #define KICKOFF_CORE_TEAM_SPEC_H_
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/placeholders.h"
 #include "core/server_spec.h"
@@ -48,7 +47,8 @@ struct TeamSpec {
   std::string team_name;
   std::vector<std::string> argv;
   std::vector<std::string> model_argv;  // appended when the team plays with a model
-  std::string working_dir;  // absolute (or starting with a placeholder), or "" for the run directory
+  std::string
+      working_dir;  // absolute (or starting with a placeholder), or "" for the run directory
   bool synch_mode = true;
   bool detaches = false;
   ServerOptions server_options;

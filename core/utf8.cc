@@ -65,7 +65,9 @@ std::string Utf8Tail(std::string_view text, size_t n) {
   }
   size_t start = text.size() - n;
   // Skip the continuation bytes of a character cut at the front (at most 3).
-  for (int k = 0; k < 3 && start < text.size() && IsContinuation(static_cast<unsigned char>(text[start])); ++k) {
+  for (int k = 0;
+       k < 3 && start < text.size() && IsContinuation(static_cast<unsigned char>(text[start]));
+       ++k) {
     ++start;
   }
   return ValidUtf8(text.substr(start));

@@ -11,10 +11,9 @@
 #define KICKOFF_CORE_UTF8_H_
 
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
-
-#include <nlohmann/json.hpp>
 
 namespace kickoff {
 

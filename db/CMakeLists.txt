@@ -6,6 +6,7 @@ add_library(kickoff_db STATIC
   database.cc
   migrator.cc
   store.cc
+  store_reads.cc
   "${KICKOFF_MIGRATIONS_CC}"
 )
 target_link_libraries(kickoff_db PUBLIC kickoff_core PRIVATE SQLite::SQLite3)

@@ -1,9 +1,8 @@
 #include "db/database.h"
 
 #include <fcntl.h>
-#include <unistd.h>
-
 #include <sqlite3.h>
+#include <unistd.h>
 
 namespace kickoff::db {
 namespace {
@@ -14,17 +13,23 @@ Status SqliteError(sqlite3* db, int rc, std::string_view what) {
   m += db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
   int primary = rc & 0xff;
   switch (primary) {
-    case SQLITE_CONSTRAINT: return Status::AlreadyExists(m);
-    case SQLITE_FULL: return Status::ResourceExhausted(m);
+    case SQLITE_CONSTRAINT:
+      return Status::AlreadyExists(m);
+    case SQLITE_FULL:
+      return Status::ResourceExhausted(m);
     case SQLITE_CORRUPT:
-    case SQLITE_NOTADB: return Status::Corruption(m);
+    case SQLITE_NOTADB:
+      return Status::Corruption(m);
     case SQLITE_BUSY:
-    case SQLITE_LOCKED: return Status::Unavailable(m);
+    case SQLITE_LOCKED:
+      return Status::Unavailable(m);
     case SQLITE_CANTOPEN:
     case SQLITE_IOERR:
     case SQLITE_READONLY:
-    case SQLITE_PERM: return Status::IoError(m);
-    default: return Status::Internal(m);
+    case SQLITE_PERM:
+      return Status::IoError(m);
+    default:
+      return Status::Internal(m);
   }
 }
 
@@ -71,8 +76,8 @@ Statement& Statement::Bind(int index, double value) {
 }
 
 Statement& Statement::Bind(int index, std::string_view value) {
-  int rc = sqlite3_bind_text64(stmt_, index, value.data(), value.size(), SQLITE_TRANSIENT,
-                               SQLITE_UTF8);
+  int rc =
+      sqlite3_bind_text64(stmt_, index, value.data(), value.size(), SQLITE_TRANSIENT, SQLITE_UTF8);
   if (rc != SQLITE_OK && bind_error_.ok()) {
     bind_error_ = SqliteError(db_, rc, "bind");
   }
@@ -116,7 +121,9 @@ void Statement::Reset() {
   bind_error_ = Status::Ok();
 }
 
-bool Statement::IsNull(int column) const { return sqlite3_column_type(stmt_, column) == SQLITE_NULL; }
+bool Statement::IsNull(int column) const {
+  return sqlite3_column_type(stmt_, column) == SQLITE_NULL;
+}
 int64_t Statement::Int(int column) const { return sqlite3_column_int64(stmt_, column); }
 double Statement::Double(int column) const { return sqlite3_column_double(stmt_, column); }
 
@@ -155,8 +162,9 @@ Result<std::unique_ptr<Database>> Database::Open(const std::string& path) {
     }
   }
   sqlite3* raw = nullptr;
-  int rc = sqlite3_open_v2(path.c_str(), &raw,
-                           SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
+  int rc =
+      sqlite3_open_v2(path.c_str(), &raw,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
     Status s = SqliteError(raw, rc, "open " + path);
     sqlite3_close_v2(raw);

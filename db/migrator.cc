@@ -17,7 +17,8 @@ Status Migrate(Database& db, const std::vector<Migration>& migrations, int targe
   for (size_t i = 0; i < migrations.size(); ++i) {
     if (migrations[i].version != static_cast<int>(i) + 1) {
       return Status::Internal(std::string("migration ") + migrations[i].name +
-                              " is out of sequence (expected version " + std::to_string(i + 1) + ")");
+                              " is out of sequence (expected version " + std::to_string(i + 1) +
+                              ")");
     }
   }
   const int latest = static_cast<int>(migrations.size());

@@ -4,76 +4,12 @@
 #include <cstdio>
 
 #include "db/migrations.h"
+#include "db/store_rows.h"
 
 namespace kickoff::db {
 namespace {
 
-constexpr const char* kTaskColumns =
-    "id, batch_id, seq, kind, state, priority, payload, attempts, max_attempts, lease_owner, "
-    "attempt_id, lease_expires_at, last_error, created_at, updated_at, started_at, finished_at";
-
-constexpr const char* kBatchColumns =
-    "id, name, label, spec, teams, server, created_at, finished_at, cancelled_at";
-
-Result<TaskRow> ReadTask(const Statement& row) {
-  TaskRow t;
-  t.id = row.Int(0);
-  t.batch_id = row.Int(1);
-  t.seq = row.Int(2);
-  auto kind = ParseTaskKind(row.Text(3));
-  auto state = ParseTaskState(row.Text(4));
-  if (!kind || !state) {
-    return Status::Corruption("task " + std::to_string(t.id) + " has kind '" + row.Text(3) +
-                              "' and state '" + row.Text(4) + "'");
-  }
-  t.kind = *kind;
-  t.state = *state;
-  t.priority = row.Int(5);
-  t.payload = row.Text(6);
-  t.attempts = row.Int(7);
-  t.max_attempts = row.Int(8);
-  t.lease_owner = row.OptText(9);
-  t.attempt_id = row.OptText(10);
-  t.lease_expires_at = row.OptInt(11);
-  t.last_error = row.OptText(12);
-  t.created_at = row.Int(13);
-  t.updated_at = row.Int(14);
-  t.started_at = row.OptInt(15);
-  t.finished_at = row.OptInt(16);
-  return t;
-}
-
-BatchRow ReadBatch(const Statement& row) {
-  BatchRow b;
-  b.id = row.Int(0);
-  b.name = row.Text(1);
-  b.label = row.OptText(2);
-  b.spec = row.Text(3);
-  b.teams = row.Text(4);
-  b.server = row.Text(5);
-  b.created_at = row.Int(6);
-  b.finished_at = row.OptInt(7);
-  b.cancelled_at = row.OptInt(8);
-  return b;
-}
-
-// Rows of (kind, state, count) into counts.
-Result<Progress> ReadProgress(Statement& st) {
-  Progress p;
-  while (true) {
-    KICKOFF_ASSIGN_OR_RETURN(bool row, st.Step());
-    if (!row) {
-      break;
-    }
-    auto kind = ParseTaskKind(st.Text(0));
-    auto state = ParseTaskState(st.Text(1));
-    if (!kind || !state) {
-      return Status::Corruption("unknown task kind '" + st.Text(0) + "' or state '" + st.Text(1) + "'");
-    }
-    p.counts[static_cast<size_t>(*kind)][static_cast<size_t>(*state)] = st.Int(2);
-  }
-  return p;
-}
+using namespace rows;  // NOLINT: the row readers
 
 std::string StaleMessage(int64_t task_id, const std::string& attempt_id) {
   return "stale attempt: task " + std::to_string(task_id) + " is not leased under attempt '" +
@@ -105,8 +41,9 @@ Result<std::unique_ptr<Store>> Store::OpenReadOnly(const std::string& path) {
   KICKOFF_ASSIGN_OR_RETURN(int version, SchemaVersion(*db));
   const int latest = EmbeddedMigrations().empty() ? 0 : EmbeddedMigrations().back().version;
   if (version != latest) {
-    return Status::FailedPrecondition(path + ": schema version " + std::to_string(version) + ", this kickoff reads " +
-                                      std::to_string(latest) + " (run kickoffd of this version on it once)");
+    return Status::FailedPrecondition(path + ": schema version " + std::to_string(version) +
+                                      ", this kickoff reads " + std::to_string(latest) +
+                                      " (run kickoffd of this version on it once)");
   }
   return std::make_unique<Store>(std::move(db));
 }
@@ -120,8 +57,8 @@ std::string Store::NewAttemptId(int64_t task_id, int64_t attempt) {
   return buf;
 }
 
-Result<int64_t> Store::InsertTasks(int64_t batch_id, const std::vector<NewTask>& tasks,
-                                   int64_t now, bool if_absent) {
+Result<int64_t> Store::InsertTasks(int64_t batch_id, const std::vector<NewTask>& tasks, int64_t now,
+                                   bool if_absent) {
   static const std::string insert =
       "INSERT INTO tasks (batch_id, seq, kind, state, priority, payload, max_attempts, "
       "created_at, updated_at) VALUES (?, ?, ?, 'queued', ?, ?, ?, ?, ?)";
@@ -131,7 +68,8 @@ Result<int64_t> Store::InsertTasks(int64_t batch_id, const std::vector<NewTask>&
   int64_t added = 0;
   for (const NewTask& t : tasks) {
     if (t.max_attempts < 1) {
-      return Status::InvalidArgument("task " + std::to_string(t.seq) + ": max_attempts must be >= 1");
+      return Status::InvalidArgument("task " + std::to_string(t.seq) +
+                                     ": max_attempts must be >= 1");
     }
     st->Reset();
     st->Bind(1, batch_id)
@@ -152,8 +90,9 @@ Result<int64_t> Store::CreateBatch(const NewBatch& batch, int64_t now) {
   Transaction tx(*db_);
   KICKOFF_RETURN_IF_ERROR(tx.status());
   KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st, db_->Prepared("INSERT INTO batches (name, label, spec, teams, server, created_at) "
-                                 "VALUES (?, ?, ?, ?, ?, ?)"));
+      ScopedStatement st,
+      db_->Prepared("INSERT INTO batches (name, label, spec, teams, server, created_at) "
+                    "VALUES (?, ?, ?, ?, ?, ?)"));
   st->Bind(1, batch.name).Bind(2, batch.label).Bind(3, batch.spec).Bind(4, batch.teams);
   st->Bind(5, batch.server).Bind(6, now);
   KICKOFF_RETURN_IF_ERROR(st->Run());
@@ -222,9 +161,10 @@ Result<std::vector<TaskRow>> Store::LeaseTasks(const LeaseRequest& req) {
   }
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement upd,
-      db_->Prepared("UPDATE tasks SET state = 'leased', attempts = ?, lease_owner = ?, attempt_id = ?, "
-                   "lease_expires_at = ?, updated_at = ?, started_at = coalesce(started_at, ?) "
-                   "WHERE id = ? AND state = 'queued'"));
+      db_->Prepared(
+          "UPDATE tasks SET state = 'leased', attempts = ?, lease_owner = ?, attempt_id = ?, "
+          "lease_expires_at = ?, updated_at = ?, started_at = coalesce(started_at, ?) "
+          "WHERE id = ? AND state = 'queued'"));
   for (TaskRow& t : leased) {
     t.attempts += 1;
     t.state = TaskState::kLeased;
@@ -236,7 +176,10 @@ Result<std::vector<TaskRow>> Store::LeaseTasks(const LeaseRequest& req) {
       t.started_at = req.now;
     }
     upd->Reset();
-    upd->Bind(1, t.attempts).Bind(2, req.worker).Bind(3, *t.attempt_id).Bind(4, *t.lease_expires_at);
+    upd->Bind(1, t.attempts)
+        .Bind(2, req.worker)
+        .Bind(3, *t.attempt_id)
+        .Bind(4, *t.lease_expires_at);
     upd->Bind(5, req.now).Bind(6, req.now).Bind(7, t.id);
     KICKOFF_RETURN_IF_ERROR(upd->Run());
   }
@@ -284,7 +227,7 @@ Result<TaskState> Store::Complete(const Completion& c) {
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement upd,
       db_->Prepared("UPDATE tasks SET state = ?, lease_owner = NULL, lease_expires_at = NULL, "
-                   "last_error = ?, updated_at = ?, finished_at = ? WHERE id = ?"));
+                    "last_error = ?, updated_at = ?, finished_at = ? WHERE id = ?"));
   upd->Bind(1, Name(next));
   upd->Bind(2, c.success ? std::optional<std::string>() : std::optional<std::string>(c.error));
   upd->Bind(3, c.now);
@@ -297,19 +240,23 @@ Result<TaskState> Store::Complete(const Completion& c) {
     KICKOFF_ASSIGN_OR_RETURN(
         ScopedStatement st,
         db_->Prepared("INSERT INTO match_results (task_id, batch_id, left_team, right_team, "
-                     "left_score, right_score, left_penalty, right_penalty, outcome, validity, "
-                     "timings, provenance, exit_status, created_at) "
-                     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+                      "left_score, right_score, left_penalty, right_penalty, outcome, validity, "
+                      "timings, provenance, exit_status, created_at) "
+                      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
     st->Bind(1, c.task_id).Bind(2, t.batch_id).Bind(3, r.left_team).Bind(4, r.right_team);
-    st->Bind(5, r.left_score).Bind(6, r.right_score).Bind(7, r.left_penalty).Bind(8, r.right_penalty);
+    st->Bind(5, r.left_score)
+        .Bind(6, r.right_score)
+        .Bind(7, r.left_penalty)
+        .Bind(8, r.right_penalty);
     st->Bind(9, Name(r.outcome)).Bind(10, r.validity).Bind(11, r.timings).Bind(12, r.provenance);
     st->Bind(13, r.exit_status).Bind(14, c.now);
     KICKOFF_RETURN_IF_ERROR(st->Run());
   }
   if (next == TaskState::kDone) {
     KICKOFF_ASSIGN_OR_RETURN(
-        ScopedStatement art, db_->Prepared("INSERT INTO artifacts (task_id, name, size, sha256, path, "
-                                    "created_at) VALUES (?, ?, ?, ?, ?, ?)"));
+        ScopedStatement art,
+        db_->Prepared("INSERT INTO artifacts (task_id, name, size, sha256, path, "
+                      "created_at) VALUES (?, ?, ?, ?, ?, ?)"));
     for (const ArtifactRow& a : c.artifacts) {
       art->Reset();
       art->Bind(1, c.task_id).Bind(2, a.name).Bind(3, a.size).Bind(4, a.sha256).Bind(5, a.path);
@@ -317,8 +264,9 @@ Result<TaskState> Store::Complete(const Completion& c) {
       KICKOFF_RETURN_IF_ERROR(art->Run().WithPrefix("artifact " + a.name));
     }
     KICKOFF_ASSIGN_OR_RETURN(
-        ScopedStatement sh, db_->Prepared("INSERT INTO dataset_shards (task_id, batch_id, team, level, "
-                                   "samples, path, created_at) VALUES (?, ?, ?, ?, ?, ?, ?)"));
+        ScopedStatement sh,
+        db_->Prepared("INSERT INTO dataset_shards (task_id, batch_id, team, level, "
+                      "samples, path, created_at) VALUES (?, ?, ?, ?, ?, ?, ?)"));
     for (const ShardRow& s : c.shards) {
       sh->Reset();
       sh->Bind(1, c.task_id).Bind(2, t.batch_id).Bind(3, s.team).Bind(4, Name(s.level));
@@ -326,8 +274,9 @@ Result<TaskState> Store::Complete(const Completion& c) {
       KICKOFF_RETURN_IF_ERROR(sh->Run().WithPrefix("shard " + s.team));
     }
     KICKOFF_ASSIGN_OR_RETURN(
-        ScopedStatement mo, db_->Prepared("INSERT INTO models (task_id, batch_id, team, level, samples, "
-                                   "metrics, path, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)"));
+        ScopedStatement mo,
+        db_->Prepared("INSERT INTO models (task_id, batch_id, team, level, samples, "
+                      "metrics, path, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)"));
     for (const ModelRow& m : c.models) {
       mo->Reset();
       mo->Bind(1, c.task_id).Bind(2, t.batch_id).Bind(3, m.team).Bind(4, Name(m.level));
@@ -350,7 +299,7 @@ Status Store::Release(int64_t task_id, const std::string& attempt_id, int64_t no
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
       db_->Prepared("UPDATE tasks SET state = 'queued', attempts = max(attempts - 1, 0), "
-                   "lease_owner = NULL, lease_expires_at = NULL, updated_at = ? WHERE id = ?"));
+                    "lease_owner = NULL, lease_expires_at = NULL, updated_at = ? WHERE id = ?"));
   st->Bind(1, now).Bind(2, task_id);
   KICKOFF_RETURN_IF_ERROR(st->Run());
   return tx.Commit();
@@ -363,8 +312,9 @@ Result<std::vector<int64_t>> Store::ExpireLeases(int64_t now) {
   std::vector<int64_t> ids;
   {
     KICKOFF_ASSIGN_OR_RETURN(
-        ScopedStatement st, db_->Prepared("SELECT id, batch_id FROM tasks WHERE state = 'leased' AND "
-                                   "lease_expires_at <= ? ORDER BY id"));
+        ScopedStatement st,
+        db_->Prepared("SELECT id, batch_id FROM tasks WHERE state = 'leased' AND "
+                      "lease_expires_at <= ? ORDER BY id"));
     st->Bind(1, now);
     while (true) {
       KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
@@ -381,10 +331,10 @@ Result<std::vector<int64_t>> Store::ExpireLeases(int64_t now) {
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement upd,
       db_->Prepared("UPDATE tasks SET state = CASE WHEN attempts < max_attempts THEN 'queued' "
-                   "ELSE 'failed' END, finished_at = CASE WHEN attempts < max_attempts THEN NULL "
-                   "ELSE ?1 END, last_error = 'lease of ' || coalesce(lease_owner, '?') || "
-                   "' expired', lease_owner = NULL, lease_expires_at = NULL, updated_at = ?1 "
-                   "WHERE id = ?2"));
+                    "ELSE 'failed' END, finished_at = CASE WHEN attempts < max_attempts THEN NULL "
+                    "ELSE ?1 END, last_error = 'lease of ' || coalesce(lease_owner, '?') || "
+                    "' expired', lease_owner = NULL, lease_expires_at = NULL, updated_at = ?1 "
+                    "WHERE id = ?2"));
   for (const auto& [id, batch] : expired) {
     upd->Reset();
     upd->Bind(1, now).Bind(2, id);
@@ -404,8 +354,9 @@ Result<int64_t> Store::CancelBatch(int64_t batch_id, int64_t now) {
   (void)b;
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
-      db_->Prepared("UPDATE tasks SET state = 'cancelled', lease_expires_at = NULL, updated_at = ?1, "
-                   "finished_at = ?1 WHERE batch_id = ?2 AND state IN ('queued', 'leased')"));
+      db_->Prepared(
+          "UPDATE tasks SET state = 'cancelled', lease_expires_at = NULL, updated_at = ?1, "
+          "finished_at = ?1 WHERE batch_id = ?2 AND state IN ('queued', 'leased')"));
   st->Bind(1, now).Bind(2, batch_id);
   KICKOFF_RETURN_IF_ERROR(st->Run());
   int64_t n = db_->Changes();
@@ -429,14 +380,15 @@ Result<int64_t> Store::RetryFailed(int64_t batch_id, int64_t now) {
   // A failed match may carry the result of its last attempt; the retry will
   // write a new one.
   KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement del, db_->Prepared("DELETE FROM match_results WHERE task_id IN (SELECT id FROM "
-                                  "tasks WHERE batch_id = ? AND state = 'failed')"));
+      ScopedStatement del,
+      db_->Prepared("DELETE FROM match_results WHERE task_id IN (SELECT id FROM "
+                    "tasks WHERE batch_id = ? AND state = 'failed')"));
   del->Bind(1, batch_id);
   KICKOFF_RETURN_IF_ERROR(del->Run());
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
       db_->Prepared("UPDATE tasks SET state = 'queued', attempts = 0, attempt_id = NULL, "
-                   "finished_at = NULL, updated_at = ? WHERE batch_id = ? AND state = 'failed'"));
+                    "finished_at = NULL, updated_at = ? WHERE batch_id = ? AND state = 'failed'"));
   st->Bind(1, now).Bind(2, batch_id);
   KICKOFF_RETURN_IF_ERROR(st->Run());
   int64_t n = db_->Changes();
@@ -454,225 +406,10 @@ Status Store::MaybeFinishBatch(int64_t batch_id, int64_t now) {
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
       db_->Prepared("UPDATE batches SET finished_at = ?1 WHERE id = ?2 AND finished_at IS NULL AND "
-                   "NOT EXISTS (SELECT 1 FROM tasks WHERE batch_id = ?2 AND state IN ('queued', "
-                   "'leased'))"));
+                    "NOT EXISTS (SELECT 1 FROM tasks WHERE batch_id = ?2 AND state IN ('queued', "
+                    "'leased'))"));
   st->Bind(1, now).Bind(2, batch_id);
   return st->Run();
-}
-
-Result<BatchRow> Store::GetBatch(int64_t batch_id) {
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st, db_->Prepared(std::string("SELECT ") + kBatchColumns + " FROM batches WHERE id = ?"));
-  st->Bind(1, batch_id);
-  KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
-  if (!row) {
-    return Status::NotFound("no batch " + std::to_string(batch_id));
-  }
-  return ReadBatch(*st);
-}
-
-Result<std::vector<BatchRow>> Store::ListBatches(const std::optional<std::string>& label,
-                                                 int64_t limit) {
-  std::string sql = std::string("SELECT ") + kBatchColumns + " FROM batches";
-  if (label) {
-    sql += " WHERE label = ?1";
-  }
-  sql += " ORDER BY id DESC LIMIT ?2";
-  KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st, db_->Prepared(sql));
-  if (label) {
-    st->Bind(1, *label);
-  }
-  st->Bind(2, limit > 0 ? limit : int64_t{-1});
-  std::vector<BatchRow> out;
-  while (true) {
-    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
-    if (!row) {
-      break;
-    }
-    out.push_back(ReadBatch(*st));
-  }
-  return out;
-}
-
-Result<TaskRow> Store::GetTask(int64_t task_id) {
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st, db_->Prepared(std::string("SELECT ") + kTaskColumns + " FROM tasks WHERE id = ?"));
-  st->Bind(1, task_id);
-  KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
-  if (!row) {
-    return Status::NotFound("no task " + std::to_string(task_id));
-  }
-  return ReadTask(*st);
-}
-
-Result<std::vector<TaskRow>> Store::ListTasks(int64_t batch_id, std::optional<TaskKind> kind) {
-  std::string sql = std::string("SELECT ") + kTaskColumns + " FROM tasks WHERE batch_id = ?1";
-  if (kind) {
-    sql += " AND kind = ?2";
-  }
-  sql += " ORDER BY id";
-  KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st, db_->Prepared(sql));
-  st->Bind(1, batch_id);
-  if (kind) {
-    st->Bind(2, Name(*kind));
-  }
-  std::vector<TaskRow> out;
-  while (true) {
-    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
-    if (!row) {
-      break;
-    }
-    KICKOFF_ASSIGN_OR_RETURN(TaskRow t, ReadTask(*st));
-    out.push_back(std::move(t));
-  }
-  return out;
-}
-
-Result<Progress> Store::GetProgress(int64_t batch_id) {
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st, db_->Prepared("SELECT kind, state, count(*) FROM tasks WHERE batch_id = ? "
-                                        "GROUP BY kind, state"));
-  st->Bind(1, batch_id);
-  return ReadProgress(*st);
-}
-
-Result<std::vector<MatchResultRow>> Store::ListMatchResults(int64_t batch_id) {
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st,
-      db_->Prepared("SELECT task_id, batch_id, left_team, right_team, left_score, right_score, "
-                   "left_penalty, right_penalty, outcome, validity, timings, provenance, "
-                   "exit_status, created_at FROM match_results WHERE batch_id = ? ORDER BY task_id"));
-  st->Bind(1, batch_id);
-  std::vector<MatchResultRow> out;
-  while (true) {
-    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
-    if (!row) {
-      break;
-    }
-    MatchResultRow r;
-    r.task_id = st->Int(0);
-    r.batch_id = st->Int(1);
-    r.left_team = st->Text(2);
-    r.right_team = st->Text(3);
-    r.left_score = st->OptInt(4);
-    r.right_score = st->OptInt(5);
-    r.left_penalty = st->OptInt(6);
-    r.right_penalty = st->OptInt(7);
-    auto outcome = ParseMatchOutcome(st->Text(8));
-    if (!outcome) {
-      return Status::Corruption("unknown outcome '" + st->Text(8) + "' for task " +
-                                std::to_string(r.task_id));
-    }
-    r.outcome = *outcome;
-    r.validity = st->Text(9);
-    r.timings = st->Text(10);
-    r.provenance = st->Text(11);
-    r.exit_status = st->Text(12);
-    r.created_at = st->Int(13);
-    out.push_back(std::move(r));
-  }
-  return out;
-}
-
-Result<std::vector<ArtifactRow>> Store::ListArtifacts(int64_t task_id) {
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st, db_->Prepared("SELECT task_id, name, size, sha256, path, created_at FROM "
-                                 "artifacts WHERE task_id = ? ORDER BY name"));
-  st->Bind(1, task_id);
-  std::vector<ArtifactRow> out;
-  while (true) {
-    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
-    if (!row) {
-      break;
-    }
-    out.push_back({st->Int(0), st->Text(1), st->Int(2), st->Text(3), st->Text(4), st->Int(5)});
-  }
-  return out;
-}
-
-Result<std::vector<ShardRow>> Store::ListShards(const std::optional<std::string>& team,
-                                                std::optional<FeatureLevel> level,
-                                                std::optional<int64_t> batch_id) {
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st,
-      db_->Prepared("SELECT task_id, batch_id, team, level, samples, path, created_at FROM "
-                   "dataset_shards WHERE (?1 IS NULL OR team = ?1) AND (?2 IS NULL OR level = ?2) "
-                   "AND (?3 IS NULL OR batch_id = ?3) ORDER BY id"));
-  st->Bind(1, team);
-  st->Bind(2, level ? std::optional<std::string>(std::string(Name(*level))) : std::nullopt);
-  st->Bind(3, batch_id);
-  std::vector<ShardRow> out;
-  while (true) {
-    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
-    if (!row) {
-      break;
-    }
-    auto lvl = ParseFeatureLevel(st->Text(3));
-    if (!lvl) {
-      return Status::Corruption("unknown level '" + st->Text(3) + "' in dataset_shards");
-    }
-    out.push_back({st->Int(0), st->Int(1), st->Text(2), *lvl, st->Int(4), st->Text(5), st->Int(6)});
-  }
-  return out;
-}
-
-Result<std::vector<ModelRow>> Store::ListModels(const std::optional<std::string>& team) {
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st,
-      db_->Prepared("SELECT task_id, batch_id, team, level, samples, metrics, path, created_at FROM "
-                   "models WHERE (?1 IS NULL OR team = ?1) ORDER BY id"));
-  st->Bind(1, team);
-  std::vector<ModelRow> out;
-  while (true) {
-    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
-    if (!row) {
-      break;
-    }
-    auto lvl = ParseFeatureLevel(st->Text(3));
-    if (!lvl) {
-      return Status::Corruption("unknown level '" + st->Text(3) + "' in models");
-    }
-    out.push_back(
-        {st->Int(0), st->Int(1), st->Text(2), *lvl, st->Int(4), st->Text(5), st->Text(6), st->Int(7)});
-  }
-  return out;
-}
-
-Result<Store::MatchTimes> Store::GetMatchTimes(int64_t batch_id) {
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st,
-      db_->Prepared("SELECT min(started_at), max(CASE WHEN state = 'done' THEN finished_at END), "
-                    "sum(state = 'done') FROM tasks WHERE batch_id = ? AND kind = 'match'"));
-  st->Bind(1, batch_id);
-  KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
-  MatchTimes t;
-  if (row) {
-    t.first_started = st->OptInt(0);
-    t.last_finished = st->OptInt(1);
-    t.done = st->OptInt(2).value_or(0);
-  }
-  return t;
-}
-
-Result<Progress> Store::GetTotalProgress() {
-  KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st,
-                           db_->Prepared("SELECT kind, state, count(*) FROM tasks GROUP BY kind, state"));
-  return ReadProgress(*st);
-}
-
-Result<std::vector<std::pair<std::string, int64_t>>> Store::CountOutcomes() {
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st,
-      db_->Prepared("SELECT outcome, count(*) FROM match_results GROUP BY outcome ORDER BY outcome"));
-  std::vector<std::pair<std::string, int64_t>> out;
-  while (true) {
-    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
-    if (!row) {
-      break;
-    }
-    out.emplace_back(st->Text(0), st->Int(1));
-  }
-  return out;
 }
 
 }  // namespace kickoff::db

@@ -170,8 +170,8 @@ Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
     return Rebase(v, "spec");
   }
 
-  auto plan = std::make_shared<BatchPlan>(BatchPlan{0, *std::move(spec), *std::move(teams),
-                                                     *std::move(server)});
+  auto plan = std::make_shared<BatchPlan>(
+      BatchPlan{0, *std::move(spec), *std::move(teams), *std::move(server)});
   db::NewBatch nb;
   nb.name = plan->spec.name;
   if (has_label) {
@@ -214,8 +214,8 @@ Result<json> Coordinator::Lease(const json& body, int64_t now_ms) {
   msg::LeaseReply reply;
   reply.lease_ms = options_.lease_ms;
   for (const auto& t : leased) {
-    reply.tasks.push_back({t.id, t.batch_id, t.kind, t.attempts, *t.attempt_id,
-                           *t.lease_expires_at, json::parse(t.payload)});
+    reply.tasks.push_back({t.id, t.batch_id, t.kind, t.attempts, *t.attempt_id, *t.lease_expires_at,
+                           json::parse(t.payload)});
   }
   return reply.ToJson();
 }
@@ -243,6 +243,39 @@ Result<std::string> Coordinator::ArtifactPath(int64_t task_id, const std::string
     }
   }
   return Status::NotFound("task " + std::to_string(task_id) + " has no artifact " + name);
+}
+
+namespace {
+
+// The stored row of a match's result.
+db::MatchResultRow ResultRowOf(const MatchSpec& match, const msg::MatchResult& mr) {
+  db::MatchResultRow m;
+  m.left_team = match.left;
+  m.right_team = match.right;
+  m.left_score = mr.left_score;
+  m.right_score = mr.right_score;
+  m.left_penalty = mr.left_penalty;
+  m.right_penalty = mr.right_penalty;
+  m.outcome = mr.outcome;
+  m.validity = mr.validity.dump();
+  m.timings = mr.timings.dump();
+  m.provenance = mr.provenance.dump();
+  m.exit_status = mr.exit_status.dump();
+  return m;
+}
+
+}  // namespace
+
+void Coordinator::CountCompletion(const db::TaskRow& task, const db::Completion& c,
+                                  int64_t now_ms) {
+  if (c.match_result) {
+    ++matches_by_outcome_[std::string(Name(c.match_result->outcome))];
+  }
+  if (task.started_at) {
+    auto& [sum, count] = durations_[std::string(Name(task.kind))];
+    sum += static_cast<double>(now_ms - *task.started_at) / 1000.0;
+    ++count;
+  }
 }
 
 Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t now_ms) {
@@ -282,21 +315,8 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
       return Rebase(diag.ToStatus(), "body");
     }
     KICKOFF_ASSIGN_OR_RETURN(msg::MatchPayload payload, StoredPayload<msg::MatchPayload>(task));
-    finished.push_back({task.id, task.seq, mr->outcome, payload});
-    const MatchSpec& match = finished.back().payload.match;
-    db::MatchResultRow m;
-    m.left_team = match.left;
-    m.right_team = match.right;
-    m.left_score = mr->left_score;
-    m.right_score = mr->right_score;
-    m.left_penalty = mr->left_penalty;
-    m.right_penalty = mr->right_penalty;
-    m.outcome = mr->outcome;
-    m.validity = mr->validity.dump();
-    m.timings = mr->timings.dump();
-    m.provenance = mr->provenance.dump();
-    m.exit_status = mr->exit_status.dump();
-    c.match_result = m;
+    c.match_result = ResultRowOf(payload.match, *mr);
+    finished.push_back({task.id, task.seq, mr->outcome, std::move(payload)});
   }
   if (task.kind == TaskKind::kExtract && c.success) {
     KICKOFF_ASSIGN_OR_RETURN(c.shards, ShardsOfResult(task, result, artifacts));
@@ -318,14 +338,7 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   }
   KICKOFF_ASSIGN_OR_RETURN(TaskState next, store_->Complete(c));
   staging_.Clear(task_id);
-  if (c.match_result) {
-    ++matches_by_outcome_[std::string(Name(c.match_result->outcome))];
-  }
-  if (task.started_at) {
-    auto& [sum, count] = durations_[std::string(Name(task.kind))];
-    sum += static_cast<double>(now_ms - *task.started_at) / 1000.0;
-    ++count;
-  }
+  CountCompletion(task, c, now_ms);
   KICKOFF_RETURN_IF_ERROR(PlanFollowUps(task.batch_id, finished, now_ms));
   return json{{"task", task_id}, {"state", std::string(Name(next))}};
 }
@@ -449,7 +462,8 @@ Status Coordinator::PlanFollowUps(int64_t batch_id, const std::vector<FinishedMa
   std::vector<TrainedModel> models;
   for (const db::ModelRow& row : rows) {
     if (row.batch_id == batch_id) {
-      models.push_back({row.task_id, row.team, row.level, row.path.substr(row.path.rfind('/') + 1)});
+      models.push_back(
+          {row.task_id, row.team, row.level, row.path.substr(row.path.rfind('/') + 1)});
     }
   }
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::NewTask> later, AfterTrainingTasks(*plan, models));

@@ -25,8 +25,8 @@
 
 namespace kickoff::orchestrator {
 
-struct BatchPlan;      // follow_ups.h
-struct FinishedMatch;  // follow_ups.h
+struct BatchPlan;       // follow_ups.h
+struct FinishedMatch;   // follow_ups.h
 struct PlannedMatches;  // follow_ups.h
 
 struct CoordinatorOptions {
@@ -110,6 +110,8 @@ class Coordinator {
   // At start: the follow-ups of every completed match of the batch that has
   // none, in case kickoffd stopped between a completion and its follow-ups.
   Status RecoverFollowUps(int64_t batch_id, int64_t now_ms);
+  // The metrics of a stored completion.
+  void CountCompletion(const db::TaskRow& task, const db::Completion& c, int64_t now_ms);
   // The shard rows an extract task's completion reports.
   Result<db::ModelRow> ModelOfResult(const db::TaskRow& task, const nlohmann::json* result,
                                      const std::vector<std::string>& artifacts);

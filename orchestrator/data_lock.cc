@@ -28,9 +28,9 @@ Result<std::unique_ptr<DataDirLock>> DataDirLock::Acquire(const std::string& dat
     while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) {
       pid.pop_back();
     }
-    return Status::FailedPrecondition(
-        data_dir + " is in use by another coordinator (pid " + (pid.empty() ? "unknown" : pid) +
-        ", " + path + "): stop it first, or give this one another data directory");
+    return Status::FailedPrecondition(data_dir + " is in use by another coordinator (pid " +
+                                      (pid.empty() ? "unknown" : pid) + ", " + path +
+                                      "): stop it first, or give this one another data directory");
   }
   const std::string pid = std::to_string(::getpid()) + "\n";
   if (::ftruncate(fd, 0) != 0 ||

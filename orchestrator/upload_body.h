@@ -74,8 +74,8 @@ struct HashingFileBody {
         }
         std::vector<char> chunk(hashed ? 0 : 1 << 16);
         while (bytes_ < offset) {
-          const ssize_t n = ::pread(fd_, chunk.data(),
-                                    std::min<size_t>(chunk.size(), offset - bytes_), bytes_);
+          const ssize_t n =
+              ::pread(fd_, chunk.data(), std::min<size_t>(chunk.size(), offset - bytes_), bytes_);
           if (n < 0 && errno == EINTR) {
             continue;
           }

@@ -21,6 +21,7 @@ packages=(
   zlib1g-dev
   libssl-dev
   clang-14 libclang-rt-14-dev
+  clang-format universal-ctags
   slurm-wlm munge iproute2
 )
 if [[ ${1:-} == --real-stack ]]; then

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Installs the dependencies, configures, builds and runs every test with
-# ctest, printing the output of failing tests. Usage: scripts/test.sh
+# Installs the dependencies, checks the house rules of the sources
+# (scripts/check-source.sh: formatting, function and file lengths),
+# configures, builds and runs every test with ctest, printing the output of
+# failing tests. Usage: scripts/test.sh
 # Environment: BUILD_DIR (default build), KICKOFF_SANITIZE (e.g. address,undefined),
 # JOBS (default: number of CPUs), FUZZ_SECONDS (default 20: each libFuzzer
 # target of tests/fuzz runs that long after the tests, see scripts/fuzz.sh; 0 skips).
@@ -8,6 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 scripts/install-deps.sh
+scripts/check-source.sh
 
 build_dir=${BUILD_DIR:-build}
 jobs=${JOBS:-$(nproc)}

@@ -78,6 +78,7 @@ add_executable(kickoff_integration_tests
   integration/model_marking_test.cc
   integration/nightly_test.cc
   integration/minisim_test.cc
+  integration/pipeline_e2e_test.cc
   integration/worker_e2e_test.cc
 )
 target_link_libraries(kickoff_integration_tests PRIVATE kickoff_cli kickoff_client kickoff_worker kickoff_trainer kickoff_analysis kickoff_core minisim_team_lib kickoff_test_support

@@ -16,7 +16,8 @@ namespace kickoff::trainer {
 namespace {
 
 // Splits one CSV line into fields (RFC 4180 quotes; no newlines in fields).
-void SplitCsv(const std::string& line, std::vector<std::string_view>* fields, std::string* unquoted) {
+void SplitCsv(const std::string& line, std::vector<std::string_view>* fields,
+              std::string* unquoted) {
   fields->clear();
   unquoted->clear();
   unquoted->reserve(line.size());  // never grows past it: the views into it stay valid
@@ -61,7 +62,8 @@ bool ParseNumber(std::string_view s, T* out) {
 
 }  // namespace
 
-Result<std::vector<std::string>> FindShards(const std::string& dir, const std::string& team, FeatureLevel level) {
+Result<std::vector<std::string>> FindShards(const std::string& dir, const std::string& team,
+                                            FeatureLevel level) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
     return Status::NotFound(dir + ": no such directory");
@@ -91,11 +93,13 @@ Result<Dataset> LoadShards(const std::vector<std::string>& paths, FeatureLevel l
   std::string unquoted;
   unquoted.reserve(1 << 12);
   for (const std::string& path : paths) {
-    KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<analysis::LineReader> in, analysis::LineReader::Open(path));
+    KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<analysis::LineReader> in,
+                             analysis::LineReader::Open(path));
     std::string line;
     bool complete = true;
     if (!in->Next(&line, &complete) || line != header) {
-      return Status::InvalidArgument(path + ":1: not a " + std::string(Name(level)) + " shard (header differs)");
+      return Status::InvalidArgument(path + ":1: not a " + std::string(Name(level)) +
+                                     " shard (header differs)");
     }
     while (in->Next(&line, &complete)) {
       const std::string where = path + ":" + std::to_string(in->line_number());
@@ -107,8 +111,8 @@ Result<Dataset> LoadShards(const std::vector<std::string>& paths, FeatureLevel l
       }
       SplitCsv(line, &fields, &unquoted);
       if (fields.size() != columns) {
-        return Status::InvalidArgument(where + ": " + std::to_string(fields.size()) + " columns, expected " +
-                                       std::to_string(columns));
+        return Status::InvalidArgument(where + ": " + std::to_string(fields.size()) +
+                                       " columns, expected " + std::to_string(columns));
       }
       int passer = 0, receiver = 0, label = 0;
       if (!ParseNumber(fields[5], &passer) || !ParseNumber(fields[columns - 2], &receiver) ||

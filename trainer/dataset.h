@@ -17,11 +17,11 @@ inline constexpr int kClasses = 11;
 
 struct Dataset {
   int features = 0;
-  std::vector<float> x;            // row-major: rows() x features
-  std::vector<int> label;          // 0..10 (receiver - 1)
-  std::vector<int> passer;         // uniform number 1..11
-  std::vector<int> group;          // index into logs: the match of the sample
-  std::vector<std::string> logs;   // log ids
+  std::vector<float> x;           // row-major: rows() x features
+  std::vector<int> label;         // 0..10 (receiver - 1)
+  std::vector<int> passer;        // uniform number 1..11
+  std::vector<int> group;         // index into logs: the match of the sample
+  std::vector<std::string> logs;  // log ids
 
   int64_t rows() const { return static_cast<int64_t>(label.size()); }
   const float* row(int64_t i) const { return x.data() + i * features; }
@@ -29,7 +29,8 @@ struct Dataset {
 
 // The shards of dir for a team and level: files named
 // `*.<team>.<level>.csv` or `.csv.gz`, sorted by name.
-Result<std::vector<std::string>> FindShards(const std::string& dir, const std::string& team, FeatureLevel level);
+Result<std::vector<std::string>> FindShards(const std::string& dir, const std::string& team,
+                                            FeatureLevel level);
 
 // Reads shards of one level. Each must have that level's exact header; a bad
 // row is an error naming the file and line. An empty list is InvalidArgument.

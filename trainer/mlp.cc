@@ -62,8 +62,8 @@ struct Adam {
       vb.push_back(Mlp::Vector::Zero(b[l].size()));
     }
   }
-  void Step(double lr, std::vector<Mlp::Matrix>& w, std::vector<Mlp::Vector>& b, const std::vector<Mlp::Matrix>& gw,
-            const std::vector<Mlp::Vector>& gb) {
+  void Step(double lr, std::vector<Mlp::Matrix>& w, std::vector<Mlp::Vector>& b,
+            const std::vector<Mlp::Matrix>& gw, const std::vector<Mlp::Vector>& gb) {
     constexpr float b1 = 0.9f, b2 = 0.999f, eps = 1e-8f;
     ++t;
     const float c1 = 1.0f - static_cast<float>(std::pow(b1, static_cast<double>(t)));
@@ -174,7 +174,8 @@ Status Mlp::Save(const std::string& path, const std::string& level, const std::s
       out << buf;
     };
     out << kMagic << " " << kFormatVersion << "\n";
-    out << "team " << (team.empty() ? "-" : team) << "\nlevel " << (level.empty() ? "-" : level) << "\n";
+    out << "team " << (team.empty() ? "-" : team) << "\nlevel " << (level.empty() ? "-" : level)
+        << "\n";
     out << "sizes";
     for (int s : sizes_) {
       out << " " << s;
@@ -234,8 +235,8 @@ Result<Mlp> Mlp::Load(const std::string& path) {
                std::to_string(kFormatVersion) + ")");
   }
   std::string team, level, line;
-  if (!(in >> word >> team) || word != "team" || !(in >> word >> level) || word != "level" || !(in >> word) ||
-      word != "sizes") {
+  if (!(in >> word >> team) || word != "team" || !(in >> word >> level) || word != "level" ||
+      !(in >> word) || word != "sizes") {
     return bad("bad header");
   }
   std::getline(in, line);
@@ -267,8 +268,8 @@ Result<Mlp> Mlp::Load(const std::string& path) {
   for (size_t l = 0; l + 1 < sizes.size(); ++l) {
     size_t index = 0;
     Eigen::Index rows = 0, cols = 0;
-    if (!(in >> word >> index >> rows >> cols) || word != "layer" || index != l || rows != sizes[l + 1] ||
-        cols != sizes[l]) {
+    if (!(in >> word >> index >> rows >> cols) || word != "layer" || index != l ||
+        rows != sizes[l + 1] || cols != sizes[l]) {
       return bad("bad layer " + std::to_string(l) + " header");
     }
     Matrix w(rows, cols);
@@ -323,8 +324,8 @@ Accuracy Evaluate(const Mlp& model, const Dataset& d, const std::vector<int64_t>
   return a;
 }
 
-Result<TrainReport> Train(const Dataset& d, const Split& split, const TrainConfig& config, Mlp* model,
-                          const std::function<void(const EpochStats&)>& progress) {
+Result<TrainReport> Train(const Dataset& d, const Split& split, const TrainConfig& config,
+                          Mlp* model, const std::function<void(const EpochStats&)>& progress) {
   if (split.train.empty()) {
     return Status::InvalidArgument("no training samples");
   }
@@ -410,8 +411,9 @@ Baselines EvaluateBaselines(const Dataset& d, const std::vector<int64_t>& train_
   }
   std::array<int, kClasses> by_freq;
   std::iota(by_freq.begin(), by_freq.end(), 0);
-  std::stable_sort(by_freq.begin(), by_freq.end(),
-                   [&](int a, int c) { return freq[static_cast<size_t>(a)] > freq[static_cast<size_t>(c)]; });
+  std::stable_sort(by_freq.begin(), by_freq.end(), [&](int a, int c) {
+    return freq[static_cast<size_t>(a)] > freq[static_cast<size_t>(c)];
+  });
   int64_t mf1 = 0, mf2 = 0, nb1 = 0, nb2 = 0;
   for (int64_t r : rows) {
     const int label = d.label[static_cast<size_t>(r)];
@@ -430,7 +432,10 @@ Baselines EvaluateBaselines(const Dataset& d, const std::vector<int64_t>& train_
     }
     std::sort(dist.begin(), dist.end());
     nb1 += !dist.empty() && dist[0].second == label ? 1 : 0;
-    nb2 += (!dist.empty() && dist[0].second == label) || (dist.size() > 1 && dist[1].second == label) ? 1 : 0;
+    nb2 +=
+        (!dist.empty() && dist[0].second == label) || (dist.size() > 1 && dist[1].second == label)
+            ? 1
+            : 0;
   }
   if (!rows.empty()) {
     const double n = static_cast<double>(rows.size());

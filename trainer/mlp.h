@@ -10,13 +10,12 @@
 #ifndef KICKOFF_TRAINER_MLP_H_
 #define KICKOFF_TRAINER_MLP_H_
 
+#include <Eigen/Dense>
 #include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "core/status.h"
 #include "core/train_defaults.h"
@@ -29,7 +28,8 @@ struct TrainConfig {
   int epochs = train_defaults::kEpochs;
   int batch_size = train_defaults::kBatchSize;
   double learning_rate = train_defaults::kLearningRate;
-  int patience = train_defaults::kPatience;  // epochs without a better validation top-1 before stopping
+  int patience =
+      train_defaults::kPatience;  // epochs without a better validation top-1 before stopping
   uint64_t seed = train_defaults::kSeed;
 };
 
@@ -94,8 +94,8 @@ struct TrainReport {
 // Trains on split.train with early stopping on split.validation and
 // measures split.test with the best epoch's weights. progress is called
 // after every epoch.
-Result<TrainReport> Train(const Dataset& d, const Split& split, const TrainConfig& config, Mlp* model,
-                          const std::function<void(const EpochStats&)>& progress = {});
+Result<TrainReport> Train(const Dataset& d, const Split& split, const TrainConfig& config,
+                          Mlp* model, const std::function<void(const EpochStats&)>& progress = {});
 
 // Top-1 / top-2 accuracy, loss and confusion of a model on some rows.
 Accuracy Evaluate(const Mlp& model, const Dataset& d, const std::vector<int64_t>& rows);

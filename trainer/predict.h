@@ -124,7 +124,9 @@ class Model {
     }
     return p;
   }
-  std::array<double, kOutputs> Predict(const std::vector<float>& features) const { return Predict(features.data()); }
+  std::array<double, kOutputs> Predict(const std::vector<float>& features) const {
+    return Predict(features.data());
+  }
 
  private:
   static bool Fail(std::string* error, const std::string& what) {

@@ -7,7 +7,8 @@ namespace kickoff::trainer {
 
 using nlohmann::json;
 
-Result<json> TrainLevel(const TrainJob& job, const std::function<void(const EpochStats&)>& progress) {
+Result<json> TrainLevel(const TrainJob& job,
+                        const std::function<void(const EpochStats&)>& progress) {
   // Read in name order, so that the split depends on the shards and the
   // seed, not on the order in which they were produced or listed.
   std::vector<std::string> shards = job.shards;
@@ -38,36 +39,38 @@ Result<json> TrainLevel(const TrainJob& job, const std::function<void(const Epoc
   for (const auto& row : rep.test.confusion) {
     confusion.push_back(json(row));
   }
-  return json{{"team", job.team},
-              {"level", std::string(Name(job.level))},
-              {"features", d.features},
-              {"samples", d.rows()},
-              {"samples_available", available},
-              {"matches", d.logs.size()},
-              {"split",
-               {{"train", {{"samples", split.train.size()}, {"matches", split.train_logs.size()}}},
-                {"validation", {{"samples", split.validation.size()}, {"matches", split.validation_logs.size()}}},
-                {"test", {{"samples", split.test.size()}, {"matches", split.test_logs.size()}}}}},
-              {"best_epoch", rep.best_epoch},
-              {"epochs_run", rep.curve.size()},
-              {"top1", rep.test.top1},
-              {"top2", rep.test.top2},
-              {"test_loss", rep.test.loss},
-              {"validation_top1", rep.validation.top1},
-              {"validation_top2", rep.validation.top2},
-              {"baselines",
-               {{"most_frequent", {{"top1", base.most_frequent_top1}, {"top2", base.most_frequent_top2}}},
-                {"nearest_teammate", {{"top1", base.nearest_top1}, {"top2", base.nearest_top2}}}}},
-              {"confusion", confusion},
-              {"curve", curve},
-              {"config",
-               {{"hidden", job.config.hidden},
-                {"epochs", job.config.epochs},
-                {"batch_size", job.config.batch_size},
-                {"learning_rate", job.config.learning_rate},
-                {"patience", job.config.patience},
-                {"seed", job.config.seed},
-                {"max_samples", job.max_samples}}}};
+  return json{
+      {"team", job.team},
+      {"level", std::string(Name(job.level))},
+      {"features", d.features},
+      {"samples", d.rows()},
+      {"samples_available", available},
+      {"matches", d.logs.size()},
+      {"split",
+       {{"train", {{"samples", split.train.size()}, {"matches", split.train_logs.size()}}},
+        {"validation",
+         {{"samples", split.validation.size()}, {"matches", split.validation_logs.size()}}},
+        {"test", {{"samples", split.test.size()}, {"matches", split.test_logs.size()}}}}},
+      {"best_epoch", rep.best_epoch},
+      {"epochs_run", rep.curve.size()},
+      {"top1", rep.test.top1},
+      {"top2", rep.test.top2},
+      {"test_loss", rep.test.loss},
+      {"validation_top1", rep.validation.top1},
+      {"validation_top2", rep.validation.top2},
+      {"baselines",
+       {{"most_frequent", {{"top1", base.most_frequent_top1}, {"top2", base.most_frequent_top2}}},
+        {"nearest_teammate", {{"top1", base.nearest_top1}, {"top2", base.nearest_top2}}}}},
+      {"confusion", confusion},
+      {"curve", curve},
+      {"config",
+       {{"hidden", job.config.hidden},
+        {"epochs", job.config.epochs},
+        {"batch_size", job.config.batch_size},
+        {"learning_rate", job.config.learning_rate},
+        {"patience", job.config.patience},
+        {"seed", job.config.seed},
+        {"max_samples", job.max_samples}}}};
 }
 
 }  // namespace kickoff::trainer

@@ -6,10 +6,9 @@
 #define KICKOFF_TRAINER_TRAIN_JOB_H_
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/enums.h"
 #include "core/status.h"
@@ -30,7 +29,8 @@ struct TrainJob {
 
 // Writes the model to job.model_path and returns its metrics. Fewer than
 // three matches is InvalidArgument (no split by match is possible).
-Result<nlohmann::json> TrainLevel(const TrainJob& job, const std::function<void(const EpochStats&)>& progress = {});
+Result<nlohmann::json> TrainLevel(const TrainJob& job,
+                                  const std::function<void(const EpochStats&)>& progress = {});
 
 }  // namespace kickoff::trainer
 

@@ -121,7 +121,8 @@ Status LogStream::Check(const std::string& final_path) {
   if (in_ == nullptr) {
     return Status::NotFound(running_ + ": the server never wrote it");
   }
-  struct stat streamed {}, final_file {};
+  struct stat streamed {
+  }, final_file{};
   if (fstat(fileno(in_), &streamed) != 0 || stat(final_path.c_str(), &final_file) != 0 ||
       streamed.st_ino != final_file.st_ino || streamed.st_dev != final_file.st_dev) {
     return Status::FailedPrecondition(final_path + " is not the file that was streamed");

@@ -21,11 +21,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/batch_spec.h"
 #include "core/clock.h"
@@ -88,7 +87,7 @@ struct RunnerOptions {
   // kill_grace). The match is over by then: 0 stops them at once. A team
   // that writes something of its own as it exits needs more.
   std::chrono::milliseconds leave_grace{0};
-  std::chrono::milliseconds kill_grace{2'000};        // between TERM and KILL
+  std::chrono::milliseconds kill_grace{2'000};  // between TERM and KILL
   int port_retries = 5;
   // The match's processes run under SCHED_BATCH when the server is in synch
   // mode, where nothing waits for the wall clock (README, kickoff-worker).

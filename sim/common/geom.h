@@ -28,16 +28,30 @@ struct Vec2 {
 
   constexpr Vec2() = default;
   constexpr Vec2(double x_, double y_) : x(x_), y(y_) {}
-  static Vec2 Polar(double r, double deg) { return {r * std::cos(deg * kDeg), r * std::sin(deg * kDeg)}; }
+  static Vec2 Polar(double r, double deg) {
+    return {r * std::cos(deg * kDeg), r * std::sin(deg * kDeg)};
+  }
 
   Vec2 operator+(Vec2 o) const { return {x + o.x, y + o.y}; }
   Vec2 operator-(Vec2 o) const { return {x - o.x, y - o.y}; }
   Vec2 operator*(double k) const { return {x * k, y * k}; }
   Vec2 operator/(double k) const { return {x / k, y / k}; }
   Vec2 operator-() const { return {-x, -y}; }
-  Vec2& operator+=(Vec2 o) { x += o.x; y += o.y; return *this; }
-  Vec2& operator-=(Vec2 o) { x -= o.x; y -= o.y; return *this; }
-  Vec2& operator*=(double k) { x *= k; y *= k; return *this; }
+  Vec2& operator+=(Vec2 o) {
+    x += o.x;
+    y += o.y;
+    return *this;
+  }
+  Vec2& operator-=(Vec2 o) {
+    x -= o.x;
+    y -= o.y;
+    return *this;
+  }
+  Vec2& operator*=(double k) {
+    x *= k;
+    y *= k;
+    return *this;
+  }
 
   double Length() const { return std::hypot(x, y); }
   double Length2() const { return x * x + y * y; }

@@ -91,7 +91,8 @@ std::string JoinPath(const std::string& dir, const std::string& name) {
   return dir.back() == '/' ? dir + name : dir + "/" + name;
 }
 
-std::string ParamList(const char* head, const std::vector<std::pair<std::string, std::string>>& params) {
+std::string ParamList(const char* head,
+                      const std::vector<std::pair<std::string, std::string>>& params) {
   std::string s = "(";
   s += head;
   for (const auto& [k, v] : params) {
@@ -110,7 +111,8 @@ std::string LogWriter::Open(const std::vector<std::pair<std::string, std::string
   if (config_.game_logging) {
     std::filesystem::create_directories(config_.game_dir, ec);
     std::string name = config_.game_fixed ? config_.game_fixed_name : "incomplete";
-    std::string path = JoinPath(config_.game_dir, name + ".rcg" + (config_.game_compression > 0 ? ".gz" : ""));
+    std::string path =
+        JoinPath(config_.game_dir, name + ".rcg" + (config_.game_compression > 0 ? ".gz" : ""));
     if (!rcg_.Open(path, config_.game_compression)) {
       return "cannot open game log " + path;
     }
@@ -155,7 +157,8 @@ std::string LogWriter::Open(const std::vector<std::pair<std::string, std::string
   if (config_.text_logging) {
     std::filesystem::create_directories(config_.text_dir, ec);
     std::string name = config_.text_fixed ? config_.text_fixed_name : "incomplete";
-    std::string path = JoinPath(config_.text_dir, name + ".rcl" + (config_.text_compression > 0 ? ".gz" : ""));
+    std::string path =
+        JoinPath(config_.text_dir, name + ".rcl" + (config_.text_compression > 0 ? ".gz" : ""));
     if (!rcl_.Open(path, config_.text_compression)) {
       return "cannot open text log " + path;
     }
@@ -164,8 +167,9 @@ std::string LogWriter::Open(const std::vector<std::pair<std::string, std::string
 }
 
 void LogWriter::WriteTeam(const World& w, const std::string& left, const std::string& right) {
-  std::string t = std::string(left.empty() ? "null" : left) + " " + (right.empty() ? "null" : right) +
-                  " " + std::to_string(w.score('l')) + " " + std::to_string(w.score('r'));
+  std::string t = std::string(left.empty() ? "null" : left) + " " +
+                  (right.empty() ? "null" : right) + " " + std::to_string(w.score('l')) + " " +
+                  std::to_string(w.score('r'));
   if (w.penalties_taken()) {
     const PenaltyScore& l = w.penalties('l');
     const PenaltyScore& r = w.penalties('r');
@@ -185,7 +189,8 @@ void LogWriter::WriteStep(const World& w, const std::string& left, const std::st
   if (!mode_logged_ || w.mode() != last_mode_) {
     mode_logged_ = true;
     last_mode_ = w.mode();
-    rcg_.Write("(playmode " + std::to_string(w.time()) + " " + std::string(PlayModeName(w.mode())) + ")\n");
+    rcg_.Write("(playmode " + std::to_string(w.time()) + " " + std::string(PlayModeName(w.mode())) +
+               ")\n");
   }
   WriteTeam(w, left, right);
 
@@ -244,15 +249,16 @@ void LogWriter::WriteRecv(const World& w, const std::string& sender, const std::
   if (!rcl_.is_open()) {
     return;
   }
-  rcl_.Write(std::to_string(w.time()) + "," + std::to_string(w.stoppage()) + "\tRecv " + sender + ": " +
-             message + "\n");
+  rcl_.Write(std::to_string(w.time()) + "," + std::to_string(w.stoppage()) + "\tRecv " + sender +
+             ": " + message + "\n");
 }
 
 void LogWriter::WriteReferee(const World& w, int time, const std::string& text) {
   if (!rcl_.is_open()) {
     return;
   }
-  rcl_.Write(std::to_string(time) + "," + std::to_string(w.stoppage()) + "\t(referee " + text + ")\n");
+  rcl_.Write(std::to_string(time) + "," + std::to_string(w.stoppage()) + "\t(referee " + text +
+             ")\n");
 }
 
 void LogWriter::Flush() {

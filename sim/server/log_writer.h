@@ -73,7 +73,8 @@ class LogWriter {
   void Flush();
   // Writes the result msg and final team record, closes and renames both logs.
   // Returns the final .rcg path ("" without a game log).
-  std::string Finish(const World& world, const std::string& left_name, const std::string& right_name);
+  std::string Finish(const World& world, const std::string& left_name,
+                     const std::string& right_name);
 
   // "NAME_SCORE[_PEN]" or "null", as in the file name and the result msg.
   static std::string SideLabel(const World& world, char side, const std::string& name);
@@ -81,7 +82,8 @@ class LogWriter {
  private:
   void WriteTeam(const World& world, const std::string& left, const std::string& right);
   std::string FinalName(const std::string& dir, bool fixed, const std::string& fixed_name,
-                        bool dated, const std::string& base, const char* ext, int compression) const;
+                        bool dated, const std::string& base, const char* ext,
+                        int compression) const;
 
   LogConfig config_;
   LogFile rcg_;

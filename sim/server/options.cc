@@ -221,8 +221,8 @@ std::string Options::Assign(const std::string& name, const std::string& value, b
       // as rcssserver's parser does (reference §1.1).
       if (!quoted) {
         bool b;
-        if (!value.empty() && (std::isdigit(static_cast<unsigned char>(value[0])) ||
-                               ParseBool(value, &b))) {
+        if (!value.empty() &&
+            (std::isdigit(static_cast<unsigned char>(value[0])) || ParseBool(value, &b))) {
           return "parse error in '" + name + "=" + value + "': quote string values";
         }
       }
@@ -254,7 +254,8 @@ std::string Options::Parse(const std::string& raw, const std::string& base_dir, 
       ++i;
     }
     size_t start = i;
-    while (i < text.size() && !std::isspace(static_cast<unsigned char>(text[i])) && text[i] != '=') {
+    while (i < text.size() && !std::isspace(static_cast<unsigned char>(text[i])) &&
+           text[i] != '=') {
       ++i;
     }
     std::string key = text.substr(start, i - start);

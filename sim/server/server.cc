@@ -90,37 +90,40 @@ bool Server::BindPorts() {
   return true;
 }
 
-int Server::Run() {
+// The seeds, printed as rcssserver prints them: the simulator's (given, the
+// players', or the start time) and the heterogeneous players'.
+Server::Seeds Server::AnnounceSeeds() {
   const long given_seed = opt_.Int("minisim::seed");
   const long player_seed = opt_.Int("player::random_seed");
-  long sim_seed = given_seed >= 0 ? given_seed : (player_seed >= 0 ? player_seed : static_cast<long>(start_time_));
+  Seeds seeds;
+  seeds.sim = given_seed >= 0 ? given_seed
+                              : (player_seed >= 0 ? player_seed : static_cast<long>(start_time_));
   std::cout << "minisim-" << kMinisimVersion << " (an rcssserver-compatible stand-in of kickoff)\n";
   if (given_seed >= 0 || player_seed >= 0) {
-    std::cout << "Using given Simulator Random Seed: " << sim_seed << "\n";
+    std::cout << "Using given Simulator Random Seed: " << seeds.sim << "\n";
   } else {
-    std::cout << "Simulator Random Seed: " << sim_seed << "\n";
+    std::cout << "Simulator Random Seed: " << seeds.sim << "\n";
   }
   if (opt_.Bool("CSVSaver::save")) {
     std::cout << "CSVSaver: Ready\n";
   }
   std::cout << "STDOutSaver: Ready\n";
-  const long hetero_seed = player_seed >= 0 ? player_seed : sim_seed;
+  seeds.hetero = player_seed >= 0 ? player_seed : seeds.sim;
   if (player_seed >= 0) {
-    std::cout << "Using given Hetero Player Seed: " << hetero_seed << "\n";
+    std::cout << "Using given Hetero Player Seed: " << seeds.hetero << "\n";
   } else {
-    std::cout << "Using simulator's random seed as Hetero Player Seed: " << hetero_seed << "\n";
+    std::cout << "Using simulator's random seed as Hetero Player Seed: " << seeds.hetero << "\n";
   }
   std::cout.flush();
+  return seeds;
+}
 
-  if (!BindPorts()) {
-    return 1;
-  }
-  synch_ = opt_.Bool("server::synch_mode");
-  const long step_ms = opt_.Int("server::simulator_step") * opt_.Int("server::slow_down_factor");
+void Server::MakeWorld(long sim_seed) {
+  const long step = opt_.Int("server::simulator_step");
   const long half_time = opt_.Int("server::half_time");
-  world_config_.half_cycles = half_time < 0 ? 0 : static_cast<int>(half_time * 1000 / opt_.Int("server::simulator_step"));
+  world_config_.half_cycles = half_time < 0 ? 0 : static_cast<int>(half_time * 1000 / step);
   world_config_.extra_half_cycles =
-      static_cast<int>(opt_.Int("server::extra_half_time") * 1000 / opt_.Int("server::simulator_step"));
+      static_cast<int>(opt_.Int("server::extra_half_time") * 1000 / step);
   world_config_.normal_halves = static_cast<int>(opt_.Int("server::nr_normal_halfs"));
   world_config_.extra_halves = static_cast<int>(opt_.Int("server::nr_extra_halfs"));
   world_config_.penalty_shoot_outs = opt_.Bool("server::penalty_shoot_outs");
@@ -130,7 +133,9 @@ int Server::Run() {
   world_config_.drop_ball_cycles = static_cast<int>(opt_.Int("server::drop_ball_time"));
   world_config_.seed = static_cast<uint64_t>(sim_seed);
   world_ = std::make_unique<World>(world_config_);
+}
 
+bool Server::OpenLogs(long hetero_seed) {
   LogConfig lc;
   lc.game_logging = opt_.Bool("server::game_logging");
   lc.text_logging = opt_.Bool("server::text_logging");
@@ -154,13 +159,60 @@ int Server::Run() {
       v = std::to_string(hetero_seed);
     }
   }
-  std::string err = log_->Open(opt_.Namespace("server"), player_params, static_cast<unsigned>(hetero_seed));
+  const std::string err =
+      log_->Open(opt_.Namespace("server"), player_params, static_cast<unsigned>(hetero_seed));
   if (!err.empty()) {
     std::cerr << err << std::endl;
+    return false;
+  }
+  return true;
+}
+
+// One step's wait for the clients: the step's length, or in synch mode
+// until every player said (done), at most the synch timeout.
+Server::Wait Server::WaitForClients(long step_ms, long pre_ms, long synch_timeout) {
+  const auto start = Clock::now();
+  if (world_->mode() == PlayMode::kBeforeKickOff || !synch_) {
+    const long wait = world_->mode() == PlayMode::kBeforeKickOff && synch_ ? pre_ms : step_ms;
+    for (long left = wait; left > 0 && !stop_requested; left = wait - ElapsedMs(start)) {
+      Poll(static_cast<int>(left));
+    }
+    return Wait::kStep;
+  }
+  while (!AllDone() && !stop_requested) {
+    const long left = synch_timeout - ElapsedMs(start);
+    if (left <= 0) {
+      break;
+    }
+    Poll(static_cast<int>(left));
+  }
+  if (stop_requested) {
+    return Wait::kStopped;
+  }
+  if (AllDone()) {
+    missed_cycles_ = 0;
+    return Wait::kStep;
+  }
+  std::cerr << "Someone missed a cycle at " << world_->time() << std::endl;
+  if (++missed_cycles_ > 20) {
+    std::cerr << "Waiting too long for clients! Exiting" << std::endl;
+    return Wait::kGiveUp;
+  }
+  return Wait::kStep;
+}
+
+int Server::Run() {
+  const Seeds seeds = AnnounceSeeds();
+  if (!BindPorts()) {
+    return 1;
+  }
+  synch_ = opt_.Bool("server::synch_mode");
+  MakeWorld(seeds.sim);
+  if (!OpenLogs(seeds.hetero)) {
     return 1;
   }
   std::cout << "Hit CTRL-C to exit" << std::endl;
-
+  const long step_ms = opt_.Int("server::simulator_step") * opt_.Int("server::slow_down_factor");
   const long hang_after = opt_.Int("minisim::hang_after");
   const long crash_after = opt_.Int("minisim::crash_after");
   const long pre_ms = opt_.Int("minisim::pre_kick_off_step_ms");
@@ -171,11 +223,7 @@ int Server::Run() {
   if (world_config_.auto_mode) {
     std::cout << "Waiting for players to connect" << std::endl;
   }
-
-  while (true) {
-    if (stop_requested) {
-      return Finalize(true);
-    }
+  while (!stop_requested) {
     if (world_->finished()) {
       if (!announced_end) {
         announced_end = true;
@@ -202,39 +250,16 @@ int Server::Run() {
       announced_full = true;
       std::cout << "Waiting to kick off" << std::endl;
     }
-
     SendState();
-    const auto start = Clock::now();
-    if (world_->mode() == PlayMode::kBeforeKickOff || !synch_) {
-      const long wait = world_->mode() == PlayMode::kBeforeKickOff && synch_ ? pre_ms : step_ms;
-      long left = wait;
-      while (left > 0 && !stop_requested) {
-        Poll(static_cast<int>(left));
-        left = wait - ElapsedMs(start);
-      }
-    } else {
-      while (!AllDone() && !stop_requested) {
-        long left = synch_timeout - ElapsedMs(start);
-        if (left <= 0) {
-          break;
-        }
-        Poll(static_cast<int>(left));
-      }
-      if (stop_requested) {
-        continue;
-      }
-      if (!AllDone()) {
-        std::cerr << "Someone missed a cycle at " << world_->time() << std::endl;
-        if (++missed_cycles_ > 20) {
-          std::cerr << "Waiting too long for clients! Exiting" << std::endl;
-          return Finalize(false);
-        }
-      } else {
-        missed_cycles_ = 0;
-      }
+    const Wait waited = WaitForClients(step_ms, pre_ms, synch_timeout);
+    if (waited == Wait::kGiveUp) {
+      return Finalize(false);
     }
-    StepWorld();
+    if (waited == Wait::kStep) {
+      StepWorld();
+    }
   }
+  return Finalize(true);
 }
 
 void Server::Poll(int timeout_ms) {
@@ -271,7 +296,8 @@ void Server::HandleInitPort() {
   while (true) {
     sockaddr_in from{};
     socklen_t len = sizeof from;
-    ssize_t n = ::recvfrom(init_fd_, buf, sizeof buf - 1, 0, reinterpret_cast<sockaddr*>(&from), &len);
+    ssize_t n =
+        ::recvfrom(init_fd_, buf, sizeof buf - 1, 0, reinterpret_cast<sockaddr*>(&from), &len);
     if (n < 0) {
       return;
     }
@@ -343,8 +369,8 @@ void Server::HandleInitPort() {
     any.sin_port = 0;
     if (c.fd < 0 || ::bind(c.fd, reinterpret_cast<sockaddr*>(&any), sizeof any) != 0 ||
         ::connect(c.fd, reinterpret_cast<sockaddr*>(&from), len) != 0) {
-      std::cerr << "cannot open a socket for " << team << " " << unum << ": " << std::strerror(errno)
-                << std::endl;
+      std::cerr << "cannot open a socket for " << team << " " << unum << ": "
+                << std::strerror(errno) << std::endl;
       if (c.fd >= 0) {
         ::close(c.fd);
       }
@@ -402,7 +428,8 @@ void Server::HandleClient(Client& c) {
   ssize_t n = ::recv(c.fd, buf, sizeof buf - 1, MSG_DONTWAIT);
   if (n < 0) {
     if (errno == ECONNREFUSED && world_->player(c.side, c.unum).enabled) {
-      std::cout << "A player disconnected : (" << TeamName(c.side) << " " << c.unum << ")" << std::endl;
+      std::cout << "A player disconnected : (" << TeamName(c.side) << " " << c.unum << ")"
+                << std::endl;
       world_->Disable(c.side, c.unum);
     }
     return;
@@ -458,7 +485,8 @@ void Server::ParseCommands(Client& c, const std::string& msg) {
     } else if (name == "done") {
       c.awaiting_done = false;
     } else if (name == "bye") {
-      std::cout << "A player disconnected : (" << TeamName(c.side) << " " << c.unum << ")" << std::endl;
+      std::cout << "A player disconnected : (" << TeamName(c.side) << " " << c.unum << ")"
+                << std::endl;
       world_->Disable(c.side, c.unum);
       c.awaiting_done = false;
       return;
@@ -520,7 +548,8 @@ void Server::SendState() {
     }
     ssize_t n = ::send(c.fd, s.c_str(), s.size() + 1, 0);
     if (n < 0 && errno == ECONNREFUSED) {
-      std::cout << "A player disconnected : (" << TeamName(c.side) << " " << c.unum << ")" << std::endl;
+      std::cout << "A player disconnected : (" << TeamName(c.side) << " " << c.unum << ")"
+                << std::endl;
       world_->Disable(c.side, c.unum);
       c.awaiting_done = false;
       continue;
@@ -582,12 +611,14 @@ int Server::Finalize(bool killed) {
       csv << "time, left team, right team, left coach, right coach, left score, right score, "
              "left pen taken, right pen taken, left pen score, right pen score, cointoss\n";
     }
-    auto name = [](const std::string& n) { return n.empty() ? std::string("NULL") : "\"" + n + "\""; };
+    auto name = [](const std::string& n) {
+      return n.empty() ? std::string("NULL") : "\"" + n + "\"";
+    };
     csv << when << ", " << name(left_name_) << ", " << name(right_name_) << ", NULL, NULL, "
         << w.score('l') << ", " << w.score('r') << ", ";
     if (pens) {
-      csv << w.penalties('l').taken << ", " << w.penalties('r').taken << ", " << w.penalties('l').scored
-          << ", " << w.penalties('r').scored;
+      csv << w.penalties('l').taken << ", " << w.penalties('r').taken << ", "
+          << w.penalties('l').scored << ", " << w.penalties('r').scored;
     } else {
       csv << "NULL, NULL, NULL, NULL";
     }
@@ -597,8 +628,8 @@ int Server::Finalize(bool killed) {
             << when << "\n'" << left_name_ << "' vs '" << right_name_ << "'\n"
             << "Score: " << w.score('l') << " - " << w.score('r') << "\n";
   if (pens) {
-    std::cout << "Penalties: " << w.penalties('l').scored << " (" << w.penalties('l').taken << ") - "
-              << w.penalties('r').scored << " (" << w.penalties('r').taken << ")\n";
+    std::cout << "Penalties: " << w.penalties('l').scored << " (" << w.penalties('l').taken
+              << ") - " << w.penalties('r').scored << " (" << w.penalties('r').taken << ")\n";
   }
   std::cout.flush();
   return 0;

@@ -44,6 +44,15 @@ class Server {
     bool awaiting_done = false;
   };
 
+  struct Seeds {
+    long sim = 0;
+    long hetero = 0;
+  };
+  Seeds AnnounceSeeds();
+  void MakeWorld(long sim_seed);
+  bool OpenLogs(long hetero_seed);
+  enum class Wait { kStep, kStopped, kGiveUp };  // kGiveUp: too many steps missed in a row
+  Wait WaitForClients(long step_ms, long pre_ms, long synch_timeout);
   bool BindPorts();
   void Poll(int timeout_ms);
   void HandleInitPort();

@@ -197,15 +197,106 @@ void World::Step() {
   last_step_logged_ = before != PlayMode::kBeforeKickOff && mode_ != PlayMode::kBeforeKickOff;
 }
 
+void World::Turn(Player& p, const Command& c) {
+  ++p.counters[kCountTurn];
+  double moment = std::clamp(c.a, -180.0, 180.0);
+  moment *= 1.0 + Noise(kPlayerRand);
+  p.body = NormalizeAngle(p.body + moment / (1.0 + kInertiaMoment * p.vel.Length()));
+}
+
+void World::Dash(Player& p, const Command& c) {
+  ++p.counters[kCountDash];
+  if (mode_ == PlayMode::kGoalL || mode_ == PlayMode::kGoalR) {
+    return;
+  }
+  double power = std::clamp(c.a, kMinPower, kMaxPower);
+  double need = std::abs(power);
+  if (need > p.stamina + 50.0) {  // extra_stamina
+    power = std::copysign(std::max(0.0, p.stamina + 50.0), power);
+    need = std::abs(power);
+  }
+  p.stamina = std::max(0.0, p.stamina - need);
+  double dir = std::clamp(c.b, -180.0, 180.0);
+  double rate = power < 0 ? 0.6 : 1.0;  // back_dash_rate
+  Vec2 accel = Vec2::Polar(std::abs(power) * kDashPowerRate * p.effort * rate,
+                           p.body + dir + (power < 0 ? 180.0 : 0.0));
+  p.vel += accel.Clamped(kPlayerAccelMax);
+}
+
+void World::Kick(Player& p, const Command& c, char setplay_side, StepEffects& fx) {
+  double power = std::clamp(c.a, 0.0, kMaxPower);
+  double dir = std::clamp(c.b, -180.0, 180.0);
+  Vec2 rel = ball_.pos - p.pos;
+  double dist = rel.Length();
+  bool legal = mode_ == PlayMode::kPlayOn || (setplay_side == p.side);
+  if (mode_ == ModeFor(pen_side_, PlayMode::kPenaltyReadyL, PlayMode::kPenaltyReadyR)) {
+    legal = p.side == pen_side_ && p.unum == pen_kicker_;
+  }
+  if (!legal || dist > kKickableArea) {
+    p.flags |= kKick | kKickFault;
+    return;
+  }
+  p.flags |= kKick;
+  ++p.counters[kCountKick];
+  double dir_diff = std::abs(NormalizeAngle(rel.Dir() - p.body));
+  double dist_ball = std::max(0.0, dist - kPlayerSize - kBallSize);
+  double eff =
+      power * kKickPowerRate * (1.0 - 0.25 * dir_diff / 180.0 - 0.25 * dist_ball / kKickableMargin);
+  Vec2 accel = Vec2::Polar(eff, p.body + dir);
+  double maxrnd = kKickRand * power / kMaxPower *
+                  (0.5 + 0.25 * (dist_ball / kKickableMargin + dir_diff / 180.0));
+  accel += Vec2{Noise(maxrnd), Noise(maxrnd)};
+  fx.ball_accel += accel;
+  last_touch_ = p.side;
+  if (setplay_side == p.side) {
+    fx.setplay_kicked = true;
+  }
+  if (IsPenaltyMode(mode_)) {
+    fx.penalty_kicked = true;
+  }
+}
+
+void World::Catch(Player& p, const Command& c, StepEffects& fx) {
+  ++p.counters[kCountCatch];
+  bool in_play = mode_ == PlayMode::kPlayOn ||
+                 (mode_ == ModeFor(pen_side_, PlayMode::kPenaltyTakenL, PlayMode::kPenaltyTakenR) &&
+                  p.side != pen_side_);
+  // The goalie's own penalty area (during penalties: the goal it defends).
+  double goal_x = -kPitchHalfLength * SideSign(p.side);
+  if (penalty_phase_) {
+    goal_x = pen_side_ == 'l' ? kPitchHalfLength : -kPitchHalfLength;
+  }
+  bool in_area = std::abs(ball_.pos.x - goal_x) <= kPenaltyAreaLength &&
+                 std::abs(ball_.pos.y) <= kPenaltyAreaHalfWidth;
+  Vec2 rel = Rotate(ball_.pos - p.pos, -(p.body + std::clamp(c.a, -180.0, 180.0)));
+  bool reach =
+      rel.x >= 0 && rel.x <= kCatchableAreaLength && std::abs(rel.y) <= kCatchableAreaWidth / 2.0;
+  if (!p.goalie || !in_play || p.catch_ban > 0 || !in_area || !reach) {
+    p.flags |= kCatch | kCatchFault;
+    p.catch_ban = kCatchBanCycle;
+    return;
+  }
+  p.flags |= kCatch;
+  p.catch_ban = kCatchBanCycle;
+  last_touch_ = p.side;
+  if (penalty_phase_) {
+    ball_.vel = {};
+    EndPenalty(false);
+    return;
+  }
+  ball_.pos = p.pos + Vec2::Polar(kPlayerSize + kBallSize + 0.3, p.body);
+  ball_.vel = {};
+  fx.ball_accel = {};
+  Referee(std::string("goalie_catch_ball_") + p.side);
+  ChangeMode(ModeFor(p.side, PlayMode::kFreeKickL, PlayMode::kFreeKickR));
+}
+
 void World::ExecuteCommands() {
-  const bool can_move = mode_ == PlayMode::kBeforeKickOff || mode_ == PlayMode::kGoalL ||
-                        mode_ == PlayMode::kGoalR;
+  const bool can_move =
+      mode_ == PlayMode::kBeforeKickOff || mode_ == PlayMode::kGoalL || mode_ == PlayMode::kGoalR;
   const bool frozen = mode_ == PlayMode::kBeforeKickOff || mode_ == PlayMode::kTimeOver;
   const char setplay_side = IsSetPlay(mode_) ? PlayModeSide(mode_) : 0;
-  Vec2 ball_accel;
-  bool setplay_kicked = false;
-  bool penalty_kicked = false;
-
+  StepEffects fx;
   for (Player& p : players_) {
     if (!p.enabled) {
       continue;
@@ -227,116 +318,31 @@ void World::ExecuteCommands() {
           ++p.counters[kCountMove];
         }
         break;
-      case BodyCommand::kTurn: {
-        if (frozen) {
-          break;
-        }
-        ++p.counters[kCountTurn];
-        double moment = std::clamp(c.a, -180.0, 180.0);
-        moment *= 1.0 + Noise(kPlayerRand);
-        p.body = NormalizeAngle(p.body + moment / (1.0 + kInertiaMoment * p.vel.Length()));
-        break;
-      }
-      case BodyCommand::kDash: {
-        if (frozen) {
-          break;
-        }
-        ++p.counters[kCountDash];
-        if (mode_ == PlayMode::kGoalL || mode_ == PlayMode::kGoalR) {
-          break;
-        }
-        double power = std::clamp(c.a, kMinPower, kMaxPower);
-        double need = std::abs(power);
-        if (need > p.stamina + 50.0) {  // extra_stamina
-          power = std::copysign(std::max(0.0, p.stamina + 50.0), power);
-          need = std::abs(power);
-        }
-        p.stamina = std::max(0.0, p.stamina - need);
-        double dir = std::clamp(c.b, -180.0, 180.0);
-        double rate = power < 0 ? 0.6 : 1.0;  // back_dash_rate
-        Vec2 accel = Vec2::Polar(std::abs(power) * kDashPowerRate * p.effort * rate,
-                                 p.body + dir + (power < 0 ? 180.0 : 0.0));
-        p.vel += accel.Clamped(kPlayerAccelMax);
-        break;
-      }
-      case BodyCommand::kKick: {
-        double power = std::clamp(c.a, 0.0, kMaxPower);
-        double dir = std::clamp(c.b, -180.0, 180.0);
-        Vec2 rel = ball_.pos - p.pos;
-        double dist = rel.Length();
-        bool legal = mode_ == PlayMode::kPlayOn || (setplay_side == p.side);
-        if (mode_ == ModeFor(pen_side_, PlayMode::kPenaltyReadyL, PlayMode::kPenaltyReadyR)) {
-          legal = p.side == pen_side_ && p.unum == pen_kicker_;
-        }
-        if (!legal || dist > kKickableArea) {
-          p.flags |= kKick | kKickFault;
-          break;
-        }
-        p.flags |= kKick;
-        ++p.counters[kCountKick];
-        double dir_diff = std::abs(NormalizeAngle(rel.Dir() - p.body));
-        double dist_ball = std::max(0.0, dist - kPlayerSize - kBallSize);
-        double eff = power * kKickPowerRate *
-                     (1.0 - 0.25 * dir_diff / 180.0 - 0.25 * dist_ball / kKickableMargin);
-        Vec2 accel = Vec2::Polar(eff, p.body + dir);
-        double maxrnd = kKickRand * power / kMaxPower *
-                        (0.5 + 0.25 * (dist_ball / kKickableMargin + dir_diff / 180.0));
-        accel += Vec2{Noise(maxrnd), Noise(maxrnd)};
-        ball_accel += accel;
-        last_touch_ = p.side;
-        if (setplay_side == p.side) {
-          setplay_kicked = true;
-        }
-        if (IsPenaltyMode(mode_)) {
-          penalty_kicked = true;
+      case BodyCommand::kTurn:
+        if (!frozen) {
+          Turn(p, c);
         }
         break;
-      }
-      case BodyCommand::kCatch: {
-        ++p.counters[kCountCatch];
-        bool in_play = mode_ == PlayMode::kPlayOn ||
-                       (mode_ == ModeFor(pen_side_, PlayMode::kPenaltyTakenL,
-                                         PlayMode::kPenaltyTakenR) &&
-                        p.side != pen_side_);
-        // The goalie's own penalty area (during penalties: the goal it defends).
-        double goal_x = -kPitchHalfLength * SideSign(p.side);
-        if (penalty_phase_) {
-          goal_x = pen_side_ == 'l' ? kPitchHalfLength : -kPitchHalfLength;
+      case BodyCommand::kDash:
+        if (!frozen) {
+          Dash(p, c);
         }
-        bool in_area = std::abs(ball_.pos.x - goal_x) <= kPenaltyAreaLength &&
-                       std::abs(ball_.pos.y) <= kPenaltyAreaHalfWidth;
-        Vec2 rel = Rotate(ball_.pos - p.pos, -(p.body + std::clamp(c.a, -180.0, 180.0)));
-        bool reach = rel.x >= 0 && rel.x <= kCatchableAreaLength &&
-                     std::abs(rel.y) <= kCatchableAreaWidth / 2.0;
-        if (!p.goalie || !in_play || p.catch_ban > 0 || !in_area || !reach) {
-          p.flags |= kCatch | kCatchFault;
-          p.catch_ban = kCatchBanCycle;
-          break;
-        }
-        p.flags |= kCatch;
-        p.catch_ban = kCatchBanCycle;
-        last_touch_ = p.side;
-        if (penalty_phase_) {
-          ball_.vel = {};
-          EndPenalty(false);
-          break;
-        }
-        ball_.pos = p.pos + Vec2::Polar(kPlayerSize + kBallSize + 0.3, p.body);
-        ball_.vel = {};
-        ball_accel = {};
-        Referee(std::string("goalie_catch_ball_") + p.side);
-        ChangeMode(ModeFor(p.side, PlayMode::kFreeKickL, PlayMode::kFreeKickR));
         break;
-      }
+      case BodyCommand::kKick:
+        Kick(p, c, setplay_side, fx);
+        break;
+      case BodyCommand::kCatch:
+        Catch(p, c, fx);
+        break;
     }
   }
-  if (ball_accel.x != 0 || ball_accel.y != 0) {
-    ball_.vel += ball_accel.Clamped(kBallAccelMax);
+  if (fx.ball_accel.x != 0 || fx.ball_accel.y != 0) {
+    ball_.vel += fx.ball_accel.Clamped(kBallAccelMax);
   }
-  if (setplay_kicked && IsSetPlay(mode_)) {
+  if (fx.setplay_kicked && IsSetPlay(mode_)) {
     ChangeMode(PlayMode::kPlayOn);
   }
-  if (penalty_kicked &&
+  if (fx.penalty_kicked &&
       mode_ == ModeFor(pen_side_, PlayMode::kPenaltyReadyL, PlayMode::kPenaltyReadyR)) {
     ChangeMode(ModeFor(pen_side_, PlayMode::kPenaltyTakenL, PlayMode::kPenaltyTakenR));
   }

@@ -88,8 +88,8 @@ struct Ball {
 };
 
 struct WorldConfig {
-  int half_cycles = 3000;       // half_time * 10; <= 0: no limit
-  int extra_half_cycles = 1000; // extra_half_time * 10
+  int half_cycles = 3000;        // half_time * 10; <= 0: no limit
+  int extra_half_cycles = 1000;  // extra_half_time * 10
   int normal_halves = 2;
   int extra_halves = 2;
   bool penalty_shoot_outs = true;
@@ -159,6 +159,16 @@ class World {
   double Noise(double max);
   void ChangeMode(PlayMode m);
   void Referee(const std::string& text);
+  // What a step's commands do to the ball and the play mode, gathered.
+  struct StepEffects {
+    Vec2 ball_accel;
+    bool setplay_kicked = false;
+    bool penalty_kicked = false;
+  };
+  void Turn(Player& p, const Command& c);
+  void Dash(Player& p, const Command& c);
+  void Kick(Player& p, const Command& c, char setplay_side, StepEffects& fx);
+  void Catch(Player& p, const Command& c, StepEffects& fx);
   void ExecuteCommands();
   void MovePlayers();
   void MoveBall();
@@ -188,7 +198,7 @@ class World {
   int mode_cycles_ = 0;  // steps spent in the current mode
   int score_l_ = 0;
   int score_r_ = 0;
-  int half_ = 0;  // halves started so far
+  int half_ = 0;      // halves started so far
   int half_end_ = 0;  // time at which the current half ends
   bool started_ = false;
   bool penalty_phase_ = false;

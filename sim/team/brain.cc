@@ -61,23 +61,55 @@ std::vector<Style> MakeStyles() {
   std::vector<Style> styles = {
       // 4-3-3, plays the ball forward to the most advanced free man.
       MakeStyle("helios2017",
-                {{-35, -18}, {-37, -6}, {-37, 6}, {-35, 18}, {-20, -12}, {-22, 0}, {-20, 12},
-                 {-5, -18}, {-3, 0}, {-5, 18}},
+                {{-35, -18},
+                 {-37, -6},
+                 {-37, 6},
+                 {-35, 18},
+                 {-20, -12},
+                 {-22, 0},
+                 {-20, 12},
+                 {-5, -18},
+                 {-3, 0},
+                 {-5, 18}},
                 PassRule::kMostAdvanced, 0.08, 100, 2.5, 27, 0.4, false),
       // Compact 4-4-2, short passes to the nearest free man.
       MakeStyle("gliders2016",
-                {{-36, -16}, {-38, -5}, {-38, 5}, {-36, 16}, {-22, -18}, {-24, -6}, {-24, 6},
-                 {-22, 18}, {-8, -5}, {-6, 5}},
+                {{-36, -16},
+                 {-38, -5},
+                 {-38, 5},
+                 {-36, 16},
+                 {-22, -18},
+                 {-24, -6},
+                 {-24, 6},
+                 {-22, 18},
+                 {-8, -5},
+                 {-6, 5}},
                 PassRule::kNearest, 0.12, 96, 3.5, 25, 0.5, false),
       // 3-5-2 wide, looks for the wings.
       MakeStyle("oxsy2017",
-                {{-38, -12}, {-40, 0}, {-38, 12}, {-24, -26}, {-26, -9}, {-28, 0}, {-26, 9},
-                 {-24, 26}, {-8, -8}, {-8, 8}},
+                {{-38, -12},
+                 {-40, 0},
+                 {-38, 12},
+                 {-24, -26},
+                 {-26, -9},
+                 {-28, 0},
+                 {-26, 9},
+                 {-24, 26},
+                 {-8, -8},
+                 {-8, 8}},
                 PassRule::kWidest, 0.15, 90, 5.0, 24, 0.4, false),
       // 4-2-3-1, the safest pass with a forward bias; defenders mark.
       MakeStyle("cyrus2017",
-                {{-36, -18}, {-38, -6}, {-38, 6}, {-36, 18}, {-26, -6}, {-26, 6}, {-14, -18},
-                 {-12, 0}, {-14, 18}, {-4, 0}},
+                {{-36, -18},
+                 {-38, -6},
+                 {-38, 6},
+                 {-36, 18},
+                 {-26, -6},
+                 {-26, 6},
+                 {-14, -18},
+                 {-12, 0},
+                 {-14, 18},
+                 {-4, 0}},
                 PassRule::kSafestForward, 0.12, 94, 4.0, 25, 0.8, true),
   };
   // Cyrus2018: Cyrus2017 whose marking weighs each threat by the opponent's
@@ -182,7 +214,8 @@ void TeamBrain::AssignMarks() {
   // Opponents by threat: how far they have come and how close to our goal
   // they are; each gets the nearest free defender, the worst threat first.
   std::vector<std::pair<double, int>> threats;
-  const std::array<double, kTeamSize> p = uses_model() ? PassProbabilities() : std::array<double, kTeamSize>{};
+  const std::array<double, kTeamSize> p =
+      uses_model() ? PassProbabilities() : std::array<double, kTeamSize>{};
   for (int u = 1; u <= kTeamSize; ++u) {
     const SeenPlayer& o = (*theirs_)[static_cast<size_t>(u - 1)];
     if (!o.present || o.goalie) {
@@ -275,14 +308,16 @@ std::string TeamBrain::GoTo(const SeenPlayer& me, Vec2 target, double power, dou
     // In place: face the ball.
     double diff = NormalizeAngle((v_.ball - me.pos).Dir() - me.body);
     if (std::abs(diff) > 30) {
-      return Fmt("(turn %.2f)", std::clamp(diff * (1 + kInertiaMoment * me.vel.Length()), -180.0, 180.0));
+      return Fmt("(turn %.2f)",
+                 std::clamp(diff * (1 + kInertiaMoment * me.vel.Length()), -180.0, 180.0));
     }
     return "";
   }
   double diff = NormalizeAngle(rel.Dir() - me.body);
   double threshold = d < 2 ? 60 : (d < 8 ? 25 : 12);
   if (std::abs(diff) > threshold) {
-    return Fmt("(turn %.2f)", std::clamp(diff * (1 + kInertiaMoment * me.vel.Length()), -180.0, 180.0));
+    return Fmt("(turn %.2f)",
+               std::clamp(diff * (1 + kInertiaMoment * me.vel.Length()), -180.0, 180.0));
   }
   if (me.stamina < 2500) {
     power *= 0.5;
@@ -293,7 +328,8 @@ std::string TeamBrain::GoTo(const SeenPlayer& me, Vec2 target, double power, dou
   return Fmt("(dash %.2f)", power);
 }
 
-std::string TeamBrain::KickTo(const SeenPlayer& me, Vec2 target, double end_speed, double max_power) {
+std::string TeamBrain::KickTo(const SeenPlayer& me, Vec2 target, double end_speed,
+                              double max_power) {
   Vec2 rel = target - v_.ball;
   double d = rel.Length();
   double v0 = std::min(kBallSpeedMax, end_speed + d * (1.0 - kBallDecay));
@@ -302,7 +338,8 @@ std::string TeamBrain::KickTo(const SeenPlayer& me, Vec2 target, double end_spee
   Vec2 to_ball = v_.ball - me.pos;
   double dir_diff = std::abs(NormalizeAngle(to_ball.Dir() - me.body));
   double dist_ball = std::max(0.0, to_ball.Length() - kPlayerSize - kBallSize);
-  double rate = kKickPowerRate * (1.0 - 0.25 * dir_diff / 180.0 - 0.25 * dist_ball / kKickableMargin);
+  double rate =
+      kKickPowerRate * (1.0 - 0.25 * dir_diff / 180.0 - 0.25 * dist_ball / kKickableMargin);
   double power = std::min(max_power, accel.Length() / std::max(rate, 1e-3));
   double dir = NormalizeAngle(accel.Dir() - me.body);
   return Fmt("(kick %.2f %.2f)", power, dir);
@@ -373,10 +410,14 @@ std::string TeamBrain::WithBall(int unum, bool set_play) {
     } else {
       auto value = [&](const Option& o) {
         switch (style_.rule) {
-          case PassRule::kMostAdvanced: return o.target.x;
-          case PassRule::kNearest: return -o.length;
-          case PassRule::kWidest: return std::abs(o.target.y) + 0.2 * (o.target.x - v_.ball.x);
-          case PassRule::kSafestForward: return std::min(o.margin, 6.0) + 0.15 * (o.target.x - v_.ball.x);
+          case PassRule::kMostAdvanced:
+            return o.target.x;
+          case PassRule::kNearest:
+            return -o.length;
+          case PassRule::kWidest:
+            return std::abs(o.target.y) + 0.2 * (o.target.x - v_.ball.x);
+          case PassRule::kSafestForward:
+            return std::min(o.margin, 6.0) + 0.15 * (o.target.x - v_.ball.x);
         }
         return 0.0;
       };

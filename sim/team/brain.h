@@ -30,13 +30,13 @@ struct Style {
   std::string name;
   std::array<Vec2, kTeamSize> formation;  // team frame, unum 1 = goalie
   PassRule rule = PassRule::kMostAdvanced;
-  double pass_noise = 0.1;    // chance of another safe receiver than the rule's
-  double dash_power = 100;    // strength: top dash power
-  double kick_noise = 3.0;    // degrees of aim error
-  double shoot_distance = 20; // shoots from closer than this to the goal
-  double safety = 1.0;        // how much room a pass needs (higher: more careful)
-  bool marking = false;       // defenders mark attackers (greedy assignment)
-  bool model_marking = false; // with a model: threat x (1 + p(pass to that opponent))
+  double pass_noise = 0.1;     // chance of another safe receiver than the rule's
+  double dash_power = 100;     // strength: top dash power
+  double kick_noise = 3.0;     // degrees of aim error
+  double shoot_distance = 20;  // shoots from closer than this to the goal
+  double safety = 1.0;         // how much room a pass needs (higher: more careful)
+  bool marking = false;        // defenders mark attackers (greedy assignment)
+  bool model_marking = false;  // with a model: threat x (1 + p(pass to that opponent))
 };
 
 // The five styles: helios2017, gliders2016, oxsy2017, cyrus2017, cyrus2018.

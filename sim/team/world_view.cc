@@ -43,7 +43,8 @@ bool WorldView::Parse(std::string_view msg) {
       }
       if (kind == "b") {
         c.Close();
-        if (!c.Number(&ball.x) || !c.Number(&ball.y) || !c.Number(&ball_vel.x) || !c.Number(&ball_vel.y)) {
+        if (!c.Number(&ball.x) || !c.Number(&ball.y) || !c.Number(&ball_vel.x) ||
+            !c.Number(&ball_vel.y)) {
           return false;
         }
         c.Close();
@@ -59,8 +60,9 @@ bool WorldView::Parse(std::string_view msg) {
         c.Int(&type);
         c.Close();
         double neck;
-        if (!c.Number(&p.pos.x) || !c.Number(&p.pos.y) || !c.Number(&p.vel.x) || !c.Number(&p.vel.y) ||
-            !c.Number(&p.body) || !c.Number(&neck) || !c.Number(&p.stamina)) {
+        if (!c.Number(&p.pos.x) || !c.Number(&p.pos.y) || !c.Number(&p.vel.x) ||
+            !c.Number(&p.vel.y) || !c.Number(&p.body) || !c.Number(&neck) ||
+            !c.Number(&p.stamina)) {
           return false;
         }
         p.present = true;

@@ -101,8 +101,8 @@ TEST(FaultTest, WorkerKilledMidUploadLeavesNothingHalfStored) {
   const int64_t batch = c.Submit(1, 300, json::object(), 1);  // 2 matches
   // Logs go whole, after the match: a part of the other log, staged while
   // the match ran, would be a second part file.
-  Subprocess& victim = c.StartWorker("victim", 1, "http://127.0.0.1:" + std::to_string(proxy.port()),
-                                     {"--upload-part-kb", "0"});
+  Subprocess& victim = c.StartWorker(
+      "victim", 1, "http://127.0.0.1:" + std::to_string(proxy.port()), {"--upload-part-kb", "0"});
   ASSERT_TRUE(WaitFor([&] { return proxy.held() >= 1; }, 60s))
       << "the victim never uploaded a game log";
   ASSERT_TRUE(WaitFor([&] { return PartialUploads(c) == 1; }, 5s))
@@ -166,8 +166,8 @@ TEST(FaultTest, ATaskThatComesBackWhileItsOldAttemptWindsDownRunsAgain) {
   TcpProxy proxy(client::Endpoint::Parse(c.url().substr(7))->port);
   proxy.HoldAfter("/artifacts/game.rcg.gz", 100000, 1);
   const int64_t batch = c.Submit(1, 50, json::object(), 1);  // 2 short matches
-  Subprocess& w =
-      c.StartWorker("w1", 2, "http://127.0.0.1:" + std::to_string(proxy.port()), {"--http-timeout", "8"});
+  Subprocess& w = c.StartWorker("w1", 2, "http://127.0.0.1:" + std::to_string(proxy.port()),
+                                {"--http-timeout", "8"});
   ASSERT_TRUE(WaitFor([&] { return proxy.held() == 1; }, 60s));
   proxy.Pause();
   std::this_thread::sleep_for(5s);

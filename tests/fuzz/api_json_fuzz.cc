@@ -19,7 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view in(reinterpret_cast<const char*>(data), size);
   const size_t nl = in.find('\n');
   std::string_view line = in.substr(0, nl);
-  const std::string_view body = nl == std::string_view::npos ? std::string_view() : in.substr(nl + 1);
+  const std::string_view body =
+      nl == std::string_view::npos ? std::string_view() : in.substr(nl + 1);
   // The request line must stay one line of printable bytes, or this would
   // fuzz HTTP framing again (http_request does that).
   for (char c : line) {
@@ -32,8 +33,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return -1;
   }
   std::string request(line);
-  request += " HTTP/1.1\r\nHost: kickoffd\r\nAuthorization: Bearer fuzz-token\r\n"
-             "Content-Type: application/json\r\nConnection: close\r\nContent-Length: ";
+  request +=
+      " HTTP/1.1\r\nHost: kickoffd\r\nAuthorization: Bearer fuzz-token\r\n"
+      "Content-Type: application/json\r\nConnection: close\r\nContent-Length: ";
   request += std::to_string(body.size());
   request += "\r\n\r\n";
   request += body;

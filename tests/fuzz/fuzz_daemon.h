@@ -42,7 +42,6 @@ struct FuzzDaemon {
 inline FuzzDaemon* g_daemon = nullptr;
 
 inline void StartFuzzDaemon() {
-
   auto* d = new FuzzDaemon;
   char tmpl[] = "/tmp/kickoff-fuzz-http-XXXXXX";
   if (::mkdtemp(tmpl) == nullptr) {
@@ -75,7 +74,6 @@ inline void StartFuzzDaemon() {
 }
 
 inline void SendConnection(const uint8_t* data, size_t size) {
-
   int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
   sockaddr_in a{};
   a.sin_family = AF_INET;

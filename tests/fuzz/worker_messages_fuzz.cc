@@ -1,14 +1,14 @@
 // What a worker reads from a coordinator, a coordinator from a worker, and
 // the CLI from a coordinator: each input is parsed with the strict reader and
 // read as every message type of core/messages.h, and the tasks of a lease reply as the worker
-// reads them (core/task_payloads.h, then MatchJobOf and TrainJobOf). Any input must give a value or a Status, never a
-// crash, an exception or undefined behaviour.
+// reads them (core/task_payloads.h, then MatchJobOf and TrainJobOf). Any input must give a value or
+// a Status, never a crash, an exception or undefined behaviour.
 #include <cstdint>
 #include <string_view>
 
 #include "core/messages.h"
-#include "core/task_payloads.h"
 #include "core/strict_json.h"
+#include "core/task_payloads.h"
 #include "worker/worker_loop.h"
 
 namespace {

@@ -1,12 +1,12 @@
 // Extraction on a real minisim match: the samples the detector finds in the
 // game log agree with the passes read independently from the text log's
 // commands (dataset-spec.md §2 against rcssserver-reference.md §4.2).
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <map>
 #include <set>
 #include <tuple>
-
-#include <gtest/gtest.h>
 
 #include "analysis/dataset_writer.h"
 #include "analysis/pass_detector.h"
@@ -44,7 +44,8 @@ struct RclPasses : RclHandler {
     }
     if (pending && touches.size() == 1 && touches[0].team == pending->second.team &&
         touches[0].unum != pending->second.unum) {
-      passes.emplace_back(pending->first, pending->second.team, pending->second.unum, touches[0].unum);
+      passes.emplace_back(pending->first, pending->second.team, pending->second.unum,
+                          touches[0].unum);
     }
     pending.reset();
     if (touches.size() == 1 && touches[0].kick) {
@@ -100,7 +101,8 @@ TEST(ExtractMinisimTest, SamplesAgreeWithThePassesOfTheTextLog) {
   for (const PassSample& s : samples) {
     from_rcg.emplace(s.cycle, s.team, s.passer, s.receiver);
     // Every sample is a kick command the passer sent in that cycle.
-    EXPECT_EQ(rcl.kicks.count({s.cycle, s.team, s.passer}), 1u) << s.team << " " << s.passer << " at " << s.cycle;
+    EXPECT_EQ(rcl.kicks.count({s.cycle, s.team, s.passer}), 1u)
+        << s.team << " " << s.passer << " at " << s.cycle;
   }
   size_t both = 0;
   for (const Pass& p : from_rcg) {

@@ -3,6 +3,8 @@
 // the good behaviour asserted: a clear 4xx, kickoffd still answering
 // /v1/health afterwards (and after a restart where the input was stored),
 // bounded memory and CPU where those were the fault.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -13,9 +15,6 @@
 #include <sstream>
 #include <thread>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include "client/api_client.h"
 #include "tests/support/daemon.h"
 #include "tests/support/subprocess.h"
@@ -25,9 +24,9 @@
 namespace kickoff::testing {
 namespace {
 
+using nlohmann::json;
 using ::testing::HasSubstr;
 using ::testing::Not;
-using nlohmann::json;
 using namespace std::chrono_literals;
 
 // A field of /proc/PID/status in kB (VmRSS, VmHWM), -1 when unreadable.
@@ -64,7 +63,8 @@ class HostileInputTest : public ::testing::Test {
   // Submits a one-round demo batch and leases one match: {id, attempt_id}.
   std::pair<std::string, std::string> LeaseOne() {
     EXPECT_TRUE(api_.Call("POST", "/v1/batches", DemoBody(1)).ok());
-    auto lease = api_.Call("POST", "/v1/lease", json{{"worker", "w"}, {"kinds", {"match"}}, {"slots", 1}});
+    auto lease =
+        api_.Call("POST", "/v1/lease", json{{"worker", "w"}, {"kinds", {"match"}}, {"slots", 1}});
     EXPECT_TRUE(lease.ok());
     const json t = (*lease)["tasks"][0];
     return {std::to_string(t["id"].get<int64_t>()), t["attempt_id"].get<std::string>()};
@@ -85,15 +85,18 @@ TEST_F(HostileInputTest, AnOutcomeThatIsNotOneIsA400AndTheTaskStaysLeased) {
   for (const json& outcome : {json(5), json(nullptr), json("exploded")}) {
     json body = {{"attempt_id", attempt}, {"success", true}, {"result", {{"outcome", outcome}}}};
     auto r = api_.Raw("POST", "/v1/tasks/" + tid + "/complete", body.dump());
-    ASSERT_TRUE(r.ok()) << outcome.dump() << ": " << r.status().ToString();  // not a dropped connection
+    ASSERT_TRUE(r.ok()) << outcome.dump() << ": "
+                        << r.status().ToString();  // not a dropped connection
     EXPECT_EQ(r->status, 400) << r->body;
     EXPECT_THAT(r->body, HasSubstr("/result/outcome")) << r->body;
   }
-  EXPECT_TRUE(api_.Call("POST", "/v1/tasks/" + tid + "/heartbeat", json{{"attempt_id", attempt}}).ok());
-  auto ok = api_.Call("POST", "/v1/tasks/" + tid + "/complete",
-                      json{{"attempt_id", attempt},
-                           {"success", true},
-                           {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}}});
+  EXPECT_TRUE(
+      api_.Call("POST", "/v1/tasks/" + tid + "/heartbeat", json{{"attempt_id", attempt}}).ok());
+  auto ok = api_.Call(
+      "POST", "/v1/tasks/" + tid + "/complete",
+      json{{"attempt_id", attempt},
+           {"success", true},
+           {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}}});
   EXPECT_TRUE(ok.ok()) << ok.status().ToString();
 }
 
@@ -101,9 +104,9 @@ TEST_F(HostileInputTest, NestingPastTheLimitIsRefusedAtTheDoorAndStoredResultsSt
   auto [tid, attempt] = LeaseOne();
   const int depth = 60'000;  // about 120 KB; stored once, it crashed every read of the results
   const std::string deep = std::string(depth, '[') + std::string(depth, ']');
-  const std::string body = R"({"attempt_id": ")" + attempt +
-                           R"(", "success": true, "result": {"outcome": "completed", "validity": {"x": )" + deep +
-                           "}}}";
+  const std::string body =
+      R"({"attempt_id": ")" + attempt +
+      R"(", "success": true, "result": {"outcome": "completed", "validity": {"x": )" + deep + "}}}";
   auto r = api_.Raw("POST", "/v1/tasks/" + tid + "/complete", body);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->status, 400);
@@ -111,10 +114,12 @@ TEST_F(HostileInputTest, NestingPastTheLimitIsRefusedAtTheDoorAndStoredResultsSt
   EXPECT_THAT(r->body, HasSubstr("nested deeper than 64 levels"));
   // Nesting within the limit is stored and read back, before and after a restart.
   const std::string ok_deep = std::string(50, '[') + std::string(50, ']');
-  auto stored = api_.Raw("POST", "/v1/tasks/" + tid + "/complete",
-                         R"({"attempt_id": ")" + attempt +
-                             R"(", "success": true, "result": {"outcome": "completed", "left_score": 0, )"
-                             R"("right_score": 0, "validity": {"x": )" + ok_deep + "}}}");
+  auto stored =
+      api_.Raw("POST", "/v1/tasks/" + tid + "/complete",
+               R"({"attempt_id": ")" + attempt +
+                   R"(", "success": true, "result": {"outcome": "completed", "left_score": 0, )"
+                   R"("right_score": 0, "validity": {"x": )" +
+                   ok_deep + "}}}");
   ASSERT_EQ(stored->status, 200) << stored->body;
   auto results = api_.Call("GET", "/v1/batches/1/results");
   ASSERT_TRUE(results.ok()) << results.status().ToString();
@@ -150,8 +155,8 @@ TEST_F(HostileInputTest, DeepBodiesWithoutATokenCostLittleAndAreNotParsedWhereNo
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_LT(seconds, 10.0);  // generous for a loaded machine; it was 8 s for 80 KB alone
   const int64_t peak = StatusKb(pid, "VmHWM");
-  EXPECT_LT(peak - before, 64 * 1024) << "kickoffd's peak RSS grew from " << before << " kB to " << peak
-                                      << " kB";
+  EXPECT_LT(peak - before, 64 * 1024)
+      << "kickoffd's peak RSS grew from " << before << " kB to " << peak << " kB";
   EXPECT_TRUE(Healthy());
 }
 
@@ -163,7 +168,8 @@ TEST_F(HostileInputTest, BytesThatAreNotUtf8AnywhereGetAnAnswer) {
   ASSERT_TRUE(raw.ok()) << raw.status().ToString();
   EXPECT_EQ(raw->status, 400);
   EXPECT_TRUE(json::accept(raw->body)) << raw->body;
-  auto quoted = api_.Raw("POST", "/v1/lease", "{\"worker\": \"w\", \"kinds\": [\"m\\u00e9\xe9\"], \"slots\": 1}");
+  auto quoted = api_.Raw("POST", "/v1/lease",
+                         "{\"worker\": \"w\", \"kinds\": [\"m\\u00e9\xe9\"], \"slots\": 1}");
   ASSERT_TRUE(quoted.ok());
   EXPECT_EQ(quoted->status, 400);
   EXPECT_TRUE(json::accept(quoted->body)) << quoted->body;
@@ -180,17 +186,20 @@ TEST_F(HostileInputTest, BytesThatAreNotUtf8AnywhereGetAnAnswer) {
 
 TEST_F(HostileInputTest, AnArtifactNeverUploadedIsNamedWithoutTheServersPaths) {
   auto [tid, attempt] = LeaseOne();
-  auto r = api_.Raw("POST", "/v1/tasks/" + tid + "/complete",
-                    json{{"attempt_id", attempt},
-                         {"success", true},
-                         {"artifacts", {"game.rcg.gz"}},
-                         {"result", {{"outcome", "completed"}, {"left_score", 0}, {"right_score", 0}}}}
-                        .dump());
+  auto r =
+      api_.Raw("POST", "/v1/tasks/" + tid + "/complete",
+               json{{"attempt_id", attempt},
+                    {"success", true},
+                    {"artifacts", {"game.rcg.gz"}},
+                    {"result", {{"outcome", "completed"}, {"left_score", 0}, {"right_score", 0}}}}
+                   .dump());
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->status, 400);
-  EXPECT_THAT(r->body, HasSubstr("/artifacts/0: \\\"game.rcg.gz\\\" was not uploaded by this attempt"));
+  EXPECT_THAT(r->body,
+              HasSubstr("/artifacts/0: \\\"game.rcg.gz\\\" was not uploaded by this attempt"));
   EXPECT_THAT(r->body, Not(HasSubstr(dir_.path())));
-  EXPECT_TRUE(api_.Call("POST", "/v1/tasks/" + tid + "/heartbeat", json{{"attempt_id", attempt}}).ok());
+  EXPECT_TRUE(
+      api_.Call("POST", "/v1/tasks/" + tid + "/heartbeat", json{{"attempt_id", attempt}}).ok());
   // "No route" names what was asked for.
   auto none = api_.Raw("GET", "/v1/nothing/here?x=1");
   EXPECT_EQ(none->status, 404);
@@ -209,7 +218,8 @@ TEST_F(HostileInputTest, LeaseKindsOfEveryLengthDoNotGrowTheStatementCache) {
   }
   const int64_t after = StatusKb(pid, "VmRSS");
   // One statement per length took 3,000 lengths from 8 MB to 773 MB.
-  EXPECT_LT(after - before, 32 * 1024) << "kickoffd's RSS grew from " << before << " kB to " << after << " kB";
+  EXPECT_LT(after - before, 32 * 1024)
+      << "kickoffd's RSS grew from " << before << " kB to " << after << " kB";
 }
 
 TEST_F(HostileInputTest, AFaultOfKickoffdIsA500WithAnErrorIdItsLogAlsoHas) {
@@ -219,9 +229,12 @@ TEST_F(HostileInputTest, AFaultOfKickoffdIsA500WithAnErrorIdItsLogAlsoHas) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(dir_.File("data/kickoff.db").c_str(), &db), SQLITE_OK);
   sqlite3_busy_timeout(db, 5000);
-  ASSERT_EQ(sqlite3_exec(db, "UPDATE tasks SET payload = '{' WHERE id = 1", nullptr, nullptr, nullptr), SQLITE_OK);
+  ASSERT_EQ(
+      sqlite3_exec(db, "UPDATE tasks SET payload = '{' WHERE id = 1", nullptr, nullptr, nullptr),
+      SQLITE_OK);
   sqlite3_close(db);
-  auto r = api_.Raw("POST", "/v1/lease", json{{"worker", "w"}, {"kinds", {"match"}}, {"slots", 1}}.dump());
+  auto r = api_.Raw("POST", "/v1/lease",
+                    json{{"worker", "w"}, {"kinds", {"match"}}, {"slots", 1}}.dump());
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_EQ(r->status, 500) << r->body;
   const json reply = json::parse(r->body);
@@ -238,8 +251,8 @@ TEST(HostileFilesTest, TokenFilesOthersCanReadAndShortTokensAreRefused) {
   TempDir dir;
   const std::string open_file = dir.Write("open-token", std::string(40, 'k') + "\n");
   ::chmod(open_file.c_str(), 0644);
-  CommandOutput o = RunCommand({BinaryPath("kickoffd"), "--data", dir.File("d1"), "--listen", "127.0.0.1:0",
-                                "--token-file", open_file});
+  CommandOutput o = RunCommand({BinaryPath("kickoffd"), "--data", dir.File("d1"), "--listen",
+                                "127.0.0.1:0", "--token-file", open_file});
   EXPECT_EQ(o.code, 2);
   EXPECT_THAT(o.err, HasSubstr("can be read by others (mode 0644)"));
   EXPECT_THAT(o.err, HasSubstr("chmod 600 " + open_file));
@@ -256,14 +269,17 @@ TEST(HostileFilesTest, ASecondCoordinatorOnOneDataDirectoryExitsTwoNamingTheFirs
   Daemon first(dir.File("data"));
   ASSERT_TRUE(first.proc().Running());
   const std::string addr = ReadFile(dir.File("data/kickoffd.addr"));
-  CommandOutput second = RunCommand({BinaryPath("kickoffd"), "--data", dir.File("data"), "--listen", "127.0.0.1:0"});
+  CommandOutput second =
+      RunCommand({BinaryPath("kickoffd"), "--data", dir.File("data"), "--listen", "127.0.0.1:0"});
   EXPECT_EQ(second.code, 2);
-  EXPECT_THAT(second.err, HasSubstr("in use by another coordinator (pid " + std::to_string(first.proc().pid())));
+  EXPECT_THAT(second.err, HasSubstr("in use by another coordinator (pid " +
+                                    std::to_string(first.proc().pid())));
   // The first one's address file is its own still.
   EXPECT_EQ(ReadFile(dir.File("data/kickoffd.addr")), addr);
   // So does kickoff run, whose coordinator is embedded.
-  CommandOutput run = RunCommand({BinaryPath("kickoff"), "run", SourcePath("configs/matchups/demo.json"), "--teams",
-                                  SourcePath("configs/teams/minisim.json"), "--data", dir.File("data")});
+  CommandOutput run =
+      RunCommand({BinaryPath("kickoff"), "run", SourcePath("configs/matchups/demo.json"), "--teams",
+                  SourcePath("configs/teams/minisim.json"), "--data", dir.File("data")});
   EXPECT_EQ(run.code, 2) << run.err;
   EXPECT_THAT(run.err, HasSubstr("in use by another coordinator"));
   // The database and the artifacts are the owner's alone.
@@ -291,7 +307,8 @@ TEST(HostileFilesTest, OutOfDescriptorsTheAcceptLoopWaitsInsteadOfSpinning) {
   const double cpu0 = CpuSeconds(pid);
   std::this_thread::sleep_for(2s);
   const double used = CpuSeconds(pid) - cpu0;
-  EXPECT_LT(used, 0.5) << "kickoffd used " << used << " CPU-s in 2 s with its descriptors exhausted";
+  EXPECT_LT(used, 0.5) << "kickoffd used " << used
+                       << " CPU-s in 2 s with its descriptors exhausted";
   for (int fd : fds) {
     ::close(fd);
   }

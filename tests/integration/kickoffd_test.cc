@@ -1,5 +1,7 @@
 // kickoffd over real HTTP on loopback with a real SQLite file, driven by the
 // project's API client as a minimal worker would.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -7,9 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <thread>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "cli/api_commands.h"
 #include "client/api_client.h"
@@ -24,8 +23,8 @@
 namespace kickoff::testing {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 
 class KickoffdTest : public ::testing::Test {
@@ -65,31 +64,35 @@ TEST_F(KickoffdTest, LeaseHeartbeatUploadCompleteAndStaleAttempts) {
   auto r = api_.Call("POST", "/v1/batches", DemoBody(1));
   ASSERT_TRUE(r.ok());
   const int64_t batch = (*r)["id"];
-  auto lease = api_.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
+  auto lease =
+      api_.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
   ASSERT_TRUE(lease.ok());
   ASSERT_EQ((*lease)["tasks"].size(), 1u);
   const json task = (*lease)["tasks"][0];
   const std::string tid = std::to_string(task["id"].get<int64_t>());
   const std::string attempt = task["attempt_id"];
   EXPECT_EQ(task["payload"]["server"]["name"], "minisim");
-  EXPECT_TRUE(api_.Call("POST", "/v1/tasks/" + tid + "/heartbeat", json{{"attempt_id", attempt}}).ok());
+  EXPECT_TRUE(
+      api_.Call("POST", "/v1/tasks/" + tid + "/heartbeat", json{{"attempt_id", attempt}}).ok());
 
   // Upload: a wrong digest is refused and nothing is kept; the right one is stored.
   std::string content(100000, 'x');
   std::string file = dir_.Write("game.rcg.gz", content);
   std::string sha = Sha256Hex(content);
-  std::string base = "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + client::UrlEncode(attempt) +
+  std::string base = "/v1/tasks/" + tid +
+                     "/artifacts/game.rcg.gz?attempt_id=" + client::UrlEncode(attempt) +
                      "&size=" + std::to_string(content.size());
   auto bad = api_.Upload(base + "&sha256=" + std::string(64, '0'), file);
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
   EXPECT_THAT(bad.status().message(), HasSubstr("upload does not match"));
-  auto too_big = api_.Upload("/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + client::UrlEncode(attempt) +
-                                 "&size=10&sha256=" + sha,
+  auto too_big = api_.Upload("/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" +
+                                 client::UrlEncode(attempt) + "&size=10&sha256=" + sha,
                              file);
   EXPECT_EQ(too_big.status().code(), StatusCode::kResourceExhausted);
-  auto escape = api_.Upload("/v1/tasks/" + tid + "/artifacts/..?attempt_id=" + client::UrlEncode(attempt) +
-                                "&size=" + std::to_string(content.size()) + "&sha256=" + sha,
-                            file);
+  auto escape =
+      api_.Upload("/v1/tasks/" + tid + "/artifacts/..?attempt_id=" + client::UrlEncode(attempt) +
+                      "&size=" + std::to_string(content.size()) + "&sha256=" + sha,
+                  file);
   EXPECT_EQ(escape.status().code(), StatusCode::kInvalidArgument);
   ASSERT_TRUE(api_.Upload(base + "&sha256=" + sha, file).ok());
 
@@ -129,11 +132,13 @@ TEST_F(KickoffdTest, LeaseHeartbeatUploadCompleteAndStaleAttempts) {
 
 TEST_F(KickoffdTest, UnrenewedLeaseExpiresAndIsLeasedAgain) {
   ASSERT_TRUE(api_.Call("POST", "/v1/batches", DemoBody(1)).ok());
-  auto first = api_.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
+  auto first =
+      api_.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
   ASSERT_TRUE(first.ok());
   const json t1 = (*first)["tasks"][0];
   std::this_thread::sleep_for(3500ms);  // a 2 s lease, reaped every second
-  auto second = api_.Call("POST", "/v1/lease", json{{"worker", "w2"}, {"kinds", {"match"}}, {"slots", 1}});
+  auto second =
+      api_.Call("POST", "/v1/lease", json{{"worker", "w2"}, {"kinds", {"match"}}, {"slots", 1}});
   ASSERT_TRUE(second.ok());
   const json t2 = (*second)["tasks"][0];
   EXPECT_EQ(t2["id"], t1["id"]);
@@ -149,13 +154,16 @@ TEST_F(KickoffdTest, RestartKeepsEveryState) {
   auto r = api_.Call("POST", "/v1/batches", DemoBody(1));
   ASSERT_TRUE(r.ok());
   const std::string batch = std::to_string((*r)["id"].get<int64_t>());
-  auto lease = api_.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 2}});
+  auto lease =
+      api_.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 2}});
   ASSERT_EQ((*lease)["tasks"].size(), 2u);
   const json a = (*lease)["tasks"][0];
-  ASSERT_TRUE(api_.Call("POST", "/v1/tasks/" + std::to_string(a["id"].get<int64_t>()) + "/complete",
-                        json{{"attempt_id", a["attempt_id"]}, {"success", true},
-                             {"result", {{"outcome", "completed"}, {"left_score", 0}, {"right_score", 0}}}})
-                  .ok());
+  ASSERT_TRUE(
+      api_.Call("POST", "/v1/tasks/" + std::to_string(a["id"].get<int64_t>()) + "/complete",
+                json{{"attempt_id", a["attempt_id"]},
+                     {"success", true},
+                     {"result", {{"outcome", "completed"}, {"left_score", 0}, {"right_score", 0}}}})
+          .ok());
   daemon_.proc().Signal(SIGTERM);
   auto st = daemon_.proc().Wait(10s);
   ASSERT_TRUE(st.has_value());
@@ -171,9 +179,11 @@ TEST_F(KickoffdTest, RestartKeepsEveryState) {
   EXPECT_EQ((*show)["tasks"]["match"]["queued"], 10);
   // The surviving lease can still complete with its attempt id.
   const json b = (*lease)["tasks"][1];
-  EXPECT_TRUE(api.Call("POST", "/v1/tasks/" + std::to_string(b["id"].get<int64_t>()) + "/complete",
-                       json{{"attempt_id", b["attempt_id"]}, {"success", false}, {"error", "timeout: test"}})
-                  .ok());
+  EXPECT_TRUE(
+      api.Call(
+             "POST", "/v1/tasks/" + std::to_string(b["id"].get<int64_t>()) + "/complete",
+             json{{"attempt_id", b["attempt_id"]}, {"success", false}, {"error", "timeout: test"}})
+          .ok());
 }
 
 TEST_F(KickoffdTest, TokensAreRequiredEverywhereButHealth) {
@@ -198,13 +208,14 @@ TEST_F(KickoffdTest, TokensAreRequiredEverywhereButHealth) {
 TEST_F(KickoffdTest, BytesThatAreNotUtf8InATargetGetAnAnswerNotADroppedConnection) {
   // The error detail quotes the target: before, building the reply threw and
   // the connection was dropped with 0 bytes.
-  for (const char* target : {"/v1/batches/%FF", "/v1/batches?label=%FF%FE", "/v1/tasks/1/artifacts/%FF",
-                             "/v1/datasets?batch=%FF"}) {
+  for (const char* target : {"/v1/batches/%FF", "/v1/batches?label=%FF%FE",
+                             "/v1/tasks/1/artifacts/%FF", "/v1/datasets?batch=%FF"}) {
     auto r = api_.Raw("GET", target);
     ASSERT_TRUE(r.ok()) << target << ": " << r.status().ToString();
     // No batch has that label: an empty list. The others are refused with a 4xx.
     const bool list = std::string(target).find("label=") != std::string::npos;
-    EXPECT_TRUE(list ? r->status == 200 : r->status >= 400 && r->status < 500) << target << ": " << r->body;
+    EXPECT_TRUE(list ? r->status == 200 : r->status >= 400 && r->status < 500)
+        << target << ": " << r->body;
     EXPECT_TRUE(json::accept(r->body)) << r->body;
   }
   client::ApiClient anonymous(daemon_.Endpoint(false));
@@ -256,8 +267,8 @@ TEST_F(KickoffdTest, BadInputGetsItsFourHundredAndTheDaemonKeepsServing) {
 int SendPartialPut(int port, const std::string& token, const std::string& target, size_t declared,
                    const std::string& body) {
   int fd = ConnectLoopback(port);
-  const std::string head = "PUT " + target + " HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + token +
-                           "\r\nContent-Length: " + std::to_string(declared) + "\r\n\r\n";
+  const std::string head = "PUT " + target + " HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
+                           token + "\r\nContent-Length: " + std::to_string(declared) + "\r\n\r\n";
   const std::string all = head + body;
   EXPECT_EQ(::send(fd, all.data(), all.size(), MSG_NOSIGNAL), static_cast<ssize_t>(all.size()));
   return fd;
@@ -277,7 +288,8 @@ TEST(KickoffdUploadTest, AnUploadCutOffIsResumedWhereItStopped) {
   Daemon daemon(dir.File("data"), 60);
   client::ApiClient api(daemon.Endpoint());
   ASSERT_TRUE(api.Call("POST", "/v1/batches", DemoBody(1)).ok());
-  auto lease = api.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
+  auto lease =
+      api.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
   ASSERT_TRUE(lease.ok());
   const json task = (*lease)["tasks"][0];
   const std::string tid = std::to_string(task["id"].get<int64_t>());
@@ -288,7 +300,8 @@ TEST(KickoffdUploadTest, AnUploadCutOffIsResumedWhereItStopped) {
   }
   const std::string file = dir.Write("game.rcg.gz", content);
   const std::string put = "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=" + attempt +
-                          "&size=" + std::to_string(content.size()) + "&sha256=" + Sha256Hex(content);
+                          "&size=" + std::to_string(content.size()) +
+                          "&sha256=" + Sha256Hex(content);
   const std::string state = "/v1/tasks/" + tid + "/uploads/game.rcg.gz?attempt_id=" + attempt;
   EXPECT_EQ(api.Call("GET", state)->at("received"), 0);
 
@@ -302,15 +315,18 @@ TEST(KickoffdUploadTest, AnUploadCutOffIsResumedWhereItStopped) {
   // Resuming past what arrived is refused; a body longer than the rest too.
   auto past = api.Upload(put + "&offset=150000", file, 150000);
   EXPECT_EQ(past.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_THAT(past.status().message(), HasSubstr("cannot resume game.rcg.gz at byte 150000: kickoffd has 100000"));
-  EXPECT_EQ(api.Upload(put + "&offset=100000", file, 60000).status().code(), StatusCode::kResourceExhausted);
+  EXPECT_THAT(past.status().message(),
+              HasSubstr("cannot resume game.rcg.gz at byte 150000: kickoffd has 100000"));
+  EXPECT_EQ(api.Upload(put + "&offset=100000", file, 60000).status().code(),
+            StatusCode::kResourceExhausted);
   EXPECT_EQ(api.Call("GET", state)->at("received"), 100000);
 
   // A second connection takes over at 60000 (less than arrived is fine) and
   // stalls at 80000; a third resumes there and finishes. The second, still
   // open, then sends more: refused, and the file is not touched.
-  int second = SendPartialPut(daemon.Endpoint().port, daemon.Endpoint().token, put + "&offset=60000",
-                              content.size() - 60000, content.substr(60000, 20000));
+  int second =
+      SendPartialPut(daemon.Endpoint().port, daemon.Endpoint().token, put + "&offset=60000",
+                     content.size() - 60000, content.substr(60000, 20000));
   ASSERT_TRUE(WaitFor([&] { return api.Call("GET", state)->value("received", 0) == 80000; }, 5s));
   auto resumed = api.Upload(put + "&offset=80000", file, 80000);
   ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
@@ -324,11 +340,12 @@ TEST(KickoffdUploadTest, AnUploadCutOffIsResumedWhereItStopped) {
   ASSERT_TRUE(whole.ok());
   EXPECT_TRUE((*whole)["complete"].get<bool>());
   EXPECT_EQ((*whole)["sha256"], Sha256Hex(content));
-  auto done = api.Call("POST", "/v1/tasks/" + tid + "/complete",
-                       json{{"attempt_id", task["attempt_id"]},
-                            {"success", true},
-                            {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}},
-                            {"artifacts", {"game.rcg.gz"}}});
+  auto done =
+      api.Call("POST", "/v1/tasks/" + tid + "/complete",
+               json{{"attempt_id", task["attempt_id"]},
+                    {"success", true},
+                    {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}},
+                    {"artifacts", {"game.rcg.gz"}}});
   ASSERT_TRUE(done.ok()) << done.status().ToString();
   const std::string back = dir.File("back");
   ASSERT_TRUE(api.Download("/v1/tasks/" + tid + "/artifacts/game.rcg.gz", back).ok());
@@ -367,8 +384,8 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
   }
   const std::string file = dir.Write("game.rcg.gz", content.substr(0, 100000));
   auto grow_to = [&](size_t n) {
-    std::ofstream(file, std::ios::app) << content.substr(std::filesystem::file_size(file),
-                                                        n - std::filesystem::file_size(file));
+    std::ofstream(file, std::ios::app)
+        << content.substr(std::filesystem::file_size(file), n - std::filesystem::file_size(file));
   };
 
   // Parts of at least 1000 bytes: 100000, nothing while the file stands
@@ -382,7 +399,7 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
   parts.SendPart(*api);
   ASSERT_EQ(parts.parts(), 2) << parts.why();
   EXPECT_EQ(api->Call("GET", "/v1/tasks/" + tid + "/uploads/game.rcg.gz?attempt_id=" +
-                               client::UrlEncode(task["attempt_id"]))
+                                 client::UrlEncode(task["attempt_id"]))
                 ->at("received"),
             250000);
 
@@ -390,9 +407,15 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
   // query right.
   auto wrong = api->Raw("PUT", base_url + "&offset=250001&partial=1", "abc");
   EXPECT_EQ(wrong->status, 409) << wrong->body;
-  EXPECT_THAT(wrong->body, HasSubstr("cannot append to game.rcg.gz at byte 250001: kickoffd has 250000"));
+  EXPECT_THAT(wrong->body,
+              HasSubstr("cannot append to game.rcg.gz at byte 250001: kickoffd has 250000"));
   EXPECT_EQ(api->Raw("PUT", base_url + "&offset=250000&partial=yes", "abc")->status, 400);
-  EXPECT_EQ(api->Raw("PUT", "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=other&offset=0&partial=1", "abc")->status, 409);
+  EXPECT_EQ(
+      api->Raw("PUT",
+               "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=other&offset=0&partial=1",
+               "abc")
+          ->status,
+      409);
 
   // The file complete: its digest from the parts' hash and the end alone,
   // which is all the final upload sends.
@@ -401,7 +424,8 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
   ASSERT_TRUE(whole.has_value());
   EXPECT_EQ(whole->sha256, Sha256Hex(content));
   EXPECT_EQ(whole->size, static_cast<int64_t>(content.size()));
-  const std::string put = base_url + "&size=" + std::to_string(content.size()) + "&sha256=" + whole->sha256;
+  const std::string put =
+      base_url + "&size=" + std::to_string(content.size()) + "&sha256=" + whole->sha256;
   auto end = api->Upload(put + "&offset=250000", file, 250000);
   ASSERT_TRUE(end.ok()) << end.status().ToString();
   EXPECT_EQ(Counter(*api, "kickoff_upload_parts_total"), 2);
@@ -425,17 +449,18 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
   std::ofstream(rcl, std::ios::app) << content.substr(120000);
   std::optional<FileDigest> rcl_whole = rcl_parts.Finish();
   ASSERT_TRUE(rcl_whole.has_value());
-  auto rcl_end = api->Upload(rcl_base_url + "&size=" + std::to_string(content.size()) + "&sha256=" +
-                                 rcl_whole->sha256 + "&offset=120000",
+  auto rcl_end = api->Upload(rcl_base_url + "&size=" + std::to_string(content.size()) +
+                                 "&sha256=" + rcl_whole->sha256 + "&offset=120000",
                              rcl, 120000);
   ASSERT_TRUE(rcl_end.ok()) << rcl_end.status().ToString();
   EXPECT_EQ(Counter(*api, "kickoff_upload_bytes_rehashed_total"), 120000);
 
-  auto done = api->Call("POST", "/v1/tasks/" + tid + "/complete",
-                        json{{"attempt_id", task["attempt_id"]},
-                             {"success", true},
-                             {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}},
-                             {"artifacts", {"game.rcg.gz", "text.rcl.gz"}}});
+  auto done =
+      api->Call("POST", "/v1/tasks/" + tid + "/complete",
+                json{{"attempt_id", task["attempt_id"]},
+                     {"success", true},
+                     {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}},
+                     {"artifacts", {"game.rcg.gz", "text.rcl.gz"}}});
   ASSERT_TRUE(done.ok()) << done.status().ToString();
   for (const char* name : {"game.rcg.gz", "text.rcl.gz"}) {
     const std::string back = dir.File(std::string("back.") + name);
@@ -449,7 +474,8 @@ TEST(KickoffdUploadTest, APartCutOffIsSentAgainFromWhereTheLastOneEnded) {
   Daemon daemon(dir.File("data"), 60);
   client::ApiClient api(daemon.Endpoint());
   ASSERT_TRUE(api.Call("POST", "/v1/batches", DemoBody(1)).ok());
-  auto lease = api.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
+  auto lease =
+      api.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
   ASSERT_TRUE(lease.ok());
   const json task = (*lease)["tasks"][0];
   const std::string tid = std::to_string(task["id"].get<int64_t>());
@@ -489,8 +515,8 @@ TEST(KickoffdUploadTest, APartCutOffIsSentAgainFromWhereTheLastOneEnded) {
   std::optional<FileDigest> whole = parts.Finish();
   ASSERT_TRUE(whole.has_value());
   EXPECT_EQ(whole->sha256, Sha256Hex(content));
-  auto end = api.Upload(base_url + "&size=" + std::to_string(content.size()) + "&sha256=" +
-                            whole->sha256 + "&offset=250000",
+  auto end = api.Upload(base_url + "&size=" + std::to_string(content.size()) +
+                            "&sha256=" + whole->sha256 + "&offset=250000",
                         file, 250000);
   ASSERT_TRUE(end.ok()) << end.status().ToString();
   EXPECT_EQ(Counter(api, "kickoff_upload_bytes_rehashed_total"), 100000);  // the end alone
@@ -556,8 +582,8 @@ TEST(GrowingUploadTest, AFileReplacedOrCutStopsThePartsAndTheUploadIsWhole) {
 
 TEST(KickoffdStartTest, RefusesNonLoopbackWithoutToken) {
   TempDir dir;
-  Subprocess p({BinaryPath("kickoffd"), "--data", dir.File("d"), "--listen", "0.0.0.0:0"}, "", dir.File("o"),
-               dir.File("e"));
+  Subprocess p({BinaryPath("kickoffd"), "--data", dir.File("d"), "--listen", "0.0.0.0:0"}, "",
+               dir.File("o"), dir.File("e"));
   auto st = p.Wait(10s);
   ASSERT_TRUE(st.has_value());
   EXPECT_EQ(st->code, 2);

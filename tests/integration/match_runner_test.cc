@@ -3,8 +3,10 @@
 #include "worker/match_runner.h"
 
 #include <arpa/inet.h>
-#include <sched.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -14,9 +16,6 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "analysis/match_summary.h"
 #include "tests/support/subprocess.h"
@@ -36,7 +35,8 @@ TeamSpec Team(const std::string& name, const std::string& team_name, const std::
   TeamSpec t;
   t.name = name;
   t.team_name = team_name;
-  t.argv = {"minisim-team", "-h", "{host}", "-p", "{port}", "-t", "{team_name}", "--style", style, "--seed", "{seed}"};
+  t.argv = {"minisim-team", "-h",      "{host}", "-p",     "{port}", "-t",
+            "{team_name}",  "--style", style,    "--seed", "{seed}"};
   t.argv.insert(t.argv.end(), extra.begin(), extra.end());
   return t;
 }
@@ -48,7 +48,8 @@ class MatchRunnerTest : public ::testing::Test {
         // Blocks in 33000-37999; the simulator tests' own servers use 20000-29999.
         ports_(33000 + static_cast<int>(getpid() % 150) * 30, 38000, dir_.File("locks")) {}
 
-  MatchJob Job(std::vector<std::string> left_extra = {}, std::vector<std::string> right_extra = {}) {
+  MatchJob Job(std::vector<std::string> left_extra = {},
+               std::vector<std::string> right_extra = {}) {
     MatchJob job;
     job.match.index = 0;
     job.match.left = "Cyrus2018";
@@ -58,10 +59,14 @@ class MatchRunnerTest : public ::testing::Test {
     job.right = Team("Helios2017", "HELIOS2017", "helios2017", right_extra);
     job.server.name = "minisim";
     job.server.binary = BinaryPath("minisim");
-    job.server.options = {{"server::auto_mode", true},     {"server::synch_mode", true},
-                          {"server::connect_wait", 600},   {"server::kick_off_wait", 20},
-                          {"server::game_over_wait", 1},   {"server::nr_extra_halfs", 0},
-                          {"server::penalty_shoot_outs", false}, {"CSVSaver::save", true},
+    job.server.options = {{"server::auto_mode", true},
+                          {"server::synch_mode", true},
+                          {"server::connect_wait", 600},
+                          {"server::kick_off_wait", 20},
+                          {"server::game_over_wait", 1},
+                          {"server::nr_extra_halfs", 0},
+                          {"server::penalty_shoot_outs", false},
+                          {"CSVSaver::save", true},
                           {"server::half_time", 5}};
     job.limits.stall_seconds = 2;
     job.run_dir = dir_.File("run" + std::to_string(runs_++));
@@ -113,7 +118,8 @@ TEST_F(MatchRunnerTest, CompletedMatchWithScoreEvidenceAndArtifacts) {
     names.push_back(a.name);
     EXPECT_TRUE(std::filesystem::exists(a.path)) << a.path;
   }
-  EXPECT_THAT(names, ::testing::IsSupersetOf({"game.rcg.gz", "text.rcl.gz", "server.stdout", "left.stderr"}));
+  EXPECT_THAT(names, ::testing::IsSupersetOf(
+                         {"game.rcg.gz", "text.rcl.gz", "server.stdout", "left.stderr"}));
   // The compressed log reads back with the same score.
   auto s = analysis::SummarizeRcg(job.run_dir + "/artifacts/game.rcg.gz");
   ASSERT_TRUE(s.ok());
@@ -219,10 +225,12 @@ TEST_F(MatchRunnerTest, ServerThatFindsItsPortTakenIsRetriedElsewhere) {
   // A server wrapper that, the first time, fails the way rcssserver does
   // when its port is taken.
   std::string marker = dir_.File("failed-once");
-  std::string script = dir_.Write("flaky-server.sh",
-                                  "#!/bin/sh\nif [ ! -e " + marker + " ]; then touch " + marker +
-                                      "; echo 'Error initializing sockets: port=1. Address already in use' >&2; "
-                                      "exit 1; fi\nexec " + BinaryPath("minisim") + " \"$@\"\n");
+  std::string script =
+      dir_.Write("flaky-server.sh",
+                 "#!/bin/sh\nif [ ! -e " + marker + " ]; then touch " + marker +
+                     "; echo 'Error initializing sockets: port=1. Address already in use' >&2; "
+                     "exit 1; fi\nexec " +
+                     BinaryPath("minisim") + " \"$@\"\n");
   std::filesystem::permissions(script, std::filesystem::perms::owner_all);
   MatchJob job = Job();
   job.server.binary = script;
@@ -243,11 +251,17 @@ TEST_F(MatchRunnerTest, MissingProgramIsSpawnFailed) {
 TEST_F(MatchRunnerTest, ProfileAndTeamEnvironmentsReachTheirProcesses) {
   // The server is a wrapper that needs a variable only the profile sets; the
   // left team one that needs the team's; {env:NAME} comes from the worker.
-  const std::string server = dir_.Write("server.sh", "#!/bin/sh\n[ \"$KICKOFF_SERVER_MARK\" = from-profile ] || exit 7\n"
-                                                     "echo \"$KICKOFF_SERVER_DIR\" > \"$KICKOFF_SERVER_DIR/server-env\"\n"
-                                                     "exec " + BinaryPath("minisim") + " \"$@\"\n");
-  const std::string team = dir_.Write("team.sh", "#!/bin/sh\necho \"$KICKOFF_TEAM_MARK\" > \"$KICKOFF_TEAM_FILE\"\n"
-                                                 "exec " + BinaryPath("minisim-team") + " \"$@\"\n");
+  const std::string server =
+      dir_.Write("server.sh",
+                 "#!/bin/sh\n[ \"$KICKOFF_SERVER_MARK\" = from-profile ] || exit 7\n"
+                 "echo \"$KICKOFF_SERVER_DIR\" > \"$KICKOFF_SERVER_DIR/server-env\"\n"
+                 "exec " +
+                     BinaryPath("minisim") + " \"$@\"\n");
+  const std::string team =
+      dir_.Write("team.sh",
+                 "#!/bin/sh\necho \"$KICKOFF_TEAM_MARK\" > \"$KICKOFF_TEAM_FILE\"\n"
+                 "exec " +
+                     BinaryPath("minisim-team") + " \"$@\"\n");
   for (const std::string& f : {server, team}) {
     std::filesystem::permissions(f, std::filesystem::perms::owner_all);
   }
@@ -276,23 +290,25 @@ TEST_F(MatchRunnerTest, ProfileAndTeamEnvironmentsReachTheirProcesses) {
   unset.run_dir = dir_.File("run-unset");
   r = Run(unset);
   EXPECT_EQ(r.outcome, MatchOutcome::kSpawnFailed);
-  EXPECT_EQ(r.detail, "left team Cyrus2018: env KICKOFF_TEAM_MARK: environment variable "
-                      "KICKOFF_TEST_WORKER_VALUE is not set on this worker");
+  EXPECT_EQ(r.detail,
+            "left team Cyrus2018: env KICKOFF_TEAM_MARK: environment variable "
+            "KICKOFF_TEST_WORKER_VALUE is not set on this worker");
   ExpectNothingLeft(unset);
   ::unsetenv("KICKOFF_TEST_SERVER_DIR");
   unset.run_dir = dir_.File("run-unset-server");
   r = Run(unset);
   EXPECT_EQ(r.outcome, MatchOutcome::kSpawnFailed);
-  EXPECT_EQ(r.detail, "server profile minisim: environment variable KICKOFF_TEST_SERVER_DIR is not "
-                      "set on this worker");
+  EXPECT_EQ(r.detail,
+            "server profile minisim: environment variable KICKOFF_TEST_SERVER_DIR is not "
+            "set on this worker");
 }
 
 TEST_F(MatchRunnerTest, ADetachingTeamsCpuCountsEveryProcessItLeftRunning) {
   // A start script in the helios-base manner: players in the background (and
   // here a busy helper), then exit at once.
-  const std::string script = dir_.Write(
-      "start.sh", "#!/bin/sh\n(i=0; while [ $i -lt 400000 ]; do i=$((i+1)); done) &\n" + BinaryPath("minisim-team") +
-                      " \"$@\" &\nexit 0\n");
+  const std::string script =
+      dir_.Write("start.sh", "#!/bin/sh\n(i=0; while [ $i -lt 400000 ]; do i=$((i+1)); done) &\n" +
+                                 BinaryPath("minisim-team") + " \"$@\" &\nexit 0\n");
   std::filesystem::permissions(script, std::filesystem::perms::owner_all);
   MatchJob job = Job();
   job.left.argv[0] = script;
@@ -349,8 +365,8 @@ TEST_F(MatchRunnerTest, ATeamWhoseWorkingDirectoryIsMissingIsTeamFailed) {
   job.right.working_dir = dir_.File("no-such-team-dir");
   MatchReport r = Run(job);
   EXPECT_EQ(r.outcome, MatchOutcome::kTeamFailed);
-  EXPECT_EQ(r.detail, "right team Helios2017: its working directory " + dir_.File("no-such-team-dir") +
-                          " does not exist on this worker");
+  EXPECT_EQ(r.detail, "right team Helios2017: its working directory " +
+                          dir_.File("no-such-team-dir") + " does not exist on this worker");
   ExpectNothingLeft(job);
 }
 

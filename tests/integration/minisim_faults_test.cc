@@ -1,13 +1,12 @@
 // Every fault switch of minisim and minisim-team does what it says, and the
 // rule variants (v5 logs, compression, extra time, penalties) work.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <zlib.h>
 
 #include <filesystem>
 #include <thread>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "tests/support/minisim_run.h"
 #include "tests/support/rcg_scan.h"
@@ -101,7 +100,8 @@ TEST(MinisimFaultTest, CrashedTeamIsDisabledAndTheMatchGoesOn) {
 TEST(MinisimFaultTest, HungTeamEndsASynchMatchEarly) {
   Sim sim;
   std::string why;
-  ASSERT_TRUE(sim.StartServer({"server::half_time=30", "minisim::synch_timeout_ms=50"}, &why)) << why;
+  ASSERT_TRUE(sim.StartServer({"server::half_time=30", "minisim::synch_timeout_ms=50"}, &why))
+      << why;
   sim.StartTeams({}, {"--hang-after", "100"});
   auto st = sim.WaitServer(30s);
   ASSERT_TRUE(st.has_value());
@@ -133,8 +133,9 @@ TEST(MinisimFaultTest, ForkGrandchildOutlivesTheTeamAndIgnoresSigterm) {
 TEST(MinisimFaultTest, VersionFiveCompressedLog) {
   Sim sim;
   std::string why;
-  ASSERT_TRUE(sim.StartServer({"server::half_time=5", "server::game_log_version=5",
-                               "server::game_log_compression=6"}, &why))
+  ASSERT_TRUE(sim.StartServer(
+      {"server::half_time=5", "server::game_log_version=5", "server::game_log_compression=6"},
+      &why))
       << why;
   sim.StartTeams();
   ASSERT_TRUE(sim.WaitServer(30s).has_value());
@@ -161,8 +162,8 @@ TEST(MinisimFaultTest, DrawGoesToExtraTimeAndPenalties) {
   Sim sim;
   std::string why;
   // Halves of 20 cycles: no goal can be scored from the kick-off.
-  ASSERT_TRUE(sim.StartServer({"server::half_time=2", "server::extra_half_time=2", "server::nr_extra_halfs=2",
-                               "server::penalty_shoot_outs=true"},
+  ASSERT_TRUE(sim.StartServer({"server::half_time=2", "server::extra_half_time=2",
+                               "server::nr_extra_halfs=2", "server::penalty_shoot_outs=true"},
                               &why))
       << why;
   sim.StartTeams();
@@ -175,24 +176,25 @@ TEST(MinisimFaultTest, DrawGoesToExtraTimeAndPenalties) {
   ASSERT_FALSE(log.teams.empty());
   int t, ls, rs, lps, lpm, rps, rpm;
   char ln[32], rn[32];
-  ASSERT_EQ(std::sscanf(log.teams.back().c_str(), "(team %d %31s %31s %d %d %d %d %d %d)", &t, ln, rn, &ls, &rs,
-                        &lps, &lpm, &rps, &rpm),
+  ASSERT_EQ(std::sscanf(log.teams.back().c_str(), "(team %d %31s %31s %d %d %d %d %d %d)", &t, ln,
+                        rn, &ls, &rs, &lps, &lpm, &rps, &rpm),
             9)
       << log.teams.back();
   EXPECT_EQ(ls, 0);
   EXPECT_EQ(rs, 0);
   EXPECT_GE(lps + lpm, 3);
-  EXPECT_THAT(sim.Rcg(), ::testing::EndsWith("-CYRUS2018_0_" + std::to_string(lps) + "-vs-HELIOS2017_0_" +
-                                             std::to_string(rps) + ".rcg"));
+  EXPECT_THAT(sim.Rcg(), ::testing::EndsWith("-CYRUS2018_0_" + std::to_string(lps) +
+                                             "-vs-HELIOS2017_0_" + std::to_string(rps) + ".rcg"));
   EXPECT_THAT(ReadFile(sim.dir().File("results.csv")),
-              HasSubstr(", 0, 0, " + std::to_string(lps + lpm) + ", " + std::to_string(rps + rpm) + ", " +
-                        std::to_string(lps) + ", " + std::to_string(rps) + ", NULL\n"));
+              HasSubstr(", 0, 0, " + std::to_string(lps + lpm) + ", " + std::to_string(rps + rpm) +
+                        ", " + std::to_string(lps) + ", " + std::to_string(rps) + ", NULL\n"));
 }
 
 TEST(MinisimFaultTest, NormalModeStepsEveryHundredMilliseconds) {
   Sim sim;
   std::string why;
-  ASSERT_TRUE(sim.StartServer({"server::synch_mode=false", "server::half_time=1", "server::kick_off_wait=3"}, &why))
+  ASSERT_TRUE(sim.StartServer(
+      {"server::synch_mode=false", "server::half_time=1", "server::kick_off_wait=3"}, &why))
       << why;
   auto start = std::chrono::steady_clock::now();
   sim.StartTeams();

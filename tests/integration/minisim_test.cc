@@ -1,6 +1,8 @@
 // minisim and minisim-team as outside programs: real processes on loopback,
 // real UDP, real logs.
 #include <arpa/inet.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -11,9 +13,6 @@
 #include <memory>
 #include <set>
 #include <sstream>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "analysis/match_summary.h"
 #include "analysis/rcl_reader.h"
@@ -67,15 +66,17 @@ TEST(MinisimTest, FullMatchOnLoopback) {
   std::string final_team = "(team 6000 CYRUS2018 HELIOS2017 " + std::to_string(goals_l) + " " +
                            std::to_string(goals_r) + ")";
   EXPECT_EQ(log.teams.back(), final_team);
-  std::string tail = "-CYRUS2018_" + std::to_string(goals_l) + "-vs-HELIOS2017_" + std::to_string(goals_r) + ".rcg";
+  std::string tail = "-CYRUS2018_" + std::to_string(goals_l) + "-vs-HELIOS2017_" +
+                     std::to_string(goals_r) + ".rcg";
   EXPECT_THAT(rcg, ::testing::EndsWith(tail));
   EXPECT_THAT(ReadFile(sim.dir().File("results.csv")),
-              HasSubstr("\"CYRUS2018\", \"HELIOS2017\", NULL, NULL, " + std::to_string(goals_l) + ", " +
-                        std::to_string(goals_r) + ", NULL, NULL, NULL, NULL, NULL\n"));
-  EXPECT_THAT(sim.ServerOut(), HasSubstr("Score: " + std::to_string(goals_l) + " - " + std::to_string(goals_r)));
+              HasSubstr("\"CYRUS2018\", \"HELIOS2017\", NULL, NULL, " + std::to_string(goals_l) +
+                        ", " + std::to_string(goals_r) + ", NULL, NULL, NULL, NULL, NULL\n"));
+  EXPECT_THAT(sim.ServerOut(),
+              HasSubstr("Score: " + std::to_string(goals_l) + " - " + std::to_string(goals_r)));
   ASSERT_FALSE(log.msgs.empty());
-  EXPECT_THAT(log.msgs.back(), HasSubstr("CYRUS2018_" + std::to_string(goals_l) + "-vs-HELIOS2017_" +
-                                         std::to_string(goals_r) + ")\""));
+  EXPECT_THAT(log.msgs.back(), HasSubstr("CYRUS2018_" + std::to_string(goals_l) +
+                                         "-vs-HELIOS2017_" + std::to_string(goals_r) + ")\""));
 
   // The project's reader takes it unchanged, strictly.
   analysis::SummaryBuilder summary;
@@ -138,16 +139,17 @@ TEST(MinisimTest, SameSeedsGiveTheSameLog) {
 
 TEST(MinisimTest, UnknownOptionExitsOne) {
   TempDir dir;
-  Subprocess p({BinaryPath("minisim"), "server::no_such_option=1"}, dir.path(), dir.File("o"), dir.File("e"),
-               {{"RCSS_CONF_DIR", dir.File("conf")}});
+  Subprocess p({BinaryPath("minisim"), "server::no_such_option=1"}, dir.path(), dir.File("o"),
+               dir.File("e"), {{"RCSS_CONF_DIR", dir.File("conf")}});
   auto st = p.Wait(10s);
   ASSERT_TRUE(st.has_value());
   EXPECT_EQ(st->code, 1);
-  EXPECT_THAT(ReadFile(dir.File("e")), HasSubstr("'server' has no parameter called 'no_such_option'"));
+  EXPECT_THAT(ReadFile(dir.File("e")),
+              HasSubstr("'server' has no parameter called 'no_such_option'"));
 
   // Without '=' the value is not taken, as in rcssserver.
-  Subprocess q({BinaryPath("minisim"), "-server::port", "7000"}, dir.path(), dir.File("o2"), dir.File("e2"),
-               {{"RCSS_CONF_DIR", dir.File("conf")}});
+  Subprocess q({BinaryPath("minisim"), "-server::port", "7000"}, dir.path(), dir.File("o2"),
+               dir.File("e2"), {{"RCSS_CONF_DIR", dir.File("conf")}});
   ASSERT_TRUE(q.Wait(10s).has_value());
   EXPECT_EQ(q.Wait(0ms)->code, 1);
   EXPECT_THAT(ReadFile(dir.File("e2")), HasSubstr("'=' expected"));
@@ -167,8 +169,9 @@ TEST(MinisimTest, PortInUseExitsOneNamingThePort) {
   ::close(fd);
   ASSERT_TRUE(st.has_value());
   EXPECT_EQ(st->code, 1);
-  EXPECT_THAT(ReadFile(sim.dir().File("e")),
-              HasSubstr("Error initializing sockets: port=" + std::to_string(sim.port() + 1) + "."));
+  EXPECT_THAT(
+      ReadFile(sim.dir().File("e")),
+      HasSubstr("Error initializing sockets: port=" + std::to_string(sim.port() + 1) + "."));
 }
 
 TEST(MinisimTest, SigtermFinishesAndRenamesLogs) {

@@ -2,10 +2,10 @@
 // states of a real minisim match (fixed seeds), the cyrus2018 brain with a
 // receiver model of the opponent picks other marking pairs than cyrus2017 in
 // some defending cycles, and without a model exactly the same ones.
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <memory>
-
-#include <gtest/gtest.h>
 
 #include "analysis/pass_detector.h"
 #include "sim/common/playmode.h"
@@ -88,7 +88,8 @@ TEST(ModelMarkingTest, TheModelChangesTheMarkingPairs) {
   with_model.SetModel(model);
   ASSERT_TRUE(with_model.uses_model());
   ASSERT_FALSE(without_model.uses_model());
-  auto same = [](const std::vector<sim::MarkAssignment>& a, const std::vector<sim::MarkAssignment>& b) {
+  auto same = [](const std::vector<sim::MarkAssignment>& a,
+                 const std::vector<sim::MarkAssignment>& b) {
     if (a.size() != b.size()) {
       return false;
     }

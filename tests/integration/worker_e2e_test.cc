@@ -1,18 +1,16 @@
 // kickoffd and kickoff-worker processes together on loopback: a batch from
 // submission to the last result, and a worker SIGKILLed in the middle of a match.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <signal.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
-#include <atomic>
 #include <stdexcept>
 #include <thread>
-
-#include <unistd.h>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "analysis/dataset_writer.h"
 #include "analysis/line_reader.h"
@@ -20,9 +18,9 @@
 #include "cli/api_commands.h"
 #include "client/api_client.h"
 #include "tests/support/cluster.h"
-#include "trainer/predict.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/temp_dir.h"
+#include "trainer/predict.h"
 #include "worker/port_allocator.h"
 #include "worker/process.h"
 #include "worker/worker_loop.h"
@@ -30,10 +28,9 @@
 namespace kickoff::testing {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 using namespace std::chrono_literals;
-
 
 TEST(WorkerE2eTest, TwentyMatchesOnTwoWorkersOfTwoSlots) {
   Cluster c(10);
@@ -69,7 +66,8 @@ TEST(WorkerE2eTest, SigkilledWorkerTakesItsMatchWithItAndAnotherFinishesIt) {
   Cluster c(3);
   const int64_t batch = c.Submit(1, 300);  // 4 full-length matches
   Subprocess& victim = c.StartWorker("victim", 1);
-  ASSERT_TRUE(WaitFor([&] { return c.MatchProcessesUnder(c.dir().File("work/victim")) >= 3; }, 20s));
+  ASSERT_TRUE(
+      WaitFor([&] { return c.MatchProcessesUnder(c.dir().File("work/victim")) >= 3; }, 20s));
   std::this_thread::sleep_for(500ms);  // in the middle of the match
   victim.Signal(SIGKILL);
   ASSERT_TRUE(victim.Wait(5s).has_value());
@@ -97,7 +95,8 @@ TEST(WorkerE2eTest, ATeamWhoseStderrIsNotUtf8FailsItsMatchAndTheWorkerGoesOn) {
     e_acute += "\\303\\251";
   }
   const std::string team = c.dir().Write(
-      "bad-team.sh", "#!/bin/sh\nprintf '" + e_acute + "' >&2\nprintf 'caf\\351 \\377\\376 after\\n' >&2\nexit 3\n");
+      "bad-team.sh", "#!/bin/sh\nprintf '" + e_acute +
+                         "' >&2\nprintf 'caf\\351 \\377\\376 after\\n' >&2\nexit 3\n");
   std::filesystem::permissions(team, std::filesystem::perms::owner_all);
   json reg = json::parse(ReadFile(SourcePath("configs/teams/minisim.json")));
   for (json& t : reg["teams"]) {
@@ -120,15 +119,16 @@ TEST(WorkerE2eTest, ATeamWhoseStderrIsNotUtf8FailsItsMatchAndTheWorkerGoesOn) {
   ASSERT_EQ(results["matches"].size(), 2u);
   for (const json& m : results["matches"]) {
     EXPECT_EQ(m.value("outcome", ""), "team_failed") << m.dump();
-    const std::string tail = m["provenance"]["stderr_tail"][m["left"] == "Helios2017" ? "left" : "right"];
+    const std::string tail =
+        m["provenance"]["stderr_tail"][m["left"] == "Helios2017" ? "left" : "right"];
     ASSERT_GT(tail.size(), 100u);
     // The Latin-1 and stray bytes replaced by U+FFFD, whole characters from the start.
     EXPECT_EQ(tail.substr(tail.size() - 20), "caf\xEF\xBF\xBD \xEF\xBF\xBD\xEF\xBF\xBD after\n");
     EXPECT_EQ(static_cast<unsigned char>(tail[0]), 0xC3) << "the tail starts inside a character";
   }
   EXPECT_FALSE(w.Wait(std::chrono::milliseconds(0)).has_value()) << "the worker died";
-  CommandOutput text = RunCommand({BinaryPath("kickoff"), "results", std::to_string(batch), "--coordinator",
-                                   c.url(), "--token-file", c.token_file()});
+  CommandOutput text = RunCommand({BinaryPath("kickoff"), "results", std::to_string(batch),
+                                   "--coordinator", c.url(), "--token-file", c.token_file()});
   EXPECT_EQ(text.code, 0) << text.err;
   EXPECT_THAT(text.out, HasSubstr("team_failed"));
 }
@@ -174,7 +174,8 @@ TEST(WorkerE2eTest, ATaskWhoseRunThrowsFailsWithTheReasonAndTheWorkerGoesOn) {
   options.part_period = 20ms;
   worker::Worker w(c.endpoint(), options, launcher, ports, nullptr);
   std::thread run([&] { w.Run(); });
-  const bool finished = WaitFor([&] { return c.Show(batch).value("state", "") == "finished"; }, 60s);
+  const bool finished =
+      WaitFor([&] { return c.Show(batch).value("state", "") == "finished"; }, 60s);
   w.Stop();
   w.Stop();
   run.join();
@@ -185,8 +186,9 @@ TEST(WorkerE2eTest, ATaskWhoseRunThrowsFailsWithTheReasonAndTheWorkerGoesOn) {
   for (const json& m : results["matches"]) {
     if (m.value("state", "") == "failed") {
       ++failed;
-      EXPECT_EQ(m.value("error", ""),
-                "the worker failed on this task: a fault nobody foresaw \xEF\xBF\xBD in the launcher");
+      EXPECT_EQ(
+          m.value("error", ""),
+          "the worker failed on this task: a fault nobody foresaw \xEF\xBF\xBD in the launcher");
     } else {
       ++completed;
       EXPECT_EQ(m.value("outcome", ""), "completed") << m.dump();
@@ -206,11 +208,13 @@ TEST(WorkerE2eTest, ATeamThatWritesGarbageAndFailsEveryWayEndsEachMatchInAnOutco
   json spec = json::parse(ReadFile(SourcePath("configs/matchups/demo.json")));
   spec["matchups"] = json::array();
   for (const std::string& mode : modes) {
-    const std::string name = "Noisy" + std::string(1, static_cast<char>(std::toupper(mode[0]))) + mode.substr(1);
-    reg["teams"].push_back({{"name", name},
-                            {"team_name", name},
-                            {"argv", {BinaryPath("noisy-team"), "--fail", mode, "{host}", "{port}"}},
-                            {"synch_mode", true}});
+    const std::string name =
+        "Noisy" + std::string(1, static_cast<char>(std::toupper(mode[0]))) + mode.substr(1);
+    reg["teams"].push_back(
+        {{"name", name},
+         {"team_name", name},
+         {"argv", {BinaryPath("noisy-team"), "--fail", mode, "{host}", "{port}"}},
+         {"synch_mode", true}});
     spec["matchups"].push_back({{"left", "Helios2017"}, {"right", name}, {"rounds", 1}});
   }
   spec["limits"] = {{"attempts", 1}};
@@ -226,7 +230,8 @@ TEST(WorkerE2eTest, ATeamThatWritesGarbageAndFailsEveryWayEndsEachMatchInAnOutco
     if (m["right"] == "NoisyHang") {
       // It never connects: minisim plays the match without it, recorded
       // invalid with its evidence (rcssserver waits for it: team_failed).
-      EXPECT_THAT(m.value("outcome", ""), ::testing::AnyOf("invalid", "team_failed")) << m.dump().substr(0, 2000);
+      EXPECT_THAT(m.value("outcome", ""), ::testing::AnyOf("invalid", "team_failed"))
+          << m.dump().substr(0, 2000);
       continue;
     }
     EXPECT_EQ(m.value("outcome", ""), "team_failed") << m.dump().substr(0, 2000);
@@ -315,7 +320,8 @@ TEST(WorkerE2eTest, FirstSigtermDrainsSecondCancelsAndReleases) {
   EXPECT_EQ(show["tasks"]["match"]["queued"], 3);
 
   Subprocess& w2 = c.StartWorker("cancel", 1);
-  ASSERT_TRUE(WaitFor([&] { return c.MatchProcessesUnder(c.dir().File("work/cancel")) >= 3; }, 20s));
+  ASSERT_TRUE(
+      WaitFor([&] { return c.MatchProcessesUnder(c.dir().File("work/cancel")) >= 3; }, 20s));
   w2.Signal(SIGTERM);
   std::this_thread::sleep_for(200ms);
   w2.Signal(SIGTERM);
@@ -334,7 +340,6 @@ TEST(WorkerE2eTest, FirstSigtermDrainsSecondCancelsAndReleases) {
     }
   }
 }
-
 
 TEST(WorkerE2eTest, ReleaseOnTermGivesTheLeaseBackWhenTheMatchGetsTheSameSignal) {
   // As under Slurm's scancel: SIGTERM reaches the worker and every process
@@ -369,8 +374,11 @@ TEST(WorkerE2eTest, AWorkerShortOfDiskLeasesNothingUntilThereIsRoom) {
   const int64_t batch = c.Submit(1, 50, json::object(), 1);  // 2 short matches
   // More free space than any disk has: it must not take a task.
   Subprocess& w = c.StartWorker("full", 1, "", {"--min-free-mb", "1000000000"});
-  auto log = [&] { return ReadFile(c.dir().File("full.out")) + ReadFile(c.dir().File("full.err")); };
-  ASSERT_TRUE(WaitFor([&] { return log().find("leasing nothing") != std::string::npos; }, 10s)) << log();
+  auto log = [&] {
+    return ReadFile(c.dir().File("full.out")) + ReadFile(c.dir().File("full.err"));
+  };
+  ASSERT_TRUE(WaitFor([&] { return log().find("leasing nothing") != std::string::npos; }, 10s))
+      << log();
   EXPECT_THAT(log(), HasSubstr("--min-free-mb"));
   std::this_thread::sleep_for(1s);
   EXPECT_EQ(c.Show(batch)["tasks"]["match"]["queued"], 2);
@@ -378,210 +386,6 @@ TEST(WorkerE2eTest, AWorkerShortOfDiskLeasesNothingUntilThereIsRoom) {
   ASSERT_TRUE(w.Wait(10s).has_value());
   c.StartWorker("roomy", 1);
   ASSERT_TRUE(c.WaitFinished(batch, 60s)) << c.Show(batch).dump();
-}
-
-TEST(WorkerE2eTest, ExtractTasksTurnFinishedMatchesIntoShards) {
-  Cluster c(10);
-  // Cyrus2017 and Cyrus2018 v Helios2017, one round each way: 4 matches of
-  // 300 cycles, two of them with Cyrus2017.
-  const int64_t batch =
-      c.Submit(1, 150, {{"extract", {{"teams", {"Cyrus2017"}}, {"levels", {"low", "high"}}}}});
-  c.StartWorker("w1", 2);
-  ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
-  json show = c.Show(batch);
-  EXPECT_EQ(show["tasks"]["extract"]["done"], 2) << show.dump() << ReadFile(c.dir().File("w1.err")) << ReadFile(c.dir().File("w1.out"));
-  json ds = c.Get("/v1/datasets?batch=" + std::to_string(batch) + "&shards=1");
-  // Only the matches Cyrus2017 plays are extracted, at both levels.
-  ASSERT_EQ(ds["datasets"].size(), 2u) << ds.dump();
-  for (const json& d : ds["datasets"]) {
-    EXPECT_EQ(d["team"], "Cyrus2017");
-    EXPECT_EQ(d["shards"], 2);
-    EXPECT_GT(d["samples"].get<int64_t>(), 0);
-  }
-  EXPECT_EQ(ds["datasets"][0]["samples"], ds["datasets"][1]["samples"]);  // low and high: the same passes
-  ASSERT_EQ(ds["shards"].size(), 4u);
-  // kickoff datasets prints the same.
-  Subprocess cli({BinaryPath("kickoff"), "datasets", "--batch", std::to_string(batch), "--coordinator", c.url(),
-                  "--token-file", c.dir().File("data/token")},
-                 "", c.dir().File("datasets.out"), c.dir().File("datasets.err"));
-  auto st = cli.Wait(20s);
-  ASSERT_TRUE(st.has_value());
-  EXPECT_EQ(st->code, 0) << ReadFile(c.dir().File("datasets.err"));
-  const std::string printed = ReadFile(c.dir().File("datasets.out"));
-  EXPECT_THAT(printed, ::testing::StartsWith("team "));
-  EXPECT_THAT(printed, HasSubstr("Cyrus2017            low   " ));
-  EXPECT_THAT(printed, HasSubstr(std::to_string(ds["datasets"][0]["samples"].get<int64_t>()) + "       2  " +
-                                     std::to_string(batch) + "\n"));
-  // The stored shard holds what an offline extraction of the match's log gives.
-  json results = c.Results(batch);
-  for (const json& m : results["matches"]) {
-    if (m["left"] != "Cyrus2017" && m["right"] != "Cyrus2017") {
-      continue;
-    }
-    const std::string log = c.dir().File("m" + std::to_string(m["task"].get<int64_t>()) + ".rcg.gz");
-    ASSERT_TRUE(c.Download("/v1/tasks/" + std::to_string(m["task"].get<int64_t>()) + "/artifacts/game.rcg.gz", log).ok());
-    analysis::ExtractOptions o;
-    o.teams = {"CYRUS2017"};
-    o.levels = {FeatureLevel::kLow};
-    o.out_dir = c.dir().File("offline");
-    auto offline = analysis::ExtractLog(log, o);
-    ASSERT_TRUE(offline.ok()) << offline.status().ToString();
-    char id[32];
-    std::snprintf(id, sizeof id, "b%lld-m%05d-", static_cast<long long>(batch), m["index"].get<int>());
-    bool found = false;
-    for (const json& sh : ds["shards"]) {
-      const std::string name = sh["artifact"];
-      if (sh["level"] != "low" || !name.starts_with(id)) {
-        continue;
-      }
-      found = true;
-      EXPECT_EQ(sh["samples"], offline->shards[0].samples) << name;
-      const std::string got = c.dir().File(name);
-      ASSERT_TRUE(c.Download("/v1/tasks/" + std::to_string(sh["task"].get<int64_t>()) + "/artifacts/" + name, got).ok());
-      auto lines = analysis::LineReader::Open(got);
-      ASSERT_TRUE(lines.ok());
-      std::string header;
-      bool complete;
-      ASSERT_TRUE((*lines)->Next(&header, &complete));
-      EXPECT_EQ(header, analysis::ShardHeader(FeatureLevel::kLow));
-    }
-    EXPECT_TRUE(found) << m.dump();
-  }
-}
-
-
-// The whole study on minisim with fixed seeds: 48 matches of Helios2017,
-// extraction, training; the high-level model beats both simple baselines on
-// held-out matches (top-1 0.520 against 0.446 for the nearest team-mate and
-// 0.160 for the most frequent receiver when this was written; the run is
-// deterministic, and the test asks for margins of 0.05 and 0.2).
-TEST(WorkerE2eTest, RetrainingOnAMinisimDatasetBeatsTheBaselines) {
-  Cluster c(30);
-  json spec = {{"name", "retrain-helios2017"},
-               {"server", {{"profile", "minisim"}}},
-               {"seed", 2017},
-               {"matchups", json::array()},
-               {"extract", {{"teams", {"Helios2017"}}, {"levels", {"low", "high"}}}},
-               {"train", {{"teams", {"Helios2017"}}, {"levels", {"low", "high"}}, {"seed", 1}}}};
-  for (const char* other : {"Gliders2016", "Oxsy2017", "Cyrus2017", "Cyrus2018"}) {
-    spec["matchups"].push_back({{"left", "Helios2017"}, {"right", other}, {"rounds", 6}, {"swap_sides", true}});
-  }
-  const int64_t batch = c.SubmitSpec(spec);
-  c.StartWorker("w1", 2);
-  ASSERT_TRUE(c.WaitFinished(batch, 900s)) << c.Show(batch).dump();
-  json show = c.Show(batch);
-  EXPECT_EQ(show["tasks"]["match"]["done"], 48);
-  if (show["tasks"]["extract"]["done"] != 48) {
-    // Each match that did not complete gives no dataset: say which and why.
-    for (const json& m : c.Results(batch)["matches"]) {
-      if (m.value("outcome", "") != "completed") {
-        ADD_FAILURE() << "match " << m.value("index", -1) << ": " << m.dump();
-      }
-    }
-  }
-  EXPECT_EQ(show["tasks"]["extract"]["done"], 48) << show.dump();
-  ASSERT_EQ(show["tasks"]["train"]["done"], 2) << ReadFile(c.dir().File("w1.out"));
-  json models = c.Get("/v1/models?batch=" + std::to_string(batch) + "&curves=1");
-  ASSERT_EQ(models["models"].size(), 2u) << models.dump();
-  json high;
-  for (const json& m : models["models"]) {
-    EXPECT_EQ(m["team"], "Helios2017");
-    EXPECT_GT(m["samples"].get<int64_t>(), 4000);
-    EXPECT_EQ(m["metrics"]["split"]["test"]["matches"], 7);  // 48 x 0.15, whole matches
-    EXPECT_FALSE(m["metrics"]["curve"].empty());
-    if (m["level"] == "high") {
-      high = m;
-    }
-  }
-  ASSERT_FALSE(high.is_null());
-  const json& mt = high["metrics"];
-  const double top1 = mt["top1"], top2 = mt["top2"];
-  const json& base = mt["baselines"];
-  std::printf("high level: test top-1 %.3f top-2 %.3f; nearest team-mate %.3f %.3f; most frequent %.3f %.3f\n", top1,
-              top2, base["nearest_teammate"]["top1"].get<double>(), base["nearest_teammate"]["top2"].get<double>(),
-              base["most_frequent"]["top1"].get<double>(), base["most_frequent"]["top2"].get<double>());
-  EXPECT_GE(top1, base["nearest_teammate"]["top1"].get<double>() + 0.05) << mt.dump();
-  EXPECT_GE(top1, base["most_frequent"]["top1"].get<double>() + 0.2) << mt.dump();
-  EXPECT_GE(top2, base["most_frequent"]["top2"].get<double>() + 0.2) << mt.dump();
-  // The model file loads in the standalone header.
-  const std::string model = c.dir().File("helios.high.model");
-  ASSERT_TRUE(c.Download("/v1/tasks/" + std::to_string(high["task"].get<int64_t>()) + "/artifacts/" +
-                             high["artifact"].get<std::string>(),
-                         model)
-                  .ok());
-  kickoff_predict::Model loaded;
-  std::string error;
-  ASSERT_TRUE(loaded.Load(model, &error)) << error;
-  EXPECT_EQ(loaded.inputs(), 385);
-  EXPECT_EQ(loaded.level(), "high");
-  // kickoff report table2 prints it.
-  Subprocess cli({BinaryPath("kickoff"), "report", "table2", "--batch", std::to_string(batch), "--coordinator",
-                  c.url(), "--token-file", c.dir().File("data/token")},
-                 "", c.dir().File("table2.out"), c.dir().File("table2.err"));
-  auto st = cli.Wait(20s);
-  ASSERT_TRUE(st.has_value());
-  EXPECT_EQ(st->code, 0) << ReadFile(c.dir().File("table2.err"));
-  char cell[64];
-  std::snprintf(cell, sizeof cell, "%.3f / %.3f (%lld)", top1, top2, static_cast<long long>(high["samples"].get<int64_t>()));
-  EXPECT_THAT(ReadFile(c.dir().File("table2.out")), HasSubstr(cell));
-}
-
-}  // namespace
-}  // namespace kickoff::testing
-
-namespace kickoff::testing {
-namespace {
-
-// The experiment in miniature: datasets, training, then matches in which
-// Cyrus2018 plays with the fresh model of its opponent (model_argv).
-TEST(WorkerE2eTest, MatchesAfterTrainingPlayWithTheFreshModel) {
-  Cluster c(30);
-  json spec = {
-      {"name", "mini-experiment"},
-      {"server", {{"profile", "minisim"}, {"options", {{"server::half_time", 300}}}}},
-      {"seed", 9},
-      {"matchups",
-       {{{"left", "Helios2017"}, {"right", "Gliders2016"}, {"rounds", 2}, {"swap_sides", true}},
-        {{"left", "Cyrus2018"}, {"right", "Helios2017"}, {"rounds", 1}, {"swap_sides", true},
-         {"models", {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "high"}}}}}},
-        {{"left", "Cyrus2017"}, {"right", "Helios2017"}, {"rounds", 1}, {"after_training", true}}}},
-      {"report", {{"kind", "table3"}, {"baseline", "Cyrus2017"}, {"candidate", "Cyrus2018"}}},
-      {"extract", {{"teams", {"Helios2017"}}, {"levels", {"high"}}}},
-      {"train", {{"teams", {"Helios2017"}}, {"levels", {"high"}}, {"hidden", {16}}, {"epochs", 5}}}};
-  const int64_t batch = c.SubmitSpec(spec);
-  EXPECT_EQ(c.Show(batch)["tasks"]["match"]["queued"], 4);  // the three after-training matches wait
-  c.StartWorker("w1", 2);
-  ASSERT_TRUE(c.WaitFinished(batch, 300s)) << c.Show(batch).dump();
-  json show = c.Show(batch);
-  EXPECT_EQ(show["tasks"]["match"]["done"], 7) << show.dump();
-  EXPECT_EQ(show["tasks"]["extract"]["done"], 4);  // not the matches after training
-  EXPECT_EQ(show["tasks"]["train"]["done"], 1);
-  json results = c.Results(batch);
-  ASSERT_EQ(results["matches"].size(), 7u);
-  int with_model = 0;
-  for (const json& m : results["matches"]) {
-    EXPECT_EQ(m["outcome"], "completed") << m.dump();
-    if (m["left"] != "Cyrus2018" && m["right"] != "Cyrus2018") {
-      continue;
-    }
-    EXPECT_GE(m["index"].get<int>(), 4);  // numbered after the first phase
-    const std::string side = m["left"] == "Cyrus2018" ? "left" : "right";
-    const std::string err = c.dir().File("cyrus-" + std::to_string(m["index"].get<int>()) + ".stderr");
-    ASSERT_TRUE(c.Download("/v1/tasks/" + std::to_string(m["task"].get<int64_t>()) + "/artifacts/" + side + ".stderr",
-                           err)
-                    .ok());
-    EXPECT_THAT(ReadFile(err), HasSubstr("cyrus2018 marks with the high model of Helios2017"));
-    ++with_model;
-  }
-  EXPECT_EQ(with_model, 2);
-  // Table 3 of such a batch counts the matches after training only.
-  Subprocess cli({BinaryPath("kickoff"), "report", "table3", "--batch", std::to_string(batch), "--coordinator",
-                  c.url(), "--token-file", c.dir().File("data/token")},
-                 "", c.dir().File("t3.out"), c.dir().File("t3.err"));
-  ASSERT_TRUE(cli.Wait(20s).has_value());
-  const std::string t3 = ReadFile(c.dir().File("t3.out"));
-  EXPECT_THAT(t3, HasSubstr("(mini-experiment) after training"));
-  EXPECT_THAT(t3, ::testing::ContainsRegex("Helios2017 +[0-9.]+ – [0-9.]+ \\(n=1\\) +[0-9.]+ – [0-9.]+ \\(n=2\\)"));
 }
 
 }  // namespace

@@ -15,9 +15,8 @@
 #include <fstream>
 #include <map>
 #include <memory>
-#include <set>
 #include <nlohmann/json.hpp>
-
+#include <set>
 #include <string>
 #include <vector>
 
@@ -112,7 +111,8 @@ class Cluster {
   // Submits spec (a batch's JSON) with the registry and profile files given,
   // as `kickoff submit` builds it.
   int64_t SubmitWith(const json& spec, const std::string& teams, const std::string& server) {
-    const std::string path = dir_.Write("spec-" + std::to_string(submitted_++) + ".json", spec.dump());
+    const std::string path =
+        dir_.Write("spec-" + std::to_string(submitted_++) + ".json", spec.dump());
     auto body = cli::BuildSubmitBody(cli::SubmitFlags{path, teams, server, ""});
     EXPECT_TRUE(body.ok()) << body.status().ToString();
     if (!body.ok()) {

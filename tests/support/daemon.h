@@ -7,10 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "cli/api_commands.h"
 #include "client/api_client.h"
@@ -22,7 +21,8 @@ namespace kickoff::testing {
 class Daemon {
  public:
   explicit Daemon(const std::string& data, int lease_seconds = 2,
-                  std::vector<std::string> prefix = {}) : data_(data) {
+                  std::vector<std::string> prefix = {})
+      : data_(data) {
     std::filesystem::remove(data + "/kickoffd.addr");
     std::vector<std::string> argv = std::move(prefix);
     argv.insert(argv.end(), {BinaryPath("kickoffd"), "--data", data, "--listen", "127.0.0.1:0",

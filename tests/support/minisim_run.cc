@@ -36,7 +36,9 @@ bool Sim::StartServer(const std::vector<std::string>& extra, std::string* why) {
       ServerArgs(extra), dir_.path(), dir_.File("server.out"), dir_.File("server.err"),
       std::map<std::string, std::string>{{"RCSS_CONF_DIR", dir_.File("conf")}});
   bool up = WaitFor(
-      [&] { return ServerOut().find("Hit CTRL-C to exit") != std::string::npos || !server_->Running(); },
+      [&] {
+        return ServerOut().find("Hit CTRL-C to exit") != std::string::npos || !server_->Running();
+      },
       10s);
   if (!up || !server_->Running()) {
     if (why != nullptr) {
@@ -49,15 +51,26 @@ bool Sim::StartServer(const std::vector<std::string>& extra, std::string* why) {
 
 Subprocess& Sim::StartTeam(const std::string& name, const std::string& style, int seed,
                            const std::vector<std::string>& extra) {
-  std::vector<std::string> a = {BinaryPath("minisim-team"), "-h", "127.0.0.1", "-p", std::to_string(port_),
-                                "-t", name, "--style", style, "--seed", std::to_string(seed)};
+  std::vector<std::string> a = {BinaryPath("minisim-team"),
+                                "-h",
+                                "127.0.0.1",
+                                "-p",
+                                std::to_string(port_),
+                                "-t",
+                                name,
+                                "--style",
+                                style,
+                                "--seed",
+                                std::to_string(seed)};
   a.insert(a.end(), extra.begin(), extra.end());
   std::string tag = "team" + std::to_string(teams_.size());
-  teams_.push_back(std::make_unique<Subprocess>(a, dir_.path(), dir_.File(tag + ".out"), dir_.File(tag + ".err")));
+  teams_.push_back(std::make_unique<Subprocess>(a, dir_.path(), dir_.File(tag + ".out"),
+                                                dir_.File(tag + ".err")));
   return *teams_.back();
 }
 
-void Sim::StartTeams(const std::vector<std::string>& left_extra, const std::vector<std::string>& right_extra) {
+void Sim::StartTeams(const std::vector<std::string>& left_extra,
+                     const std::vector<std::string>& right_extra) {
   StartTeam("CYRUS2018", "cyrus2018", 1, left_extra);
   WaitFor([&] { return ServerOut().find("(CYRUS2018 1) connected") != std::string::npos; }, 5s);
   StartTeam("HELIOS2017", "helios2017", 2, right_extra);
@@ -65,7 +78,9 @@ void Sim::StartTeams(const std::vector<std::string>& left_extra, const std::vect
 
 std::string Sim::ServerOut() const { return ReadFile(dir_.File("server.out")); }
 std::string Sim::ServerErr() const { return ReadFile(dir_.File("server.err")); }
-std::string Sim::TeamErr(size_t i) const { return ReadFile(dir_.File("team" + std::to_string(i) + ".err")); }
+std::string Sim::TeamErr(size_t i) const {
+  return ReadFile(dir_.File("team" + std::to_string(i) + ".err"));
+}
 
 int Sim::LastShowTime() const {
   std::ifstream in(LogDir() + "/incomplete.rcg");

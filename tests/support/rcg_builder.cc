@@ -40,8 +40,8 @@ void RcgBuilder::PlayMode(const std::string& mode) {
 }
 
 void RcgBuilder::Score(int left, int right) {
-  text_ += "(team " + std::to_string(time_) + " " + left_ + " " + right_ + " " + std::to_string(left) + " " +
-           std::to_string(right) + ")\n";
+  text_ += "(team " + std::to_string(time_) + " " + left_ + " " + right_ + " " +
+           std::to_string(left) + " " + std::to_string(right) + ")\n";
 }
 
 void RcgBuilder::Show(bool hold_time) {
@@ -56,8 +56,8 @@ void RcgBuilder::Show(bool hold_time) {
     } else {
       std::snprintf(state, sizeof state, "0x%x", p.state);
     }
-    std::snprintf(buf, sizeof buf, " ((%c %zu) %d %s %.4f %.4f %.4f %.4f 0 0 (v h 90)", i < 11 ? 'l' : 'r',
-                  i % 11 + 1, p.type, state, p.x, p.y, p.vx, p.vy);
+    std::snprintf(buf, sizeof buf, " ((%c %zu) %d %s %.4f %.4f %.4f %.4f 0 0 (v h 90)",
+                  i < 11 ? 'l' : 'r', i % 11 + 1, p.type, state, p.x, p.y, p.vx, p.vy);
     text_ += buf;
     if (version_ >= 6) {
       text_ += " (fp 0 0)";

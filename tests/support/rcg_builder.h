@@ -21,7 +21,8 @@ class RcgBuilder {
     std::array<int, 12> counters{};
   };
 
-  explicit RcgBuilder(int version = 5, const std::string& left = "LEFT", const std::string& right = "RIGHT");
+  explicit RcgBuilder(int version = 5, const std::string& left = "LEFT",
+                      const std::string& right = "RIGHT");
 
   static size_t L(int unum) { return static_cast<size_t>(unum - 1); }
   static size_t R(int unum) { return static_cast<size_t>(10 + unum); }

@@ -10,7 +10,8 @@ namespace {
 bool ParseShow(const std::string& line, ScannedShow* show) {
   const char* p = line.c_str();
   int n = 0;
-  if (std::sscanf(p, "(show %d ((b) %lf %lf%n", &show->time, &show->ball_x, &show->ball_y, &n) != 3) {
+  if (std::sscanf(p, "(show %d ((b) %lf %lf%n", &show->time, &show->ball_x, &show->ball_y, &n) !=
+      3) {
     return false;
   }
   p += n;
@@ -23,7 +24,8 @@ bool ParseShow(const std::string& line, ScannedShow* show) {
     int unum = 0;
     int type = 0;
     char state[16] = {0};
-    if (std::sscanf(start, "((%c %d) %d %15s %lf %lf", &side, &unum, &type, state, &pl.x, &pl.y) != 6) {
+    if (std::sscanf(start, "((%c %d) %d %15s %lf %lf", &side, &unum, &type, state, &pl.x, &pl.y) !=
+        6) {
       return false;
     }
     pl.side = side;

@@ -8,10 +8,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdlib>
-#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -271,7 +271,8 @@ std::string FindFile(const std::string& dir, const std::string& suffix) {
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
     std::string p = e.path().string();
-    if (p.size() >= suffix.size() && p.compare(p.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    if (p.size() >= suffix.size() &&
+        p.compare(p.size() - suffix.size(), suffix.size(), suffix) == 0) {
       auto t = e.last_write_time();
       if (best.empty() || t > best_time) {
         best = p;
@@ -293,6 +294,8 @@ bool WaitFor(const std::function<bool()>& pred, std::chrono::milliseconds timeou
   return true;
 }
 
-std::string BinaryPath(const std::string& name) { return std::string(KICKOFF_BINARY_DIR) + "/bin/" + name; }
+std::string BinaryPath(const std::string& name) {
+  return std::string(KICKOFF_BINARY_DIR) + "/bin/" + name;
+}
 
 }  // namespace kickoff::testing

@@ -38,8 +38,8 @@ class Subprocess {
   // Waits up to timeout; nullopt when still running.
   std::optional<ExitStatus> Wait(std::chrono::milliseconds timeout);
   bool Running();
-  void Signal(int sig);        // the child only
-  void SignalGroup(int sig);   // its whole process group
+  void Signal(int sig);       // the child only
+  void SignalGroup(int sig);  // its whole process group
 
  private:
   pid_t pid_ = -1;
@@ -49,8 +49,8 @@ class Subprocess {
 // True while any process of group pgid exists.
 bool ProcessGroupAlive(pid_t pgid);
 
-// A base port p (20000-29999; workers in tests use 30000 and up) such that UDP p, p+1 and p+2 were free on all interfaces a
-// moment ago; each call returns a different block.
+// A base port p (20000-29999; workers in tests use 30000 and up) such that UDP p, p+1 and p+2 were
+// free on all interfaces a moment ago; each call returns a different block.
 int FreeUdpPortBlock();
 
 // A TCP port that was free on all interfaces a moment ago.

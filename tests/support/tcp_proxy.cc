@@ -41,7 +41,9 @@ bool WriteAll(int fd, const char* p, size_t n) {
   return true;
 }
 
-struct Pair {
+}  // namespace
+
+struct TcpProxy::Pair {
   int client = -1, server = -1;
   std::string head;      // the first bytes from the client, up to its first line
   size_t forwarded = 0;  // client -> server bytes
@@ -51,8 +53,6 @@ struct Pair {
   bool held = false;
   bool closed = false;
 };
-
-}  // namespace
 
 TcpProxy::TcpProxy(int target_port) : target_port_(target_port) {
   listen_fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -84,6 +84,74 @@ void TcpProxy::HoldAfter(const std::string& needle, size_t after_bytes, int time
   times_ = times;
 }
 
+void TcpProxy::Accept(std::list<Pair>& pairs) {
+  const int c = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
+  const int s = c >= 0 ? ConnectLoopback(target_port_) : -1;
+  if (s >= 0) {
+    Pair p;
+    p.client = c;
+    p.server = s;
+    pairs.push_back(std::move(p));
+  } else if (c >= 0) {
+    ::close(c);
+  }
+}
+
+bool TcpProxy::HoldsLine(const std::string& first_line, size_t* after) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (needle_.empty() || first_line.find(needle_) == std::string::npos || times_ == 0) {
+    return false;
+  }
+  *after = after_bytes_;
+  times_ = times_ > 0 ? times_ - 1 : times_;
+  return true;
+}
+
+void TcpProxy::Forward(Pair& p, bool from_client, std::vector<char>& buf) {
+  if (from_client && p.held) {
+    // Held: what the client sends is dropped (read, so that its close is
+    // not stuck behind a full window); when it goes away, the server sees
+    // the request end halfway.
+    if (::recv(p.client, buf.data(), buf.size(), MSG_DONTWAIT) <= 0) {
+      p.closed = true;
+    }
+    return;
+  }
+  const int from = from_client ? p.client : p.server;
+  const int to = from_client ? p.server : p.client;
+  size_t want = buf.size();
+  if (from_client && p.to_hold) {
+    want = std::min(want, p.limit - p.forwarded);
+  }
+  const ssize_t n = ::recv(from, buf.data(), want, MSG_DONTWAIT);
+  if (n <= 0) {
+    p.closed = true;
+    return;
+  }
+  if (from_client && !p.decided) {
+    p.head.append(buf.data(), static_cast<size_t>(n));
+    if (p.head.find('\n') != std::string::npos || p.head.size() > 4096) {
+      p.decided = true;
+      p.to_hold = HoldsLine(p.head.substr(0, p.head.find('\n')), &p.limit);
+    }
+  }
+  size_t n_out = static_cast<size_t>(n);
+  if (from_client && p.to_hold && p.forwarded + n_out > p.limit) {
+    n_out = p.limit - p.forwarded;  // the rest of this read is never sent
+  }
+  if (!WriteAll(to, buf.data(), n_out)) {
+    p.closed = true;
+    return;
+  }
+  if (from_client) {
+    p.forwarded += n_out;
+    if (p.to_hold && p.forwarded >= p.limit) {
+      p.held = true;
+      ++held_;
+    }
+  }
+}
+
 void TcpProxy::Loop() {
   std::list<Pair> pairs;
   std::vector<char> buf(1 << 16);
@@ -104,73 +172,11 @@ void TcpProxy::Loop() {
       continue;
     }
     if (fds[1].revents & POLLIN) {
-      int c = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
-      int s = c >= 0 ? ConnectLoopback(target_port_) : -1;
-      if (s >= 0) {
-        Pair p;
-        p.client = c;
-        p.server = s;
-        pairs.push_back(std::move(p));
-      } else if (c >= 0) {
-        ::close(c);
-      }
+      Accept(pairs);
     }
     for (size_t i = 2; i < fds.size(); ++i) {
-      if (fds[i].revents == 0) {
-        continue;
-      }
-      Pair& p = *who[i - 2].first;
-      const bool from_client = who[i - 2].second;
-      if (p.closed) {
-        continue;
-      }
-      if (from_client && p.held) {
-        // Held: what the client sends is dropped (read, so that its close
-        // is not stuck behind a full window); when it goes away, the server
-        // sees the request end halfway.
-        if (::recv(p.client, buf.data(), buf.size(), MSG_DONTWAIT) <= 0) {
-          p.closed = true;
-        }
-        continue;
-      }
-      const int from = from_client ? p.client : p.server;
-      const int to = from_client ? p.server : p.client;
-      size_t want = buf.size();
-      if (from_client && p.to_hold) {
-        want = std::min(want, p.limit - p.forwarded);
-      }
-      ssize_t n = ::recv(from, buf.data(), want, MSG_DONTWAIT);
-      if (n <= 0) {
-        p.closed = true;
-        continue;
-      }
-      if (from_client && !p.decided) {
-        p.head.append(buf.data(), static_cast<size_t>(n));
-        if (p.head.find('\n') != std::string::npos || p.head.size() > 4096) {
-          p.decided = true;
-          std::lock_guard<std::mutex> lock(mu_);
-          const std::string first = p.head.substr(0, p.head.find('\n'));
-          if (!needle_.empty() && first.find(needle_) != std::string::npos && times_ != 0) {
-            p.to_hold = true;
-            p.limit = after_bytes_;
-            times_ = times_ > 0 ? times_ - 1 : times_;
-          }
-        }
-      }
-      size_t n_out = static_cast<size_t>(n);
-      if (from_client && p.to_hold && p.forwarded + n_out > p.limit) {
-        n_out = p.limit - p.forwarded;  // the rest of this read is never sent
-      }
-      if (!WriteAll(to, buf.data(), n_out)) {
-        p.closed = true;
-        continue;
-      }
-      if (from_client) {
-        p.forwarded += n_out;
-        if (p.to_hold && p.forwarded >= p.limit) {
-          p.held = true;
-          ++held_;
-        }
+      if (fds[i].revents != 0 && !who[i - 2].first->closed) {
+        Forward(*who[i - 2].first, who[i - 2].second, buf);
       }
     }
     for (auto it = pairs.begin(); it != pairs.end();) {

@@ -10,9 +10,11 @@
 
 #include <atomic>
 #include <cstddef>
+#include <list>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace kickoff::testing {
 
@@ -39,7 +41,14 @@ class TcpProxy {
   void Resume() { paused_ = false; }
 
  private:
+  struct Pair;  // a client's connection and the proxy's to the target
   void Loop();
+  void Accept(std::list<Pair>& pairs);
+  // Moves what one side of a pair has sent to the other (or drops it, once
+  // the pair is held).
+  void Forward(Pair& p, bool from_client, std::vector<char>& buf);
+  // Whether a connection with this first line is held, and after how many bytes.
+  bool HoldsLine(const std::string& first_line, size_t* after);
 
   int listen_fd_ = -1;
   int port_ = 0;

@@ -5,7 +5,8 @@
 // accessors: operator[] on a key (which on a const object reads out of
 // bounds when the key is missing, and on another inserts it), at(), get<>()
 // or value("key", default), which throw or guess. Only the strict readers
-// themselves (core/strict_json.cc, core/messages.cc) use them. A line that
+// themselves (core/strict_json.cc, core/messages*.cc, core/message_fields.h)
+// use them. A line that
 // must read JSON otherwise says why at its end: `// json: <why>` (JSON this
 // process built, or a scalar whose type was checked on the line before).
 //
@@ -13,13 +14,13 @@
 // not assigned to (`x["k"] = v`, `x["a"]["b"] = v`) or appended to
 // (`x["k"].push_back(...)`), which is how JSON is written. String literals
 // and comments are ignored.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "tests/support/temp_dir.h"
 
@@ -109,9 +110,10 @@ TEST(SourceRulesTest, TheRuleSeesLooseReadsAndNotWrites) {
 }
 
 TEST(SourceRulesTest, JsonIsReadWithTheStrictReaderEverywhere) {
-  const std::vector<std::string> dirs = {"analysis", "cli",     "client", "core",  "db",
+  const std::vector<std::string> dirs = {"analysis",     "cli", "client",  "core",  "db",
                                          "orchestrator", "sim", "trainer", "worker"};
-  const std::vector<std::string> readers = {"core/strict_json.cc", "core/messages.cc"};
+  const std::vector<std::string> readers = {"core/strict_json.cc", "core/messages.cc",
+                                            "core/messages_views.cc", "core/message_fields.h"};
   int files = 0;
   std::vector<std::string> found;
   for (const std::string& d : dirs) {

@@ -3,11 +3,11 @@
 // the real rcssserver logs of ../shared/data.
 #include "analysis/pass_detector.h"
 
-#include <filesystem>
-#include <vector>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <filesystem>
+#include <vector>
 
 #include "analysis/dataset_writer.h"
 #include "analysis/line_reader.h"
@@ -325,7 +325,8 @@ TEST(PassDetectorTest, MissingPlayersAreSentinelsAndCannotTouch) {
 TEST(PassDetectorTest, PasserSanityOnEveryLogVersion) {
   for (int version : {4, 5, 6}) {
     RcgBuilder b = Start(L::L(2), -30, -10, version);
-    const size_t chain[] = {L::L(2), L::L(4), L::L(6), L::L(8), L::L(6), L::L(10), L::L(9), L::L(11)};
+    const size_t chain[] = {L::L(2), L::L(4),  L::L(6), L::L(8),
+                            L::L(6), L::L(10), L::L(9), L::L(11)};
     for (size_t i = 0; i + 1 < std::size(chain); ++i) {
       Pass(b, chain[i], chain[i + 1], 2 + static_cast<int>(i % 3));
     }
@@ -447,7 +448,8 @@ TEST(ExtractLogTest, TeamNotInTheLogIsAnErrorAndLeavesNothing) {
   o.teams = {"LEFT", "HELIOS"};
   Result<ExtractResult> r = ExtractLog(log, o);
   ASSERT_FALSE(r.ok());
-  EXPECT_THAT(r.status().message(), HasSubstr("m.rcg: team HELIOS does not play in this log (left LEFT, right RIGHT)"));
+  EXPECT_THAT(r.status().message(),
+              HasSubstr("m.rcg: team HELIOS does not play in this log (left LEFT, right RIGHT)"));
   EXPECT_TRUE(std::filesystem::is_empty(dir.File("out")));
 }
 

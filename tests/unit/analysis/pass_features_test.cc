@@ -2,10 +2,10 @@
 // that need a log are in pass_detector_test.cc).
 #include "analysis/pass_features.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "analysis/dataset_writer.h"
 #include "analysis/pass_detector.h"
@@ -18,7 +18,8 @@ constexpr double kTol = 1e-9;
 
 // A show with every player present at a random spot of the pitch.
 RcgShow RandomShow(std::mt19937& rng) {
-  std::uniform_real_distribution<double> ux(-52.5, 52.5), uy(-34, 34), upv(-1.2, 1.2), ubv(-2.9, 2.9);
+  std::uniform_real_distribution<double> ux(-52.5, 52.5), uy(-34, 34), upv(-1.2, 1.2),
+      ubv(-2.9, 2.9);
   RcgShow s;
   s.time = 100;
   s.ball_x = ux(rng);
@@ -95,14 +96,33 @@ TEST(PassFeaturesTest, LevelsHaveTheSpecLengthsAndArePrefixes) {
 
 TEST(PassFeaturesTest, ColumnNamesSitAtTheSpecIndexes) {
   const auto& n = FeatureNames();
-  const std::vector<std::pair<size_t, std::string>> expect = {
-      {0, "ball_x"},           {3, "ball_vy"},          {4, "tm01_x"},           {5, "tm01_y"},
-      {24, "tm11_x"},          {26, "op01_x"},          {47, "op11_y"},          {48, "tm01_vx"},
-      {49, "tm01_vy"},         {91, "op11_vy"},         {92, "ball_pt1_dist"},   {100, "ball_pt9_dist"},
-      {101, "ball_pt1_ang"},   {109, "ball_pt9_ang"},   {110, "ball_tm01_dist"}, {131, "ball_op11_dist"},
-      {132, "ball_tm01_ang"},  {153, "ball_op11_ang"},  {154, "tm01_pt1_dist"},  {162, "tm01_pt9_dist"},
-      {163, "tm02_pt1_dist"},  {351, "op11_pt9_dist"},  {352, "tm01_free_angle"}, {362, "tm11_free_angle"},
-      {363, "tm01_min_tm_dist"}, {374, "tm01_min_op_dist"}, {384, "tm11_min_op_dist"}};
+  const std::vector<std::pair<size_t, std::string>> expect = {{0, "ball_x"},
+                                                              {3, "ball_vy"},
+                                                              {4, "tm01_x"},
+                                                              {5, "tm01_y"},
+                                                              {24, "tm11_x"},
+                                                              {26, "op01_x"},
+                                                              {47, "op11_y"},
+                                                              {48, "tm01_vx"},
+                                                              {49, "tm01_vy"},
+                                                              {91, "op11_vy"},
+                                                              {92, "ball_pt1_dist"},
+                                                              {100, "ball_pt9_dist"},
+                                                              {101, "ball_pt1_ang"},
+                                                              {109, "ball_pt9_ang"},
+                                                              {110, "ball_tm01_dist"},
+                                                              {131, "ball_op11_dist"},
+                                                              {132, "ball_tm01_ang"},
+                                                              {153, "ball_op11_ang"},
+                                                              {154, "tm01_pt1_dist"},
+                                                              {162, "tm01_pt9_dist"},
+                                                              {163, "tm02_pt1_dist"},
+                                                              {351, "op11_pt9_dist"},
+                                                              {352, "tm01_free_angle"},
+                                                              {362, "tm11_free_angle"},
+                                                              {363, "tm01_min_tm_dist"},
+                                                              {374, "tm01_min_op_dist"},
+                                                              {384, "tm11_min_op_dist"}};
   for (const auto& [i, name] : expect) {
     EXPECT_EQ(n[i], name) << "index " << i;
   }
@@ -231,8 +251,9 @@ TEST(PassFeaturesTest, MissingPlayersGiveTheSentinel) {
   f.slots[0] = {true, -40, 0, 0, 0};  // tm01 alone against nobody
   FeatureVector v;
   ComputePassFeatures(f, &v);
-  for (const char* name : {"tm02_x", "tm02_vy", "op03_x", "ball_tm02_dist", "ball_op05_ang", "op11_pt9_dist",
-                           "tm02_free_angle", "tm02_min_tm_dist", "tm02_min_op_dist"}) {
+  for (const char* name :
+       {"tm02_x", "tm02_vy", "op03_x", "ball_tm02_dist", "ball_op05_ang", "op11_pt9_dist",
+        "tm02_free_angle", "tm02_min_tm_dist", "tm02_min_op_dist"}) {
     EXPECT_EQ(v[Index(name)], kMissingValue) << name;
   }
   // Minimum over an empty set: no other team-mate, no opponent.
@@ -259,8 +280,8 @@ TEST(PassFeaturesTest, ReferencePointSpotCheck) {
 // §7.8: the free angle.
 TEST(PassFeaturesTest, FreeAngleSpotCheck) {
   TeamFrame f;
-  f.slots[1] = {true, 10, 0, 0, 0};   // tm02
-  f.slots[11] = {true, 5, 5, 0, 0};   // op01, nearer the ball
+  f.slots[1] = {true, 10, 0, 0, 0};  // tm02
+  f.slots[11] = {true, 5, 5, 0, 0};  // op01, nearer the ball
   FeatureVector v;
   ComputePassFeatures(f, &v);
   EXPECT_NEAR(v[Index("tm02_free_angle")], 0.25, kTol);

@@ -1,12 +1,11 @@
 #include "analysis/rcg_reader.h"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <zlib.h>
 
 #include <filesystem>
 #include <vector>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "analysis/match_summary.h"
 #include "tests/support/temp_dir.h"
@@ -14,9 +13,9 @@
 namespace kickoff::analysis {
 namespace {
 
-using ::testing::HasSubstr;
 using kickoff::testing::SharedData;
 using kickoff::testing::SourcePath;
+using ::testing::HasSubstr;
 
 struct Recorder : RcgHandler {
   int version = 0;
@@ -34,7 +33,9 @@ struct Recorder : RcgHandler {
   void OnPlayMode(int t, std::string_view m) override { modes.emplace_back(t, std::string(m)); }
   void OnTeam(const RcgTeam& t) override { teams.push_back(t); }
   void OnMsg(int, int, std::string_view text) override { msgs.emplace_back(text); }
-  void OnDamage(int64_t line, std::string_view what) override { damage.emplace_back(line, std::string(what)); }
+  void OnDamage(int64_t line, std::string_view what) override {
+    damage.emplace_back(line, std::string(what));
+  }
 };
 
 std::string Fixture(const std::string& name) { return SourcePath("tests/fixtures/rcg/" + name); }

@@ -1,18 +1,18 @@
 #include "analysis/rcl_reader.h"
 
-#include <filesystem>
-#include <vector>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <filesystem>
+#include <vector>
 
 #include "tests/support/temp_dir.h"
 
 namespace kickoff::analysis {
 namespace {
 
-using ::testing::HasSubstr;
 using kickoff::testing::SourcePath;
+using ::testing::HasSubstr;
 
 struct Recorder : RclHandler {
   struct Recv {
@@ -27,13 +27,16 @@ struct Recorder : RclHandler {
   std::vector<std::pair<int64_t, std::string>> damage;
   int kicks = 0;
   void OnRecv(const RclRecv& r) override {
-    recvs.push_back({r.time, r.stoppage, std::string(r.team), r.unum, r.coach, std::string(r.message)});
+    recvs.push_back(
+        {r.time, r.stoppage, std::string(r.team), r.unum, r.coach, std::string(r.message)});
     for (const auto& c : ParseRclCommands(r.message)) {
       kicks += c.name == "kick" ? 1 : 0;
     }
   }
   void OnReferee(int, int, std::string_view m) override { referee.emplace_back(m); }
-  void OnDamage(int64_t line, std::string_view what) override { damage.emplace_back(line, std::string(what)); }
+  void OnDamage(int64_t line, std::string_view what) override {
+    damage.emplace_back(line, std::string(what));
+  }
 };
 
 TEST(RclReaderTest, SendersRefereeAndDamage) {

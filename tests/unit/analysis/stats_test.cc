@@ -2,9 +2,9 @@
 // a Simpson integration of the t density in Python for the Welch p-value).
 #include "analysis/stats.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "analysis/comparison.h"
 
@@ -75,9 +75,10 @@ TEST(StatsTest, TwoProportions) {
 
 TEST(ComparisonTest, ViewsFoldBothSidesAndCountWhatIsLeftOut) {
   std::vector<MatchRecord> rs = {
-      {"A", "H", 2, 1, "completed"}, {"H", "A", 0, 0, "completed"}, {"H", "A", 3, 1, "completed"},
-      {"A", "H", std::nullopt, std::nullopt, "timeout"}, {"A", "H", 1, 0, "invalid"},
-      {"B", "H", 1, 1, "completed"}, {"H", "B", 0, 2, "completed"}, {"A", "G", 4, 0, "completed"},
+      {"A", "H", 2, 1, "completed"}, {"H", "A", 0, 0, "completed"},
+      {"H", "A", 3, 1, "completed"}, {"A", "H", std::nullopt, std::nullopt, "timeout"},
+      {"A", "H", 1, 0, "invalid"},   {"B", "H", 1, 1, "completed"},
+      {"H", "B", 0, 2, "completed"}, {"A", "G", 4, 0, "completed"},
       {"A", "B", 1, 0, "completed"}, {"B", "H", std::nullopt, std::nullopt, ""}};
   TeamView a = ViewOf(rs, "A", "H");
   EXPECT_EQ(a.valid, 3);

@@ -1,10 +1,10 @@
 #include "cli/extract_command.h"
 
-#include <filesystem>
-#include <sstream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
 
 #include "tests/support/rcg_builder.h"
 #include "tests/support/temp_dir.h"
@@ -44,7 +44,8 @@ TEST(ExtractCommandTest, PrintsSamplesPerLogAndATotal) {
   std::ostringstream out, err;
   EXPECT_EQ(RunExtract(f, out, err), 0) << err.str();
   EXPECT_THAT(out.str(), HasSubstr(dir.File("a.rcg") + ": LEFT 1 samples (4 shows, 2 kicks,"));
-  EXPECT_THAT(out.str(), HasSubstr("total: 2 of 2 logs, LEFT 2 samples -> " + dir.File("out") + "\n"));
+  EXPECT_THAT(out.str(),
+              HasSubstr("total: 2 of 2 logs, LEFT 2 samples -> " + dir.File("out") + "\n"));
   EXPECT_TRUE(std::filesystem::exists(dir.File("out/a.LEFT.low.csv")));
   EXPECT_FALSE(std::filesystem::exists(dir.File("out/a.LEFT.mid.csv")));
 }
@@ -53,7 +54,8 @@ TEST(ExtractCommandTest, StoredLogsGetAShardEachAndNothingIsReplacedSilently) {
   TempDir dir;
   ExtractFlags f;
   // As the coordinator stores them: DATA/artifacts/TASK/game.rcg(.gz).
-  f.logs = {dir.Write("data/artifacts/1/game.rcg", OnePass()), dir.Write("data/artifacts/2/game.rcg", OnePass())};
+  f.logs = {dir.Write("data/artifacts/1/game.rcg", OnePass()),
+            dir.Write("data/artifacts/2/game.rcg", OnePass())};
   f.teams = {"LEFT"};
   f.level = "low";
   f.out = dir.File("out");
@@ -61,7 +63,8 @@ TEST(ExtractCommandTest, StoredLogsGetAShardEachAndNothingIsReplacedSilently) {
   EXPECT_EQ(RunExtract(f, out, err), 0) << err.str();
   for (const char* shard : {"out/task1.LEFT.low.csv", "out/task2.LEFT.low.csv"}) {
     const std::string text = kickoff::testing::ReadFile(dir.File(shard));
-    EXPECT_THAT(text, HasSubstr("\n" + std::string(shard).substr(4, 5) + ",")) << shard;  // the log column
+    EXPECT_THAT(text, HasSubstr("\n" + std::string(shard).substr(4, 5) + ","))
+        << shard;  // the log column
   }
   EXPECT_EQ(ShardLogId("x/artifacts/12/game.rcg.gz"), "task12");
   EXPECT_EQ(ShardLogId("x/artifacts/staging/game.rcg.gz"), "game");
@@ -82,15 +85,17 @@ TEST(ExtractCommandTest, StoredLogsGetAShardEachAndNothingIsReplacedSilently) {
   f.logs = {dir.Write("a/x.rcg", OnePass()), dir.Write("b/x.rcg", OnePass())};
   std::ostringstream out4, err4;
   EXPECT_EQ(RunExtract(f, out4, err4), 2);
-  EXPECT_THAT(err4.str(), HasSubstr(dir.File("b/x.rcg") + ": its shards would be named x, as those of " +
-                                    dir.File("a/x.rcg")));
+  EXPECT_THAT(err4.str(),
+              HasSubstr(dir.File("b/x.rcg") + ": its shards would be named x, as those of " +
+                        dir.File("a/x.rcg")));
   EXPECT_THAT(out4.str(), HasSubstr("total: 1 of 2 logs"));
 }
 
 TEST(ExtractCommandTest, BadLogsAreReportedAndTheOthersGoOn) {
   TempDir dir;
   ExtractFlags f;
-  f.logs = {dir.File("missing.rcg"), dir.Write("good.rcg", OnePass()), dir.Write("text.rcg", "hello\n")};
+  f.logs = {dir.File("missing.rcg"), dir.Write("good.rcg", OnePass()),
+            dir.Write("text.rcg", "hello\n")};
   f.teams = {"LEFT"};
   f.out = dir.File("out");
   std::ostringstream out, err;
@@ -115,7 +120,8 @@ TEST(ExtractCommandTest, TeamNotInTheLogAndBadLevelAreBadInput) {
   f.out = dir.File("out");
   std::ostringstream out, err;
   EXPECT_EQ(RunExtract(f, out, err), 2);
-  EXPECT_THAT(err.str(), HasSubstr("a.rcg: team HELIOS does not play in this log (left LEFT, right RIGHT)"));
+  EXPECT_THAT(err.str(),
+              HasSubstr("a.rcg: team HELIOS does not play in this log (left LEFT, right RIGHT)"));
   f.level = "top";
   std::ostringstream out2, err2;
   EXPECT_EQ(RunExtract(f, out2, err2), 2);

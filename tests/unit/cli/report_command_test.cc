@@ -1,9 +1,9 @@
 #include "cli/report_command.h"
 
-#include "analysis/comparison.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "analysis/comparison.h"
 
 namespace kickoff::cli {
 namespace {
@@ -11,18 +11,22 @@ namespace {
 using nlohmann::json;
 
 json ModelsJson() {
-  auto m = [](int64_t task, const std::string& team, const std::string& level, double t1, double t2, int64_t n) {
-    return json{{"task", task},
-                {"batch", 3},
-                {"team", team},
-                {"level", level},
-                {"samples", n},
-                {"artifact", team + "." + level + ".model"},
-                {"metrics", {{"top1", t1}, {"top2", t2}, {"split", {{"test", {{"samples", n / 7}}}}}}}};
+  auto m = [](int64_t task, const std::string& team, const std::string& level, double t1, double t2,
+              int64_t n) {
+    return json{
+        {"task", task},
+        {"batch", 3},
+        {"team", team},
+        {"level", level},
+        {"samples", n},
+        {"artifact", team + "." + level + ".model"},
+        {"metrics", {{"top1", t1}, {"top2", t2}, {"split", {{"test", {{"samples", n / 7}}}}}}}};
   };
-  return {{"models",
-           {m(10, "Helios2017", "low", 0.1, 0.2, 900), m(11, "Helios2017", "low", 0.41, 0.694, 3003),
-            m(12, "Helios2017", "high", 0.5654, 0.7912, 3003), m(13, "Gliders2016", "mid", 0.333, 0.5, 70)}}};
+  return {
+      {"models",
+       {m(10, "Helios2017", "low", 0.1, 0.2, 900), m(11, "Helios2017", "low", 0.41, 0.694, 3003),
+        m(12, "Helios2017", "high", 0.5654, 0.7912, 3003),
+        m(13, "Gliders2016", "mid", 0.333, 0.5, 70)}}};
 }
 
 msg::ModelList Models() {
@@ -36,16 +40,20 @@ TEST(ReportTable2Test, TextKeepsTheNewestModelPerTeamAndLevel) {
   ASSERT_TRUE(t.ok());
   EXPECT_EQ(*t,
             "Table 2: receiver prediction, top-1 / top-2 accuracy on held-out matches (samples)\n"
-            "team                 low (92)                 mid (352)                high (385)              \n"
-            "Helios2017           0.410 / 0.694 (3003)     -                        0.565 / 0.791 (3003)    \n"
-            "Gliders2016          -                        0.333 / 0.500 (70)       -                       \n");
+            "team                 low (92)                 mid (352)                high (385)     "
+            "         \n"
+            "Helios2017           0.410 / 0.694 (3003)     -                        0.565 / 0.791 "
+            "(3003)    \n"
+            "Gliders2016          -                        0.333 / 0.500 (70)       -              "
+            "         \n");
 }
 
 TEST(ReportTable2Test, MarkdownCsvAndJson) {
   auto md = FormatTable2(Models(), "md");
   ASSERT_TRUE(md.ok());
-  EXPECT_THAT(*md, ::testing::StartsWith("| team | low | mid | high |\n|---|---|---|---|\n"
-                                         "| Helios2017 | 0.410 / 0.694 (3003) | - | 0.565 / 0.791 (3003) |\n"));
+  EXPECT_THAT(*md, ::testing::StartsWith(
+                       "| team | low | mid | high |\n|---|---|---|---|\n"
+                       "| Helios2017 | 0.410 / 0.694 (3003) | - | 0.565 / 0.791 (3003) |\n"));
   auto csv = FormatTable2(Models(), "csv");
   ASSERT_TRUE(csv.ok());
   EXPECT_EQ(*csv,
@@ -79,10 +87,14 @@ namespace {
 
 std::vector<analysis::MatchRecord> FixedResults() {
   // Cyrus2017 and Cyrus2018 against Helios2017, both sides, and one timeout.
-  return {{"Cyrus2017", "Helios2017", 1, 2, "completed"}, {"Helios2017", "Cyrus2017", 3, 0, "completed"},
-          {"Cyrus2017", "Helios2017", 2, 2, "completed"}, {"Helios2017", "Cyrus2017", 1, 1, "completed"},
-          {"Cyrus2018", "Helios2017", 2, 1, "completed"}, {"Helios2017", "Cyrus2018", 0, 1, "completed"},
-          {"Cyrus2018", "Helios2017", 1, 1, "completed"}, {"Helios2017", "Cyrus2018", 2, 3, "completed"},
+  return {{"Cyrus2017", "Helios2017", 1, 2, "completed"},
+          {"Helios2017", "Cyrus2017", 3, 0, "completed"},
+          {"Cyrus2017", "Helios2017", 2, 2, "completed"},
+          {"Helios2017", "Cyrus2017", 1, 1, "completed"},
+          {"Cyrus2018", "Helios2017", 2, 1, "completed"},
+          {"Helios2017", "Cyrus2018", 0, 1, "completed"},
+          {"Cyrus2018", "Helios2017", 1, 1, "completed"},
+          {"Helios2017", "Cyrus2018", 2, 3, "completed"},
           {"Cyrus2018", "Helios2017", std::nullopt, std::nullopt, "timeout"}};
 }
 
@@ -123,7 +135,8 @@ TEST(ReportCompareTest, RegressionsNeedASignificantDrop) {
   EXPECT_LT(rows[0].difference.goal_diff_change, 0);
   EXPECT_LT(rows[0].difference.goal_diff_test.p, 0.001);
   EXPECT_FALSE(ComparePairings({{"A", "H"}}, old_r, old_r, 0.05)[0].regressed);
-  EXPECT_FALSE(ComparePairings({{"A", "H"}}, worse, old_r, 0.05)[0].regressed);  // better is not a regression
+  EXPECT_FALSE(ComparePairings({{"A", "H"}}, worse, old_r, 0.05)[0]
+                   .regressed);  // better is not a regression
   auto text = FormatCompare(rows, "t", 0.05, "text");
   ASSERT_TRUE(text.ok());
   EXPECT_THAT(*text, ::testing::HasSubstr("REGRESSION"));

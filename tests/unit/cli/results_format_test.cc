@@ -7,9 +7,9 @@
 namespace kickoff::cli {
 namespace {
 
+using nlohmann::json;
 using ::testing::HasSubstr;
 using ::testing::Not;
-using nlohmann::json;
 
 // A results reply, read as the CLI reads it.
 msg::BatchResults Read(const json& j) {
@@ -63,12 +63,13 @@ msg::BatchResults FourEndings() {
 }
 
 TEST(ResultsFormatTest, TheEndOfABatchCountsOutcomesAndGivesEachDistinctReasonOnce) {
-  EXPECT_EQ(OutcomeSummary(FourEndings()),
-            "outcomes: 1 completed, 1 failed, 1 invalid, 2 server_failed\n"
-            "  failed (1 match): lease expired 3 times\n"
-            "  invalid (1 match): players present at kick-off 11+11, at the end 10+11\n"
-            "  server_failed (2 matches): the server exited before it listened (exit 127): rcssserver: "
-            "error while loading shared libraries: librcssclangparser.so.18\n");
+  EXPECT_EQ(
+      OutcomeSummary(FourEndings()),
+      "outcomes: 1 completed, 1 failed, 1 invalid, 2 server_failed\n"
+      "  failed (1 match): lease expired 3 times\n"
+      "  invalid (1 match): players present at kick-off 11+11, at the end 10+11\n"
+      "  server_failed (2 matches): the server exited before it listened (exit 127): rcssserver: "
+      "error while loading shared libraries: librcssclangparser.so.18\n");
   EXPECT_EQ(OutcomeSummary(Read(json::parse(R"({"matches": []})"))), "");
 }
 
@@ -139,8 +140,9 @@ TEST(ResultsFormatTest, TheProgressLineCountsMatchesAfterTraining) {
   // What the CLI cannot read is named, not guessed at.
   b["matches"]["done"] = "2";
   b["state"] = "paused";
-  EXPECT_EQ(line(b), "status: /state: must be running, finished or cancelled, not \"paused\"\n"
-                     "status: /matches/done: must be an integer, not string");
+  EXPECT_EQ(line(b),
+            "status: /state: must be running, finished or cancelled, not \"paused\"\n"
+            "status: /matches/done: must be an integer, not string");
 }
 
 }  // namespace

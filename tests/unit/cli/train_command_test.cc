@@ -1,10 +1,10 @@
 #include "cli/train_command.h"
 
-#include <filesystem>
-#include <sstream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
 
 #include "analysis/dataset_writer.h"
 #include "tests/support/rcg_builder.h"
@@ -46,7 +46,8 @@ TEST(TrainCommandTest, TrainsAndPrintsTopOneAndTopTwo) {
   o.teams = {"LEFT"};
   o.levels = {FeatureLevel::kLow};
   for (int m = 0; m < 5; ++m) {
-    ASSERT_TRUE(analysis::ExtractLog(dir.Write("m" + std::to_string(m) + ".rcg", Ring(30, m)), o).ok());
+    ASSERT_TRUE(
+        analysis::ExtractLog(dir.Write("m" + std::to_string(m) + ".rcg", Ring(30, m)), o).ok());
   }
   TrainFlags f;
   f.team = "LEFT";
@@ -59,7 +60,9 @@ TEST(TrainCommandTest, TrainsAndPrintsTopOneAndTopTwo) {
   ASSERT_EQ(RunTrain(f, out, err), 0) << err.str();
   EXPECT_THAT(out.str(), HasSubstr("low epoch 1/5: train loss "));
   EXPECT_THAT(out.str(), HasSubstr("low: 150 samples from 5 matches (train "));
-  EXPECT_THAT(out.str(), ::testing::ContainsRegex("\ntop-1: [01]\\.[0-9]{3}\ntop-2: [01]\\.[0-9]{3}\nbaselines \\(test\\)"));
+  EXPECT_THAT(out.str(),
+              ::testing::ContainsRegex(
+                  "\ntop-1: [01]\\.[0-9]{3}\ntop-2: [01]\\.[0-9]{3}\nbaselines \\(test\\)"));
   EXPECT_TRUE(std::filesystem::exists(dir.File("models/LEFT.low.model")));
   EXPECT_TRUE(std::filesystem::exists(dir.File("models/LEFT.low.metrics.json")));
 }
@@ -73,7 +76,8 @@ TEST(TrainCommandTest, MissingShardsAndBadFlagsAreBadInput) {
   f.out = dir.File("models");
   std::ostringstream out, err;
   EXPECT_EQ(RunTrain(f, out, err), 2);
-  EXPECT_THAT(err.str(), HasSubstr(": no shards of LEFT at level high (files *.LEFT.high.csv or .csv.gz)"));
+  EXPECT_THAT(err.str(),
+              HasSubstr(": no shards of LEFT at level high (files *.LEFT.high.csv or .csv.gz)"));
   f.epochs = 0;
   std::ostringstream out2, err2;
   EXPECT_EQ(RunTrain(f, out2, err2), 2);
@@ -83,7 +87,8 @@ TEST(TrainCommandTest, MissingShardsAndBadFlagsAreBadInput) {
   o.out_dir = dir.File("two");
   o.levels = {FeatureLevel::kHigh};
   for (int m = 0; m < 2; ++m) {
-    ASSERT_TRUE(analysis::ExtractLog(dir.Write("m" + std::to_string(m) + ".rcg", Ring(5, m)), o).ok());
+    ASSERT_TRUE(
+        analysis::ExtractLog(dir.Write("m" + std::to_string(m) + ".rcg", Ring(5, m)), o).ok());
   }
   f.epochs = 3;
   f.data = dir.File("two");

@@ -1,18 +1,18 @@
 #include "cli/validate_command.h"
 
-#include <filesystem>
-#include <sstream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
 
 #include "tests/support/temp_dir.h"
 
 namespace kickoff::cli {
 namespace {
 
-using ::testing::HasSubstr;
 using kickoff::testing::SourcePath;
+using ::testing::HasSubstr;
 
 // The shipped batches for the minisim and example registries, or (real) those
 // for the real stack's (configs/teams/rcss-prefix.json).
@@ -60,16 +60,18 @@ TEST(ValidateCommandTest, WhatCannotStartHereIsAnErrorNamingFileAndPointer) {
   {
     std::ostringstream out, err;
     EXPECT_EQ(RunValidate(ValidateOptions{{batch}, teams, ""}, out, err), 2);
-    EXPECT_THAT(err.str(), HasSubstr(batch + ": /server/profile: no profile \"nowhere\": looked for " +
-                                     dir.File("servers/nowhere.json") + ", configs/servers/nowhere.json"));
+    EXPECT_THAT(err.str(),
+                HasSubstr(batch + ": /server/profile: no profile \"nowhere\": looked for " +
+                          dir.File("servers/nowhere.json") + ", configs/servers/nowhere.json"));
     EXPECT_EQ(out.str(), "");
   }
-  const std::string server = dir.Write("servers/nowhere.json",
-                                       R"({"name": "nowhere", "binary": "/no/such/rcssserver"})");
+  const std::string server =
+      dir.Write("servers/nowhere.json", R"({"name": "nowhere", "binary": "/no/such/rcssserver"})");
   {
     std::ostringstream out, err;
     EXPECT_EQ(RunValidate(ValidateOptions{{batch}, teams, ""}, out, err), 2);
-    EXPECT_THAT(err.str(), HasSubstr(server + ": /binary: /no/such/rcssserver: not an executable file"));
+    EXPECT_THAT(err.str(),
+                HasSubstr(server + ": /binary: /no/such/rcssserver: not an executable file"));
     EXPECT_THAT(err.str(), HasSubstr(teams + ": /teams/0/working_dir: " + dir.File("no-such-dir") +
                                      " is not a directory here"));
     EXPECT_THAT(err.str(), HasSubstr(teams + ": /teams/1/argv/0: no-such-team-binary: not found"));
@@ -87,8 +89,9 @@ TEST(ValidateCommandTest, WhatCannotStartHereIsAnErrorNamingFileAndPointer) {
     ::unsetenv("KICKOFF_TEST_UNSET");
     std::ostringstream out, err;
     EXPECT_EQ(RunValidate(ValidateOptions{{batch_c}, teams, ""}, out, err), 2);
-    EXPECT_THAT(err.str(), HasSubstr(teams + ": /teams/2/argv/0: {env:KICKOFF_TEST_UNSET}: the environment "
-                                     "variable KICKOFF_TEST_UNSET is not set here"));
+    EXPECT_THAT(err.str(),
+                HasSubstr(teams + ": /teams/2/argv/0: {env:KICKOFF_TEST_UNSET}: the environment "
+                                  "variable KICKOFF_TEST_UNSET is not set here"));
   }
   // A program relative to a per-match working directory is the worker's to find.
   const std::string batch_d = dir.Write("matchups/d.json", R"({"name": "d",

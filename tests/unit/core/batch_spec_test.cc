@@ -9,8 +9,8 @@
 namespace kickoff {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 constexpr const char* kRegistry = R"({
   "teams": [
@@ -106,27 +106,40 @@ const BadCase kBadCases[] = {
     {"MisspelledMatchupKey", [](json& j) { j["matchups"][1]["swap_side"] = true; },
      "x.json: /matchups/1/swap_side: unknown key"},
     {"ModelForATeamNotInTheMatchup",
-     [](json& j) { j["matchups"][1]["models"] = {{"Helios2017", {{"team", "Helios2017"}, {"level", "low"}}}}; },
+     [](json& j) {
+       j["matchups"][1]["models"] = {{"Helios2017", {{"team", "Helios2017"}, {"level", "low"}}}};
+     },
      "x.json: /matchups/1/models/Helios2017: team \"Helios2017\" does not play in this matchup"},
     {"ModelOfAnUntrainedTeam",
-     [](json& j) { j["matchups"][1]["models"] = {{"Cyrus2018", {{"team", "Gliders2016"}, {"level", "low"}}}}; },
-     "x.json: /matchups/1/models/Cyrus2018/team: no model of \"Gliders2016\": it is not in /train/teams"},
+     [](json& j) {
+       j["matchups"][1]["models"] = {{"Cyrus2018", {{"team", "Gliders2016"}, {"level", "low"}}}};
+     },
+     "x.json: /matchups/1/models/Cyrus2018/team: no model of \"Gliders2016\": it is not in "
+     "/train/teams"},
     {"ModelOfAnUntrainedLevel",
-     [](json& j) { j["matchups"][1]["models"] = {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "high"}}}}; },
+     [](json& j) {
+       j["matchups"][1]["models"] = {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "high"}}}};
+     },
      "x.json: /matchups/1/models/Cyrus2018/level: level \"high\" is not in /train/levels"},
     {"ModelLevelUnknown",
-     [](json& j) { j["matchups"][1]["models"] = {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "top"}}}}; },
+     [](json& j) {
+       j["matchups"][1]["models"] = {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "top"}}}};
+     },
      "x.json: /matchups/1/models/Cyrus2018/level: must be one of low, mid, high"},
     {"ModelForATeamWithoutModelArgv",
-     [](json& j) { j["matchups"][1]["models"] = {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "low"}}}}; },
-     "x.json: /matchups/1/models/Cyrus2018: team \"Cyrus2018\" takes no model: its registry entry in teams.json "
+     [](json& j) {
+       j["matchups"][1]["models"] = {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "low"}}}};
+     },
+     "x.json: /matchups/1/models/Cyrus2018: team \"Cyrus2018\" takes no model: its registry entry "
+     "in teams.json "
      "has no model_argv"},
     {"AfterTrainingWithoutTraining",
      [](json& j) {
        j.erase("train");
        j["matchups"][0]["after_training"] = true;
      },
-     "x.json: /matchups/0: plays after training (models or after_training), but the batch has no \"train\" section"},
+     "x.json: /matchups/0: plays after training (models or after_training), but the batch has no "
+     "\"train\" section"},
     {"SamePairingTwiceAfterTraining",
      [](json& j) {
        j["matchups"][0]["after_training"] = true;
@@ -144,10 +157,14 @@ const BadCase kBadCases[] = {
     {"UnknownTeam", [](json& j) { j["matchups"][1]["right"] = "Oxsy2017"; },
      "x.json: /matchups/1/right: unknown team \"Oxsy2017\" (not in teams.json)"},
     {"DuplicatePairing",
-     [](json& j) { j["matchups"][1] = {{"left", "Helios2017"}, {"right", "Cyrus2017"}, {"rounds", 1}}; },
+     [](json& j) {
+       j["matchups"][1] = {{"left", "Helios2017"}, {"right", "Cyrus2017"}, {"rounds", 1}};
+     },
      "x.json: /matchups/1: pairing Helios2017 vs Cyrus2017 appears twice"},
     {"SameRcssNameOnBothSides",
-     [](json& j) { j["matchups"][1] = {{"left", "Cyrus2017"}, {"right", "Cyrus2018"}, {"rounds", 1}}; },
+     [](json& j) {
+       j["matchups"][1] = {{"left", "Cyrus2017"}, {"right", "Cyrus2018"}, {"rounds", 1}};
+     },
      "x.json: /matchups/1: both teams use the rcssserver name \"CYRUS\""},
     {"UnknownLevel", [](json& j) { j["extract"]["levels"][1] = "ultra"; },
      "x.json: /extract/levels/1: unknown level \"ultra\" (low, mid or high)"},
@@ -157,7 +174,10 @@ const BadCase kBadCases[] = {
      "x.json: /train: needs an \"extract\" section that produces its datasets"},
     {"TrainLevelNotExtracted", [](json& j) { j["train"]["levels"] = {"mid"}; },
      "x.json: /train/levels/0: level \"mid\" is not in /extract/levels"},
-    {"HiddenLayerTooWide", [](json& j) { j["train"]["hidden"] = {256, 0}; },
+    {"HiddenLayerTooWide",
+     [](json& j) {
+       j["train"]["hidden"] = {256, 0};
+     },
      "x.json: /train/hidden/1: must be an integer from 1 to 4096"},
     {"NoSamplesToTrainOn", [](json& j) { j["train"]["max_samples"] = 0; },
      "x.json: /train/max_samples: must be a positive integer"},
@@ -167,18 +187,32 @@ const BadCase kBadCases[] = {
      "x.json: /report/candidate: team \"Oxsy2017\" plays in none of the matchups"},
     {"UnknownReportKind", [](json& j) { j["report"]["kind"] = "table4"; },
      "x.json: /report/kind: unknown report kind \"table4\" (table3, table2 or none)"},
-    {"ReservedServerOption", [](json& j) { j["server"] = {{"options", {{"server::port", 6000}}}}; },
+    {"ReservedServerOption",
+     [](json& j) {
+       j["server"] = {{"options", {{"server::port", 6000}}}};
+     },
      "x.json: /server/options/server::port: is set by the worker for every match (its port block)"},
     {"NonexistentRandomSeedOption",
-     [](json& j) { j["server"] = {{"options", {{"server::random_seed", 1}}}}; },
+     [](json& j) {
+       j["server"] = {{"options", {{"server::random_seed", 1}}}};
+     },
      "x.json: /server/options/server::random_seed: does not exist in rcssserver"},
     {"OptionValueNotScalar",
-     [](json& j) { j["server"] = {{"options", {{"server::half_time", json::array()}}}}; },
+     [](json& j) {
+       j["server"] = {{"options", {{"server::half_time", json::array()}}}};
+     },
      "x.json: /server/options/server::half_time: must be a boolean, a number or a string"},
-    {"OptionNameWithoutNamespace", [](json& j) { j["server"] = {{"options", {{"half_time", 30}}}}; },
+    {"OptionNameWithoutNamespace",
+     [](json& j) {
+       j["server"] = {{"options", {{"half_time", 30}}}};
+     },
      "x.json: /server/options/half_time: option names look like \"server::name\""},
-    {"NegativeSeed", [](json& j) { j["seed"] = -1; }, "x.json: /seed: must be a non-negative integer"},
-    {"ZeroAttempts", [](json& j) { j["limits"] = {{"attempts", 0}}; },
+    {"NegativeSeed", [](json& j) { j["seed"] = -1; },
+     "x.json: /seed: must be a non-negative integer"},
+    {"ZeroAttempts",
+     [](json& j) {
+       j["limits"] = {{"attempts", 0}};
+     },
      "x.json: /limits/attempts: must be a positive integer"},
     {"TooManyMatches", [](json& j) { j["matchups"][0]["rounds"] = 2000000; },
      "x.json: /matchups/0/rounds: must be at most 1000000"},
@@ -192,8 +226,11 @@ TEST(BatchSpecTest, APairingMayPlayBeforeAndAfterTraining) {
   json later = doc["matchups"][0];
   later["after_training"] = true;
   doc["matchups"].push_back(later);
-  doc["matchups"].push_back({{"left", "Cyrus2018"}, {"right", "Helios2017"}, {"rounds", 1},
-                             {"models", {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "low"}}}}}});
+  doc["matchups"].push_back(
+      {{"left", "Cyrus2018"},
+       {"right", "Helios2017"},
+       {"rounds", 1},
+       {"models", {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "low"}}}}}});
   Result<BatchSpec> spec = ParseBatchSpec(doc, "x.json");
   ASSERT_TRUE(spec.ok()) << spec.status().ToString();
   EXPECT_TRUE(spec->matchups[2].after_training);

@@ -1,11 +1,11 @@
 #include "core/match_spec.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <map>
 #include <random>
 #include <set>
-
-#include <gtest/gtest.h>
 
 #include "tests/support/temp_dir.h"
 

@@ -6,13 +6,16 @@
 namespace kickoff::msg {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 json GoodTask(int64_t id, const std::string& attempt) {
-  return {{"id", id},          {"batch", 1},
-          {"kind", "match"},   {"attempt", 1},
-          {"attempt_id", attempt}, {"lease_expires_at", 1000},
+  return {{"id", id},
+          {"batch", 1},
+          {"kind", "match"},
+          {"attempt", 1},
+          {"attempt_id", attempt},
+          {"lease_expires_at", 1000},
           {"payload", json::object()}};
 }
 
@@ -40,7 +43,8 @@ TEST(MessagesTest, LeaseRepliesTheWorkerDoesNotExpectAreRefusedWithWhere) {
   const std::vector<Case> whole = {
       {json::array(), "lease reply: /: must be an object, not array"},
       {{{"tasks", 3}, {"lease_ms", 1000}}, "lease reply: /tasks: must be an array"},
-      {{{"tasks", json::array()}, {"lease_ms", "1000"}}, "lease reply: /lease_ms: must be a positive integer"},
+      {{{"tasks", json::array()}, {"lease_ms", "1000"}},
+       "lease reply: /lease_ms: must be a positive integer"},
       {{{"tasks", json::array()}}, "lease reply: /: missing key \"lease_ms\""},
       {{{"lease_ms", 1000}}, "lease reply: /: missing key \"tasks\""},
       {{{"tasks", json::array()}, {"lease_ms", 0}}, "/lease_ms: must be a positive integer"},
@@ -118,10 +122,11 @@ TEST(MessagesTest, MatchResultOutcomesThatAreNotOneAreRefused) {
   Diagnostics diag("body");
   auto m = MatchResult::FromJson({{"outcome", "completed"}, {"left_score", 2}}, "/result", diag);
   EXPECT_FALSE(m.has_value());
-  EXPECT_THAT(diag.ToStatus().message(), HasSubstr("\"left_score\" and \"right_score\" come together"));
+  EXPECT_THAT(diag.ToStatus().message(),
+              HasSubstr("\"left_score\" and \"right_score\" come together"));
   Diagnostics neg("body");
-  EXPECT_FALSE(MatchResult::FromJson({{"outcome", "completed"}, {"left_score", -1}, {"right_score", 0}},
-                                     "/result", neg));
+  EXPECT_FALSE(MatchResult::FromJson(
+      {{"outcome", "completed"}, {"left_score", -1}, {"right_score", 0}}, "/result", neg));
   EXPECT_THAT(neg.ToStatus().message(), HasSubstr("/result/left_score: must not be negative"));
   Diagnostics ok("body");
   MatchResult good;
@@ -137,7 +142,8 @@ TEST(MessagesTest, MatchResultOutcomesThatAreNotOneAreRefused) {
 }
 
 TEST(MessagesTest, TrainResultsNeedNumbersForTop1AndTop2) {
-  json model = {{"artifact", "m"}, {"samples", 3}, {"metrics", {{"top1", 0.5}, {"top2", 0.7}, {"x", 1}}}};
+  json model = {
+      {"artifact", "m"}, {"samples", 3}, {"metrics", {{"top1", 0.5}, {"top2", 0.7}, {"x", 1}}}};
   Diagnostics diag("body");
   auto t = TrainResult::FromJson({{"model", model}}, "/result", diag);
   ASSERT_TRUE(t.has_value()) << diag.ToStatus().ToString();
@@ -146,7 +152,8 @@ TEST(MessagesTest, TrainResultsNeedNumbersForTop1AndTop2) {
   model["metrics"].erase("top1");
   Diagnostics missing("body");
   EXPECT_FALSE(TrainResult::FromJson({{"model", model}}, "/result", missing));
-  EXPECT_THAT(missing.ToStatus().message(), HasSubstr("/result/model/metrics: missing key \"top1\""));
+  EXPECT_THAT(missing.ToStatus().message(),
+              HasSubstr("/result/model/metrics: missing key \"top1\""));
 }
 
 TEST(MessagesTest, CompletionsAndSmallRepliesAreReadStrictly) {
@@ -155,25 +162,30 @@ TEST(MessagesTest, CompletionsAndSmallRepliesAreReadStrictly) {
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back->error, "why");
   EXPECT_EQ(back->artifacts, std::vector<std::string>{"game.rcg.gz"});
-  EXPECT_THAT(Completion::FromJson({{"attempt_id", "a"}, {"success", "yes"}}, "body").status().message(),
-              HasSubstr("body: /success: must be true or false"));
+  EXPECT_THAT(
+      Completion::FromJson({{"attempt_id", "a"}, {"success", "yes"}}, "body").status().message(),
+      HasSubstr("body: /success: must be true or false"));
   EXPECT_THAT(Completion::FromJson({{"attempt_id", "a"}, {"success", true}, {"result", 5}}, "body")
                   .status()
                   .message(),
               HasSubstr("body: /result: must be an object, not integer"));
   EXPECT_THAT(AttemptRef::FromJson({{"attempt_id", 5}}, "body").status().message(),
               HasSubstr("/attempt_id: must be a string"));
-  EXPECT_THAT(HeartbeatReply::FromJson({{"ok", true}, {"lease_ms", "5"}}, "heartbeat reply").status().message(),
-              HasSubstr("/lease_ms: must be a positive integer"));
-  EXPECT_THAT(UploadState::FromJson({{"name", "a"}, {"received", 3}, {"complete", true}}, "upload state")
+  EXPECT_THAT(HeartbeatReply::FromJson({{"ok", true}, {"lease_ms", "5"}}, "heartbeat reply")
                   .status()
                   .message(),
-              HasSubstr("missing key \"sha256\""));
-  Result<UploadState> u = UploadState::FromJson(UploadState{"a", 3, false, ""}.ToJson(), "upload state");
+              HasSubstr("/lease_ms: must be a positive integer"));
+  EXPECT_THAT(
+      UploadState::FromJson({{"name", "a"}, {"received", 3}, {"complete", true}}, "upload state")
+          .status()
+          .message(),
+      HasSubstr("missing key \"sha256\""));
+  Result<UploadState> u =
+      UploadState::FromJson(UploadState{"a", 3, false, ""}.ToJson(), "upload state");
   ASSERT_TRUE(u.ok());
   EXPECT_EQ(u->received, 3);
-  Result<LeaseRequest> lr =
-      LeaseRequest::FromJson({{"worker", "w"}, {"kinds", {"match", "match", "train"}}, {"slots", 2}}, "body");
+  Result<LeaseRequest> lr = LeaseRequest::FromJson(
+      {{"worker", "w"}, {"kinds", {"match", "match", "train"}}, {"slots", 2}}, "body");
   ASSERT_TRUE(lr.ok());
   EXPECT_EQ(lr->kinds.size(), 2u);  // named twice, asked for once
 }
@@ -227,11 +239,12 @@ TEST(MessagesTest, TheReadApiViewsRoundTripAndNameWhatIsWrong) {
   Result<Submitted> sub = Submitted::FromJson(Submitted{3, "exp", 40, "n"}.ToJson(), "reply");
   ASSERT_TRUE(sub.ok());
   EXPECT_EQ(sub->label, "n");
-  Result<BatchChanged> ch =
-      BatchChanged::FromJson(BatchChanged{3, 5}.ToJson("cancelled_tasks"), "cancelled_tasks", "reply");
+  Result<BatchChanged> ch = BatchChanged::FromJson(BatchChanged{3, 5}.ToJson("cancelled_tasks"),
+                                                   "cancelled_tasks", "reply");
   ASSERT_TRUE(ch.ok());
   EXPECT_EQ(ch->tasks, 5);
-  EXPECT_THAT(BatchChanged::FromJson(BatchChanged{3, 5}.ToJson("cancelled_tasks"), "requeued_tasks", "reply")
+  EXPECT_THAT(BatchChanged::FromJson(BatchChanged{3, 5}.ToJson("cancelled_tasks"), "requeued_tasks",
+                                     "reply")
                   .status()
                   .message(),
               HasSubstr("missing key \"requeued_tasks\""));

@@ -8,7 +8,7 @@ namespace {
 TEST(NamesTest, RcssTeamNames) {
   EXPECT_TRUE(IsValidRcssTeamName("HELIOS_base"));
   EXPECT_TRUE(IsValidRcssTeamName("a-b_9"));
-  EXPECT_TRUE(IsValidRcssTeamName("ABCDEFGHIJKLMNO"));  // 15
+  EXPECT_TRUE(IsValidRcssTeamName("ABCDEFGHIJKLMNO"));    // 15
   EXPECT_FALSE(IsValidRcssTeamName("ABCDEFGHIJKLMNOP"));  // 16
   EXPECT_FALSE(IsValidRcssTeamName(""));
   EXPECT_FALSE(IsValidRcssTeamName("a b"));

@@ -8,14 +8,14 @@
 namespace kickoff {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 TEST(ServerSpecTest, ParsesProfile) {
-  Result<ServerSpec> s = ParseServerSpec(
-      json::parse(R"({"name": "rcssserver", "binary": "rcssserver",
+  Result<ServerSpec> s =
+      ParseServerSpec(json::parse(R"({"name": "rcssserver", "binary": "rcssserver",
                       "options": {"server::auto_mode": true, "server::connect_wait": 600}})"),
-      "s.json");
+                      "s.json");
   ASSERT_TRUE(s.ok()) << s.status().message();
   EXPECT_EQ(s->binary, "rcssserver");
   EXPECT_EQ(s->options.size(), 2u);
@@ -38,7 +38,8 @@ TEST(ServerSpecTest, PinCpusIsABooleanThatDefaultsToTrueAndRoundTrips) {
 
 TEST(ServerSpecTest, RejectsMissingBinaryAndBadOptions) {
   Result<ServerSpec> s = ParseServerSpec(
-      json::parse(R"({"name": "x", "options": {"port": 6000, "server::game_log_dir": "/tmp"}})"), "s.json");
+      json::parse(R"({"name": "x", "options": {"port": 6000, "server::game_log_dir": "/tmp"}})"),
+      "s.json");
   ASSERT_FALSE(s.ok());
   EXPECT_THAT(s.status().message(), HasSubstr("s.json: /: missing key \"binary\""));
   EXPECT_THAT(s.status().message(), HasSubstr("s.json: /options/port: option names look like"));
@@ -47,10 +48,10 @@ TEST(ServerSpecTest, RejectsMissingBinaryAndBadOptions) {
 }
 
 TEST(ServerSpecTest, TakesAnEnvironmentAndEnvPlaceholdersInItsBinary) {
-  Result<ServerSpec> s = ParseServerSpec(
-      json::parse(R"({"name": "r", "binary": "{env:PREFIX}/bin/rcssserver",
+  Result<ServerSpec> s =
+      ParseServerSpec(json::parse(R"({"name": "r", "binary": "{env:PREFIX}/bin/rcssserver",
                       "env": {"LD_LIBRARY_PATH": "{env:PREFIX}/lib"}})"),
-      "s.json");
+                      "s.json");
   ASSERT_TRUE(s.ok()) << s.status().message();
   EXPECT_EQ(s->env.at("LD_LIBRARY_PATH"), "{env:PREFIX}/lib");
   Result<ServerSpec> again = ParseServerSpec(s->ToJson(), "payload");
@@ -59,9 +60,12 @@ TEST(ServerSpecTest, TakesAnEnvironmentAndEnvPlaceholdersInItsBinary) {
   EXPECT_EQ(again->binary, s->binary);
 
   Result<ServerSpec> bad = ParseServerSpec(
-      json::parse(R"({"name": "r", "binary": "{port}/rcssserver", "env": {"X": "{team_name}"}})"), "s.json");
+      json::parse(R"({"name": "r", "binary": "{port}/rcssserver", "env": {"X": "{team_name}"}})"),
+      "s.json");
   ASSERT_FALSE(bad.ok());
-  EXPECT_THAT(bad.status().message(), HasSubstr("s.json: /binary: unknown placeholder {port} (known: {run_dir}, {env:NAME})"));
+  EXPECT_THAT(
+      bad.status().message(),
+      HasSubstr("s.json: /binary: unknown placeholder {port} (known: {run_dir}, {env:NAME})"));
   EXPECT_THAT(bad.status().message(), HasSubstr("s.json: /env/X: unknown placeholder {team_name}"));
 }
 

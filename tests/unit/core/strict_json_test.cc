@@ -6,8 +6,8 @@
 namespace kickoff {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 TEST(StrictJsonTest, ParsesNestedDocuments) {
   Result<json> r = ParseStrictJson(R"({"a": [1, {"b": null}, "x"], "c": {"d": 2.5}})", "t");

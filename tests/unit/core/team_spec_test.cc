@@ -8,8 +8,8 @@
 namespace kickoff {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 std::string ParseError(const std::string& text) {
   Result<TeamRegistry> r = TeamRegistry::Parse(json::parse(text), "teams.json", "/base");
@@ -32,11 +32,13 @@ TEST(TeamSpecTest, ParsesEntryWithDefaults) {
 }
 
 TEST(TeamSpecTest, RejectsInvalidRcssTeamName) {
-  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "HELIOS 2017", "argv": ["x"]}]})"),
-              HasSubstr("teams.json: /teams/0/team_name: \"HELIOS 2017\" is not a valid rcssserver "
-                        "team name (1-15 of [A-Za-z0-9_-])"));
-  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "ABCDEFGHIJKLMNOP", "argv": ["x"]}]})"),
-              HasSubstr("/teams/0/team_name: \"ABCDEFGHIJKLMNOP\" is not a valid rcssserver team name"));
+  EXPECT_THAT(
+      ParseError(R"({"teams": [{"name": "H", "team_name": "HELIOS 2017", "argv": ["x"]}]})"),
+      HasSubstr("teams.json: /teams/0/team_name: \"HELIOS 2017\" is not a valid rcssserver "
+                "team name (1-15 of [A-Za-z0-9_-])"));
+  EXPECT_THAT(
+      ParseError(R"({"teams": [{"name": "H", "team_name": "ABCDEFGHIJKLMNOP", "argv": ["x"]}]})"),
+      HasSubstr("/teams/0/team_name: \"ABCDEFGHIJKLMNOP\" is not a valid rcssserver team name"));
 }
 
 TEST(TeamSpecTest, RejectsUnknownPlaceholder) {
@@ -48,17 +50,22 @@ TEST(TeamSpecTest, RejectsUnknownPlaceholder) {
 }
 
 TEST(TeamSpecTest, ModelArgvPassesTheModelFile) {
-  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x", "{model}"]}]})"),
-              HasSubstr("/teams/0/argv/1: unknown placeholder {model}"));
-  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"], "model_argv": ["--m"]}]})"),
-              HasSubstr("/teams/0/model_argv: must pass the model file: no {model} in it"));
+  EXPECT_THAT(
+      ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x", "{model}"]}]})"),
+      HasSubstr("/teams/0/argv/1: unknown placeholder {model}"));
+  EXPECT_THAT(
+      ParseError(
+          R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"], "model_argv": ["--m"]}]})"),
+      HasSubstr("/teams/0/model_argv: must pass the model file: no {model} in it"));
   auto reg = TeamRegistry::Parse(
-      json::parse(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"], "model_argv": ["--model={model}"]}]})"),
+      json::parse(
+          R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"], "model_argv": ["--model={model}"]}]})"),
       "teams.json", "/");
   ASSERT_TRUE(reg.ok()) << reg.status().ToString();
   ArgvValues v;
   v.model = "/run/m.model";
-  EXPECT_EQ(*ExpandArgv(reg->teams()[0].model_argv, v), std::vector<std::string>{"--model=/run/m.model"});
+  EXPECT_EQ(*ExpandArgv(reg->teams()[0].model_argv, v),
+            std::vector<std::string>{"--model=/run/m.model"});
   EXPECT_EQ(reg->teams()[0].ToJson()["model_argv"], json::array({"--model={model}"}));
 }
 
@@ -71,11 +78,13 @@ TEST(TeamSpecTest, RejectsDuplicateNames) {
 TEST(TeamSpecTest, RejectsEmptyArgvAndUnknownKeys) {
   EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": []}]})"),
               HasSubstr("teams.json: /teams/0/argv: must start with the program to run"));
-  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"], "cmd": "x"}]})"),
-              HasSubstr("teams.json: /teams/0/cmd: unknown key"));
+  EXPECT_THAT(
+      ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"], "cmd": "x"}]})"),
+      HasSubstr("teams.json: /teams/0/cmd: unknown key"));
   EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H"}]})"),
               HasSubstr("teams.json: /teams/0: missing key \"argv\""));
-  EXPECT_THAT(ParseError(R"({"teams": []})"), HasSubstr("teams.json: /teams: must list at least one team"));
+  EXPECT_THAT(ParseError(R"({"teams": []})"),
+              HasSubstr("teams.json: /teams: must list at least one team"));
 }
 
 TEST(TeamSpecTest, ExpandsArgvWithoutShell) {
@@ -85,12 +94,12 @@ TEST(TeamSpecTest, ExpandsArgvWithoutShell) {
   v.olcoach_port = 7002;
   v.team_name = "HELIOS2017";
   v.seed = 42;
-  std::vector<std::string> argv = {"./start.sh", "-h", "{host}", "-p", "{port}",
-                                   "-P", "{olcoach_port}", "-t", "{team_name}", "--seed={seed}",
-                                   "$(rm -rf /)"};
+  std::vector<std::string> argv = {
+      "./start.sh", "-h",          "{host}",        "-p",         "{port}", "-P", "{olcoach_port}",
+      "-t",         "{team_name}", "--seed={seed}", "$(rm -rf /)"};
   EXPECT_EQ(*ExpandArgv(argv, v),
-            (std::vector<std::string>{"./start.sh", "-h", "127.0.0.1", "-p", "7000", "-P", "7002", "-t",
-                                      "HELIOS2017", "--seed=42", "$(rm -rf /)"}));
+            (std::vector<std::string>{"./start.sh", "-h", "127.0.0.1", "-p", "7000", "-P", "7002",
+                                      "-t", "HELIOS2017", "--seed=42", "$(rm -rf /)"}));
 }
 
 TEST(TeamSpecTest, EnvAndEnvPlaceholdersAreReadAndExpandedOnTheWorker) {
@@ -126,17 +135,19 @@ TEST(TeamSpecTest, EnvAndEnvPlaceholdersAreReadAndExpandedOnTheWorker) {
 }
 
 TEST(TeamSpecTest, RejectsBadEnvironments) {
-  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"],
+  EXPECT_THAT(
+      ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"],
                                         "env": {"1X": "a", "RCSS_CONF_DIR": "/c", "N": 3, "M": "{model}"}}]})"),
-              ::testing::AllOf(
-                  HasSubstr("teams.json: /teams/0/env/1X: an environment variable's name is"),
-                  HasSubstr("teams.json: /teams/0/env/RCSS_CONF_DIR: is set by the worker"),
-                  HasSubstr("teams.json: /teams/0/env/N: must be a string"),
-                  HasSubstr("teams.json: /teams/0/env/M: unknown placeholder {model}")));
+      ::testing::AllOf(HasSubstr("teams.json: /teams/0/env/1X: an environment variable's name is"),
+                       HasSubstr("teams.json: /teams/0/env/RCSS_CONF_DIR: is set by the worker"),
+                       HasSubstr("teams.json: /teams/0/env/N: must be a string"),
+                       HasSubstr("teams.json: /teams/0/env/M: unknown placeholder {model}")));
   EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["{env:}"]}]})"),
               HasSubstr("/teams/0/argv/0: unknown placeholder {env:}"));
-  EXPECT_THAT(ParseError(R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"], "working_dir": "{wd}"}]})"),
-              HasSubstr("/teams/0/working_dir: unknown placeholder {wd}"));
+  EXPECT_THAT(
+      ParseError(
+          R"({"teams": [{"name": "H", "team_name": "H", "argv": ["x"], "working_dir": "{wd}"}]})"),
+      HasSubstr("/teams/0/working_dir: unknown placeholder {wd}"));
 }
 
 TEST(TeamSpecTest, ShippedRegistriesLoad) {

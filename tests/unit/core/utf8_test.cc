@@ -9,8 +9,9 @@ const std::string kFffd = "\xEF\xBF\xBD";
 
 TEST(Utf8Test, KeepsWellFormedTextAndReplacesEveryBadByte) {
   EXPECT_EQ(ValidUtf8("plain ascii"), "plain ascii");
-  EXPECT_EQ(ValidUtf8("caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x98\x80"), "caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x98\x80");
-  EXPECT_EQ(ValidUtf8("caf\xE9"), "caf" + kFffd);                          // Latin-1
+  EXPECT_EQ(ValidUtf8("caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x98\x80"),
+            "caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x98\x80");
+  EXPECT_EQ(ValidUtf8("caf\xE9"), "caf" + kFffd);                           // Latin-1
   EXPECT_EQ(ValidUtf8("\x80x"), kFffd + "x");                               // a stray continuation
   EXPECT_EQ(ValidUtf8("\xC0\xAF"), kFffd + kFffd);                          // overlong '/'
   EXPECT_EQ(ValidUtf8("\xED\xA0\x80"), kFffd + kFffd + kFffd);              // a surrogate
@@ -20,8 +21,8 @@ TEST(Utf8Test, KeepsWellFormedTextAndReplacesEveryBadByte) {
 }
 
 TEST(Utf8Test, CutsOnCharacterBoundaries) {
-  const std::string e = "\xC3\xA9";  // two bytes
-  const std::string text = e + e + e;  // 6 bytes
+  const std::string e = "\xC3\xA9";     // two bytes
+  const std::string text = e + e + e;   // 6 bytes
   EXPECT_EQ(Utf8Tail(text, 5), e + e);  // the cut character's last byte is left out
   EXPECT_EQ(Utf8Tail(text, 4), e + e);
   EXPECT_EQ(Utf8Tail(text, 10), text);

@@ -1,8 +1,7 @@
-#include "db/migrations.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "db/migrations.h"
 #include "db/store.h"
 #include "tests/support/temp_dir.h"
 
@@ -24,7 +23,8 @@ int Version(Database& db) {
 }
 
 bool HasTable(Database& db, const std::string& name) {
-  Result<Statement> st = db.Prepare("SELECT 1 FROM sqlite_schema WHERE type = 'table' AND name = ?");
+  Result<Statement> st =
+      db.Prepare("SELECT 1 FROM sqlite_schema WHERE type = 'table' AND name = ?");
   EXPECT_TRUE(st.ok());
   st->Bind(1, name);
   Result<bool> row = st->Step();
@@ -36,8 +36,8 @@ TEST(MigratorTest, EmbeddedMigrationsAreNumberedFromOne) {
   ASSERT_GE(ms.size(), 2u);
   for (size_t i = 0; i < ms.size(); ++i) {
     EXPECT_EQ(ms[i].version, static_cast<int>(i) + 1);
-    EXPECT_EQ(std::string(ms[i].name).substr(0, 4), std::string(4 - std::to_string(i + 1).size(), '0') +
-                                                         std::to_string(i + 1));
+    EXPECT_EQ(std::string(ms[i].name).substr(0, 4),
+              std::string(4 - std::to_string(i + 1).size(), '0') + std::to_string(i + 1));
   }
 }
 
@@ -47,7 +47,8 @@ TEST(MigratorTest, FreshDatabaseGetsLatestSchemaInWalMode) {
   EXPECT_EQ(Version(*db), 0);
   ASSERT_TRUE(MigrateToLatest(*db).ok());
   EXPECT_EQ(Version(*db), static_cast<int>(EmbeddedMigrations().size()));
-  for (const char* t : {"batches", "tasks", "match_results", "artifacts", "dataset_shards", "models"}) {
+  for (const char* t :
+       {"batches", "tasks", "match_results", "artifacts", "dataset_shards", "models"}) {
     EXPECT_TRUE(HasTable(*db, t)) << t;
   }
   Result<Statement> st = db->Prepare("PRAGMA journal_mode");

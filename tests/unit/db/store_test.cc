@@ -26,15 +26,16 @@ class StoreTest : public ::testing::Test {
     b.label = "nightly-demo";
     b.spec = R"({"name": "b"})";
     for (int i = 0; i < matches; ++i) {
-      b.tasks.push_back({TaskKind::kMatch, i, priority, "{\"index\": " + std::to_string(i) + "}",
-                         max_attempts});
+      b.tasks.push_back(
+          {TaskKind::kMatch, i, priority, "{\"index\": " + std::to_string(i) + "}", max_attempts});
     }
     Result<int64_t> id = store_->CreateBatch(b, 1000);
     EXPECT_TRUE(id.ok()) << id.status().ToString();
     return *id;
   }
 
-  std::vector<TaskRow> Lease(int64_t slots, int64_t now, std::vector<TaskKind> kinds = {TaskKind::kMatch},
+  std::vector<TaskRow> Lease(int64_t slots, int64_t now,
+                             std::vector<TaskKind> kinds = {TaskKind::kMatch},
                              const std::string& worker = "w1") {
     Result<std::vector<TaskRow>> r = store_->LeaseTasks({worker, kinds, slots, now, kLease});
     EXPECT_TRUE(r.ok()) << r.status().ToString();
@@ -52,7 +53,8 @@ class StoreTest : public ::testing::Test {
     r.left_score = 2;
     r.right_score = 1;
     c.match_result = r;
-    c.artifacts.push_back({0, "match.rcg.gz", 123, std::string(64, 'a'), "artifacts/1/match.rcg.gz", 0});
+    c.artifacts.push_back(
+        {0, "match.rcg.gz", 123, std::string(64, 'a'), "artifacts/1/match.rcg.gz", 0});
     return c;
   }
 
@@ -133,7 +135,8 @@ TEST_F(StoreTest, HeartbeatExtendsLeaseAndStaleOnesAreRefused) {
   ASSERT_TRUE(store_->Heartbeat(t.id, *t.attempt_id, 20'000, kLease).ok());
   // The original expiry (32000) has passed, but the heartbeat moved it to 50000.
   EXPECT_TRUE(store_->ExpireLeases(40'000)->empty());
-  EXPECT_EQ(store_->Heartbeat(t.id, "bogus", 21'000, kLease).code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(store_->Heartbeat(t.id, "bogus", 21'000, kLease).code(),
+            StatusCode::kFailedPrecondition);
   EXPECT_EQ(store_->Heartbeat(t.id + 99, "x", 21'000, kLease).code(), StatusCode::kNotFound);
 }
 
@@ -274,7 +277,8 @@ TEST_F(StoreTest, FollowUpTasksReopenAFinishedBatch) {
   c.now = 3500;
   c.shards.push_back({0, 0, "Helios2017", FeatureLevel::kHigh, 812, "artifacts/2/high.csv", 0});
   ASSERT_TRUE(store_->Complete(c).ok());
-  Result<std::vector<ShardRow>> shards = store_->ListShards(std::string("Helios2017"), FeatureLevel::kHigh);
+  Result<std::vector<ShardRow>> shards =
+      store_->ListShards(std::string("Helios2017"), FeatureLevel::kHigh);
   ASSERT_TRUE(shards.ok());
   ASSERT_EQ(shards->size(), 1u);
   EXPECT_EQ((*shards)[0].samples, 812);

@@ -13,9 +13,9 @@
 namespace kickoff::orchestrator {
 namespace {
 
-using ::testing::HasSubstr;
-using nlohmann::json;
 using kickoff::testing::SourcePath;
+using nlohmann::json;
+using ::testing::HasSubstr;
 
 json Body(bool follow_ups) {
   json spec = *ReadStrictJsonFile(SourcePath("configs/matchups/dataset-helios2017.json"));
@@ -63,7 +63,7 @@ class CoordinatorTest : public ::testing::Test {
   // Uploads an artifact of the task's attempt.
   void Stage(const json& task, const std::string& name, const std::string& content) {
     auto slot = c_->staging().BeginUpload(task["id"].get<int64_t>(), task["attempt_id"], name,
-                                static_cast<int64_t>(content.size()));
+                                          static_cast<int64_t>(content.size()));
     ASSERT_TRUE(slot.ok()) << slot.status().ToString();
     std::ofstream(slot->path, std::ios::binary) << content;
     auto d = Sha256File(slot->path);
@@ -72,11 +72,14 @@ class CoordinatorTest : public ::testing::Test {
   }
   // Completes an extract task with one low-level Helios2017 shard.
   void CompleteExtract(const json& task, int64_t samples) {
-    const std::string name = task["payload"]["log_id"].get<std::string>() + ".HELIOS2017.low.csv.gz";
+    const std::string name =
+        task["payload"]["log_id"].get<std::string>() + ".HELIOS2017.low.csv.gz";
     Stage(task, name, "shard bytes");
-    CompleteOk(task,
-               {{"shards", {{{"team", "Helios2017"}, {"level", "low"}, {"artifact", name}, {"samples", samples}}}}},
-               {name});
+    CompleteOk(
+        task,
+        {{"shards",
+          {{{"team", "Helios2017"}, {"level", "low"}, {"artifact", name}, {"samples", samples}}}}},
+        {name});
   }
 
   kickoff::testing::TempDir dir_;
@@ -125,8 +128,10 @@ TEST_F(CoordinatorTest, ExtractionPerMatchThenTrainingWhenAllExtractionsEnd) {
   auto show = c_->ShowBatch(batch, now_);
   EXPECT_EQ((*show)["state"], "running");
   // A train completion must name its uploaded model and carry top-1/top-2.
-  EXPECT_THAT(Complete(train[0]).status().message(), HasSubstr("/result/model: a train completion must name its model"));
-  json model = {{"artifact", "Helios2017.low.model"}, {"samples", 42},
+  EXPECT_THAT(Complete(train[0]).status().message(),
+              HasSubstr("/result/model: a train completion must name its model"));
+  json model = {{"artifact", "Helios2017.low.model"},
+                {"samples", 42},
                 {"metrics", {{"top1", 0.5}, {"top2", 0.75}, {"curve", {{{"epoch", 1}}}}}}};
   EXPECT_THAT(Complete(train[0], {{"model", model}}, {"Helios2017.low.model"}).status().message(),
               HasSubstr("Helios2017.low.model"));  // listed, never uploaded
@@ -198,20 +203,25 @@ TEST_F(CoordinatorTest, ExtractCompletionsMustListTheirUploadedShards) {
   CompleteOk(m, {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}});
   json ex = LeaseAll("extract")[0];
   auto r = Complete(ex);
-  EXPECT_THAT(r.status().message(), HasSubstr("/result/shards: an extract completion must list its shards"));
+  EXPECT_THAT(r.status().message(),
+              HasSubstr("/result/shards: an extract completion must list its shards"));
   auto shard = [](const std::string& team, const std::string& level, const std::string& artifact) {
-    return json{{"shards", {{{"team", team}, {"level", level}, {"artifact", artifact}, {"samples", 3}}}}};
+    return json{
+        {"shards", {{{"team", team}, {"level", level}, {"artifact", artifact}, {"samples", 3}}}}};
   };
   r = Complete(ex, shard("Cyrus2017", "low", "a.csv"), {"a.csv"});
-  EXPECT_THAT(r.status().message(), HasSubstr("/result/shards/0/team: team Cyrus2017 is not one this task extracts"));
+  EXPECT_THAT(r.status().message(),
+              HasSubstr("/result/shards/0/team: team Cyrus2017 is not one this task extracts"));
   r = Complete(ex, shard("Helios2017", "top", "a.csv"), {"a.csv"});
   EXPECT_THAT(r.status().message(), HasSubstr("/result/shards/0/level: unknown level \"top\""));
   r = Complete(ex, shard("Helios2017", "low", "b.csv"), {"a.csv"});
-  EXPECT_THAT(r.status().message(), HasSubstr("/result/shards/0/artifact: \"b.csv\" is not an artifact"));
+  EXPECT_THAT(r.status().message(),
+              HasSubstr("/result/shards/0/artifact: \"b.csv\" is not an artifact"));
   // Listed but never uploaded: refused, nothing stored.
   r = Complete(ex, shard("Helios2017", "low", "a.csv"), {"a.csv"});
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(r.status().message(), HasSubstr("/artifacts/0: \"a.csv\" was not uploaded by this attempt"));
+  EXPECT_THAT(r.status().message(),
+              HasSubstr("/artifacts/0: \"a.csv\" was not uploaded by this attempt"));
   EXPECT_THAT(r.status().message(), ::testing::Not(HasSubstr(dir_.path())));  // no server paths
   EXPECT_EQ((*c_->Datasets(std::nullopt, std::nullopt, false))["datasets"].size(), 0u);
   // The task is still leased and completes once right.
@@ -238,13 +248,15 @@ TEST_F(CoordinatorTest, SubmitErrorsPointIntoTheBody) {
   b["teams"]["teams"][0]["team_name"] = "HELIOS 2017";
   auto s = c_->Submit(b, now_);
   ASSERT_FALSE(s.ok());
-  EXPECT_THAT(s.status().message(), HasSubstr("/teams/teams/0/team_name: \"HELIOS 2017\" is not a valid"));
+  EXPECT_THAT(s.status().message(),
+              HasSubstr("/teams/teams/0/team_name: \"HELIOS 2017\" is not a valid"));
   b = Body(false);
   b.erase("server");
   EXPECT_THAT(c_->Submit(b, now_).status().message(), HasSubstr("/: missing key \"server\""));
   b = Body(false);
   b["server"]["options"]["server::port"] = 6000;
-  EXPECT_THAT(c_->Submit(b, now_).status().message(), HasSubstr("/server/options/server::port: is set by the worker"));
+  EXPECT_THAT(c_->Submit(b, now_).status().message(),
+              HasSubstr("/server/options/server::port: is set by the worker"));
 }
 
 TEST_F(CoordinatorTest, ABatchOverTheDaemonsCapIsRefusedWhole) {
@@ -260,8 +272,9 @@ TEST_F(CoordinatorTest, ABatchOverTheDaemonsCapIsRefusedWhole) {
   auto s = (*c)->Submit(b, now_);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(s.status().message(),
-              HasSubstr("/spec/matchups: the batch has 12 matches; this kickoffd takes at most 10"));
+  EXPECT_THAT(
+      s.status().message(),
+      HasSubstr("/spec/matchups: the batch has 12 matches; this kickoffd takes at most 10"));
   auto list = (*c)->ListBatches(std::nullopt, 10);
   ASSERT_TRUE(list.ok());
   EXPECT_EQ((*list)["batches"].size(), 1u);  // nothing of the refused one was stored
@@ -271,9 +284,12 @@ TEST_F(CoordinatorTest, UploadsAreRefusedForStaleAttemptsAndBadNames) {
   ASSERT_TRUE(c_->Submit(Body(false), now_).ok());
   json t = LeaseAll("match")[0];
   const int64_t id = t["id"];
-  EXPECT_EQ(c_->staging().BeginUpload(id, "1-1-0000", "game.rcg.gz", 10).status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_EQ(c_->staging().BeginUpload(id, t["attempt_id"], "../escape", 10).status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(c_->staging().BeginUpload(id, t["attempt_id"], "a/b", 10).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(c_->staging().BeginUpload(id, "1-1-0000", "game.rcg.gz", 10).status().code(),
+            StatusCode::kFailedPrecondition);
+  EXPECT_EQ(c_->staging().BeginUpload(id, t["attempt_id"], "../escape", 10).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(c_->staging().BeginUpload(id, t["attempt_id"], "a/b", 10).status().code(),
+            StatusCode::kInvalidArgument);
   EXPECT_EQ(c_->staging().BeginUpload(id, t["attempt_id"], "game.rcg.gz", -1).status().code(),
             StatusCode::kResourceExhausted);
   EXPECT_TRUE(c_->staging().BeginUpload(id, t["attempt_id"], "game.rcg.gz", 10).ok());
@@ -342,7 +358,8 @@ TEST_F(CoordinatorTest, StagedUploadsOfAttemptsThatCanNoLongerCompleteAreDropped
   };
   // An upload cut off: its part, not yet finished.
   auto begin_part = [&](const json& task) {
-    auto slot = c_->staging().BeginUpload(task["id"].get<int64_t>(), task["attempt_id"], "game.rcg.gz", 10);
+    auto slot =
+        c_->staging().BeginUpload(task["id"].get<int64_t>(), task["attempt_id"], "game.rcg.gz", 10);
     EXPECT_TRUE(slot.ok()) << slot.status().ToString();
     std::ofstream(slot->path, std::ios::binary) << "half";
     return *slot;

@@ -12,8 +12,9 @@ using ::testing::HasSubstr;
 
 TEST(OptionsTest, RcssserverSyntaxVariants) {
   Options o;
-  EXPECT_EQ(o.ParseCommandLine({"server::port=7000", "-server::coach_port=7001", "--server::olcoach_port=7002",
-                                "server::synch_mode", "=", "on", "server::auto_mode=TRUE"}),
+  EXPECT_EQ(o.ParseCommandLine({"server::port=7000", "-server::coach_port=7001",
+                                "--server::olcoach_port=7002", "server::synch_mode", "=", "on",
+                                "server::auto_mode=TRUE"}),
             "");
   EXPECT_EQ(o.Int("server::port"), 7000);
   EXPECT_EQ(o.Int("server::coach_port"), 7001);
@@ -25,7 +26,8 @@ TEST(OptionsTest, RcssserverSyntaxVariants) {
 
 TEST(OptionsTest, ErrorsLikeRcssserver) {
   Options o;
-  EXPECT_THAT(o.ParseCommandLine({"server::bogus=1"}), HasSubstr("'server' has no parameter called 'bogus'"));
+  EXPECT_THAT(o.ParseCommandLine({"server::bogus=1"}),
+              HasSubstr("'server' has no parameter called 'bogus'"));
   EXPECT_THAT(Options().ParseCommandLine({"-server::port", "6000"}), HasSubstr("'=' expected"));
   EXPECT_THAT(Options().ParseCommandLine({"server::port=abc"}), HasSubstr("expects an integer"));
   // A string that starts with digits must be quoted.
@@ -43,7 +45,8 @@ TEST(OptionsTest, ErrorsLikeRcssserver) {
 
 TEST(OptionsTest, IncludeFilesAndComments) {
   testing::TempDir dir;
-  dir.Write("inner.conf", "server::half_time = 60 // a comment\n/* block */ server::kick_off_wait = 5\n");
+  dir.Write("inner.conf",
+            "server::half_time = 60 // a comment\n/* block */ server::kick_off_wait = 5\n");
   dir.Write("outer.conf", "# outer\ninclude = 'inner.conf'\nserver::game_over_wait = 2\n");
   Options o;
   EXPECT_EQ(o.ParseCommandLine({"include=" + dir.File("outer.conf"), "server::half_time=30"}), "");

@@ -47,7 +47,8 @@ TEST(DatasetTest, ReadsTheShardsTheWriterWrites) {
   ASSERT_TRUE(paths.ok());
   ASSERT_EQ(paths->size(), 2u);
   EXPECT_THAT((*paths)[0], ::testing::EndsWith("/m1.LEFT.mid.csv.gz"));
-  EXPECT_TRUE(FindShards(dir.File("shards"), "RIGHT", FeatureLevel::kMid)->size() == 2);  // empty shards
+  EXPECT_TRUE(FindShards(dir.File("shards"), "RIGHT", FeatureLevel::kMid)->size() ==
+              2);  // empty shards
   auto d = LoadShards(*paths, FeatureLevel::kMid);
   ASSERT_TRUE(d.ok()) << d.status().ToString();
   EXPECT_EQ(d->features, 352);
@@ -69,19 +70,25 @@ TEST(DatasetTest, BadShardsNameTheFileAndLine) {
   auto load = [&](const std::string& text) {
     return LoadShards({dir.Write("s.csv", text)}, FeatureLevel::kLow).status().message();
   };
-  EXPECT_TRUE(LoadShards({dir.Write("ok.csv", header + "\n" + row + ",7,6\n")}, FeatureLevel::kLow).ok());
+  EXPECT_TRUE(
+      LoadShards({dir.Write("ok.csv", header + "\n" + row + ",7,6\n")}, FeatureLevel::kLow).ok());
   EXPECT_THAT(load("a,b\n"), HasSubstr("s.csv:1: not a low shard"));
   EXPECT_THAT(LoadShards({dir.File("ok.csv")}, FeatureLevel::kMid).status().message(),
               HasSubstr("ok.csv:1: not a mid shard"));
-  EXPECT_THAT(load(header + "\n" + row + ",7,6\n" + row + ",7\n"), HasSubstr("s.csv:3: 100 columns, expected 101"));
-  EXPECT_THAT(load(header + "\n" + row + ",7,5\n"), HasSubstr("s.csv:2: bad passer, receiver or label"));
-  EXPECT_THAT(load(header + "\n" + row + ",12,11\n"), HasSubstr("s.csv:2: bad passer, receiver or label"));
+  EXPECT_THAT(load(header + "\n" + row + ",7,6\n" + row + ",7\n"),
+              HasSubstr("s.csv:3: 100 columns, expected 101"));
+  EXPECT_THAT(load(header + "\n" + row + ",7,5\n"),
+              HasSubstr("s.csv:2: bad passer, receiver or label"));
+  EXPECT_THAT(load(header + "\n" + row + ",12,11\n"),
+              HasSubstr("s.csv:2: bad passer, receiver or label"));
   std::string bad = row;
   bad.replace(bad.size() - 3, 3, "0.x");
   EXPECT_THAT(load(header + "\n" + bad + ",7,6\n"), HasSubstr("s.csv:2: column 99: not a number"));
-  EXPECT_THAT(load(header + "\n" + row + ",7,6"), HasSubstr("s.csv:2: the file ends in the middle of a row"));
+  EXPECT_THAT(load(header + "\n" + row + ",7,6"),
+              HasSubstr("s.csv:2: the file ends in the middle of a row"));
   EXPECT_EQ(LoadShards({}, FeatureLevel::kLow).status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(FindShards(dir.File("none"), "A", FeatureLevel::kLow).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(FindShards(dir.File("none"), "A", FeatureLevel::kLow).status().code(),
+            StatusCode::kNotFound);
 }
 
 TEST(DatasetTest, QuotedLogIds) {
@@ -90,8 +97,9 @@ TEST(DatasetTest, QuotedLogIds) {
   for (int i = 0; i < 92; ++i) {
     row += ",0.25";
   }
-  auto d = LoadShards({dir.Write("q.csv", analysis::ShardHeader(FeatureLevel::kLow) + "\n" + row + ",3,2\n")},
-                      FeatureLevel::kLow);
+  auto d = LoadShards(
+      {dir.Write("q.csv", analysis::ShardHeader(FeatureLevel::kLow) + "\n" + row + ",3,2\n")},
+      FeatureLevel::kLow);
   ASSERT_TRUE(d.ok()) << d.status().ToString();
   EXPECT_EQ(d->logs[0], "a,\"b\"");
   EXPECT_EQ(d->label[0], 2);

@@ -1,14 +1,14 @@
 #include "trainer/mlp.h"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
 #include <set>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include "trainer/predict.h"
 #include "tests/support/temp_dir.h"
+#include "trainer/predict.h"
 
 namespace kickoff::trainer {
 namespace {
@@ -176,9 +176,12 @@ TEST(MlpTest, BadModelFilesAreRefusedWithTheReason) {
   EXPECT_THAT(error, HasSubstr("not a kickoff receiver model"));
   EXPECT_FALSE(p.Load(dir.Write("b", "kickoff-receiver-model 2\n"), &error));
   EXPECT_THAT(error, HasSubstr("model format 2 is not supported"));
-  EXPECT_THAT(Mlp::Load(dir.File("b")).status().message(), HasSubstr("model format 2 is not supported"));
-  EXPECT_FALSE(p.Load(dir.Write("c", "kickoff-receiver-model 1\nteam T\nlevel low\nsizes 3 11\nmean 0 0 0\nscale 1 1\n"),
-                      &error));
+  EXPECT_THAT(Mlp::Load(dir.File("b")).status().message(),
+              HasSubstr("model format 2 is not supported"));
+  EXPECT_FALSE(p.Load(
+      dir.Write("c",
+                "kickoff-receiver-model 1\nteam T\nlevel low\nsizes 3 11\nmean 0 0 0\nscale 1 1\n"),
+      &error));
   EXPECT_THAT(error, HasSubstr("bad standardisation"));
   EXPECT_EQ(Mlp::Load(dir.File("missing")).status().code(), StatusCode::kNotFound);
 }
@@ -192,7 +195,8 @@ TEST(SplitTest, NoMatchIsOnTwoSides) {
     for (const auto* rows : {&s.train, &s.validation, &s.test}) {
       for (int64_t r : *rows) {
         int& p = part[static_cast<size_t>(d.group[static_cast<size_t>(r)])];
-        ASSERT_TRUE(p == -1 || p == which) << "log " << d.group[static_cast<size_t>(r)] << " seed " << seed;
+        ASSERT_TRUE(p == -1 || p == which)
+            << "log " << d.group[static_cast<size_t>(r)] << " seed " << seed;
         p = which;
       }
       ++which;

@@ -1,9 +1,9 @@
 #include "worker/log_stream.h"
 
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <filesystem>
-
-#include <gtest/gtest.h>
 
 #include "analysis/line_reader.h"
 #include "analysis/match_summary.h"
@@ -83,7 +83,8 @@ TEST(LogStreamTest, AnotherFinalFileOrAShortReadIsRefused) {
   EXPECT_TRUE(s.started());
   const std::string other = dir.Write("other.rcl", "0,0\tRecv A_1: (init A)\n");
   EXPECT_EQ(s.Finish(other).code(), StatusCode::kFailedPrecondition);
-  EXPECT_FALSE(std::filesystem::exists(dir.File("text.rcl.gz")));  // no half copy left for the caller
+  EXPECT_FALSE(
+      std::filesystem::exists(dir.File("text.rcl.gz")));  // no half copy left for the caller
 
   LogStream never(dir.File("incomplete.rcg"), dir.File("x.gz"), nullptr);
   EXPECT_EQ(never.Finish(dir.File("incomplete.rcg")).code(), StatusCode::kNotFound);
