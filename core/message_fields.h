@@ -24,7 +24,7 @@ inline void ReadObject(ObjectReader& r, std::string_view key, json* out) {
 
 // Two optional non-negative integers that come as a pair.
 inline void ReadPair(ObjectReader& r, Diagnostics& diag, const char* a, const char* b,
-              std::optional<int64_t>* va, std::optional<int64_t>* vb) {
+                     std::optional<int64_t>* va, std::optional<int64_t>* vb) {
   for (auto [key, out] : {std::pair{a, va}, std::pair{b, vb}}) {
     int64_t v = 0;
     if (r.Int(key, &v, false)) {
@@ -41,7 +41,7 @@ inline void ReadPair(ObjectReader& r, Diagnostics& diag, const char* a, const ch
 }
 
 inline void NonNegative(ObjectReader& r, Diagnostics& diag, std::string_view key, int64_t* out,
-                 bool required) {
+                        bool required) {
   if (r.Int(key, out, required) && *out < 0) {
     diag.Add(r.PointerOf(key), "must not be negative");
   }
@@ -49,7 +49,7 @@ inline void NonNegative(ObjectReader& r, Diagnostics& diag, std::string_view key
 
 // A member that may be null: nullopt then (and when absent).
 inline void NullableInt(ObjectReader& r, std::string_view key, std::optional<int64_t>* out,
-                 bool required) {
+                        bool required) {
   const json* j = r.Member(key, required);
   int64_t v = 0;
   if (j != nullptr && !j->is_null() && r.Int(key, &v, true)) {
@@ -58,7 +58,7 @@ inline void NullableInt(ObjectReader& r, std::string_view key, std::optional<int
 }
 
 inline void NullableString(ObjectReader& r, std::string_view key, std::optional<std::string>* out,
-                    bool required) {
+                           bool required) {
   const json* j = r.Member(key, required);
   std::string v;
   if (j != nullptr && !j->is_null() && r.String(key, &v, true)) {
@@ -67,7 +67,7 @@ inline void NullableString(ObjectReader& r, std::string_view key, std::optional<
 }
 
 inline void NullableNumber(ObjectReader& r, std::string_view key, std::optional<double>* out,
-                    bool required) {
+                           bool required) {
   const json* j = r.Member(key, required);
   double v = 0;
   if (j != nullptr && !j->is_null() && r.Number(key, &v, true)) {

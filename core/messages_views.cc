@@ -182,9 +182,8 @@ Result<BatchChanged> BatchChanged::FromJson(const json& j, std::string_view key,
 }
 
 json BatchResults::RowJson(const MatchRow& m) {
-  json row = {{"task", m.task},       {"index", m.index}, {"state", m.state},
-              {"attempts", m.attempts}, {"left", m.left},   {"right", m.right},
-              {"seed", m.seed}};
+  json row = {{"task", m.task}, {"index", m.index}, {"state", m.state}, {"attempts", m.attempts},
+              {"left", m.left}, {"right", m.right}, {"seed", m.seed}};
   if (m.duration_ms) {
     row["duration_ms"] = *m.duration_ms;
   }
@@ -253,9 +252,9 @@ Result<BatchResults> BatchResults::FromJson(const json& j, std::string_view sour
     NullableInt(mr, "finished_at_ms", &m.finished_at_ms, false);
     NullableString(mr, "error", &m.error, false);
     NullableString(mr, "outcome", &m.outcome, false);
-    for (auto [a, b, va, vb] : {std::tuple{"left_score", "right_score", &m.left_score, &m.right_score},
-                                std::tuple{"left_penalty", "right_penalty", &m.left_penalty,
-                                           &m.right_penalty}}) {
+    for (auto [a, b, va, vb] :
+         {std::tuple{"left_score", "right_score", &m.left_score, &m.right_score},
+          std::tuple{"left_penalty", "right_penalty", &m.left_penalty, &m.right_penalty}}) {
       NullableInt(mr, a, va, false);
       NullableInt(mr, b, vb, false);
       if (va->has_value() != vb->has_value()) {

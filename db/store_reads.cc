@@ -11,7 +11,8 @@ using namespace rows;  // NOLINT: the row readers
 
 Result<BatchRow> Store::GetBatch(int64_t batch_id) {
   KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st, db_->Prepared(std::string("SELECT ") + kBatchColumns + " FROM batches WHERE id = ?"));
+      ScopedStatement st,
+      db_->Prepared(std::string("SELECT ") + kBatchColumns + " FROM batches WHERE id = ?"));
   st->Bind(1, batch_id);
   KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
   if (!row) {
@@ -44,8 +45,8 @@ Result<std::vector<BatchRow>> Store::ListBatches(const std::optional<std::string
 }
 
 Result<TaskRow> Store::GetTask(int64_t task_id) {
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st, db_->Prepared(std::string("SELECT ") + kTaskColumns + " FROM tasks WHERE id = ?"));
+  KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st, db_->Prepared(std::string("SELECT ") + kTaskColumns +
+                                                             " FROM tasks WHERE id = ?"));
   st->Bind(1, task_id);
   KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
   if (!row) {
@@ -79,8 +80,9 @@ Result<std::vector<TaskRow>> Store::ListTasks(int64_t batch_id, std::optional<Ta
 
 Result<Progress> Store::GetProgress(int64_t batch_id) {
   KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st, db_->Prepared("SELECT kind, state, count(*) FROM tasks WHERE batch_id = ? "
-                                        "GROUP BY kind, state"));
+      ScopedStatement st,
+      db_->Prepared("SELECT kind, state, count(*) FROM tasks WHERE batch_id = ? "
+                    "GROUP BY kind, state"));
   st->Bind(1, batch_id);
   return ReadProgress(*st);
 }
@@ -88,9 +90,10 @@ Result<Progress> Store::GetProgress(int64_t batch_id) {
 Result<std::vector<MatchResultRow>> Store::ListMatchResults(int64_t batch_id) {
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
-      db_->Prepared("SELECT task_id, batch_id, left_team, right_team, left_score, right_score, "
-                   "left_penalty, right_penalty, outcome, validity, timings, provenance, "
-                   "exit_status, created_at FROM match_results WHERE batch_id = ? ORDER BY task_id"));
+      db_->Prepared(
+          "SELECT task_id, batch_id, left_team, right_team, left_score, right_score, "
+          "left_penalty, right_penalty, outcome, validity, timings, provenance, "
+          "exit_status, created_at FROM match_results WHERE batch_id = ? ORDER BY task_id"));
   st->Bind(1, batch_id);
   std::vector<MatchResultRow> out;
   while (true) {
@@ -126,7 +129,7 @@ Result<std::vector<MatchResultRow>> Store::ListMatchResults(int64_t batch_id) {
 Result<std::vector<ArtifactRow>> Store::ListArtifacts(int64_t task_id) {
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st, db_->Prepared("SELECT task_id, name, size, sha256, path, created_at FROM "
-                                 "artifacts WHERE task_id = ? ORDER BY name"));
+                                        "artifacts WHERE task_id = ? ORDER BY name"));
   st->Bind(1, task_id);
   std::vector<ArtifactRow> out;
   while (true) {
@@ -145,8 +148,8 @@ Result<std::vector<ShardRow>> Store::ListShards(const std::optional<std::string>
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
       db_->Prepared("SELECT task_id, batch_id, team, level, samples, path, created_at FROM "
-                   "dataset_shards WHERE (?1 IS NULL OR team = ?1) AND (?2 IS NULL OR level = ?2) "
-                   "AND (?3 IS NULL OR batch_id = ?3) ORDER BY id"));
+                    "dataset_shards WHERE (?1 IS NULL OR team = ?1) AND (?2 IS NULL OR level = ?2) "
+                    "AND (?3 IS NULL OR batch_id = ?3) ORDER BY id"));
   st->Bind(1, team);
   st->Bind(2, level ? std::optional<std::string>(std::string(Name(*level))) : std::nullopt);
   st->Bind(3, batch_id);
@@ -168,8 +171,9 @@ Result<std::vector<ShardRow>> Store::ListShards(const std::optional<std::string>
 Result<std::vector<ModelRow>> Store::ListModels(const std::optional<std::string>& team) {
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
-      db_->Prepared("SELECT task_id, batch_id, team, level, samples, metrics, path, created_at FROM "
-                   "models WHERE (?1 IS NULL OR team = ?1) ORDER BY id"));
+      db_->Prepared(
+          "SELECT task_id, batch_id, team, level, samples, metrics, path, created_at FROM "
+          "models WHERE (?1 IS NULL OR team = ?1) ORDER BY id"));
   st->Bind(1, team);
   std::vector<ModelRow> out;
   while (true) {
@@ -181,8 +185,8 @@ Result<std::vector<ModelRow>> Store::ListModels(const std::optional<std::string>
     if (!lvl) {
       return Status::Corruption("unknown level '" + st->Text(3) + "' in models");
     }
-    out.push_back(
-        {st->Int(0), st->Int(1), st->Text(2), *lvl, st->Int(4), st->Text(5), st->Text(6), st->Int(7)});
+    out.push_back({st->Int(0), st->Int(1), st->Text(2), *lvl, st->Int(4), st->Text(5), st->Text(6),
+                   st->Int(7)});
   }
   return out;
 }
@@ -204,15 +208,17 @@ Result<Store::MatchTimes> Store::GetMatchTimes(int64_t batch_id) {
 }
 
 Result<Progress> Store::GetTotalProgress() {
-  KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st,
-                           db_->Prepared("SELECT kind, state, count(*) FROM tasks GROUP BY kind, state"));
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement st,
+      db_->Prepared("SELECT kind, state, count(*) FROM tasks GROUP BY kind, state"));
   return ReadProgress(*st);
 }
 
 Result<std::vector<std::pair<std::string, int64_t>>> Store::CountOutcomes() {
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
-      db_->Prepared("SELECT outcome, count(*) FROM match_results GROUP BY outcome ORDER BY outcome"));
+      db_->Prepared(
+          "SELECT outcome, count(*) FROM match_results GROUP BY outcome ORDER BY outcome"));
   std::vector<std::pair<std::string, int64_t>> out;
   while (true) {
     KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());

@@ -68,7 +68,8 @@ inline Result<Progress> ReadProgress(Statement& st) {
     auto kind = ParseTaskKind(st.Text(0));
     auto state = ParseTaskState(st.Text(1));
     if (!kind || !state) {
-      return Status::Corruption("unknown task kind '" + st.Text(0) + "' or state '" + st.Text(1) + "'");
+      return Status::Corruption("unknown task kind '" + st.Text(0) + "' or state '" + st.Text(1) +
+                                "'");
     }
     p.counts[static_cast<size_t>(*kind)][static_cast<size_t>(*state)] = st.Int(2);
   }
