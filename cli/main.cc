@@ -24,8 +24,8 @@ using kickoff::client::ApiClient;
 
 struct Command {
   CLI::App* app = nullptr;
-  std::function<int()> here;              // runs without a coordinator
-  std::function<int(ApiClient&)> remote;  // with one
+  std::function<int()> here = nullptr;              // runs without a coordinator
+  std::function<int(ApiClient&)> remote = nullptr;  // with one
 };
 
 // Where the commands that talk to a coordinator find it.

@@ -59,6 +59,17 @@ std::string UploadState(int64_t task, std::string_view name, std::string_view at
 std::string Artifact(int64_t task, std::string_view name);
 // PUT: an artifact of an attempt; size and sha256 are the whole file's.
 struct ArtifactPut {
+  ArtifactPut() = default;
+  ArtifactPut(int64_t task_id, std::string artifact, std::string attempt,
+              std::optional<int64_t> whole_size = std::nullopt,
+              std::optional<std::string> whole_sha256 = std::nullopt, int64_t from = 0)
+      : task(task_id),
+        name(std::move(artifact)),
+        attempt_id(std::move(attempt)),
+        size(whole_size),
+        sha256(std::move(whole_sha256)),
+        offset(from) {}
+
   int64_t task = 0;
   std::string name;
   std::string attempt_id;

@@ -57,6 +57,8 @@ class HttpServer {
   using HeaderParser = boost::beast::http::request_parser<boost::beast::http::empty_body>;
   // What a request comes to.
   struct Answer {
+    Answer() = default;
+    Answer(std::optional<StringResponse> r, bool read) : response(std::move(r)), body_read(read) {}
     std::optional<StringResponse> response;  // to write; none: the connection ends here
     bool body_read = false;                  // the request's body was consumed
     bool sent = false;                       // a download: the answer went already,
