@@ -31,15 +31,6 @@ std::string PercentDecode(std::string_view s) {
   return out;
 }
 
-std::optional<int64_t> ToIntInternal(std::string_view s) {
-  int64_t v = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size()) {
-    return std::nullopt;
-  }
-  return v;
-}
-
 std::string_view ErrorCode(int status) {
   switch (status) {
     case 400:
@@ -70,7 +61,7 @@ std::optional<std::vector<int64_t>> IdList(const std::string& list) {
   std::vector<int64_t> ids;
   for (size_t start = 0; start <= list.size();) {
     const size_t end = std::min(list.find(',', start), list.size());
-    std::optional<int64_t> id = ToIntInternal(list.substr(start, end - start));
+    std::optional<int64_t> id = ToInt(list.substr(start, end - start));
     if (!id) {
       return std::nullopt;
     }
@@ -82,7 +73,14 @@ std::optional<std::vector<int64_t>> IdList(const std::string& list) {
 
 }  // namespace
 
-std::optional<int64_t> ToInt(std::string_view s) { return ToIntInternal(s); }
+std::optional<int64_t> ToInt(std::string_view s) {
+  int64_t v = 0;
+  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size()) {
+    return std::nullopt;
+  }
+  return v;
+}
 
 Target ParseTarget(std::string_view target) {
   Target t;
