@@ -75,6 +75,7 @@ add_executable(kickoff_integration_tests
   integration/security_test.cc
   integration/match_runner_test.cc
   integration/minisim_faults_test.cc
+  integration/process_test.cc
   integration/model_marking_test.cc
   integration/nightly_test.cc
   integration/minisim_test.cc

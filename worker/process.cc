@@ -28,55 +28,6 @@ bool IsExecutable(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(path.c_str(), X_OK) == 0;
 }
 
-double Seconds(const timeval& tv) { return static_cast<double>(tv.tv_sec) + tv.tv_usec / 1e6; }
-
-class PosixProcess : public Process {
- public:
-  explicit PosixProcess(pid_t pid) : pid_(pid) {}
-  ~PosixProcess() override {
-    if (!exit_) {
-      ::kill(-pid_, SIGKILL);
-      int st;
-      ::waitpid(pid_, &st, 0);
-    }
-  }
-  pid_t pid() const override { return pid_; }
-  std::optional<ProcessExit> Poll() override {
-    if (exit_) {
-      return exit_;
-    }
-    int st = 0;
-    rusage ru{};
-    pid_t r = ::wait4(pid_, &st, WNOHANG, &ru);
-    if (r != pid_) {
-      return std::nullopt;
-    }
-    ProcessExit e;
-    e.exited = WIFEXITED(st);
-    e.code = e.exited ? WEXITSTATUS(st) : 0;
-    e.signal = WIFSIGNALED(st) ? WTERMSIG(st) : 0;
-    e.user_seconds = Seconds(ru.ru_utime);
-    e.system_seconds = Seconds(ru.ru_stime);
-    exit_ = e;
-    return exit_;
-  }
-  bool SignalGroup(int sig) override {
-    ::kill(-pid_, sig);
-    Poll();
-    return GroupAlive();
-  }
-  bool GroupAlive() const override { return ProcessGroupHasMembers(pid_); }
-  bool HoldsUdpPorts(const std::vector<int>& ports) const override {
-    return GroupHoldsUdpPorts(pid_, ports);
-  }
-  std::set<std::string> Executables() const override { return GroupExecutables(pid_); }
-  std::string Scheduling() const override { return SchedulingPolicy(pid_); }
-
- private:
-  pid_t pid_;
-  std::optional<ProcessExit> exit_;
-};
-
 }  // namespace
 
 std::string SchedulingPolicy(pid_t pid) {
@@ -102,6 +53,8 @@ std::string ProcessExit::ToString() const {
   }
   return "signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
 }
+
+std::string HolderPath() { return SelfDirectory() + "/kickoff-hold"; }
 
 std::string SelfDirectory() {
   std::error_code ec;
@@ -144,196 +97,6 @@ Result<std::string> ResolveProgram(const std::string& argv0, const std::string& 
   }
   return Status::NotFound(argv0 + ": not found next to the kickoff binaries (" + search_dir +
                           ") or on PATH");
-}
-
-namespace {
-
-// Everything the child needs, prepared before fork: after it, only
-// async-signal-safe calls.
-struct ChildPlan {
-  std::string exe;
-  std::vector<std::string> env_strings;
-  std::vector<char*> argv, envp;
-  cpu_set_t cpus;
-  pid_t parent = 0;
-};
-
-Result<std::unique_ptr<ChildPlan>> PlanChild(const ProcessSpec& spec,
-                                             const std::string& search_dir) {
-  if (spec.argv.empty()) {
-    return Status::InvalidArgument("no program to run");
-  }
-  if (!spec.cwd.empty() && !std::filesystem::is_directory(spec.cwd)) {
-    return Status::NotFound(spec.cwd + ": working directory does not exist");
-  }
-  auto plan = std::make_unique<ChildPlan>();
-  KICKOFF_ASSIGN_OR_RETURN(plan->exe, ResolveProgram(spec.argv[0], spec.cwd, search_dir));
-  for (char** e = environ; *e != nullptr; ++e) {
-    std::string kv = *e;
-    if (spec.env.count(kv.substr(0, kv.find('='))) == 0) {
-      plan->env_strings.push_back(std::move(kv));
-    }
-  }
-  for (const auto& [k, v] : spec.env) {
-    plan->env_strings.push_back(k + "=" + v);
-  }
-  for (const auto& a : spec.argv) {
-    plan->argv.push_back(const_cast<char*>(a.c_str()));
-  }
-  plan->argv.push_back(nullptr);
-  for (auto& e : plan->env_strings) {
-    plan->envp.push_back(e.data());
-  }
-  plan->envp.push_back(nullptr);
-  plan->parent = ::getpid();
-  CPU_ZERO(&plan->cpus);
-  for (int c : spec.cpus) {
-    if (c < 0 || c >= CPU_SETSIZE) {
-      return Status::InvalidArgument("no CPU " + std::to_string(c));
-    }
-    CPU_SET(c, &plan->cpus);
-  }
-  return plan;
-}
-
-// In the child: tells the parent which stage failed, with errno, and ends.
-[[noreturn]] void ReportFailure(int report_fd, int stage) {
-  int msg[2] = {stage, errno};
-  (void)!::write(report_fd, msg, sizeof msg);
-  ::_exit(127);
-}
-
-// In the child: its own group, killed with the worker, default signals,
-// stdin from /dev/null and output to files, no other descriptor of the
-// worker, its directory, CPUs and scheduling policy.
-void SetUpChild(const ProcessSpec& spec, const ChildPlan& plan, int report_fd) {
-  ::setpgid(0, 0);
-  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-  if (::getppid() != plan.parent) {
-    ::_exit(127);  // the worker died before prctl took effect
-  }
-  sigset_t none;
-  sigemptyset(&none);
-  ::sigprocmask(SIG_SETMASK, &none, nullptr);
-  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGCHLD}) {
-    ::signal(sig, SIG_DFL);
-  }
-  const int in = ::open("/dev/null", O_RDONLY);
-  const int out = ::open(spec.stdout_path.empty() ? "/dev/null" : spec.stdout_path.c_str(),
-                         O_WRONLY | O_CREAT | O_APPEND, 0644);
-  const int err = ::open(spec.stderr_path.empty() ? "/dev/null" : spec.stderr_path.c_str(),
-                         O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (in < 0 || out < 0 || err < 0 || ::dup2(in, 0) < 0 || ::dup2(out, 1) < 0 ||
-      ::dup2(err, 2) < 0) {
-    ReportFailure(report_fd, 1);
-  }
-  // No descriptor of the worker (sockets, the database, other matches'
-  // files) reaches the match; the report pipe is close-on-exec.
-  if (report_fd > 3) {
-    ::syscall(SYS_close_range, 3u, static_cast<unsigned>(report_fd - 1), 0u);
-  }
-  if (::syscall(SYS_close_range, static_cast<unsigned>(report_fd + 1), ~0u, 0u) != 0) {
-    for (int fd = 3; fd < 65536; ++fd) {  // kernels before 5.9
-      if (fd != report_fd) {
-        ::close(fd);
-      }
-    }
-  }
-  if (!spec.cwd.empty() && ::chdir(spec.cwd.c_str()) != 0) {
-    ReportFailure(report_fd, 2);
-  }
-  if (!spec.cpus.empty() && ::sched_setaffinity(0, sizeof plan.cpus, &plan.cpus) != 0) {
-    ReportFailure(report_fd, 4);
-  }
-  if (spec.batch_scheduling) {
-    sched_param param{};
-    (void)::sched_setscheduler(0, SCHED_BATCH, &param);  // a hint; the provenance says what took
-  }
-}
-
-// In the child: it stays as the holder of the command's whole tree, a
-// sub-reaper, so that what the command leaves behind (a start script's
-// players in the background) is re-parented to it and waited for here. Its
-// exit, seen by the worker, then carries the CPU time of every process of
-// the tree, and the command's own exit status.
-[[noreturn]] void HoldCommand(const ChildPlan& plan, int report_fd) {
-  ::prctl(PR_SET_CHILD_SUBREAPER, 1);
-  const pid_t command = ::fork();
-  if (command < 0) {
-    ReportFailure(report_fd, 5);
-  }
-  if (command == 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // the holder gone: gone too
-    ::execve(plan.exe.c_str(), plan.argv.data(), plan.envp.data());
-    ReportFailure(report_fd, 3);
-  }
-  ::close(report_fd);
-  // TERM and INT to the group are for the command; the holder ends when the
-  // last of its tree has ended (KILL ends it at once).
-  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
-    ::signal(sig, SIG_IGN);
-  }
-  int command_status = 0;
-  while (true) {
-    int st = 0;
-    const pid_t r = ::waitpid(-1, &st, 0);
-    if (r < 0 && errno == EINTR) {
-      continue;
-    }
-    if (r < 0) {
-      break;  // ECHILD: nothing of the tree is left
-    }
-    if (r == command) {
-      command_status = st;
-    }
-  }
-  if (WIFSIGNALED(command_status)) {
-    const int sig = WTERMSIG(command_status);
-    ::signal(sig, SIG_DFL);
-    ::kill(::getpid(), sig);
-  }
-  ::_exit(WIFEXITED(command_status) ? WEXITSTATUS(command_status) : 127);
-}
-
-Status StartFailure(const int msg[2], const std::string& exe) {
-  const char* stage = msg[0] == 1   ? "redirecting output of"
-                      : msg[0] == 2 ? "entering the working directory of"
-                      : msg[0] == 4 ? "binding to its CPUs"
-                      : msg[0] == 5 ? "forking"
-                                    : "executing";
-  return Status::InvalidArgument(std::string(stage) + " " + exe + ": " + std::strerror(msg[1]));
-}
-
-}  // namespace
-
-Result<std::unique_ptr<Process>> PosixLauncher::Launch(const ProcessSpec& spec) {
-  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<ChildPlan> plan, PlanChild(spec, search_dir_));
-  int report[2];  // the child writes the failed stage and errno here
-  if (::pipe2(report, O_CLOEXEC) != 0) {
-    return Status::IoError(std::string("pipe: ") + std::strerror(errno));
-  }
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    const int e = errno;
-    ::close(report[0]);
-    ::close(report[1]);
-    return Status::ResourceExhausted(std::string("fork: ") + std::strerror(e));
-  }
-  if (pid == 0) {
-    SetUpChild(spec, *plan, report[1]);
-    HoldCommand(*plan, report[1]);
-  }
-  ::setpgid(pid, pid);  // also here, so that no signal can race the child's own call
-  ::close(report[1]);
-  int msg[2] = {0, 0};
-  const ssize_t n = ::read(report[0], msg, sizeof msg);
-  ::close(report[0]);
-  if (n == static_cast<ssize_t>(sizeof msg)) {
-    int st;
-    ::waitpid(pid, &st, 0);
-    return StartFailure(msg, plan->exe);
-  }
-  return std::unique_ptr<Process>(new PosixProcess(pid));
 }
 
 bool GroupHoldsUdpPorts(pid_t pgid, const std::vector<int>& ports) {
@@ -392,13 +155,13 @@ bool GroupHoldsUdpPorts(pid_t pgid, const std::vector<int>& ports) {
 
 std::set<std::string> GroupExecutables(pid_t pgid) {
   std::error_code ec;
-  const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  const std::string holder = std::filesystem::weakly_canonical(HolderPath(), ec).string();
   std::set<std::string> exes;
   for (pid_t pid : GroupMembers(pgid)) {
     std::error_code lec;
     std::string exe =
         std::filesystem::read_symlink("/proc/" + std::to_string(pid) + "/exe", lec).string();
-    if (!lec && !exe.empty() && exe != self) {
+    if (!lec && !exe.empty() && exe != holder) {
       exes.insert(std::move(exe));
     }
   }

@@ -3,17 +3,20 @@
 // killed (SIGKILL) if the worker dies. Argv is executed directly, never
 // through a shell.
 //
-// The process the worker forks stays as the holder of the command's tree: it
-// forks and execs the command, is its sub-reaper (PR_SET_CHILD_SUBREAPER), so
-// what the command leaves running (a start script's players) is re-parented
-// to it, and it waits for every process of the tree before it exits with the
+// The process the worker starts is the holder of the command's tree,
+// kickoff-hold (worker/hold_main.cc, next to the kickoff binaries): it forks
+// and execs the command, is its sub-reaper (PR_SET_CHILD_SUBREAPER), so what
+// the command leaves running (a start script's players) is re-parented to it,
+// and it waits for every process of the tree before it exits with the
 // command's own status (or the signal that ended it). The holder ignores
 // TERM, INT and HUP, which the group's other members get. So a Process's exit
-// comes when its whole tree has ended, and carries the CPU time of all of it.
+// comes when its whole tree has ended, and carries the CPU time of all of it
+// (which the holder reports over a pipe).
 //
 // ProcessLauncher is the narrow interface the match runner uses; PosixLauncher
-// is the real one (fork + execve), tests/support/fake_launcher.h a scripted
-// one. A Process is owned by one thread.
+// is the real one (Boost.Process v2, worker/posix_launcher.cc), and
+// tests/support/fake_launcher.h a scripted one. A Process is owned by one
+// thread.
 #ifndef KICKOFF_WORKER_PROCESS_H_
 #define KICKOFF_WORKER_PROCESS_H_
 
@@ -104,6 +107,9 @@ Result<std::string> ResolveProgram(const std::string& argv0, const std::string& 
 // The directory of the running executable.
 std::string SelfDirectory();
 
+// The holder program: kickoff-hold in SelfDirectory().
+std::string HolderPath();
+
 // True when the processes of group pgid hold UDP sockets bound to every one
 // of ports (from /proc/net/udp and /proc/PID/fd): the server listens, and it
 // is this server (or a child of its wrapper), not another program that took a
@@ -114,7 +120,7 @@ bool GroupHoldsUdpPorts(pid_t pgid, const std::vector<int>& ports);
 std::vector<pid_t> GroupMembers(pid_t pgid);
 
 // The executables (/proc/PID/exe) the live members of group pgid run, but
-// the holder's (this program's own binary).
+// the holder's (HolderPath()).
 std::set<std::string> GroupExecutables(pid_t pgid);
 
 // True while any live (non-zombie) process belongs to group pgid.

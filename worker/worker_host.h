@@ -19,7 +19,8 @@ namespace kickoff::worker {
 
 class WorkerHost {
  public:
-  // Starts the reaper. Call before any thread of the process is started.
+  // Checks that the process holder (kickoff-hold) is there and starts the
+  // reaper. Call before any thread of the process is started.
   static Result<std::unique_ptr<WorkerHost>> Start(int first_port = kDefaultFirstPort,
                                                    int end_port = kDefaultEndPort);
 
