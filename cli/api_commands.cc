@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -136,8 +135,9 @@ int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ost
 
 int Batches(client::ApiClient& api, const std::string& label, int64_t last,
             const std::string& format, std::ostream& out, std::ostream& err) {
-  if (format != "text" && format != "json" && format != "ids") {
-    err << "--format: \"" << format << "\" is not one of text, json, ids\n";
+  const Result<Format> f = format == "ids" ? Format::kText : ParseFormat(format);
+  if (!f.ok()) {
+    err << "--format: \"" << format << "\" is not one of text, md, csv, json, ids\n";
     return 2;
   }
   if (last < 0) {
@@ -149,10 +149,6 @@ int Batches(client::ApiClient& api, const std::string& label, int64_t last,
   if (!r.ok()) {
     return Fail(err, r.status());
   }
-  if (format == "json") {
-    out << DumpJson(*r, 2) << "\n";
-    return 0;
-  }
   Result<msg::BatchList> list = msg::BatchList::FromJson(*r, "the batch list");
   if (!list.ok()) {
     return Fail(err, list.status());
@@ -163,15 +159,20 @@ int Batches(client::ApiClient& api, const std::string& label, int64_t last,
     }
     return 0;
   }
-  out << std::left << std::setw(6) << "id" << std::setw(34) << "name" << std::setw(24) << "label"
-      << std::setw(12) << "matches"
-      << "state\n";
+  Report report;
+  View view{{"id", "name", "label", "matches", "state"}, {}};
+  report.data.keys = {"id", "name", "label", "matches_done", "matches_planned", "state"};
   for (const msg::BatchRow& b : list->batches) {
-    out << std::left << std::setw(6) << b.id << std::setw(34) << b.name << std::setw(24)
-        << b.label.value_or("-") << std::setw(12)
-        << (std::to_string(b.matches_done) + "/" + std::to_string(b.matches_planned)) << b.State()
-        << "\n";
+    view.rows.push_back({std::to_string(b.id), b.name, b.label.value_or("-"),
+                         std::to_string(b.matches_done) + "/" + std::to_string(b.matches_planned),
+                         b.State()});
+    report.data.rows.push_back({b.id, b.name,
+                                b.label ? nlohmann::json(*b.label) : nlohmann::json(nullptr),
+                                b.matches_done, b.matches_planned, b.State()});
   }
+  report.views.push_back(std::move(view));
+  report.json_document = *r;  // the coordinator's answer, as it came
+  out << Render(report, *f);
   return 0;
 }
 
@@ -266,8 +267,9 @@ int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, s
 
 int Results(client::ApiClient& api, const std::string& batch, const std::string& format,
             std::ostream& out, std::ostream& err, const std::string& log_root) {
-  if (format != "text" && format != "md" && format != "csv" && format != "json") {
-    err << "--format takes text, csv, json or md, not '" << format << "'\n";
+  const Result<Format> f = ParseFormat(format);
+  if (!f.ok()) {
+    err << f.status().message() << "\n";
     return 2;
   }
   Result<msg::BatchResults> r = Read<msg::BatchResults>(
@@ -275,17 +277,17 @@ int Results(client::ApiClient& api, const std::string& batch, const std::string&
   if (!r.ok()) {
     return Fail(err, r.status());
   }
-  auto text = FormatResults(*r, format, log_root);
-  if (!text.ok()) {
-    err << text.status().message() << "\n";
-    return 2;
-  }
-  out << *text;
+  out << Render(ResultsReport(*r, log_root), *f);
   return 0;
 }
 
 int Datasets(client::ApiClient& api, const std::string& team, const std::string& batch,
              const std::string& format, std::ostream& out, std::ostream& err) {
+  const Result<Format> f = ParseFormat(format);
+  if (!f.ok()) {
+    err << f.status().message() << "\n";
+    return 2;
+  }
   client::routes::DatasetQuery q;
   if (!team.empty()) {
     q.team = team;
@@ -298,12 +300,7 @@ int Datasets(client::ApiClient& api, const std::string& team, const std::string&
   if (!r.ok()) {
     return Fail(err, r.status());
   }
-  auto text = FormatDatasets(*r, format);
-  if (!text.ok()) {
-    err << text.status().message() << "\n";
-    return 2;
-  }
-  out << *text;
+  out << Render(DatasetsReport(*r), *f);
   return 0;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/report_table.h"
 #include "client/api_client.h"
 #include "core/batch_spec.h"
 #include "core/messages.h"
@@ -59,23 +60,23 @@ int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, s
 int Results(client::ApiClient& api, const std::string& batch, const std::string& format,
             std::ostream& out, std::ostream& err, const std::string& log_root = "");
 
-// Per pairing, each team's view folded over both sides: matches, mean score
-// for-against, wins/draws/losses (completed matches only). Text.
+// Per pairing, the first team's view folded over both sides
+// (analysis::ViewOf): matches, mean score for-against, wins/draws/losses
+// (completed matches only). Text.
 std::string SummaryTable(const msg::BatchResults& results);
 
-// `kickoff datasets [--team NAME] [--batch B] [--format text|json]`: samples
-// per team and level over the stored shards.
+// `kickoff datasets [--team NAME] [--batch B] [--format text|md|csv|json]`:
+// samples per team and level over the stored shards.
 int Datasets(client::ApiClient& api, const std::string& team, const std::string& batch,
              const std::string& format, std::ostream& out, std::ostream& err);
-Result<std::string> FormatDatasets(const msg::DatasetList& datasets, const std::string& format);
+Report DatasetsReport(const msg::DatasetList& datasets);
 // The end of `watch` and `run`: the count per outcome ("outcomes: 3 completed,
 // 1 invalid"), then per outcome the first line of each distinct reason with
 // the number of matches that gave it. "" when no match has ended.
 std::string OutcomeSummary(const msg::BatchResults& results);
-// One row per match in text, csv, md or json; text and md have a short
-// reason column, csv the reason's first line.
-Result<std::string> FormatResults(const msg::BatchResults& results, const std::string& format,
-                                  const std::string& log_root = "");
+// One row per match; text and md have a short reason column, csv the
+// reason's first line, json each row whole (with its provenance).
+Report ResultsReport(const msg::BatchResults& results, const std::string& log_root = "");
 // The one-line progress of `status` and `watch` from GET /v1/batches/ID:
 // done/planned, failures, running, rate, ETA, matches waiting for training
 // or never played, follow-up tasks.

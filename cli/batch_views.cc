@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -17,6 +16,7 @@
 #include "cli/api_commands.h"
 #include "cli/exit_code.h"
 #include "cli/preflight.h"
+#include "cli/report_command.h"
 #include "client/routes.h"
 #include "core/batch_spec.h"
 #include "core/messages.h"
@@ -89,17 +89,6 @@ std::string ReasonOf(const msg::MatchRow& m) {
 std::string ShortLine(const std::string& text, size_t max) {
   const std::string line = text.substr(0, text.find('\n'));
   return line.size() <= max ? ValidUtf8(line) : Utf8Head(line, max - 3) + "...";
-}
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) {
-    return s;
-  }
-  std::string q = "\"";
-  for (char c : s) {
-    q += c == '"' ? "\"\"" : std::string(1, c);
-  }
-  return q + "\"";
 }
 
 // A reply read into its type: the call's error, or the type's.
@@ -180,172 +169,80 @@ std::string OutcomeSummary(const msg::BatchResults& results) {
   return out.str();
 }
 
-Result<std::string> FormatResults(const msg::BatchResults& results, const std::string& format,
-                                  const std::string& log_root) {
-  std::ostringstream out;
-  const std::vector<msg::MatchRow>& ms = results.matches;
-  if (format == "json") {
-    json rows = json::array();
-    for (const msg::MatchRow& m : ms) {
-      rows.push_back(msg::BatchResults::RowJson(m));
-    }
-    return DumpJson(rows, 2) + "\n";
+Report ResultsReport(const msg::BatchResults& results, const std::string& log_root) {
+  Report r;
+  View view{{"#", "left", "right", "score", "outcome", "duration", "worker", "log", "reason"}, {}};
+  r.data.keys = {"index",        "left",          "right",   "left_score", "right_score",
+                 "left_penalty", "right_penalty", "outcome", "state",      "duration_s",
+                 "log",          "worker",        "reason"};
+  auto value = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  json rows = json::array();
+  for (const msg::MatchRow& m : results.matches) {
+    const std::string reason = ShortLine(ReasonOf(m), 60);
+    const std::string log = LogOf(m, log_root);
+    view.rows.push_back({std::to_string(m.index), m.left, m.right, ScoreOf(m),
+                         m.outcome.value_or(m.state), Duration(m), m.worker.value_or("-"), log,
+                         reason.empty() ? "-" : reason});
+    r.data.rows.push_back(
+        {m.index, m.left, m.right, value(m.left_score), value(m.right_score), value(m.left_penalty),
+         value(m.right_penalty), value(m.outcome), m.state,
+         m.duration_ms ? json(static_cast<double>(*m.duration_ms) / 1000.0) : json(nullptr),
+         log == "-" ? json(nullptr) : json(log), value(m.worker),
+         ReasonOf(m).empty() ? json(nullptr) : json(ShortLine(ReasonOf(m), 1000))});
+    rows.push_back(msg::BatchResults::RowJson(m));
   }
-  if (format == "csv") {
-    out << "index,left,right,left_score,right_score,left_penalty,right_penalty,outcome,state,"
-           "duration_s,log,"
-           "worker,reason\n";
-    auto num = [](const std::optional<int64_t>& v) { return v ? std::to_string(*v) : ""; };
-    for (const msg::MatchRow& m : ms) {
-      out << m.index << "," << CsvField(m.left) << "," << CsvField(m.right) << ","
-          << num(m.left_score) << "," << num(m.right_score) << "," << num(m.left_penalty) << ","
-          << num(m.right_penalty) << "," << m.outcome.value_or("") << "," << m.state << ","
-          << (m.duration_ms ? std::to_string(static_cast<double>(*m.duration_ms) / 1000.0) : "")
-          << "," << (LogOf(m, log_root) == "-" ? "" : CsvField(LogOf(m, log_root))) << ","
-          << m.worker.value_or("") << "," << CsvField(ShortLine(ReasonOf(m), 1000)) << "\n";
-    }
-    return out.str();
-  }
-  if (format != "text" && format != "md") {
-    return kickoff::Status::InvalidArgument("--format takes text, csv, json or md, not '" + format +
-                                            "'");
-  }
-  const bool md = format == "md";
-  const std::vector<std::string> head = {"#",        "left",   "right", "score", "outcome",
-                                         "duration", "worker", "log",   "reason"};
-  std::vector<std::vector<std::string>> rows;
-  for (const msg::MatchRow& m : ms) {
-    std::string reason = ShortLine(ReasonOf(m), 60);
-    if (md) {
-      for (size_t at = 0; (at = reason.find('|', at)) != std::string::npos; at += 2) {
-        reason.replace(at, 1, "\\|");
-      }
-    }
-    rows.push_back({std::to_string(m.index), m.left, m.right, ScoreOf(m),
-                    m.outcome.value_or(m.state), Duration(m), m.worker.value_or("-"),
-                    LogOf(m, log_root), reason.empty() ? "-" : reason});
-  }
-  std::vector<size_t> w(head.size());
-  for (size_t c = 0; c < head.size(); ++c) {
-    w[c] = head[c].size();
-    for (const auto& r : rows) {
-      w[c] = std::max(w[c], r[c].size());
-    }
-  }
-  auto line = [&](const std::vector<std::string>& r) {
-    for (size_t c = 0; c < r.size(); ++c) {
-      if (md) {
-        out << "| " << r[c] << " ";
-      } else {
-        out << std::left << std::setw(static_cast<int>(w[c]) + 2) << r[c];
-      }
-    }
-    out << (md ? "|\n" : "\n");
-  };
-  line(head);
-  if (md) {
-    for (size_t c = 0; c < head.size(); ++c) {
-      out << "|---";
-    }
-    out << "|\n";
-  }
-  for (const auto& r : rows) {
-    line(r);
-  }
-  return out.str();
+  r.views.push_back(std::move(view));
+  r.json_document = std::move(rows);  // each row whole, with its provenance
+  return r;
 }
 
-Result<std::string> FormatDatasets(const msg::DatasetList& datasets, const std::string& format) {
-  if (format == "json") {
-    return DumpJson(datasets.ToJson(), 2) + "\n";
-  }
-  if (format != "text") {
-    return kickoff::Status::InvalidArgument("--format: \"" + format +
-                                            "\" is not one of text, json");
-  }
-  if (datasets.datasets.empty()) {
-    return std::string("no dataset shards yet\n");
-  }
-  std::ostringstream o;
-  char line[160];
-  std::snprintf(line, sizeof line, "%-20s %-5s %10s %7s  %s\n", "team", "level", "samples",
-                "shards", "batches");
-  o << line;
+Report DatasetsReport(const msg::DatasetList& datasets) {
+  Report r;
+  r.text_when_empty = "no dataset shards yet";
+  View view{{"team", "level", "samples", "shards", "batches"}, {}};
+  r.data.keys = {"team", "level", "samples", "shards", "batches"};
   for (const msg::DatasetSum& d : datasets.datasets) {
     std::string batches;
     for (int64_t b : d.batches) {
-      if (!batches.empty()) {
-        batches += ',';
-      }
-      batches += std::to_string(b);
+      batches += (batches.empty() ? "" : ",") + std::to_string(b);
     }
-    std::snprintf(line, sizeof line, "%-20s %-5s %10lld %7lld  %s\n", d.team.c_str(),
-                  std::string(Name(d.level)).c_str(), static_cast<long long>(d.samples),
-                  static_cast<long long>(d.shards), batches.c_str());
-    o << line;
+    view.rows.push_back({d.team, std::string(Name(d.level)), std::to_string(d.samples),
+                         std::to_string(d.shards), batches});
+    r.data.rows.push_back({d.team, std::string(Name(d.level)), d.samples, d.shards, d.batches});
   }
-  return o.str();
+  r.views.push_back(std::move(view));
+  r.json_document = datasets.ToJson();  // the coordinator's answer, as it came
+  return r;
 }
 
 std::string SummaryTable(const msg::BatchResults& results) {
-  struct Row {
-    int64_t n = 0, gf = 0, ga = 0, w = 0, d = 0, l = 0;
-  };
   // The first team of a pairing (in order of appearance) is the one whose view is shown.
-  std::vector<std::pair<std::string, std::string>> order;
-  std::map<std::pair<std::string, std::string>, Row> rows;
-  int64_t left_out = 0;
+  std::vector<std::pair<std::string, std::string>> pairings;
   for (const msg::MatchRow& m : results.matches) {
-    const std::string& a = m.left;
-    const std::string& b = m.right;
-    auto key = std::make_pair(a, b);
-    bool flipped = false;
-    if (rows.count(key) == 0 && rows.count({b, a}) != 0) {
-      key = {b, a};
-      flipped = true;
-    } else if (rows.count(key) == 0) {
-      order.push_back(key);
-      rows[key];
+    if (std::find(pairings.begin(), pairings.end(), std::make_pair(m.left, m.right)) ==
+            pairings.end() &&
+        std::find(pairings.begin(), pairings.end(), std::make_pair(m.right, m.left)) ==
+            pairings.end()) {
+      pairings.emplace_back(m.left, m.right);
     }
-    if (m.outcome != "completed" || !m.left_score || !m.right_score) {
-      ++left_out;
-      continue;
-    }
-    int64_t gf = *m.left_score, ga = *m.right_score;
-    if (flipped) {
-      std::swap(gf, ga);
-    }
-    Row& r = rows[key];
-    ++r.n;
-    r.gf += gf;
-    r.ga += ga;
-    (gf > ga ? r.w : (gf == ga ? r.d : r.l))++;
   }
-  // Name columns as wide as their longest name (at least the old 30 and 16), two spaces apart.
-  size_t team_w = 28, opp_w = 14;
-  for (const auto& key : order) {
-    team_w = std::max(team_w, key.first.size());
-    opp_w = std::max(opp_w, key.second.size());
+  const std::vector<analysis::MatchRecord> records = RecordsOf(results);
+  Report r;
+  View view{{"team", "opponent", "matches", "for - against", "W-D-L"}, {}};
+  int64_t left_out = 0;
+  for (const auto& [team, opponent] : pairings) {
+    const analysis::TeamView v = analysis::ViewOf(records, team, opponent);
+    left_out += v.LeftOut();
+    view.rows.push_back(
+        {team, opponent, std::to_string(v.valid),
+         v.valid > 0 ? Fixed(v.mean_for, 2) + " - " + Fixed(v.mean_against, 2) : "-",
+         std::to_string(v.wins) + "-" + std::to_string(v.draws) + "-" + std::to_string(v.losses)});
   }
-  const int tw = static_cast<int>(team_w) + 2, ow = static_cast<int>(opp_w) + 2;
-  std::ostringstream out;
-  out << std::left << std::setw(tw) << "team" << std::setw(ow) << "opponent" << std::setw(9)
-      << "matches" << std::setw(16) << "for - against"
-      << "W-D-L\n";
-  for (const auto& key : order) {
-    const Row& r = rows[key];
-    char score[48] = "-";
-    if (r.n > 0) {
-      std::snprintf(score, sizeof score, "%.2f - %.2f", static_cast<double>(r.gf) / r.n,
-                    static_cast<double>(r.ga) / r.n);
-    }
-    out << std::left << std::setw(tw) << key.first << std::setw(ow) << key.second << std::setw(9)
-        << r.n << std::setw(16) << score << r.w << "-" << r.d << "-" << r.l << "\n";
-  }
+  r.views.push_back(std::move(view));
   if (left_out > 0) {
-    out << left_out << " matches did not complete and are left out\n";
+    r.notes.push_back(std::to_string(left_out) + " matches did not complete and are left out");
   }
-  return out.str();
+  return Render(r, Format::kText);
 }
 
 }  // namespace kickoff::cli

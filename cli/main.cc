@@ -164,7 +164,7 @@ void AddBatchCommands(CLI::App& app, Connection& conn, std::vector<Command>& cmd
   CLI::App* b = app.add_subcommand("batches", "List batches, newest first");
   b->add_option("--label", *label, "Only batches with this label");
   b->add_option("--last", *last, "At most this many (default 20, 0 = all)");
-  b->add_option("--format", *format, "text, json or ids");
+  b->add_option("--format", *format, "text, md, csv, json or ids");
   conn.AddReadTo(b);
   cmds.push_back({b, nullptr, [=](ApiClient& api) {
                     return cli::Batches(api, *label, *last, *format, std::cout, std::cerr);
@@ -202,7 +202,7 @@ void AddResultCommands(CLI::App& app, Connection& conn, std::vector<Command>& cm
   auto format = std::make_shared<std::string>("text");
   CLI::App* r = app.add_subcommand("results", "One row per match of a batch");
   r->add_option("batch", *batch, "Batch id")->required();
-  r->add_option("--format", *format, "text, csv, json or md");
+  r->add_option("--format", *format, "text, md, csv or json");
   conn.AddReadTo(r);
   cmds.push_back({r, nullptr, [=, &conn](ApiClient& api) {
                     return cli::Results(api, *batch, *format, std::cout, std::cerr, conn.read_data);
@@ -215,7 +215,7 @@ void AddResultCommands(CLI::App& app, Connection& conn, std::vector<Command>& cm
       app.add_subcommand("datasets", "Samples per team and level in the coordinator's shards");
   d->add_option("--team", *team, "Only this team (registry name)");
   d->add_option("--batch", *ds_batch, "Only this batch");
-  d->add_option("--format", *ds_format, "text or json");
+  d->add_option("--format", *ds_format, "text, md, csv or json");
   conn.AddReadTo(d);
   cmds.push_back({d, nullptr, [=](ApiClient& api) {
                     return cli::Datasets(api, *team, *ds_batch, *ds_format, std::cout, std::cerr);
@@ -258,7 +258,7 @@ void AddReports(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
   c->add_option("--batch", compare->batch, "The new batch")->required();
   c->add_option("--against", compare->against, "The old batch")->required();
   c->add_option("--alpha", compare->alpha, "Significance level (default 0.05)");
-  c->add_option("--format", compare->format, "text, md or json");
+  c->add_option("--format", compare->format, "text, md, csv or json");
   conn.AddReadTo(c);
   cmds.push_back({c, nullptr, [=](ApiClient& api) {
                     return cli::ReportCompare(api, *compare, std::cout, std::cerr);

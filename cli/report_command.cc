@@ -1,31 +1,14 @@
 #include "cli/report_command.h"
 
-#include <cstdio>
 #include <map>
-#include <sstream>
 
 #include "cli/exit_code.h"
 #include "client/routes.h"
 #include "core/batch_spec.h"
-#include "core/utf8.h"
 
 namespace kickoff::cli {
 
-using nlohmann::json;
-
 namespace {
-
-std::string Fixed(double v, int decimals) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
-
-std::string Signed(double v, int decimals) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%+.*f", decimals, v);
-  return buf;
-}
 
 std::string PValue(const analysis::TestResult& t) {
   if (!t.valid) {
@@ -68,39 +51,6 @@ std::string LeftOutText(const analysis::TeamView& v) {
     s += (s.empty() ? "" : ", ") + std::to_string(n) + " " + outcome;
   }
   return s;
-}
-
-// Pads s to width display columns (the en dash is one column, three bytes).
-std::string Pad(const std::string& s, size_t width) {
-  size_t cols = 0;
-  for (unsigned char c : s) {
-    cols += (c & 0xC0) != 0x80 ? 1 : 0;
-  }
-  return cols >= width ? s + " " : s + std::string(width - cols, ' ');
-}
-
-json ViewJson(const analysis::TeamView& v) {
-  return {
-      {"team", v.team},
-      {"valid", v.valid},
-      {"left_out", v.left_out},
-      {"mean_for", v.mean_for},
-      {"mean_against", v.mean_against},
-      {"wins", v.wins},
-      {"draws", v.draws},
-      {"losses", v.losses},
-      {"goal_diff",
-       {{"mean", v.goal_difference.mean},
-        {"sd", v.goal_difference.sd},
-        {"ci95", {v.goal_difference.ci95.low, v.goal_difference.ci95.high}}}},
-      {"win_rate", {{"rate", v.win_rate}, {"wilson95", {v.win_rate_ci.low, v.win_rate_ci.high}}}}};
-}
-
-json TestJson(const analysis::TestResult& t) {
-  if (!t.valid) {
-    return nullptr;
-  }
-  return {{"statistic", t.statistic}, {"df", t.df}, {"p", t.p}};
 }
 
 // A batch: its status, its spec as submitted and its results, each read
@@ -152,135 +102,94 @@ std::vector<analysis::MatchRecord> RecordsOf(const msg::BatchResults& results) {
 
 namespace {
 
-std::string Table3Json(const analysis::Table3& t, const std::string& title) {
-  json rows = json::array();
-  for (const auto& r : t.rows) {
-    rows.push_back({{"opponent", r.opponent},
-                    {"baseline", ViewJson(r.baseline)},
-                    {"candidate", ViewJson(r.candidate)},
-                    {"goal_diff_change", r.difference.goal_diff_change},
-                    {"welch_t", TestJson(r.difference.goal_diff_test)}});
-  }
-  return DumpJson(json{{"title", title},
-                       {"baseline", t.baseline},
-                       {"candidate", t.candidate},
-                       {"test", "Welch's two-sided t-test on per-match goal differences"},
-                       {"rows", rows}},
-                  2) +
-         "\n";
+// The per-team columns of the data of Table 3 and compare.
+std::vector<nlohmann::json> ViewData(const analysis::TeamView& v) {
+  return {v.valid,
+          v.LeftOut(),
+          LeftOutText(v),
+          v.mean_for,
+          v.mean_against,
+          v.wins,
+          v.draws,
+          v.losses,
+          v.goal_difference.mean,
+          v.goal_difference.sd,
+          v.goal_difference.ci95.low,
+          v.goal_difference.ci95.high,
+          v.win_rate,
+          v.win_rate_ci.low,
+          v.win_rate_ci.high};
 }
+const char* const kViewKeys[] = {"valid",        "left_out",         "left_out_outcomes",
+                                 "mean_for",     "mean_against",     "wins",
+                                 "draws",        "losses",           "goal_diff",
+                                 "goal_diff_sd", "goal_diff_ci_low", "goal_diff_ci_high",
+                                 "win_rate",     "win_rate_ci_low",  "win_rate_ci_high"};
 
-std::string Table3Csv(const analysis::Table3& t) {
-  std::ostringstream o;
-  o << "opponent,team,role,valid,left_out,mean_for,mean_against,wins,draws,losses,goal_diff,goal_"
-       "diff_ci_low,"
-       "goal_diff_ci_high,win_rate,win_rate_ci_low,win_rate_ci_high,goal_diff_change,welch_t,"
-       "welch_df,p\n";
-  for (const auto& r : t.rows) {
-    for (const auto* v : {&r.baseline, &r.candidate}) {
-      const bool cand = v == &r.candidate;
-      o << r.opponent << "," << v->team << "," << (cand ? "candidate" : "baseline") << ","
-        << v->valid << "," << v->LeftOut() << "," << Fixed(v->mean_for, 4) << ","
-        << Fixed(v->mean_against, 4) << "," << v->wins << "," << v->draws << "," << v->losses << ","
-        << Fixed(v->goal_difference.mean, 4) << "," << Fixed(v->goal_difference.ci95.low, 4) << ","
-        << Fixed(v->goal_difference.ci95.high, 4) << "," << Fixed(v->win_rate, 4) << ","
-        << Fixed(v->win_rate_ci.low, 4) << "," << Fixed(v->win_rate_ci.high, 4);
-      const auto& test = r.difference.goal_diff_test;
-      if (cand && test.valid) {
-        o << "," << Fixed(r.difference.goal_diff_change, 4) << "," << Fixed(test.statistic, 4)
-          << "," << Fixed(test.df, 2) << "," << Fixed(test.p, 4) << "\n";
-      } else {
-        o << ",,,,\n";
-      }
-    }
+// The test's statistic, degrees of freedom and p; nulls when there is none.
+std::vector<nlohmann::json> TestData(const analysis::TestResult& t) {
+  if (!t.valid) {
+    return {nullptr, nullptr, nullptr};
   }
-  return o.str();
-}
-
-std::string Table3Markdown(const analysis::Table3& t, const std::string& title) {
-  std::ostringstream o;
-  o << "**" << title << "**\n\n";
-  o << "| opponent | " << t.baseline << " | " << t.candidate << " | " << t.candidate << " − "
-    << t.baseline << " goal diff | p (Welch) |\n|---|---|---|---|---|\n";
-  for (const auto& r : t.rows) {
-    o << "| " << r.opponent << " | " << ScoreCell(r.baseline) << " | " << ScoreCell(r.candidate)
-      << " | "
-      << (r.difference.goal_diff_test.valid ? Signed(r.difference.goal_diff_change, 2) : "-")
-      << " | " << PValue(r.difference.goal_diff_test) << " |\n";
-  }
-  o << "\n| opponent | team | W-D-L | goal diff [95% CI] | win rate [95% Wilson] | left out |\n"
-       "|---|---|---|---|---|---|\n";
-  for (const auto& r : t.rows) {
-    for (const auto* v : {&r.baseline, &r.candidate}) {
-      o << "| " << r.opponent << " | " << v->team << " | " << Wdl(*v) << " | " << GoalDiffCell(*v)
-        << " | " << WinRateCell(*v) << " | " << (v->LeftOut() > 0 ? LeftOutText(*v) : "0")
-        << " |\n";
-    }
-  }
-  o << "\nCells: mean goals for – against per match from the team's side (n = valid matches). "
-       "Goal difference with a 95% t interval, win rate with a 95% Wilson interval; the test is "
-       "Welch's "
-       "two-sided t-test on per-match goal differences.\n";
-  return o.str();
-}
-
-std::string Table3Text(const analysis::Table3& t, const std::string& title) {
-  std::ostringstream o;
-  o << title << "\n";
-  o << Pad("opponent", 16) << Pad(t.baseline, 22) << Pad(t.candidate, 22)
-    << "goal diff change   p (Welch)\n";
-  for (const auto& r : t.rows) {
-    o << Pad(r.opponent, 16) << Pad(ScoreCell(r.baseline), 22) << Pad(ScoreCell(r.candidate), 22)
-      << Pad(r.difference.goal_diff_test.valid ? Signed(r.difference.goal_diff_change, 2) : "-", 19)
-      << PValue(r.difference.goal_diff_test) << "\n";
-  }
-  o << "\n"
-    << Pad("opponent", 16) << Pad("team", 16) << Pad("W-D-L", 10) << Pad("goal diff [95% CI]", 24)
-    << "win rate [95% Wilson]\n";
-  std::string left_out;
-  for (const auto& r : t.rows) {
-    for (const auto* v : {&r.baseline, &r.candidate}) {
-      o << Pad(v == &r.baseline ? r.opponent : "", 16) << Pad(v->team, 16) << Pad(Wdl(*v), 10)
-        << Pad(GoalDiffCell(*v), 24) << WinRateCell(*v) << "\n";
-      if (v->LeftOut() > 0) {
-        left_out +=
-            (left_out.empty() ? "" : "; ") + v->team + " v " + r.opponent + ": " + LeftOutText(*v);
-      }
-    }
-  }
-  o << "\nleft out (not completed): " << (left_out.empty() ? "none" : left_out) << "\n";
-  o << "Cells: mean goals for – against per match, from the team's side whichever side it played "
-       "(n = valid "
-       "matches).\nGoal difference: mean with a 95% t interval; win rate with a 95% Wilson "
-       "interval; p: Welch's "
-       "two-sided t-test of the candidate's against the baseline's per-match goal differences.\n";
-  return o.str();
+  return {t.statistic, t.df, t.p};
 }
 
 }  // namespace
 
-Result<std::string> FormatTable3(const analysis::Table3& t, const std::string& title,
-                                 const std::string& format) {
-  if (format == "json") {
-    return Table3Json(t, title);
+Report Table3Report(const analysis::Table3& t, const std::string& title) {
+  Report r;
+  r.title = title;
+  View scores{{"opponent", t.baseline, t.candidate, "goal diff change", "p (Welch)"}, {}};
+  View detail{
+      {"opponent", "team", "W-D-L", "goal diff [95% CI]", "win rate [95% Wilson]", "left out"}, {}};
+  r.data.keys = {"opponent", "team", "role"};
+  r.data.keys.insert(r.data.keys.end(), std::begin(kViewKeys), std::end(kViewKeys));
+  r.data.keys.insert(r.data.keys.end(), {"goal_diff_change", "welch_t", "welch_df", "p"});
+  for (const auto& row : t.rows) {
+    const analysis::TestResult& test = row.difference.goal_diff_test;
+    scores.rows.push_back({row.opponent, ScoreCell(row.baseline), ScoreCell(row.candidate),
+                           test.valid ? Signed(row.difference.goal_diff_change, 2) : "-",
+                           PValue(test)});
+    for (const auto* v : {&row.baseline, &row.candidate}) {
+      const bool candidate = v == &row.candidate;
+      detail.rows.push_back({row.opponent, v->team, Wdl(*v), GoalDiffCell(*v), WinRateCell(*v),
+                             v->LeftOut() > 0 ? LeftOutText(*v) : "0"});
+      std::vector<nlohmann::json> data = {row.opponent, v->team,
+                                          candidate ? "candidate" : "baseline"};
+      for (auto& x : ViewData(*v)) {
+        data.push_back(std::move(x));
+      }
+      const bool with_test = candidate && test.valid;
+      data.push_back(with_test ? nlohmann::json(row.difference.goal_diff_change) : nullptr);
+      for (auto& x : with_test ? TestData(test) : TestData({})) {
+        data.push_back(std::move(x));
+      }
+      r.data.rows.push_back(std::move(data));
+    }
   }
-  if (format == "csv") {
-    return Table3Csv(t);
-  }
-  if (format == "md") {
-    return Table3Markdown(t, title);
-  }
-  if (format != "text") {
-    return kickoff::Status::InvalidArgument("--format: \"" + format +
-                                            "\" is not one of text, md, csv, json");
-  }
-  return Table3Text(t, title);
+  r.views = {std::move(scores), std::move(detail)};
+  r.notes = {
+      "Cells: mean goals for – against per match, from the team's side whichever side it played "
+      "(n = valid matches).",
+      "Goal difference: mean with a 95% t interval; win rate with a 95% Wilson interval; p: "
+      "Welch's two-sided t-test of the candidate's against the baseline's per-match goal "
+      "differences.",
+      "Left out: matches that did not complete, by outcome."};
+  r.meta = {{"baseline", t.baseline},
+            {"candidate", t.candidate},
+            {"test", "Welch's two-sided t-test on per-match goal differences"}};
+  return r;
 }
 
 int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream& out,
                  std::ostream& err) {
   if (flags.batches.empty()) {
     err << "kickoff report table3: --batch is required\n";
+    return 2;
+  }
+  const Result<Format> format = ParseFormat(flags.format);
+  if (!format.ok()) {
+    err << "kickoff report table3: " << format.status().message() << "\n";
     return 2;
   }
   if (flags.baseline.empty() != flags.candidate.empty()) {
@@ -322,15 +231,9 @@ int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream&
         << " plays in batch " << names << "\n";
     return 2;
   }
-  auto text = FormatTable3(
-      t,
-      "Table 3: " + candidate + " (candidate) against " + baseline + " (baseline); batch " + names,
-      flags.format);
-  if (!text.ok()) {
-    err << "kickoff report table3: " << text.status().message() << "\n";
-    return 2;
-  }
-  out << *text;
+  out << Render(Table3Report(t, "Table 3: " + candidate + " (candidate) against " + baseline +
+                                    " (baseline); batch " + names),
+                *format);
   return 0;
 }
 
@@ -358,84 +261,46 @@ std::vector<CompareRow> ComparePairings(
   return rows;
 }
 
-Result<std::string> FormatCompare(const std::vector<CompareRow>& rows, const std::string& title,
-                                  double alpha, const std::string& format) {
+Report CompareReport(const std::vector<CompareRow>& rows, const std::string& title, double alpha) {
   int regressions = 0;
-  for (const auto& r : rows) {
-    regressions += r.regressed ? 1 : 0;
-  }
-  std::ostringstream o;
-  if (format == "json") {
-    json j = json::array();
-    for (const auto& r : rows) {
-      j.push_back({{"team", r.team},
-                   {"opponent", r.opponent},
-                   {"old", ViewJson(r.old_view)},
-                   {"new", ViewJson(r.new_view)},
-                   {"goal_diff_change", r.difference.goal_diff_change},
-                   {"goal_diff_test", TestJson(r.difference.goal_diff_test)},
-                   {"win_rate_change", r.difference.win_rate_change},
-                   {"win_rate_test", TestJson(r.difference.win_rate_test)},
-                   {"regressed", r.regressed}});
-    }
-    return DumpJson(json{{"title", title},
-                         {"alpha", alpha},
-                         {"regressions", regressions},
-                         {"pairings", j}},
-                    2) +
-           "\n";
-  }
-  const bool md = format == "md";
-  if (!md && format != "text") {
-    return kickoff::Status::InvalidArgument("--format: \"" + format +
-                                            "\" is not one of text, md, json");
-  }
-  auto change = [](const analysis::TeamView& a, const analysis::TeamView& b, double d,
-                   int decimals) {
-    return a.valid == 0 || b.valid == 0 ? std::string("-") : Signed(d, decimals);
+  Report r;
+  r.title = title;
+  View view{{"team", "opponent", "goal diff old → new", "change", "p (Welch)", "win rate old → new",
+             "change", "p (z)", ""},
+            {}};
+  r.data.keys = {
+      "team",          "opponent",         "old_valid",       "new_valid", "old_goal_diff",
+      "new_goal_diff", "goal_diff_change", "welch_t",         "welch_df",  "welch_p",
+      "old_win_rate",  "new_win_rate",     "win_rate_change", "z",         "z_p",
+      "regressed"};
+  auto change = [](const CompareRow& c, double d) {
+    return c.old_view.valid == 0 || c.new_view.valid == 0 ? std::string("-") : Signed(d, 2);
   };
-  if (md) {
-    o << "**" << title
-      << "**\n\n| team | opponent | old goal diff (n) | new goal diff (n) | change | p (Welch) | "
-         "old win rate | new win rate | change | p (z) | "
-         "|\n|---|---|---|---|---|---|---|---|---|---|---|\n";
-  } else {
-    o << title << "\n"
-      << Pad("team", 14) << Pad("opponent", 14) << Pad("goal diff old → new", 26)
-      << Pad("change", 8) << Pad("p", 8) << Pad("win rate old → new", 20) << Pad("change", 8)
-      << Pad("p", 8) << "\n";
+  auto mean_gd = [](const analysis::TeamView& v) {
+    return (v.valid ? Signed(v.goal_difference.mean, 2) : "-") + " (" + std::to_string(v.valid) +
+           ")";
+  };
+  for (const auto& c : rows) {
+    const auto& d = c.difference;
+    regressions += c.regressed ? 1 : 0;
+    view.rows.push_back({c.team, c.opponent, mean_gd(c.old_view) + " → " + mean_gd(c.new_view),
+                         change(c, d.goal_diff_change), PValue(d.goal_diff_test),
+                         Fixed(c.old_view.win_rate, 2) + " → " + Fixed(c.new_view.win_rate, 2),
+                         change(c, d.win_rate_change), PValue(d.win_rate_test),
+                         c.regressed ? "REGRESSION" : ""});
+    auto gd = TestData(d.goal_diff_test), wr = TestData(d.win_rate_test);
+    r.data.rows.push_back({c.team, c.opponent, c.old_view.valid, c.new_view.valid,
+                           c.old_view.goal_difference.mean, c.new_view.goal_difference.mean,
+                           d.goal_diff_change, gd[0], gd[1], gd[2], c.old_view.win_rate,
+                           c.new_view.win_rate, d.win_rate_change, wr[0], wr[2], c.regressed});
   }
-  for (const auto& r : rows) {
-    const auto& d = r.difference;
-    const std::string gd = (r.old_view.valid ? Signed(r.old_view.goal_difference.mean, 2) : "-") +
-                           " (" + std::to_string(r.old_view.valid) + ") → " +
-                           (r.new_view.valid ? Signed(r.new_view.goal_difference.mean, 2) : "-") +
-                           " (" + std::to_string(r.new_view.valid) + ")";
-    const std::string wr = Fixed(r.old_view.win_rate, 2) + " → " + Fixed(r.new_view.win_rate, 2);
-    const std::string mark = r.regressed ? "REGRESSION" : "";
-    if (md) {
-      o << "| " << r.team << " | " << r.opponent << " | "
-        << Signed(r.old_view.goal_difference.mean, 2) << " (" << r.old_view.valid << ") | "
-        << Signed(r.new_view.goal_difference.mean, 2) << " (" << r.new_view.valid << ") | "
-        << change(r.old_view, r.new_view, d.goal_diff_change, 2) << " | "
-        << PValue(d.goal_diff_test) << " | " << Fixed(r.old_view.win_rate, 2) << " | "
-        << Fixed(r.new_view.win_rate, 2) << " | "
-        << change(r.old_view, r.new_view, d.win_rate_change, 2) << " | " << PValue(d.win_rate_test)
-        << " | " << (r.regressed ? "**REGRESSION**" : "") << " |\n";
-    } else {
-      o << Pad(r.team, 14) << Pad(r.opponent, 14) << Pad(gd, 26)
-        << Pad(change(r.old_view, r.new_view, d.goal_diff_change, 2), 8)
-        << Pad(PValue(d.goal_diff_test), 8) << Pad(wr, 20)
-        << Pad(change(r.old_view, r.new_view, d.win_rate_change, 2), 8)
-        << Pad(PValue(d.win_rate_test), 8) << mark << "\n";
-    }
-  }
-  o << (md ? "\n" : "")
-    << (regressions == 0 ? "no regression" : std::to_string(regressions) + " regression(s)")
-    << " at alpha " << Fixed(alpha, 3)
-    << " (a drop in mean goal difference, Welch's two-sided t-test, or in win rate, two-proportion "
-       "z-test)\n";
-  return o.str();
+  r.views.push_back(std::move(view));
+  r.notes = {(regressions == 0 ? "no regression" : std::to_string(regressions) + " regression(s)") +
+             " at alpha " + Fixed(alpha, 3) +
+             " (a drop in mean goal difference, Welch's two-sided t-test, or in win rate, "
+             "two-proportion z-test)"};
+  r.meta = {{"alpha", alpha}, {"regressions", regressions}};
+  return r;
 }
 
 int ReportCompare(client::ApiClient& api, const CompareFlags& flags, std::ostream& out,
@@ -446,6 +311,11 @@ int ReportCompare(client::ApiClient& api, const CompareFlags& flags, std::ostrea
   }
   if (!(flags.alpha > 0 && flags.alpha < 1)) {
     err << "kickoff report compare: --alpha must be between 0 and 1\n";
+    return 2;
+  }
+  const Result<Format> format = ParseFormat(flags.format);
+  if (!format.ok()) {
+    err << "kickoff report compare: " << format.status().message() << "\n";
     return 2;
   }
   Result<FetchedBatch> nb = FetchBatch(api, flags.batch);
@@ -467,15 +337,11 @@ int ReportCompare(client::ApiClient& api, const CompareFlags& flags, std::ostrea
         << " have no pairing in common\n";
     return 2;
   }
-  auto text = FormatCompare(rows,
-                            "Batch " + flags.batch + " (" + nb->status.name + ") against batch " +
-                                flags.against + " (" + ob->status.name + ")",
-                            flags.alpha, flags.format);
-  if (!text.ok()) {
-    err << "kickoff report compare: " << text.status().message() << "\n";
-    return 2;
-  }
-  out << *text;
+  out << Render(CompareReport(rows,
+                              "Batch " + flags.batch + " (" + nb->status.name + ") against batch " +
+                                  flags.against + " (" + ob->status.name + ")",
+                              flags.alpha),
+                *format);
   for (const auto& r : rows) {
     if (r.regressed) {
       return 3;

@@ -12,14 +12,15 @@
 #include <vector>
 
 #include "analysis/comparison.h"
+#include "cli/report_table.h"
 #include "client/api_client.h"
 #include "core/messages.h"
 #include "core/status.h"
 
 namespace kickoff::cli {
 
-// Renders a GET /v1/models answer.
-Result<std::string> FormatTable2(const msg::ModelList& models, const std::string& format);
+// The report of a GET /v1/models answer.
+Report Table2Report(const msg::ModelList& models);
 
 int ReportTable2(client::ApiClient& api, const std::vector<std::string>& batches,
                  const std::string& team, const std::string& format, std::ostream& out,
@@ -36,12 +37,12 @@ struct Table3Flags {
   std::string baseline, candidate;
   std::string format = "text";
 };
-Result<std::string> FormatTable3(const analysis::Table3& t, const std::string& title,
-                                 const std::string& format);
+Report Table3Report(const analysis::Table3& t, const std::string& title);
 int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream& out,
                  std::ostream& err);
 
-// `kickoff report compare --batch NEW --against OLD [--alpha 0.05] [--format text|md|json]`:
+// `kickoff report compare --batch NEW --against OLD [--alpha 0.05]
+//  [--format text|md|csv|json]`:
 // every pairing of NEW's matchups (seen from the matchup's left team) that
 // OLD played too. A regression is a drop in mean goal difference or win rate
 // with p < alpha. Exit 0 when nothing regressed, 3 when something did, 2 on
@@ -56,8 +57,7 @@ std::vector<CompareRow> ComparePairings(
     const std::vector<std::pair<std::string, std::string>>& pairings,
     const std::vector<analysis::MatchRecord>& old_records,
     const std::vector<analysis::MatchRecord>& new_records, double alpha);
-Result<std::string> FormatCompare(const std::vector<CompareRow>& rows, const std::string& title,
-                                  double alpha, const std::string& format);
+Report CompareReport(const std::vector<CompareRow>& rows, const std::string& title, double alpha);
 struct CompareFlags {
   std::string batch, against;
   double alpha = 0.05;

@@ -28,8 +28,8 @@ int Fail(std::ostream& err, const Status& s) {
 }
 
 // The report the batch asks for, then its datasets.
-void Report(client::ApiClient& api, const BatchSpec& spec, int64_t id, std::ostream& out,
-            std::ostream& err) {
+void PrintReports(client::ApiClient& api, const BatchSpec& spec, int64_t id, std::ostream& out,
+                  std::ostream& err) {
   const std::string batch = std::to_string(id);
   if (spec.report.kind == ReportKind::kTable3) {
     Table3Flags t3;
@@ -49,7 +49,7 @@ void Report(client::ApiClient& api, const BatchSpec& spec, int64_t id, std::ostr
     auto ds = Read<msg::DatasetList>(
         api.Call("GET", client::routes::Datasets({std::nullopt, batch, false})), "the datasets");
     if (ds.ok()) {
-      out << "\ndatasets of batch " << id << ":\n" << *FormatDatasets(*ds, "text");
+      out << "\ndatasets of batch " << id << ":\n" << Render(DatasetsReport(*ds), Format::kText);
     }
   }
 }
@@ -117,7 +117,7 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
       out << "batch " << r->id << " (" << r->name << "): " << r->matches << " matches on "
           << slots.slots << " local slots; data in " << flags.data << std::endl;
       rc = Watch(api, r->id, out, err);
-      Report(api, spec, r->id, out, err);
+      PrintReports(api, spec, r->id, out, err);
     }
   }
   worker->Stop();

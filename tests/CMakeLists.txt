@@ -29,6 +29,7 @@ add_executable(kickoff_unit_tests
   unit/analysis/stats_test.cc
   unit/cli/extract_command_test.cc
   unit/cli/report_command_test.cc
+  unit/cli/report_table_test.cc
   unit/cli/results_format_test.cc
   unit/cli/train_command_test.cc
   unit/cli/validate_command_test.cc

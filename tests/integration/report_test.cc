@@ -134,15 +134,14 @@ TEST(ReportTest, Table3FoldsSidesAndUsesTheBatchReportSection) {
   EXPECT_THAT(t.out,
               ::testing::ContainsRegex(
                   "Helios2017 +1\\.0 – 1\\.0 \\(n=6\\) +3\\.0 – 1\\.0 \\(n=6\\) +\\+2\\.00 "));
-  EXPECT_THAT(t.out, HasSubstr("Cyrus2017       2-2-2"));
+  EXPECT_THAT(t.out, HasSubstr("Helios2017   Cyrus2017   2-2-2"));
   Cli csv = RunKickoff(c, {"report", "table3", "--batch", base, "--format", "csv"});
   EXPECT_EQ(csv.code, 0);
-  EXPECT_THAT(csv.out,
-              HasSubstr("\nHelios2017,Cyrus2018,candidate,6,0,3.0000,1.0000,6,0,0,2.0000,"));
+  EXPECT_THAT(csv.out, HasSubstr("\nHelios2017,Cyrus2018,candidate,6,0,,3.0,1.0,6,0,0,2.0,0.0,"));
   Cli other = RunKickoff(c, {"report", "table3", "--batch", base, "--baseline", "Gliders2016",
                              "--candidate", "Oxsy2017"});
   EXPECT_EQ(other.code, 0);  // Oxsy2017 met both Cyrus teams: two rows
-  EXPECT_THAT(other.out, HasSubstr("Cyrus2018       - (n=0)"));
+  EXPECT_THAT(other.out, HasSubstr("Cyrus2018   - (n=0)"));
   Cli half = RunKickoff(c, {"report", "table3", "--batch", base, "--baseline", "Gliders2016"});
   EXPECT_EQ(half.code, 2);
   EXPECT_THAT(half.err, HasSubstr("give --baseline and --candidate together"));

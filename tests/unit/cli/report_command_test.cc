@@ -36,38 +36,35 @@ msg::ModelList Models() {
 }
 
 TEST(ReportTable2Test, TextKeepsTheNewestModelPerTeamAndLevel) {
-  auto t = FormatTable2(Models(), "text");
-  ASSERT_TRUE(t.ok());
-  EXPECT_EQ(*t,
+  EXPECT_EQ(Render(Table2Report(Models()), Format::kText),
             "Table 2: receiver prediction, top-1 / top-2 accuracy on held-out matches (samples)\n"
-            "team                 low (92)                 mid (352)                high (385)     "
-            "         \n"
-            "Helios2017           0.410 / 0.694 (3003)     -                        0.565 / 0.791 "
-            "(3003)    \n"
-            "Gliders2016          -                        0.333 / 0.500 (70)       -              "
-            "         \n");
+            "team          low (92)               mid (352)            high (385)\n"
+            "Helios2017    0.410 / 0.694 (3003)   -                    0.565 / 0.791 (3003)\n"
+            "Gliders2016   -                      0.333 / 0.500 (70)   -\n"
+            "\n"
+            "Each cell: top-1 / top-2 accuracy on held-out matches (samples in the dataset).\n");
 }
 
 TEST(ReportTable2Test, MarkdownCsvAndJson) {
-  auto md = FormatTable2(Models(), "md");
-  ASSERT_TRUE(md.ok());
-  EXPECT_THAT(*md, ::testing::StartsWith(
-                       "| team | low | mid | high |\n|---|---|---|---|\n"
-                       "| Helios2017 | 0.410 / 0.694 (3003) | - | 0.565 / 0.791 (3003) |\n"));
-  auto csv = FormatTable2(Models(), "csv");
-  ASSERT_TRUE(csv.ok());
-  EXPECT_EQ(*csv,
+  const Report report = Table2Report(Models());
+  EXPECT_THAT(
+      Render(report, Format::kMarkdown),
+      ::testing::HasSubstr("| team | low (92) | mid (352) | high (385) |\n|---|---|---|---|\n"
+                           "| Helios2017 | 0.410 / 0.694 (3003) | - | 0.565 / 0.791 (3003) |\n"));
+  // The data: a row per team and level, the figures as they are.
+  EXPECT_EQ(Render(report, Format::kCsv),
             "team,level,top1,top2,samples,test_samples,batch,task\n"
-            "Helios2017,low,0.410,0.694,3003,429,3,11\n"
-            "Helios2017,high,0.565,0.791,3003,429,3,12\n"
-            "Gliders2016,mid,0.333,0.500,70,10,3,13\n");
-  auto j = FormatTable2(Models(), "json");
-  ASSERT_TRUE(j.ok());
-  json parsed = json::parse(*j);
-  EXPECT_EQ(parsed["table2"][0]["high"]["top1"], 0.5654);
-  EXPECT_FALSE(parsed["table2"][0].contains("mid"));
-  EXPECT_EQ(FormatTable2(Models(), "xml").status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(*FormatTable2(msg::ModelList{}, "text"), "no trained models yet\n");
+            "Helios2017,low,0.41,0.694,3003,429,3,11\n"
+            "Helios2017,high,0.5654,0.7912,3003,429,3,12\n"
+            "Gliders2016,mid,0.333,0.5,70,10,3,13\n");
+  json parsed = json::parse(Render(report, Format::kJson));
+  EXPECT_EQ(parsed["title"], report.title);
+  ASSERT_EQ(parsed["rows"].size(), 3u);
+  EXPECT_EQ(parsed["rows"][1]["level"], "high");
+  EXPECT_EQ(parsed["rows"][1]["top1"], 0.5654);
+  EXPECT_EQ(ParseFormat("xml").status().message(),
+            "--format: \"xml\" is not one of text, md, csv, json");
+  EXPECT_EQ(Render(Table2Report(msg::ModelList{}), Format::kText), "no trained models yet\n");
 }
 
 TEST(ReportTable2Test, AModelWithoutTop1OrWithAnUnknownLevelIsNamed) {
@@ -104,19 +101,35 @@ std::vector<analysis::MatchRecord> FixedResults() {
 // density); the t interval of -1 is -1 ± 3.182 · 1.414 / 2.
 TEST(ReportTable3Test, TextForAFixedSetOfResults) {
   analysis::Table3 t = analysis::BuildTable3(FixedResults(), "Cyrus2017", "Cyrus2018");
-  auto text = FormatTable3(t, "Table 3: test", "text");
-  ASSERT_TRUE(text.ok());
+  const Report report = Table3Report(t, "Table 3: test");
+  const std::string text = Render(report, Format::kText);
   const std::string expected =
       "Table 3: test\n"
-      "opponent        Cyrus2017             Cyrus2018             goal diff change   p (Welch)\n"
-      "Helios2017      1.0 – 2.0 (n=4)       1.8 – 1.0 (n=4)       +1.75              0.085\n"
+      "opponent     Cyrus2017         Cyrus2018         goal diff change   p (Welch)\n"
+      "Helios2017   1.0 – 2.0 (n=4)   1.8 – 1.0 (n=4)   +1.75              0.085\n"
       "\n"
-      "opponent        team            W-D-L     goal diff [95% CI]      win rate [95% Wilson]\n"
-      "Helios2017      Cyrus2017       0-2-2     -1.00 [-3.25, +1.25]    0.00 [0.00, 0.49]\n"
-      "                Cyrus2018       3-1-0     +0.75 [-0.05, +1.55]    0.75 [0.30, 0.95]\n"
+      "opponent     team        W-D-L   goal diff [95% CI]     win rate [95% Wilson]   left out\n"
+      "Helios2017   Cyrus2017   0-2-2   -1.00 [-3.25, +1.25]   0.00 [0.00, 0.49]       0\n"
+      "Helios2017   Cyrus2018   3-1-0   +0.75 [-0.05, +1.55]   0.75 [0.30, 0.95]       1 timeout\n"
       "\n"
-      "left out (not completed): Cyrus2018 v Helios2017: 1 timeout\n";
-  EXPECT_TRUE(text->starts_with(expected)) << *text;
+      "Cells: mean goals for – against per match";
+  EXPECT_TRUE(text.starts_with(expected)) << text;
+  // The data: a row per opponent and team, the test on the candidate's.
+  const std::string csv = Render(report, Format::kCsv);
+  EXPECT_THAT(csv, ::testing::StartsWith(
+                       "opponent,team,role,valid,left_out,left_out_outcomes,mean_for,"
+                       "mean_against,wins,draws,losses,goal_diff,goal_diff_sd,goal_diff_ci_low,"
+                       "goal_diff_ci_high,win_rate,win_rate_ci_low,win_rate_ci_high,"
+                       "goal_diff_change,welch_t,welch_df,p\n"
+                       "Helios2017,Cyrus2017,baseline,4,0,,1.0,2.0,0,2,2,-1.0,"));
+  EXPECT_THAT(csv, ::testing::HasSubstr("\nHelios2017,Cyrus2018,candidate,4,1,1 timeout,1.75,"));
+  json j = json::parse(Render(report, Format::kJson));
+  EXPECT_EQ(j["baseline"], "Cyrus2017");
+  EXPECT_EQ(j["rows"][0]["welch_t"], nullptr);
+  EXPECT_NEAR(j["rows"][1]["welch_t"].get<double>(), 2.333, 1e-3);
+  EXPECT_NEAR(j["rows"][1]["p"].get<double>(), 0.0845, 1e-3);
+  EXPECT_THAT(Render(report, Format::kMarkdown),
+              ::testing::HasSubstr("| Helios2017 | Cyrus2018 | 3-1-0 | +0.75 [-0.05, +1.55] |"));
 }
 
 TEST(ReportCompareTest, RegressionsNeedASignificantDrop) {
@@ -137,10 +150,18 @@ TEST(ReportCompareTest, RegressionsNeedASignificantDrop) {
   EXPECT_FALSE(ComparePairings({{"A", "H"}}, old_r, old_r, 0.05)[0].regressed);
   EXPECT_FALSE(ComparePairings({{"A", "H"}}, worse, old_r, 0.05)[0]
                    .regressed);  // better is not a regression
-  auto text = FormatCompare(rows, "t", 0.05, "text");
-  ASSERT_TRUE(text.ok());
-  EXPECT_THAT(*text, ::testing::HasSubstr("REGRESSION"));
-  EXPECT_THAT(*text, ::testing::HasSubstr("1 regression(s) at alpha 0.050"));
+  const Report report = CompareReport(rows, "t", 0.05);
+  const std::string text = Render(report, Format::kText);
+  EXPECT_THAT(text, ::testing::HasSubstr("REGRESSION"));
+  EXPECT_THAT(text, ::testing::HasSubstr("1 regression(s) at alpha 0.050"));
+  // compare has its csv too, with the tests' figures.
+  const std::string csv = Render(report, Format::kCsv);
+  EXPECT_THAT(csv, ::testing::StartsWith(
+                       "team,opponent,old_valid,new_valid,old_goal_diff,new_goal_diff,"
+                       "goal_diff_change,welch_t,welch_df,welch_p,old_win_rate,new_win_rate,"
+                       "win_rate_change,z,z_p,regressed\nA,H,24,24,"));
+  EXPECT_THAT(csv, ::testing::EndsWith(",true\n"));
+  EXPECT_EQ(json::parse(Render(report, Format::kJson))["regressions"], 1);
 }
 
 }  // namespace

@@ -28,21 +28,22 @@ msg::BatchResults TwoMatches() {
 }
 
 TEST(ResultsFormatTest, TablesSayWhichWorkerPlayedEachMatch) {
-  auto text = FormatResults(TwoMatches(), "text");
-  ASSERT_TRUE(text.ok()) << text.status().ToString();
-  EXPECT_THAT(*text, HasSubstr("worker"));
-  EXPECT_THAT(*text, HasSubstr("slurm-41_0-node7"));
-  EXPECT_THAT(*text, HasSubstr("2-1"));
-  EXPECT_THAT(*text, HasSubstr(" artifacts/11/game.rcg.gz "));  // where the coordinator keeps it
-  auto md = FormatResults(TwoMatches(), "md");
-  ASSERT_TRUE(md.ok());
-  EXPECT_THAT(*md, HasSubstr("| slurm-41_0-node7 |"));
-  auto csv = FormatResults(TwoMatches(), "csv");
-  ASSERT_TRUE(csv.ok());
-  EXPECT_THAT(*csv, HasSubstr(",duration_s,log,worker,reason\n"));
-  EXPECT_THAT(*csv, HasSubstr(",slurm-41_0-node7,\n"));  // completed: no reason
-  EXPECT_THAT(*csv, Not(HasSubstr(",-\n")));  // a match not played yet has an empty worker
-  EXPECT_FALSE(FormatResults(TwoMatches(), "xml").ok());
+  const Report report = ResultsReport(TwoMatches());
+  const std::string text = Render(report, Format::kText);
+  EXPECT_THAT(text, HasSubstr("worker"));
+  EXPECT_THAT(text, HasSubstr("slurm-41_0-node7"));
+  EXPECT_THAT(text, HasSubstr("2-1"));
+  EXPECT_THAT(text, HasSubstr(" artifacts/11/game.rcg.gz "));  // where the coordinator keeps it
+  EXPECT_THAT(Render(report, Format::kMarkdown), HasSubstr("| slurm-41_0-node7 |"));
+  const std::string csv = Render(report, Format::kCsv);
+  EXPECT_THAT(csv, HasSubstr(",duration_s,log,worker,reason\n"));
+  EXPECT_THAT(csv, HasSubstr(",slurm-41_0-node7,\n"));  // completed: no reason
+  EXPECT_THAT(csv, Not(HasSubstr(",-\n")));  // a match not played yet has an empty worker
+  // json: each row whole, as the coordinator sent it.
+  const json rows = json::parse(Render(report, Format::kJson));
+  ASSERT_TRUE(rows.is_array());
+  EXPECT_EQ(rows, json::array({msg::BatchResults::RowJson(TwoMatches().matches[0]),
+                               msg::BatchResults::RowJson(TwoMatches().matches[1])}));
 }
 
 msg::BatchResults FourEndings() {
@@ -74,16 +75,15 @@ TEST(ResultsFormatTest, TheEndOfABatchCountsOutcomesAndGivesEachDistinctReasonOn
 }
 
 TEST(ResultsFormatTest, EveryTableHasAShortReasonForMatchesThatDidNotComplete) {
-  auto text = FormatResults(FourEndings(), "text");
-  ASSERT_TRUE(text.ok());
-  EXPECT_THAT(*text, HasSubstr("reason"));
-  EXPECT_THAT(*text, HasSubstr("players present at kick-off 11+11, at the end 10+11"));
-  EXPECT_THAT(*text, HasSubstr("the server exited before it listened (exit 127): rcssserv..."));
-  EXPECT_THAT(*text, HasSubstr("lease expired 3 times"));
-  auto csv = FormatResults(FourEndings(), "csv");
-  ASSERT_TRUE(csv.ok());
-  EXPECT_THAT(*csv, HasSubstr(",\"players present at kick-off 11+11, at the end 10+11\"\n"));
-  EXPECT_THAT(*csv, Not(HasSubstr("more")));  // the first line only
+  const Report report = ResultsReport(FourEndings());
+  const std::string text = Render(report, Format::kText);
+  EXPECT_THAT(text, HasSubstr("reason"));
+  EXPECT_THAT(text, HasSubstr("players present at kick-off 11+11, at the end 10+11"));
+  EXPECT_THAT(text, HasSubstr("the server exited before it listened (exit 127): rcssserv..."));
+  EXPECT_THAT(text, HasSubstr("lease expired 3 times"));
+  const std::string csv = Render(report, Format::kCsv);
+  EXPECT_THAT(csv, HasSubstr(",\"players present at kick-off 11+11, at the end 10+11\"\n"));
+  EXPECT_THAT(csv, Not(HasSubstr("more")));  // the first line only
 }
 
 TEST(ResultsFormatTest, AResultsReplyTheCliCannotReadIsNamedByPointer) {
@@ -104,8 +104,8 @@ TEST(ResultsFormatTest, ThePairingTableFitsLongTeamNames) {
     {"task": 2, "index": 1, "state": "done", "left": "HeliosBaseOpponent", "right": "Cyrus2DBase",
      "outcome": "completed", "left_score": 0, "right_score": 0}]})"));
   EXPECT_EQ(SummaryTable(results),
-            "team                          opponent            matches  for - against   W-D-L\n"
-            "Cyrus2DBase                   HeliosBaseOpponent  2        1.00 - 0.50     1-1-0\n");
+            "team          opponent             matches   for - against   W-D-L\n"
+            "Cyrus2DBase   HeliosBaseOpponent   2         1.00 - 0.50     1-1-0\n");
 }
 
 // Matches after training count in the total while they wait, and are named

@@ -1,0 +1,206 @@
+#include "cli/report_table.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+#include "core/utf8.h"
+
+namespace kickoff::cli {
+namespace {
+
+// Display columns of UTF-8 text: one per character (the en dash and the
+// arrows of the reports are one column, three bytes).
+size_t Columns(const std::string& s) {
+  size_t cols = 0;
+  for (unsigned char c : s) {
+    cols += (c & 0xC0) != 0x80 ? 1 : 0;
+  }
+  return cols;
+}
+
+void ViewText(const View& v, std::ostream& o) {
+  std::vector<size_t> width(v.headers.size());
+  for (size_t c = 0; c < v.headers.size(); ++c) {
+    width[c] = Columns(v.headers[c]);
+    for (const auto& row : v.rows) {
+      width[c] = std::max(width[c], Columns(row[c]));
+    }
+  }
+  auto line = [&](const std::vector<std::string>& cells) {
+    std::string s;
+    for (size_t c = 0; c < cells.size(); ++c) {
+      s += cells[c];
+      if (c + 1 < cells.size()) {
+        s += std::string(width[c] - Columns(cells[c]) + 3, ' ');
+      }
+    }
+    o << s.substr(0, s.find_last_not_of(' ') + 1) << "\n";
+  };
+  line(v.headers);
+  for (const auto& row : v.rows) {
+    line(row);
+  }
+}
+
+std::string MdCell(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    out += c == '|' ? std::string("\\|") : std::string(1, c);
+  }
+  return out;
+}
+
+void ViewMarkdown(const View& v, std::ostream& o) {
+  auto line = [&](const std::vector<std::string>& cells) {
+    for (const std::string& c : cells) {
+      o << "| " << MdCell(c) << " ";
+    }
+    o << "|\n";
+  };
+  line(v.headers);
+  for (size_t c = 0; c < v.headers.size(); ++c) {
+    o << "|---";
+  }
+  o << "|\n";
+  for (const auto& row : v.rows) {
+    line(row);
+  }
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) {
+    return s;
+  }
+  std::string q = "\"";
+  for (char c : s) {
+    q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  }
+  return q + "\"";
+}
+
+std::string CsvValue(const nlohmann::json& v) {
+  if (v.is_null()) {
+    return "";
+  }
+  if (v.is_string()) {
+    return CsvField(v.get<std::string>());  // json: a value the report made, not input
+  }
+  return CsvField(DumpJson(v));
+}
+
+std::string Csv(const Data& d) {
+  std::ostringstream o;
+  for (size_t c = 0; c < d.keys.size(); ++c) {
+    o << (c ? "," : "") << CsvField(d.keys[c]);
+  }
+  o << "\n";
+  for (const auto& row : d.rows) {
+    for (size_t c = 0; c < row.size(); ++c) {
+      o << (c ? "," : "") << CsvValue(row[c]);
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string Json(const Report& r) {
+  if (r.json_document) {
+    return DumpJson(*r.json_document, 2) + "\n";
+  }
+  nlohmann::json doc = {{"title", r.title}};
+  doc.update(r.meta);
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& row : r.data.rows) {
+    nlohmann::json o = nlohmann::json::object();
+    for (size_t c = 0; c < row.size(); ++c) {
+      o[r.data.keys[c]] = row[c];
+    }
+    rows.push_back(std::move(o));
+  }
+  doc["rows"] = std::move(rows);
+  return DumpJson(doc, 2) + "\n";
+}
+
+bool Empty(const Report& r) {
+  return std::all_of(r.views.begin(), r.views.end(), [](const View& v) { return v.rows.empty(); });
+}
+
+std::string Text(const Report& r) {
+  if (Empty(r) && !r.text_when_empty.empty()) {
+    return r.text_when_empty + "\n";
+  }
+  std::ostringstream o;
+  if (!r.title.empty()) {
+    o << r.title << "\n";
+  }
+  for (size_t i = 0; i < r.views.size(); ++i) {
+    o << (i ? "\n" : "");
+    ViewText(r.views[i], o);
+  }
+  for (size_t i = 0; i < r.notes.size(); ++i) {
+    o << (i == 0 ? "\n" : "") << r.notes[i] << "\n";
+  }
+  return o.str();
+}
+
+std::string Markdown(const Report& r) {
+  std::ostringstream o;
+  if (!r.title.empty()) {
+    o << "**" << r.title << "**\n\n";
+  }
+  for (size_t i = 0; i < r.views.size(); ++i) {
+    o << (i ? "\n" : "");
+    ViewMarkdown(r.views[i], o);
+  }
+  for (size_t i = 0; i < r.notes.size(); ++i) {
+    o << (i == 0 ? "\n" : "") << r.notes[i] << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace
+
+Result<Format> ParseFormat(const std::string& s) {
+  if (s == "text") {
+    return Format::kText;
+  }
+  if (s == "md") {
+    return Format::kMarkdown;
+  }
+  if (s == "csv") {
+    return Format::kCsv;
+  }
+  if (s == "json") {
+    return Format::kJson;
+  }
+  return Status::InvalidArgument("--format: \"" + s + "\" is not one of text, md, csv, json");
+}
+
+std::string Render(const Report& report, Format format) {
+  switch (format) {
+    case Format::kMarkdown:
+      return Markdown(report);
+    case Format::kCsv:
+      return Csv(report.data);
+    case Format::kJson:
+      return Json(report);
+    case Format::kText:
+      break;
+  }
+  return Text(report);
+}
+
+std::string Fixed(double v, int decimals) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string Signed(double v, int decimals) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%+.*f", decimals, v);
+  return buf;
+}
+
+}  // namespace kickoff::cli
