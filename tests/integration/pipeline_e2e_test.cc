@@ -64,9 +64,10 @@ TEST(WorkerE2eTest, ExtractTasksTurnFinishedMatchesIntoShards) {
   EXPECT_EQ(st->code, 0) << ReadFile(c.dir().File("datasets.err"));
   const std::string printed = ReadFile(c.dir().File("datasets.out"));
   EXPECT_THAT(printed, ::testing::StartsWith("team "));
-  EXPECT_THAT(printed, HasSubstr("Cyrus2017            low   "));
-  EXPECT_THAT(printed, HasSubstr(std::to_string(ds["datasets"][0]["samples"].get<int64_t>()) +
-                                 "       2  " + std::to_string(batch) + "\n"));
+  EXPECT_THAT(printed,
+              ::testing::ContainsRegex("Cyrus2017 +low +" +
+                                       std::to_string(ds["datasets"][0]["samples"].get<int64_t>()) +
+                                       " +2 +" + std::to_string(batch) + "\n"));
   // The stored shard holds what an offline extraction of the match's log gives.
   json results = c.Results(batch);
   for (const json& m : results["matches"]) {
