@@ -44,14 +44,6 @@ int Fail(std::ostream& err, const kickoff::Status& s) {
   return ExitCodeFor(s);
 }
 
-template <class T>
-Result<T> Read(const Result<json>& reply, std::string_view what) {
-  if (!reply.ok()) {
-    return reply.status();
-  }
-  return T::FromJson(*reply, what);
-}
-
 }  // namespace
 
 Result<client::Endpoint> ResolveEndpoint(const ConnectFlags& flags) {
@@ -107,7 +99,7 @@ Result<json> BuildSubmitBody(const SubmitFlags& flags, std::vector<std::string>*
   return body;
 }
 
-int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ostream& out,
+int Submit(client::CoordinatorApi& api, const SubmitFlags& flags, bool wait, std::ostream& out,
            std::ostream& err) {
   std::vector<std::string> problems;
   auto body = BuildSubmitBody(flags, &problems);
@@ -123,8 +115,7 @@ int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ost
     err << "kickoff submit: not submitted (--strict): the batch cannot start here\n";
     return 2;
   }
-  Result<msg::Submitted> r = Read<msg::Submitted>(
-      api.Call("POST", client::routes::Batches(), *body), "the submission's reply");
+  Result<msg::Submitted> r = api.Submit(*body);
   if (!r.ok()) {
     return Fail(err, r.status());
   }
@@ -133,7 +124,7 @@ int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ost
   return wait ? Watch(api, r->id, out, err) : 0;
 }
 
-int Batches(client::ApiClient& api, const std::string& label, int64_t last,
+int Batches(client::CoordinatorApi& api, const std::string& label, int64_t last,
             const std::string& format, std::ostream& out, std::ostream& err) {
   const Result<Format> f = format == "ids" ? Format::kText : ParseFormat(format);
   if (!f.ok()) {
@@ -144,12 +135,8 @@ int Batches(client::ApiClient& api, const std::string& label, int64_t last,
     err << "--last: must not be negative\n";
     return 2;
   }
-  auto r = api.Call(
-      "GET", client::routes::BatchList(last, label.empty() ? std::nullopt : std::optional(label)));
-  if (!r.ok()) {
-    return Fail(err, r.status());
-  }
-  Result<msg::BatchList> list = msg::BatchList::FromJson(*r, "the batch list");
+  Result<msg::BatchList> list =
+      api.Batches(last, label.empty() ? std::nullopt : std::optional(label));
   if (!list.ok()) {
     return Fail(err, list.status());
   }
@@ -171,18 +158,17 @@ int Batches(client::ApiClient& api, const std::string& label, int64_t last,
                                 b.matches_done, b.matches_planned, b.State()});
   }
   report.views.push_back(std::move(view));
-  report.json_document = *r;  // the coordinator's answer, as it came
+  report.json_document = list->ToJson();  // the coordinator's rows whole
   out << Render(report, *f);
   return 0;
 }
 
-int PrintStatus(client::ApiClient& api, const std::string& batch, std::ostream& out,
+int PrintStatus(client::CoordinatorApi& api, const std::string& batch, std::ostream& out,
                 std::ostream& err) {
   if (batch.empty()) {
     return Batches(api, "", 20, "text", out, err);
   }
-  Result<msg::BatchStatus> r =
-      Read<msg::BatchStatus>(api.Call("GET", client::routes::Batch(batch)), "the batch's status");
+  Result<msg::BatchStatus> r = api.Batch(batch);
   if (!r.ok()) {
     return Fail(err, r.status());
   }
@@ -190,14 +176,13 @@ int PrintStatus(client::ApiClient& api, const std::string& batch, std::ostream& 
   return 0;
 }
 
-int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream& err) {
+int Watch(client::CoordinatorApi& api, int64_t batch, std::ostream& out, std::ostream& err) {
   const bool tty = ::isatty(STDOUT_FILENO) != 0 && &out == &std::cout;
   std::string last;
   auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
   msg::BatchStatus b;
   while (true) {
-    Result<msg::BatchStatus> r = Read<msg::BatchStatus>(
-        api.Call("GET", client::routes::Batch(std::to_string(batch))), "the batch's status");
+    Result<msg::BatchStatus> r = api.Batch(std::to_string(batch));
     if (!r.ok()) {
       return Fail(err, r.status());
     }
@@ -220,8 +205,7 @@ int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream
   if (tty) {
     out << "\n";
   }
-  Result<msg::BatchResults> res = Read<msg::BatchResults>(
-      api.Call("GET", client::routes::BatchResults(std::to_string(batch))), "the batch's results");
+  Result<msg::BatchResults> res = api.Results(std::to_string(batch));
   if (!res.ok()) {
     return Fail(err, res.status());
   }
@@ -242,12 +226,9 @@ int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream
 namespace {
 
 // POST /v1/batches/B/ACTION, whose reply counts the tasks it changed under `key`.
-int ChangeBatch(client::ApiClient& api, const std::string& batch, const std::string& action,
+int ChangeBatch(client::CoordinatorApi& api, const std::string& batch, const std::string& action,
                 const char* key, const std::string& done, std::ostream& out, std::ostream& err) {
-  auto r = api.Call("POST", client::routes::BatchAction(batch, action), json::object());
-  Result<msg::BatchChanged> c =
-      r.ok() ? msg::BatchChanged::FromJson(*r, key, "the " + action + " reply")
-             : Result<msg::BatchChanged>(r.status());
+  Result<msg::BatchChanged> c = api.ChangeBatch(batch, action, key);
   if (!c.ok()) {
     return Fail(err, c.status());
   }
@@ -257,23 +238,24 @@ int ChangeBatch(client::ApiClient& api, const std::string& batch, const std::str
 
 }  // namespace
 
-int Cancel(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
+int Cancel(client::CoordinatorApi& api, const std::string& batch, std::ostream& out,
+           std::ostream& err) {
   return ChangeBatch(api, batch, "cancel", "cancelled_tasks", "tasks cancelled", out, err);
 }
 
-int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err) {
+int Retry(client::CoordinatorApi& api, const std::string& batch, std::ostream& out,
+          std::ostream& err) {
   return ChangeBatch(api, batch, "retry", "requeued_tasks", "failed tasks queued again", out, err);
 }
 
-int Results(client::ApiClient& api, const std::string& batch, const std::string& format,
+int Results(client::CoordinatorApi& api, const std::string& batch, const std::string& format,
             std::ostream& out, std::ostream& err, const std::string& log_root) {
   const Result<Format> f = ParseFormat(format);
   if (!f.ok()) {
     err << f.status().message() << "\n";
     return 2;
   }
-  Result<msg::BatchResults> r = Read<msg::BatchResults>(
-      api.Call("GET", client::routes::BatchResults(batch)), "the batch's results");
+  Result<msg::BatchResults> r = api.Results(batch);
   if (!r.ok()) {
     return Fail(err, r.status());
   }
@@ -281,7 +263,7 @@ int Results(client::ApiClient& api, const std::string& batch, const std::string&
   return 0;
 }
 
-int Datasets(client::ApiClient& api, const std::string& team, const std::string& batch,
+int Datasets(client::CoordinatorApi& api, const std::string& team, const std::string& batch,
              const std::string& format, std::ostream& out, std::ostream& err) {
   const Result<Format> f = ParseFormat(format);
   if (!f.ok()) {
@@ -295,8 +277,7 @@ int Datasets(client::ApiClient& api, const std::string& team, const std::string&
   if (!batch.empty()) {
     q.batch = batch;
   }
-  Result<msg::DatasetList> r =
-      Read<msg::DatasetList>(api.Call("GET", client::routes::Datasets(q)), "the datasets");
+  Result<msg::DatasetList> r = api.Datasets(q);
   if (!r.ok()) {
     return Fail(err, r.status());
   }

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "cli/report_table.h"
-#include "client/api_client.h"
+#include "client/coordinator_api.h"
 #include "core/batch_spec.h"
 #include "core/messages.h"
 #include "core/status.h"
@@ -42,22 +42,24 @@ Result<nlohmann::json> BuildSubmitBody(const SubmitFlags& flags,
                                        std::vector<std::string>* problems = nullptr,
                                        BatchSpec* parsed = nullptr);
 
-int Submit(client::ApiClient& api, const SubmitFlags& flags, bool wait, std::ostream& out,
+int Submit(client::CoordinatorApi& api, const SubmitFlags& flags, bool wait, std::ostream& out,
            std::ostream& err);
 // `kickoff batches [--label L] [--last K] [--format text|json|ids]`: newest
 // first; K = 0 means all; `ids` prints one batch id a line (for scripts).
-int Batches(client::ApiClient& api, const std::string& label, int64_t last,
+int Batches(client::CoordinatorApi& api, const std::string& label, int64_t last,
             const std::string& format, std::ostream& out, std::ostream& err);
-int PrintStatus(client::ApiClient& api, const std::string& batch, std::ostream& out,
+int PrintStatus(client::CoordinatorApi& api, const std::string& batch, std::ostream& out,
                 std::ostream& err);
 // Polls until the batch ends; a live line on a terminal, plain lines otherwise.
 // 0 when every match completed.
-int Watch(client::ApiClient& api, int64_t batch, std::ostream& out, std::ostream& err);
-int Cancel(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err);
-int Retry(client::ApiClient& api, const std::string& batch, std::ostream& out, std::ostream& err);
+int Watch(client::CoordinatorApi& api, int64_t batch, std::ostream& out, std::ostream& err);
+int Cancel(client::CoordinatorApi& api, const std::string& batch, std::ostream& out,
+           std::ostream& err);
+int Retry(client::CoordinatorApi& api, const std::string& batch, std::ostream& out,
+          std::ostream& err);
 // log_root: the data directory the logs are under, when it is read in place
 // (--data): the log column then gives each file's path.
-int Results(client::ApiClient& api, const std::string& batch, const std::string& format,
+int Results(client::CoordinatorApi& api, const std::string& batch, const std::string& format,
             std::ostream& out, std::ostream& err, const std::string& log_root = "");
 
 // Per pairing, the first team's view folded over both sides
@@ -67,7 +69,7 @@ std::string SummaryTable(const msg::BatchResults& results);
 
 // `kickoff datasets [--team NAME] [--batch B] [--format text|md|csv|json]`:
 // samples per team and level over the stored shards.
-int Datasets(client::ApiClient& api, const std::string& team, const std::string& batch,
+int Datasets(client::CoordinatorApi& api, const std::string& team, const std::string& batch,
              const std::string& format, std::ostream& out, std::ostream& err);
 Report DatasetsReport(const msg::DatasetList& datasets);
 // The end of `watch` and `run`: the count per outcome ("outcomes: 3 completed,

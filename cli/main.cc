@@ -20,12 +20,12 @@
 namespace {
 
 namespace cli = kickoff::cli;
-using kickoff::client::ApiClient;
+using kickoff::client::CoordinatorApi;
 
 struct Command {
   CLI::App* app = nullptr;
-  std::function<int()> here = nullptr;              // runs without a coordinator
-  std::function<int(ApiClient&)> remote = nullptr;  // with one
+  std::function<int()> here = nullptr;                   // runs without a coordinator
+  std::function<int(CoordinatorApi&)> remote = nullptr;  // with one
 };
 
 // Where the commands that talk to a coordinator find it.
@@ -43,10 +43,10 @@ struct Connection {
     cmd->add_option("--data", read_data,
                     "Read this data directory in place (read-only), not a coordinator");
   }
-  int Run(const std::function<int(ApiClient&)>& command) const;
+  int Run(const std::function<int(CoordinatorApi&)>& command) const;
 };
 
-int Connection::Run(const std::function<int(ApiClient&)>& command) const {
+int Connection::Run(const std::function<int(CoordinatorApi&)>& command) const {
   std::unique_ptr<cli::LocalData> local;
   if (!read_data.empty()) {
     if (!flags.url.empty()) {
@@ -66,7 +66,7 @@ int Connection::Run(const std::function<int(ApiClient&)>& command) const {
     std::cerr << "kickoff: " << endpoint.status().message() << "\n";
     return cli::kExitBadInput;
   }
-  ApiClient api(*endpoint);
+  kickoff::client::HttpCoordinator api(*endpoint);
   return command(api);
 }
 
@@ -154,7 +154,7 @@ void AddBatchCommands(CLI::App& app, Connection& conn, std::vector<Command>& cmd
   s->add_flag("--strict", submit->strict,
               "Refuse to submit when the server or a team cannot be started on this machine");
   conn.AddTo(s);
-  cmds.push_back({s, nullptr, [=](ApiClient& api) {
+  cmds.push_back({s, nullptr, [=](CoordinatorApi& api) {
                     return cli::Submit(api, *submit, *wait, std::cout, std::cerr);
                   }});
 
@@ -166,7 +166,7 @@ void AddBatchCommands(CLI::App& app, Connection& conn, std::vector<Command>& cmd
   b->add_option("--last", *last, "At most this many (default 20, 0 = all)");
   b->add_option("--format", *format, "text, md, csv, json or ids");
   conn.AddReadTo(b);
-  cmds.push_back({b, nullptr, [=](ApiClient& api) {
+  cmds.push_back({b, nullptr, [=](CoordinatorApi& api) {
                     return cli::Batches(api, *label, *last, *format, std::cout, std::cerr);
                   }});
 
@@ -176,13 +176,13 @@ void AddBatchCommands(CLI::App& app, Connection& conn, std::vector<Command>& cmd
   CLI::App* st = app.add_subcommand("status", "List batches, or show one");
   st->add_option("batch", *batch, "Batch id");
   conn.AddReadTo(st);
-  cmds.push_back({st, nullptr, [=](ApiClient& api) {
+  cmds.push_back({st, nullptr, [=](CoordinatorApi& api) {
                     return cli::PrintStatus(api, *batch, std::cout, std::cerr);
                   }});
   CLI::App* w = app.add_subcommand("watch", "Follow a batch to its end");
   w->add_option("batch", *watch_batch, "Batch id")->required();
   conn.AddTo(w);
-  cmds.push_back({w, nullptr, [=](ApiClient& api) {
+  cmds.push_back({w, nullptr, [=](CoordinatorApi& api) {
                     return cli::Watch(api, *watch_batch, std::cout, std::cerr);
                   }});
   for (auto [name, help, action] :
@@ -191,7 +191,7 @@ void AddBatchCommands(CLI::App& app, Connection& conn, std::vector<Command>& cmd
     CLI::App* c = app.add_subcommand(name, help);
     c->add_option("batch", *batch, "Batch id")->required();
     conn.AddTo(c);
-    cmds.push_back({c, nullptr, [=, act = action](ApiClient& api) {
+    cmds.push_back({c, nullptr, [=, act = action](CoordinatorApi& api) {
                       return act(api, *batch, std::cout, std::cerr);
                     }});
   }
@@ -204,7 +204,7 @@ void AddResultCommands(CLI::App& app, Connection& conn, std::vector<Command>& cm
   r->add_option("batch", *batch, "Batch id")->required();
   r->add_option("--format", *format, "text, md, csv or json");
   conn.AddReadTo(r);
-  cmds.push_back({r, nullptr, [=, &conn](ApiClient& api) {
+  cmds.push_back({r, nullptr, [=, &conn](CoordinatorApi& api) {
                     return cli::Results(api, *batch, *format, std::cout, std::cerr, conn.read_data);
                   }});
 
@@ -217,7 +217,7 @@ void AddResultCommands(CLI::App& app, Connection& conn, std::vector<Command>& cm
   d->add_option("--batch", *ds_batch, "Only this batch");
   d->add_option("--format", *ds_format, "text, md, csv or json");
   conn.AddReadTo(d);
-  cmds.push_back({d, nullptr, [=](ApiClient& api) {
+  cmds.push_back({d, nullptr, [=](CoordinatorApi& api) {
                     return cli::Datasets(api, *team, *ds_batch, *ds_format, std::cout, std::cerr);
                   }});
 }
@@ -234,7 +234,7 @@ void AddReports(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
   t2->add_option("--team", *team, "Only this team");
   t2->add_option("--format", *format, "text, md, csv or json");
   conn.AddReadTo(t2);
-  cmds.push_back({t2, nullptr, [=](ApiClient& api) {
+  cmds.push_back({t2, nullptr, [=](CoordinatorApi& api) {
                     return cli::ReportTable2(api, *batches, *team, *format, std::cout, std::cerr);
                   }});
 
@@ -248,7 +248,7 @@ void AddReports(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
                  "Candidate team (default: the batch's report section)");
   t3->add_option("--format", table3->format, "text, md, csv or json");
   conn.AddReadTo(t3);
-  cmds.push_back({t3, nullptr, [=](ApiClient& api) {
+  cmds.push_back({t3, nullptr, [=](CoordinatorApi& api) {
                     return cli::ReportTable3(api, *table3, std::cout, std::cerr);
                   }});
 
@@ -260,7 +260,7 @@ void AddReports(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
   c->add_option("--alpha", compare->alpha, "Significance level (default 0.05)");
   c->add_option("--format", compare->format, "text, md, csv or json");
   conn.AddReadTo(c);
-  cmds.push_back({c, nullptr, [=](ApiClient& api) {
+  cmds.push_back({c, nullptr, [=](CoordinatorApi& api) {
                     return cli::ReportCompare(api, *compare, std::cout, std::cerr);
                   }});
 }

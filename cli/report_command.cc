@@ -61,19 +61,11 @@ struct FetchedBatch {
   msg::BatchResults results;
 };
 
-Result<FetchedBatch> FetchBatch(client::ApiClient& api, const std::string& id) {
+Result<FetchedBatch> FetchBatch(client::CoordinatorApi& api, const std::string& id) {
   FetchedBatch f;
-  auto b = api.Call("GET", client::routes::Batch(id));
-  if (!b.ok()) {
-    return b.status();
-  }
-  KICKOFF_ASSIGN_OR_RETURN(f.status, msg::BatchStatus::FromJson(*b, "the batch's status"));
+  KICKOFF_ASSIGN_OR_RETURN(f.status, api.Batch(id));
   KICKOFF_ASSIGN_OR_RETURN(f.spec, ParseBatchSpec(f.status.spec, "the batch's spec"));
-  auto r = api.Call("GET", client::routes::BatchResults(id));
-  if (!r.ok()) {
-    return r.status();
-  }
-  KICKOFF_ASSIGN_OR_RETURN(f.results, msg::BatchResults::FromJson(*r, "the batch's results"));
+  KICKOFF_ASSIGN_OR_RETURN(f.results, api.Results(id));
   return f;
 }
 
@@ -181,7 +173,7 @@ Report Table3Report(const analysis::Table3& t, const std::string& title) {
   return r;
 }
 
-int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream& out,
+int ReportTable3(client::CoordinatorApi& api, const Table3Flags& flags, std::ostream& out,
                  std::ostream& err) {
   if (flags.batches.empty()) {
     err << "kickoff report table3: --batch is required\n";
@@ -303,7 +295,7 @@ Report CompareReport(const std::vector<CompareRow>& rows, const std::string& tit
   return r;
 }
 
-int ReportCompare(client::ApiClient& api, const CompareFlags& flags, std::ostream& out,
+int ReportCompare(client::CoordinatorApi& api, const CompareFlags& flags, std::ostream& out,
                   std::ostream& err) {
   if (flags.batch.empty() || flags.against.empty()) {
     err << "kickoff report compare: --batch and --against are required\n";

@@ -13,7 +13,7 @@
 
 #include "analysis/comparison.h"
 #include "cli/report_table.h"
-#include "client/api_client.h"
+#include "client/coordinator_api.h"
 #include "core/messages.h"
 #include "core/status.h"
 
@@ -22,7 +22,7 @@ namespace kickoff::cli {
 // The report of a GET /v1/models answer.
 Report Table2Report(const msg::ModelList& models);
 
-int ReportTable2(client::ApiClient& api, const std::vector<std::string>& batches,
+int ReportTable2(client::CoordinatorApi& api, const std::vector<std::string>& batches,
                  const std::string& team, const std::string& format, std::ostream& out,
                  std::ostream& err);
 
@@ -38,7 +38,7 @@ struct Table3Flags {
   std::string format = "text";
 };
 Report Table3Report(const analysis::Table3& t, const std::string& title);
-int ReportTable3(client::ApiClient& api, const Table3Flags& flags, std::ostream& out,
+int ReportTable3(client::CoordinatorApi& api, const Table3Flags& flags, std::ostream& out,
                  std::ostream& err);
 
 // `kickoff report compare --batch NEW --against OLD [--alpha 0.05]
@@ -63,7 +63,7 @@ struct CompareFlags {
   double alpha = 0.05;
   std::string format = "text";
 };
-int ReportCompare(client::ApiClient& api, const CompareFlags& flags, std::ostream& out,
+int ReportCompare(client::CoordinatorApi& api, const CompareFlags& flags, std::ostream& out,
                   std::ostream& err);
 
 }  // namespace kickoff::cli

@@ -14,21 +14,13 @@
 namespace kickoff::cli {
 namespace {
 
-template <class T>
-Result<T> Read(const Result<nlohmann::json>& reply, std::string_view what) {
-  if (!reply.ok()) {
-    return reply.status();
-  }
-  return T::FromJson(*reply, what);
-}
-
 int Fail(std::ostream& err, const Status& s) {
   err << "kickoff run: " << s.message() << "\n";
   return ExitCodeFor(s);
 }
 
 // The report the batch asks for, then its datasets.
-void PrintReports(client::ApiClient& api, const BatchSpec& spec, int64_t id, std::ostream& out,
+void PrintReports(client::CoordinatorApi& api, const BatchSpec& spec, int64_t id, std::ostream& out,
                   std::ostream& err) {
   const std::string batch = std::to_string(id);
   if (spec.report.kind == ReportKind::kTable3) {
@@ -36,9 +28,7 @@ void PrintReports(client::ApiClient& api, const BatchSpec& spec, int64_t id, std
     t3.batches = {batch};
     out << "\n";
     ReportTable3(api, t3, out, err);
-  } else if (auto res = Read<msg::BatchResults>(
-                 api.Call("GET", client::routes::BatchResults(batch)), "the batch's results");
-             res.ok()) {
+  } else if (auto res = api.Results(batch); res.ok()) {
     out << "\n" << SummaryTable(*res);
   }
   if (spec.report.kind == ReportKind::kTable2) {
@@ -46,8 +36,7 @@ void PrintReports(client::ApiClient& api, const BatchSpec& spec, int64_t id, std
     ReportTable2(api, {batch}, "", "text", out, err);
   }
   if (spec.extract) {
-    auto ds = Read<msg::DatasetList>(
-        api.Call("GET", client::routes::Datasets({std::nullopt, batch, false})), "the datasets");
+    auto ds = api.Datasets({std::nullopt, batch, false});
     if (ds.ok()) {
       out << "\ndatasets of batch " << id << ":\n" << Render(DatasetsReport(*ds), Format::kText);
     }
@@ -108,9 +97,8 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
   std::thread worker_thread([&] { worker->Run(); });
   int rc = kExitFailed;
   {
-    client::ApiClient api(ep);
-    Result<msg::Submitted> r = Read<msg::Submitted>(
-        api.Call("POST", client::routes::Batches(), *body), "the submission's reply");
+    client::HttpCoordinator api(ep);
+    Result<msg::Submitted> r = api.Submit(*body);
     if (!r.ok()) {
       rc = Fail(err, r.status());
     } else {

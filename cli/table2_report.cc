@@ -51,7 +51,7 @@ Report Table2Report(const msg::ModelList& models) {
   return r;
 }
 
-int ReportTable2(client::ApiClient& api, const std::vector<std::string>& batches,
+int ReportTable2(client::CoordinatorApi& api, const std::vector<std::string>& batches,
                  const std::string& team, const std::string& format, std::ostream& out,
                  std::ostream& err) {
   const Result<Format> f = ParseFormat(format);
@@ -64,9 +64,7 @@ int ReportTable2(client::ApiClient& api, const std::vector<std::string>& batches
   if (!team.empty()) {
     q.team = team;
   }
-  auto reply = api.Call("GET", client::routes::Models(q));
-  Result<msg::ModelList> r = reply.ok() ? msg::ModelList::FromJson(*reply, "the models")
-                                        : Result<msg::ModelList>(reply.status());
+  Result<msg::ModelList> r = api.Models(q);
   if (!r.ok()) {
     err << "kickoff report table2: " << r.status().message() << "\n";
     return ExitCodeFor(r.status());

@@ -2,6 +2,7 @@
 find_package(Boost 1.81 REQUIRED CONFIG)
 add_library(kickoff_client STATIC
   api_client.cc
+  coordinator_api.cc
   routes.cc
 )
 target_link_libraries(kickoff_client PUBLIC kickoff_core Boost::headers Threads::Threads)

@@ -1,6 +1,7 @@
 include(GoogleTest)
 
 add_library(kickoff_test_support STATIC
+  support/fake_coordinator.cc
   support/fake_launcher.cc
   support/minisim_run.cc
   support/rcg_builder.cc
@@ -57,6 +58,7 @@ add_executable(kickoff_unit_tests
   unit/worker/log_stream_test.cc
   unit/worker/match_outcome_test.cc
   unit/worker/match_runner_test.cc
+  unit/worker/worker_loop_test.cc
   unit/source_rules_test.cc
 )
 target_link_libraries(kickoff_unit_tests PRIVATE

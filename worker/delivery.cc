@@ -41,10 +41,11 @@ class Retry {
 
 // Where the upload stands on the coordinator: the offset to go on from, or
 // nullopt when the file arrived whole. Unavailable when it cannot be asked.
-Result<std::optional<int64_t>> UploadOffset(client::ApiClient& api, const std::string& state,
+Result<std::optional<int64_t>> UploadOffset(client::CoordinatorApi& api,
+                                            const client::routes::ArtifactPut& put,
                                             const FileDigest& d) {
-  KICKOFF_ASSIGN_OR_RETURN(nlohmann::json reply, api.Call("GET", state));
-  KICKOFF_ASSIGN_OR_RETURN(msg::UploadState up, msg::UploadState::FromJson(reply, "upload state"));
+  KICKOFF_ASSIGN_OR_RETURN(msg::UploadState up,
+                           api.UploadState(put.task, put.name, put.attempt_id));
   if (up.complete && up.sha256 == d.sha256) {
     return std::optional<int64_t>();
   }
@@ -53,8 +54,9 @@ Result<std::optional<int64_t>> UploadOffset(client::ApiClient& api, const std::s
 
 }  // namespace
 
-Status UploadArtifact(client::ApiClient& api, const WorkerOptions& options, const RunningTask& task,
-                      const std::string& name, const std::string& path, GrowingUpload* parts) {
+Status UploadArtifact(client::CoordinatorApi& api, const WorkerOptions& options,
+                      const RunningTask& task, const std::string& name, const std::string& path,
+                      GrowingUpload* parts) {
   std::optional<FileDigest> streamed = parts != nullptr ? parts->Finish() : std::nullopt;
   if (parts != nullptr && !streamed && !parts->why().empty()) {
     spdlog::info("worker {}: task {}: {} is sent whole: {}", options.name, task.id, name,
@@ -67,14 +69,13 @@ Status UploadArtifact(client::ApiClient& api, const WorkerOptions& options, cons
     KICKOFF_ASSIGN_OR_RETURN(d, Sha256File(path));
   }
   client::routes::ArtifactPut put{task.id, name, task.attempt_id, d.size, d.sha256};
-  const std::string state = client::routes::UploadState(task.id, name, task.attempt_id);
   Retry retry(task.cancel, options.retry_for);
   bool resume = true;  // false once kickoffd refused to resume
   Status last;
   for (int attempt = 0;; ++attempt) {
     int64_t offset = attempt == 0 && streamed ? parts->sent() : 0;
     if (attempt > 0 && resume) {
-      Result<std::optional<int64_t>> at = UploadOffset(api, state, d);
+      Result<std::optional<int64_t>> at = UploadOffset(api, put, d);
       if (!at.ok()) {
         last = at.status();
         if (last.code() == StatusCode::kUnavailable && retry.Wait()) {
@@ -94,11 +95,10 @@ Status UploadArtifact(client::ApiClient& api, const WorkerOptions& options, cons
       }
     }
     put.offset = offset;
-    auto u = api.Upload(client::routes::ArtifactUpload(put), path, static_cast<uint64_t>(offset));
-    if (u.ok()) {
+    last = api.Upload(put, path);
+    if (last.ok()) {
       return Status::Ok();
     }
-    last = u.status();
     if (offset > 0 && last.code() == StatusCode::kFailedPrecondition) {
       resume = false;  // the part is gone (or the attempt is): from the start, once
       continue;
@@ -110,42 +110,40 @@ Status UploadArtifact(client::ApiClient& api, const WorkerOptions& options, cons
   return last.WithPrefix("upload of " + name);
 }
 
-void SendCompletion(client::ApiClient& api, const WorkerOptions& options, RunningTask& task,
+void SendCompletion(client::CoordinatorApi& api, const WorkerOptions& options, RunningTask& task,
                     const msg::Completion& done) {
   task.completing = true;
-  const nlohmann::json body = done.ToJson();
   Retry retry(task.cancel, options.retry_for);
   while (true) {
-    auto c = api.Call("POST", client::routes::TaskAction(task.id, "complete"), body);
-    if (c.ok() || c.status().code() != StatusCode::kUnavailable) {
+    const Status c = api.Complete(task.id, done);
+    if (c.ok() || c.code() != StatusCode::kUnavailable) {
       if (!c.ok()) {
         spdlog::warn("worker {}: completion of task {} refused: {}", options.name, task.id,
-                     c.status().message());
+                     c.message());
       }
       return;
     }
     if (!retry.Wait()) {
       spdlog::warn("worker {}: completion of task {} not delivered: {}", options.name, task.id,
-                   c.status().message());
+                   c.message());
       return;
     }
   }
 }
 
-void SendFailure(client::ApiClient& api, const WorkerOptions& options, RunningTask& task,
+void SendFailure(client::CoordinatorApi& api, const WorkerOptions& options, RunningTask& task,
                  const std::string& what, const std::string& why) {
   spdlog::warn("worker {}: {} task {}: {}", options.name, what, task.id, why);
   SendCompletion(api, options, task, {task.attempt_id, false, why, {}, std::nullopt});
 }
 
-void GiveBackOnStop(client::ApiClient& api, const WorkerOptions& options, RunningTask& task) {
+void GiveBackOnStop(client::CoordinatorApi& api, const WorkerOptions& options, RunningTask& task) {
   if (!task.released_on_stop) {
     return;
   }
-  auto r = api.Call("POST", client::routes::TaskAction(task.id, "release"),
-                    nlohmann::json{{"attempt_id", task.attempt_id}});
+  const Status r = api.Release(task.id, task.attempt_id);
   spdlog::info("worker {}: task {}: lease given back{}", options.name, task.id,
-               r.ok() ? "" : " (refused: " + r.status().message() + "; it expires)");
+               r.ok() ? "" : " (refused: " + r.message() + "; it expires)");
 }
 
 }  // namespace kickoff::worker

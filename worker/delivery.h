@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "client/api_client.h"
+#include "client/coordinator_api.h"
 #include "core/messages.h"
 #include "core/status.h"
 #include "worker/growing_upload.h"
@@ -19,22 +19,22 @@ namespace kickoff::worker {
 // much of the file arrived and sends only the rest (nothing when it was
 // stored whole). With `parts` (the file went in parts while it was
 // written), only what the parts did not carry is sent and hashed.
-Status UploadArtifact(client::ApiClient& api, const WorkerOptions& options, const RunningTask& task,
-                      const std::string& name, const std::string& path,
+Status UploadArtifact(client::CoordinatorApi& api, const WorkerOptions& options,
+                      const RunningTask& task, const std::string& name, const std::string& path,
                       GrowingUpload* parts = nullptr);
 
 // POSTs the completion. `completing` is set first: from then on a refused
 // heartbeat can be the coordinator answering after it stored it.
-void SendCompletion(client::ApiClient& api, const WorkerOptions& options, RunningTask& task,
+void SendCompletion(client::CoordinatorApi& api, const WorkerOptions& options, RunningTask& task,
                     const msg::Completion& done);
 
 // The task failed with `why` (logged as a warning of `what`).
-void SendFailure(client::ApiClient& api, const WorkerOptions& options, RunningTask& task,
+void SendFailure(client::CoordinatorApi& api, const WorkerOptions& options, RunningTask& task,
                  const std::string& what, const std::string& why);
 
 // Gives the task's lease back when the worker is stopping with its leases
 // given back (else the task is simply dropped and its lease expires).
-void GiveBackOnStop(client::ApiClient& api, const WorkerOptions& options, RunningTask& task);
+void GiveBackOnStop(client::CoordinatorApi& api, const WorkerOptions& options, RunningTask& task);
 
 }  // namespace kickoff::worker
 

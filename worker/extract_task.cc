@@ -40,7 +40,8 @@ json ResultOf(const analysis::ExtractResult& r, const json& shards) {
 }  // namespace
 
 void RunExtractTask(const TaskEnv& env, RunningTask& task, const json& payload) {
-  client::ApiClient api(env.endpoint);
+  std::unique_ptr<client::CoordinatorApi> connection = env.connect();
+  client::CoordinatorApi& api = *connection;
   auto fail = [&](const std::string& why) { SendFailure(api, env.options, task, "extract", why); };
   Result<msg::ExtractPayload> job = msg::ExtractPayload::FromJson(payload, "payload");
   if (!job.ok()) {
@@ -50,8 +51,7 @@ void RunExtractTask(const TaskEnv& env, RunningTask& task, const json& payload) 
   fs::create_directories(task.run_dir, ec);
   // The log keeps its id as its file name, so that the shards carry it.
   const std::string log = task.run_dir + "/" + job->log_id + ".rcg.gz";
-  if (Status got = api.Download(client::routes::Artifact(job->match_task, job->artifact), log);
-      !got.ok()) {
+  if (Status got = api.Download(job->match_task, job->artifact, log); !got.ok()) {
     return fail("download of " + job->artifact + " of task " + std::to_string(job->match_task) +
                 ": " + got.message());
   }

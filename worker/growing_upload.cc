@@ -39,7 +39,7 @@ bool GrowingUpload::HashRange(int64_t from, int64_t to) {
   return ok;
 }
 
-void GrowingUpload::SendPart(client::ApiClient& api) {
+void GrowingUpload::SendPart(client::CoordinatorApi& api) {
   struct stat st {};
   if (broken_ || ::stat(path_.c_str(), &st) != 0) {
     return;  // stopped, or not written yet
@@ -59,25 +59,21 @@ void GrowingUpload::SendPart(client::ApiClient& api) {
   inode_ = st.st_ino;
   device_ = st.st_dev;
   where_.offset = sent_;
-  const std::string target = client::routes::ArtifactUpload(where_);
-  auto r = api.Upload(target, path_, static_cast<uint64_t>(sent_), static_cast<uint64_t>(size));
-  if (!r.ok()) {
+  Result<msg::PartReceived> got = api.UploadPart(where_, path_, static_cast<uint64_t>(size));
+  if (!got.ok()) {
     // A link that failed may come back: the next part starts again where the
     // last one that arrived ended. Anything else ends the parts.
-    if (r.status().code() == StatusCode::kUnavailable && ++failures_ < kMaxFailures) {
+    if (got.status().code() == StatusCode::kUnavailable && ++failures_ < kMaxFailures) {
       return;
     }
-    Stop(r.status().code() == StatusCode::kUnavailable
+    Stop(got.status().code() == StatusCode::kUnavailable
              ? "kickoffd could not be reached for " + std::to_string(kMaxFailures) +
-                   " parts in a row: " + r.status().message()
-             : "a part was refused: " + r.status().message());
+                   " parts in a row: " + got.status().message()
+             : "a part was refused: " + got.status().message());
     return;
   }
-  Result<msg::PartReceived> got = msg::PartReceived::FromJson(*r, "part reply");
-  if (!got.ok() || got->received != size) {
-    Stop(got.ok() ? "kickoffd holds " + std::to_string(got->received) + " bytes, not " +
-                        std::to_string(size)
-                  : got.status().message());
+  if (got->received != size) {
+    Stop("kickoffd holds " + std::to_string(got->received) + " bytes, not " + std::to_string(size));
     return;
   }
   // Hashed once it arrived (from the page cache): a part cut off leaves the

@@ -21,7 +21,7 @@
 #include <optional>
 #include <string>
 
-#include "client/api_client.h"
+#include "client/coordinator_api.h"
 #include "client/routes.h"
 #include "core/sha256.h"
 
@@ -34,7 +34,7 @@ class GrowingUpload {
   GrowingUpload(std::string path, client::routes::ArtifactPut where, int64_t min_part);
 
   // Sends what was appended since the last part, when it is enough.
-  void SendPart(client::ApiClient& api);
+  void SendPart(client::CoordinatorApi& api);
 
   // With the file complete: the digest of all of it, hashing only what no
   // part sent; nullopt when the parts stopped (or none was sent). Call once.

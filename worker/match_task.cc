@@ -55,7 +55,7 @@ class LogParts {
           env.options.part_bytes);
     }
     if (env.options.part_bytes > 0) {
-      sender_ = std::thread([this, &env] { Send(env.endpoint, env.options.part_period); });
+      sender_ = std::thread([this, &env] { Send(env.connect, env.options.part_period); });
     }
   }
   ~LogParts() { Stop(); }
@@ -79,8 +79,9 @@ class LogParts {
   }
 
  private:
-  void Send(const client::Endpoint& endpoint, std::chrono::milliseconds period) {
-    client::ApiClient own(endpoint);
+  void Send(const client::ApiFactory& connect, std::chrono::milliseconds period) {
+    std::unique_ptr<client::CoordinatorApi> own_connection = connect();
+    client::CoordinatorApi& own = *own_connection;
     std::unique_lock<std::mutex> lock(mu_);
     while (!cv_.wait_for(lock, period, [&] { return over_; })) {
       lock.unlock();
@@ -100,8 +101,8 @@ class LogParts {
 
 // The match's job with the models its teams play with downloaded (artifacts
 // of the batch's train tasks), on the slot's CPUs; else why not.
-Result<MatchJob> PrepareJob(client::ApiClient& api, const TaskEnv& env, const RunningTask& task,
-                            const nlohmann::json& payload) {
+Result<MatchJob> PrepareJob(client::CoordinatorApi& api, const TaskEnv& env,
+                            const RunningTask& task, const nlohmann::json& payload) {
   Result<msg::MatchPayload> read = msg::MatchPayload::FromJson(payload, "payload");
   if (!read.ok()) {
     return Status::InvalidArgument("bad task payload: " + read.status().message());
@@ -113,8 +114,7 @@ Result<MatchJob> PrepareJob(client::ApiClient& api, const TaskEnv& env, const Ru
   }
   for (const auto& [team, ref] : read->models) {
     const std::string path = task.run_dir + "/models/" + team + "." + ref.artifact;
-    if (Status got = api.Download(client::routes::Artifact(ref.task, ref.artifact), path);
-        !got.ok()) {
+    if (Status got = api.Download(ref.task, ref.artifact, path); !got.ok()) {
       return Status::Unavailable("download of the model " + ref.artifact + " of task " +
                                  std::to_string(ref.task) + ": " + got.message());
     }
@@ -163,11 +163,11 @@ Status UploadArtifacts(const TaskEnv& env, const RunningTask& task, const MatchR
   std::vector<Status> done(rep.artifacts.size());
   std::atomic<size_t> next{0};
   auto uploader = [&] {
-    client::ApiClient own(env.endpoint);
+    std::unique_ptr<client::CoordinatorApi> own = env.connect();
     for (size_t i; (i = next++) < rep.artifacts.size();) {
       const MatchArtifact& a = rep.artifacts[i];
       // A log written again after the match is not the file the parts came from.
-      done[i] = UploadArtifact(own, env.options, task, a.name, a.path, parts.Of(a));
+      done[i] = UploadArtifact(*own, env.options, task, a.name, a.path, parts.Of(a));
     }
   };
   std::vector<std::thread> threads;
@@ -203,7 +203,8 @@ MatchJob MatchJobOf(const msg::MatchPayload& payload, const std::string& run_dir
 
 void RunMatchTask(const TaskEnv& env, RunningTask& task, const nlohmann::json& payload) {
   const int64_t leased_at = NowMs();
-  client::ApiClient api(env.endpoint);
+  std::unique_ptr<client::CoordinatorApi> connection = env.connect();
+  client::CoordinatorApi& api = *connection;
   Result<MatchJob> job = PrepareJob(api, env, task, payload);
   if (!job.ok()) {
     SendCompletion(api, env.options, task,

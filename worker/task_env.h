@@ -12,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-#include "client/api_client.h"
+#include "client/coordinator_api.h"
 #include "worker/match_runner.h"
 #include "worker/port_allocator.h"
 #include "worker/process.h"
@@ -59,7 +59,7 @@ struct RunningTask {
 
 // What every executor of one worker shares.
 struct TaskEnv {
-  const client::Endpoint& endpoint;
+  const client::ApiFactory& connect;  // the API for the calling thread
   const WorkerOptions& options;
   ProcessLauncher& launcher;
   PortAllocator& ports;

@@ -17,17 +17,14 @@ using nlohmann::json;
 // Downloads the batch's shards of the job's team and level into
 // run_dir/shards and adds them to the job (stopping early, Ok, when the
 // task is cancelled); why not when it cannot.
-Status DownloadShards(client::ApiClient& api, const RunningTask& task, int64_t batch,
+Status DownloadShards(client::CoordinatorApi& api, const RunningTask& task, int64_t batch,
                       trainer::TrainJob& job) {
-  auto listing = api.Call("GET", client::routes::Datasets({job.team, std::to_string(batch), true}));
-  if (!listing.ok()) {
-    return listing.status().WithPrefix("listing the shards");
+  Result<msg::DatasetList> listed = api.Datasets({job.team, std::to_string(batch), true});
+  if (!listed.ok()) {
+    return listed.status().WithPrefix("listing the shards");
   }
-  Result<msg::DatasetList> listed = msg::DatasetList::FromJson(*listing, "datasets reply");
-  if (!listed.ok() || !listed->shards) {
-    return Status::InvalidArgument(
-        "listing the shards: " +
-        (listed.ok() ? std::string("datasets reply: no \"shards\"") : listed.status().message()));
+  if (!listed->shards) {
+    return Status::InvalidArgument("listing the shards: the datasets: no \"shards\"");
   }
   std::error_code ec;
   fs::create_directories(task.run_dir + "/shards", ec);
@@ -41,7 +38,7 @@ Status DownloadShards(client::ApiClient& api, const RunningTask& task, int64_t b
                                      "\" is not a safe file name");
     }
     const std::string path = task.run_dir + "/shards/" + name;
-    Status got = api.Download(client::routes::Artifact(sh.task, name), path);
+    Status got = api.Download(sh.task, name, path);
     if (!got.ok()) {
       return got.WithPrefix("download of shard " + name);
     }
@@ -84,7 +81,8 @@ trainer::TrainJob TrainJobOf(const msg::TrainPayload& payload) {
 }
 
 void RunTrainTask(const TaskEnv& env, RunningTask& task, const json& payload) {
-  client::ApiClient api(env.endpoint);
+  std::unique_ptr<client::CoordinatorApi> connection = env.connect();
+  client::CoordinatorApi& api = *connection;
   auto fail = [&](const std::string& why) { SendFailure(api, env.options, task, "train", why); };
   Result<msg::TrainPayload> parsed = msg::TrainPayload::FromJson(payload, "payload");
   if (!parsed.ok()) {

@@ -18,11 +18,11 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-Worker::Worker(client::Endpoint coordinator, WorkerOptions options, ProcessLauncher& launcher,
+Worker::Worker(client::ApiFactory connect, WorkerOptions options, ProcessLauncher& launcher,
                PortAllocator& ports, GroupReaper* reaper)
-    : endpoint_(std::move(coordinator)),
+    : connect_(std::move(connect)),
       options_(std::move(options)),
-      env_{endpoint_, options_, launcher, ports, reaper} {
+      env_{connect_, options_, launcher, ports, reaper} {
   // Servers and teams run in their own directories: every path they get is absolute.
   options_.work_dir = fs::absolute(options_.work_dir).lexically_normal().string();
 }
@@ -78,7 +78,7 @@ int Worker::Run() {
     return 1;
   }
   std::thread heartbeats([this] { Heartbeats(); });
-  client::ApiClient api(endpoint_);
+  std::unique_ptr<client::CoordinatorApi> api = connect_();
   auto backoff = options_.poll;
   while (true) {
     Reap();
@@ -100,7 +100,7 @@ int Worker::Run() {
     } else if (!EnoughDisk(base)) {
       std::this_thread::sleep_for(options_.poll);
     } else {
-      switch (LeaseAndStart(api, free)) {
+      switch (LeaseAndStart(*api, free)) {
         case Leased::kSome:
           backoff = options_.poll;
           break;
@@ -123,16 +123,14 @@ int Worker::Run() {
   return 0;
 }
 
-Worker::Leased Worker::LeaseAndStart(client::ApiClient& api, int free) {
+Worker::Leased Worker::LeaseAndStart(client::CoordinatorApi& api, int free) {
   msg::LeaseRequest ask{options_.name, {}, free};
   for (const std::string& k : options_.kinds) {
     if (auto kind = ParseTaskKind(k); kind) {
       ask.kinds.push_back(*kind);
     }
   }
-  auto r = api.Call("POST", client::routes::Lease(), ask.ToJson());
-  Result<msg::LeaseReply> reply =
-      r.ok() ? msg::LeaseReply::FromJson(*r, "lease reply") : Result<msg::LeaseReply>(r.status());
+  Result<msg::LeaseReply> reply = api.Lease(ask);
   if (!reply.ok()) {
     spdlog::warn("worker {}: lease: {}", options_.name, reply.status().message());
     if (reply.status().code() == StatusCode::kPermissionDenied) {
@@ -149,7 +147,8 @@ Worker::Leased Worker::LeaseAndStart(client::ApiClient& api, int free) {
   return reply->tasks.empty() ? Leased::kNone : Leased::kSome;
 }
 
-void Worker::ReportRefused(client::ApiClient& api, const std::vector<msg::RefusedTask>& refused) {
+void Worker::ReportRefused(client::CoordinatorApi& api,
+                           const std::vector<msg::RefusedTask>& refused) {
   for (const msg::RefusedTask& bad : refused) {
     // A task this worker cannot read: reported failed with why, when the
     // reply said which task and attempt it was; otherwise its lease expires.
@@ -220,7 +219,7 @@ bool Worker::EnoughDisk(const std::string& dir) {
 }
 
 void Worker::Heartbeats() {
-  client::ApiClient api(endpoint_);
+  std::unique_ptr<client::CoordinatorApi> api = connect_();
   auto next = std::chrono::steady_clock::now();
   while (stop_ < StopLevel::kStopped) {
     std::this_thread::sleep_for(50ms);
@@ -229,7 +228,7 @@ void Worker::Heartbeats() {
     }
     next = std::chrono::steady_clock::now() +
            std::chrono::milliseconds(std::max<int64_t>(200, lease_ms_ / 4));
-    if (!BeatOnce(api)) {
+    if (!BeatOnce(*api)) {
       // Not reachable now: the other tasks' beats would each wait out the
       // timeout too. All of them again in a second.
       next = std::min(next, std::chrono::steady_clock::now() + 1s);
@@ -237,7 +236,7 @@ void Worker::Heartbeats() {
   }
 }
 
-bool Worker::BeatOnce(client::ApiClient& api) {
+bool Worker::BeatOnce(client::CoordinatorApi& api) {
   std::vector<std::pair<RunningTask*, std::string>> beats;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -248,8 +247,7 @@ bool Worker::BeatOnce(client::ApiClient& api) {
     }
   }
   for (auto& [a, attempt] : beats) {
-    auto r = api.Call("POST", client::routes::TaskAction(a->id, "heartbeat"),
-                      json{{"attempt_id", attempt}});
+    Result<msg::HeartbeatReply> r = api.Heartbeat(a->id, attempt);
     const StatusCode code = r.ok() ? StatusCode::kOk : r.status().code();
     if (code == StatusCode::kCancelled || code == StatusCode::kFailedPrecondition) {
       if (a->completing) {
@@ -289,8 +287,8 @@ void Worker::RunTask(RunningTask* task, const msg::LeasedTask& lease) {
     const std::string why = std::string("the worker failed on this task: ") + ValidUtf8(e.what());
     spdlog::error("worker {}: task {}: {}", options_.name, task->id, why);
     if (!task->completing) {
-      client::ApiClient api(endpoint_);
-      SendCompletion(api, options_, *task, {task->attempt_id, false, why, {}, std::nullopt});
+      std::unique_ptr<client::CoordinatorApi> api = connect_();
+      SendCompletion(*api, options_, *task, {task->attempt_id, false, why, {}, std::nullopt});
     }
   }
   std::error_code ec;

@@ -28,7 +28,7 @@
 #include <thread>
 #include <vector>
 
-#include "client/api_client.h"
+#include "client/coordinator_api.h"
 #include "core/messages.h"
 #include "core/task_payloads.h"
 #include "trainer/train_job.h"
@@ -50,8 +50,14 @@ enum class StopLevel {
 
 class Worker {
  public:
-  Worker(client::Endpoint coordinator, WorkerOptions options, ProcessLauncher& launcher,
+  // connect makes the API for each of the worker's threads (HttpApiFactory,
+  // or tests/support/fake_coordinator.h's).
+  Worker(client::ApiFactory connect, WorkerOptions options, ProcessLauncher& launcher,
          PortAllocator& ports, GroupReaper* reaper);
+  Worker(client::Endpoint coordinator, WorkerOptions options, ProcessLauncher& launcher,
+         PortAllocator& ports, GroupReaper* reaper)
+      : Worker(client::HttpApiFactory(std::move(coordinator)), std::move(options), launcher, ports,
+               reaper) {}
   ~Worker();
 
   int Run();
@@ -65,21 +71,21 @@ class Worker {
   StopLevel RaiseStop(StopLevel level);
   // One lease request for up to `free` tasks, each started on its thread.
   enum class Leased { kSome, kNone, kFailed, kRefused };
-  Leased LeaseAndStart(client::ApiClient& api, int free);
+  Leased LeaseAndStart(client::CoordinatorApi& api, int free);
   // Reports the tasks of a lease reply this worker cannot read.
-  void ReportRefused(client::ApiClient& api, const std::vector<msg::RefusedTask>& refused);
+  void ReportRefused(client::CoordinatorApi& api, const std::vector<msg::RefusedTask>& refused);
   void Start(const msg::LeasedTask& lease);
   void RunTask(RunningTask* task, const msg::LeasedTask& lease);
   void Heartbeats();
   // Renews the leases of the running tasks; false when the coordinator
   // cannot be reached.
-  bool BeatOnce(client::ApiClient& api);
+  bool BeatOnce(client::CoordinatorApi& api);
   void Reap();
   // Whether the work directory has the free space a task needs (warns, at
   // most once a minute, when not).
   bool EnoughDisk(const std::string& dir);
 
-  client::Endpoint endpoint_;
+  client::ApiFactory connect_;
   WorkerOptions options_;
   TaskEnv env_;
   std::atomic<StopLevel> stop_{StopLevel::kRunning};

@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "cli/api_commands.h"
-#include "client/api_client.h"
+#include "client/coordinator_api.h"
 #include "client/routes.h"
 #include "core/sha256.h"
 #include "tests/support/daemon.h"
@@ -365,13 +365,15 @@ int64_t Counter(client::ApiClient& api, const std::string& name) {
   return at == std::string::npos ? -1 : std::stoll(m->body.substr(at + key.size()));
 }
 
+// Long on purpose: one upload's story (parts, refused offsets, the end, a
+// restart of kickoffd between the parts of a second file), step after step.
 TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHashedThen) {
   TempDir dir;
   auto daemon = std::make_unique<Daemon>(dir.File("data"), 60);
-  auto api = std::make_unique<client::ApiClient>(daemon->Endpoint());
-  ASSERT_TRUE(api->Call("POST", "/v1/batches", DemoBody(1)).ok());
-  auto lease =
-      api->Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
+  auto api = std::make_unique<client::HttpCoordinator>(daemon->Endpoint());
+  ASSERT_TRUE(api->http().Call("POST", "/v1/batches", DemoBody(1)).ok());
+  auto lease = api->http().Call("POST", "/v1/lease",
+                                json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
   ASSERT_TRUE(lease.ok());
   const json task = (*lease)["tasks"][0];
   const std::string tid = std::to_string(task["id"].get<int64_t>());
@@ -398,20 +400,22 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
   grow_to(250000);
   parts.SendPart(*api);
   ASSERT_EQ(parts.parts(), 2) << parts.why();
-  EXPECT_EQ(api->Call("GET", "/v1/tasks/" + tid + "/uploads/game.rcg.gz?attempt_id=" +
+  EXPECT_EQ(api->http()
+                .Call("GET", "/v1/tasks/" + tid + "/uploads/game.rcg.gz?attempt_id=" +
                                  client::UrlEncode(task["attempt_id"]))
                 ->at("received"),
             250000);
 
   // A part starts within what kickoffd holds, and only with the rest of the
   // query right.
-  auto wrong = api->Raw("PUT", base_url + "&offset=250001&partial=1", "abc");
+  auto wrong = api->http().Raw("PUT", base_url + "&offset=250001&partial=1", "abc");
   EXPECT_EQ(wrong->status, 409) << wrong->body;
   EXPECT_THAT(wrong->body,
               HasSubstr("cannot append to game.rcg.gz at byte 250001: kickoffd has 250000"));
-  EXPECT_EQ(api->Raw("PUT", base_url + "&offset=250000&partial=yes", "abc")->status, 400);
+  EXPECT_EQ(api->http().Raw("PUT", base_url + "&offset=250000&partial=yes", "abc")->status, 400);
   EXPECT_EQ(
-      api->Raw("PUT",
+      api->http()
+          .Raw("PUT",
                "/v1/tasks/" + tid + "/artifacts/game.rcg.gz?attempt_id=other&offset=0&partial=1",
                "abc")
           ->status,
@@ -426,12 +430,13 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
   EXPECT_EQ(whole->size, static_cast<int64_t>(content.size()));
   const std::string put =
       base_url + "&size=" + std::to_string(content.size()) + "&sha256=" + whole->sha256;
-  auto end = api->Upload(put + "&offset=250000", file, 250000);
+  auto end = api->http().Upload(put + "&offset=250000", file, 250000);
   ASSERT_TRUE(end.ok()) << end.status().ToString();
-  EXPECT_EQ(Counter(*api, "kickoff_upload_parts_total"), 2);
-  EXPECT_EQ(Counter(*api, "kickoff_upload_part_bytes_total"), 250000);
-  EXPECT_EQ(Counter(*api, "kickoff_upload_bytes_rehashed_total"), 0);
-  EXPECT_EQ(Counter(*api, "kickoff_uploads_resumed_total"), 0);  // parts are not a resumption
+  EXPECT_EQ(Counter(api->http(), "kickoff_upload_parts_total"), 2);
+  EXPECT_EQ(Counter(api->http(), "kickoff_upload_part_bytes_total"), 250000);
+  EXPECT_EQ(Counter(api->http(), "kickoff_upload_bytes_rehashed_total"), 0);
+  EXPECT_EQ(Counter(api->http(), "kickoff_uploads_resumed_total"),
+            0);  // parts are not a resumption
 
   // Another artifact in parts across a restart of kickoffd: the kept hash is
   // gone, so the final upload hashes the part again, and the file is right.
@@ -445,26 +450,26 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
   api.reset();
   daemon.reset();
   daemon = std::make_unique<Daemon>(dir.File("data"), 60);
-  api = std::make_unique<client::ApiClient>(daemon->Endpoint());
+  api = std::make_unique<client::HttpCoordinator>(daemon->Endpoint());
   std::ofstream(rcl, std::ios::app) << content.substr(120000);
   std::optional<FileDigest> rcl_whole = rcl_parts.Finish();
   ASSERT_TRUE(rcl_whole.has_value());
-  auto rcl_end = api->Upload(rcl_base_url + "&size=" + std::to_string(content.size()) +
-                                 "&sha256=" + rcl_whole->sha256 + "&offset=120000",
-                             rcl, 120000);
+  auto rcl_end = api->http().Upload(rcl_base_url + "&size=" + std::to_string(content.size()) +
+                                        "&sha256=" + rcl_whole->sha256 + "&offset=120000",
+                                    rcl, 120000);
   ASSERT_TRUE(rcl_end.ok()) << rcl_end.status().ToString();
-  EXPECT_EQ(Counter(*api, "kickoff_upload_bytes_rehashed_total"), 120000);
+  EXPECT_EQ(Counter(api->http(), "kickoff_upload_bytes_rehashed_total"), 120000);
 
-  auto done =
-      api->Call("POST", "/v1/tasks/" + tid + "/complete",
-                json{{"attempt_id", task["attempt_id"]},
-                     {"success", true},
-                     {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}},
-                     {"artifacts", {"game.rcg.gz", "text.rcl.gz"}}});
+  auto done = api->http().Call(
+      "POST", "/v1/tasks/" + tid + "/complete",
+      json{{"attempt_id", task["attempt_id"]},
+           {"success", true},
+           {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}},
+           {"artifacts", {"game.rcg.gz", "text.rcl.gz"}}});
   ASSERT_TRUE(done.ok()) << done.status().ToString();
   for (const char* name : {"game.rcg.gz", "text.rcl.gz"}) {
     const std::string back = dir.File(std::string("back.") + name);
-    ASSERT_TRUE(api->Download("/v1/tasks/" + tid + "/artifacts/" + name, back).ok());
+    ASSERT_TRUE(api->http().Download("/v1/tasks/" + tid + "/artifacts/" + name, back).ok());
     EXPECT_EQ(ReadFile(back), content) << name;
   }
 }
@@ -472,10 +477,10 @@ TEST(KickoffdUploadTest, AFileStillBeingWrittenArrivesInPartsAndOnlyItsEndIsHash
 TEST(KickoffdUploadTest, APartCutOffIsSentAgainFromWhereTheLastOneEnded) {
   TempDir dir;
   Daemon daemon(dir.File("data"), 60);
-  client::ApiClient api(daemon.Endpoint());
-  ASSERT_TRUE(api.Call("POST", "/v1/batches", DemoBody(1)).ok());
-  auto lease =
-      api.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
+  client::HttpCoordinator api(daemon.Endpoint());
+  ASSERT_TRUE(api.http().Call("POST", "/v1/batches", DemoBody(1)).ok());
+  auto lease = api.http().Call("POST", "/v1/lease",
+                               json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 1}});
   ASSERT_TRUE(lease.ok());
   const json task = (*lease)["tasks"][0];
   const std::string tid = std::to_string(task["id"].get<int64_t>());
@@ -501,7 +506,7 @@ TEST(KickoffdUploadTest, APartCutOffIsSentAgainFromWhereTheLastOneEnded) {
   client::Endpoint via = daemon.Endpoint();
   via.port = static_cast<uint16_t>(proxy.port());
   via.timeout = 1s;
-  client::ApiClient slow(via);
+  client::HttpCoordinator slow(via);
   std::ofstream(file, std::ios::app) << content.substr(100000, 150000);
   parts.SendPart(slow);
   EXPECT_EQ(proxy.held(), 1);
@@ -509,19 +514,19 @@ TEST(KickoffdUploadTest, APartCutOffIsSentAgainFromWhereTheLastOneEnded) {
   EXPECT_EQ(parts.sent(), 100000);
   parts.SendPart(slow);
   ASSERT_EQ(parts.sent(), 250000) << parts.why();
-  EXPECT_EQ(Counter(api, "kickoff_upload_bytes_rehashed_total"), 100000);
+  EXPECT_EQ(Counter(api.http(), "kickoff_upload_bytes_rehashed_total"), 100000);
 
   std::ofstream(file, std::ios::app) << content.substr(250000);
   std::optional<FileDigest> whole = parts.Finish();
   ASSERT_TRUE(whole.has_value());
   EXPECT_EQ(whole->sha256, Sha256Hex(content));
-  auto end = api.Upload(base_url + "&size=" + std::to_string(content.size()) +
-                            "&sha256=" + whole->sha256 + "&offset=250000",
-                        file, 250000);
+  auto end = api.http().Upload(base_url + "&size=" + std::to_string(content.size()) +
+                                   "&sha256=" + whole->sha256 + "&offset=250000",
+                               file, 250000);
   ASSERT_TRUE(end.ok()) << end.status().ToString();
-  EXPECT_EQ(Counter(api, "kickoff_upload_bytes_rehashed_total"), 100000);  // the end alone
-  auto state = api.Call("GET", "/v1/tasks/" + tid + "/uploads/game.rcg.gz?attempt_id=" +
-                                   client::UrlEncode(task["attempt_id"]));
+  EXPECT_EQ(Counter(api.http(), "kickoff_upload_bytes_rehashed_total"), 100000);  // the end alone
+  auto state = api.http().Call("GET", "/v1/tasks/" + tid + "/uploads/game.rcg.gz?attempt_id=" +
+                                          client::UrlEncode(task["attempt_id"]));
   ASSERT_TRUE(state.ok());
   EXPECT_EQ((*state)["sha256"], Sha256Hex(content));
 }
@@ -531,7 +536,7 @@ TEST(GrowingUploadTest, AFileReplacedOrCutStopsThePartsAndTheUploadIsWhole) {
   const std::string file = dir.Write("log.gz", std::string(5000, 'a'));
   // No kickoffd at all: parts are tried again, 5 in a row, then stopped, and
   // Finish() says to send the file whole.
-  client::ApiClient nowhere(*client::Endpoint::Parse("127.0.0.1:1"));
+  client::HttpCoordinator nowhere(*client::Endpoint::Parse("127.0.0.1:1"));
   worker::GrowingUpload unreachable(file, {1, "log.gz", "a"}, 1);
   for (int i = 0; i < 4; ++i) {
     unreachable.SendPart(nowhere);
@@ -544,10 +549,10 @@ TEST(GrowingUploadTest, AFileReplacedOrCutStopsThePartsAndTheUploadIsWhole) {
 
   TempDir data_dir;
   Daemon daemon(data_dir.File("data"), 60);
-  client::ApiClient api(daemon.Endpoint());
-  ASSERT_TRUE(api.Call("POST", "/v1/batches", DemoBody(1)).ok());
-  auto lease =
-      api.Call("POST", "/v1/lease", json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 2}});
+  client::HttpCoordinator api(daemon.Endpoint());
+  ASSERT_TRUE(api.http().Call("POST", "/v1/batches", DemoBody(1)).ok());
+  auto lease = api.http().Call("POST", "/v1/lease",
+                               json{{"worker", "w1"}, {"kinds", {"match"}}, {"slots", 2}});
   ASSERT_TRUE(lease.ok());
   std::vector<client::routes::ArtifactPut> bases;
   for (const json& t : (*lease)["tasks"]) {

@@ -1,0 +1,175 @@
+// The worker's loop and delivery against FakeCoordinator: leasing, running
+// an extract task in the process, uploads, completions and their retries, a
+// refused token, an unreadable task. No sockets, no database; the real
+// kickoffd runs in tests/integration/worker_e2e_test.cc.
+#include "worker/worker_loop.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "tests/support/fake_coordinator.h"
+#include "tests/support/fake_launcher.h"
+#include "tests/support/temp_dir.h"
+
+namespace kickoff::worker {
+namespace {
+
+using kickoff::testing::FakeCoordinator;
+using kickoff::testing::TempDir;
+using ::testing::HasSubstr;
+using namespace std::chrono_literals;
+
+std::string Fixture(const std::string& name) {
+  std::ifstream in(std::string(KICKOFF_SOURCE_DIR) + "/tests/fixtures/rcg/" + name,
+                   std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// An extract task of the small version-5 log, stored as task 1's game log.
+msg::LeasedTask ExtractTask(int64_t id) {
+  msg::ExtractPayload p;
+  p.match_task = 1;
+  p.artifact = "game.rcg.gz";
+  p.log_id = "match-1";
+  p.left = "Cyrus";
+  p.right = "Helios";
+  p.teams = {"Cyrus"};
+  p.log_names = {{"Cyrus", "CYRUS"}};
+  p.levels = {FeatureLevel::kLow, FeatureLevel::kHigh};
+  msg::LeasedTask t;
+  t.id = id;
+  t.batch = 1;
+  t.kind = TaskKind::kExtract;
+  t.attempt = 1;
+  t.attempt_id = "attempt-" + std::to_string(id);
+  t.payload = p.ToJson();
+  return t;
+}
+
+class WorkerLoopTest : public ::testing::Test {
+ protected:
+  WorkerLoopTest() : launcher_(clock_), ports_(40000, 40030, dir_.File("locks")) {
+    fake_.Store(1, "game.rcg.gz", Fixture("v5_small.rcg"));
+  }
+
+  // Runs a worker until pred holds or 10 s pass,
+  // then stops it; Run()'s exit code.
+  int RunUntil(const std::function<bool()>& pred) {
+    WorkerOptions options;
+    options.name = "w1";
+    options.work_dir = dir_.File("work");
+    options.poll = 10ms;
+    options.min_free_bytes = 0;
+    options.retry_for = 30s;
+    Worker worker(fake_.Factory(), options, launcher_, ports_, nullptr);
+    int code = -1;
+    std::thread run([&] { code = worker.Run(); });
+    reached_ = fake_.WaitUntil(pred, 10s);
+    worker.Stop();
+    run.join();
+    return code;
+  }
+
+  TempDir dir_;
+  FakeCoordinator fake_;
+  kickoff::testing::FakeClock clock_;
+  kickoff::testing::FakeLauncher launcher_;
+  PortAllocator ports_;
+  bool reached_ = false;
+};
+
+TEST_F(WorkerLoopTest, AnExtractTaskIsRunAndCompletedWithItsShardsUploaded) {
+  fake_.Queue(ExtractTask(5));
+  EXPECT_EQ(RunUntil([&] { return fake_.Calls("complete") > 0; }), 0);
+  ASSERT_TRUE(reached_);
+  const auto done = fake_.Completions();
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].first, 5);
+  const msg::Completion& c = done[0].second;
+  EXPECT_TRUE(c.success) << c.error;
+  EXPECT_EQ(c.attempt_id, "attempt-5");
+  ASSERT_EQ(c.artifacts.size(), 2u);  // one shard per level
+  const auto uploads = fake_.Uploads();
+  for (const std::string& name : c.artifacts) {
+    auto it = uploads.find({5, name});
+    ASSERT_NE(it, uploads.end()) << name;
+    EXPECT_TRUE(it->second.complete);
+    EXPECT_EQ(it->second.sha256.size(), 64u);
+    EXPECT_EQ(it->second.bytes.substr(0, 2), "\x1f\x8b");  // a gzip shard, whole
+  }
+  ASSERT_TRUE(c.result.has_value());
+  EXPECT_EQ((*c.result)["log"]["id"], "match-1");
+}
+
+TEST_F(WorkerLoopTest, ATaskWhosePayloadCannotBeReadFailsSayingWhere) {
+  msg::LeasedTask t = ExtractTask(6);
+  t.payload.erase("log_id");
+  fake_.Queue(t);
+  RunUntil([&] { return fake_.Calls("complete") > 0; });
+  const auto done = fake_.Completions();
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_FALSE(done[0].second.success);
+  EXPECT_THAT(done[0].second.error, HasSubstr("bad task payload: payload"));
+  EXPECT_THAT(done[0].second.error, HasSubstr("log_id"));
+}
+
+TEST_F(WorkerLoopTest, ACompletionIsSentAgainUntilTheCoordinatorIsBackAndArrivesOnce) {
+  fake_.FailNext("complete", 2, Status::Unavailable("connection refused"));
+  fake_.Queue(ExtractTask(7));
+  RunUntil([&] { return !fake_.Completions().empty(); });
+  EXPECT_EQ(fake_.Calls("complete"), 3);
+  ASSERT_EQ(fake_.Completions().size(), 1u);
+  EXPECT_TRUE(fake_.Completions()[0].second.success);
+}
+
+TEST_F(WorkerLoopTest, AnUploadCutOffIsResumedFromWhatArrived) {
+  fake_.FailNext("upload", 1, Status::Unavailable("connection reset"));
+  fake_.Queue(ExtractTask(8));
+  RunUntil([&] { return !fake_.Completions().empty(); });
+  EXPECT_GE(fake_.Calls("upload_state"), 1);  // asked where to go on
+  ASSERT_EQ(fake_.Completions().size(), 1u);
+  EXPECT_TRUE(fake_.Completions()[0].second.success);
+}
+
+TEST_F(WorkerLoopTest, AnUnreachableCoordinatorIsAskedAgainForWork) {
+  fake_.FailNext("lease", 3, Status::Unavailable("connection refused"));
+  fake_.Queue(ExtractTask(9));
+  RunUntil([&] { return !fake_.Completions().empty(); });
+  EXPECT_GE(fake_.Calls("lease"), 4);
+  ASSERT_EQ(fake_.Completions().size(), 1u);
+}
+
+TEST_F(WorkerLoopTest, AWorkerWhoseTokenIsRefusedStops) {
+  fake_.FailNext("lease", 1, Status::PermissionDenied("bad token"));
+  fake_.Queue(ExtractTask(10));
+  WorkerOptions options;
+  options.name = "w1";
+  options.work_dir = dir_.File("work");
+  options.poll = 10ms;
+  options.min_free_bytes = 0;
+  Worker worker(fake_.Factory(), options, launcher_, ports_, nullptr);
+  EXPECT_EQ(worker.Run(), 0);  // returns by itself
+  EXPECT_EQ(fake_.Calls("lease"), 1);
+  EXPECT_TRUE(fake_.Completions().empty());
+}
+
+TEST_F(WorkerLoopTest, ATaskOfALeaseReplyThatCannotBeReadIsReportedFailed) {
+  fake_.QueueRefused({7, "attempt-7", true, "/tasks/0/kind: must be match, extract or train"});
+  fake_.QueueRefused({std::nullopt, "", false, "/tasks/1: not an object"});  // its lease expires
+  RunUntil([&] { return !fake_.Completions().empty(); });
+  const auto done = fake_.Completions();
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].first, 7);
+  EXPECT_FALSE(done[0].second.success);
+  EXPECT_EQ(done[0].second.error,
+            "the worker cannot read this task: /tasks/0/kind: must be match, extract or train");
+}
+
+}  // namespace
+}  // namespace kickoff::worker
