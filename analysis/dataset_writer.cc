@@ -197,6 +197,9 @@ class ExtractHandler : public PassDetector {
 
 }  // namespace
 
+// Long on purpose (about 100 lines): one pass over the log, whose state (the
+// detector, the writers opened per team, the counts) the steps share; split,
+// each piece would take all of it as arguments.
 Result<ExtractResult> ExtractLog(const std::string& log_path, const ExtractOptions& o) {
   ExtractResult res;
   res.log_id = o.log_id.empty() ? LogId(log_path) : o.log_id;

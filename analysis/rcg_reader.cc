@@ -126,6 +126,8 @@ bool ParseShow(SexpCursor& c, RcgShow* show, std::string* what) {
 
 }  // namespace
 
+// Long on purpose (about 85 lines): one branch per kind of line of the
+// format, side by side, as the format lists them.
 bool ParseRcgLine(std::string_view line, int version, RcgHandler& h, std::string* what) {
   (void)version;
   SexpCursor c(line);

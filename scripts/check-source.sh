@@ -3,7 +3,8 @@
 #   - every C++ file as the repository's .clang-format writes it
 #     (clang-format --dry-run --Werror);
 #   - no function over 120 lines, and fewer than 10 over 80 (measured by
-#     universal-ctags from a function's first line to its last);
+#     universal-ctags from a function's first line to its last), each of
+#     those saying why in a comment just above it ("Long on purpose: ...");
 #   - no file outside sim/ over 600 lines.
 # Prints what breaks a rule and exits 1; prints the functions over 80 lines
 # either way. Usage: scripts/check-source.sh
@@ -34,6 +35,20 @@ over120=$(awk -F'\t' '$1 > 120' <<<"$lengths")
 n80=$(grep -c . <<<"$over80" || true)
 echo "check-source: $n80 functions over 80 lines (fewer than 10 allowed):"
 [[ -n $over80 ]] && sed 's/^/  /' <<<"$over80"
+unexplained=()
+while IFS=$'\t' read -r _ where _; do
+  [[ -z $where ]] && continue
+  file=${where%%:*}
+  line=${where##*:}
+  if ! sed -n "$((line > 4 ? line - 4 : 1)),$((line - 1))p" "$file" | grep -qi 'long on purpose'; then
+    unexplained+=("$where")
+  fi
+done <<<"$over80"
+if ((${#unexplained[@]} > 0)); then
+  echo "check-source: functions over 80 lines that do not say why (a comment above with \"Long on purpose: ...\"):"
+  printf '  %s\n' "${unexplained[@]}"
+  status=1
+fi
 if [[ -n $over120 ]]; then
   echo "check-source: functions over 120 lines:"
   sed 's/^/  /' <<<"$over120"

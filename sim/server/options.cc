@@ -74,6 +74,7 @@ void Options::Define(const std::string& name, Type type, const std::string& valu
   options_[name] = Option{type, value, false};
 }
 
+// Long on purpose: the table of every option minisim knows, one line each.
 Options::Options() {
   using T = Type;
   // server:: options an orchestrator passes, and the constants minisim uses

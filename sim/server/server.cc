@@ -291,6 +291,8 @@ void Server::Poll(int timeout_ms) {
   }
 }
 
+// Long on purpose (about 95 lines): the whole (init ...) handshake of the
+// server's port, read and answered in the order rcssserver does it.
 void Server::HandleInitPort() {
   char buf[8192];
   while (true) {

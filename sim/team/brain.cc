@@ -345,6 +345,9 @@ std::string TeamBrain::KickTo(const SeenPlayer& me, Vec2 target, double end_spee
   return Fmt("(kick %.2f %.2f)", power, dir);
 }
 
+// Long on purpose (about 100 lines): the ball holder's whole decision, one
+// rule after the other in the order they are tried (pass, dribble, clear),
+// reads best in one piece; each rule is a few lines.
 std::string TeamBrain::WithBall(int unum, bool set_play) {
   const SeenPlayer& me = (*mine_)[static_cast<size_t>(unum - 1)];
   const bool kick_off = v_.mode == PlayMode::kKickOffL || v_.mode == PlayMode::kKickOffR;

@@ -45,6 +45,8 @@ std::string TailOf(const std::string& path, size_t n = 1500) {
 // started, jobs included, is gone when it dies.
 class SlurmCluster {
  public:
+  // Long on purpose (about 80 lines): the configuration files and the three
+  // daemons, in the order Slurm needs them.
   SlurmCluster() {
     if (::geteuid() != 0) {
       why_ = "slurmd has to run as root to start jobs, and this test runs as uid " +

@@ -27,6 +27,8 @@ namespace {
 using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 
+// Long on purpose: one whole match on loopback and every file it leaves
+// checked in turn.
 TEST(MinisimTest, FullMatchOnLoopback) {
   Sim sim;
   std::string why;

@@ -44,6 +44,8 @@ struct Worlds : analysis::RcgHandler {
   }
 };
 
+// Long on purpose: two whole matches, with and without the model, and
+// their marking pairs compared.
 TEST(ModelMarkingTest, TheModelChangesTheMarkingPairs) {
   testing::Sim sim;
   std::string why;
