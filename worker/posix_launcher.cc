@@ -164,7 +164,7 @@ struct ChildSetup {
     return {};
   }
 
-  bp::error_code on_exec_setup(bp::posix::default_launcher&, const bp::filesystem::path&,
+  bp::error_code on_exec_setup(bp::posix::default_launcher& launcher, const bp::filesystem::path&,
                                const char* const*) {
     ::setpgid(0, 0);
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
@@ -180,7 +180,9 @@ struct ChildSetup {
     if (::fcntl(report_fd, F_SETFD, 0) != 0 || ::fcntl(usage_fd, F_SETFD, 0) != 0) {
       return Fail(kExec);
     }
-    CloseAllBut(std::min(report_fd, usage_fd), std::max(report_fd, usage_fd));
+    // What v2 keeps (stdio, its own error pipe, the two pipes to the
+    // holder), nothing else: its sweep leaves gaps.
+    CloseAllBut(launcher.fd_whitelist);
     if (!spec.cwd.empty() && ::chdir(spec.cwd.c_str()) != 0) {
       return Fail(kChdir);
     }
@@ -204,17 +206,21 @@ struct ChildSetup {
   void on_exec_error(bp::posix::default_launcher&, const bp::error_code&,
                      const bp::filesystem::path&, const char* const*, const bp::error_code&);
 
-  // Closes every descriptor from 3 on but a and b (a < b).
-  static void CloseAllBut(int a, int b) {
-    const auto close_range = [](int from, int to) {  // to < 0: to the last
-      if (from <= to || to < 0) {
-        ::syscall(SYS_close_range, static_cast<unsigned>(from),
-                  to < 0 ? ~0u : static_cast<unsigned>(to), 0u);
-      }
+  // Closes every descriptor from 3 on but those in keep (sorted here: no
+  // allocation, as after fork it must be).
+  static void CloseAllBut(std::vector<int>& keep) {
+    const auto close_range = [](unsigned from, unsigned to) {
+      ::syscall(SYS_close_range, from, to, 0u);
     };
-    close_range(3, a - 1);
-    close_range(a + 1, b - 1);
-    close_range(b + 1, -1);
+    std::sort(keep.begin(), keep.end());
+    int from = 3;
+    for (int fd : keep) {
+      if (fd > from) {
+        close_range(static_cast<unsigned>(from), static_cast<unsigned>(fd - 1));
+      }
+      from = std::max(from, fd + 1);
+    }
+    close_range(static_cast<unsigned>(from), ~0u);
   }
 
   bp::error_code Fail(int stage) const {
