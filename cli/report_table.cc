@@ -126,17 +126,15 @@ bool Empty(const Report& r) {
   return std::all_of(r.views.begin(), r.views.end(), [](const View& v) { return v.rows.empty(); });
 }
 
-std::string Text(const Report& r) {
-  if (Empty(r) && !r.text_when_empty.empty()) {
-    return r.text_when_empty + "\n";
-  }
+// The title as given, the views each laid out by view(), a blank line
+// between them, then the notes.
+std::string Layout(const Report& r, const std::string& title,
+                   void (*view)(const View&, std::ostream&)) {
   std::ostringstream o;
-  if (!r.title.empty()) {
-    o << r.title << "\n";
-  }
+  o << title;
   for (size_t i = 0; i < r.views.size(); ++i) {
     o << (i ? "\n" : "");
-    ViewText(r.views[i], o);
+    view(r.views[i], o);
   }
   for (size_t i = 0; i < r.notes.size(); ++i) {
     o << (i == 0 ? "\n" : "") << r.notes[i] << "\n";
@@ -144,19 +142,15 @@ std::string Text(const Report& r) {
   return o.str();
 }
 
+std::string Text(const Report& r) {
+  if (Empty(r) && !r.text_when_empty.empty()) {
+    return r.text_when_empty + "\n";
+  }
+  return Layout(r, r.title.empty() ? "" : r.title + "\n", ViewText);
+}
+
 std::string Markdown(const Report& r) {
-  std::ostringstream o;
-  if (!r.title.empty()) {
-    o << "**" << r.title << "**\n\n";
-  }
-  for (size_t i = 0; i < r.views.size(); ++i) {
-    o << (i ? "\n" : "");
-    ViewMarkdown(r.views[i], o);
-  }
-  for (size_t i = 0; i < r.notes.size(); ++i) {
-    o << (i == 0 ? "\n" : "") << r.notes[i] << "\n";
-  }
-  return o.str();
+  return Layout(r, r.title.empty() ? "" : "**" + r.title + "**\n\n", ViewMarkdown);
 }
 
 }  // namespace

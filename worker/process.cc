@@ -54,7 +54,10 @@ std::string ProcessExit::ToString() const {
   return "signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
 }
 
-std::string HolderPath() { return SelfDirectory() + "/kickoff-hold"; }
+std::string HolderPath() {
+  static const std::string path = SelfDirectory() + "/kickoff-hold";  // read once
+  return path;
+}
 
 std::string SelfDirectory() {
   std::error_code ec;
@@ -155,7 +158,7 @@ bool GroupHoldsUdpPorts(pid_t pgid, const std::vector<int>& ports) {
 
 std::set<std::string> GroupExecutables(pid_t pgid) {
   std::error_code ec;
-  const std::string holder = std::filesystem::weakly_canonical(HolderPath(), ec).string();
+  static const std::string holder = std::filesystem::weakly_canonical(HolderPath(), ec).string();
   std::set<std::string> exes;
   for (pid_t pid : GroupMembers(pgid)) {
     std::error_code lec;

@@ -58,16 +58,20 @@ class WorkerLoopTest : public ::testing::Test {
     fake_.Store(1, "game.rcg.gz", Fixture("v5_small.rcg"));
   }
 
-  // Runs a worker until pred holds or 10 s pass,
-  // then stops it; Run()'s exit code.
-  int RunUntil(const std::function<bool()>& pred) {
+  WorkerOptions Options() {
     WorkerOptions options;
     options.name = "w1";
     options.work_dir = dir_.File("work");
     options.poll = 10ms;
     options.min_free_bytes = 0;
     options.retry_for = 30s;
-    Worker worker(fake_.Factory(), options, launcher_, ports_, nullptr);
+    return options;
+  }
+
+  // Runs a worker until pred holds or 10 s pass,
+  // then stops it; Run()'s exit code.
+  int RunUntil(const std::function<bool()>& pred) {
+    Worker worker(fake_.Factory(), Options(), launcher_, ports_, nullptr);
     int code = -1;
     std::thread run([&] { code = worker.Run(); });
     reached_ = fake_.WaitUntil(pred, 10s);
@@ -148,12 +152,7 @@ TEST_F(WorkerLoopTest, AnUnreachableCoordinatorIsAskedAgainForWork) {
 TEST_F(WorkerLoopTest, AWorkerWhoseTokenIsRefusedStops) {
   fake_.FailNext("lease", 1, Status::PermissionDenied("bad token"));
   fake_.Queue(ExtractTask(10));
-  WorkerOptions options;
-  options.name = "w1";
-  options.work_dir = dir_.File("work");
-  options.poll = 10ms;
-  options.min_free_bytes = 0;
-  Worker worker(fake_.Factory(), options, launcher_, ports_, nullptr);
+  Worker worker(fake_.Factory(), Options(), launcher_, ports_, nullptr);
   EXPECT_EQ(worker.Run(), 0);  // returns by itself
   EXPECT_EQ(fake_.Calls("lease"), 1);
   EXPECT_TRUE(fake_.Completions().empty());
