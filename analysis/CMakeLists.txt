@@ -7,6 +7,7 @@ add_library(kickoff_analysis STATIC
   pass_detector.cc
   rcg_reader.cc
   rcl_reader.cc
+  sprt.cc
   stats.cc
 )
 target_link_libraries(kickoff_analysis PUBLIC kickoff_core PRIVATE Boost::headers ZLIB::ZLIB)

@@ -35,3 +35,8 @@ add_executable(real_bench real_bench.cc)
 target_link_libraries(real_bench PRIVATE kickoff_orchestrator kickoff_worker kickoff_client benchmark::benchmark)
 target_compile_definitions(real_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 kickoff_set_defaults(real_bench)
+
+add_executable(sprt_bench sprt_bench.cc)
+target_link_libraries(sprt_bench PRIVATE kickoff_analysis benchmark::benchmark)
+target_include_directories(sprt_bench PRIVATE ${PROJECT_SOURCE_DIR})
+kickoff_set_defaults(sprt_bench)

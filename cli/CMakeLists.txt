@@ -6,6 +6,7 @@ add_library(kickoff_cli STATIC
   local_data.cc
   preflight.cc
   report_command.cc
+  sprt_report.cc
   report_table.cc
   table2_report.cc
   run_command.cc

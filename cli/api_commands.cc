@@ -173,6 +173,9 @@ int PrintStatus(client::CoordinatorApi& api, const std::string& batch, std::ostr
     return Fail(err, r.status());
   }
   out << ProgressLine(*r) << " [" << r->state << "]\n";
+  if (r->sequential) {
+    out << SequentialLine(*r->sequential) << "\n";
+  }
   return 0;
 }
 
@@ -209,8 +212,12 @@ int Watch(client::CoordinatorApi& api, int64_t batch, std::ostream& out, std::os
   if (!res.ok()) {
     return Fail(err, res.status());
   }
-  int64_t completed = 0, total = 0;
+  int64_t completed = 0, total = 0, not_needed = 0;
   for (const msg::MatchRow& m : res->matches) {
+    if (m.state == "not_needed") {
+      ++not_needed;  // stopped by the sequential test before it was played
+      continue;
+    }
     ++total;
     completed += m.outcome == "completed" ? 1 : 0;
   }
@@ -218,8 +225,15 @@ int Watch(client::CoordinatorApi& api, int64_t batch, std::ostream& out, std::os
   // trained, or the batch was cancelled first) have no row but count.
   total += b.matches.not_played;
   out << "batch " << batch << " " << b.state << ": " << completed << " of " << total
-      << " matches completed\n";
+      << " matches completed";
+  if (not_needed > 0) {
+    out << ", " << not_needed << " not needed (the sequential test had decided)";
+  }
+  out << "\n";
   out << OutcomeSummary(*res);
+  if (b.sequential) {
+    out << SequentialLine(*b.sequential) << "\n";
+  }
   return completed == total ? 0 : 1;
 }
 

@@ -83,6 +83,10 @@ Report ResultsReport(const msg::BatchResults& results, const std::string& log_ro
 // done/planned, failures, running, rate, ETA, matches waiting for training
 // or never played, follow-up tasks.
 std::string ProgressLine(const msg::BatchStatus& batch);
+// A sequential test in a line: "H1 accepted after 212 of 1000 matches (LLR
+// 2.97 >= 2.94)" once decided, else the LLR in its bounds, the units and the
+// estimate so far ("inconclusive: ..." when the batch ended without one).
+std::string SequentialLine(const msg::SequentialView& test);
 
 }  // namespace kickoff::cli
 

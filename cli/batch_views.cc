@@ -102,6 +102,9 @@ std::string ProgressLine(const msg::BatchStatus& b) {
   if (m.waiting_for_training > 0) {
     line << ", " << m.waiting_for_training << " wait for training";
   }
+  if (m.not_needed > 0) {
+    line << ", " << m.not_needed << " not needed";
+  }
   if (m.not_played > 0) {
     line << ", " << m.not_played
          << (b.state == "cancelled" ? " not played (cancelled before training ended)"
@@ -118,6 +121,35 @@ std::string ProgressLine(const msg::BatchStatus& b) {
     if (counts->Total() > 0) {
       line << ", " << kind << " " << counts->done << "/" << counts->Total();
     }
+  }
+  if (b.sequential && b.sequential->verdict.empty()) {
+    line << ", LLR " << Fixed(b.sequential->llr, 2) << " [" << Fixed(b.sequential->lower, 2) << ", "
+         << Fixed(b.sequential->upper, 2) << "]";
+  } else if (b.sequential) {
+    line << ", " << b.sequential->verdict;
+  }
+  return line.str();
+}
+
+std::string SequentialLine(const msg::SequentialView& v) {
+  std::ostringstream line;
+  if (v.verdict == "H0" || v.verdict == "H1") {
+    line << v.verdict << " accepted after " << v.decision_matches.value_or(0) << " of "
+         << v.matches_planned << " matches (LLR " << Fixed(v.decision_llr.value_or(0), 2)
+         << (v.verdict == "H1" ? " >= " : " <= ") << Fixed(v.verdict == "H1" ? v.upper : v.lower, 2)
+         << ")";
+    return line.str();
+  }
+  line << (v.verdict == "inconclusive" ? "inconclusive: no decision after " : "sequential: ")
+       << v.matches_counted << " of " << v.matches_planned << " matches in " << v.units << " of "
+       << v.units_planned << " units, LLR " << Fixed(v.llr, 2) << " in [" << Fixed(v.lower, 2)
+       << ", " << Fixed(v.upper, 2) << "]";
+  if (v.test == "head_to_head") {
+    line << ", Elo " << Signed(v.elo.value, 1) << " [" << Signed(v.elo.low, 1) << ", "
+         << Signed(v.elo.high, 1) << "]";
+  } else {
+    line << ", goal difference " << Signed(v.goals.value, 2) << " [" << Signed(v.goals.low, 2)
+         << ", " << Signed(v.goals.high, 2) << "] per match";
   }
   return line.str();
 }

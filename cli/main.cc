@@ -14,6 +14,7 @@
 #include "cli/local_data.h"
 #include "cli/report_command.h"
 #include "cli/run_command.h"
+#include "cli/sprt_report.h"
 #include "cli/train_command.h"
 #include "cli/validate_command.h"
 
@@ -250,6 +251,17 @@ void AddReports(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
   conn.AddReadTo(t3);
   cmds.push_back({t3, nullptr, [=](CoordinatorApi& api) {
                     return cli::ReportTable3(api, *table3, std::cout, std::cerr);
+                  }});
+
+  auto sprt_batch = std::make_shared<std::string>();
+  auto sprt_format = std::make_shared<std::string>("text");
+  CLI::App* sp = report->add_subcommand(
+      "sprt", "A batch's sequential test: exit 0 H1 accepted, 3 H0 accepted, 4 no decision");
+  sp->add_option("batch", *sprt_batch, "Batch id")->required();
+  sp->add_option("--format", *sprt_format, "text, md, csv or json");
+  conn.AddReadTo(sp);
+  cmds.push_back({sp, nullptr, [=](CoordinatorApi& api) {
+                    return cli::ReportSprt(api, *sprt_batch, *sprt_format, std::cout, std::cerr);
                   }});
 
   auto compare = std::make_shared<cli::CompareFlags>();

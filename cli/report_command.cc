@@ -2,7 +2,9 @@
 
 #include <map>
 
+#include "cli/api_commands.h"
 #include "cli/exit_code.h"
+#include "cli/sprt_report.h"
 #include "client/routes.h"
 #include "core/batch_spec.h"
 
@@ -79,6 +81,9 @@ int ApiFailure(std::ostream& err, const std::string& what, const kickoff::Status
 std::vector<analysis::MatchRecord> RecordsOf(const msg::BatchResults& results) {
   std::vector<analysis::MatchRecord> out;
   for (const msg::MatchRow& m : results.matches) {
+    if (m.state == "not_needed") {
+      continue;  // stopped by a sequential test: never played, not left out
+    }
     analysis::MatchRecord r;
     r.left = m.left;
     r.right = m.right;
@@ -190,10 +195,14 @@ int ReportTable3(client::CoordinatorApi& api, const Table3Flags& flags, std::ost
   }
   std::vector<analysis::MatchRecord> records;
   std::string baseline = flags.baseline, candidate = flags.candidate, names;
+  std::optional<msg::BatchStatus> tested;  // the first batch with a sequential test
   for (const std::string& id : flags.batches) {
     Result<FetchedBatch> b = FetchBatch(api, id);
     if (!b.ok()) {
       return ApiFailure(err, "kickoff report table3: batch " + id, b.status());
+    }
+    if (b->status.sequential && !tested) {
+      tested = b->status;
     }
     if (baseline.empty()) {
       baseline = b->spec.report.baseline;
@@ -223,9 +232,18 @@ int ReportTable3(client::CoordinatorApi& api, const Table3Flags& flags, std::ost
         << " plays in batch " << names << "\n";
     return 2;
   }
-  out << Render(Table3Report(t, "Table 3: " + candidate + " (candidate) against " + baseline +
-                                    " (baseline); batch " + names),
-                *format);
+  Report report = Table3Report(t, "Table 3: " + candidate + " (candidate) against " + baseline +
+                                      " (baseline); batch " + names);
+  if (tested) {
+    // The sequential test's figures under the table (text and md), and in
+    // the json document; csv keeps the table's rows.
+    Report test = SprtReport(*tested);
+    report.views.insert(report.views.end(), test.views.begin(), test.views.end());
+    report.notes.insert(report.notes.end(), test.notes.begin(), test.notes.end());
+    report.meta["sequential"] = tested->sequential->ToJson();
+    report.meta["sequential"]["batch"] = tested->id;
+  }
+  out << Render(report, *format);
   return 0;
 }
 
@@ -334,9 +352,18 @@ int ReportCompare(client::CoordinatorApi& api, const CompareFlags& flags, std::o
                                   flags.against + " (" + ob->status.name + ")",
                               flags.alpha),
                 *format);
+  if (nb->status.sequential) {
+    // The new batch's own sequential test decides (its design says how big a
+    // change matters, which the tests above do not).
+    if (*format == Format::kText || *format == Format::kMarkdown) {
+      out << "\nsequential test of batch " << flags.batch << ": "
+          << SequentialLine(*nb->status.sequential) << "\n";
+    }
+    return ExitCodeOfVerdict(*nb->status.sequential);
+  }
   for (const auto& r : rows) {
     if (r.regressed) {
-      return 3;
+      return kExitH0;
     }
   }
   return 0;

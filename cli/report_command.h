@@ -46,7 +46,9 @@ int ReportTable3(client::CoordinatorApi& api, const Table3Flags& flags, std::ost
 // every pairing of NEW's matchups (seen from the matchup's left team) that
 // OLD played too. A regression is a drop in mean goal difference or win rate
 // with p < alpha. Exit 0 when nothing regressed, 3 when something did, 2 on
-// bad input (1 when the coordinator cannot be reached).
+// bad input (1 when the coordinator cannot be reached). When NEW has a
+// sequential test, its decision sets the exit code instead, as
+// `kickoff report sprt` does (0 H1, 3 H0, 4 no decision).
 struct CompareRow {
   std::string team, opponent;
   analysis::TeamView old_view, new_view;

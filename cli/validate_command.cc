@@ -65,7 +65,12 @@ int RunValidate(const ValidateOptions& opts, std::ostream& out, std::ostream& er
       }
     }
     if (ok) {
-      out << "ok: " << path << ": " << spec->MatchCount() << " matches\n";
+      out << "ok: " << path << ": " << spec->MatchCount() << " matches";
+      if (spec->sequential) {
+        out << " at most (a " << Name(spec->sequential->test)
+            << " sequential test stops them once it decides)";
+      }
+      out << "\n";
     }
   }
   return all_ok ? 0 : 2;

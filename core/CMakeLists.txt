@@ -4,9 +4,11 @@ add_library(kickoff_core STATIC
   match_spec.cc
   messages.cc
   messages_views.cc
+  messages_sequential.cc
   task_payloads.cc
   names.cc
   placeholders.cc
+  sequential_spec.cc
   server_spec.cc
   sha256.cc
   status.cc

@@ -231,6 +231,9 @@ json BatchSpec::ToJson() const {
     }
     j["report"] = r;
   }
+  if (sequential) {
+    j["sequential"] = sequential->ToJson();
+  }
   return j;
 }
 
@@ -408,6 +411,7 @@ void CheckAcrossSections(const BatchSpec& spec, Diagnostics& diag) {
   }
   CheckMatchupsAfterTraining(spec, diag);
   CheckReport(spec, playing, diag);
+  LayoutSequential(spec, diag);
 }
 
 }  // namespace
@@ -445,6 +449,9 @@ Result<BatchSpec> ParseBatchSpec(const json& doc, const std::string& source) {
   }
   if (const json* report = top.Member("report", false)) {
     spec.report = ReadReport(*report, diag);
+  }
+  if (const json* sequential = top.Member("sequential", false)) {
+    spec.sequential = ReadSequential(*sequential, diag);
   }
   top.Finish();
   CheckAcrossSections(spec, diag);

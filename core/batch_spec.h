@@ -16,7 +16,8 @@
 //     "extract": {"teams": ["Helios2017"], "levels": ["low", "mid", "high"]},  // optional
 //     "train": {"teams": ["Helios2017"], "levels": ["low"],                  // optional
 //               "hidden": [256, 64], "epochs": 60, "seed": 1, "max_samples": 50000},
-//     "report": {"kind": "table3", "baseline": "Cyrus2017", "candidate": "Cyrus2018"}  // optional
+//     "report": {"kind": "table3", "baseline": "Cyrus2017", "candidate": "Cyrus2018"},  // optional
+//     "sequential": {"test": "head_to_head", ...}   // optional: see core/sequential_spec.h
 //   }
 //
 // A matchup plays `rounds` matches, or 2 x `rounds` with swap_sides (one with
@@ -33,6 +34,7 @@
 #include <vector>
 
 #include "core/enums.h"
+#include "core/sequential_spec.h"
 #include "core/server_spec.h"
 #include "core/status.h"
 #include "core/team_spec.h"
@@ -105,6 +107,7 @@ struct BatchSpec {
   std::optional<ExtractSpec> extract;
   std::optional<TrainSpec> train;
   ReportSpec report;
+  std::optional<SequentialSpec> sequential;
 
   int64_t MatchCount() const;
   // The matches queued at submission: those of the matchups that do not

@@ -32,12 +32,13 @@ constexpr std::array<std::pair<TaskKind, std::string_view>, 3> kKinds = {{
     {TaskKind::kExtract, "extract"},
     {TaskKind::kTrain, "train"},
 }};
-constexpr std::array<std::pair<TaskState, std::string_view>, 5> kStates = {{
+constexpr std::array<std::pair<TaskState, std::string_view>, kTaskStateCount> kStates = {{
     {TaskState::kQueued, "queued"},
     {TaskState::kLeased, "leased"},
     {TaskState::kDone, "done"},
     {TaskState::kFailed, "failed"},
     {TaskState::kCancelled, "cancelled"},
+    {TaskState::kNotNeeded, "not_needed"},
 }};
 constexpr std::array<std::pair<MatchOutcome, std::string_view>, 8> kOutcomes = {{
     {MatchOutcome::kCompleted, "completed"},
@@ -54,6 +55,10 @@ constexpr std::array<std::pair<FeatureLevel, std::string_view>, 3> kLevels = {{
     {FeatureLevel::kMid, "mid"},
     {FeatureLevel::kHigh, "high"},
 }};
+constexpr std::array<std::pair<EloModel, std::string_view>, 2> kEloModels = {{
+    {EloModel::kLogistic, "logistic"},
+    {EloModel::kNormalized, "normalized"},
+}};
 
 }  // namespace
 
@@ -61,11 +66,13 @@ std::string_view Name(TaskKind v) { return NameIn(kKinds, v); }
 std::string_view Name(TaskState v) { return NameIn(kStates, v); }
 std::string_view Name(MatchOutcome v) { return NameIn(kOutcomes, v); }
 std::string_view Name(FeatureLevel v) { return NameIn(kLevels, v); }
+std::string_view Name(EloModel v) { return NameIn(kEloModels, v); }
 
 std::optional<TaskKind> ParseTaskKind(std::string_view s) { return ParseIn(kKinds, s); }
 std::optional<TaskState> ParseTaskState(std::string_view s) { return ParseIn(kStates, s); }
 std::optional<MatchOutcome> ParseMatchOutcome(std::string_view s) { return ParseIn(kOutcomes, s); }
 std::optional<FeatureLevel> ParseFeatureLevel(std::string_view s) { return ParseIn(kLevels, s); }
+std::optional<EloModel> ParseEloModel(std::string_view s) { return ParseIn(kEloModels, s); }
 
 int FeatureCount(FeatureLevel level) {
   switch (level) {

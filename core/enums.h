@@ -1,16 +1,19 @@
 // Closed sets shared by every layer: task kinds and states, match outcomes,
-// feature levels. Each has a fixed name that is what the database and the
+// feature levels, Elo models. Each has a fixed name that is what the database and the
 // wire store; names are never changed or reused.
 #ifndef KICKOFF_CORE_ENUMS_H_
 #define KICKOFF_CORE_ENUMS_H_
 
+#include <cstddef>
 #include <optional>
 #include <string_view>
 
 namespace kickoff {
 
 enum class TaskKind { kMatch, kExtract, kTrain };
-enum class TaskState { kQueued, kLeased, kDone, kFailed, kCancelled };
+// kNotNeeded: a match of a sequential test decided before it was played.
+enum class TaskState { kQueued, kLeased, kDone, kFailed, kCancelled, kNotNeeded };
+inline constexpr size_t kTaskStateCount = 6;
 
 // How a match ended (architecture.md §6 step 5).
 enum class MatchOutcome {
@@ -26,19 +29,26 @@ enum class MatchOutcome {
 
 enum class FeatureLevel { kLow, kMid, kHigh };
 
+// The Elo scale of a sequential test's bounds (analysis/sprt.h).
+enum class EloModel { kLogistic, kNormalized };
+
 std::string_view Name(TaskKind v);
 std::string_view Name(TaskState v);
 std::string_view Name(MatchOutcome v);
 std::string_view Name(FeatureLevel v);
+std::string_view Name(EloModel v);
 
 std::optional<TaskKind> ParseTaskKind(std::string_view s);
 std::optional<TaskState> ParseTaskState(std::string_view s);
 std::optional<MatchOutcome> ParseMatchOutcome(std::string_view s);
 std::optional<FeatureLevel> ParseFeatureLevel(std::string_view s);
+std::optional<EloModel> ParseEloModel(std::string_view s);
 
-// done, failed and cancelled never change again.
+// done, failed, cancelled and not_needed never change again (but a retry
+// of a batch queues its failed tasks anew).
 inline bool IsTerminal(TaskState s) {
-  return s == TaskState::kDone || s == TaskState::kFailed || s == TaskState::kCancelled;
+  return s == TaskState::kDone || s == TaskState::kFailed || s == TaskState::kCancelled ||
+         s == TaskState::kNotNeeded;
 }
 
 // Number of features of a level: 92, 352, 385 (dataset-spec.md).

@@ -217,9 +217,43 @@ struct BatchList {
 
 // The tasks of one kind of a batch, by state.
 struct TaskCounts {
-  int64_t queued = 0, leased = 0, done = 0, failed = 0, cancelled = 0;
+  int64_t queued = 0, leased = 0, done = 0, failed = 0, cancelled = 0, not_needed = 0;
 
-  int64_t Total() const { return queued + leased + done + failed + cancelled; }
+  int64_t Total() const { return queued + leased + done + failed + cancelled + not_needed; }
+};
+
+// A batch's sequential test as it stands (core/sequential_spec.h,
+// analysis/sprt.h): in BatchStatus when the batch has one.
+struct SequentialView {
+  struct Estimate {
+    double value = 0, low = 0, high = 0;  // and its 95% interval
+  };
+  std::string test;  // "head_to_head" or "common_opponents"
+  std::string candidate, baseline;
+  std::string model;      // "pentanomial", "trinomial" or "normal"
+  std::string elo_model;  // head to head: "logistic" or "normalized"
+  double h0 = 0, h1 = 0;  // elo0 and elo1, or goals0 and goals1
+  double alpha = 0, beta = 0;
+  double llr = 0, lower = 0, upper = 0;
+  int64_t units = 0, units_planned = 0;
+  int64_t matches_counted = 0, matches_planned = 0;
+  // Head to head: the units' scores (3 or 5 bins, lowest first), the
+  // matches' results from the candidate's side, Elo and normalised Elo.
+  std::vector<int64_t> counts;
+  int64_t wins = 0, draws = 0, losses = 0;
+  Estimate elo, nelo;
+  double los = 0.5;
+  // Common opponents: the change in goal difference per match.
+  Estimate goals;
+  // "H0" or "H1" once decided, "inconclusive" when the batch ended without
+  // a decision, "" while it runs; with the figures it was decided on.
+  std::string verdict;
+  std::optional<double> decision_llr;
+  std::optional<int64_t> decision_units, decision_matches;
+
+  nlohmann::json ToJson() const;
+  static std::optional<SequentialView> FromJson(const nlohmann::json& j, const std::string& pointer,
+                                                Diagnostics& diag);
 };
 
 struct BatchStatus {
@@ -236,8 +270,10 @@ struct BatchStatus {
     int64_t planned = 0;  // with the matches after training
     int64_t waiting_for_training = 0;
     int64_t not_played = 0;  // after training, never to be queued
+    int64_t not_needed = 0;  // stopped by the sequential test's decision
   } matches;
   std::optional<double> matches_per_hour, eta_seconds;
+  std::optional<SequentialView> sequential;
   nlohmann::json spec = nlohmann::json::object();  // as stored; ParseBatchSpec reads it
 
   nlohmann::json ToJson() const;
@@ -264,7 +300,7 @@ struct StoredArtifact {
 struct MatchRow {
   int64_t task = 0;
   int64_t index = 0;
-  std::string state;  // the task's: queued, leased, done, failed, cancelled
+  std::string state;  // the task's: queued, leased, done, failed, cancelled, not_needed
   int64_t attempts = 0;
   std::string left, right;
   int64_t seed = 0;

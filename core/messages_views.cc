@@ -81,11 +81,8 @@ Result<BatchList> BatchList::FromJson(const json& j, std::string_view source) {
 namespace {
 
 json CountsJson(const TaskCounts& c) {
-  return {{"queued", c.queued},
-          {"leased", c.leased},
-          {"done", c.done},
-          {"failed", c.failed},
-          {"cancelled", c.cancelled}};
+  return {{"queued", c.queued}, {"leased", c.leased},       {"done", c.done},
+          {"failed", c.failed}, {"cancelled", c.cancelled}, {"not_needed", c.not_needed}};
 }
 
 void ReadCounts(ObjectReader& tasks, Diagnostics& diag, std::string_view kind, TaskCounts* c) {
@@ -94,9 +91,10 @@ void ReadCounts(ObjectReader& tasks, Diagnostics& diag, std::string_view kind, T
     return;
   }
   ObjectReader r(*j, tasks.PointerOf(kind), diag);
-  for (auto [state, out] : {std::pair{"queued", &c->queued}, std::pair{"leased", &c->leased},
-                            std::pair{"done", &c->done}, std::pair{"failed", &c->failed},
-                            std::pair{"cancelled", &c->cancelled}}) {
+  for (auto [state, out] :
+       {std::pair{"queued", &c->queued}, std::pair{"leased", &c->leased},
+        std::pair{"done", &c->done}, std::pair{"failed", &c->failed},
+        std::pair{"cancelled", &c->cancelled}, std::pair{"not_needed", &c->not_needed}}) {
     NonNegative(r, diag, state, out, false);
   }
 }
@@ -120,11 +118,13 @@ json BatchStatus::ToJson() const {
             {"done", matches.done},
             {"failed", matches.failed},
             {"cancelled", matches.cancelled},
+            {"not_needed", matches.not_needed},
             {"planned", matches.planned},
             {"waiting_for_training", matches.waiting_for_training},
             {"not_played", matches.not_played}}},
           {"matches_per_hour", OrNull(matches_per_hour)},
           {"eta_seconds", OrNull(eta_seconds)},
+          {"sequential", sequential ? sequential->ToJson() : json(nullptr)},
           {"spec", spec}};
 }
 
@@ -154,6 +154,7 @@ Result<BatchStatus> BatchStatus::FromJson(const json& j, std::string_view source
     NonNegative(mr, diag, "done", &b.matches.done, true);
     NonNegative(mr, diag, "failed", &b.matches.failed, false);
     NonNegative(mr, diag, "cancelled", &b.matches.cancelled, false);
+    NonNegative(mr, diag, "not_needed", &b.matches.not_needed, false);
     b.matches.planned = b.matches.total;
     NonNegative(mr, diag, "planned", &b.matches.planned, false);
     NonNegative(mr, diag, "waiting_for_training", &b.matches.waiting_for_training, false);
@@ -161,6 +162,9 @@ Result<BatchStatus> BatchStatus::FromJson(const json& j, std::string_view source
   }
   NullableNumber(r, "matches_per_hour", &b.matches_per_hour, false);
   NullableNumber(r, "eta_seconds", &b.eta_seconds, false);
+  if (const json* seq = r.Member("sequential", false); seq != nullptr && !seq->is_null()) {
+    b.sequential = SequentialView::FromJson(*seq, "/sequential", diag);
+  }
   ReadObject(r, "spec", &b.spec);
   KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
   return b;

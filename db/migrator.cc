@@ -1,4 +1,5 @@
 #include <string>
+#include <string_view>
 
 #include "db/migrations.h"
 
@@ -12,6 +13,48 @@ Result<int> SchemaVersion(Database& db) {
   }
   return static_cast<int>(st.Int(0));
 }
+
+namespace {
+
+// The first line of a migration that drops and recreates a table others
+// refer to (SQLite's way to change a constraint): it runs with foreign keys
+// off, as SQLite's procedure for such changes says, and every reference is
+// checked before it commits.
+constexpr std::string_view kRebuildMarker = "-- kickoff: rebuilds tables";
+
+Status ApplyInTransaction(Database& db, const Migration& m, int version, bool rebuild) {
+  Transaction tx(db);
+  KICKOFF_RETURN_IF_ERROR(tx.status());
+  KICKOFF_RETURN_IF_ERROR(db.Exec(m.sql));
+  if (rebuild) {
+    KICKOFF_ASSIGN_OR_RETURN(Statement check, db.Prepare("PRAGMA foreign_key_check"));
+    KICKOFF_ASSIGN_OR_RETURN(bool broken, check.Step());
+    if (broken) {
+      return Status::Internal("a reference broke: table " + check.Text(0) + " row " +
+                              std::to_string(check.Int(1)) + " refers to a missing row of " +
+                              check.Text(2));
+    }
+  }
+  KICKOFF_RETURN_IF_ERROR(db.Exec("PRAGMA user_version = " + std::to_string(version)));
+  return tx.Commit();
+}
+
+Status Apply(Database& db, const Migration& m, int version) {
+  const bool rebuild = std::string_view(m.sql).substr(0, kRebuildMarker.size()) == kRebuildMarker;
+  if (rebuild) {
+    KICKOFF_RETURN_IF_ERROR(db.Exec("PRAGMA foreign_keys = OFF"));
+  }
+  Status s = ApplyInTransaction(db, m, version, rebuild);
+  if (rebuild) {
+    Status on = db.Exec("PRAGMA foreign_keys = ON");
+    if (s.ok()) {
+      s = on;
+    }
+  }
+  return s.WithPrefix(std::string("migration ") + m.name);
+}
+
+}  // namespace
 
 Status Migrate(Database& db, const std::vector<Migration>& migrations, int target) {
   for (size_t i = 0; i < migrations.size(); ++i) {
@@ -36,12 +79,7 @@ Status Migrate(Database& db, const std::vector<Migration>& migrations, int targe
         "); it was written by a newer kickoff, use that one or a copy of an older backup");
   }
   for (int v = current + 1; v <= target; ++v) {
-    const Migration& m = migrations[static_cast<size_t>(v - 1)];
-    Transaction tx(db);
-    KICKOFF_RETURN_IF_ERROR(tx.status());
-    KICKOFF_RETURN_IF_ERROR(db.Exec(m.sql).WithPrefix(std::string("migration ") + m.name));
-    KICKOFF_RETURN_IF_ERROR(db.Exec("PRAGMA user_version = " + std::to_string(v)));
-    KICKOFF_RETURN_IF_ERROR(tx.Commit().WithPrefix(std::string("migration ") + m.name));
+    KICKOFF_RETURN_IF_ERROR(Apply(db, migrations[static_cast<size_t>(v - 1)], v));
   }
   return Status::Ok();
 }

@@ -61,7 +61,7 @@ Result<int64_t> Store::InsertTasks(int64_t batch_id, const std::vector<NewTask>&
                                    bool if_absent) {
   static const std::string insert =
       "INSERT INTO tasks (batch_id, seq, kind, state, priority, payload, max_attempts, "
-      "created_at, updated_at) VALUES (?, ?, ?, 'queued', ?, ?, ?, ?, ?)";
+      "created_at, updated_at, in_test) VALUES (?, ?, ?, 'queued', ?, ?, ?, ?, ?, ?)";
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
       db_->Prepared(if_absent ? insert + " ON CONFLICT (batch_id, kind, seq) DO NOTHING" : insert));
@@ -79,7 +79,8 @@ Result<int64_t> Store::InsertTasks(int64_t batch_id, const std::vector<NewTask>&
         .Bind(5, t.payload)
         .Bind(6, t.max_attempts)
         .Bind(7, now)
-        .Bind(8, now);
+        .Bind(8, now)
+        .Bind(9, static_cast<int64_t>(t.in_test ? 1 : 0));
     KICKOFF_RETURN_IF_ERROR(st->Run());
     added += db_->Changes();
   }
@@ -234,6 +235,11 @@ Result<TaskState> Store::Complete(const Completion& c) {
   upd->Bind(4, IsTerminal(next) ? std::optional<int64_t>(c.now) : std::nullopt);
   upd->Bind(5, c.task_id);
   KICKOFF_RETURN_IF_ERROR(upd->Run());
+  if (next == TaskState::kQueued && t.in_test) {
+    KICKOFF_RETURN_IF_ERROR(StopNotNeeded(t.batch_id, t.id, c.now));
+    KICKOFF_ASSIGN_OR_RETURN(TaskRow after, GetTask(t.id));
+    next = after.state;
+  }
 
   if (c.match_result && IsTerminal(next)) {
     const MatchResultRow& r = *c.match_result;
@@ -295,13 +301,16 @@ Status Store::Release(int64_t task_id, const std::string& attempt_id, int64_t no
   Transaction tx(*db_);
   KICKOFF_RETURN_IF_ERROR(tx.status());
   KICKOFF_ASSIGN_OR_RETURN(TaskRow t, CheckAttempt(task_id, attempt_id));
-  (void)t;
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
       db_->Prepared("UPDATE tasks SET state = 'queued', attempts = max(attempts - 1, 0), "
                     "lease_owner = NULL, lease_expires_at = NULL, updated_at = ? WHERE id = ?"));
   st->Bind(1, now).Bind(2, task_id);
   KICKOFF_RETURN_IF_ERROR(st->Run());
+  if (t.in_test) {
+    KICKOFF_RETURN_IF_ERROR(StopNotNeeded(t.batch_id, t.id, now));
+    KICKOFF_RETURN_IF_ERROR(MaybeFinishBatch(t.batch_id, now));
+  }
   return tx.Commit();
 }
 
@@ -341,6 +350,7 @@ Result<std::vector<int64_t>> Store::ExpireLeases(int64_t now) {
     KICKOFF_RETURN_IF_ERROR(upd->Run());
   }
   for (const auto& [id, batch] : expired) {
+    KICKOFF_RETURN_IF_ERROR(StopNotNeeded(batch, id, now));
     KICKOFF_RETURN_IF_ERROR(MaybeFinishBatch(batch, now));
   }
   KICKOFF_RETURN_IF_ERROR(tx.Commit());
@@ -378,17 +388,22 @@ Result<int64_t> Store::RetryFailed(int64_t batch_id, int64_t now) {
     return Status::FailedPrecondition("batch " + std::to_string(batch_id) + " is cancelled");
   }
   // A failed match may carry the result of its last attempt; the retry will
-  // write a new one.
+  // write a new one. The failed matches of a decided sequential test are not
+  // needed: they stay as they are.
+  static const std::string retried =
+      "batch_id = ?2 AND state = 'failed' AND NOT (in_test = 1 AND EXISTS (SELECT 1 FROM "
+      "sequential_decisions WHERE batch_id = ?2))";
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement del,
-      db_->Prepared("DELETE FROM match_results WHERE task_id IN (SELECT id FROM "
-                    "tasks WHERE batch_id = ? AND state = 'failed')"));
-  del->Bind(1, batch_id);
+      db_->Prepared("DELETE FROM match_results WHERE task_id IN (SELECT id FROM tasks WHERE " +
+                    retried + ")"));
+  del->Bind(2, batch_id);
   KICKOFF_RETURN_IF_ERROR(del->Run());
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
       db_->Prepared("UPDATE tasks SET state = 'queued', attempts = 0, attempt_id = NULL, "
-                    "finished_at = NULL, updated_at = ? WHERE batch_id = ? AND state = 'failed'"));
+                    "finished_at = NULL, updated_at = ?1 WHERE " +
+                    retried));
   st->Bind(1, now).Bind(2, batch_id);
   KICKOFF_RETURN_IF_ERROR(st->Run());
   int64_t n = db_->Changes();
@@ -400,6 +415,35 @@ Result<int64_t> Store::RetryFailed(int64_t batch_id, int64_t now) {
   }
   KICKOFF_RETURN_IF_ERROR(tx.Commit());
   return n;
+}
+
+Result<bool> Store::DecideSequential(int64_t batch_id, const std::string& decision, int64_t now) {
+  Transaction tx(*db_);
+  KICKOFF_RETURN_IF_ERROR(tx.status());
+  KICKOFF_ASSIGN_OR_RETURN(BatchRow b, GetBatch(batch_id));
+  (void)b;
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement st,
+      db_->Prepared("INSERT INTO sequential_decisions (batch_id, decision, decided_at) "
+                    "VALUES (?, ?, ?) ON CONFLICT (batch_id) DO NOTHING"));
+  st->Bind(1, batch_id).Bind(2, decision).Bind(3, now);
+  KICKOFF_RETURN_IF_ERROR(st->Run());
+  const bool recorded = db_->Changes() > 0;
+  KICKOFF_RETURN_IF_ERROR(StopNotNeeded(batch_id, std::nullopt, now));
+  KICKOFF_RETURN_IF_ERROR(MaybeFinishBatch(batch_id, now));
+  KICKOFF_RETURN_IF_ERROR(tx.Commit());
+  return recorded;
+}
+
+Status Store::StopNotNeeded(int64_t batch_id, std::optional<int64_t> task_id, int64_t now) {
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement st,
+      db_->Prepared("UPDATE tasks SET state = 'not_needed', updated_at = ?1, finished_at = ?1 "
+                    "WHERE batch_id = ?2 AND in_test = 1 AND state = 'queued' AND "
+                    "(?3 IS NULL OR id = ?3) AND "
+                    "EXISTS (SELECT 1 FROM sequential_decisions WHERE batch_id = ?2)"));
+  st->Bind(1, now).Bind(2, batch_id).Bind(3, task_id);
+  return st->Run();
 }
 
 Status Store::MaybeFinishBatch(int64_t batch_id, int64_t now) {

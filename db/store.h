@@ -30,6 +30,7 @@ struct NewTask {
   int64_t priority = 0;
   std::string payload = "{}";
   int64_t max_attempts = 3;
+  bool in_test = false;  // a match of the batch's sequential test
 };
 
 struct NewBatch {
@@ -71,11 +72,12 @@ struct TaskRow {
   int64_t updated_at = 0;
   std::optional<int64_t> started_at;
   std::optional<int64_t> finished_at;
+  bool in_test = false;
 };
 
 // Task counts of one batch, by kind and state.
 struct Progress {
-  std::array<std::array<int64_t, 5>, 3> counts{};  // [kind][state]
+  std::array<std::array<int64_t, kTaskStateCount>, 3> counts{};  // [kind][state]
   int64_t Count(TaskKind k, TaskState s) const {
     return counts[static_cast<size_t>(k)][static_cast<size_t>(s)];
   }
@@ -193,6 +195,14 @@ class Store {
   Result<int64_t> CancelBatch(int64_t batch_id, int64_t now);
   // Queues the batch's failed tasks again with a fresh attempt budget.
   Result<int64_t> RetryFailed(int64_t batch_id, int64_t now);
+  // Records the decision of the batch's sequential test (JSON), unless it
+  // has one, and makes its queued test tasks not_needed; from then on a test
+  // task that would go back to the queue (a failed attempt, an expired or
+  // given-back lease, a retry) is not_needed instead. Returns whether this
+  // call recorded the decision.
+  Result<bool> DecideSequential(int64_t batch_id, const std::string& decision, int64_t now);
+  // The decision recorded for the batch, if any.
+  Result<std::optional<std::string>> GetSequentialDecision(int64_t batch_id);
 
   Result<BatchRow> GetBatch(int64_t batch_id);
   // Newest first; label filters when given; limit <= 0 means all.
@@ -227,6 +237,9 @@ class Store {
                               bool if_absent);
   // Sets the batch's finished_at when none of its tasks can change any more.
   Status MaybeFinishBatch(int64_t batch_id, int64_t now);
+  // Queued test tasks of a batch whose test is decided become not_needed
+  // (only task_id's, when given).
+  Status StopNotNeeded(int64_t batch_id, std::optional<int64_t> task_id, int64_t now);
   // The task if it is leased under attempt_id; FailedPrecondition otherwise.
   Result<TaskRow> CheckAttempt(int64_t task_id, const std::string& attempt_id);
   std::string NewAttemptId(int64_t task_id, int64_t attempt);

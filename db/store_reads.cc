@@ -44,6 +44,18 @@ Result<std::vector<BatchRow>> Store::ListBatches(const std::optional<std::string
   return out;
 }
 
+Result<std::optional<std::string>> Store::GetSequentialDecision(int64_t batch_id) {
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement st,
+      db_->Prepared("SELECT decision FROM sequential_decisions WHERE batch_id = ?"));
+  st->Bind(1, batch_id);
+  KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
+  if (!row) {
+    return std::optional<std::string>();
+  }
+  return std::optional<std::string>(st->Text(0));
+}
+
 Result<TaskRow> Store::GetTask(int64_t task_id) {
   KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st, db_->Prepared(std::string("SELECT ") + kTaskColumns +
                                                              " FROM tasks WHERE id = ?"));

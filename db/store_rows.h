@@ -10,7 +10,8 @@ namespace kickoff::db::rows {
 
 constexpr const char* kTaskColumns =
     "id, batch_id, seq, kind, state, priority, payload, attempts, max_attempts, lease_owner, "
-    "attempt_id, lease_expires_at, last_error, created_at, updated_at, started_at, finished_at";
+    "attempt_id, lease_expires_at, last_error, created_at, updated_at, started_at, finished_at, "
+    "in_test";
 
 constexpr const char* kBatchColumns =
     "id, name, label, spec, teams, server, created_at, finished_at, cancelled_at";
@@ -40,6 +41,7 @@ inline Result<TaskRow> ReadTask(const Statement& row) {
   t.updated_at = row.Int(14);
   t.started_at = row.OptInt(15);
   t.finished_at = row.OptInt(16);
+  t.in_test = row.Int(17) != 0;
   return t;
 }
 

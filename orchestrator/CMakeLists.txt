@@ -5,13 +5,15 @@ add_library(kickoff_orchestrator STATIC
   artifact_staging.cc
   coordinator.cc
   coordinator_views.cc
+  coordinator_sequential.cc
   daemon.cc
   data_lock.cc
   follow_ups.cc
+  sequential.cc
   http_server.cc
   token.cc
 )
-target_link_libraries(kickoff_orchestrator PUBLIC kickoff_db kickoff_core Boost::headers Threads::Threads
+target_link_libraries(kickoff_orchestrator PUBLIC kickoff_db kickoff_analysis kickoff_core Boost::headers Threads::Threads
                       PRIVATE spdlog::spdlog)
 kickoff_set_defaults(kickoff_orchestrator)
 

@@ -19,6 +19,7 @@
 #include "core/task_payloads.h"
 #include "core/team_spec.h"
 #include "orchestrator/follow_ups.h"
+#include "orchestrator/stored_payload.h"
 
 namespace kickoff::orchestrator {
 namespace {
@@ -114,22 +115,6 @@ Result<std::unique_ptr<Coordinator>> Coordinator::OpenReadOnly(const std::string
   c->read_only_ = true;
   return c;
 }
-
-namespace {
-
-// A stored task's payload (planned by follow_ups.h), read as
-// strictly as any JSON: a payload that does not read is an internal error.
-template <typename Payload>
-Result<Payload> StoredPayload(const db::TaskRow& task) {
-  const json j = json::parse(task.payload, nullptr, false);
-  Result<Payload> p = Payload::FromJson(j, "stored payload of task " + std::to_string(task.id));
-  if (!p.ok()) {
-    return Status::Internal(p.status().message());
-  }
-  return p;
-}
-
-}  // namespace
 
 Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
   Diagnostics diag("body");
@@ -339,6 +324,10 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   KICKOFF_ASSIGN_OR_RETURN(TaskState next, store_->Complete(c));
   staging_.Clear(task_id);
   CountCompletion(task, c, now_ms);
+  if (next == TaskState::kDone && c.match_result && !finished.empty()) {
+    KICKOFF_RETURN_IF_ERROR(
+        TrackSequential(task.batch_id, finished.front().payload.match, *c.match_result, now_ms));
+  }
   KICKOFF_RETURN_IF_ERROR(PlanFollowUps(task.batch_id, finished, now_ms));
   return json{{"task", task_id}, {"state", std::string(Name(next))}};
 }
@@ -474,6 +463,11 @@ Status Coordinator::PlanFollowUps(int64_t batch_id, const std::vector<FinishedMa
 }
 
 Status Coordinator::RecoverFollowUps(int64_t batch_id, int64_t now_ms) {
+  // A decision of the batch's sequential test that was not recorded.
+  KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
+  if (!b.finished_at && !b.cancelled_at) {
+    KICKOFF_RETURN_IF_ERROR(TrackerOf(b, now_ms).status());
+  }
   // Every completed match without its extract task, then the phases.
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> extracts,
                            store_->ListTasks(batch_id, TaskKind::kExtract));

@@ -17,11 +17,14 @@
 #include <string>
 #include <vector>
 
+#include "core/match_spec.h"
+#include "core/messages.h"
 #include "core/sha256.h"
 #include "core/status.h"
 #include "db/store.h"
 #include "orchestrator/artifact_staging.h"
 #include "orchestrator/data_dir.h"
+#include "orchestrator/sequential.h"
 
 namespace kickoff::orchestrator {
 
@@ -110,6 +113,18 @@ class Coordinator {
   // At start: the follow-ups of every completed match of the batch that has
   // none, in case kickoffd stopped between a completion and its follow-ups.
   Status RecoverFollowUps(int64_t batch_id, int64_t now_ms);
+  // The batch's sequential test (sequential.h), null when it has none: built
+  // once from the stored results in the order their matches completed, then
+  // kept up to date. A decision the replay finds and the store lacks (kickoffd
+  // stopped between a completion and its decision) is recorded then.
+  Result<SequentialTracker*> TrackerOf(const db::BatchRow& b, int64_t now_ms);
+  // Counts a completed match in its batch's test, and records the decision
+  // when this match brings it (coordinator_sequential.cc).
+  Status TrackSequential(int64_t batch_id, const MatchSpec& match, const db::MatchResultRow& r,
+                         int64_t now_ms);
+  // The test's view for ShowBatch; nullopt when the batch has none.
+  Result<std::optional<msg::SequentialView>> SequentialViewOf(const db::BatchRow& b,
+                                                              int64_t now_ms);
   // The metrics of a stored completion.
   void CountCompletion(const db::TaskRow& task, const db::Completion& c, int64_t now_ms);
   // The shard rows an extract task's completion reports.
@@ -124,7 +139,8 @@ class Coordinator {
   DataDir dir_;
   CoordinatorOptions options_;
   ArtifactStaging staging_;
-  std::map<int64_t, std::shared_ptr<const BatchPlan>> plans_;  // by batch id
+  std::map<int64_t, std::shared_ptr<const BatchPlan>> plans_;       // by batch id
+  std::map<int64_t, std::unique_ptr<SequentialTracker>> trackers_;  // by batch id
   // Metrics kept in memory since start.
   std::map<std::string, int64_t> matches_by_outcome_;
   std::map<std::string, std::pair<double, int64_t>> durations_;  // kind -> (sum s, count)

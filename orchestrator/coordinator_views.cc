@@ -16,9 +16,9 @@ namespace {
 using nlohmann::json;
 
 msg::TaskCounts CountsOf(const db::Progress& p, TaskKind k) {
-  return {p.Count(k, TaskState::kQueued), p.Count(k, TaskState::kLeased),
-          p.Count(k, TaskState::kDone), p.Count(k, TaskState::kFailed),
-          p.Count(k, TaskState::kCancelled)};
+  return {p.Count(k, TaskState::kQueued),    p.Count(k, TaskState::kLeased),
+          p.Count(k, TaskState::kDone),      p.Count(k, TaskState::kFailed),
+          p.Count(k, TaskState::kCancelled), p.Count(k, TaskState::kNotNeeded)};
 }
 
 }  // namespace
@@ -63,7 +63,9 @@ Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
   s.matches.done = p.Count(TaskKind::kMatch, TaskState::kDone);
   s.matches.failed = p.Count(TaskKind::kMatch, TaskState::kFailed);
   s.matches.cancelled = p.Count(TaskKind::kMatch, TaskState::kCancelled);
+  s.matches.not_needed = p.Count(TaskKind::kMatch, TaskState::kNotNeeded);
   s.spec = json::parse(b.spec);
+  KICKOFF_ASSIGN_OR_RETURN(s.sequential, SequentialViewOf(b, now_ms));
   const PlannedMatches later = PlannedMatchesOf(b, s.matches.total);
   s.matches.planned = later.planned;
   s.matches.waiting_for_training = later.waiting_for_training;
@@ -73,8 +75,8 @@ Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
     const double hours = std::max<double>(1.0, static_cast<double>(end - *t.first_started)) / 3.6e6;
     const double rate = static_cast<double>(s.matches.done) / hours;
     s.matches_per_hour = rate;
-    const int64_t remaining =
-        s.matches.planned - s.matches.done - s.matches.failed - s.matches.cancelled;
+    const int64_t remaining = s.matches.planned - s.matches.done - s.matches.failed -
+                              s.matches.cancelled - s.matches.not_needed;
     s.eta_seconds = b.finished_at ? 0.0 : static_cast<double>(remaining) / rate * 3600.0;
   }
   return s.ToJson();

@@ -51,6 +51,8 @@ const TrainedModel* NewestModel(const std::vector<TrainedModel>& models, const M
 }  // namespace
 
 Result<std::vector<db::NewTask>> FirstPhaseTasks(const BatchPlan& plan) {
+  Diagnostics ignored("spec");  // validated at submission
+  const SequentialLayout test = LayoutSequential(plan.spec, ignored);
   std::vector<db::NewTask> tasks;
   for (const MatchSpec& m : ExpandBatch(plan.spec)) {
     if (PlaysAfterTraining(plan.spec, m.matchup)) {
@@ -58,6 +60,7 @@ Result<std::vector<db::NewTask>> FirstPhaseTasks(const BatchPlan& plan) {
     }
     KICKOFF_ASSIGN_OR_RETURN(msg::MatchPayload payload, PayloadOf(plan, m));
     tasks.push_back(TaskOf(plan, TaskKind::kMatch, m.index, payload.ToJson()));
+    tasks.back().in_test = test.PartOf(m.matchup) >= 0;
   }
   return tasks;
 }

@@ -40,7 +40,8 @@ struct BatchPlan {
   ServerSpec server;
 };
 
-// Phase 1: every match of the batch that does not wait for training.
+// Phase 1: every match of the batch that does not wait for training (those
+// of its sequential test marked in_test).
 Result<std::vector<db::NewTask>> FirstPhaseTasks(const BatchPlan& plan);
 
 // A match of the batch whose result has been stored.

@@ -6,7 +6,9 @@
 # reports into NIGHTLY_DIR/<date>-batch<ID>/ and exits with compare's code:
 # 0 nothing regressed, 3 a significant regression, 2 bad input, 1 when the
 # coordinator could not be reached. The first night (no previous batch) exits
-# 0 with the batch's own reports only.
+# 0 with the batch's own reports only. When SPEC has a "sequential" section,
+# its decision is the exit code, every night: 0 H1 accepted (passed), 3 H0
+# accepted (failed), 4 no decision (stopped at the maximum).
 #
 # Usage: scripts/nightly.sh SPEC TEAMS [SERVER]
 # Environment: KICKOFF_URL and KICKOFF_TOKEN_FILE name the coordinator (as
@@ -14,8 +16,9 @@
 # kickoff binary (default: build/bin/kickoff of this checkout, else PATH).
 #
 # Files written: results.md (one row per match), table3.txt/.md (when the
-# batch has a table3 report section), compare.txt/.md (from the second night
-# on), batch.txt (id, label, previous batch).
+# batch has a table3 report section), sprt.txt/.md (when it has a sequential
+# test), compare.txt/.md (from the second night on), batch.txt (id, label,
+# previous batch).
 set -euo pipefail
 
 usage="usage: scripts/nightly.sh SPEC TEAMS [SERVER]"
@@ -69,8 +72,23 @@ if "$kickoff" report table3 --batch "$id" >"$dir/table3.txt" 2>/dev/null; then
 else
   rm -f "$dir/table3.txt"
 fi
+# A batch with a sequential test answers its own question: its decision is
+# the night's exit code (0 H1 accepted, 3 H0 accepted, 4 no decision).
+set +e
+"$kickoff" report sprt "$id" >"$dir/sprt.txt" 2>/dev/null
+sprt_rc=$?
+set -e
+if [ $sprt_rc -eq 2 ]; then
+  rm -f "$dir/sprt.txt"
+else
+  "$kickoff" report sprt "$id" --format md >"$dir/sprt.md" || true
+  cat "$dir/sprt.txt"
+fi
 if [ -z "$prev" ]; then
   echo "nightly: first batch labelled $label; reports in $dir" >&2
+  if [ $sprt_rc -ne 2 ]; then
+    exit $sprt_rc
+  fi
   exit 0
 fi
 set +e

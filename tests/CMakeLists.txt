@@ -27,6 +27,7 @@ add_executable(kickoff_unit_tests
   unit/analysis/pass_features_test.cc
   unit/analysis/rcg_reader_test.cc
   unit/analysis/rcl_reader_test.cc
+  unit/analysis/sprt_test.cc
   unit/analysis/stats_test.cc
   unit/cli/extract_command_test.cc
   unit/cli/report_command_test.cc
@@ -39,6 +40,7 @@ add_executable(kickoff_unit_tests
   unit/core/match_spec_test.cc
   unit/core/messages_test.cc
   unit/core/names_test.cc
+  unit/core/sequential_spec_test.cc
   unit/core/server_spec_test.cc
   unit/core/status_test.cc
   unit/core/task_payloads_test.cc
@@ -49,8 +51,10 @@ add_executable(kickoff_unit_tests
   unit/db/store_test.cc
   unit/orchestrator/api_routes_test.cc
   unit/orchestrator/artifact_staging_test.cc
+  unit/orchestrator/coordinator_sequential_test.cc
   unit/orchestrator/coordinator_test.cc
   unit/orchestrator/follow_ups_test.cc
+  unit/orchestrator/sequential_test.cc
   unit/sim/options_test.cc
   unit/sim/world_test.cc
   unit/trainer/dataset_test.cc
@@ -76,6 +80,7 @@ add_executable(kickoff_integration_tests
   integration/local_data_test.cc
   integration/report_test.cc
   integration/security_test.cc
+  integration/sequential_e2e_test.cc
   integration/match_runner_test.cc
   integration/minisim_faults_test.cc
   integration/process_test.cc

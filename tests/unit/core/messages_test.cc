@@ -250,5 +250,51 @@ TEST(MessagesTest, TheReadApiViewsRoundTripAndNameWhatIsWrong) {
               HasSubstr("missing key \"requeued_tasks\""));
 }
 
+TEST(MessagesTest, ASequentialTestInTheStatusRoundTripsAndIsReadStrictly) {
+  BatchStatus st;
+  st.id = 7;
+  st.name = "sprt";
+  st.state = "running";
+  // A sequential test in the status: it round-trips, and a bad member is
+  // named by its pointer.
+  SequentialView test;
+  test.test = "head_to_head";
+  test.candidate = "Cyrus2018";
+  test.baseline = "Cyrus2017";
+  test.model = "pentanomial";
+  test.elo_model = "logistic";
+  test.h1 = 50;
+  test.alpha = test.beta = 0.05;
+  test.llr = 2.97;
+  test.lower = -2.94;
+  test.upper = 2.94;
+  test.units = 106;
+  test.units_planned = 500;
+  test.matches_counted = 212;
+  test.matches_planned = 1000;
+  test.counts = {3, 10, 40, 30, 23};
+  test.wins = 120;
+  test.elo = {60.5, 31.0, 90.2};
+  test.verdict = "H1";
+  test.decision_llr = 2.97;
+  test.decision_units = 106;
+  test.decision_matches = 212;
+  st.sequential = test;
+  st.matches.not_needed = 788;
+  Result<BatchStatus> with_test = BatchStatus::FromJson(st.ToJson(), "status");
+  ASSERT_TRUE(with_test.ok()) << with_test.status().ToString();
+  ASSERT_TRUE(with_test->sequential.has_value());
+  EXPECT_EQ(with_test->sequential->ToJson(), test.ToJson());
+  EXPECT_EQ(with_test->matches.not_needed, 788);
+  json bad_test = st.ToJson();
+  bad_test["sequential"]["verdict"] = "maybe";
+  bad_test["sequential"]["counts"] = {1, 2};
+  EXPECT_EQ(BatchStatus::FromJson(bad_test, "status").status().message(),
+            "status: /sequential/counts: must be an array of 3 or 5 counts\n"
+            "status: /sequential/verdict: must be H0, H1, inconclusive or empty");
+  st.sequential.reset();
+  EXPECT_FALSE(BatchStatus::FromJson(st.ToJson(), "status")->sequential.has_value());
+}
+
 }  // namespace
 }  // namespace kickoff::msg

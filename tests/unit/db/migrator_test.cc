@@ -83,6 +83,47 @@ TEST(MigratorTest, UpgradesFromEveryEarlierVersionKeepingData) {
   }
 }
 
+TEST(MigratorTest, TheTasksRebuildKeepsRowsIdsReferencesAndForeignKeys) {
+  testing::TempDir dir;
+  {
+    auto db = OpenOrDie(dir.File("k.db"));
+    ASSERT_TRUE(Migrate(*db, EmbeddedMigrations(), 3).ok());
+    ASSERT_TRUE(
+        db->Exec("INSERT INTO batches (id, name, spec, teams, server, created_at) VALUES "
+                 "(4, 'old', '{}', '{}', '{}', 1);"
+                 "INSERT INTO tasks (id, batch_id, seq, kind, state, payload, max_attempts, "
+                 "created_at, updated_at, finished_at) VALUES "
+                 "(17, 4, 0, 'match', 'done', '{\"x\": 1}', 3, 1, 2, 2),"
+                 "(18, 4, 1, 'match', 'queued', '{}', 3, 1, 1, NULL);"
+                 "INSERT INTO match_results (task_id, batch_id, left_team, right_team, "
+                 "outcome, validity, timings, provenance, exit_status, created_at) VALUES "
+                 "(17, 4, 'A', 'B', 'completed', '{}', '{}', '{}', '{}', 2);")
+            .ok());
+  }
+  Result<std::unique_ptr<Store>> store = Store::Open(dir.File("k.db"));
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  Result<TaskRow> t = (*store)->GetTask(17);
+  ASSERT_TRUE(t.ok()) << t.status().ToString();
+  EXPECT_EQ(t->payload, "{\"x\": 1}");
+  EXPECT_EQ(t->state, TaskState::kDone);
+  EXPECT_FALSE(t->in_test);
+  EXPECT_EQ((*store)->ListMatchResults(4)->size(), 1u);
+  EXPECT_EQ((*store)->GetTask(18)->state, TaskState::kQueued);
+  Database& db = (*store)->database();
+  Result<Statement> fk = db.Prepare("PRAGMA foreign_keys");
+  ASSERT_TRUE(fk.ok());
+  ASSERT_TRUE(*fk->Step());
+  EXPECT_EQ(fk->Int(0), 1);  // back on after the rebuild
+  // The references still hold: a result of a task that does not exist is refused.
+  EXPECT_FALSE(db.Exec("INSERT INTO match_results (task_id, batch_id, left_team, right_team, "
+                       "outcome, validity, timings, provenance, exit_status, created_at) VALUES "
+                       "(99, 4, 'A', 'B', 'completed', '{}', '{}', '{}', '{}', 2)")
+                   .ok());
+  // And the new state is allowed, an unknown one is not.
+  EXPECT_TRUE(db.Exec("UPDATE tasks SET state = 'not_needed' WHERE id = 18").ok());
+  EXPECT_FALSE(db.Exec("UPDATE tasks SET state = 'skipped' WHERE id = 18").ok());
+}
+
 TEST(MigratorTest, RefusesNewerDatabase) {
   testing::TempDir dir;
   {

@@ -311,5 +311,113 @@ TEST_F(StoreTest, StateSurvivesReopening) {
   EXPECT_TRUE((*s)->ListBatches(std::string("other"), 10)->empty());
 }
 
+// A batch of `matches` with a sequential test over the first `in_test`.
+int64_t MakeTestBatch(Store& store, int matches, int in_test, int64_t max_attempts) {
+  NewBatch b;
+  b.name = "sprt";
+  b.spec = R"({"name": "sprt"})";
+  for (int i = 0; i < matches; ++i) {
+    NewTask t{TaskKind::kMatch, i, 0, "{}", max_attempts};
+    t.in_test = i < in_test;
+    b.tasks.push_back(t);
+  }
+  Result<int64_t> id = store.CreateBatch(b, 1000);
+  EXPECT_TRUE(id.ok()) << id.status().ToString();
+  return *id;
+}
+
+TEST_F(StoreTest, ADecisionStopsTheTestsQueuedMatchesOnce) {
+  const int64_t b = MakeTestBatch(*store_, 6, 4, 2);
+  std::vector<TaskRow> running = Lease(2, 2000);  // tasks 0 and 1, both in the test
+  ASSERT_EQ(running.size(), 2u);
+  EXPECT_TRUE(running[0].in_test);
+  Result<std::optional<std::string>> none = store_->GetSequentialDecision(b);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->has_value());
+
+  Result<bool> first = store_->DecideSequential(b, R"({"verdict": "H1"})", 3000);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  EXPECT_TRUE(*first);
+  Result<Progress> p = store_->GetProgress(b);
+  // Tasks 2 and 3 were queued in the test; 4 and 5 are not in it; the two
+  // running ones go on.
+  EXPECT_EQ(p->Count(TaskKind::kMatch, TaskState::kNotNeeded), 2);
+  EXPECT_EQ(p->Count(TaskKind::kMatch, TaskState::kQueued), 2);
+  EXPECT_EQ(p->Count(TaskKind::kMatch, TaskState::kLeased), 2);
+  // Once only: a second decision changes nothing and keeps the first.
+  Result<bool> again = store_->DecideSequential(b, R"({"verdict": "H0"})", 3100);
+  ASSERT_TRUE(again.ok());
+  EXPECT_FALSE(*again);
+  EXPECT_EQ(**store_->GetSequentialDecision(b), R"({"verdict": "H1"})");
+
+  // A running test match that completes is kept; one that fails would go
+  // back to the queue, but is not needed any more.
+  ASSERT_TRUE(store_->Complete(Success(running[0], 3200)).ok());
+  Completion fail;
+  fail.task_id = running[1].id;
+  fail.attempt_id = *running[1].attempt_id;
+  fail.success = false;
+  fail.error = "team crashed";
+  fail.now = 3300;
+  Result<TaskState> next = store_->Complete(fail);
+  ASSERT_TRUE(next.ok()) << next.status().ToString();
+  EXPECT_EQ(*next, TaskState::kNotNeeded);
+  p = store_->GetProgress(b);
+  EXPECT_EQ(p->Count(TaskKind::kMatch, TaskState::kDone), 1);
+  EXPECT_EQ(p->Count(TaskKind::kMatch, TaskState::kNotNeeded), 3);
+  // What is left to lease is outside the test.
+  for (const TaskRow& t : Lease(10, 4000)) {
+    EXPECT_FALSE(t.in_test) << t.seq;
+  }
+}
+
+TEST_F(StoreTest, ExpiredAndGivenBackTestMatchesAreNotNeededOnceDecided) {
+  const int64_t b = MakeTestBatch(*store_, 3, 3, 3);
+  std::vector<TaskRow> leased = Lease(3, 2000);
+  ASSERT_EQ(leased.size(), 3u);
+  ASSERT_TRUE(store_->DecideSequential(b, R"({"verdict": "H0"})", 2500).ok());
+  ASSERT_TRUE(store_->Release(leased[0].id, *leased[0].attempt_id, 2600).ok());
+  EXPECT_EQ(store_->GetTask(leased[0].id)->state, TaskState::kNotNeeded);
+  Result<std::vector<int64_t>> expired = store_->ExpireLeases(2000 + kLease + 1);
+  ASSERT_TRUE(expired.ok());
+  EXPECT_EQ(expired->size(), 2u);
+  EXPECT_EQ(store_->GetTask(leased[1].id)->state, TaskState::kNotNeeded);
+  EXPECT_EQ(store_->GetTask(leased[2].id)->state, TaskState::kNotNeeded);
+  // Nothing is open any more: the batch has finished.
+  EXPECT_TRUE(store_->GetBatch(b)->finished_at.has_value());
+}
+
+TEST_F(StoreTest, ARetryLeavesTheFailedMatchesOfADecidedTest) {
+  const int64_t b = MakeTestBatch(*store_, 2, 1, 1);
+  for (const TaskRow& t : Lease(2, 2000)) {
+    Completion fail;
+    fail.task_id = t.id;
+    fail.attempt_id = *t.attempt_id;
+    fail.success = false;
+    fail.error = "server failed";
+    fail.now = 2100;
+    ASSERT_TRUE(store_->Complete(fail).ok());
+  }
+  ASSERT_TRUE(store_->DecideSequential(b, R"({"verdict": "H1"})", 2200).ok());
+  Result<int64_t> n = store_->RetryFailed(b, 2300);
+  ASSERT_TRUE(n.ok()) << n.status().ToString();
+  EXPECT_EQ(*n, 1);  // the match outside the test only
+  Result<Progress> p = store_->GetProgress(b);
+  EXPECT_EQ(p->Count(TaskKind::kMatch, TaskState::kFailed), 1);
+  EXPECT_EQ(p->Count(TaskKind::kMatch, TaskState::kQueued), 1);
+}
+
+TEST_F(StoreTest, WithoutADecisionTestMatchesRetryAsAnyOther) {
+  MakeTestBatch(*store_, 1, 1, 2);
+  TaskRow t = Lease(1, 2000).at(0);
+  Completion fail;
+  fail.task_id = t.id;
+  fail.attempt_id = *t.attempt_id;
+  fail.success = false;
+  fail.error = "stalled";
+  fail.now = 2100;
+  EXPECT_EQ(*store_->Complete(fail), TaskState::kQueued);
+}
+
 }  // namespace
 }  // namespace kickoff::db
