@@ -236,7 +236,11 @@ Report DatasetsReport(const msg::DatasetList& datasets) {
   for (const msg::DatasetSum& d : datasets.datasets) {
     std::string batches;
     for (int64_t b : d.batches) {
-      batches += (batches.empty() ? "" : ",") + std::to_string(b);
+      // Not ("," or "") + to_string: GCC 12 at -O3 warns (-Wrestrict) on that temporary.
+      if (!batches.empty()) {
+        batches += ',';
+      }
+      batches += std::to_string(b);
     }
     view.rows.push_back({d.team, std::string(Name(d.level)), std::to_string(d.samples),
                          std::to_string(d.shards), batches});
