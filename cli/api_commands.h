@@ -80,8 +80,9 @@ std::string OutcomeSummary(const msg::BatchResults& results);
 // reason's first line, json each row whole (with its provenance).
 Report ResultsReport(const msg::BatchResults& results, const std::string& log_root = "");
 // The one-line progress of `status` and `watch` from GET /v1/batches/ID:
-// done/planned, failures, running, rate, ETA, matches waiting for training
-// or never played, follow-up tasks.
+// done/planned, failures, running, matches not needed, rate, ETA, matches
+// waiting for training or never played, follow-up tasks; and a sequential
+// test's LLR in its bounds, units and estimate (its verdict once decided).
 std::string ProgressLine(const msg::BatchStatus& batch);
 // A sequential test in a line: "H1 accepted after 212 of 1000 matches (LLR
 // 2.97 >= 2.94)" once decided, else the LLR in its bounds, the units and the

@@ -123,10 +123,19 @@ std::string ProgressLine(const msg::BatchStatus& b) {
     }
   }
   if (b.sequential && b.sequential->verdict.empty()) {
-    line << ", LLR " << Fixed(b.sequential->llr, 2) << " [" << Fixed(b.sequential->lower, 2) << ", "
-         << Fixed(b.sequential->upper, 2) << "]";
+    const msg::SequentialView& v = *b.sequential;
+    line << ", LLR " << Fixed(v.llr, 2) << " [" << Fixed(v.lower, 2) << ", " << Fixed(v.upper, 2)
+         << "] after " << v.units << "/" << v.units_planned << " units";
+    if (v.test == "head_to_head") {
+      line << ", Elo " << Signed(v.elo.value, 0) << " [" << Signed(v.elo.low, 0) << ", "
+           << Signed(v.elo.high, 0) << "]";
+    } else {
+      line << ", goals " << Signed(v.goals.value, 2) << " [" << Signed(v.goals.low, 2) << ", "
+           << Signed(v.goals.high, 2) << "]";
+    }
   } else if (b.sequential) {
-    line << ", " << b.sequential->verdict;
+    line << ", " << b.sequential->verdict
+         << (b.sequential->verdict == "inconclusive" ? "" : " accepted");
   }
   return line.str();
 }

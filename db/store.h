@@ -193,7 +193,8 @@ class Store {
 
   // Cancels every queued or leased task of the batch. Returns how many.
   Result<int64_t> CancelBatch(int64_t batch_id, int64_t now);
-  // Queues the batch's failed tasks again with a fresh attempt budget.
+  // Queues the batch's failed tasks again with a fresh attempt budget (but
+  // not those of its sequential test once the test is decided).
   Result<int64_t> RetryFailed(int64_t batch_id, int64_t now);
   // Records the decision of the batch's sequential test (JSON), unless it
   // has one, and makes its queued test tasks not_needed; from then on a test

@@ -145,5 +145,52 @@ TEST(ResultsFormatTest, TheProgressLineCountsMatchesAfterTraining) {
             "status: /matches/done: must be an integer, not string");
 }
 
+// A sequential test on the progress line while it runs, its verdict once
+// decided, and the line `status` and `watch` end with.
+TEST(ResultsFormatTest, TheProgressLineShowsTheSequentialTest) {
+  msg::BatchStatus b;
+  b.id = 9;
+  b.name = "sprt";
+  b.state = "running";
+  b.matches.total = b.matches.planned = 60;
+  b.matches.done = 10;
+  msg::SequentialView v;
+  v.test = "head_to_head";
+  v.llr = 1.234;
+  v.lower = -2.944;
+  v.upper = 2.944;
+  v.units = 5;
+  v.units_planned = 30;
+  v.matches_counted = 10;
+  v.matches_planned = 60;
+  v.elo = {120.4, 30.2, 220.9};
+  b.sequential = v;
+  EXPECT_EQ(ProgressLine(b),
+            "sprt #9: 10/60 done, 0 failed, 0 running, LLR 1.23 [-2.94, 2.94] after 5/30 units, "
+            "Elo +120 [+30, +221]");
+  EXPECT_EQ(SequentialLine(v),
+            "sequential: 10 of 60 matches in 5 of 30 units, LLR 1.23 in [-2.94, 2.94], Elo "
+            "+120.4 [+30.2, +220.9]");
+  b.state = "finished";
+  b.matches.done = 25;
+  b.matches.not_needed = 35;
+  b.sequential->verdict = "H1";
+  b.sequential->decision_llr = 2.96;
+  b.sequential->decision_matches = 24;
+  EXPECT_EQ(ProgressLine(b),
+            "sprt #9: 25/60 done, 0 failed, 0 running, 35 not needed, H1 accepted");
+  EXPECT_EQ(SequentialLine(*b.sequential), "H1 accepted after 24 of 60 matches (LLR 2.96 >= 2.94)");
+  b.sequential->verdict = "H0";
+  b.sequential->decision_llr = -2.95;
+  EXPECT_EQ(SequentialLine(*b.sequential),
+            "H0 accepted after 24 of 60 matches (LLR -2.95 <= -2.94)");
+  b.sequential->verdict = "inconclusive";
+  b.sequential->test = "common_opponents";
+  b.sequential->goals = {0.25, -0.1, 0.6};
+  EXPECT_EQ(SequentialLine(*b.sequential),
+            "inconclusive: no decision after 10 of 60 matches in 5 of 30 units, LLR 1.23 in "
+            "[-2.94, 2.94], goal difference +0.25 [-0.10, +0.60] per match");
+}
+
 }  // namespace
 }  // namespace kickoff::cli
