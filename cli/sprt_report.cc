@@ -77,6 +77,84 @@ View EstimateView(const msg::SequentialView& v) {
   return view;
 }
 
+// One row of every figure, for csv and json.
+Data DataOf(const msg::BatchStatus& b, const msg::SequentialView& v) {
+  Data d;
+  d.keys = {"batch",
+            "test",
+            "model",
+            "h0",
+            "h1",
+            "alpha",
+            "beta",
+            "llr",
+            "lower",
+            "upper",
+            "units",
+            "units_planned",
+            "matches_counted",
+            "matches_planned",
+            "matches_played",
+            "matches_saved",
+            "verdict",
+            "decision_llr",
+            "decision_units",
+            "decision_matches",
+            "wins",
+            "draws",
+            "losses",
+            "counts",
+            "elo",
+            "elo_low",
+            "elo_high",
+            "nelo",
+            "nelo_low",
+            "nelo_high",
+            "los",
+            "goals",
+            "goals_low",
+            "goals_high"};
+  auto opt = [](const auto& o) { return o ? json(*o) : json(nullptr); };
+  const bool h2h = v.test == "head_to_head";
+  auto h2h_only = [&](double x) { return h2h ? json(x) : json(nullptr); };
+  auto goals_only = [&](double x) { return h2h ? json(nullptr) : json(x); };
+  d.rows.push_back({b.id,
+                    v.test,
+                    v.model,
+                    v.h0,
+                    v.h1,
+                    v.alpha,
+                    v.beta,
+                    v.llr,
+                    v.lower,
+                    v.upper,
+                    v.units,
+                    v.units_planned,
+                    v.matches_counted,
+                    v.matches_planned,
+                    b.matches.done,
+                    b.matches.not_needed,
+                    v.verdict.empty() ? json(nullptr) : json(v.verdict),
+                    opt(v.decision_llr),
+                    opt(v.decision_units),
+                    opt(v.decision_matches),
+                    h2h ? json(v.wins) : json(nullptr),
+                    h2h ? json(v.draws) : json(nullptr),
+                    h2h ? json(v.losses) : json(nullptr),
+                    h2h ? json(v.counts) : json(nullptr),
+                    h2h_only(v.elo.value),
+                    h2h_only(v.elo.low),
+                    h2h_only(v.elo.high),
+                    h2h_only(v.nelo.value),
+                    h2h_only(v.nelo.low),
+                    h2h_only(v.nelo.high),
+                    h2h_only(v.los),
+                    goals_only(v.goals.value),
+                    goals_only(v.goals.low),
+                    goals_only(v.goals.high)});
+  return d;
+}
+
 }  // namespace
 
 int ExitCodeOfVerdict(const msg::SequentialView& test) {
@@ -106,78 +184,7 @@ Report SprtReport(const msg::BatchStatus& b) {
         "Units: one round of one common opponent for both teams, valued at the candidate's goal "
         "difference minus the baseline's; GSPRT on the normal model, variance unknown.");
   }
-  r.data.keys = {"batch",
-                 "test",
-                 "model",
-                 "h0",
-                 "h1",
-                 "alpha",
-                 "beta",
-                 "llr",
-                 "lower",
-                 "upper",
-                 "units",
-                 "units_planned",
-                 "matches_counted",
-                 "matches_planned",
-                 "matches_played",
-                 "matches_saved",
-                 "verdict",
-                 "decision_llr",
-                 "decision_units",
-                 "decision_matches",
-                 "wins",
-                 "draws",
-                 "losses",
-                 "counts",
-                 "elo",
-                 "elo_low",
-                 "elo_high",
-                 "nelo",
-                 "nelo_low",
-                 "nelo_high",
-                 "los",
-                 "goals",
-                 "goals_low",
-                 "goals_high"};
-  auto opt = [](const auto& o) { return o ? json(*o) : json(nullptr); };
-  const bool h2h = v.test == "head_to_head";
-  auto h2h_only = [&](double x) { return h2h ? json(x) : json(nullptr); };
-  auto goals_only = [&](double x) { return h2h ? json(nullptr) : json(x); };
-  r.data.rows.push_back({b.id,
-                         v.test,
-                         v.model,
-                         v.h0,
-                         v.h1,
-                         v.alpha,
-                         v.beta,
-                         v.llr,
-                         v.lower,
-                         v.upper,
-                         v.units,
-                         v.units_planned,
-                         v.matches_counted,
-                         v.matches_planned,
-                         b.matches.done,
-                         b.matches.not_needed,
-                         v.verdict.empty() ? json(nullptr) : json(v.verdict),
-                         opt(v.decision_llr),
-                         opt(v.decision_units),
-                         opt(v.decision_matches),
-                         h2h ? json(v.wins) : json(nullptr),
-                         h2h ? json(v.draws) : json(nullptr),
-                         h2h ? json(v.losses) : json(nullptr),
-                         h2h ? json(v.counts) : json(nullptr),
-                         h2h_only(v.elo.value),
-                         h2h_only(v.elo.low),
-                         h2h_only(v.elo.high),
-                         h2h_only(v.nelo.value),
-                         h2h_only(v.nelo.low),
-                         h2h_only(v.nelo.high),
-                         h2h_only(v.los),
-                         goals_only(v.goals.value),
-                         goals_only(v.goals.low),
-                         goals_only(v.goals.high)});
+  r.data = DataOf(b, v);
   r.meta = {{"candidate", v.candidate}, {"baseline", v.baseline}};
   return r;
 }
