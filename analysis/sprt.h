@@ -95,9 +95,10 @@ struct Moments {
 double MeanLlr(const Moments& m, double mu0, double mu1);
 
 // A mean test decides from its 10th unit on: the variance of fewer units is
-// too often far below the true one, and the plain test then overshot its
-// error rates (7% false H0 for a nominal 5% in the simulation benchmark,
-// bench/sprt_bench.cc; 5% with these 10 units, for 3% more matches).
+// too often far below the true one, and the plain test then overshoots its
+// error rates (6.9% false H0 and 6.4% false H1 for a nominal 5% in the
+// simulation benchmark, bench/sprt_bench.cc, sprt.*_deciding_from_unit_1;
+// 5.1% and 5.0% with these 10 units, for 3% more matches).
 inline constexpr int64_t kMeanTestMinUnits = 10;
 
 // The mean with its 95% t interval (the mean itself for n < 2).

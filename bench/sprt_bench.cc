@@ -218,7 +218,10 @@ double CommonUnit(std::mt19937_64& rng, const Opponent& o, double delta) {
   return cand - base;
 }
 
-void CommonOpponents(benchmark::State& state, const std::vector<Opponent>& opponents) {
+// min_units: the unit the test may decide from (kMeanTestMinUnits as
+// kickoffd decides; 1 for the plain test, to show what that rule buys).
+void CommonOpponents(benchmark::State& state, const std::vector<Opponent>& opponents,
+                     int64_t min_units = kickoff::analysis::kMeanTestMinUnits) {
   const LlrBounds bounds = WaldBounds(kAlpha, kBeta);
   constexpr double kGoals0 = 0, kGoals1 = 0.5;
   constexpr int kMaxUnits = kMaxMatches / 4;
@@ -233,9 +236,8 @@ void CommonOpponents(benchmark::State& state, const std::vector<Opponent>& oppon
         m.Add(CommonUnit(rng, opponents[static_cast<size_t>(u) % opponents.size()],
                          h1 ? kGoals1 : kGoals0));
         o.matches += 4;
-        o.verdict = m.n < kickoff::analysis::kMeanTestMinUnits
-                        ? Verdict::kContinue
-                        : VerdictOf(MeanLlr(m, kGoals0, kGoals1), bounds);
+        o.verdict =
+            m.n < min_units ? Verdict::kContinue : VerdictOf(MeanLlr(m, kGoals0, kGoals1), bounds);
       }
       (h1 ? at1 : at0).runs.push_back(o);
     }
@@ -247,6 +249,13 @@ void CommonMinisim(benchmark::State& state) {
   CommonOpponents(state, {{1.0, 2.8}, {1.5, 0.5}, {1.3, 0.2}});
 }
 void CommonReal(benchmark::State& state) { CommonOpponents(state, {{2.5, 2.5}}); }
+void CommonMinisimFromUnit1(benchmark::State& state) {
+  CommonOpponents(state, {{1.0, 2.8}, {1.5, 0.5}, {1.3, 0.2}}, 1);
+}
+BENCHMARK(CommonMinisimFromUnit1)
+    ->Name("sprt.common_opponents_goals_0_0.5_minisim_deciding_from_unit_1")
+    ->Iterations(1)
+    ->UseRealTime();
 BENCHMARK(CommonMinisim)
     ->Name("sprt.common_opponents_goals_0_0.5_minisim")
     ->Iterations(1)

@@ -237,8 +237,7 @@ Result<TaskState> Store::Complete(const Completion& c) {
   KICKOFF_RETURN_IF_ERROR(upd->Run());
   if (next == TaskState::kQueued && t.in_test) {
     KICKOFF_RETURN_IF_ERROR(StopNotNeeded(t.batch_id, t.id, c.now));
-    KICKOFF_ASSIGN_OR_RETURN(TaskRow after, GetTask(t.id));
-    next = after.state;
+    next = db_->Changes() > 0 ? TaskState::kNotNeeded : next;
   }
 
   if (c.match_result && IsTerminal(next)) {

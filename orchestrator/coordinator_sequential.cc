@@ -102,11 +102,15 @@ Status Coordinator::TrackSequential(int64_t batch_id, const MatchSpec& match,
   if (r.outcome != MatchOutcome::kCompleted || !r.left_score || !r.right_score) {
     return Status::Ok();
   }
-  const bool built = trackers_.count(batch_id) != 0;
-  KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
-  KICKOFF_ASSIGN_OR_RETURN(SequentialTracker * tracker, TrackerOf(b, now_ms));
-  if (tracker == nullptr || !built) {
-    return Status::Ok();  // none, or just built from the store, this match included
+  auto it = trackers_.find(batch_id);
+  if (it == trackers_.end()) {
+    // Built from the store, this match included (the batch is read once).
+    KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
+    return TrackerOf(b, now_ms).status();
+  }
+  SequentialTracker* tracker = it->second.get();
+  if (tracker == nullptr) {
+    return Status::Ok();  // the batch has no test
   }
   if (std::optional<SequentialDecision> d = tracker->Add(match, *r.left_score, *r.right_score)) {
     KICKOFF_RETURN_IF_ERROR(
