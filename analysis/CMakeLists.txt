@@ -5,6 +5,7 @@ add_library(kickoff_analysis STATIC
   dataset_writer.cc
   match_summary.cc
   pass_detector.cc
+  possession_detector.cc
   rcg_reader.cc
   rcl_reader.cc
   sprt.cc

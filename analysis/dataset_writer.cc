@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
@@ -73,8 +74,9 @@ std::string LogId(const std::string& path) {
 }
 
 std::string ShardFileName(const std::string& log_id, const std::string& team, FeatureLevel level,
-                          bool gzip) {
-  return log_id + "." + team + "." + std::string(Name(level)) + (gzip ? ".csv.gz" : ".csv");
+                          Sampling sampling, bool gzip) {
+  const std::string mode = sampling == Sampling::kPass ? "" : std::string(Name(sampling)) + ".";
+  return log_id + "." + team + "." + mode + std::string(Name(level)) + (gzip ? ".csv.gz" : ".csv");
 }
 
 std::string ShardHeader(FeatureLevel level) {
@@ -88,31 +90,49 @@ std::string ShardHeader(FeatureLevel level) {
   return h;
 }
 
+void FormatSampleRow(const std::string& log_id, const PassSample& s, FeatureLevel up_to,
+                     SampleRow* row) {
+  std::string& out = row->text;
+  out.clear();
+  AppendText(log_id, &out);
+  out.push_back(',');
+  AppendInt(s.cycle, &out);
+  out.push_back(',');
+  out.push_back(s.side);
+  out.push_back(',');
+  AppendText(s.team, &out);
+  out.push_back(',');
+  AppendText(s.opponent, &out);
+  out.push_back(',');
+  AppendInt(s.passer, &out);
+  out.push_back(',');
+  AppendNumber(s.passer_ball_dist, &out);
+  int from = 0;
+  for (FeatureLevel level : {FeatureLevel::kLow, FeatureLevel::kMid, FeatureLevel::kHigh}) {
+    if (level > up_to) {
+      row->end[static_cast<size_t>(level)] = out.size();  // not formatted: not to be used
+      continue;
+    }
+    for (int i = from; i < FeatureCount(level); ++i) {
+      out.push_back(',');
+      AppendNumber(s.features[static_cast<size_t>(i)], &out);
+    }
+    from = FeatureCount(level);
+    row->end[static_cast<size_t>(level)] = out.size();
+  }
+  row->tail.clear();
+  row->tail.push_back(',');
+  AppendInt(s.receiver, &row->tail);
+  row->tail.push_back(',');
+  AppendInt(s.receiver - 1, &row->tail);
+  row->tail.push_back('\n');
+}
+
 void AppendShardRow(const std::string& log_id, const PassSample& s, FeatureLevel level,
                     std::string* out) {
-  AppendText(log_id, out);
-  out->push_back(',');
-  AppendInt(s.cycle, out);
-  out->push_back(',');
-  out->push_back(s.side);
-  out->push_back(',');
-  AppendText(s.team, out);
-  out->push_back(',');
-  AppendText(s.opponent, out);
-  out->push_back(',');
-  AppendInt(s.passer, out);
-  out->push_back(',');
-  AppendNumber(s.passer_ball_dist, out);
-  const int n = FeatureCount(level);
-  for (int i = 0; i < n; ++i) {
-    out->push_back(',');
-    AppendNumber(s.features[static_cast<size_t>(i)], out);
-  }
-  out->push_back(',');
-  AppendInt(s.receiver, out);
-  out->push_back(',');
-  AppendInt(s.receiver - 1, out);
-  out->push_back('\n');
+  SampleRow row;
+  FormatSampleRow(log_id, s, level, &row);
+  out->append(row.Features(level)).append(row.tail);
 }
 
 Result<std::unique_ptr<ShardWriter>> ShardWriter::Create(const std::string& path,
@@ -159,8 +179,8 @@ Status ShardWriter::Flush() {
             : Status::IoError(path_ + ".part: write failed: " + std::strerror(errno));
 }
 
-Status ShardWriter::Write(const std::string& log_id, const PassSample& s) {
-  AppendShardRow(log_id, s, level_, &buf_);
+Status ShardWriter::Write(const SampleRow& row) {
+  buf_.append(row.Features(level_)).append(row.tail);
   ++samples_;
   return buf_.size() >= kFlushBytes ? Flush() : Status::Ok();
 }
@@ -183,24 +203,156 @@ Status ShardWriter::Finish() {
 
 namespace {
 
-class ExtractHandler : public PassDetector {
+// Forwards one read of a log to the samplers asked for, and counts its
+// damaged lines.
+class Samplers : public RcgHandler {
  public:
-  using PassDetector::PassDetector;
+  void Add(RcgHandler* h) { handlers_.push_back(h); }
+  void OnServerParam(const std::map<std::string, std::string>& params) override {
+    for (RcgHandler* h : handlers_) {
+      h->OnServerParam(params);
+    }
+  }
+  void OnPlayerType(int id, const std::map<std::string, std::string>& params) override {
+    for (RcgHandler* h : handlers_) {
+      h->OnPlayerType(id, params);
+    }
+  }
+  void OnShow(const RcgShow& show) override {
+    for (RcgHandler* h : handlers_) {
+      h->OnShow(show);
+    }
+  }
+  void OnPlayMode(int time, std::string_view mode) override {
+    for (RcgHandler* h : handlers_) {
+      h->OnPlayMode(time, mode);
+    }
+  }
+  void OnTeam(const RcgTeam& team) override {
+    log_.OnTeam(team);
+    for (RcgHandler* h : handlers_) {
+      h->OnTeam(team);
+    }
+  }
   void OnDamage(int64_t line, std::string_view what) override {
     if (damaged_++ == 0) {
       first_damage_ = "line " + std::to_string(line) + ": " + std::string(what);
     }
   }
+  const LogContext& log() const { return log_; }
+  int64_t damaged() const { return damaged_; }
+  const std::string& first_damage() const { return first_damage_; }
+
+ private:
+  std::vector<RcgHandler*> handlers_;
+  LogContext log_;
   int64_t damaged_ = 0;
   std::string first_damage_;
 };
 
+// The shards of one extraction: per team, a writer per sampling and level
+// (index sampling * levels + level), opened at the team's first sample, as
+// the names are known only from the log's team records.
+class ShardSet {
+ public:
+  ShardSet(const ExtractOptions& o, std::string log_id)
+      : o_(o),
+        log_id_(std::move(log_id)),
+        top_(o.levels.empty() ? FeatureLevel::kLow
+                              : *std::max_element(o.levels.begin(), o.levels.end())) {}
+
+  // Writes s to the shards of its team and of the sampling o.sampling[si];
+  // the first error stops every later write and is status().
+  void Write(size_t si, const PassSample& s) {
+    if (!status_.ok() || !Wanted(s.team)) {
+      return;
+    }
+    if (!writers_.count(s.team) && !(status_ = Open(s.team)).ok()) {
+      return;
+    }
+    FormatSampleRow(log_id_, s, top_, &row_);  // once for every level
+    const size_t n = o_.levels.size();
+    for (size_t li = 0; li < n && status_.ok(); ++li) {
+      status_ = writers_[s.team][si * n + li]->Write(row_);
+    }
+  }
+  const Status& status() const { return status_; }
+
+  // Finishes the shards of teams (a team without samples gets empty ones);
+  // on an error, the shards finished already are removed.
+  Result<std::vector<ShardInfo>> Finish(const std::vector<std::string>& teams) {
+    std::vector<ShardInfo> done;
+    for (const auto& t : teams) {
+      if (!writers_.count(t)) {
+        KICKOFF_RETURN_IF_ERROR(Open(t));
+      }
+      for (size_t i = 0; i < writers_[t].size(); ++i) {
+        ShardWriter& w = *writers_[t][i];
+        if (Status st = w.Finish(); !st.ok()) {
+          std::error_code ec;
+          for (const auto& d : done) {
+            fs::remove(d.path, ec);
+          }
+          return st;
+        }
+        const size_t n = o_.levels.size();
+        done.push_back({t, o_.sampling[i / n], o_.levels[i % n], w.path(), w.samples()});
+      }
+    }
+    return done;
+  }
+
+ private:
+  bool Wanted(const std::string& team) const {
+    if (o_.teams.empty()) {
+      return team != "null";
+    }
+    return std::find(o_.teams.begin(), o_.teams.end(), team) != o_.teams.end();
+  }
+
+  Status Open(const std::string& team) {
+    auto& ws = writers_[team];
+    for (Sampling sampling : o_.sampling) {
+      for (FeatureLevel level : o_.levels) {
+        const std::string path =
+            o_.out_dir + "/" + ShardFileName(log_id_, team, level, sampling, o_.gzip);
+        if (std::error_code ec; !o_.force && fs::exists(path, ec)) {
+          return Status::AlreadyExists(path + " exists already (from log " + log_id_ +
+                                       " or another of that name): not replaced without --force");
+        }
+        KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<ShardWriter> w,
+                                 ShardWriter::Create(path, level, o_.gzip));
+        ws.push_back(std::move(w));
+      }
+    }
+    return Status::Ok();
+  }
+
+  const ExtractOptions& o_;
+  const std::string log_id_;
+  const FeatureLevel top_;  // the highest level asked
+  std::map<std::string, std::vector<std::unique_ptr<ShardWriter>>> writers_;
+  Status status_;
+  SampleRow row_;
+};
+
+Status CheckSampling(const std::vector<Sampling>& sampling) {
+  if (sampling.empty()) {
+    return Status::InvalidArgument("no sampling asked (pass, possession)");
+  }
+  for (size_t i = 0; i < sampling.size(); ++i) {
+    if (std::find(sampling.begin(), sampling.begin() + static_cast<std::ptrdiff_t>(i),
+                  sampling[i]) != sampling.begin() + static_cast<std::ptrdiff_t>(i)) {
+      return Status::InvalidArgument("sampling " + std::string(Name(sampling[i])) + " asked twice");
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
-// Long on purpose (about 100 lines): one pass over the log, whose state (the
-// detector, the writers opened per team, the counts) the steps share; split,
-// each piece would take all of it as arguments.
 Result<ExtractResult> ExtractLog(const std::string& log_path, const ExtractOptions& o) {
+  KICKOFF_RETURN_IF_ERROR(CheckSampling(o.sampling));
   ExtractResult res;
   res.log_id = o.log_id.empty() ? LogId(log_path) : o.log_id;
   std::error_code ec;
@@ -208,58 +360,24 @@ Result<ExtractResult> ExtractLog(const std::string& log_path, const ExtractOptio
   if (ec) {
     return Status::IoError(o.out_dir + ": " + ec.message());
   }
-  // Writers per team, opened at the team's first sample (the names are known
-  // only from the log's team records).
-  std::map<std::string, std::vector<std::unique_ptr<ShardWriter>>> writers;
-  Status write_status;
-  auto open_team = [&](const std::string& team) -> Status {
-    auto& ws = writers[team];
-    for (FeatureLevel level : o.levels) {
-      const std::string path = o.out_dir + "/" + ShardFileName(res.log_id, team, level, o.gzip);
-      if (std::error_code exists_ec; !o.force && fs::exists(path, exists_ec)) {
-        return Status::AlreadyExists(path + " exists already (from log " + res.log_id +
-                                     " or another of that name): not replaced without --force");
-      }
-      KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<ShardWriter> w,
-                               ShardWriter::Create(path, level, o.gzip));
-      ws.push_back(std::move(w));
+  ShardSet shards(o, res.log_id);
+  std::optional<PassDetector> pass;
+  std::optional<PossessionDetector> possession;
+  Samplers samplers;
+  for (size_t si = 0; si < o.sampling.size(); ++si) {
+    auto sink = [&shards, si](const PassSample& s) { shards.Write(si, s); };
+    if (o.sampling[si] == Sampling::kPass) {
+      samplers.Add(&pass.emplace(sink));
+    } else {
+      samplers.Add(&possession.emplace(sink));
     }
-    return Status::Ok();
-  };
-  auto wanted = [&](const std::string& team) {
-    if (o.teams.empty()) {
-      return team != "null";
-    }
-    for (const auto& t : o.teams) {
-      if (t == team) {
-        return true;
-      }
-    }
-    return false;
-  };
-  ExtractHandler h([&](const PassSample& s) {
-    if (!write_status.ok() || !wanted(s.team)) {
-      return;
-    }
-    if (!writers.count(s.team)) {
-      write_status = open_team(s.team);
-      if (!write_status.ok()) {
-        return;
-      }
-    }
-    for (auto& w : writers[s.team]) {
-      write_status = w->Write(res.log_id, s);
-      if (!write_status.ok()) {
-        return;
-      }
-    }
-  });
+  }
   RcgReadOptions ro;
   ro.strict = o.strict;
-  KICKOFF_RETURN_IF_ERROR(ReadRcg(log_path, h, ro));
-  KICKOFF_RETURN_IF_ERROR(write_status);
-  res.left = h.left_name();
-  res.right = h.right_name();
+  KICKOFF_RETURN_IF_ERROR(ReadRcg(log_path, samplers, ro));
+  KICKOFF_RETURN_IF_ERROR(shards.status());
+  res.left = samplers.log().left();
+  res.right = samplers.log().right();
   std::vector<std::string> teams = o.teams;
   if (teams.empty()) {
     for (const auto& t : {res.left, res.right}) {
@@ -275,27 +393,15 @@ Result<ExtractResult> ExtractLog(const std::string& log_path, const ExtractOptio
                                      res.right + ")");
     }
   }
-  for (const auto& t : teams) {
-    if (!writers.count(t)) {
-      KICKOFF_RETURN_IF_ERROR(
-          open_team(t));  // a team without samples still gets its (empty) shards
-    }
+  KICKOFF_ASSIGN_OR_RETURN(res.shards, shards.Finish(teams));
+  if (pass) {
+    res.stats = pass->stats();
   }
-  for (const auto& t : teams) {
-    for (size_t i = 0; i < o.levels.size(); ++i) {
-      ShardWriter& w = *writers[t][i];
-      if (Status st = w.Finish(); !st.ok()) {
-        for (const auto& done : res.shards) {
-          fs::remove(done.path, ec);
-        }
-        return st;
-      }
-      res.shards.push_back({t, o.levels[i], w.path(), w.samples()});
-    }
+  if (possession) {
+    res.possession = possession->stats();
   }
-  res.stats = h.stats();
-  res.damaged_lines = h.damaged_;
-  res.first_damage = h.first_damage_;
+  res.damaged_lines = samplers.damaged();
+  res.first_damage = samplers.first_damage();
   return res;
 }
 

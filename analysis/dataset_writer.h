@@ -1,7 +1,9 @@
-// Dataset shards: the pass samples of one log, one CSV file per passing team
-// and feature level (README "Datasets").
+// Dataset shards: the samples of one log, one CSV file per passing team,
+// sampling and feature level (README "Datasets").
 //
-// A shard is `<log>.<team>.<level>.csv` (or `.csv.gz`): a header line, then
+// A shard is `<log>.<team>.<level>.csv` (or `.csv.gz`) for pass samples and
+// `<log>.<team>.possession.<level>.csv` for possession samples, so that a
+// shard never mixes the two and pass shards keep their names: a header line, then
 // one row per sample: `log,cycle,side,team,opponent,passer,passer_ball_dist`,
 // the level's feature columns (FeatureNames()), `receiver,label`. Numbers are
 // printed with at most 6 decimals, trailing zeros dropped; the sentinel is
@@ -10,12 +12,16 @@
 #ifndef KICKOFF_ANALYSIS_DATASET_WRITER_H_
 #define KICKOFF_ANALYSIS_DATASET_WRITER_H_
 
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "analysis/pass_detector.h"
+#include "analysis/possession_detector.h"
 #include "core/enums.h"
 #include "core/status.h"
 
@@ -26,10 +32,26 @@ namespace kickoff::analysis {
 std::string LogId(const std::string& path);
 
 std::string ShardFileName(const std::string& log_id, const std::string& team, FeatureLevel level,
-                          bool gzip);
+                          Sampling sampling, bool gzip);
 
 // The header line of a level's shard (without the newline).
 std::string ShardHeader(FeatureLevel level);
+
+// One sample's row at every level: a level's row is the text up to the end
+// of its features, then tail (",receiver,label\n"). A level's row is a
+// prefix of the next one's up to the features, so they share the text and
+// the numbers are formatted once.
+struct SampleRow {
+  std::string text;
+  std::array<size_t, 3> end{};  // of the features of low, mid, high
+  std::string tail;
+  std::string_view Features(FeatureLevel level) const {
+    return std::string_view(text).substr(0, end[static_cast<size_t>(level)]);
+  }
+};
+// Formats the levels up to up_to (those above it are not to be used).
+void FormatSampleRow(const std::string& log_id, const PassSample& s, FeatureLevel up_to,
+                     SampleRow* row);
 
 // Appends one sample's row (with its newline) to *out.
 void AppendShardRow(const std::string& log_id, const PassSample& s, FeatureLevel level,
@@ -44,7 +66,7 @@ class ShardWriter {
   ShardWriter(const ShardWriter&) = delete;
   ShardWriter& operator=(const ShardWriter&) = delete;
 
-  Status Write(const std::string& log_id, const PassSample& s);
+  Status Write(const SampleRow& row);
   // Flushes, closes and renames the .part file to its name.
   Status Finish();
   int64_t samples() const { return samples_; }
@@ -67,6 +89,7 @@ class ShardWriter {
 struct ExtractOptions {
   std::vector<std::string> teams;  // names as in the log; empty = both teams
   std::vector<FeatureLevel> levels = {FeatureLevel::kLow, FeatureLevel::kMid, FeatureLevel::kHigh};
+  std::vector<Sampling> sampling = {Sampling::kPass};  // distinct; one read gives them all
   std::string out_dir;
   bool gzip = false;
   bool strict = false;  // any damaged line fails the extraction
@@ -76,6 +99,7 @@ struct ExtractOptions {
 
 struct ShardInfo {
   std::string team;
+  Sampling sampling = Sampling::kPass;
   FeatureLevel level;
   std::string path;
   int64_t samples = 0;
@@ -83,9 +107,10 @@ struct ShardInfo {
 
 struct ExtractResult {
   std::string log_id;
-  std::string left, right;  // team names in the log
-  PassStats stats;
-  std::vector<ShardInfo> shards;  // team-major, levels in the order asked
+  std::string left, right;                    // team names in the log
+  PassStats stats;                            // of the pass sampling, when asked
+  std::optional<PossessionStats> possession;  // when the possession sampling was asked
+  std::vector<ShardInfo> shards;  // team-major, then samplings and levels in the order asked
   int64_t damaged_lines = 0;
   std::string first_damage;  // "line N: why"
 };

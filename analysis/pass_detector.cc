@@ -51,30 +51,45 @@ TeamFrame ToTeamFrame(const RcgShow& show, char passing_side) {
   return f;
 }
 
-void PassDetector::OnServerParam(const std::map<std::string, std::string>& params) {
+void LogContext::OnServerParam(const std::map<std::string, std::string>& params) {
   ReadDouble(params, "ball_size", &ball_size_);
 }
 
-void PassDetector::OnPlayerType(int id, const std::map<std::string, std::string>& params) {
+void LogContext::OnPlayerType(int id, const std::map<std::string, std::string>& params) {
   PlayerType t;
   ReadDouble(params, "player_size", &t.player_size);
   ReadDouble(params, "kickable_margin", &t.kickable_margin);
   types_[id] = t;
 }
 
-double PassDetector::KickableArea(int type) const {
+double LogContext::KickableArea(int type) const {
   auto it = types_.find(type);
   const PlayerType t = it == types_.end() ? PlayerType{} : it->second;
   return t.player_size + t.kickable_margin + ball_size_;
 }
 
-void PassDetector::OnPlayMode(int /*time*/, std::string_view mode) {
-  mode_play_on_ = mode == "play_on";
-}
-
-void PassDetector::OnTeam(const RcgTeam& team) {
+void LogContext::OnTeam(const RcgTeam& team) {
   left_ = team.left;
   right_ = team.right;
+}
+
+PassSample MakeSample(const RcgShow& t, size_t holder, size_t receiver, const LogContext& log) {
+  const char side = holder < 11 ? 'l' : 'r';
+  PassSample s;
+  s.cycle = t.time;
+  s.side = side;
+  s.team = side == 'l' ? log.left() : log.right();
+  s.opponent = side == 'l' ? log.right() : log.left();
+  s.passer = static_cast<int>(holder % 11) + 1;
+  s.receiver = static_cast<int>(receiver % 11) + 1;
+  const RcgPlayer& pa = t.players[holder];
+  s.passer_ball_dist = std::hypot(pa.x - t.ball_x, pa.y - t.ball_y);
+  ComputePassFeatures(ToTeamFrame(t, side), &s.features);
+  return s;
+}
+
+void PassDetector::OnPlayMode(int /*time*/, std::string_view mode) {
+  mode_play_on_ = mode == "play_on";
 }
 
 void PassDetector::OnShow(const RcgShow& show) {
@@ -132,20 +147,8 @@ void PassDetector::ProcessTouches(const RcgShow& t, const RcgShow& next) {
     } else if ((touches[0].index < 11) != (pending_passer_ < 11)) {
       ++stats_.intercepted;
     } else {
-      const size_t a = pending_passer_;
-      const char side = a < 11 ? 'l' : 'r';
-      PassSample s;
-      s.cycle = pending_.time;
-      s.side = side;
-      s.team = side == 'l' ? left_ : right_;
-      s.opponent = side == 'l' ? right_ : left_;
-      s.passer = static_cast<int>(a % 11) + 1;
-      s.receiver = static_cast<int>(touches[0].index % 11) + 1;
-      const RcgPlayer& pa = pending_.players[a];
-      s.passer_ball_dist = std::hypot(pa.x - pending_.ball_x, pa.y - pending_.ball_y);
-      ComputePassFeatures(ToTeamFrame(pending_, side), &s.features);
-      ++stats_.samples[side == 'l' ? 0 : 1];
-      sink_(s);
+      ++stats_.samples[pending_passer_ < 11 ? 0 : 1];
+      sink_(MakeSample(pending_, pending_passer_, touches[0].index, log_));
     }
   }
   if (n == 1 && touches[0].kick_only) {

@@ -23,6 +23,28 @@
 
 namespace kickoff::analysis {
 
+// What a sampler reads of a log besides its shows: the kickable area of
+// each player type (§2.1) and the teams' names.
+class LogContext {
+ public:
+  void OnServerParam(const std::map<std::string, std::string>& params);
+  void OnPlayerType(int id, const std::map<std::string, std::string>& params);
+  void OnTeam(const RcgTeam& team);
+  // player_size + kickable_margin(type) + ball_size (§2.1).
+  double KickableArea(int type) const;
+  const std::string& left() const { return left_; }
+  const std::string& right() const { return right_; }
+
+ private:
+  struct PlayerType {
+    double player_size = 0.3;
+    double kickable_margin = 0.7;
+  };
+  double ball_size_ = 0.085;
+  std::map<int, PlayerType> types_;
+  std::string left_ = "null", right_ = "null";
+};
+
 // The state of show in the frame of the team playing on passing_side ('l'
 // or 'r'): a 180° rotation for the right side (dataset-spec.md §1.3).
 TeamFrame ToTeamFrame(const RcgShow& show, char passing_side);
@@ -37,6 +59,11 @@ struct PassSample {
   double passer_ball_dist = 0;  // metres, at record t
   FeatureVector features{};
 };
+
+// The sample of record t whose ball holder is players[holder] (0-21: l1..l11,
+// r1..r11) and whose label is players[receiver] of the same side, its
+// features from t alone.
+PassSample MakeSample(const RcgShow& t, size_t holder, size_t receiver, const LogContext& log);
 
 // What the detector saw, for reports and tests.
 struct PassStats {
@@ -53,28 +80,41 @@ struct PassStats {
   int64_t segment_ended = 0;         // dropped: the play segment ended first
 };
 
-class PassDetector : public RcgHandler {
+// What the samplers (this one and analysis/possession_detector.h) share:
+// the sink of their samples and what they read of the log besides shows.
+class Sampler : public RcgHandler {
  public:
   using Sink = std::function<void(const PassSample&)>;
-  explicit PassDetector(Sink sink) : sink_(std::move(sink)) {}
 
-  void OnServerParam(const std::map<std::string, std::string>& params) override;
-  void OnPlayerType(int id, const std::map<std::string, std::string>& params) override;
+  void OnServerParam(const std::map<std::string, std::string>& params) override {
+    log_.OnServerParam(params);
+  }
+  void OnPlayerType(int id, const std::map<std::string, std::string>& params) override {
+    log_.OnPlayerType(id, params);
+  }
+  void OnTeam(const RcgTeam& team) override { log_.OnTeam(team); }
+
+  const std::string& left_name() const { return log_.left(); }
+  const std::string& right_name() const { return log_.right(); }
+  double KickableArea(int type) const { return log_.KickableArea(type); }
+
+ protected:
+  explicit Sampler(Sink sink) : sink_(std::move(sink)) {}
+
+  Sink sink_;
+  LogContext log_;
+};
+
+class PassDetector : public Sampler {
+ public:
+  explicit PassDetector(Sink sink) : Sampler(std::move(sink)) {}
+
   void OnShow(const RcgShow& show) override;
   void OnPlayMode(int time, std::string_view mode) override;
-  void OnTeam(const RcgTeam& team) override;
 
   const PassStats& stats() const { return stats_; }
-  const std::string& left_name() const { return left_; }
-  const std::string& right_name() const { return right_; }
-  // player_size + kickable_margin(type) + ball_size (§2.1).
-  double KickableArea(int type) const;
 
  private:
-  struct PlayerType {
-    double player_size = 0.3;
-    double kickable_margin = 0.7;
-  };
   struct Touch {
     size_t index;  // 0-21: l1..l11, r1..r11
     bool kick_only;
@@ -82,11 +122,7 @@ class PassDetector : public RcgHandler {
 
   void ProcessTouches(const RcgShow& t, const RcgShow& next);
 
-  Sink sink_;
   PassStats stats_;
-  double ball_size_ = 0.085;
-  std::map<int, PlayerType> types_;
-  std::string left_ = "null", right_ = "null";
   bool mode_play_on_ = false;  // the current playmode
   RcgShow prev_;               // record t, once known
   bool prev_play_on_ = false;

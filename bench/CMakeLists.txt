@@ -27,8 +27,9 @@ add_dependencies(extract_bench minisim minisim-team)
 kickoff_set_defaults(extract_bench)
 
 add_executable(trainer_bench trainer_bench.cc)
-target_link_libraries(trainer_bench PRIVATE kickoff_trainer benchmark::benchmark)
+target_link_libraries(trainer_bench PRIVATE kickoff_trainer kickoff_analysis benchmark::benchmark)
 target_include_directories(trainer_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(trainer_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 kickoff_set_defaults(trainer_bench)
 
 add_executable(real_bench real_bench.cc)

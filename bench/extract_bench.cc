@@ -1,13 +1,16 @@
 // Dataset figures: reading one full 6000-cycle game log and writing the
 // shards of all three levels for both teams (issue target: at most 0.25 s and
-// 50 MB peak memory). Runs on a fresh minisim match and, when ../shared/data
-// is next to the checkout, on the real rcssserver 19 log (gzip).
+// 50 MB peak memory), with pass samples, possession samples, or both in one
+// read. Runs on a fresh minisim match and, when ../shared/data is next to
+// the checkout, on the real rcssserver 19 log (gzip). The peak RSS is the
+// process's, so a later figure is at least an earlier one.
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "analysis/dataset_writer.h"
 #include "analysis/line_reader.h"
@@ -35,7 +38,8 @@ int64_t TextBytes(const std::string& path) {
   return n;
 }
 
-void Extract(benchmark::State& state, const std::string& log, const fs::path& out) {
+void Extract(benchmark::State& state, const std::string& log, const fs::path& out,
+             std::vector<kickoff::Sampling> sampling = {kickoff::Sampling::kPass}) {
   if (log.empty() || !fs::exists(log)) {
     state.SkipWithError("no log");
     return;
@@ -47,6 +51,7 @@ void Extract(benchmark::State& state, const std::string& log, const fs::path& ou
     fs::remove_all(out);
     ExtractOptions o;
     o.out_dir = out.string();
+    o.sampling = sampling;
     auto start = std::chrono::steady_clock::now();
     auto r = ExtractLog(log, o);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -54,7 +59,9 @@ void Extract(benchmark::State& state, const std::string& log, const fs::path& ou
       state.SkipWithError(r.status().message().c_str());
       return;
     }
-    samples += r->stats.samples[0] + r->stats.samples[1];
+    for (const auto& shard : r->shards) {
+      samples += shard.level == kickoff::FeatureLevel::kLow ? shard.samples : 0;
+    }
   }
   fs::remove_all(out);
   const double n = static_cast<double>(state.iterations());
@@ -86,13 +93,32 @@ void MinisimLog(benchmark::State& state) {
 }
 BENCHMARK(MinisimLog)->Name("extract.minisim_full_log_all_levels")->Iterations(5)->UseRealTime();
 
-void RealLog(benchmark::State& state) {
+std::string RealLogPath() {
   const char* env = std::getenv("KICKOFF_SHARED_DATA");
   const std::string dir =
       env != nullptr ? env : std::string(KICKOFF_SOURCE_DIR) + "/../shared/data";
-  Extract(state, dir + "/20261214023140-LEFT_1-vs-RIGHT_4.rcg.gz", Scratch() / "out");
+  return dir + "/20261214023140-LEFT_1-vs-RIGHT_4.rcg.gz";
 }
+
+void RealLog(benchmark::State& state) { Extract(state, RealLogPath(), Scratch() / "out"); }
 BENCHMARK(RealLog)->Name("extract.rcssserver19_log_gz_all_levels")->Iterations(5)->UseRealTime();
+
+void RealLogPossession(benchmark::State& state) {
+  Extract(state, RealLogPath(), Scratch() / "out", {kickoff::Sampling::kPossession});
+}
+BENCHMARK(RealLogPossession)
+    ->Name("extract.rcssserver19_log_gz_all_levels_possession")
+    ->Iterations(5)
+    ->UseRealTime();
+
+void RealLogBoth(benchmark::State& state) {
+  Extract(state, RealLogPath(), Scratch() / "out",
+          {kickoff::Sampling::kPass, kickoff::Sampling::kPossession});
+}
+BENCHMARK(RealLogBoth)
+    ->Name("extract.rcssserver19_log_gz_all_levels_pass_and_possession")
+    ->Iterations(5)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -240,8 +240,8 @@ Report ResultsReport(const msg::BatchResults& results, const std::string& log_ro
 Report DatasetsReport(const msg::DatasetList& datasets) {
   Report r;
   r.text_when_empty = "no dataset shards yet";
-  View view{{"team", "level", "samples", "shards", "batches"}, {}};
-  r.data.keys = {"team", "level", "samples", "shards", "batches"};
+  View view{{"team", "sampling", "level", "samples", "shards", "batches"}, {}};
+  r.data.keys = {"team", "sampling", "level", "samples", "shards", "batches"};
   for (const msg::DatasetSum& d : datasets.datasets) {
     std::string batches;
     for (int64_t b : d.batches) {
@@ -251,9 +251,11 @@ Report DatasetsReport(const msg::DatasetList& datasets) {
       }
       batches += std::to_string(b);
     }
-    view.rows.push_back({d.team, std::string(Name(d.level)), std::to_string(d.samples),
+    const std::string sampling(Name(d.sampling));
+    view.rows.push_back({d.team, sampling, std::string(Name(d.level)), std::to_string(d.samples),
                          std::to_string(d.shards), batches});
-    r.data.rows.push_back({d.team, std::string(Name(d.level)), d.samples, d.shards, d.batches});
+    r.data.rows.push_back(
+        {d.team, sampling, std::string(Name(d.level)), d.samples, d.shards, d.batches});
   }
   r.views.push_back(std::move(view));
   r.json_document = datasets.ToJson();  // the coordinator's answer, as it came

@@ -1,5 +1,6 @@
 // `kickoff extract LOG... --team NAME [--team NAME ...] [--level low|mid|high|all]
-//  --out DIR [--gzip] [--strict] [--force]`: offline extraction of pass samples
+//  [--sampling pass|possession|all] --out DIR [--gzip] [--strict] [--force]`:
+// offline extraction of pass (or possession) samples
 // from any game logs (real or minisim) into dataset shards. A shard is never
 // replaced silently: two logs with one id are refused, and so is a shard that
 // exists already unless --force.
@@ -19,6 +20,7 @@ struct ExtractFlags {
   std::vector<std::string> logs;
   std::vector<std::string> teams;  // names as they appear in the logs
   std::string level = "all";
+  std::string sampling = "pass";
   std::string out;
   bool gzip = false;
   bool strict = false;
@@ -32,6 +34,9 @@ std::string ShardLogId(const std::string& log_path);
 
 // "low", "mid", "high" or "all" (every level, in that order).
 Result<std::vector<FeatureLevel>> ParseLevels(const std::string& level);
+
+// "pass", "possession" or "all" (both, in that order).
+Result<std::vector<Sampling>> ParseSamplings(const std::string& sampling);
 
 // Prints one line per log with its samples per team, then a total. A log
 // that cannot be read, is damaged in strict mode, lacks a team, shares its id

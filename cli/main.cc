@@ -93,6 +93,9 @@ void AddOffline(CLI::App& app, std::vector<Command>& cmds) {
   e->add_option("--team", extract->teams, "Passing team, as named in the logs (repeatable)")
       ->required();
   e->add_option("--level", extract->level, "low, mid, high or all (default all)");
+  e->add_option("--sampling", extract->sampling,
+                "pass (the passer's last kick), possession (every cycle a team holds the "
+                "ball) or all (default pass)");
   e->add_option("--out", extract->out, "Output directory")->required();
   e->add_flag("--gzip", extract->gzip, "Write .csv.gz shards");
   e->add_flag("--strict", extract->strict, "Any damaged log line is an error");
@@ -104,6 +107,9 @@ void AddOffline(CLI::App& app, std::vector<Command>& cmds) {
       app.add_subcommand("train", "Train the receiver-prediction network on shards (offline)");
   t->add_option("--team", train->team, "Passing team, as in the shard names")->required();
   t->add_option("--level", train->level, "low, mid, high or all (default all)");
+  t->add_option("--sampling", train->sampling,
+                "The shards' sampling: pass or possession "
+                "(default pass)");
   t->add_option("--data", train->data, "Directory of shards")->required();
   t->add_option("--out", train->out, "Directory for the models and metrics")->required();
   t->add_option("--hidden", train->hidden, "Hidden layer sizes (default 256,64)")->delimiter(',');

@@ -43,12 +43,43 @@ int CodeFor(const kickoff::Status& s) {
   return s.code() == StatusCode::kIoError || s.code() == StatusCode::kResourceExhausted ? 1 : 2;
 }
 
+// The test set's figures of a training, and its baselines.
+void PrintMetrics(const std::string& lname, const nlohmann::json& j, Sampling sampling,
+                  const std::string& model_path, std::ostream& out) {
+  auto n = [&](std::initializer_list<const char*> path) {
+    return static_cast<long long>(MetricAt(j, path));
+  };
+  out << lname << ": " << n({"samples"}) << " samples from " << n({"matches"}) << " matches (train "
+      << n({"split", "train", "samples"}) << ", validation "
+      << n({"split", "validation", "samples"}) << ", test " << n({"split", "test", "samples"})
+      << " from " << n({"split", "test", "matches"}) << " held-out matches), best epoch "
+      << n({"best_epoch"}) << "; model " << model_path << "\n";
+  out << "top-1: " << Fixed3(MetricAt(j, {"top1"})) << "\n";
+  out << "top-2: " << Fixed3(MetricAt(j, {"top2"})) << "\n";
+  out << "baselines (test): most frequent receiver top-1 "
+      << Fixed3(MetricAt(j, {"baselines", "most_frequent", "top1"})) << " top-2 "
+      << Fixed3(MetricAt(j, {"baselines", "most_frequent", "top2"})) << "; nearest team-mate top-1 "
+      << Fixed3(MetricAt(j, {"baselines", "nearest_teammate", "top1"})) << " top-2 "
+      << Fixed3(MetricAt(j, {"baselines", "nearest_teammate", "top2"}));
+  if (sampling == Sampling::kPossession) {
+    out << "; the holder itself top-1 " << Fixed3(MetricAt(j, {"baselines", "holder", "top1"}))
+        << " top-2 (then the nearest) " << Fixed3(MetricAt(j, {"baselines", "holder", "top2"}));
+  }
+  out << "\n";
+}
+
 }  // namespace
 
 int RunTrain(const TrainFlags& flags, std::ostream& out, std::ostream& err) {
   Result<std::vector<FeatureLevel>> levels = ParseLevels(flags.level);
   if (!levels.ok()) {
     err << "kickoff train: " << levels.status().message() << "\n";
+    return 2;
+  }
+  const std::optional<Sampling> sampling = ParseSampling(flags.sampling);
+  if (!sampling) {
+    err << "kickoff train: --sampling: \"" << flags.sampling
+        << "\" is not one of pass, possession\n";
     return 2;
   }
   if (flags.epochs <= 0 || flags.batch <= 0 || flags.patience <= 0 || flags.learning_rate <= 0 ||
@@ -65,19 +96,22 @@ int RunTrain(const TrainFlags& flags, std::ostream& out, std::ostream& err) {
   }
   for (FeatureLevel level : *levels) {
     const std::string lname(Name(level));
-    Result<std::vector<std::string>> shards = trainer::FindShards(flags.data, flags.team, level);
+    const std::string stem = trainer::ModelStem(flags.team, level, *sampling);
+    Result<std::vector<std::string>> shards =
+        trainer::FindShards(flags.data, flags.team, level, *sampling);
     if (!shards.ok()) {
       err << "kickoff train: " << shards.status().message() << "\n";
       return 2;
     }
     if (shards->empty()) {
-      err << "kickoff train: " << flags.data << ": no shards of " << flags.team << " at level "
-          << lname << " (files *." << flags.team << "." << lname << ".csv or .csv.gz)\n";
+      err << "kickoff train: " << flags.data << ": no " << flags.sampling << " shards of "
+          << flags.team << " at level " << lname << " (files *." << stem << ".csv or .csv.gz)\n";
       return 2;
     }
     trainer::TrainJob job;
     job.team = flags.team;
     job.level = level;
+    job.sampling = *sampling;
     job.shards = *shards;
     job.config.hidden = flags.hidden;
     job.config.epochs = flags.epochs;
@@ -86,7 +120,7 @@ int RunTrain(const TrainFlags& flags, std::ostream& out, std::ostream& err) {
     job.config.learning_rate = flags.learning_rate;
     job.config.seed = flags.seed;
     job.max_samples = flags.max_samples;
-    const std::string base = flags.out + "/" + flags.team + "." + lname;
+    const std::string base = flags.out + "/" + stem;
     job.model_path = base + ".model";
     out << lname << ": " << shards->size() << " shards of " << flags.team << std::endl;
     Result<nlohmann::json> m = trainer::TrainLevel(job, [&](const trainer::EpochStats& e) {
@@ -100,22 +134,7 @@ int RunTrain(const TrainFlags& flags, std::ostream& out, std::ostream& err) {
     }
     const auto& j = *m;
     std::ofstream(base + ".metrics.json") << j.dump(2) << "\n";
-    auto n = [&](std::initializer_list<const char*> path) {
-      return static_cast<long long>(MetricAt(j, path));
-    };
-    out << lname << ": " << n({"samples"}) << " samples from " << n({"matches"})
-        << " matches (train " << n({"split", "train", "samples"}) << ", validation "
-        << n({"split", "validation", "samples"}) << ", test " << n({"split", "test", "samples"})
-        << " from " << n({"split", "test", "matches"}) << " held-out matches), best epoch "
-        << n({"best_epoch"}) << "; model " << job.model_path << "\n";
-    out << "top-1: " << Fixed3(MetricAt(j, {"top1"})) << "\n";
-    out << "top-2: " << Fixed3(MetricAt(j, {"top2"})) << "\n";
-    out << "baselines (test): most frequent receiver top-1 "
-        << Fixed3(MetricAt(j, {"baselines", "most_frequent", "top1"})) << " top-2 "
-        << Fixed3(MetricAt(j, {"baselines", "most_frequent", "top2"}))
-        << "; nearest team-mate top-1 "
-        << Fixed3(MetricAt(j, {"baselines", "nearest_teammate", "top1"})) << " top-2 "
-        << Fixed3(MetricAt(j, {"baselines", "nearest_teammate", "top2"})) << "\n";
+    PrintMetrics(lname, j, *sampling, job.model_path, out);
   }
   return 0;
 }

@@ -18,6 +18,7 @@ namespace kickoff::cli {
 struct TrainFlags {
   std::string team;
   std::string level = "all";
+  std::string sampling = "pass";
   std::string data;
   std::string out;
   std::vector<int> hidden{train_defaults::kHidden.begin(), train_defaults::kHidden.end()};

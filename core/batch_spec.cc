@@ -66,6 +66,38 @@ void ReadLevels(ObjectReader& r, Diagnostics& diag, std::vector<FeatureLevel>* o
   }
 }
 
+// "sampling": "pass" | "possession" | an array of them (distinct).
+void ReadSampling(ObjectReader& r, Diagnostics& diag, std::vector<Sampling>* out) {
+  const json* v = r.Member("sampling", false);
+  if (v == nullptr) {
+    return;
+  }
+  std::vector<std::string> names;
+  const bool one = v->is_string();
+  if (one) {
+    names.emplace_back();
+    r.String("sampling", &names[0], true);
+  } else if (!r.StringArray("sampling", &names, true)) {
+    return;
+  }
+  out->clear();
+  const std::string p = r.PointerOf("sampling");
+  if (names.empty()) {
+    diag.Add(p, "must be \"pass\", \"possession\" or a non-empty array of them");
+  }
+  for (size_t i = 0; i < names.size(); ++i) {
+    const std::string at = one ? p : JsonPointerAppend(p, i);
+    const std::optional<Sampling> m = ParseSampling(names[i]);
+    if (!m) {
+      diag.Add(at, "unknown sampling \"" + names[i] + "\" (pass or possession)");
+    } else if (std::find(out->begin(), out->end(), *m) != out->end()) {
+      diag.Add(at, "sampling \"" + names[i] + "\" is listed twice");
+    } else {
+      out->push_back(*m);
+    }
+  }
+}
+
 void ReadMatchups(const json& value, Diagnostics& diag, std::vector<MatchupSpec>* out) {
   if (!value.is_array()) {
     diag.Add("/matchups", "must be an array of matchups");
@@ -105,14 +137,20 @@ void ReadMatchups(const json& value, Diagnostics& diag, std::vector<MatchupSpec>
           }
           ObjectReader mr(use, mp, diag);
           ModelUse u;
-          std::string level = "high";
+          std::string level = "high", sampling = "pass";
           mr.String("team", &u.team, true);
           mr.String("level", &level, false);
+          mr.String("sampling", &sampling, false);
           mr.Finish();
           if (auto l = ParseFeatureLevel(level)) {
             u.level = *l;
           } else {
             diag.Add(mp + "/level", "must be one of low, mid, high");
+          }
+          if (auto sm = ParseSampling(sampling)) {
+            u.sampling = *sm;
+          } else {
+            diag.Add(mp + "/sampling", "must be pass or possession");
           }
           m.models[team] = u;
         }
@@ -207,6 +245,9 @@ json BatchSpec::ToJson() const {
     }
     for (const auto& [team, use] : m.models) {
       mj["models"][team] = {{"team", use.team}, {"level", std::string(Name(use.level))}};
+      if (use.sampling != Sampling::kPass) {
+        mj["models"][team]["sampling"] = std::string(Name(use.sampling));
+      }
     }
     j["matchups"].push_back(mj);
   }
@@ -215,6 +256,12 @@ json BatchSpec::ToJson() const {
                  {"stall_seconds", limits.stall_seconds}};
   if (extract) {
     j["extract"] = {{"teams", extract->teams}, {"levels", LevelNames(extract->levels)}};
+    if (extract->sampling != std::vector<Sampling>{Sampling::kPass}) {
+      json& names = j["extract"]["sampling"] = json::array();
+      for (Sampling m : extract->sampling) {
+        names.push_back(std::string(Name(m)));
+      }
+    }
   }
   if (train) {
     j["train"] = {{"teams", train->teams},   {"levels", LevelNames(train->levels)},
@@ -265,6 +312,7 @@ ExtractSpec ReadExtract(const json& extract, Diagnostics& diag) {
   ExtractSpec e;
   ReadTeamList(r, diag, &e.teams);
   ReadLevels(r, diag, &e.levels);
+  ReadSampling(r, diag, &e.sampling);
   r.Finish();
   return e;
 }
@@ -368,6 +416,12 @@ void CheckMatchupsAfterTraining(const BatchSpec& spec, Diagnostics& diag) {
       } else if (std::find(tl.begin(), tl.end(), use.level) == tl.end()) {
         diag.Add(p + "/models/" + team + "/level",
                  "level \"" + std::string(Name(use.level)) + "\" is not in /train/levels");
+      } else if (spec.extract &&
+                 std::find(spec.extract->sampling.begin(), spec.extract->sampling.end(),
+                           use.sampling) == spec.extract->sampling.end()) {
+        diag.Add(
+            p + "/models/" + team + "/sampling",
+            "sampling \"" + std::string(Name(use.sampling)) + "\" is not in /extract/sampling");
       }
     }
   }

@@ -13,7 +13,8 @@
 //                   "models": {"Cyrus2018": {"team": "Helios2017", "level": "high"}}}],
 //                                                 // with the model trained on Helios2017's passes
 //     "limits": {"attempts": 3, "match_seconds": 0, "stall_seconds": 60},   // optional
-//     "extract": {"teams": ["Helios2017"], "levels": ["low", "mid", "high"]},  // optional
+//     "extract": {"teams": ["Helios2017"], "levels": ["low", "mid", "high"],  // optional
+//                 "sampling": ["pass", "possession"]},          // optional ("pass")
 //     "train": {"teams": ["Helios2017"], "levels": ["low"],                  // optional
 //               "hidden": [256, 64], "epochs": 60, "seed": 1, "max_samples": 50000},
 //     "report": {"kind": "table3", "baseline": "Cyrus2017", "candidate": "Cyrus2018"},  // optional
@@ -50,6 +51,7 @@ inline constexpr int64_t kMaxBatchMatches = 1'000'000;
 struct ModelUse {
   std::string team;
   FeatureLevel level = FeatureLevel::kHigh;
+  Sampling sampling = Sampling::kPass;  // of the samples it was trained on
 };
 
 struct MatchupSpec {
@@ -73,6 +75,9 @@ struct LimitsSpec {
 struct ExtractSpec {
   std::vector<std::string> teams;
   std::vector<FeatureLevel> levels;
+  // The samplings (distinct), each its own shards; training trains each.
+  // "sampling" is one name or an array of names.
+  std::vector<Sampling> sampling = {Sampling::kPass};
 };
 
 // Epochs of one training at most (they are counted in an int).

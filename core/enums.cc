@@ -59,6 +59,10 @@ constexpr std::array<std::pair<EloModel, std::string_view>, 2> kEloModels = {{
     {EloModel::kLogistic, "logistic"},
     {EloModel::kNormalized, "normalized"},
 }};
+constexpr std::array<std::pair<Sampling, std::string_view>, 2> kSamplings = {{
+    {Sampling::kPass, "pass"},
+    {Sampling::kPossession, "possession"},
+}};
 
 }  // namespace
 
@@ -67,12 +71,14 @@ std::string_view Name(TaskState v) { return NameIn(kStates, v); }
 std::string_view Name(MatchOutcome v) { return NameIn(kOutcomes, v); }
 std::string_view Name(FeatureLevel v) { return NameIn(kLevels, v); }
 std::string_view Name(EloModel v) { return NameIn(kEloModels, v); }
+std::string_view Name(Sampling v) { return NameIn(kSamplings, v); }
 
 std::optional<TaskKind> ParseTaskKind(std::string_view s) { return ParseIn(kKinds, s); }
 std::optional<TaskState> ParseTaskState(std::string_view s) { return ParseIn(kStates, s); }
 std::optional<MatchOutcome> ParseMatchOutcome(std::string_view s) { return ParseIn(kOutcomes, s); }
 std::optional<FeatureLevel> ParseFeatureLevel(std::string_view s) { return ParseIn(kLevels, s); }
 std::optional<EloModel> ParseEloModel(std::string_view s) { return ParseIn(kEloModels, s); }
+std::optional<Sampling> ParseSampling(std::string_view s) { return ParseIn(kSamplings, s); }
 
 int FeatureCount(FeatureLevel level) {
   switch (level) {

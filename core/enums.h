@@ -29,6 +29,13 @@ enum class MatchOutcome {
 
 enum class FeatureLevel { kLow, kMid, kHigh };
 
+// How pass samples are drawn from a log (README "Datasets"): kPass, the
+// passer's last kick before a team-mate's touch (dataset-spec.md §2.3);
+// kPossession, every play_on cycle in which the team holds the ball,
+// labelled with its next holder, the holder itself included (the public
+// extractor's rule, §6's alternative).
+enum class Sampling { kPass, kPossession };
+
 // The Elo scale of a sequential test's bounds (analysis/sprt.h).
 enum class EloModel { kLogistic, kNormalized };
 
@@ -37,12 +44,14 @@ std::string_view Name(TaskState v);
 std::string_view Name(MatchOutcome v);
 std::string_view Name(FeatureLevel v);
 std::string_view Name(EloModel v);
+std::string_view Name(Sampling v);
 
 std::optional<TaskKind> ParseTaskKind(std::string_view s);
 std::optional<TaskState> ParseTaskState(std::string_view s);
 std::optional<MatchOutcome> ParseMatchOutcome(std::string_view s);
 std::optional<FeatureLevel> ParseFeatureLevel(std::string_view s);
 std::optional<EloModel> ParseEloModel(std::string_view s);
+std::optional<Sampling> ParseSampling(std::string_view s);
 
 // done, failed, cancelled and not_needed never change again (but a retry
 // of a batch queues its failed tasks anew).

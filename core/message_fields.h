@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 
+#include "core/enums.h"
 #include "core/strict_json.h"
 
 namespace kickoff::msg::fields {
@@ -37,6 +38,19 @@ inline void ReadPair(ObjectReader& r, Diagnostics& diag, const char* a, const ch
   }
   if (va->has_value() != vb->has_value()) {
     diag.Add(r.pointer(), std::string("\"") + a + "\" and \"" + b + "\" come together");
+  }
+}
+
+// An optional "sampling" member: pass (the default, and what every message
+// before samplings meant) or possession.
+inline void ReadSamplingField(ObjectReader& r, Diagnostics& diag, Sampling* out) {
+  std::string name;
+  if (r.String("sampling", &name, false)) {
+    if (std::optional<Sampling> m = ParseSampling(name)) {
+      *out = *m;
+    } else {
+      diag.Add(r.PointerOf("sampling"), "must be pass or possession, not \"" + name + "\"");
+    }
   }
 }
 

@@ -229,6 +229,7 @@ json ExtractResult::ToJson() const {
   for (const ShardResult& sh : shards) {
     s.push_back({{"team", sh.team},
                  {"level", std::string(Name(sh.level))},
+                 {"sampling", std::string(Name(sh.sampling))},
                  {"artifact", sh.artifact},
                  {"samples", sh.samples}});
   }
@@ -260,6 +261,7 @@ std::optional<ExtractResult> ExtractResult::FromJson(const json& j, const std::s
           diag.Add(sr.PointerOf("level"), "unknown level \"" + level + "\"");
         }
       }
+      ReadSamplingField(sr, diag, &sh.sampling);
       sr.String("artifact", &sh.artifact, true);
       NonNegative(sr, diag, "samples", &sh.samples, true);
       sr.Finish();

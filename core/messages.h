@@ -32,10 +32,12 @@
 #define KICKOFF_CORE_MESSAGES_H_
 
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/enums.h"
@@ -133,6 +135,7 @@ struct MatchResult {
 struct ShardResult {
   std::string team;  // the registry name
   FeatureLevel level = FeatureLevel::kLow;
+  Sampling sampling = Sampling::kPass;  // "sampling", optional ("pass")
   std::string artifact;
   int64_t samples = 0;  // >= 0
 };
@@ -332,6 +335,7 @@ struct BatchResults {
 struct DatasetSum {
   std::string team;
   FeatureLevel level = FeatureLevel::kLow;
+  Sampling sampling = Sampling::kPass;
   int64_t samples = 0;
   int64_t shards = 0;
   std::vector<int64_t> batches;
@@ -345,6 +349,7 @@ struct ShardListed {
   FeatureLevel level = FeatureLevel::kLow;
   int64_t samples = 0;
   std::string artifact;
+  Sampling sampling = Sampling::kPass;
 };
 
 struct DatasetList {
@@ -361,6 +366,7 @@ struct ModelListed {
   int64_t batch = 0;
   std::string team;
   FeatureLevel level = FeatureLevel::kLow;
+  Sampling sampling = Sampling::kPass;
   int64_t samples = 0;
   std::string artifact;
   int64_t created_at = 0;
@@ -368,6 +374,12 @@ struct ModelListed {
   // (metrics.split.test.samples, when there).
   double top1 = 0, top2 = 0;
   std::optional<int64_t> test_samples;
+  // Also from metrics, when there (models trained before samplings lack
+  // some): samples per match of the team before the cap, and the
+  // baselines on the same test rows (most_frequent, nearest_teammate,
+  // holder), each top-1 and top-2.
+  std::optional<double> samples_per_match;
+  std::map<std::string, std::pair<double, double>> baselines;
   nlohmann::json metrics = nlohmann::json::object();  // all of it, as the trainer wrote it
 };
 

@@ -295,6 +295,7 @@ json DatasetList::ToJson() const {
   for (const DatasetSum& d : datasets) {
     sums.push_back({{"team", d.team},
                     {"level", std::string(Name(d.level))},
+                    {"sampling", std::string(Name(d.sampling))},
                     {"samples", d.samples},
                     {"shards", d.shards},
                     {"batches", d.batches}});
@@ -307,6 +308,7 @@ json DatasetList::ToJson() const {
                       {"batch", sh.batch},
                       {"team", sh.team},
                       {"level", std::string(Name(sh.level))},
+                      {"sampling", std::string(Name(sh.sampling))},
                       {"samples", sh.samples},
                       {"artifact", sh.artifact}});
     }
@@ -341,6 +343,30 @@ void ForEach(ObjectReader& r, Diagnostics& diag, std::string_view key, bool requ
   }
 }
 
+// What Table 2 shows beside a model's accuracy, when the trainer wrote it:
+// anything missing or malformed is left out (the metrics are free-form).
+void ReadTrainerExtras(const json& metrics, ModelListed* m) {
+  Diagnostics optional("metrics");
+  ObjectReader xr(metrics, "", optional);
+  if (double v = 0; xr.Number("samples_per_match", &v, false) && v >= 0) {
+    m->samples_per_match = v;
+  }
+  const json* baselines = xr.Object("baselines", false);
+  if (baselines == nullptr) {
+    return;
+  }
+  ObjectReader br(*baselines, "", optional);
+  for (const char* name : {"most_frequent", "nearest_teammate", "holder"}) {
+    if (const json* b = br.Object(name, false); b != nullptr) {
+      ObjectReader rr(*b, "", optional);
+      double top1 = 0, top2 = 0;
+      if (rr.Number("top1", &top1, true) && rr.Number("top2", &top2, true)) {
+        m->baselines[name] = {top1, top2};
+      }
+    }
+  }
+}
+
 }  // namespace
 
 Result<DatasetList> DatasetList::FromJson(const json& j, std::string_view source) {
@@ -352,6 +378,7 @@ Result<DatasetList> DatasetList::FromJson(const json& j, std::string_view source
     DatasetSum d;
     dr.String("team", &d.team, true);
     ReadLevel(dr, diag, &d.level);
+    ReadSamplingField(dr, diag, &d.sampling);
     NonNegative(dr, diag, "samples", &d.samples, true);
     NonNegative(dr, diag, "shards", &d.shards, true);
     ForEach(dr, diag, "batches", false, [&](const json& b, const std::string& bat) {
@@ -372,6 +399,7 @@ Result<DatasetList> DatasetList::FromJson(const json& j, std::string_view source
       sr.PositiveInt("batch", &sh.batch, false);
       sr.String("team", &sh.team, true);
       ReadLevel(sr, diag, &sh.level);
+      ReadSamplingField(sr, diag, &sh.sampling);
       NonNegative(sr, diag, "samples", &sh.samples, false);
       sr.String("artifact", &sh.artifact, true);
       out.shards->push_back(std::move(sh));
@@ -388,6 +416,7 @@ json ModelList::ToJson() const {
                     {"batch", m.batch},
                     {"team", m.team},
                     {"level", std::string(Name(m.level))},
+                    {"sampling", std::string(Name(m.sampling))},
                     {"samples", m.samples},
                     {"artifact", m.artifact},
                     {"created_at", m.created_at},
@@ -407,6 +436,7 @@ Result<ModelList> ModelList::FromJson(const json& j, std::string_view source) {
     mr.PositiveInt("batch", &m.batch, false);
     mr.String("team", &m.team, true);
     ReadLevel(mr, diag, &m.level);
+    ReadSamplingField(mr, diag, &m.sampling);
     NonNegative(mr, diag, "samples", &m.samples, true);
     mr.String("artifact", &m.artifact, false);
     mr.Int("created_at", &m.created_at, false);
@@ -427,6 +457,7 @@ Result<ModelList> ModelList::FromJson(const json& j, std::string_view source) {
           m.test_samples = n;
         }
       }
+      ReadTrainerExtras(*metrics, &m);
     }
     out.models.push_back(std::move(m));
   });

@@ -1,5 +1,7 @@
 #include "core/task_payloads.h"
 
+#include <algorithm>
+
 #include "core/names.h"
 #include "core/strict_json.h"
 
@@ -35,6 +37,17 @@ bool ReadLevel(const std::string& name, const std::string& pointer, Diagnostics&
   return false;
 }
 
+// A sampling by name at pointer; false (and an error) when it is not one.
+bool ReadSamplingName(const std::string& name, const std::string& pointer, Diagnostics& diag,
+                      Sampling* out) {
+  if (auto m = ParseSampling(name)) {
+    *out = *m;
+    return true;
+  }
+  diag.Add(pointer, "unknown sampling \"" + name + "\" (known: pass, possession)");
+  return false;
+}
+
 void RequireSafeName(const std::string& name, const std::string& pointer, Diagnostics& diag) {
   if (!IsSafeFileName(name)) {
     diag.Add(pointer, "\"" + name + "\" is not a safe file name");
@@ -59,7 +72,8 @@ json MatchPayload::ToJson() const {
       m[team] = {{"task", ref.task},
                  {"artifact", ref.artifact},
                  {"team", ref.team},
-                 {"level", std::string(Name(ref.level))}};
+                 {"level", std::string(Name(ref.level))},
+                 {"sampling", std::string(Name(ref.sampling))}};
     }
     j["models"] = std::move(m);
   }
@@ -106,6 +120,9 @@ Result<MatchPayload> MatchPayload::FromJson(const json& j, std::string_view sour
       if (mr.String("level", &level, false)) {
         ReadLevel(level, mr.PointerOf("level"), diag, &ref.level);
       }
+      if (std::string sampling; mr.String("sampling", &sampling, false)) {
+        ReadSamplingName(sampling, mr.PointerOf("sampling"), diag, &ref.sampling);
+      }
       mr.Finish();
       if (it.key() != p.match.left && it.key() != p.match.right) {
         diag.Add(at, "team " + it.key() + " does not play in this match");
@@ -127,10 +144,15 @@ json ExtractPayload::ToJson() const {
   for (const auto& [team, name] : log_names) {
     names[team] = name;
   }
+  json modes = json::array();
+  for (Sampling m : sampling) {
+    modes.push_back(std::string(Name(m)));
+  }
   return {{"match_task", match_task}, {"artifact", artifact},
           {"log_id", log_id},         {"left", left},
           {"right", right},           {"teams", teams},
-          {"log_teams", names},       {"levels", LevelNames(levels)}};
+          {"log_teams", names},       {"levels", LevelNames(levels)},
+          {"sampling", modes}};
 }
 
 Result<ExtractPayload> ExtractPayload::FromJson(const json& j, std::string_view source) {
@@ -156,6 +178,25 @@ Result<ExtractPayload> ExtractPayload::FromJson(const json& j, std::string_view 
       }
     }
   }
+  std::vector<std::string> modes;
+  if (r.StringArray("sampling", &modes, false)) {  // absent in payloads before sampling existed
+    p.sampling.clear();
+    for (size_t i = 0; i < modes.size(); ++i) {
+      Sampling m;
+      const std::string at = JsonPointerAppend("/sampling", i);
+      if (!ReadSamplingName(modes[i], at, diag, &m)) {
+        continue;
+      }
+      if (std::find(p.sampling.begin(), p.sampling.end(), m) != p.sampling.end()) {
+        diag.Add(at, "sampling \"" + modes[i] + "\" is listed twice");
+      } else {
+        p.sampling.push_back(m);
+      }
+    }
+    if (p.sampling.empty()) {
+      diag.Add("/sampling", "must list at least one sampling");
+    }
+  }
   if (const json* names = r.Object("log_teams", true)) {
     ObjectReader nr(*names, "/log_teams", diag);
     for (const std::string& team : p.teams) {
@@ -171,9 +212,14 @@ Result<ExtractPayload> ExtractPayload::FromJson(const json& j, std::string_view 
 }
 
 json TrainPayload::ToJson() const {
-  return {
-      {"batch", batch},   {"team", team}, {"level", std::string(Name(level))}, {"hidden", hidden},
-      {"epochs", epochs}, {"seed", seed}, {"max_samples", max_samples}};
+  return {{"batch", batch},
+          {"team", team},
+          {"level", std::string(Name(level))},
+          {"sampling", std::string(Name(sampling))},
+          {"hidden", hidden},
+          {"epochs", epochs},
+          {"seed", seed},
+          {"max_samples", max_samples}};
 }
 
 Result<TrainPayload> TrainPayload::FromJson(const json& j, std::string_view source) {
@@ -187,6 +233,10 @@ Result<TrainPayload> TrainPayload::FromJson(const json& j, std::string_view sour
   std::string level;
   if (r.String("level", &level, true)) {
     ReadLevel(level, "/level", diag, &p.level);
+  }
+  std::string sampling;
+  if (r.String("sampling", &sampling, false)) {  // absent before sampling existed: pass
+    ReadSamplingName(sampling, "/sampling", diag, &p.sampling);
   }
   if (r.PositiveInt("epochs", &p.epochs, false) && p.epochs > kMaxEpochs) {
     diag.Add("/epochs", "must be at most " + std::to_string(kMaxEpochs));

@@ -36,6 +36,7 @@ struct ModelRef {
   std::string artifact;  // a safe file name
   std::string team;      // the team it was trained on (informative)
   FeatureLevel level = FeatureLevel::kHigh;
+  Sampling sampling = Sampling::kPass;  // informative too
 };
 
 struct MatchPayload {
@@ -58,6 +59,7 @@ struct ExtractPayload {
   std::vector<std::string> teams;  // the teams to extract, each with its name in the log:
   std::map<std::string, std::string> log_names;
   std::vector<FeatureLevel> levels;
+  std::vector<Sampling> sampling = {Sampling::kPass};  // distinct, at least one
 
   nlohmann::json ToJson() const;
   static Result<ExtractPayload> FromJson(const nlohmann::json& j, std::string_view source);
@@ -67,6 +69,7 @@ struct TrainPayload {
   int64_t batch = 0;  // whose shards it trains on
   std::string team;   // a safe file name
   FeatureLevel level = FeatureLevel::kHigh;
+  Sampling sampling = Sampling::kPass;                          // of the shards it trains on
   std::vector<int64_t> hidden{train_defaults::kHidden.begin(),  // layer widths, 1 to 4096
                               train_defaults::kHidden.end()};
   int64_t epochs = train_defaults::kEpochs;  // 1 to kMaxEpochs

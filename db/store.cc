@@ -271,21 +271,22 @@ Result<TaskState> Store::Complete(const Completion& c) {
     KICKOFF_ASSIGN_OR_RETURN(
         ScopedStatement sh,
         db_->Prepared("INSERT INTO dataset_shards (task_id, batch_id, team, level, "
-                      "samples, path, created_at) VALUES (?, ?, ?, ?, ?, ?, ?)"));
+                      "samples, path, created_at, sampling) VALUES (?, ?, ?, ?, ?, ?, ?, ?)"));
     for (const ShardRow& s : c.shards) {
       sh->Reset();
       sh->Bind(1, c.task_id).Bind(2, t.batch_id).Bind(3, s.team).Bind(4, Name(s.level));
-      sh->Bind(5, s.samples).Bind(6, s.path).Bind(7, c.now);
+      sh->Bind(5, s.samples).Bind(6, s.path).Bind(7, c.now).Bind(8, Name(s.sampling));
       KICKOFF_RETURN_IF_ERROR(sh->Run().WithPrefix("shard " + s.team));
     }
     KICKOFF_ASSIGN_OR_RETURN(
         ScopedStatement mo,
         db_->Prepared("INSERT INTO models (task_id, batch_id, team, level, samples, "
-                      "metrics, path, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)"));
+                      "metrics, path, created_at, sampling) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"));
     for (const ModelRow& m : c.models) {
       mo->Reset();
       mo->Bind(1, c.task_id).Bind(2, t.batch_id).Bind(3, m.team).Bind(4, Name(m.level));
       mo->Bind(5, m.samples).Bind(6, m.metrics).Bind(7, m.path).Bind(8, c.now);
+      mo->Bind(9, Name(m.sampling));
       KICKOFF_RETURN_IF_ERROR(mo->Run().WithPrefix("model " + m.team));
     }
   }

@@ -119,6 +119,7 @@ struct ShardRow {
   int64_t samples = 0;
   std::string path;
   int64_t created_at = 0;
+  Sampling sampling = Sampling::kPass;
 };
 
 struct ModelRow {
@@ -130,6 +131,7 @@ struct ModelRow {
   std::string metrics = "{}";
   std::string path;
   int64_t created_at = 0;
+  Sampling sampling = Sampling::kPass;
 };
 
 struct LeaseRequest {

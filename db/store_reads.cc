@@ -159,9 +159,10 @@ Result<std::vector<ShardRow>> Store::ListShards(const std::optional<std::string>
                                                 std::optional<int64_t> batch_id) {
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
-      db_->Prepared("SELECT task_id, batch_id, team, level, samples, path, created_at FROM "
-                    "dataset_shards WHERE (?1 IS NULL OR team = ?1) AND (?2 IS NULL OR level = ?2) "
-                    "AND (?3 IS NULL OR batch_id = ?3) ORDER BY id"));
+      db_->Prepared(
+          "SELECT task_id, batch_id, team, level, samples, path, created_at, sampling "
+          "FROM dataset_shards WHERE (?1 IS NULL OR team = ?1) AND (?2 IS NULL OR level = ?2) "
+          "AND (?3 IS NULL OR batch_id = ?3) ORDER BY id"));
   st->Bind(1, team);
   st->Bind(2, level ? std::optional<std::string>(std::string(Name(*level))) : std::nullopt);
   st->Bind(3, batch_id);
@@ -175,7 +176,12 @@ Result<std::vector<ShardRow>> Store::ListShards(const std::optional<std::string>
     if (!lvl) {
       return Status::Corruption("unknown level '" + st->Text(3) + "' in dataset_shards");
     }
-    out.push_back({st->Int(0), st->Int(1), st->Text(2), *lvl, st->Int(4), st->Text(5), st->Int(6)});
+    auto sampling = ParseSampling(st->Text(7));
+    if (!sampling) {
+      return Status::Corruption("unknown sampling '" + st->Text(7) + "' in dataset_shards");
+    }
+    out.push_back({st->Int(0), st->Int(1), st->Text(2), *lvl, st->Int(4), st->Text(5), st->Int(6),
+                   *sampling});
   }
   return out;
 }
@@ -184,8 +190,8 @@ Result<std::vector<ModelRow>> Store::ListModels(const std::optional<std::string>
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
       db_->Prepared(
-          "SELECT task_id, batch_id, team, level, samples, metrics, path, created_at FROM "
-          "models WHERE (?1 IS NULL OR team = ?1) ORDER BY id"));
+          "SELECT task_id, batch_id, team, level, samples, metrics, path, created_at, sampling "
+          "FROM models WHERE (?1 IS NULL OR team = ?1) ORDER BY id"));
   st->Bind(1, team);
   std::vector<ModelRow> out;
   while (true) {
@@ -197,8 +203,12 @@ Result<std::vector<ModelRow>> Store::ListModels(const std::optional<std::string>
     if (!lvl) {
       return Status::Corruption("unknown level '" + st->Text(3) + "' in models");
     }
+    auto sampling = ParseSampling(st->Text(8));
+    if (!sampling) {
+      return Status::Corruption("unknown sampling '" + st->Text(8) + "' in models");
+    }
     out.push_back({st->Int(0), st->Int(1), st->Text(2), *lvl, st->Int(4), st->Text(5), st->Text(6),
-                   st->Int(7)});
+                   st->Int(7), *sampling});
   }
   return out;
 }

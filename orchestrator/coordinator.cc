@@ -352,12 +352,17 @@ Result<std::vector<db::ShardRow>> Coordinator::ShardsOfResult(
     const std::string at = JsonPointerAppend("/result/shards", i);
     if (teams.count(sh.team) == 0) {
       diag.Add(at + "/team", "team " + sh.team + " is not one this task extracts");
+    } else if (std::find(payload.sampling.begin(), payload.sampling.end(), sh.sampling) ==
+               payload.sampling.end()) {
+      diag.Add(at + "/sampling",
+               "sampling " + std::string(Name(sh.sampling)) + " is not one this task extracts");
     } else if (std::find(artifacts.begin(), artifacts.end(), sh.artifact) == artifacts.end()) {
       diag.Add(at + "/artifact", "\"" + sh.artifact + "\" is not an artifact of this completion");
     } else {
       db::ShardRow row;
       row.team = sh.team;
       row.level = sh.level;
+      row.sampling = sh.sampling;
       row.samples = sh.samples;
       row.path = sh.artifact;  // made relative to DATA once the artifact is stored
       out.push_back(row);
@@ -376,6 +381,7 @@ Result<db::ModelRow> Coordinator::ModelOfResult(const db::TaskRow& task, const j
   db::ModelRow row;
   row.team = payload.team;
   row.level = payload.level;
+  row.sampling = payload.sampling;
   if (result == nullptr) {
     return Status::InvalidArgument("/result/model: a train completion must name its model");
   }
@@ -451,8 +457,8 @@ Status Coordinator::PlanFollowUps(int64_t batch_id, const std::vector<FinishedMa
   std::vector<TrainedModel> models;
   for (const db::ModelRow& row : rows) {
     if (row.batch_id == batch_id) {
-      models.push_back(
-          {row.task_id, row.team, row.level, row.path.substr(row.path.rfind('/') + 1)});
+      models.push_back({row.task_id, row.team, row.level, row.path.substr(row.path.rfind('/') + 1),
+                        row.sampling});
     }
   }
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::NewTask> later, AfterTrainingTasks(*plan, models));

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "core/messages.h"
 #include "core/names.h"
@@ -166,6 +167,7 @@ Result<json> Coordinator::Models(const std::optional<std::string>& team,
     row.batch = m.batch_id;
     row.team = m.team;
     row.level = m.level;
+    row.sampling = m.sampling;
     row.samples = m.samples;
     row.artifact = m.path.substr(m.path.rfind('/') + 1);
     row.created_at = m.created_at;
@@ -187,23 +189,26 @@ Result<json> Coordinator::Datasets(const std::optional<std::string>& team,
     int64_t samples = 0, shards = 0;
     std::set<int64_t> batches;
   };
-  std::map<std::pair<std::string, int>, Sum> sums;
+  // By team, sampling and level.
+  std::map<std::tuple<std::string, int, int>, Sum> sums;
   msg::DatasetList list;
   if (with_shards) {
     list.shards.emplace();
   }
   for (const auto& r : rows) {
-    Sum& s = sums[{r.team, static_cast<int>(r.level)}];
+    Sum& s = sums[{r.team, static_cast<int>(r.sampling), static_cast<int>(r.level)}];
     s.samples += r.samples;
     ++s.shards;
     s.batches.insert(r.batch_id);
     if (with_shards) {
       list.shards->push_back({r.task_id, r.batch_id, r.team, r.level, r.samples,
-                              r.path.substr(r.path.rfind('/') + 1)});
+                              r.path.substr(r.path.rfind('/') + 1), r.sampling});
     }
   }
   for (const auto& [key, s] : sums) {
-    list.datasets.push_back({key.first, static_cast<FeatureLevel>(key.second), s.samples, s.shards,
+    const auto& [name, sampling, level] = key;
+    list.datasets.push_back({name, static_cast<FeatureLevel>(level),
+                             static_cast<Sampling>(sampling), s.samples, s.shards,
                              std::vector<int64_t>(s.batches.begin(), s.batches.end())});
   }
   return list.ToJson();

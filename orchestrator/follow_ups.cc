@@ -41,7 +41,7 @@ bool PlaysAfterTraining(const BatchSpec& spec, int64_t matchup) {
 const TrainedModel* NewestModel(const std::vector<TrainedModel>& models, const ModelUse& use) {
   const TrainedModel* found = nullptr;
   for (const TrainedModel& m : models) {
-    if (m.team == use.team && m.level == use.level) {
+    if (m.team == use.team && m.level == use.level && m.sampling == use.sampling) {
       found = &m;
     }
   }
@@ -98,6 +98,7 @@ std::optional<db::NewTask> ExtractTaskFor(const BatchPlan& plan, const FinishedM
   payload.left = mp.match.left;
   payload.right = mp.match.right;
   payload.levels = spec.extract->levels;
+  payload.sampling = spec.extract->sampling;
   return TaskOf(plan, TaskKind::kExtract, match.seq, payload.ToJson());
 }
 
@@ -114,18 +115,25 @@ std::vector<db::NewTask> TrainingTasks(const BatchPlan& plan, const PhaseState& 
   if (!train || state.matches.open != 0 || state.extracts.open != 0 || state.trains.total != 0) {
     return tasks;
   }
+  // Each sampling the batch extracts is trained (validation makes sure
+  // there is an extract section).
+  const std::vector<Sampling> samplings =
+      plan.spec.extract ? plan.spec.extract->sampling : std::vector<Sampling>{Sampling::kPass};
   for (const std::string& team : train->teams) {
-    for (FeatureLevel level : train->levels) {
-      msg::TrainPayload payload;
-      payload.batch = plan.id;
-      payload.team = team;
-      payload.level = level;
-      payload.hidden = train->hidden;
-      payload.epochs = train->epochs;
-      payload.seed = train->seed;
-      payload.max_samples = train->max_samples;
-      tasks.push_back(
-          TaskOf(plan, TaskKind::kTrain, static_cast<int64_t>(tasks.size()), payload.ToJson()));
+    for (Sampling sampling : samplings) {
+      for (FeatureLevel level : train->levels) {
+        msg::TrainPayload payload;
+        payload.batch = plan.id;
+        payload.team = team;
+        payload.level = level;
+        payload.sampling = sampling;
+        payload.hidden = train->hidden;
+        payload.epochs = train->epochs;
+        payload.seed = train->seed;
+        payload.max_samples = train->max_samples;
+        tasks.push_back(
+            TaskOf(plan, TaskKind::kTrain, static_cast<int64_t>(tasks.size()), payload.ToJson()));
+      }
     }
   }
   return tasks;
@@ -153,7 +161,7 @@ Result<std::vector<db::NewTask>> AfterTrainingTasks(const BatchPlan& plan,
         complete = false;
         break;
       }
-      payload.models[team] = {model->task_id, model->artifact, use.team, use.level};
+      payload.models[team] = {model->task_id, model->artifact, use.team, use.level, use.sampling};
     }
     if (complete) {
       tasks.push_back(TaskOf(plan, TaskKind::kMatch, m.index, payload.ToJson()));

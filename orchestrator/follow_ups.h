@@ -83,6 +83,7 @@ struct TrainedModel {
   std::string team;
   FeatureLevel level = FeatureLevel::kHigh;
   std::string artifact;  // the file name of the model in the task's artifacts
+  Sampling sampling = Sampling::kPass;
 };
 
 // Phase 3: the matches after training, each with the newest of `models`

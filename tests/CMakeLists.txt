@@ -25,6 +25,7 @@ kickoff_set_defaults(noisy-team)
 add_executable(kickoff_unit_tests
   unit/analysis/pass_detector_test.cc
   unit/analysis/pass_features_test.cc
+  unit/analysis/possession_detector_test.cc
   unit/analysis/rcg_reader_test.cc
   unit/analysis/rcl_reader_test.cc
   unit/analysis/sprt_test.cc

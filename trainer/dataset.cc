@@ -63,12 +63,13 @@ bool ParseNumber(std::string_view s, T* out) {
 }  // namespace
 
 Result<std::vector<std::string>> FindShards(const std::string& dir, const std::string& team,
-                                            FeatureLevel level) {
+                                            FeatureLevel level, Sampling sampling) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
     return Status::NotFound(dir + ": no such directory");
   }
-  const std::string suffix = "." + team + "." + std::string(Name(level)) + ".csv";
+  // ".<team>.<level>.csv" or ".<team>.possession.<level>.csv".
+  const std::string suffix = analysis::ShardFileName("", team, level, sampling, false);
   std::vector<std::string> out;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();

@@ -27,10 +27,12 @@ struct Dataset {
   const float* row(int64_t i) const { return x.data() + i * features; }
 };
 
-// The shards of dir for a team and level: files named
-// `*.<team>.<level>.csv` or `.csv.gz`, sorted by name.
+// The shards of dir for a team, level and sampling: files named
+// `*.<team>.<level>.csv` (pass) or `*.<team>.possession.<level>.csv`, or
+// `.csv.gz`, sorted by name.
 Result<std::vector<std::string>> FindShards(const std::string& dir, const std::string& team,
-                                            FeatureLevel level);
+                                            FeatureLevel level,
+                                            Sampling sampling = Sampling::kPass);
 
 // Reads shards of one level. Each must have that level's exact header; a bad
 // row is an error naming the file and line. An empty list is InvalidArgument.

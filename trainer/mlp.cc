@@ -414,9 +414,10 @@ Baselines EvaluateBaselines(const Dataset& d, const std::vector<int64_t>& train_
   std::stable_sort(by_freq.begin(), by_freq.end(), [&](int a, int c) {
     return freq[static_cast<size_t>(a)] > freq[static_cast<size_t>(c)];
   });
-  int64_t mf1 = 0, mf2 = 0, nb1 = 0, nb2 = 0;
+  int64_t mf1 = 0, mf2 = 0, nb1 = 0, nb2 = 0, h1 = 0, h2 = 0;
   for (int64_t r : rows) {
     const int label = d.label[static_cast<size_t>(r)];
+    const bool self = label + 1 == d.passer[static_cast<size_t>(r)];
     mf1 += label == by_freq[0] ? 1 : 0;
     mf2 += label == by_freq[0] || label == by_freq[1] ? 1 : 0;
     // Nearest team-mates to the ball from the level-L positions, the passer excluded.
@@ -436,6 +437,8 @@ Baselines EvaluateBaselines(const Dataset& d, const std::vector<int64_t>& train_
         (!dist.empty() && dist[0].second == label) || (dist.size() > 1 && dist[1].second == label)
             ? 1
             : 0;
+    h1 += self ? 1 : 0;
+    h2 += self || (!dist.empty() && dist[0].second == label) ? 1 : 0;
   }
   if (!rows.empty()) {
     const double n = static_cast<double>(rows.size());
@@ -443,6 +446,8 @@ Baselines EvaluateBaselines(const Dataset& d, const std::vector<int64_t>& train_
     b.most_frequent_top2 = static_cast<double>(mf2) / n;
     b.nearest_top1 = static_cast<double>(nb1) / n;
     b.nearest_top2 = static_cast<double>(nb2) / n;
+    b.holder_top1 = static_cast<double>(h1) / n;
+    b.holder_top2 = static_cast<double>(h2) / n;
   }
   return b;
 }

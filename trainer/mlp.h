@@ -101,11 +101,14 @@ Result<TrainReport> Train(const Dataset& d, const Split& split, const TrainConfi
 Accuracy Evaluate(const Mlp& model, const Dataset& d, const std::vector<int64_t>& rows);
 
 // The simple baselines on some rows: the most frequent receiver of the
-// training rows, and the teammate nearest the ball (level features
-// ball_tm01_dist..., mid and high only; the passer excluded).
+// training rows; the team-mate nearest the ball (from the level-L
+// positions, the passer excluded); and the holder itself, then the nearest
+// team-mate (what a possession sample's label rule gives away: a pass
+// sample's label is never its passer, so there it scores 0 in top-1).
 struct Baselines {
   double most_frequent_top1 = 0, most_frequent_top2 = 0;
   double nearest_top1 = 0, nearest_top2 = 0;
+  double holder_top1 = 0, holder_top2 = 0;
 };
 Baselines EvaluateBaselines(const Dataset& d, const std::vector<int64_t>& train_rows,
                             const std::vector<int64_t>& rows);

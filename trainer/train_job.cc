@@ -7,6 +7,11 @@ namespace kickoff::trainer {
 
 using nlohmann::json;
 
+std::string ModelStem(const std::string& team, FeatureLevel level, Sampling sampling) {
+  return team + (sampling == Sampling::kPass ? "" : "." + std::string(Name(sampling))) + "." +
+         std::string(Name(level));
+}
+
 Result<json> TrainLevel(const TrainJob& job,
                         const std::function<void(const EpochStats&)>& progress) {
   // Read in name order, so that the split depends on the shards and the
@@ -17,6 +22,8 @@ Result<json> TrainLevel(const TrainJob& job,
   });
   KICKOFF_ASSIGN_OR_RETURN(Dataset d, LoadShards(shards, job.level));
   const int64_t available = d.rows();
+  // A shard per match of the team (one without samples too).
+  const size_t shard_matches = std::max<size_t>(shards.size(), 1);
   Subsample(&d, job.max_samples, job.config.seed);
   if (d.logs.size() < 3) {
     return Status::InvalidArgument("only " + std::to_string(d.logs.size()) +
@@ -42,9 +49,11 @@ Result<json> TrainLevel(const TrainJob& job,
   return json{
       {"team", job.team},
       {"level", std::string(Name(job.level))},
+      {"sampling", std::string(Name(job.sampling))},
       {"features", d.features},
       {"samples", d.rows()},
       {"samples_available", available},
+      {"samples_per_match", static_cast<double>(available) / static_cast<double>(shard_matches)},
       {"matches", d.logs.size()},
       {"split",
        {{"train", {{"samples", split.train.size()}, {"matches", split.train_logs.size()}}},
@@ -60,7 +69,8 @@ Result<json> TrainLevel(const TrainJob& job,
       {"validation_top2", rep.validation.top2},
       {"baselines",
        {{"most_frequent", {{"top1", base.most_frequent_top1}, {"top2", base.most_frequent_top2}}},
-        {"nearest_teammate", {{"top1", base.nearest_top1}, {"top2", base.nearest_top2}}}}},
+        {"nearest_teammate", {{"top1", base.nearest_top1}, {"top2", base.nearest_top2}}},
+        {"holder", {{"top1", base.holder_top1}, {"top2", base.holder_top2}}}}},
       {"confusion", confusion},
       {"curve", curve},
       {"config",

@@ -20,12 +20,17 @@ namespace kickoff::trainer {
 struct TrainJob {
   std::string team;  // for the model file and the metrics
   FeatureLevel level = FeatureLevel::kHigh;
+  Sampling sampling = Sampling::kPass;  // of the shards (for the metrics)
   std::vector<std::string> shards;
   TrainConfig config;
   int64_t max_samples = train_defaults::kMaxSamples;
   double validation_share = 0.15, test_share = 0.15;
   std::string model_path;  // written when training succeeds
 };
+
+// The name of a model and its metrics without the extension: "<team>.<level>"
+// for pass samples, "<team>.possession.<level>" for possession samples.
+std::string ModelStem(const std::string& team, FeatureLevel level, Sampling sampling);
 
 // Writes the model to job.model_path and returns its metrics. Fewer than
 // three matches is InvalidArgument (no split by match is possible).

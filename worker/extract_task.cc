@@ -15,26 +15,37 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // What the coordinator stores of an extraction: the shards (each an
-// artifact), the log's identity and the pass statistics.
+// artifact), the log's identity and the statistics of each sampling.
 json ResultOf(const analysis::ExtractResult& r, const json& shards) {
   const analysis::PassStats& st = r.stats;
-  return {{"shards", shards},
-          {"log",
-           {{"id", r.log_id},
-            {"left", r.left},
-            {"right", r.right},
-            {"damaged_lines", r.damaged_lines},
-            {"first_damage", r.first_damage}}},
-          {"stats",
-           {{"shows", st.shows},
-            {"touches", st.touches},
-            {"kicks", st.kicks},
-            {"samples_left", st.samples[0]},
-            {"samples_right", st.samples[1]},
-            {"intercepted", st.intercepted},
-            {"self_touches", st.self_touches},
-            {"contested", st.contested},
-            {"segment_ended", st.segment_ended}}}};
+  json out = {{"shards", shards},
+              {"log",
+               {{"id", r.log_id},
+                {"left", r.left},
+                {"right", r.right},
+                {"damaged_lines", r.damaged_lines},
+                {"first_damage", r.first_damage}}},
+              {"stats",
+               {{"shows", st.shows},
+                {"touches", st.touches},
+                {"kicks", st.kicks},
+                {"samples_left", st.samples[0]},
+                {"samples_right", st.samples[1]},
+                {"intercepted", st.intercepted},
+                {"self_touches", st.self_touches},
+                {"contested", st.contested},
+                {"segment_ended", st.segment_ended}}}};
+  if (r.possession) {
+    const analysis::PossessionStats& p = *r.possession;
+    out["stats"]["possession"] = {{"shows", p.shows},
+                                  {"held", p.held},
+                                  {"samples_left", p.samples[0]},
+                                  {"samples_right", p.samples[1]},
+                                  {"self_labels", p.self_labels},
+                                  {"lost", p.lost},
+                                  {"segment_ended", p.segment_ended}};
+  }
+  return out;
 }
 
 }  // namespace
@@ -65,6 +76,7 @@ void RunExtractTask(const TaskEnv& env, RunningTask& task, const json& payload) 
     team_of[job->log_names[t]] = t;
   }
   o.levels = job->levels;
+  o.sampling = job->sampling;
   o.out_dir = task.run_dir + "/shards";
   o.gzip = true;
   Result<analysis::ExtractResult> r = analysis::ExtractLog(log, o);
@@ -84,6 +96,7 @@ void RunExtractTask(const TaskEnv& env, RunningTask& task, const json& payload) 
     names.push_back(name);
     shards.push_back({{"team", team_of[sh.team]},
                       {"level", std::string(Name(sh.level))},
+                      {"sampling", std::string(Name(sh.sampling))},
                       {"artifact", name},
                       {"samples", sh.samples}});
   }

@@ -29,7 +29,7 @@ Status DownloadShards(client::CoordinatorApi& api, const RunningTask& task, int6
   std::error_code ec;
   fs::create_directories(task.run_dir + "/shards", ec);
   for (const msg::ShardListed& sh : *listed->shards) {
-    if (sh.level != job.level) {
+    if (sh.level != job.level || sh.sampling != job.sampling) {
       continue;
     }
     const std::string& name = sh.artifact;
@@ -73,6 +73,7 @@ trainer::TrainJob TrainJobOf(const msg::TrainPayload& payload) {
   trainer::TrainJob job;
   job.team = payload.team;
   job.level = payload.level;
+  job.sampling = payload.sampling;
   job.max_samples = payload.max_samples;
   job.config.hidden.assign(payload.hidden.begin(), payload.hidden.end());
   job.config.epochs = static_cast<int>(payload.epochs);
@@ -97,11 +98,12 @@ void RunTrainTask(const TaskEnv& env, RunningTask& task, const json& payload) {
     return;
   }
   if (job.shards.empty()) {
-    return fail("batch " + std::to_string(parsed->batch) + " has no " + level_name + " shards of " +
-                job.team);
+    return fail("batch " + std::to_string(parsed->batch) + " has no " + level_name + " " +
+                std::string(Name(job.sampling)) + " shards of " + job.team);
   }
-  const std::string model_name = job.team + "." + level_name + ".model";
-  const std::string metrics_name = job.team + "." + level_name + ".metrics.json";
+  const std::string stem = trainer::ModelStem(job.team, job.level, job.sampling);
+  const std::string model_name = stem + ".model";
+  const std::string metrics_name = stem + ".metrics.json";
   job.model_path = task.run_dir + "/" + model_name;
   Result<json> metrics = trainer::TrainLevel(job);
   if (!metrics.ok()) {

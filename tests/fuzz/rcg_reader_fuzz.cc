@@ -1,9 +1,10 @@
 // The game log reader, with what reads its lines in kickoff: the match
-// summary a worker reports and the pass detector behind the datasets.
+// summary a worker reports and the two samplers behind the datasets.
 #include <cstdint>
 
 #include "analysis/match_summary.h"
 #include "analysis/pass_detector.h"
+#include "analysis/possession_detector.h"
 #include "analysis/rcg_reader.h"
 #include "tests/fuzz/fuzz_input.h"
 
@@ -45,7 +46,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   kickoff::analysis::SummaryBuilder summary;
   size_t samples = 0;
   kickoff::analysis::PassDetector passes([&](const kickoff::analysis::PassSample&) { ++samples; });
-  Both both(summary, passes);
+  kickoff::analysis::PossessionDetector held(
+      [&](const kickoff::analysis::PassSample&) { ++samples; });
+  Both samplers(passes, held);
+  Both both(summary, samplers);
   for (bool strict : {false, true}) {
     (void)kickoff::analysis::ReadRcg(path, both, {strict});
   }

@@ -4,14 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <iostream>
 #include <map>
 #include <set>
 #include <tuple>
 
 #include "analysis/dataset_writer.h"
 #include "analysis/pass_detector.h"
+#include "analysis/possession_detector.h"
 #include "analysis/rcl_reader.h"
 #include "tests/support/minisim_run.h"
+#include "tests/support/sampling_relation.h"
 
 namespace kickoff::analysis {
 namespace {
@@ -130,6 +133,26 @@ TEST(ExtractMinisimTest, SamplesAgreeWithThePassesOfTheTextLog) {
   EXPECT_EQ(r->shards[0].samples, st.samples[0]);
   EXPECT_EQ(r->shards[3].team, "HELIOS2017");
   EXPECT_EQ(r->shards[3].samples, st.samples[1]);
+
+  // The possession sampling of the same match (analysis/possession_detector.h).
+  std::vector<PassSample> held;
+  PossessionDetector possession([&](const PassSample& s) { held.push_back(s); });
+  ASSERT_TRUE(ReadRcg(sim.Rcg(), possession, {.strict = true}).ok());
+  const kickoff::testing::SamplingRelation rel = kickoff::testing::RelationOf(samples, held);
+  // The minisim teams kick the ball on at once where helios-base dribbles:
+  // far fewer possession samples per pass and self labels than on the real
+  // logs (530 possession samples, 90 of them self labels, for 347 pass
+  // samples when this was written; helios-base gives 14 per pass, 87% self).
+  EXPECT_GT(rel.possession, rel.pass * 6 / 5);
+  EXPECT_GT(rel.self_labels, rel.possession / 20);
+  EXPECT_LT(rel.self_labels, rel.possession / 2);
+  EXPECT_GE(rel.same_label, rel.pass * 9 / 10)
+      << rel.same_label << " of " << rel.pass << " pass samples are possession samples with "
+      << "their label";
+  std::cout << "minisim: " << rel.pass << " pass samples, " << rel.possession
+            << " possession samples (" << rel.self_labels << " self labels); " << rel.same_label
+            << " pass samples are possession samples with the same label, "
+            << rel.at_possession - rel.same_label << " with another\n";
 }
 
 }  // namespace

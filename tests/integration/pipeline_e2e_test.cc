@@ -36,25 +36,37 @@ using namespace std::chrono_literals;
 TEST(WorkerE2eTest, ExtractTasksTurnFinishedMatchesIntoShards) {
   Cluster c(10);
   // Cyrus2017 and Cyrus2018 v Helios2017, one round each way: 4 matches of
-  // 300 cycles, two of them with Cyrus2017.
-  const int64_t batch =
-      c.Submit(1, 150, {{"extract", {{"teams", {"Cyrus2017"}}, {"levels", {"low", "high"}}}}});
+  // 300 cycles, two of them with Cyrus2017; both samplings.
+  const int64_t batch = c.Submit(1, 150,
+                                 {{"extract",
+                                   {{"teams", {"Cyrus2017"}},
+                                    {"levels", {"low", "high"}},
+                                    {"sampling", {"pass", "possession"}}}}});
   c.StartWorker("w1", 2);
   ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
   json show = c.Show(batch);
   EXPECT_EQ(show["tasks"]["extract"]["done"], 2)
       << show.dump() << ReadFile(c.dir().File("w1.err")) << ReadFile(c.dir().File("w1.out"));
   json ds = c.Get("/v1/datasets?batch=" + std::to_string(batch) + "&shards=1");
-  // Only the matches Cyrus2017 plays are extracted, at both levels.
-  ASSERT_EQ(ds["datasets"].size(), 2u) << ds.dump();
+  // Only the matches Cyrus2017 plays are extracted, at both levels, in both
+  // samplings (pass first, then possession).
+  ASSERT_EQ(ds["datasets"].size(), 4u) << ds.dump();
   for (const json& d : ds["datasets"]) {
     EXPECT_EQ(d["team"], "Cyrus2017");
     EXPECT_EQ(d["shards"], 2);
     EXPECT_GT(d["samples"].get<int64_t>(), 0);
   }
+  EXPECT_EQ(ds["datasets"][0]["sampling"], "pass");
+  EXPECT_EQ(ds["datasets"][2]["sampling"], "possession");
   EXPECT_EQ(ds["datasets"][0]["samples"],
             ds["datasets"][1]["samples"]);  // low and high: the same passes
-  ASSERT_EQ(ds["shards"].size(), 4u);
+  EXPECT_EQ(ds["datasets"][2]["samples"], ds["datasets"][3]["samples"]);
+  ASSERT_EQ(ds["shards"].size(), 8u);
+  for (const json& sh : ds["shards"]) {
+    EXPECT_EQ(sh["artifact"].get<std::string>().find(".possession.") != std::string::npos,
+              sh["sampling"] == "possession")
+        << sh.dump();
+  }
   // kickoff datasets prints the same.
   Subprocess cli({BinaryPath("kickoff"), "datasets", "--batch", std::to_string(batch),
                   "--coordinator", c.url(), "--token-file", c.dir().File("data/token")},
@@ -65,7 +77,7 @@ TEST(WorkerE2eTest, ExtractTasksTurnFinishedMatchesIntoShards) {
   const std::string printed = ReadFile(c.dir().File("datasets.out"));
   EXPECT_THAT(printed, ::testing::StartsWith("team "));
   EXPECT_THAT(printed,
-              ::testing::ContainsRegex("Cyrus2017 +low +" +
+              ::testing::ContainsRegex("Cyrus2017 +pass +low +" +
                                        std::to_string(ds["datasets"][0]["samples"].get<int64_t>()) +
                                        " +2 +" + std::to_string(batch) + "\n"));
   // The stored shard holds what an offline extraction of the match's log gives.
@@ -92,7 +104,7 @@ TEST(WorkerE2eTest, ExtractTasksTurnFinishedMatchesIntoShards) {
     bool found = false;
     for (const json& sh : ds["shards"]) {
       const std::string name = sh["artifact"];
-      if (sh["level"] != "low" || !name.starts_with(id)) {
+      if (sh["level"] != "low" || sh["sampling"] != "pass" || !name.starts_with(id)) {
         continue;
       }
       found = true;
@@ -189,9 +201,12 @@ TEST(WorkerE2eTest, RetrainingOnAMinisimDatasetBeatsTheBaselines) {
   ASSERT_TRUE(st.has_value());
   EXPECT_EQ(st->code, 0) << ReadFile(c.dir().File("table2.err"));
   char cell[64];
-  std::snprintf(cell, sizeof cell, "%.3f / %.3f (%lld)", top1, top2,
-                static_cast<long long>(high["samples"].get<int64_t>()));
-  EXPECT_THAT(ReadFile(c.dir().File("table2.out")), HasSubstr(cell));
+  std::snprintf(cell, sizeof cell, "%.3f / %.3f", top1, top2);
+  const std::string table = ReadFile(c.dir().File("table2.out"));
+  EXPECT_THAT(table, HasSubstr(cell));
+  EXPECT_THAT(table, ::testing::ContainsRegex("Helios2017 +pass +" +
+                                              std::to_string(high["samples"].get<int64_t>()) +
+                                              " \\([0-9.]+\\)"));
 }
 
 // The experiment in miniature: datasets, training, then matches in which

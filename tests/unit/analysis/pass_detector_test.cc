@@ -479,7 +479,9 @@ TEST(ExtractLogTest, LogIds) {
   EXPECT_EQ(LogId("/a/b/20260101-A_1-vs-B_2.rcg.gz"), "20260101-A_1-vs-B_2");
   EXPECT_EQ(LogId("x.rcg"), "x");
   EXPECT_EQ(LogId("dir/game.log"), "game.log");
-  EXPECT_EQ(ShardFileName("x", "T", FeatureLevel::kHigh, false), "x.T.high.csv");
+  EXPECT_EQ(ShardFileName("x", "T", FeatureLevel::kHigh, Sampling::kPass, false), "x.T.high.csv");
+  EXPECT_EQ(ShardFileName("x", "T", FeatureLevel::kLow, Sampling::kPossession, true),
+            "x.T.possession.low.csv.gz");
 }
 
 TEST(RealLogTest, Rcssserver19LogGivesSamplesForBothTeams) {

@@ -50,6 +50,37 @@ TEST(ExtractCommandTest, PrintsSamplesPerLogAndATotal) {
   EXPECT_FALSE(std::filesystem::exists(dir.File("out/a.LEFT.mid.csv")));
 }
 
+TEST(ExtractCommandTest, BothSamplingsInOneReadEachInItsOwnShards) {
+  TempDir dir;
+  ExtractFlags f;
+  f.logs = {dir.Write("a.rcg", OnePass())};
+  f.teams = {"LEFT"};
+  f.level = "low";
+  f.sampling = "all";
+  f.out = dir.File("out");
+  std::ostringstream out, err;
+  EXPECT_EQ(RunExtract(f, out, err), 0) << err.str();
+  // 5 holds the ball, then 7: the held record before the pass is a possession sample too.
+  EXPECT_THAT(out.str(),
+              HasSubstr(dir.File("a.rcg") + ": LEFT 1 pass samples, LEFT 1 possession samples ("));
+  EXPECT_THAT(out.str(), HasSubstr("; possession: 4 shows, 3 held, 0 labelled with their holder"));
+  EXPECT_TRUE(std::filesystem::exists(dir.File("out/a.LEFT.low.csv")));
+  EXPECT_TRUE(std::filesystem::exists(dir.File("out/a.LEFT.possession.low.csv")));
+
+  f.sampling = "possession";
+  f.out = dir.File("only");
+  std::ostringstream out2, err2;
+  EXPECT_EQ(RunExtract(f, out2, err2), 0) << err2.str();
+  EXPECT_THAT(out2.str(), HasSubstr(": LEFT 1 possession samples (possession: 4 shows"));
+  EXPECT_FALSE(std::filesystem::exists(dir.File("only/a.LEFT.low.csv")));
+
+  f.sampling = "every";
+  std::ostringstream out3, err3;
+  EXPECT_EQ(RunExtract(f, out3, err3), 2);
+  EXPECT_EQ(err3.str(),
+            "kickoff extract: --sampling: \"every\" is not one of pass, possession, all\n");
+}
+
 TEST(ExtractCommandTest, StoredLogsGetAShardEachAndNothingIsReplacedSilently) {
   TempDir dir;
   ExtractFlags f;

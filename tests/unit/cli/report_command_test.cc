@@ -22,11 +22,17 @@ json ModelsJson() {
         {"artifact", team + "." + level + ".model"},
         {"metrics", {{"top1", t1}, {"top2", t2}, {"split", {{"test", {{"samples", n / 7}}}}}}}};
   };
-  return {
-      {"models",
-       {m(10, "Helios2017", "low", 0.1, 0.2, 900), m(11, "Helios2017", "low", 0.41, 0.694, 3003),
-        m(12, "Helios2017", "high", 0.5654, 0.7912, 3003),
-        m(13, "Gliders2016", "mid", 0.333, 0.5, 70)}}};
+  json possession = m(14, "Helios2017", "high", 0.81, 0.9, 12000);
+  possession["sampling"] = "possession";
+  possession["metrics"]["samples_per_match"] = 612.4;
+  possession["metrics"]["baselines"] = {{"most_frequent", {{"top1", 0.12}, {"top2", 0.21}}},
+                                        {"nearest_teammate", {{"top1", 0.05}, {"top2", 0.5}}},
+                                        {"holder", {{"top1", 0.79}, {"top2", 0.84}}}};
+  return {{"models",
+           {m(10, "Helios2017", "low", 0.1, 0.2, 900), possession,
+            m(11, "Helios2017", "low", 0.41, 0.694, 3003),
+            m(12, "Helios2017", "high", 0.5654, 0.7912, 3003),
+            m(13, "Gliders2016", "mid", 0.333, 0.5, 70)}}};
 }
 
 msg::ModelList Models() {
@@ -35,31 +41,50 @@ msg::ModelList Models() {
   return r.ok() ? *r : msg::ModelList{};
 }
 
-TEST(ReportTable2Test, TextKeepsTheNewestModelPerTeamAndLevel) {
-  EXPECT_EQ(Render(Table2Report(Models()), Format::kText),
-            "Table 2: receiver prediction, top-1 / top-2 accuracy on held-out matches (samples)\n"
-            "team          low (92)               mid (352)            high (385)\n"
-            "Helios2017    0.410 / 0.694 (3003)   -                    0.565 / 0.791 (3003)\n"
-            "Gliders2016   -                      0.333 / 0.500 (70)   -\n"
-            "\n"
-            "Each cell: top-1 / top-2 accuracy on held-out matches (samples in the dataset).\n");
+TEST(ReportTable2Test, TextKeepsTheNewestModelPerTeamSamplingAndLevel) {
+  // A row per team and sampling, pass first; baselines where the trainer wrote them.
+  EXPECT_EQ(
+      Render(Table2Report(Models()), Format::kText),
+      "Table 2: receiver prediction, top-1 / top-2 accuracy on held-out matches\n"
+      "team          sampling     samples (per match)   low (92)        mid (352)       high "
+      "(385)\n"
+      "Helios2017    pass         3003                  0.410 / 0.694   -               0.565 / "
+      "0.791\n"
+      "Helios2017    possession   12000 (612.4)         -               -               0.810 / "
+      "0.900\n"
+      "Gliders2016   pass         70                    -               0.333 / 0.500   -\n"
+      "\n"
+      "baselines    sampling     most frequent   nearest team-mate   holder\n"
+      "Helios2017   possession   0.120 / 0.210   0.050 / 0.500       0.790 / 0.840\n"
+      "\n"
+      "Each level: top-1 / top-2 of the newest model of the team, sampling and level; samples in "
+      "its dataset (per match of the team, before the cap).\n"
+      "Baselines, on the same test rows: the most frequent receiver of the training rows; the "
+      "team-mate nearest the ball (not the passer); the holder itself, then the nearest.\n"
+      "pass: the passer's last kick before a team-mate's touch. possession: every play_on cycle "
+      "the team holds the ball, labelled with its next holder, itself included.\n");
 }
 
 TEST(ReportTable2Test, MarkdownCsvAndJson) {
   const Report report = Table2Report(Models());
   EXPECT_THAT(
       Render(report, Format::kMarkdown),
-      ::testing::HasSubstr("| team | low (92) | mid (352) | high (385) |\n|---|---|---|---|\n"
-                           "| Helios2017 | 0.410 / 0.694 (3003) | - | 0.565 / 0.791 (3003) |\n"));
-  // The data: a row per team and level, the figures as they are.
+      ::testing::HasSubstr("| team | sampling | samples (per match) | low (92) | mid (352) | high "
+                           "(385) |\n|---|---|---|---|---|---|\n"
+                           "| Helios2017 | pass | 3003 | 0.410 / 0.694 | - | 0.565 / 0.791 |\n"));
+  // The data: a row per team, sampling and level, the figures as they are.
   EXPECT_EQ(Render(report, Format::kCsv),
-            "team,level,top1,top2,samples,test_samples,batch,task\n"
-            "Helios2017,low,0.41,0.694,3003,429,3,11\n"
-            "Helios2017,high,0.5654,0.7912,3003,429,3,12\n"
-            "Gliders2016,mid,0.333,0.5,70,10,3,13\n");
+            "team,sampling,level,top1,top2,samples,samples_per_match,test_samples,"
+            "most_frequent_top1,most_frequent_top2,nearest_teammate_top1,nearest_teammate_top2,"
+            "holder_top1,holder_top2,batch,task\n"
+            "Helios2017,pass,low,0.41,0.694,3003,,429,,,,,,,3,11\n"
+            "Helios2017,pass,high,0.5654,0.7912,3003,,429,,,,,,,3,12\n"
+            "Helios2017,possession,high,0.81,0.9,12000,612.4,1714,0.12,0.21,0.05,0.5,0.79,0.84,3,"
+            "14\n"
+            "Gliders2016,pass,mid,0.333,0.5,70,,10,,,,,,,3,13\n");
   json parsed = json::parse(Render(report, Format::kJson));
   EXPECT_EQ(parsed["title"], report.title);
-  ASSERT_EQ(parsed["rows"].size(), 3u);
+  ASSERT_EQ(parsed["rows"].size(), 4u);
   EXPECT_EQ(parsed["rows"][1]["level"], "high");
   EXPECT_EQ(parsed["rows"][1]["top1"], 0.5654);
   EXPECT_EQ(ParseFormat("xml").status().message(),
@@ -69,11 +94,13 @@ TEST(ReportTable2Test, MarkdownCsvAndJson) {
 
 TEST(ReportTable2Test, AModelWithoutTop1OrWithAnUnknownLevelIsNamed) {
   json j = ModelsJson();
-  j["models"][1]["metrics"].erase("top1");
-  j["models"][2]["level"] = "ultra";
+  j["models"][2]["metrics"].erase("top1");
+  j["models"][3]["level"] = "ultra";
+  j["models"][0]["sampling"] = "every";
   EXPECT_EQ(msg::ModelList::FromJson(j, "the models").status().message(),
-            "the models: /models/1/metrics: missing key \"top1\"\n"
-            "the models: /models/2/level: must be low, mid or high, not \"ultra\"");
+            "the models: /models/0/sampling: must be pass or possession, not \"every\"\n"
+            "the models: /models/2/metrics: missing key \"top1\"\n"
+            "the models: /models/3/level: must be low, mid or high, not \"ultra\"");
 }
 
 }  // namespace

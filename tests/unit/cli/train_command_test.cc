@@ -76,8 +76,9 @@ TEST(TrainCommandTest, MissingShardsAndBadFlagsAreBadInput) {
   f.out = dir.File("models");
   std::ostringstream out, err;
   EXPECT_EQ(RunTrain(f, out, err), 2);
-  EXPECT_THAT(err.str(),
-              HasSubstr(": no shards of LEFT at level high (files *.LEFT.high.csv or .csv.gz)"));
+  EXPECT_THAT(
+      err.str(),
+      HasSubstr(": no pass shards of LEFT at level high (files *.LEFT.high.csv or .csv.gz)"));
   f.epochs = 0;
   std::ostringstream out2, err2;
   EXPECT_EQ(RunTrain(f, out2, err2), 2);

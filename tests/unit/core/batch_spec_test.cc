@@ -67,6 +67,30 @@ TEST(BatchSpecTest, BaseBatchIsValid) {
   EXPECT_EQ(spec->train->max_samples, 50000);
 }
 
+TEST(BatchSpecTest, SamplingIsPassUnlessSaid) {
+  Result<BatchSpec> spec = ParseBatchSpec(BaseBatch(), "x.json");
+  ASSERT_TRUE(spec.ok());
+  EXPECT_EQ(spec->extract->sampling, std::vector<Sampling>{Sampling::kPass});
+  EXPECT_FALSE(spec->ToJson()["extract"].contains("sampling"));  // files as they were
+  json j = BaseBatch();
+  j["extract"]["sampling"] = "possession";
+  spec = ParseBatchSpec(j, "x.json");
+  ASSERT_TRUE(spec.ok()) << spec.status().message();
+  EXPECT_EQ(spec->extract->sampling, std::vector<Sampling>{Sampling::kPossession});
+  j["extract"]["sampling"] = {"possession", "pass"};
+  j["matchups"][1]["models"] = {
+      {"Cyrus2018", {{"team", "Helios2017"}, {"level", "low"}, {"sampling", "possession"}}}};
+  spec = ParseBatchSpec(j, "x.json");
+  ASSERT_TRUE(spec.ok()) << spec.status().message();
+  EXPECT_EQ(spec->extract->sampling,
+            (std::vector<Sampling>{Sampling::kPossession, Sampling::kPass}));
+  EXPECT_EQ(spec->matchups[1].models.at("Cyrus2018").sampling, Sampling::kPossession);
+  Result<BatchSpec> again = ParseBatchSpec(spec->ToJson(), "again");
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  EXPECT_EQ(again->ToJson(), spec->ToJson());
+  EXPECT_EQ(again->matchups[1].models.at("Cyrus2018").sampling, Sampling::kPossession);
+}
+
 TEST(BatchSpecTest, ToJsonRoundTrips) {
   Result<BatchSpec> spec = ParseBatchSpec(BaseBatch(), "x.json");
   ASSERT_TRUE(spec.ok());
@@ -168,6 +192,29 @@ const BadCase kBadCases[] = {
      "x.json: /matchups/1: both teams use the rcssserver name \"CYRUS\""},
     {"UnknownLevel", [](json& j) { j["extract"]["levels"][1] = "ultra"; },
      "x.json: /extract/levels/1: unknown level \"ultra\" (low, mid or high)"},
+    {"UnknownSampling",
+     [](json& j) {
+       j["extract"]["sampling"] = {"pass", "every"};
+     },
+     "x.json: /extract/sampling/1: unknown sampling \"every\" (pass or possession)"},
+    {"UnknownSamplingAsAString", [](json& j) { j["extract"]["sampling"] = "kicks"; },
+     "x.json: /extract/sampling: unknown sampling \"kicks\" (pass or possession)"},
+    {"SamplingTwice",
+     [](json& j) {
+       j["extract"]["sampling"] = {"possession", "possession"};
+     },
+     "x.json: /extract/sampling/1: sampling \"possession\" is listed twice"},
+    {"NoSampling", [](json& j) { j["extract"]["sampling"] = json::array(); },
+     "x.json: /extract/sampling: must be \"pass\", \"possession\" or a non-empty array"},
+    {"SamplingNotAString", [](json& j) { j["extract"]["sampling"] = {1}; },
+     "x.json: /extract/sampling/0: "},
+    {"ModelOfASamplingNotExtracted",
+     [](json& j) {
+       j["matchups"][1]["models"] = {
+           {"Cyrus2018", {{"team", "Helios2017"}, {"level", "low"}, {"sampling", "possession"}}}};
+     },
+     "x.json: /matchups/1/models/Cyrus2018/sampling: sampling \"possession\" is not in "
+     "/extract/sampling"},
     {"ExtractTeamNotPlaying", [](json& j) { j["extract"]["teams"] = {"Oxsy2017"}; },
      "x.json: /extract/teams/0: team \"Oxsy2017\" plays in none of the matchups"},
     {"TrainWithoutExtract", [](json& j) { j.erase("extract"); },

@@ -117,6 +117,29 @@ TEST(TaskPayloadsTest, AnExtractPayloadReadsBackAndRefusesWhatDoesNotFit) {
   bad_id["log_id"] = "a/b";
   EXPECT_THAT(ExtractPayload::FromJson(bad_id, "payload").status().message(),
               HasSubstr("payload: /log_id: \"a/b\" is not a safe file name"));
+
+  // The samplings: pass when a payload stored before them has none.
+  p.sampling = {Sampling::kPossession, Sampling::kPass};
+  back = ExtractPayload::FromJson(p.ToJson(), "payload");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->sampling, p.sampling);
+  json before = p.ToJson();
+  before.erase("sampling");
+  back = ExtractPayload::FromJson(before, "payload");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->sampling, std::vector<Sampling>{Sampling::kPass});
+  json twice = p.ToJson();
+  twice["sampling"] = {"pass", "pass"};
+  EXPECT_THAT(ExtractPayload::FromJson(twice, "payload").status().message(),
+              HasSubstr("payload: /sampling/1: sampling \"pass\" is listed twice"));
+  json unknown = p.ToJson();
+  unknown["sampling"] = {"all"};
+  EXPECT_THAT(ExtractPayload::FromJson(unknown, "payload").status().message(),
+              HasSubstr("payload: /sampling/0: unknown sampling \"all\""));
+  json none = p.ToJson();
+  none["sampling"] = json::array();
+  EXPECT_THAT(ExtractPayload::FromJson(none, "payload").status().message(),
+              HasSubstr("payload: /sampling: must list at least one sampling"));
 }
 
 TEST(TaskPayloadsTest, ATrainPayloadReadsBackAndRefusesWhatDoesNotFit) {
@@ -144,6 +167,18 @@ TEST(TaskPayloadsTest, ATrainPayloadReadsBackAndRefusesWhatDoesNotFit) {
   no_level.erase("level");
   EXPECT_THAT(TrainPayload::FromJson(no_level, "payload").status().message(),
               HasSubstr("missing key \"level\""));
+
+  p.sampling = Sampling::kPossession;
+  back = TrainPayload::FromJson(p.ToJson(), "payload");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->sampling, Sampling::kPossession);
+  json before = p.ToJson();
+  before.erase("sampling");  // stored before samplings: pass
+  EXPECT_EQ(TrainPayload::FromJson(before, "payload")->sampling, Sampling::kPass);
+  json bad = p.ToJson();
+  bad["sampling"] = "held";
+  EXPECT_THAT(TrainPayload::FromJson(bad, "payload").status().message(),
+              HasSubstr("payload: /sampling: unknown sampling \"held\" (known: pass, possession)"));
 }
 
 }  // namespace

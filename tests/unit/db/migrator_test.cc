@@ -124,6 +124,51 @@ TEST(MigratorTest, TheTasksRebuildKeepsRowsIdsReferencesAndForeignKeys) {
   EXPECT_FALSE(db.Exec("UPDATE tasks SET state = 'skipped' WHERE id = 18").ok());
 }
 
+TEST(MigratorTest, ShardsAndModelsOfVersion4AreOfThePassSampling) {
+  testing::TempDir dir;
+  {
+    auto db = OpenOrDie(dir.File("k.db"));
+    ASSERT_TRUE(Migrate(*db, EmbeddedMigrations(), 4).ok());
+    ASSERT_TRUE(
+        db->Exec("INSERT INTO batches (id, name, spec, teams, server, created_at) VALUES "
+                 "(2, 'old', '{}', '{}', '{}', 1);"
+                 "INSERT INTO tasks (id, batch_id, seq, kind, state, payload, max_attempts, "
+                 "created_at, updated_at) VALUES "
+                 "(7, 2, 0, 'extract', 'done', '{}', 3, 1, 2),"
+                 "(8, 2, 0, 'train', 'done', '{}', 3, 1, 2);"
+                 "INSERT INTO dataset_shards (id, task_id, batch_id, team, level, samples, path, "
+                 "created_at) VALUES (31, 7, 2, 'A', 'low', 12, 'artifacts/7/a.csv.gz', 3);"
+                 "INSERT INTO models (task_id, batch_id, team, level, samples, metrics, path, "
+                 "created_at) VALUES (8, 2, 'A', 'low', 12, '{}', 'artifacts/8/A.low.model', 4);")
+            .ok());
+  }
+  Result<std::unique_ptr<Store>> store = Store::Open(dir.File("k.db"));
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  Result<std::vector<ShardRow>> shards = (*store)->ListShards(std::nullopt, std::nullopt);
+  ASSERT_TRUE(shards.ok()) << shards.status().ToString();
+  ASSERT_EQ(shards->size(), 1u);
+  EXPECT_EQ((*shards)[0].samples, 12);
+  EXPECT_EQ((*shards)[0].path, "artifacts/7/a.csv.gz");
+  EXPECT_EQ((*shards)[0].sampling, Sampling::kPass);
+  Result<std::vector<ModelRow>> models = (*store)->ListModels(std::nullopt);
+  ASSERT_TRUE(models.ok()) << models.status().ToString();
+  ASSERT_EQ(models->size(), 1u);
+  EXPECT_EQ((*models)[0].sampling, Sampling::kPass);
+  Database& db = (*store)->database();
+  // One task may now hold a shard per sampling of a team and level, once each.
+  const char* insert =
+      "INSERT INTO dataset_shards (task_id, batch_id, team, level, samples, path, created_at, "
+      "sampling) VALUES (7, 2, 'A', 'low', 90, 'artifacts/7/b.csv.gz', 3, ";
+  EXPECT_TRUE(db.Exec(std::string(insert) + "'possession')").ok());
+  EXPECT_FALSE(db.Exec(std::string(insert) + "'possession')").ok());
+  EXPECT_FALSE(db.Exec(std::string(insert) + "'every')").ok());
+  EXPECT_FALSE(db.Exec("UPDATE models SET sampling = 'every'").ok());
+  // The references of the rebuilt table still hold.
+  EXPECT_FALSE(db.Exec("INSERT INTO dataset_shards (task_id, batch_id, team, level, samples, "
+                       "path, created_at) VALUES (99, 2, 'A', 'low', 1, 'x', 3)")
+                   .ok());
+}
+
 TEST(MigratorTest, RefusesNewerDatabase) {
   testing::TempDir dir;
   {

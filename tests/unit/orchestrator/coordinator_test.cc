@@ -107,6 +107,24 @@ TEST_F(CoordinatorTest, ExtractionPerMatchThenTrainingWhenAllExtractionsEnd) {
   ASSERT_EQ(ex2.size(), 1u);
   CompleteExtract(ex[0], 40);
   EXPECT_TRUE(LeaseAll("train").empty());  // one extraction still runs
+  {
+    // A shard of a sampling the task does not extract (this batch: pass only) is refused.
+    const std::string name =
+        ex2[0]["payload"]["log_id"].get<std::string>() + ".HELIOS2017.possession.low.csv.gz";
+    Stage(ex2[0], name, "shard bytes");
+    EXPECT_THAT(Complete(ex2[0],
+                         {{"shards",
+                           {{{"team", "Helios2017"},
+                             {"level", "low"},
+                             {"sampling", "possession"},
+                             {"artifact", name},
+                             {"samples", 9}}}}},
+                         {name})
+                    .status()
+                    .message(),
+                HasSubstr("/result/shards/0/sampling: sampling possession is not one this task "
+                          "extracts"));
+  }
   CompleteExtract(ex2[0], 2);
   auto ds = c_->Datasets(std::string("Helios2017"), batch, true);
   ASSERT_TRUE(ds.ok()) << ds.status().ToString();

@@ -137,6 +137,43 @@ TEST(FollowUpsTest, TrainingStartsOnceNoMatchAndNoExtractionIsOpenAndOnlyOnce) {
   EXPECT_TRUE(TrainingTasks(no_train, State(4, 0, 4, 0, 0, 0)).empty());
 }
 
+TEST(FollowUpsTest, EverySamplingExtractedIsTrainedAndAMatchUsesTheModelOfItsSampling) {
+  BatchPlan plan = Plan();
+  plan.spec.extract->sampling = {Sampling::kPass, Sampling::kPossession};
+  plan.spec.matchups[2].models["Cyrus2018"].sampling = Sampling::kPossession;
+  // The extract tasks write both.
+  const FinishedMatch done = Finished(plan, 0, MatchOutcome::kCompleted);
+  std::optional<db::NewTask> extract = ExtractTaskFor(plan, done);
+  ASSERT_TRUE(extract.has_value());
+  EXPECT_EQ(Read<msg::ExtractPayload>(*extract).sampling, plan.spec.extract->sampling);
+  // A train task per team, sampling and level.
+  const std::vector<db::NewTask> tasks = TrainingTasks(plan, State(4, 0, 4, 0, 0, 0));
+  ASSERT_EQ(tasks.size(), 4u);
+  const std::vector<std::pair<Sampling, FeatureLevel>> want = {
+      {Sampling::kPass, FeatureLevel::kLow},
+      {Sampling::kPass, FeatureLevel::kHigh},
+      {Sampling::kPossession, FeatureLevel::kLow},
+      {Sampling::kPossession, FeatureLevel::kHigh}};
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    const msg::TrainPayload p = Read<msg::TrainPayload>(tasks[i]);
+    EXPECT_EQ(std::pair(p.sampling, p.level), want[i]) << i;
+    EXPECT_EQ(tasks[i].seq, static_cast<int64_t>(i));
+  }
+  // The matchup's model is the possession one, however new the pass one is.
+  TrainedModel pass{30, "Helios2017", FeatureLevel::kLow, "pass.model"};
+  TrainedModel held{29, "Helios2017", FeatureLevel::kLow, "held.model", Sampling::kPossession};
+  Result<std::vector<db::NewTask>> after = AfterTrainingTasks(plan, {held, pass});
+  ASSERT_TRUE(after.ok()) << after.status().ToString();
+  ASSERT_EQ(after->size(), 2u);
+  const msg::ModelRef& model = Read<msg::MatchPayload>(after->at(0)).models.at("Cyrus2018");
+  EXPECT_EQ(model.artifact, "held.model");
+  EXPECT_EQ(model.sampling, Sampling::kPossession);
+  // Without it, the matchup waits.
+  after = AfterTrainingTasks(plan, {pass});
+  ASSERT_TRUE(after.ok());
+  EXPECT_TRUE(after->empty());
+}
+
 TEST(FollowUpsTest, MatchesAfterTrainingAreDueOnceTrainingHasEndedAndOnlyOnce) {
   const BatchPlan plan = Plan();
   EXPECT_FALSE(AfterTrainingIsDue(plan, State(4, 0, 4, 0, 0, 0)));  // not trained yet
