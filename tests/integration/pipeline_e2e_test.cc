@@ -33,23 +33,9 @@ using nlohmann::json;
 using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 
-TEST(WorkerE2eTest, ExtractTasksTurnFinishedMatchesIntoShards) {
-  Cluster c(10);
-  // Cyrus2017 and Cyrus2018 v Helios2017, one round each way: 4 matches of
-  // 300 cycles, two of them with Cyrus2017; both samplings.
-  const int64_t batch = c.Submit(1, 150,
-                                 {{"extract",
-                                   {{"teams", {"Cyrus2017"}},
-                                    {"levels", {"low", "high"}},
-                                    {"sampling", {"pass", "possession"}}}}});
-  c.StartWorker("w1", 2);
-  ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
-  json show = c.Show(batch);
-  EXPECT_EQ(show["tasks"]["extract"]["done"], 2)
-      << show.dump() << ReadFile(c.dir().File("w1.err")) << ReadFile(c.dir().File("w1.out"));
-  json ds = c.Get("/v1/datasets?batch=" + std::to_string(batch) + "&shards=1");
-  // Only the matches Cyrus2017 plays are extracted, at both levels, in both
-  // samplings (pass first, then possession).
+// Only the matches Cyrus2017 plays are extracted (two), at both levels, in
+// both samplings (pass first, then possession).
+void ExpectBothSamplingsAtBothLevels(const json& ds) {
   ASSERT_EQ(ds["datasets"].size(), 4u) << ds.dump();
   for (const json& d : ds["datasets"]) {
     EXPECT_EQ(d["team"], "Cyrus2017");
@@ -67,6 +53,24 @@ TEST(WorkerE2eTest, ExtractTasksTurnFinishedMatchesIntoShards) {
               sh["sampling"] == "possession")
         << sh.dump();
   }
+}
+
+TEST(WorkerE2eTest, ExtractTasksTurnFinishedMatchesIntoShards) {
+  Cluster c(10);
+  // Cyrus2017 and Cyrus2018 v Helios2017, one round each way: 4 matches of
+  // 300 cycles, two of them with Cyrus2017; both samplings.
+  const int64_t batch = c.Submit(1, 150,
+                                 {{"extract",
+                                   {{"teams", {"Cyrus2017"}},
+                                    {"levels", {"low", "high"}},
+                                    {"sampling", {"pass", "possession"}}}}});
+  c.StartWorker("w1", 2);
+  ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
+  json show = c.Show(batch);
+  EXPECT_EQ(show["tasks"]["extract"]["done"], 2)
+      << show.dump() << ReadFile(c.dir().File("w1.err")) << ReadFile(c.dir().File("w1.out"));
+  json ds = c.Get("/v1/datasets?batch=" + std::to_string(batch) + "&shards=1");
+  ASSERT_NO_FATAL_FAILURE(ExpectBothSamplingsAtBothLevels(ds));
   // kickoff datasets prints the same.
   Subprocess cli({BinaryPath("kickoff"), "datasets", "--batch", std::to_string(batch),
                   "--coordinator", c.url(), "--token-file", c.dir().File("data/token")},

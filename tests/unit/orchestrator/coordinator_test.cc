@@ -82,6 +82,21 @@ class CoordinatorTest : public ::testing::Test {
         {name});
   }
 
+  // A shard of a sampling the task does not extract is refused, naming it.
+  void ExpectPossessionShardRefused(const json& task) {
+    const std::string name =
+        task["payload"]["log_id"].get<std::string>() + ".HELIOS2017.possession.low.csv.gz";
+    Stage(task, name, "shard bytes");
+    const json shard = {{"team", "Helios2017"},
+                        {"level", "low"},
+                        {"sampling", "possession"},
+                        {"artifact", name},
+                        {"samples", 9}};
+    EXPECT_THAT(Complete(task, {{"shards", {shard}}}, {name}).status().message(),
+                HasSubstr("/result/shards/0/sampling: sampling possession is not one this task "
+                          "extracts"));
+  }
+
   kickoff::testing::TempDir dir_;
   std::unique_ptr<Coordinator> c_;
   int64_t now_ = 1000;
@@ -107,24 +122,7 @@ TEST_F(CoordinatorTest, ExtractionPerMatchThenTrainingWhenAllExtractionsEnd) {
   ASSERT_EQ(ex2.size(), 1u);
   CompleteExtract(ex[0], 40);
   EXPECT_TRUE(LeaseAll("train").empty());  // one extraction still runs
-  {
-    // A shard of a sampling the task does not extract (this batch: pass only) is refused.
-    const std::string name =
-        ex2[0]["payload"]["log_id"].get<std::string>() + ".HELIOS2017.possession.low.csv.gz";
-    Stage(ex2[0], name, "shard bytes");
-    EXPECT_THAT(Complete(ex2[0],
-                         {{"shards",
-                           {{{"team", "Helios2017"},
-                             {"level", "low"},
-                             {"sampling", "possession"},
-                             {"artifact", name},
-                             {"samples", 9}}}}},
-                         {name})
-                    .status()
-                    .message(),
-                HasSubstr("/result/shards/0/sampling: sampling possession is not one this task "
-                          "extracts"));
-  }
+  ExpectPossessionShardRefused(ex2[0]);    // this batch extracts pass samples only
   CompleteExtract(ex2[0], 2);
   auto ds = c_->Datasets(std::string("Helios2017"), batch, true);
   ASSERT_TRUE(ds.ok()) << ds.status().ToString();
