@@ -41,3 +41,11 @@ add_executable(sprt_bench sprt_bench.cc)
 target_link_libraries(sprt_bench PRIVATE kickoff_analysis benchmark::benchmark)
 target_include_directories(sprt_bench PRIVATE ${PROJECT_SOURCE_DIR})
 kickoff_set_defaults(sprt_bench)
+
+add_executable(fleet_bench fleet_bench.cc)
+target_link_libraries(fleet_bench PRIVATE kickoff_client kickoff_core)
+target_include_directories(fleet_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(fleet_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  KICKOFF_KICKOFFD="$<TARGET_FILE:kickoffd>")
+add_dependencies(fleet_bench kickoffd)
+kickoff_set_defaults(fleet_bench)

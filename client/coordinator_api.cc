@@ -29,6 +29,11 @@ Result<msg::HeartbeatReply> HttpCoordinator::Heartbeat(int64_t task,
                                    "heartbeat reply");
 }
 
+Result<msg::WorkerHeartbeatReply> HttpCoordinator::HeartbeatAll(const msg::WorkerHeartbeat& beat) {
+  return Read<msg::WorkerHeartbeatReply>(http_.Call("POST", routes::Heartbeat(), beat.ToJson()),
+                                         "heartbeat reply");
+}
+
 Status HttpCoordinator::Release(int64_t task, const std::string& attempt_id) {
   return StatusOf(http_.Call("POST", routes::TaskAction(task, "release"),
                              msg::AttemptRef{attempt_id}.ToJson()));

@@ -31,6 +31,9 @@ class CoordinatorApi {
   // ---- The worker's calls ----
   virtual Result<msg::LeaseReply> Lease(const msg::LeaseRequest& ask) = 0;
   virtual Result<msg::HeartbeatReply> Heartbeat(int64_t task, const std::string& attempt_id) = 0;
+  // Every lease of a worker in one request. NotFound (no such route) from a
+  // kickoffd older than it: the worker then beats each task on its own.
+  virtual Result<msg::WorkerHeartbeatReply> HeartbeatAll(const msg::WorkerHeartbeat& beat) = 0;
   virtual Status Release(int64_t task, const std::string& attempt_id) = 0;
   virtual Status Complete(int64_t task, const msg::Completion& done) = 0;
   virtual Result<msg::UploadState> UploadState(int64_t task, const std::string& name,
@@ -67,6 +70,7 @@ class HttpCoordinator : public CoordinatorApi {
 
   Result<msg::LeaseReply> Lease(const msg::LeaseRequest& ask) override;
   Result<msg::HeartbeatReply> Heartbeat(int64_t task, const std::string& attempt_id) override;
+  Result<msg::WorkerHeartbeatReply> HeartbeatAll(const msg::WorkerHeartbeat& beat) override;
   Status Release(int64_t task, const std::string& attempt_id) override;
   Status Complete(int64_t task, const msg::Completion& done) override;
   Result<msg::UploadState> UploadState(int64_t task, const std::string& name,

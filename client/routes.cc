@@ -74,6 +74,8 @@ std::string Models(const ModelQuery& q) {
 
 std::string Lease() { return "/v1/lease"; }
 
+std::string Heartbeat() { return "/v1/heartbeat"; }
+
 std::string TaskAction(int64_t task, std::string_view action) {
   return "/v1/tasks/" + std::to_string(task) + "/" + std::string(action);
 }

@@ -10,6 +10,7 @@
 //   GET  /v1/batches/B/results
 //   GET  /v1/datasets?team=T&batch=B&shards=1 GET  /v1/models?team=T&batch=B1,B2&curves=1
 //   POST /v1/lease                            POST /v1/tasks/T/{heartbeat,release,complete}
+//   POST /v1/heartbeat (every lease of a worker)
 //   GET  /v1/tasks/T/uploads/NAME?attempt_id=A
 //   PUT  /v1/tasks/T/artifacts/NAME?attempt_id=A&size=S&sha256=H[&offset=N][&partial=1]
 //   GET  /v1/tasks/T/artifacts/NAME
@@ -51,6 +52,8 @@ struct ModelQuery {
 std::string Models(const ModelQuery& q);
 
 std::string Lease();
+// POST: a worker's every lease at once.
+std::string Heartbeat();
 // POST "heartbeat", "release" or "complete".
 std::string TaskAction(int64_t task, std::string_view action);
 std::string UploadState(int64_t task, std::string_view name, std::string_view attempt_id);

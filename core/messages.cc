@@ -151,6 +151,133 @@ Result<HeartbeatReply> HeartbeatReply::FromJson(const json& j, std::string_view 
   return h;
 }
 
+json WorkerHeartbeat::ToJson() const {
+  json l = json::array();
+  for (const LeaseRef& lease : leases) {
+    l.push_back({{"task", lease.task}, {"attempt_id", lease.attempt_id}});
+  }
+  return json{{"worker", worker}, {"leases", l}};
+}
+
+namespace {
+
+// The array member `key` (required): nullptr, with the problem in diag, when
+// it is missing, not an array or longer than max.
+const json* ArrayMember(ObjectReader& r, Diagnostics& diag, std::string_view key, size_t max) {
+  const json* a = r.Member(key, true);
+  if (a == nullptr) {
+    return nullptr;
+  }
+  if (!a->is_array()) {
+    diag.Add(r.PointerOf(key), "must be an array");
+    return nullptr;
+  }
+  if (a->size() > max) {
+    diag.Add(r.PointerOf(key), "must have at most " + std::to_string(max) + " elements, not " +
+                                   std::to_string(a->size()));
+    return nullptr;
+  }
+  return a;
+}
+
+}  // namespace
+
+Result<WorkerHeartbeat> WorkerHeartbeat::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  WorkerHeartbeat h;
+  if (r.String("worker", &h.worker, true) && h.worker.empty()) {
+    diag.Add("/worker", "must not be empty");
+  }
+  const json* leases = ArrayMember(r, diag, "leases", kMaxLeases);
+  r.Finish();
+  std::set<int64_t> tasks;
+  for (size_t i = 0; leases != nullptr && i < leases->size(); ++i) {
+    const std::string at = JsonPointerAppend("/leases", i);
+    ObjectReader lr((*leases)[i], at, diag);
+    LeaseRef lease;
+    const bool have_task = lr.PositiveInt("task", &lease.task, true);
+    if (lr.String("attempt_id", &lease.attempt_id, true) &&
+        (lease.attempt_id.empty() || lease.attempt_id.size() > 256)) {
+      diag.Add(lr.PointerOf("attempt_id"), "must be 1 to 256 bytes");
+    }
+    lr.Finish();
+    if (have_task && !tasks.insert(lease.task).second) {
+      diag.Add(lr.PointerOf("task"), "task " + std::to_string(lease.task) + " is listed twice");
+    }
+    h.leases.push_back(std::move(lease));
+  }
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return h;
+}
+
+StatusCode LeaseRefusal::code() const {
+  if (error == "gone") {
+    return StatusCode::kCancelled;
+  }
+  if (error == "conflict") {
+    return StatusCode::kFailedPrecondition;
+  }
+  return StatusCode::kNotFound;
+}
+
+std::optional<std::string> LeaseRefusal::ErrorOf(StatusCode code) {
+  switch (code) {
+    case StatusCode::kCancelled:
+      return "gone";
+    case StatusCode::kFailedPrecondition:
+      return "conflict";
+    case StatusCode::kNotFound:
+      return "not_found";
+    default:
+      return std::nullopt;
+  }
+}
+
+json WorkerHeartbeatReply::ToJson() const {
+  json r = json::array();
+  for (const LeaseRefusal& no : refused) {
+    r.push_back({{"task", no.task}, {"error", no.error}, {"detail", no.detail}});
+  }
+  return json{{"lease_ms", lease_ms}, {"renewed", renewed}, {"refused", r}};
+}
+
+Result<WorkerHeartbeatReply> WorkerHeartbeatReply::FromJson(const json& j,
+                                                            std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  WorkerHeartbeatReply reply;
+  if (r.PositiveInt("lease_ms", &reply.lease_ms, true) && reply.lease_ms > 24 * 3600 * 1000) {
+    diag.Add("/lease_ms", "must be at most a day");
+  }
+  const json* renewed = ArrayMember(r, diag, "renewed", WorkerHeartbeat::kMaxLeases);
+  const json* refused = ArrayMember(r, diag, "refused", WorkerHeartbeat::kMaxLeases);
+  r.Finish();
+  for (size_t i = 0; renewed != nullptr && i < renewed->size(); ++i) {
+    const json& id = (*renewed)[i];
+    if (!id.is_number_integer() || id.get<int64_t>() < 1) {
+      diag.Add(JsonPointerAppend("/renewed", i), "must be a positive integer");
+    } else {
+      reply.renewed.push_back(id.get<int64_t>());
+    }
+  }
+  for (size_t i = 0; refused != nullptr && i < refused->size(); ++i) {
+    ObjectReader nr((*refused)[i], JsonPointerAppend("/refused", i), diag);
+    LeaseRefusal no;
+    nr.PositiveInt("task", &no.task, true);
+    if (nr.String("error", &no.error, true) && no.error != "gone" && no.error != "conflict" &&
+        no.error != "not_found") {
+      diag.Add(nr.PointerOf("error"),
+               "must be gone, conflict or not_found, not \"" + no.error + "\"");
+    }
+    nr.String("detail", &no.detail, false);
+    nr.Finish();
+    reply.refused.push_back(std::move(no));
+  }
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return reply;
+}
+
 json Completion::ToJson() const {
   json j = {{"attempt_id", attempt_id}, {"success", success}};
   if (!error.empty()) {

@@ -12,6 +12,7 @@
 //
 //   POST /v1/lease                 LeaseRequest  -> LeaseReply (LeasedTask...)
 //   POST /v1/tasks/ID/heartbeat    AttemptRef    -> HeartbeatReply
+//   POST /v1/heartbeat             WorkerHeartbeat -> WorkerHeartbeatReply (every lease at once)
 //   POST /v1/tasks/ID/release      AttemptRef
 //   POST /v1/tasks/ID/complete     Completion (+ MatchResult / ExtractResult / TrainResult)
 //   GET  /v1/tasks/ID/uploads/NAME UploadState
@@ -103,6 +104,47 @@ struct HeartbeatReply {
 
   nlohmann::json ToJson() const;
   static Result<HeartbeatReply> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+// A lease a worker holds: its task and attempt.
+struct LeaseRef {
+  int64_t task = 0;
+  std::string attempt_id;
+};
+
+// Every lease of one worker, renewed in one request and one transaction
+// (POST /v1/heartbeat), in place of a heartbeat per task.
+struct WorkerHeartbeat {
+  static constexpr size_t kMaxLeases = 4096;
+
+  std::string worker;            // not empty
+  std::vector<LeaseRef> leases;  // at most kMaxLeases, each task once
+
+  nlohmann::json ToJson() const;
+  static Result<WorkerHeartbeat> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+// A lease of a WorkerHeartbeat that was not renewed, and why: "gone" (its
+// batch was cancelled), "conflict" (not leased under that attempt any more),
+// "not_found" (no such task): the codes of the single heartbeat's 410, 409
+// and 404.
+struct LeaseRefusal {
+  int64_t task = 0;
+  std::string error;
+  std::string detail;
+
+  StatusCode code() const;
+  // error for a heartbeat's refusal status; nullopt for any other code.
+  static std::optional<std::string> ErrorOf(StatusCode code);
+};
+
+struct WorkerHeartbeatReply {
+  int64_t lease_ms = 0;
+  std::vector<int64_t> renewed;
+  std::vector<LeaseRefusal> refused;
+
+  nlohmann::json ToJson() const;
+  static Result<WorkerHeartbeatReply> FromJson(const nlohmann::json& j, std::string_view source);
 };
 
 struct Completion {

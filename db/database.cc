@@ -244,6 +244,34 @@ Result<ScopedStatement> Database::Prepared(const std::string& sql) {
   return ScopedStatement(it->second.get());
 }
 
+Result<std::vector<std::string>> Database::QueryPlan(std::string_view sql) {
+  KICKOFF_ASSIGN_OR_RETURN(Statement st, Prepare("EXPLAIN QUERY PLAN " + std::string(sql)));
+  std::vector<std::string> plan;
+  while (true) {
+    KICKOFF_ASSIGN_OR_RETURN(bool row, st.Step());
+    if (!row) {
+      return plan;
+    }
+    plan.push_back(st.Text(3));
+  }
+}
+
+void Database::TraceStatements(std::function<void(const std::string&)> hook) {
+  trace_ = std::move(hook);
+  if (!trace_) {
+    sqlite3_trace_v2(db_, 0, nullptr, nullptr);
+    return;
+  }
+  sqlite3_trace_v2(
+      db_, SQLITE_TRACE_STMT,
+      [](unsigned, void* self, void* stmt, void*) {
+        const char* sql = sqlite3_sql(static_cast<sqlite3_stmt*>(stmt));
+        static_cast<Database*>(self)->trace_(sql != nullptr ? sql : "");
+        return 0;
+      },
+      this);
+}
+
 int64_t Database::LastInsertRowId() const { return sqlite3_last_insert_rowid(db_); }
 int Database::Changes() const { return sqlite3_changes(db_); }
 bool Database::InTransaction() const { return sqlite3_get_autocommit(db_) == 0; }

@@ -10,11 +10,13 @@
 #define KICKOFF_DB_DATABASE_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <unordered_map>
+#include <vector>
 
 #include "core/status.h"
 
@@ -111,6 +113,14 @@ class Database {
   // reused. The same sql must not be in use twice at once.
   Result<ScopedStatement> Prepared(const std::string& sql);
 
+  // The rows of EXPLAIN QUERY PLAN for sql (their detail column: "SEARCH
+  // tasks USING INDEX tasks_ready (kind=?)"), its placeholders unbound.
+  Result<std::vector<std::string>> QueryPlan(std::string_view sql);
+  // Calls hook with the text of every statement as it starts to run (its
+  // placeholders as written), until called again with an empty hook: for
+  // tests of what a code path asks the database.
+  void TraceStatements(std::function<void(const std::string&)> hook);
+
   int64_t LastInsertRowId() const;
   int Changes() const;
   bool InTransaction() const;
@@ -124,6 +134,7 @@ class Database {
   std::string path_;
   // Declared after db_ so statements are finalized before the handle closes.
   std::unordered_map<std::string, std::unique_ptr<Statement>> cache_;
+  std::function<void(const std::string&)> trace_;
 };
 
 // RAII transaction: BEGIN IMMEDIATE on construction (so that a writer never

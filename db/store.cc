@@ -16,6 +16,12 @@ std::string StaleMessage(int64_t task_id, const std::string& attempt_id) {
          attempt_id + "'";
 }
 
+// What a heartbeat answers about a lease that is not current.
+bool IsRefusal(StatusCode code) {
+  return code == StatusCode::kCancelled || code == StatusCode::kFailedPrecondition ||
+         code == StatusCode::kNotFound;
+}
+
 }  // namespace
 
 int64_t Progress::Total(TaskKind k) const {
@@ -135,22 +141,21 @@ Result<std::vector<TaskRow>> Store::LeaseTasks(const LeaseRequest& req) {
   if (req.worker.empty()) {
     return Status::InvalidArgument("a lease needs a worker id");
   }
-  // One statement for every request: as many placeholders as there are
-  // kinds, the kinds asked for bound to them (repeated to fill them). A list
-  // as long as the request would compile and cache a statement per length.
+  // Each kind asked for on its own, through the index of its queued tasks
+  // (migration 0006): at most `slots` rows a kind, whatever else is queued.
   static const std::string sql = std::string("SELECT ") + kTaskColumns +
-                                 " FROM tasks WHERE state = 'queued' AND kind IN (?, ?, ?) "
+                                 " FROM tasks WHERE state = 'queued' AND kind = ? "
                                  "ORDER BY priority DESC, id LIMIT ?";
-  static_assert(static_cast<int>(TaskKind::kTrain) == 2, "one placeholder per task kind");
-
   Transaction tx(*db_);
   KICKOFF_RETURN_IF_ERROR(tx.status());
-  {
-    KICKOFF_ASSIGN_OR_RETURN(ScopedStatement pick, db_->Prepared(sql));
-    for (int idx = 0; idx < 3; ++idx) {
-      pick->Bind(idx + 1, Name(req.kinds[std::min<size_t>(idx, req.kinds.size() - 1)]));
+  for (size_t k = 0; k < req.kinds.size(); ++k) {
+    const TaskKind kind = req.kinds[k];
+    if (std::find(req.kinds.begin(), req.kinds.begin() + static_cast<std::ptrdiff_t>(k), kind) !=
+        req.kinds.begin() + static_cast<std::ptrdiff_t>(k)) {
+      continue;  // asked for twice
     }
-    pick->Bind(4, req.slots);
+    KICKOFF_ASSIGN_OR_RETURN(ScopedStatement pick, db_->Prepared(sql));
+    pick->Bind(1, Name(kind)).Bind(2, req.slots);
     while (true) {
       KICKOFF_ASSIGN_OR_RETURN(bool row, pick->Step());
       if (!row) {
@@ -159,6 +164,13 @@ Result<std::vector<TaskRow>> Store::LeaseTasks(const LeaseRequest& req) {
       KICKOFF_ASSIGN_OR_RETURN(TaskRow t, ReadTask(*pick));
       leased.push_back(std::move(t));
     }
+  }
+  // The highest priority first, then the oldest, across the kinds.
+  std::sort(leased.begin(), leased.end(), [](const TaskRow& a, const TaskRow& b) {
+    return a.priority != b.priority ? a.priority > b.priority : a.id < b.id;
+  });
+  if (static_cast<int64_t>(leased.size()) > req.slots) {
+    leased.resize(static_cast<size_t>(req.slots));
   }
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement upd,
@@ -204,16 +216,41 @@ Result<TaskRow> Store::CheckAttempt(int64_t task_id, const std::string& attempt_
 
 Status Store::Heartbeat(int64_t task_id, const std::string& attempt_id, int64_t now,
                         int64_t lease_ms) {
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<Status> renewed,
+                           RenewLeases({{task_id, attempt_id}}, now, lease_ms));
+  return renewed.front();
+}
+
+Result<std::vector<Status>> Store::RenewLeases(
+    const std::vector<std::pair<int64_t, std::string>>& leases, int64_t now, int64_t lease_ms) {
   Transaction tx(*db_);
   KICKOFF_RETURN_IF_ERROR(tx.status());
-  KICKOFF_ASSIGN_OR_RETURN(TaskRow t, CheckAttempt(task_id, attempt_id));
-  (void)t;
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st,
-      db_->Prepared("UPDATE tasks SET lease_expires_at = ?, updated_at = ? WHERE id = ?"));
-  st->Bind(1, now + lease_ms).Bind(2, now).Bind(3, task_id);
-  KICKOFF_RETURN_IF_ERROR(st->Run());
-  return tx.Commit();
+  std::vector<Status> out;
+  out.reserve(leases.size());
+  for (const auto& [task_id, attempt_id] : leases) {
+    // One indexed update when the lease is current; the task is read only
+    // to say why it is not.
+    KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st,
+                             db_->Prepared("UPDATE tasks SET lease_expires_at = ?, updated_at = ? "
+                                           "WHERE id = ? AND state = 'leased' AND attempt_id = ?"));
+    st->Bind(1, now + lease_ms).Bind(2, now).Bind(3, task_id).Bind(4, attempt_id);
+    KICKOFF_RETURN_IF_ERROR(st->Run());
+    if (db_->Changes() == 1) {
+      out.push_back(Status::Ok());
+      continue;
+    }
+    Result<TaskRow> t = CheckAttempt(task_id, attempt_id);
+    if (t.ok()) {
+      return Status::Internal("task " + std::to_string(task_id) +
+                              ": a current lease that the update did not renew");
+    }
+    if (!IsRefusal(t.status().code())) {
+      return t.status();
+    }
+    out.push_back(t.status());
+  }
+  KICKOFF_RETURN_IF_ERROR(tx.Commit());
+  return out;
 }
 
 Result<TaskState> Store::Complete(const Completion& c) {
@@ -323,7 +360,7 @@ Result<std::vector<int64_t>> Store::ExpireLeases(int64_t now) {
     KICKOFF_ASSIGN_OR_RETURN(
         ScopedStatement st,
         db_->Prepared("SELECT id, batch_id FROM tasks WHERE state = 'leased' AND "
-                      "lease_expires_at <= ? ORDER BY id"));
+                      "lease_expires_at <= ?"));
     st->Bind(1, now);
     while (true) {
       KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
@@ -331,8 +368,13 @@ Result<std::vector<int64_t>> Store::ExpireLeases(int64_t now) {
         break;
       }
       expired.emplace_back(st->Int(0), st->Int(1));
-      ids.push_back(st->Int(0));
     }
+  }
+  // Sorted here: an ORDER BY id made SQLite walk the whole table (every
+  // second, from the lease reaper) instead of the index of the leased tasks.
+  std::sort(expired.begin(), expired.end());
+  for (const auto& [id, batch] : expired) {
+    ids.push_back(id);
   }
   if (expired.empty()) {
     return ids;

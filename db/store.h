@@ -185,6 +185,12 @@ class Store {
   Result<std::vector<TaskRow>> LeaseTasks(const LeaseRequest& req);
   // Extends a lease to now + lease_ms. Cancelled when the task was cancelled.
   Status Heartbeat(int64_t task_id, const std::string& attempt_id, int64_t now, int64_t lease_ms);
+  // Heartbeat for each (task, attempt) in one transaction: a worker's every
+  // lease at once. The status of each, in order: Ok when renewed, else what
+  // Heartbeat would answer (Cancelled, FailedPrecondition, NotFound); only a
+  // fault of the store itself fails the whole.
+  Result<std::vector<Status>> RenewLeases(
+      const std::vector<std::pair<int64_t, std::string>>& leases, int64_t now, int64_t lease_ms);
   // Applies a completion; returns the task's new state (done, queued, failed).
   Result<TaskState> Complete(const Completion& c);
   // Gives a lease back without spending an attempt (a worker that stops).
@@ -213,6 +219,10 @@ class Store {
   Result<TaskRow> GetTask(int64_t task_id);
   Result<std::vector<TaskRow>> ListTasks(int64_t batch_id, std::optional<TaskKind> kind);
   Result<Progress> GetProgress(int64_t batch_id);
+  // Whether the batch has a task of `kind` (queued or leased only, when
+  // open_only): one indexed lookup that stops at the first, where
+  // GetProgress counts every task of the batch.
+  Result<bool> HasTask(int64_t batch_id, TaskKind kind, bool open_only);
   Result<std::vector<MatchResultRow>> ListMatchResults(int64_t batch_id);
   Result<std::vector<ArtifactRow>> ListArtifacts(int64_t task_id);
   Result<std::vector<ShardRow>> ListShards(const std::optional<std::string>& team,

@@ -99,6 +99,18 @@ Result<Progress> Store::GetProgress(int64_t batch_id) {
   return ReadProgress(*st);
 }
 
+Result<bool> Store::HasTask(int64_t batch_id, TaskKind kind, bool open_only) {
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement st,
+      db_->Prepared(open_only
+                        ? "SELECT EXISTS (SELECT 1 FROM tasks WHERE batch_id = ? AND "
+                          "kind = ? AND state IN ('queued', 'leased'))"
+                        : "SELECT EXISTS (SELECT 1 FROM tasks WHERE batch_id = ? AND kind = ?)"));
+  st->Bind(1, batch_id).Bind(2, Name(kind));
+  KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
+  return row && st->Int(0) != 0;
+}
+
 Result<std::vector<MatchResultRow>> Store::ListMatchResults(int64_t batch_id) {
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,

@@ -218,6 +218,8 @@ ApiRouter::ApiRouter(Coordinator& coordinator) : c_(coordinator) {
     return s.ok() ? ApiResponse::Json(200, msg::HeartbeatReply{c_.options().lease_ms}.ToJson())
                   : ApiResponse::From(s);
   });
+  Add("POST", {"v1", "heartbeat"},
+      [this](R r) { return ApiResponse::From(c_.HeartbeatAll(r.body, r.now_ms)); });
   Add("POST", {"v1", "tasks", ":task", "release"}, [this](R r) {
     Status s = c_.Release(r.id, r.body, r.now_ms);
     return s.ok() ? ApiResponse::Json(200, {{"ok", true}}) : ApiResponse::From(s);

@@ -210,6 +210,32 @@ Status Coordinator::Heartbeat(int64_t task_id, const json& body, int64_t now_ms)
   return store_->Heartbeat(task_id, attempt, now_ms, options_.lease_ms);
 }
 
+Result<json> Coordinator::HeartbeatAll(const json& body, int64_t now_ms) {
+  Result<msg::WorkerHeartbeat> in = msg::WorkerHeartbeat::FromJson(body, "body");
+  if (!in.ok()) {
+    return Rebase(in.status(), "body");
+  }
+  std::vector<std::pair<int64_t, std::string>> leases;
+  leases.reserve(in->leases.size());
+  for (const msg::LeaseRef& l : in->leases) {
+    leases.emplace_back(l.task, l.attempt_id);
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<Status> renewed,
+                           store_->RenewLeases(leases, now_ms, options_.lease_ms));
+  msg::WorkerHeartbeatReply reply;
+  reply.lease_ms = options_.lease_ms;
+  for (size_t i = 0; i < renewed.size(); ++i) {
+    if (renewed[i].ok()) {
+      reply.renewed.push_back(leases[i].first);
+    } else {
+      reply.refused.push_back({leases[i].first,
+                               msg::LeaseRefusal::ErrorOf(renewed[i].code()).value_or("not_found"),
+                               renewed[i].message()});
+    }
+  }
+  return reply.ToJson();
+}
+
 Status Coordinator::Release(int64_t task_id, const json& body, int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(std::string attempt, AttemptOf(body));
   KICKOFF_RETURN_IF_ERROR(store_->Release(task_id, attempt, now_ms));
@@ -426,6 +452,22 @@ PlannedMatches Coordinator::PlannedMatchesOf(const db::BatchRow& b, int64_t queu
   return Planned(plan.ok() ? plan->get() : nullptr, ended, queued);
 }
 
+Result<bool> Coordinator::TrainingMayBeDue(int64_t batch_id) {
+  // Training waits for every match and extract task; the matches after it
+  // wait for training to have been queued. While a match or extract task is
+  // open and no train task exists (a completion in the middle of phase 1,
+  // nearly all of them), neither is due: two or three indexed lookups then,
+  // not a count of every task of the batch.
+  for (TaskKind kind : {TaskKind::kMatch, TaskKind::kExtract}) {
+    KICKOFF_ASSIGN_OR_RETURN(bool open, store_->HasTask(batch_id, kind, true));
+    if (open) {
+      KICKOFF_ASSIGN_OR_RETURN(bool trained, store_->HasTask(batch_id, TaskKind::kTrain, false));
+      return trained;
+    }
+  }
+  return true;
+}
+
 Status Coordinator::PlanFollowUps(int64_t batch_id, const std::vector<FinishedMatch>& finished,
                                   int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
@@ -443,6 +485,10 @@ Status Coordinator::PlanFollowUps(int64_t batch_id, const std::vector<FinishedMa
     KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, add, now_ms).status());
   }
   if (!plan->spec.train) {
+    return Status::Ok();
+  }
+  KICKOFF_ASSIGN_OR_RETURN(bool may_be_due, TrainingMayBeDue(batch_id));
+  if (!may_be_due) {
     return Status::Ok();
   }
   KICKOFF_ASSIGN_OR_RETURN(db::Progress p, store_->GetProgress(batch_id));

@@ -68,6 +68,10 @@ class Coordinator {
   Result<nlohmann::json> Lease(const nlohmann::json& body, int64_t now_ms);
   // POST /v1/tasks/ID/heartbeat: {"attempt_id": "..."}.
   Status Heartbeat(int64_t task_id, const nlohmann::json& body, int64_t now_ms);
+  // POST /v1/heartbeat: {"worker": "host-1", "leases": [{"task": 7, "attempt_id": "..."}]}:
+  // every lease renewed in one transaction; the reply lists the renewed tasks
+  // and why each other one was refused (msg::WorkerHeartbeatReply).
+  Result<nlohmann::json> HeartbeatAll(const nlohmann::json& body, int64_t now_ms);
   // POST /v1/tasks/ID/release: {"attempt_id": "..."}.
   Status Release(int64_t task_id, const nlohmann::json& body, int64_t now_ms);
   // POST /v1/tasks/ID/complete: {"attempt_id", "success", "error", "result", "artifacts": [names]}.
@@ -108,6 +112,9 @@ class Coordinator {
   PlannedMatches PlannedMatchesOf(const db::BatchRow& b, int64_t queued);
   // Queues what follows from `finished` (matches whose results were just
   // stored) and from the batch's phases (follow_ups.h).
+  // False when neither training nor the matches after it can be due for the
+  // batch (without counting its tasks).
+  Result<bool> TrainingMayBeDue(int64_t batch_id);
   Status PlanFollowUps(int64_t batch_id, const std::vector<FinishedMatch>& finished,
                        int64_t now_ms);
   // At start: the follow-ups of every completed match of the batch that has

@@ -4,6 +4,7 @@
 // token file it refuses or a data directory another coordinator holds, 1
 // when it cannot start.
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
 #include <boost/asio.hpp>
@@ -44,6 +45,19 @@ kickoff::Status ReadListen(const std::string& listen, kickoff::orchestrator::Dae
   return kickoff::Status::Ok();
 }
 
+// Every thread of every worker holds a connection of its own: a thousand
+// nodes are many thousands of sockets, past the soft limit of 1,024
+// descriptors that most systems start a process with.
+void RaiseOpenFileLimit() {
+  rlimit r{};
+  if (getrlimit(RLIMIT_NOFILE, &r) == 0 && r.rlim_cur < r.rlim_max) {
+    r.rlim_cur = r.rlim_max;
+    if (setrlimit(RLIMIT_NOFILE, &r) != 0) {
+      spdlog::warn("kickoffd: cannot raise the open file limit to {}", r.rlim_max);
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -76,6 +90,7 @@ int main(int argc, char** argv) {
   // hangs up is an error on its socket, not a SIGPIPE.
   std::signal(SIGXFSZ, SIG_IGN);
   std::signal(SIGPIPE, SIG_IGN);
+  RaiseOpenFileLimit();
   auto daemon = kickoff::orchestrator::Daemon::Start(options);
   if (!daemon.ok()) {
     std::cerr << "kickoffd: " << daemon.status().message() << "\n";

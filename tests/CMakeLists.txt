@@ -55,6 +55,7 @@ add_executable(kickoff_unit_tests
   unit/orchestrator/coordinator_sequential_test.cc
   unit/orchestrator/coordinator_test.cc
   unit/orchestrator/follow_ups_test.cc
+  unit/orchestrator/hot_path_plan_test.cc
   unit/orchestrator/sequential_test.cc
   unit/sim/options_test.cc
   unit/sim/world_test.cc
@@ -78,6 +79,7 @@ add_executable(kickoff_integration_tests
   integration/extract_test.cc
   integration/hostile_input_test.cc
   integration/kickoffd_test.cc
+  integration/worker_heartbeat_test.cc
   integration/local_data_test.cc
   integration/report_test.cc
   integration/security_test.cc

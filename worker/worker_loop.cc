@@ -246,26 +246,82 @@ bool Worker::BeatOnce(client::CoordinatorApi& api) {
       }
     }
   }
+  if (beats.empty()) {
+    return true;
+  }
+  std::vector<std::pair<RunningTask*, std::string>> singles;
+  if (batched_heartbeats_) {
+    std::optional<bool> reached = BeatAll(api, beats, &singles);
+    if (reached) {
+      if (!*reached) {
+        return false;
+      }
+      beats = std::move(singles);
+    }
+  }
   for (auto& [a, attempt] : beats) {
     Result<msg::HeartbeatReply> r = api.Heartbeat(a->id, attempt);
     const StatusCode code = r.ok() ? StatusCode::kOk : r.status().code();
-    if (code == StatusCode::kCancelled || code == StatusCode::kFailedPrecondition) {
-      if (a->completing) {
-        // Most likely its completion was stored in the meantime; if it was
-        // refused instead, the completion says so.
-        spdlog::debug("worker {}: task {}: heartbeat refused while completing ({})", options_.name,
-                      a->id, r.status().message());
-      } else {
-        spdlog::info("worker {}: task {} is no longer ours ({}), stopping it", options_.name, a->id,
-                     r.status().message());
-      }
-      a->cancel = true;
-    }
+    Refused(*a, code, r.ok() ? "" : r.status().message());
     if (code == StatusCode::kUnavailable) {
       return false;
     }
   }
   return true;
+}
+
+std::optional<bool> Worker::BeatAll(client::CoordinatorApi& api,
+                                    const std::vector<std::pair<RunningTask*, std::string>>& beats,
+                                    std::vector<std::pair<RunningTask*, std::string>>* singles) {
+  // Each task once: a second attempt of a task (an old one winding down
+  // beside a new lease of it) gets a heartbeat of its own.
+  msg::WorkerHeartbeat beat{options_.name, {}};
+  std::map<int64_t, RunningTask*> by_task;
+  for (const auto& [a, attempt] : beats) {
+    if (by_task.emplace(a->id, a).second && beat.leases.size() < msg::WorkerHeartbeat::kMaxLeases) {
+      beat.leases.push_back({a->id, attempt});
+    } else {
+      singles->emplace_back(a, attempt);
+    }
+  }
+  Result<msg::WorkerHeartbeatReply> r = api.HeartbeatAll(beat);
+  if (!r.ok() && r.status().code() == StatusCode::kNotFound) {
+    spdlog::info(
+        "worker {}: the coordinator has no POST /v1/heartbeat (older than this worker): "
+        "a heartbeat per task from now on",
+        options_.name);
+    batched_heartbeats_ = false;
+    singles->clear();
+    return std::nullopt;
+  }
+  if (!r.ok()) {
+    if (r.status().code() != StatusCode::kUnavailable) {
+      spdlog::warn("worker {}: heartbeat refused: {}", options_.name, r.status().message());
+    }
+    return r.status().code() != StatusCode::kUnavailable;
+  }
+  for (const msg::LeaseRefusal& no : r->refused) {
+    if (auto it = by_task.find(no.task); it != by_task.end()) {
+      Refused(*it->second, no.code(), no.detail);
+    }
+  }
+  return true;
+}
+
+void Worker::Refused(RunningTask& a, StatusCode code, const std::string& why) {
+  if (code != StatusCode::kCancelled && code != StatusCode::kFailedPrecondition) {
+    return;
+  }
+  if (a.completing) {
+    // Most likely its completion was stored in the meantime; if it was
+    // refused instead, the completion says so.
+    spdlog::debug("worker {}: task {}: heartbeat refused while completing ({})", options_.name,
+                  a.id, why);
+  } else {
+    spdlog::info("worker {}: task {} is no longer ours ({}), stopping it", options_.name, a.id,
+                 why);
+  }
+  a.cancel = true;
 }
 
 void Worker::RunTask(RunningTask* task, const msg::LeasedTask& lease) {

@@ -80,6 +80,14 @@ class Worker {
   // Renews the leases of the running tasks; false when the coordinator
   // cannot be reached.
   bool BeatOnce(client::CoordinatorApi& api);
+  // The leases of `beats` in one request (POST /v1/heartbeat), each task once;
+  // the rest go to *singles. False when the coordinator cannot be reached;
+  // nullopt when it has no such route (then every beat goes one by one).
+  std::optional<bool> BeatAll(client::CoordinatorApi& api,
+                              const std::vector<std::pair<RunningTask*, std::string>>& beats,
+                              std::vector<std::pair<RunningTask*, std::string>>* singles);
+  // Stops a task whose heartbeat was refused with code (gone or conflict).
+  void Refused(RunningTask& task, StatusCode code, const std::string& why);
   void Reap();
   // Whether the work directory has the free space a task needs (warns, at
   // most once a minute, when not).
@@ -91,6 +99,9 @@ class Worker {
   std::atomic<StopLevel> stop_{StopLevel::kRunning};
   std::atomic<int64_t> lease_ms_{60'000};
   bool low_disk_ = false;  // the last check found too little space
+  // Whether the coordinator takes every lease in one heartbeat (heartbeat
+  // thread only).
+  bool batched_heartbeats_ = true;
   std::chrono::steady_clock::time_point last_disk_warning_;
   std::mutex mu_;
   // By attempt id: a task whose lease expired can come back to this worker

@@ -72,6 +72,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   (void)msg::LeaseRequest::FromJson(*j, "body");
   (void)msg::AttemptRef::FromJson(*j, "body");
   (void)msg::HeartbeatReply::FromJson(*j, "heartbeat reply");
+  // What is read back is written again as it was read.
+  if (auto b = msg::WorkerHeartbeat::FromJson(*j, "body"); b.ok()) {
+    if (!msg::WorkerHeartbeat::FromJson(b->ToJson(), "again").ok()) {
+      __builtin_trap();
+    }
+  }
+  if (auto r = msg::WorkerHeartbeatReply::FromJson(*j, "heartbeat reply"); r.ok()) {
+    if (!msg::WorkerHeartbeatReply::FromJson(r->ToJson(), "again").ok()) {
+      __builtin_trap();
+    }
+  }
   (void)msg::UploadState::FromJson(*j, "upload state");
   if (auto c = msg::Completion::FromJson(*j, "body"); c.ok() && c->result) {
     Diagnostics diag("body");

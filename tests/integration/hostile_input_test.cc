@@ -222,6 +222,23 @@ TEST_F(HostileInputTest, LeaseKindsOfEveryLengthDoNotGrowTheStatementCache) {
       << "kickoffd's RSS grew from " << before << " kB to " << after << " kB";
 }
 
+TEST_F(HostileInputTest, AWorkerHeartbeatAtItsLimitIsAnsweredAndPastItRefused) {
+  json leases = json::array();
+  for (int task = 1; task <= 4096; ++task) {
+    leases.push_back({{"task", task}, {"attempt_id", std::string(64, 'a')}});
+  }
+  auto r = api_.Call("POST", "/v1/heartbeat", json{{"worker", "w"}, {"leases", leases}});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE((*r)["renewed"].empty());
+  ASSERT_EQ((*r)["refused"].size(), 4096u);
+  EXPECT_EQ((*r)["refused"][4095]["error"], "not_found");
+  leases.push_back({{"task", 4097}, {"attempt_id", "a"}});
+  auto past = api_.Call("POST", "/v1/heartbeat", json{{"worker", "w"}, {"leases", leases}});
+  EXPECT_EQ(past.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(past.status().message(), HasSubstr("/leases: must have at most 4096 elements"));
+  EXPECT_TRUE(Healthy());
+}
+
 TEST_F(HostileInputTest, AFaultOfKickoffdIsA500WithAnErrorIdItsLogAlsoHas) {
   ASSERT_TRUE(api_.Call("POST", "/v1/batches", DemoBody(1)).ok());
   // A stored payload that is not JSON: kickoffd wrote every payload itself, so

@@ -15,7 +15,7 @@ class FakeCoordinator::Connection : public client::CoordinatorApi {
     KICKOFF_RETURN_IF_ERROR(f_.Enter("lease"));
     std::lock_guard<std::mutex> lock(f_.mu_);
     msg::LeaseReply reply;
-    reply.lease_ms = 60'000;
+    reply.lease_ms = f_.lease_ms_;
     reply.refused = std::exchange(f_.refused_, {});
     for (auto it = f_.queued_.begin();
          it != f_.queued_.end() && static_cast<int64_t>(reply.tasks.size()) < ask.slots;) {
@@ -28,9 +28,28 @@ class FakeCoordinator::Connection : public client::CoordinatorApi {
     }
     return reply;
   }
-  Result<msg::HeartbeatReply> Heartbeat(int64_t, const std::string&) override {
+  Result<msg::HeartbeatReply> Heartbeat(int64_t task, const std::string&) override {
     KICKOFF_RETURN_IF_ERROR(f_.Enter("heartbeat"));
-    return msg::HeartbeatReply{60'000};
+    std::lock_guard<std::mutex> lock(f_.mu_);
+    if (auto it = f_.refused_leases_.find(task); it != f_.refused_leases_.end()) {
+      return Status(msg::LeaseRefusal{task, it->second, ""}.code(), "refused by the test");
+    }
+    return msg::HeartbeatReply{f_.lease_ms_};
+  }
+  Result<msg::WorkerHeartbeatReply> HeartbeatAll(const msg::WorkerHeartbeat& beat) override {
+    KICKOFF_RETURN_IF_ERROR(f_.Enter("heartbeat_all"));
+    std::lock_guard<std::mutex> lock(f_.mu_);
+    f_.last_beat_ = beat;
+    msg::WorkerHeartbeatReply reply;
+    reply.lease_ms = f_.lease_ms_;
+    for (const msg::LeaseRef& l : beat.leases) {
+      if (auto it = f_.refused_leases_.find(l.task); it != f_.refused_leases_.end()) {
+        reply.refused.push_back({l.task, it->second, "refused by the test"});
+      } else {
+        reply.renewed.push_back(l.task);
+      }
+    }
+    return reply;
   }
   Status Release(int64_t task, const std::string&) override {
     KICKOFF_RETURN_IF_ERROR(f_.Enter("release"));
@@ -69,7 +88,8 @@ class FakeCoordinator::Connection : public client::CoordinatorApi {
     KICKOFF_RETURN_IF_ERROR(f_.Enter("download"));
     std::string bytes;
     {
-      std::lock_guard<std::mutex> lock(f_.mu_);
+      std::unique_lock<std::mutex> lock(f_.mu_);
+      f_.changed_.wait(lock, [this] { return !f_.hold_downloads_; });
       auto it = f_.stored_.find({task, name});
       if (it == f_.stored_.end()) {
         return Status::NotFound("no artifact " + name + " of task " + std::to_string(task));
@@ -127,6 +147,27 @@ void FakeCoordinator::Store(int64_t task, const std::string& name, std::string b
 void FakeCoordinator::SetDatasets(msg::DatasetList datasets) {
   std::lock_guard<std::mutex> lock(mu_);
   datasets_ = std::move(datasets);
+}
+
+void FakeCoordinator::SetLeaseMs(int64_t lease_ms) {
+  std::lock_guard<std::mutex> lock(mu_);
+  lease_ms_ = lease_ms;
+}
+
+void FakeCoordinator::HoldDownloads(bool hold) {
+  std::lock_guard<std::mutex> lock(mu_);
+  hold_downloads_ = hold;
+  changed_.notify_all();
+}
+
+void FakeCoordinator::RefuseLease(int64_t task, const std::string& error) {
+  std::lock_guard<std::mutex> lock(mu_);
+  refused_leases_[task] = error;
+}
+
+msg::WorkerHeartbeat FakeCoordinator::LastBeat() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return last_beat_;
 }
 
 void FakeCoordinator::FailNext(const std::string& call, int n, Status status) {

@@ -40,9 +40,19 @@ class FakeCoordinator {
   void QueueRefused(msg::RefusedTask refused);
   void Store(int64_t task, const std::string& name, std::string bytes);
   void SetDatasets(msg::DatasetList datasets);
-  // call: "lease", "heartbeat", "release", "complete", "upload_state",
-  // "upload", "upload_part", "download" or "datasets".
+  // call: "lease", "heartbeat", "heartbeat_all", "release", "complete",
+  // "upload_state", "upload", "upload_part", "download" or "datasets".
   void FailNext(const std::string& call, int n, Status status);
+  // The lease time of replies (60 s unless set): the worker beats every
+  // quarter of it, every 200 ms at least.
+  void SetLeaseMs(int64_t lease_ms);
+  // While held, downloads wait: a task that needs one stays running.
+  void HoldDownloads(bool hold);
+  // Heartbeats of the task are refused from now on, with error "gone",
+  // "conflict" or "not_found" (msg::LeaseRefusal).
+  void RefuseLease(int64_t task, const std::string& error);
+  // What the last POST /v1/heartbeat carried.
+  msg::WorkerHeartbeat LastBeat() const;
 
   int Calls(const std::string& call) const;
   std::vector<std::pair<int64_t, msg::Completion>> Completions() const;
@@ -72,6 +82,10 @@ class FakeCoordinator {
   std::map<std::string, int> calls_;
   std::map<std::string, std::pair<int, Status>> failing_;
   msg::DatasetList datasets_;
+  int64_t lease_ms_ = 60'000;
+  bool hold_downloads_ = false;
+  std::map<int64_t, std::string> refused_leases_;
+  msg::WorkerHeartbeat last_beat_;
 };
 
 }  // namespace kickoff::testing

@@ -156,6 +156,66 @@ TEST(MessagesTest, TrainResultsNeedNumbersForTop1AndTop2) {
               HasSubstr("/result/model/metrics: missing key \"top1\""));
 }
 
+// The message of what FromJson refuses.
+template <typename T>
+std::string Refusal(const json& j) {
+  Result<T> r = T::FromJson(j, "body");
+  return r.ok() ? "accepted" : r.status().message();
+}
+
+TEST(MessagesTest, AWorkersHeartbeatAndItsReplyAreReadStrictly) {
+  WorkerHeartbeat beat{"host-1/1", {{7, "7-1-a"}, {9, "9-2-b"}}};
+  Result<WorkerHeartbeat> back = WorkerHeartbeat::FromJson(beat.ToJson(), "body");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->worker, "host-1/1");
+  ASSERT_EQ(back->leases.size(), 2u);
+  EXPECT_EQ(back->leases[1].task, 9);
+  EXPECT_EQ(back->leases[1].attempt_id, "9-2-b");
+
+  const json lease = {{"task", 7}, {"attempt_id", "a"}};
+  EXPECT_THAT(Refusal<WorkerHeartbeat>({{"worker", ""}, {"leases", json::array()}}),
+              HasSubstr("body: /worker: must not be empty"));
+  EXPECT_THAT(Refusal<WorkerHeartbeat>({{"worker", "w"}, {"leases", lease}}),
+              HasSubstr("/leases: must be an array"));
+  EXPECT_THAT(Refusal<WorkerHeartbeat>({{"worker", "w"}, {"leases", {lease, lease}}}),
+              HasSubstr("/leases/1/task: task 7 is listed twice"));
+  EXPECT_THAT(
+      Refusal<WorkerHeartbeat>({{"worker", "w"}, {"leases", {{{"task", 0}, {"attempt_id", "a"}}}}}),
+      HasSubstr("/leases/0/task: must be a positive integer"));
+  EXPECT_THAT(
+      Refusal<WorkerHeartbeat>({{"worker", "w"}, {"leases", {{{"task", 3}, {"attempt_id", ""}}}}}),
+      HasSubstr("/leases/0/attempt_id: must be 1 to 256 bytes"));
+  EXPECT_THAT(Refusal<WorkerHeartbeat>({{"worker", "w"}, {"leases", {{{"task", 3}}}}}),
+              HasSubstr("/leases/0: missing key \"attempt_id\""));
+  EXPECT_THAT(Refusal<WorkerHeartbeat>({{"worker", "w"}, {"leases", {lease}}, {"x", 1}}),
+              HasSubstr("unknown key"));
+  json many = json::array();
+  for (int i = 1; i <= 4097; ++i) {
+    many.push_back({{"task", i}, {"attempt_id", "a"}});
+  }
+  EXPECT_THAT(Refusal<WorkerHeartbeat>({{"worker", "w"}, {"leases", many}}),
+              HasSubstr("/leases: must have at most 4096 elements, not 4097"));
+
+  WorkerHeartbeatReply reply{60'000, {7}, {{9, "gone", "task 9 was cancelled"}}};
+  Result<WorkerHeartbeatReply> r = WorkerHeartbeatReply::FromJson(reply.ToJson(), "body");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->renewed, std::vector<int64_t>{7});
+  ASSERT_EQ(r->refused.size(), 1u);
+  EXPECT_EQ(r->refused[0].code(), StatusCode::kCancelled);
+  EXPECT_EQ(r->refused[0].detail, "task 9 was cancelled");
+  json bad = reply.ToJson();
+  bad["refused"][0]["error"] = "late";
+  EXPECT_THAT(Refusal<WorkerHeartbeatReply>(bad),
+              HasSubstr("/refused/0/error: must be gone, conflict or not_found, not \"late\""));
+  bad = reply.ToJson();
+  bad["renewed"] = {7, "8"};
+  EXPECT_THAT(Refusal<WorkerHeartbeatReply>(bad),
+              HasSubstr("/renewed/1: must be a positive integer"));
+  EXPECT_EQ(LeaseRefusal::ErrorOf(StatusCode::kFailedPrecondition), "conflict");
+  EXPECT_EQ((LeaseRefusal{1, "conflict", ""}.code()), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(LeaseRefusal::ErrorOf(StatusCode::kInternal), std::nullopt);
+}
+
 TEST(MessagesTest, CompletionsAndSmallRepliesAreReadStrictly) {
   Completion c{"1-1-a", false, "why", {"game.rcg.gz"}, json{{"outcome", "team_failed"}}};
   Result<Completion> back = Completion::FromJson(c.ToJson(), "body");

@@ -140,6 +140,37 @@ TEST_F(StoreTest, HeartbeatExtendsLeaseAndStaleOnesAreRefused) {
   EXPECT_EQ(store_->Heartbeat(t.id + 99, "x", 21'000, kLease).code(), StatusCode::kNotFound);
 }
 
+TEST_F(StoreTest, AWorkersLeasesAreRenewedAtOnceAndEachRefusalSaysWhy) {
+  const int64_t b = MakeBatch(3);
+  const std::vector<TaskRow> held = Lease(3, 2000);
+  ASSERT_EQ(held.size(), 3u);
+  const int64_t other = MakeBatch(1);
+  const TaskRow cancelled = Lease(1, 2100).at(0);
+  ASSERT_EQ(cancelled.batch_id, other);
+  ASSERT_EQ(*store_->CancelBatch(other, 2200), 1);
+
+  Result<std::vector<Status>> r = store_->RenewLeases({{held[0].id, *held[0].attempt_id},
+                                                       {held[1].id, "stale"},
+                                                       {cancelled.id, *cancelled.attempt_id},
+                                                       {held[2].id, *held[2].attempt_id},
+                                                       {held[2].id + 99, "x"}},
+                                                      20'000, kLease);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->size(), 5u);
+  EXPECT_TRUE((*r)[0].ok());
+  EXPECT_EQ((*r)[1].code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT((*r)[1].message(), HasSubstr("stale attempt"));
+  EXPECT_EQ((*r)[2].code(), StatusCode::kCancelled);
+  EXPECT_TRUE((*r)[3].ok());
+  EXPECT_EQ((*r)[4].code(), StatusCode::kNotFound);
+  // The renewed leases moved to 50000; the one not renewed expires at 32000.
+  EXPECT_EQ(store_->GetTask(held[0].id)->lease_expires_at, 20'000 + kLease);
+  EXPECT_EQ(store_->GetTask(held[2].id)->lease_expires_at, 20'000 + kLease);
+  EXPECT_EQ(*store_->ExpireLeases(40'000), std::vector<int64_t>{held[1].id});
+  EXPECT_EQ(store_->GetProgress(b)->Count(TaskKind::kMatch, TaskState::kLeased), 2);
+  EXPECT_TRUE(store_->RenewLeases({}, 41'000, kLease)->empty());
+}
+
 TEST_F(StoreTest, ExpiredLeaseRequeuesAndLateCompletionIsRefused) {
   int64_t b = MakeBatch(1, /*max_attempts=*/2);
   TaskRow first = Lease(1, 2000).at(0);

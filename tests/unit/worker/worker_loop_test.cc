@@ -80,6 +80,28 @@ class WorkerLoopTest : public ::testing::Test {
     return code;
   }
 
+  // Runs a worker with two extract tasks held at their download (so that
+  // they run for a while) until pred holds, then lets them go, and stops it
+  // once a completion is in.
+  void RunHeld(const std::function<bool()>& pred) {
+    fake_.SetLeaseMs(800);  // a heartbeat every 200 ms
+    fake_.HoldDownloads(true);
+    fake_.Queue(ExtractTask(5));
+    fake_.Queue(ExtractTask(6));
+    WorkerOptions options = Options();
+    options.slots = 2;
+    Worker worker(fake_.Factory(), options, launcher_, ports_, nullptr);
+    int code = -1;
+    std::thread run([&] { code = worker.Run(); });
+    reached_ = fake_.WaitUntil(pred, 10s);
+    EXPECT_TRUE(reached_);
+    fake_.HoldDownloads(false);
+    fake_.WaitUntil([&] { return !fake_.Completions().empty(); }, 10s);
+    worker.Stop();
+    run.join();
+    EXPECT_EQ(code, 0);
+  }
+
   TempDir dir_;
   FakeCoordinator fake_;
   kickoff::testing::FakeClock clock_;
@@ -168,6 +190,33 @@ TEST_F(WorkerLoopTest, ATaskOfALeaseReplyThatCannotBeReadIsReportedFailed) {
   EXPECT_FALSE(done[0].second.success);
   EXPECT_EQ(done[0].second.error,
             "the worker cannot read this task: /tasks/0/kind: must be match, extract or train");
+}
+
+TEST_F(WorkerLoopTest, EveryLeaseIsRenewedInOneHeartbeat) {
+  RunHeld([&] { return fake_.Calls("heartbeat_all") >= 3; });
+  EXPECT_EQ(fake_.Calls("heartbeat"), 0);
+  const msg::WorkerHeartbeat beat = fake_.LastBeat();
+  EXPECT_EQ(beat.worker, "w1");
+  ASSERT_EQ(beat.leases.size(), 2u);
+  EXPECT_EQ(beat.leases[0].task + beat.leases[1].task, 11);  // tasks 5 and 6
+  EXPECT_THAT(beat.leases[0].attempt_id, ::testing::StartsWith("attempt-"));
+}
+
+TEST_F(WorkerLoopTest, ATaskWhoseLeaseARenewalRefusesStopsAndTheOtherGoesOn) {
+  fake_.RefuseLease(5, "gone");
+  RunHeld([&] { return fake_.Calls("heartbeat_all") >= 2; });
+  const auto done = fake_.Completions();
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].first, 6);
+  for (const auto& [key, upload] : fake_.Uploads()) {
+    EXPECT_EQ(key.first, 6) << "task 5 stopped, yet uploaded " << key.second;
+  }
+}
+
+TEST_F(WorkerLoopTest, ACoordinatorWithoutTheWorkerHeartbeatGetsOnePerTask) {
+  fake_.FailNext("heartbeat_all", 100, Status::NotFound("no route POST /v1/heartbeat"));
+  RunHeld([&] { return fake_.Calls("heartbeat") >= 4; });
+  EXPECT_EQ(fake_.Calls("heartbeat_all"), 1);  // asked once, then one per task
 }
 
 }  // namespace
