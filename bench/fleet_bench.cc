@@ -15,11 +15,7 @@
 // measured is FLEET_SECONDS long (default 60), after a warm-up of about one
 // think time in which the slots start, spread evenly. FLEET_ONLY=NAME runs one
 // configuration.
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
 #include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -31,15 +27,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <random>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "bench/fleet_support.h"
 #include "client/api_client.h"
 #include "client/routes.h"
 #include "core/messages.h"
@@ -48,6 +42,10 @@
 
 namespace {
 
+using kickoff::bench::Connection;
+using kickoff::bench::Kickoffd;
+using kickoff::bench::RaiseOpenFileLimit;
+using kickoff::bench::Reply;
 namespace asio = boost::asio;
 namespace beast = boost::beast;
 namespace http = beast::http;
@@ -66,173 +64,13 @@ struct Config {
   size_t artifact_bytes = 4096;  // uploaded before each completion
   double asked_per_s = 250;      // completions the fleet asks for
   double window_s = 60;
+  int lease_seconds = 0;  // 0: four heartbeat periods
 };
 
 void Print(const std::string& name, double value, const char* unit) {
   std::printf(value >= 100 ? "%s: %.0f %s\n" : "%s: %.2f %s\n", name.c_str(), value, unit);
   std::fflush(stdout);
 }
-
-void RaiseOpenFileLimit() {
-  rlimit r{};
-  if (getrlimit(RLIMIT_NOFILE, &r) == 0 && r.rlim_cur < r.rlim_max) {
-    r.rlim_cur = r.rlim_max;
-    (void)setrlimit(RLIMIT_NOFILE, &r);
-  }
-}
-
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// kickoffd from the build tree, on a data directory of its own that is
-// removed at the end.
-class Kickoffd {
- public:
-  Kickoffd(const fs::path& dir, int lease_seconds) : dir_(dir) {
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    const std::string data = (dir_ / "data").string(), log = (dir_ / "kickoffd.log").string();
-    const std::string lease = std::to_string(lease_seconds);
-    std::vector<std::string> args = {
-        KICKOFF_KICKOFFD,      "--data", data, "--listen", "127.0.0.1:0", "--lease-seconds", lease,
-        "--max-batch-matches", "100000"};
-    std::vector<char*> argv;
-    for (std::string& a : args) {
-      argv.push_back(a.data());
-    }
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t files;
-    posix_spawn_file_actions_init(&files);
-    posix_spawn_file_actions_addopen(&files, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&files, 1, 2);
-    if (posix_spawn(&pid_, KICKOFF_KICKOFFD, &files, nullptr, argv.data(), environ) != 0) {
-      pid_ = -1;
-    }
-    posix_spawn_file_actions_destroy(&files);
-    const fs::path addr = dir_ / "data" / "kickoffd.addr";
-    for (int i = 0; i < 200 && pid_ > 0 && !fs::exists(addr); ++i) {
-      std::this_thread::sleep_for(50ms);
-    }
-    const std::string text = ReadAll(addr);
-    if (const auto colon = text.rfind(':'); colon != std::string::npos) {
-      port_ = static_cast<uint16_t>(std::atoi(text.c_str() + colon + 1));
-    }
-    token_ = ReadAll(dir_ / "data" / "token");
-    while (!token_.empty() && (token_.back() == '\n' || token_.back() == '\r')) {
-      token_.pop_back();
-    }
-  }
-  ~Kickoffd() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      int status = 0;
-      waitpid(pid_, &status, 0);
-    }
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  Kickoffd(const Kickoffd&) = delete;
-  Kickoffd& operator=(const Kickoffd&) = delete;
-
-  bool ok() const { return pid_ > 0 && port_ != 0 && !token_.empty(); }
-  uint16_t port() const { return port_; }
-  const std::string& token() const { return token_; }
-  fs::path wal() const { return dir_ / "data" / "kickoff.db-wal"; }
-
-  // User and system CPU seconds so far (/proc/PID/stat).
-  double CpuSeconds() const {
-    const std::string stat = ReadAll("/proc/" + std::to_string(pid_) + "/stat");
-    std::istringstream rest(stat.substr(stat.rfind(')') + 2));
-    std::vector<std::string> f{std::istream_iterator<std::string>(rest), {}};
-    if (f.size() < 13) {
-      return 0;
-    }
-    return (std::stod(f[11]) + std::stod(f[12])) / static_cast<double>(sysconf(_SC_CLK_TCK));
-  }
-  // Peak resident set (VmHWM) in MB.
-  double PeakRssMb() const {
-    std::istringstream in(ReadAll("/proc/" + std::to_string(pid_) + "/status"));
-    for (std::string line; std::getline(in, line);) {
-      if (line.rfind("VmHWM:", 0) == 0) {
-        return std::stod(line.substr(6)) / 1024.0;
-      }
-    }
-    return 0;
-  }
-
- private:
-  fs::path dir_;
-  pid_t pid_ = -1;
-  uint16_t port_ = 0;
-  std::string token_;
-};
-
-struct Reply {
-  int status = 0;  // 0: no answer (the connection failed)
-  std::string body;
-};
-
-// One keep-alive HTTP connection, opened when first used and again after it
-// drops.
-class Connection {
- public:
-  Connection(asio::io_context& io, tcp::endpoint endpoint, const std::string& auth)
-      : stream_(io), endpoint_(endpoint), auth_(auth) {}
-
-  awaitable<Reply> Call(http::verb verb, const std::string& target, const std::string& body) {
-    beast::error_code ec;
-    if (!open_) {
-      co_await stream_.async_connect(endpoint_, asio::redirect_error(asio::use_awaitable, ec));
-      if (ec) {
-        Close();
-        co_return Reply{0, "connect: " + ec.message()};
-      }
-      open_ = true;
-    }
-    http::request<http::string_body> req{verb, target, 11};
-    req.set(http::field::host, "127.0.0.1");
-    req.set(http::field::authorization, auth_);
-    if (!body.empty()) {
-      req.set(http::field::content_type,
-              verb == http::verb::put ? "application/octet-stream" : "application/json");
-      req.body() = body;
-    }
-    req.keep_alive(true);
-    req.prepare_payload();
-    co_await http::async_write(stream_, req, asio::redirect_error(asio::use_awaitable, ec));
-    http::response<http::string_body> res;
-    if (!ec) {
-      co_await http::async_read(stream_, buffer_, res,
-                                asio::redirect_error(asio::use_awaitable, ec));
-    }
-    if (ec) {
-      Close();
-      co_return Reply{0, ec.message()};
-    }
-    if (!res.keep_alive()) {
-      Close();
-    }
-    co_return Reply{static_cast<int>(res.result_int()), std::move(res.body())};
-  }
-
- private:
-  void Close() {
-    beast::error_code ignored;
-    stream_.socket().close(ignored);
-    buffer_.clear();
-    open_ = false;
-  }
-
-  beast::tcp_stream stream_;
-  tcp::endpoint endpoint_;
-  const std::string& auth_;
-  beast::flat_buffer buffer_;
-  bool open_ = false;
-};
 
 double Percentile(std::vector<double> v, double p) {
   if (v.empty()) {
@@ -256,6 +94,9 @@ class Fleet {
         sha256_(kickoff::Sha256Hex(artifact_)) {}
 
   static int LeaseSeconds(const Config& c) {
+    if (c.lease_seconds > 0) {
+      return c.lease_seconds;
+    }
     return std::max(2, static_cast<int>(std::ceil(4 * (c.slots / c.asked_per_s) * 10.0 / 65.0)));
   }
   // Matches enough for the whole run, with a margin.
@@ -307,8 +148,9 @@ class Fleet {
     for (const auto& [route, ms] : latency_) {
       Print(n, Percentile(ms, 0.5), ("ms p50 " + route).c_str());
       Print(n, Percentile(ms, 0.99), ("ms p99 " + route).c_str());
-      Print(n, ms.empty() ? 0 : *std::max_element(ms.begin(), ms.end()),
-            ("ms max " + route).c_str());
+      const auto& [worst, at] = worst_.at(route);
+      Print(n, worst, ("ms max " + route).c_str());
+      Print(n, at, ("s into the window, the slowest " + route).c_str());
     }
     Print(n, 100.0 * kickoffd_cpu_s_ / w, "% CPU kickoffd");
     Print(n, 100.0 * fleet_cpu_s_ / (w + warm_s_), "% CPU fleet (warm-up included)");
@@ -323,6 +165,10 @@ class Fleet {
                   static_cast<long long>(count));
     }
     Print(n, static_cast<double>(errors), "errors");
+    for (const auto& [what, count] : expected_) {
+      std::printf("%s: expected %s: %lld times\n", n.c_str(), what.c_str(),
+                  static_cast<long long>(count));
+    }
   }
 
  private:
@@ -347,17 +193,24 @@ class Fleet {
 
   // A call, its latency kept when it started in the window, and its error
   // counted when it did not succeed.
-  awaitable<Reply> Timed(const std::string& route, Connection& conn, http::verb verb,
-                         const std::string& target, const std::string& body) {
+  // Every argument is a named object of the caller: GCC 12 has destroyed
+  // temporaries of a co_await's full-expression twice.
+  awaitable<Reply> Timed(const char* route, Connection& conn, http::verb verb,
+                         const std::string& target, const std::string& body,
+                         bool count_errors = true) {
     const auto start = Clock::now();
     ++in_flight_;
     Reply r = co_await conn.Call(verb, target, body);
     --in_flight_;
     if (InWindow(start)) {
-      latency_[route].push_back(
-          std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+      const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+      latency_[route].push_back(ms);
+      if (auto& [worst, at] = worst_[route]; ms > worst) {
+        worst = ms;
+        at = std::chrono::duration<double>(start - t0_).count();
+      }
     }
-    if (r.status < 200 || r.status > 299) {
+    if (count_errors && (r.status < 200 || r.status > 299)) {
       // By route, status and kickoffd's error code, not its detail (which
       // names the task).
       kickoff::Result<json> j = kickoff::ParseStrictJson(r.body, "error");
@@ -365,7 +218,8 @@ class Fleet {
           j.ok() && j->is_object() && j->contains("error") && (*j)["error"].is_string()
               ? (*j)["error"].get<std::string>()
               : r.body.substr(0, 80);
-      ++errors_[route + " " + (r.status == 0 ? "" : std::to_string(r.status) + " ") + code];
+      ++errors_[std::string(route) + " " + (r.status == 0 ? "" : std::to_string(r.status) + " ") +
+                code];
     }
     co_return r;
   }
@@ -375,9 +229,10 @@ class Fleet {
     std::uniform_real_distribution<double> think(0.88 * think_s_, 1.12 * think_s_);
     const std::string ask =
         kickoff::msg::LeaseRequest{w.name, {kickoff::TaskKind::kMatch}, 1}.ToJson().dump();
+    const std::string route = kickoff::client::routes::Lease();
     co_await SleepUntil(start);
     while (Clock::now() < t1_) {
-      const Reply r = co_await Timed("lease", conn, http::verb::post, "/v1/lease", ask);
+      const Reply r = co_await Timed("lease", conn, http::verb::post, route, ask);
       kickoff::Result<json> j = kickoff::ParseStrictJson(r.body, "lease reply");
       kickoff::Result<kickoff::msg::LeaseReply> lease =
           r.status == 200 && j.ok()
@@ -394,7 +249,10 @@ class Fleet {
       w.leases[task.id] = task.attempt_id;
       const auto done_at = Clock::now() + Seconds(think(rng_));
       if (done_at >= t1_) {
-        co_await SleepUntil(t1_);  // still leased when the run ends
+        // Still leased when the window ends: it ends after it, so that the
+        // fleet's own wind-down (thousands of slots waking, their sockets
+        // closing) is not timed.
+        co_await SleepUntil(t1_ + 2s);
         break;
       }
       co_await SleepUntil(done_at);
@@ -410,8 +268,8 @@ class Fleet {
       kickoff::client::routes::ArtifactPut put(task.id, "game.rcg.gz", task.attempt_id,
                                                static_cast<int64_t>(artifact_.size()), sha256_);
       const auto start = Clock::now();
-      const Reply up = co_await Timed("upload", conn, http::verb::put,
-                                      kickoff::client::routes::ArtifactUpload(put), artifact_);
+      const std::string target = kickoff::client::routes::ArtifactUpload(put);
+      const Reply up = co_await Timed("upload", conn, http::verb::put, target, artifact_);
       if (up.status == 200 || up.status == 201) {
         done.artifacts.push_back("game.rcg.gz");
         if (InWindow(start)) {
@@ -419,8 +277,8 @@ class Fleet {
         }
       }
     }
-    const Reply c = co_await Timed("complete", conn, http::verb::post, base + "/complete",
-                                   done.ToJson().dump());
+    const std::string target = base + "/complete", body = done.ToJson().dump();
+    const Reply c = co_await Timed("complete", conn, http::verb::post, target, body);
     w.leases.erase(task.id);
     if (c.status == 200 && InWindow(Clock::now())) {
       ++completions_;
@@ -440,12 +298,21 @@ class Fleet {
         co_await BeatAll(conn, w);
         continue;
       }
-      const std::map<int64_t, std::string> leases = w.leases;
-      for (const auto& [task, attempt] : leases) {
+      const std::vector<std::pair<int64_t, std::string>> leases(w.leases.begin(), w.leases.end());
+      for (size_t i = 0; i < leases.size(); ++i) {
+        if (w.leases.count(leases[i].first) == 0) {
+          continue;  // completed while the earlier beats went
+        }
         const auto start = Clock::now();
-        const Reply r = co_await Timed("heartbeat", conn, http::verb::post,
-                                       "/v1/tasks/" + std::to_string(task) + "/heartbeat",
-                                       kickoff::msg::AttemptRef{attempt}.ToJson().dump());
+        const std::string target =
+            kickoff::client::routes::TaskAction(leases[i].first, "heartbeat");
+        const std::string body = kickoff::msg::AttemptRef{leases[i].second}.ToJson().dump();
+        const Reply r = co_await Timed("heartbeat", conn, http::verb::post, target, body, false);
+        if (r.status == 409 && w.leases.count(leases[i].first) == 0) {
+          ++expected_["heartbeat 409 conflict of a task completed while its beat went"];
+        } else if (r.status != 200) {
+          ++errors_["heartbeat " + std::to_string(r.status)];
+        }
         if (r.status == 200 && InWindow(start)) {
           ++beats_;
           ++renewed_;
@@ -460,8 +327,8 @@ class Fleet {
       beat.leases.push_back({task, attempt});
     }
     const auto start = Clock::now();
-    const Reply r =
-        co_await Timed("heartbeat", conn, http::verb::post, "/v1/heartbeat", beat.ToJson().dump());
+    const std::string target = kickoff::client::routes::Heartbeat(), body = beat.ToJson().dump();
+    const Reply r = co_await Timed("heartbeat", conn, http::verb::post, target, body);
     kickoff::Result<json> j = kickoff::ParseStrictJson(r.body, "heartbeat reply");
     if (r.status != 200 || !j.ok()) {
       co_return;
@@ -513,7 +380,8 @@ class Fleet {
   Clock::time_point t0_, t1_;
   std::vector<Worker> workers_;
   std::map<std::string, std::vector<double>> latency_;
-  std::map<std::string, int64_t> errors_;
+  std::map<std::string, int64_t> errors_, expected_;
+  std::map<std::string, std::pair<double, double>> worst_;  // ms, and when (s into the window)
   int64_t completions_ = 0, leases_ = 0, beats_ = 0, renewed_ = 0, uploaded_ = 0;
   int64_t in_flight_ = 0, max_in_flight_ = 0, in_flight_end_ = 0, wal_peak_ = 0;
   double kickoffd_cpu_s_ = 0, fleet_cpu_s_ = 0;
@@ -579,7 +447,15 @@ int main() {
     c.slots = slots;
     configs.push_back(c);
   }
-  Config per_task = configs.back();
+  // Where one kickoffd saturates: the same 16,000 slots asking twice and
+  // four times as much (shorter think times).
+  for (double rate : {500.0, 1000.0}) {
+    Config c = configs.back();
+    c.name = "slots_16000_asking_" + std::to_string(static_cast<int>(rate));
+    c.asked_per_s = rate;
+    configs.push_back(c);
+  }
+  Config per_task = configs[2];
   per_task.name = "slots_16000_heartbeat_per_task";
   per_task.batched = false;
   configs.push_back(per_task);
@@ -591,6 +467,7 @@ int main() {
   uploads.slots = 256;
   uploads.artifact_bytes = 8'700'000;
   uploads.window_s = std::min(window, 20.0);
+  uploads.lease_seconds = 60;  // as a real deployment's: uploads queue far past a scaled period
   configs.push_back(uploads);
   for (Config& c : configs) {
     if (c.name != "uploads_8700kb") {

@@ -26,6 +26,9 @@ using nlohmann::json;
 
 using StringResponse = http::response<http::string_body>;
 
+// What a connection's read buffer may keep between requests.
+constexpr size_t kIdleBufferBytes = 16 * 1024;
+
 StringResponse JsonResponse(int status, const json& body, unsigned version, bool keep_alive) {
   StringResponse res{static_cast<http::status>(status), version};
   res.set(http::field::content_type, "application/json");
@@ -387,6 +390,12 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
       answer = co_await Download(stream, req, target);
     } else if (!answer.response) {
       answer = co_await JsonRequest(stream, buffer, header, target_text);
+    }
+    // The buffer stays with the connection between requests. One that an
+    // upload (reads of 64 KiB) or a large body grew is given back: 16,000
+    // idle worker connections kept 64 KiB each (790 MB, bench/fleet_bench).
+    if (buffer.capacity() > kIdleBufferBytes) {
+      buffer.shrink_to_fit();
     }
     if (answer.sent && answer.keep) {
       continue;
