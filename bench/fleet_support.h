@@ -6,7 +6,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -66,14 +66,24 @@ class Kickoffd {
       argv.push_back(a.data());
     }
     argv.push_back(nullptr);
-    posix_spawn_file_actions_t files;
-    posix_spawn_file_actions_init(&files);
-    posix_spawn_file_actions_addopen(&files, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&files, 1, 2);
-    if (posix_spawn(&pid_, KICKOFF_KICKOFFD, &files, nullptr, argv.data(), environ) != 0) {
-      pid_ = -1;
+    // fork and exec (this process has one thread yet), so that kickoffd gets
+    // SIGTERM when the benchmark dies: a crashed run left one behind.
+    const pid_t parent = getpid();
+    pid_ = fork();
+    if (pid_ == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (getppid() != parent) {
+        _exit(127);  // the benchmark is gone already
+      }
+      const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        dup2(fd, 1);
+        dup2(fd, 2);
+        close(fd);
+      }
+      execv(KICKOFF_KICKOFFD, argv.data());
+      _exit(127);
     }
-    posix_spawn_file_actions_destroy(&files);
     const fs::path addr = dir_ / "data" / "kickoffd.addr";
     for (int i = 0; i < 200 && pid_ > 0 && !fs::exists(addr); ++i) {
       std::this_thread::sleep_for(50ms);
