@@ -42,16 +42,9 @@
 
 namespace {
 
-using kickoff::bench::Connection;
-using kickoff::bench::Kickoffd;
-using kickoff::bench::RaiseOpenFileLimit;
-using kickoff::bench::Reply;
-namespace asio = boost::asio;
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace fs = std::filesystem;
-using asio::awaitable;
-using tcp = asio::ip::tcp;
+// Kickoffd, Connection, Reply, RaiseOpenFileLimit and the namespace aliases
+// (asio, beast, http, fs, awaitable, tcp).
+using namespace kickoff::bench;  // NOLINT: the fleet's own support
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 using namespace std::chrono_literals;
