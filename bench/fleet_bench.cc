@@ -27,6 +27,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <random>
 #include <sstream>
@@ -36,6 +37,7 @@
 #include "bench/fleet_support.h"
 #include "client/api_client.h"
 #include "client/routes.h"
+#include "core/artifact_root.h"
 #include "core/messages.h"
 #include "core/sha256.h"
 #include "core/strict_json.h"
@@ -55,7 +57,11 @@ struct Config {
   int slots_per_worker = 16;
   bool batched = true;           // one heartbeat per worker, else one per task
   size_t artifact_bytes = 4096;  // uploaded before each completion
-  double asked_per_s = 250;      // completions the fleet asks for
+  // Registered in a shared artifact root (kickoffd --artifact-root) instead
+  // of uploaded: a hard link of one file of artifact_bytes at the attempt's
+  // place, so that the fleet's thread and disk do not write 2 GB/s.
+  bool shared = false;
+  double asked_per_s = 250;  // completions the fleet asks for
   double window_s = 60;
   int lease_seconds = 0;  // 0: four heartbeat periods
 };
@@ -84,7 +90,12 @@ class Fleet {
         think_s_(config.slots / config.asked_per_s),
         period_s_(think_s_ * 10.0 / 65.0),
         artifact_(config.artifact_bytes, 'k'),
-        sha256_(kickoff::Sha256Hex(artifact_)) {}
+        sha256_(kickoff::Sha256Hex(artifact_)) {
+    if (c_.shared) {
+      source_ = daemon.dir() / "shared" / "fleet-source";
+      std::ofstream(source_, std::ios::binary) << artifact_;
+    }
+  }
 
   static int LeaseSeconds(const Config& c) {
     if (c.lease_seconds > 0) {
@@ -136,7 +147,8 @@ class Fleet {
     Print(n, static_cast<double>(beats_) / w, "heartbeat requests/s");
     Print(n, static_cast<double>(renewed_) / w, "leases renewed/s");
     if (c_.artifact_bytes > 0) {
-      Print(n, static_cast<double>(uploaded_) / w / 1e6, "MB/s uploaded");
+      Print(n, static_cast<double>(uploaded_) / w / 1e6,
+            c_.shared ? "MB/s registered in the shared root" : "MB/s uploaded");
     }
     for (const auto& [route, ms] : latency_) {
       Print(n, Percentile(ms, 0.5), ("ms p50 " + route).c_str());
@@ -255,9 +267,11 @@ class Fleet {
 
   awaitable<void> Finish(Connection& conn, Worker& w, const kickoff::msg::LeasedTask& task) {
     const std::string base = "/v1/tasks/" + std::to_string(task.id);
-    kickoff::msg::Completion done{task.attempt_id, true, "", {}, std::nullopt};
+    kickoff::msg::Completion done{task.attempt_id, true, "", {}, std::nullopt, {}};
     done.result = json{{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}};
-    if (!artifact_.empty()) {
+    if (c_.shared) {
+      Register(task, done);
+    } else if (!artifact_.empty()) {
       kickoff::client::routes::ArtifactPut put(task.id, "game.rcg.gz", task.attempt_id,
                                                static_cast<int64_t>(artifact_.size()), sha256_);
       const auto start = Clock::now();
@@ -275,6 +289,26 @@ class Fleet {
     w.leases.erase(task.id);
     if (c.status == 200 && InWindow(Clock::now())) {
       ++completions_;
+    }
+  }
+
+  // What a worker with --artifact-root does before it completes, without
+  // the copy: the log appears at the attempt's place in the root.
+  void Register(const kickoff::msg::LeasedTask& task, kickoff::msg::Completion& done) {
+    const std::string rel =
+        kickoff::artifact_root::PathOf(task.batch, task.id, task.attempt_id, "game.rcg.gz");
+    const fs::path at = d_.dir() / "shared" / rel;
+    std::error_code ec;
+    fs::create_directories(at.parent_path(), ec);
+    fs::create_hard_link(source_, at, ec);
+    if (ec) {
+      ++errors_["registering " + rel + ": " + ec.message()];
+      return;
+    }
+    done.shared_artifacts.push_back(
+        {"game.rcg.gz", rel, static_cast<int64_t>(artifact_.size()), sha256_});
+    if (InWindow(Clock::now())) {
+      uploaded_ += static_cast<int64_t>(artifact_.size());
     }
   }
 
@@ -369,6 +403,7 @@ class Fleet {
   std::string auth_;
   double think_s_, period_s_, warm_s_ = 0;
   std::string artifact_, sha256_;
+  fs::path source_;  // the file every registered log links to
   std::mt19937_64 rng_{24};
   Clock::time_point t0_, t1_;
   std::vector<Worker> workers_;
@@ -409,10 +444,40 @@ bool Submit(const Kickoffd& d, int64_t matches) {
   return true;
 }
 
+// How far kickoffd's verifier got with the registered logs, from /metrics.
+void ReportVerifier(const Config& c, const Kickoffd& d) {
+  kickoff::client::Endpoint e;
+  e.port = d.port();
+  e.token = d.token();
+  kickoff::client::ApiClient api(e);
+  auto metrics = api.Raw("GET", "/metrics");
+  if (!metrics.ok()) {
+    std::printf("fleet.%s: error /metrics: %s\n", c.name.c_str(),
+                metrics.status().ToString().c_str());
+    return;
+  }
+  std::istringstream lines(metrics->body);
+  for (std::string line; std::getline(lines, line);) {
+    for (const char* name :
+         {"kickoff_shared_artifacts_recorded_total ",
+          "kickoff_shared_artifacts_verified_total{result=\"digest\"} ",
+          "kickoff_shared_artifacts_verified_total{result=\"mismatch\"} ",
+          "kickoff_shared_verify_queue ", "kickoff_shared_verify_dropped_total "}) {
+      if (line.rfind(name, 0) == 0) {
+        std::printf("fleet.%s: %s (kickoffd, at the end)\n", c.name.c_str(), line.c_str());
+      }
+    }
+  }
+}
+
 void RunOne(const Config& c) {
   const fs::path dir =
       fs::temp_directory_path() / ("kickoff-fleet-" + c.name + "-" + std::to_string(::getpid()));
-  Kickoffd d(dir, Fleet::LeaseSeconds(c));
+  std::vector<std::string> extra;
+  if (c.shared) {
+    extra = {"--artifact-root", (dir / "shared").string()};
+  }
+  Kickoffd d(dir, Fleet::LeaseSeconds(c), extra);
   if (!d.ok()) {
     std::printf("fleet.%s: error kickoffd did not start (%s)\n", c.name.c_str(), KICKOFF_KICKOFFD);
     return;
@@ -424,6 +489,9 @@ void RunOne(const Config& c) {
   Fleet fleet(c, d);
   fleet.Run();
   fleet.Report();
+  if (c.shared) {
+    ReportVerifier(c, d);
+  }
 }
 
 }  // namespace
@@ -462,6 +530,15 @@ int main() {
   uploads.window_s = std::min(window, 20.0);
   uploads.lease_seconds = 60;  // as a real deployment's: uploads queue far past a scaled period
   configs.push_back(uploads);
+  // The same 16,000 slots registering their logs in a shared root: 4 KB
+  // files, then a real match's size (kickoffd's verifier hashes each).
+  Config shared = configs[2];
+  shared.name = "slots_16000_shared_root";
+  shared.shared = true;
+  configs.push_back(shared);
+  shared.name = "slots_16000_shared_root_8700kb";
+  shared.artifact_bytes = 8'700'000;
+  configs.push_back(shared);
   for (Config& c : configs) {
     if (c.name != "uploads_8700kb") {
       c.window_s = window;

@@ -53,7 +53,8 @@ inline std::string ReadAll(const fs::path& path) {
 // removed at the end.
 class Kickoffd {
  public:
-  Kickoffd(const fs::path& dir, int lease_seconds) : dir_(dir) {
+  Kickoffd(const fs::path& dir, int lease_seconds, const std::vector<std::string>& extra = {})
+      : dir_(dir) {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     const std::string data = (dir_ / "data").string(), log = (dir_ / "kickoffd.log").string();
@@ -61,6 +62,7 @@ class Kickoffd {
     std::vector<std::string> args = {
         KICKOFF_KICKOFFD,      "--data", data, "--listen", "127.0.0.1:0", "--lease-seconds", lease,
         "--max-batch-matches", "100000"};
+    args.insert(args.end(), extra.begin(), extra.end());
     std::vector<char*> argv;
     for (std::string& a : args) {
       argv.push_back(a.data());
@@ -111,6 +113,7 @@ class Kickoffd {
 
   bool ok() const { return pid_ > 0 && port_ != 0 && !token_.empty(); }
   uint16_t port() const { return port_; }
+  const fs::path& dir() const { return dir_; }
   const std::string& token() const { return token_; }
   fs::path wal() const { return dir_ / "data" / "kickoff.db-wal"; }
 

@@ -65,6 +65,15 @@ Status HttpCoordinator::Download(int64_t task, const std::string& name, const st
   return http_.Download(routes::Artifact(task, name), path);
 }
 
+Result<msg::ArtifactInfo> HttpCoordinator::ArtifactInfo(int64_t task, const std::string& name) {
+  return Read<msg::ArtifactInfo>(http_.Call("GET", routes::ArtifactInfo(task, name)),
+                                 "artifact info");
+}
+
+Result<msg::Health> HttpCoordinator::Health() {
+  return Read<msg::Health>(http_.Call("GET", routes::Health()), "health");
+}
+
 Result<msg::DatasetList> HttpCoordinator::Datasets(const routes::DatasetQuery& q) {
   return Read<msg::DatasetList>(http_.Call("GET", routes::Datasets(q)), "the datasets");
 }

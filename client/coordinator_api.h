@@ -47,6 +47,10 @@ class CoordinatorApi {
                                                const std::string& path, uint64_t end) = 0;
   // GET an artifact into path (written to path.part, then renamed).
   virtual Status Download(int64_t task, const std::string& name, const std::string& path) = 0;
+  // Where a stored artifact is (in the shared artifact root, or kickoffd's).
+  virtual Result<msg::ArtifactInfo> ArtifactInfo(int64_t task, const std::string& name) = 0;
+  // GET /v1/health: with the id of kickoffd's shared artifact root.
+  virtual Result<msg::Health> Health() = 0;
   virtual Result<msg::DatasetList> Datasets(const routes::DatasetQuery& q) = 0;
 
   // ---- The CLI's calls ----
@@ -79,6 +83,8 @@ class HttpCoordinator : public CoordinatorApi {
   Result<msg::PartReceived> UploadPart(const routes::ArtifactPut& put, const std::string& path,
                                        uint64_t end) override;
   Status Download(int64_t task, const std::string& name, const std::string& path) override;
+  Result<msg::ArtifactInfo> ArtifactInfo(int64_t task, const std::string& name) override;
+  Result<msg::Health> Health() override;
   Result<msg::DatasetList> Datasets(const routes::DatasetQuery& q) override;
   Result<msg::Submitted> Submit(const nlohmann::json& submission) override;
   Result<msg::BatchList> Batches(int64_t last, const std::optional<std::string>& label) override;

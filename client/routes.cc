@@ -90,6 +90,10 @@ std::string Artifact(int64_t task, std::string_view name) {
   return TaskAction(task, "artifacts") + "/" + Segment(name);
 }
 
+std::string ArtifactInfo(int64_t task, std::string_view name) {
+  return Query(Artifact(task, name)).Add("info", "1").str();
+}
+
 std::string ArtifactUpload(const ArtifactPut& put) {
   Query t(Artifact(put.task, put.name));
   t.Add("attempt_id", put.attempt_id);

@@ -60,6 +60,8 @@ std::string UploadState(int64_t task, std::string_view name, std::string_view at
 
 // GET: the stored artifact.
 std::string Artifact(int64_t task, std::string_view name);
+// GET: where it is (msg::ArtifactInfo).
+std::string ArtifactInfo(int64_t task, std::string_view name);
 // PUT: an artifact of an attempt; size and sha256 are the whole file's.
 struct ArtifactPut {
   ArtifactPut() = default;

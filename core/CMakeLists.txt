@@ -1,4 +1,5 @@
 add_library(kickoff_core STATIC
+  artifact_root.cc
   batch_spec.cc
   enums.cc
   match_spec.cc

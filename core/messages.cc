@@ -286,11 +286,61 @@ json Completion::ToJson() const {
   if (!artifacts.empty()) {
     j["artifacts"] = artifacts;
   }
+  if (!shared_artifacts.empty()) {
+    json& shared = j["shared_artifacts"] = json::array();
+    for (const SharedArtifact& a : shared_artifacts) {
+      shared.push_back(a.ToJson());
+    }
+  }
   if (result) {
     j["result"] = *result;
   }
   return j;
 }
+
+json SharedArtifact::ToJson() const {
+  return {{"name", name}, {"path", path}, {"size", size}, {"sha256", sha256}};
+}
+
+namespace {
+
+bool IsSha256Hex(const std::string& s) {
+  return s.size() == 64 && std::all_of(s.begin(), s.end(), [](char c) {
+           return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+         });
+}
+
+// "shared_artifacts" of a completion: names unique among them and the
+// uploaded ones (`names`, which gets theirs).
+void ReadSharedArtifacts(const json& list, Diagnostics& diag, std::set<std::string>& names,
+                         std::vector<SharedArtifact>* out) {
+  if (!list.is_array() || list.size() > Completion::kMaxSharedArtifacts) {
+    diag.Add("/shared_artifacts", "must be an array of at most " +
+                                      std::to_string(Completion::kMaxSharedArtifacts) +
+                                      " artifacts");
+    return;
+  }
+  for (size_t i = 0; i < list.size(); ++i) {
+    ObjectReader r(list[i], JsonPointerAppend("/shared_artifacts", i), diag);
+    SharedArtifact a;
+    if (r.String("name", &a.name, true) && !names.insert(a.name).second) {
+      diag.Add(r.PointerOf("name"), "\"" + a.name + "\" is named twice in this completion");
+    }
+    if (r.String("path", &a.path, true) && (a.path.empty() || a.path.size() > 1024)) {
+      diag.Add(r.PointerOf("path"), "must be 1 to 1024 bytes");
+    }
+    if (r.Int("size", &a.size, true) && a.size < 0) {
+      diag.Add(r.PointerOf("size"), "must not be negative");
+    }
+    if (r.String("sha256", &a.sha256, true) && !IsSha256Hex(a.sha256)) {
+      diag.Add(r.PointerOf("sha256"), "must be 64 lowercase hex digits");
+    }
+    r.Finish();
+    out->push_back(std::move(a));
+  }
+}
+
+}  // namespace
 
 Result<Completion> Completion::FromJson(const json& j, std::string_view source) {
   Diagnostics diag{std::string(source)};
@@ -300,12 +350,61 @@ Result<Completion> Completion::FromJson(const json& j, std::string_view source) 
   r.Bool("success", &c.success, true);
   r.String("error", &c.error, false);
   r.StringArray("artifacts", &c.artifacts, false);
+  const json* shared = r.Member("shared_artifacts", false);
   if (const json* result = r.Object("result", false); result != nullptr) {
     c.result = *result;
   }
   r.Finish();
+  if (shared != nullptr) {
+    std::set<std::string> names(c.artifacts.begin(), c.artifacts.end());
+    ReadSharedArtifacts(*shared, diag, names, &c.shared_artifacts);
+  }
   KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
   return c;
+}
+
+Result<Health> Health::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  Health h;
+  r.Bool("ok", &h.ok, true);
+  r.String("artifact_root", &h.artifact_root, false);
+  r.Finish();
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return h;
+}
+
+json ArtifactInfo::ToJson() const {
+  json j = {{"name", name},
+            {"size", size},
+            {"sha256", sha256},
+            {"location", location},
+            {"verified", verified}};
+  if (!path.empty()) {
+    j["path"] = path;
+  }
+  return j;
+}
+
+Result<ArtifactInfo> ArtifactInfo::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  ArtifactInfo a;
+  r.String("name", &a.name, true);
+  if (r.Int("size", &a.size, true) && a.size < 0) {
+    diag.Add("/size", "must not be negative");
+  }
+  if (r.String("sha256", &a.sha256, true) && !IsSha256Hex(a.sha256)) {
+    diag.Add("/sha256", "must be 64 lowercase hex digits");
+  }
+  if (r.String("location", &a.location, true) && a.location != "data" && a.location != "shared") {
+    diag.Add("/location", "must be \"data\" or \"shared\"");
+  }
+  r.String("path", &a.path, a.location == "shared");
+  r.String("verified", &a.verified, true);
+  r.Finish();
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return a;
 }
 
 json MatchResult::ToJson() const {

@@ -147,12 +147,30 @@ struct WorkerHeartbeatReply {
   static Result<WorkerHeartbeatReply> FromJson(const nlohmann::json& j, std::string_view source);
 };
 
+// An artifact a worker wrote into the shared artifact root (kickoffd and the
+// worker both run with --artifact-root DIR) instead of uploading it: its
+// path relative to the root (b<batch>/t<task>/<attempt>/<name>, which
+// kickoffd checks), its size and its sha256.
+struct SharedArtifact {
+  std::string name;
+  std::string path;
+  int64_t size = 0;
+  std::string sha256;
+
+  nlohmann::json ToJson() const;
+};
+
 struct Completion {
+  static constexpr size_t kMaxSharedArtifacts = 256;
+
   std::string attempt_id;
   bool success = false;
   std::string error;
-  std::vector<std::string> artifacts;
+  std::vector<std::string> artifacts;    // uploaded under the attempt
   std::optional<nlohmann::json> result;  // read by the task kind's result type
+  // Written into the shared artifact root ("shared_artifacts"); no name is
+  // both uploaded and shared.
+  std::vector<SharedArtifact> shared_artifacts;
 
   nlohmann::json ToJson() const;
   static Result<Completion> FromJson(const nlohmann::json& j, std::string_view source);
@@ -207,6 +225,32 @@ struct TrainResult {
 };
 
 // What the coordinator holds of an artifact upload.
+// GET /v1/health: {"ok": true}, with the id of kickoffd's shared artifact
+// root when it has one (core/artifact_root.h).
+struct Health {
+  bool ok = false;
+  std::string artifact_root;  // "" without one
+
+  static Result<Health> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
+// GET /v1/tasks/ID/artifacts/NAME?info=1: where a stored artifact is.
+// location "data" (uploaded, under kickoffd's data directory) or "shared"
+// (path relative to the shared artifact root). verified: "digest" (kickoffd
+// hashed it), "size" (only its size checked so far), "mismatch" (its bytes
+// no longer have the recorded sha256).
+struct ArtifactInfo {
+  std::string name;
+  int64_t size = 0;
+  std::string sha256;
+  std::string location;
+  std::string path;  // for "shared"
+  std::string verified;
+
+  nlohmann::json ToJson() const;
+  static Result<ArtifactInfo> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
 struct UploadState {
   std::string name;
   int64_t received = 0;

@@ -298,11 +298,11 @@ Result<TaskState> Store::Complete(const Completion& c) {
     KICKOFF_ASSIGN_OR_RETURN(
         ScopedStatement art,
         db_->Prepared("INSERT INTO artifacts (task_id, name, size, sha256, path, "
-                      "created_at) VALUES (?, ?, ?, ?, ?, ?)"));
+                      "created_at, location, verified) VALUES (?, ?, ?, ?, ?, ?, ?, ?)"));
     for (const ArtifactRow& a : c.artifacts) {
       art->Reset();
       art->Bind(1, c.task_id).Bind(2, a.name).Bind(3, a.size).Bind(4, a.sha256).Bind(5, a.path);
-      art->Bind(6, c.now);
+      art->Bind(6, c.now).Bind(7, a.location).Bind(8, a.verified);
       KICKOFF_RETURN_IF_ERROR(art->Run().WithPrefix("artifact " + a.name));
     }
     KICKOFF_ASSIGN_OR_RETURN(
@@ -332,6 +332,15 @@ Result<TaskState> Store::Complete(const Completion& c) {
   }
   KICKOFF_RETURN_IF_ERROR(tx.Commit());
   return next;
+}
+
+Status Store::SetVerified(int64_t task_id, const std::string& name, const std::string& verified) {
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement st,
+      db_->Prepared("UPDATE artifacts SET verified = ? WHERE task_id = ? AND name = ? AND "
+                    "location = 'shared'"));
+  st->Bind(1, verified).Bind(2, task_id).Bind(3, name);
+  return st->Run();
 }
 
 Status Store::Release(int64_t task_id, const std::string& attempt_id, int64_t now) {

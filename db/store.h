@@ -107,8 +107,10 @@ struct ArtifactRow {
   std::string name;
   int64_t size = 0;
   std::string sha256;
-  std::string path;
+  std::string path;  // relative to DATA, or with location "shared" to the artifact root
   int64_t created_at = 0;
+  std::string location = "data";    // "data" or "shared"
+  std::string verified = "digest";  // "digest", "size" or "mismatch" (0007_shared_artifacts.sql)
 };
 
 struct ShardRow {
@@ -225,6 +227,11 @@ class Store {
   Result<bool> HasTask(int64_t batch_id, TaskKind kind, bool open_only);
   Result<std::vector<MatchResultRow>> ListMatchResults(int64_t batch_id);
   Result<std::vector<ArtifactRow>> ListArtifacts(int64_t task_id);
+  // Shared artifacts whose digest is still to be checked (verified "size"),
+  // oldest first, at most `limit`.
+  Result<std::vector<ArtifactRow>> ListUnverified(int64_t limit);
+  // Records what hashing a shared artifact found: "digest" or "mismatch".
+  Status SetVerified(int64_t task_id, const std::string& name, const std::string& verified);
   Result<std::vector<ShardRow>> ListShards(const std::optional<std::string>& team,
                                            std::optional<FeatureLevel> level,
                                            std::optional<int64_t> batch_id = std::nullopt);

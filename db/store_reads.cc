@@ -150,20 +150,39 @@ Result<std::vector<MatchResultRow>> Store::ListMatchResults(int64_t batch_id) {
   return out;
 }
 
-Result<std::vector<ArtifactRow>> Store::ListArtifacts(int64_t task_id) {
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement st, db_->Prepared("SELECT task_id, name, size, sha256, path, created_at FROM "
-                                        "artifacts WHERE task_id = ? ORDER BY name"));
-  st->Bind(1, task_id);
+namespace {
+
+constexpr const char* kArtifactColumns =
+    "SELECT task_id, name, size, sha256, path, created_at, location, verified FROM artifacts ";
+
+Result<std::vector<ArtifactRow>> ArtifactRows(Statement& st) {
   std::vector<ArtifactRow> out;
   while (true) {
-    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
+    KICKOFF_ASSIGN_OR_RETURN(bool row, st.Step());
     if (!row) {
       break;
     }
-    out.push_back({st->Int(0), st->Text(1), st->Int(2), st->Text(3), st->Text(4), st->Int(5)});
+    out.push_back({st.Int(0), st.Text(1), st.Int(2), st.Text(3), st.Text(4), st.Int(5), st.Text(6),
+                   st.Text(7)});
   }
   return out;
+}
+
+}  // namespace
+
+Result<std::vector<ArtifactRow>> Store::ListArtifacts(int64_t task_id) {
+  KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st, db_->Prepared(std::string(kArtifactColumns) +
+                                                             "WHERE task_id = ? ORDER BY name"));
+  st->Bind(1, task_id);
+  return ArtifactRows(*st);
+}
+
+Result<std::vector<ArtifactRow>> Store::ListUnverified(int64_t limit) {
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement st,
+      db_->Prepared(std::string(kArtifactColumns) + "WHERE verified = 'size' ORDER BY id LIMIT ?"));
+  st->Bind(1, limit);
+  return ArtifactRows(*st);
 }
 
 Result<std::vector<ShardRow>> Store::ListShards(const std::optional<std::string>& team,

@@ -6,6 +6,9 @@ add_library(kickoff_orchestrator STATIC
   coordinator.cc
   coordinator_views.cc
   coordinator_sequential.cc
+  coordinator_shared.cc
+  artifact_verifier.cc
+  shared_root.cc
   daemon.cc
   data_lock.cc
   follow_ups.cc

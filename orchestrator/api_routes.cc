@@ -169,7 +169,15 @@ void ApiRouter::Add(std::string_view method, std::vector<std::string_view> patte
 
 ApiRouter::ApiRouter(Coordinator& coordinator) : c_(coordinator) {
   using R = const Request&;
-  Add("GET", {"v1", "health"}, [](R) { return ApiResponse::Json(200, {{"ok", true}}); });
+  // With a shared artifact root, its id (DIR/.kickoff-root): a worker with
+  // --artifact-root checks that it sees the same directory.
+  Add("GET", {"v1", "health"}, [this](R) {
+    json health = {{"ok", true}};
+    if (const SharedRoot* root = c_.shared_root()) {
+      health["artifact_root"] = root->id();
+    }
+    return ApiResponse::Json(200, health);
+  });
   Add("GET", {"metrics"}, [this](R) {
     ApiResponse m;
     m.text = c_.Metrics();

@@ -102,6 +102,11 @@ Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_d
   // Parts of attempts that expired, were given back or cancelled while the
   // daemon was down, or before it dropped them itself.
   c->staging_.DropStale(std::nullopt);
+  if (!options.artifact_root.empty()) {
+    KICKOFF_ASSIGN_OR_RETURN(SharedRoot root, SharedRoot::Open(options.artifact_root));
+    c->shared_ = std::move(root);
+    c->shared_->DropStaleUnder(std::nullopt, c->SharedKeep());
+  }
   return c;
 }
 
@@ -175,6 +180,9 @@ Result<json> Coordinator::Cancel(int64_t batch_id, int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(int64_t n, store_->CancelBatch(batch_id, now_ms));
   if (n > 0) {
     staging_.DropStale(std::nullopt);
+    if (shared_) {
+      shared_->DropStaleUnder(batch_id, SharedKeep());
+    }
   }
   return msg::BatchChanged{batch_id, n}.ToJson("cancelled_tasks");
 }
@@ -240,6 +248,7 @@ Status Coordinator::Release(int64_t task_id, const json& body, int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(std::string attempt, AttemptOf(body));
   KICKOFF_RETURN_IF_ERROR(store_->Release(task_id, attempt, now_ms));
   staging_.DropStale(task_id);
+  DropStaleShared(task_id);
   return Status::Ok();
 }
 
@@ -249,9 +258,23 @@ Result<std::string> Coordinator::ArtifactPath(int64_t task_id, const std::string
   }
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(task_id));
   for (const auto& a : arts) {
-    if (a.name == name) {
+    if (a.name != name) {
+      continue;
+    }
+    if (a.location == "data") {
       return dir_.Path(a.path);
     }
+    if (a.verified == "mismatch") {
+      return Status::FailedPrecondition(
+          "artifact " + name + " of task " + std::to_string(task_id) + " (" + a.path +
+          " in the shared artifact root) no longer has its recorded sha256 " + a.sha256);
+    }
+    if (!shared_) {
+      return Status::FailedPrecondition("artifact " + name + " of task " + std::to_string(task_id) +
+                                        " is in the shared artifact root (" + a.path +
+                                        "), and this kickoffd runs without --artifact-root");
+    }
+    return shared_->Path(a.path);
   }
   return Status::NotFound("task " + std::to_string(task_id) + " has no artifact " + name);
 }
@@ -309,7 +332,10 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   c.attempt_id = in->attempt_id;
   c.success = in->success;
   c.error = in->error;
-  const std::vector<std::string>& artifacts = in->artifacts;
+  std::vector<std::string> artifacts = in->artifacts;  // every name, uploaded or shared
+  for (const msg::SharedArtifact& a : in->shared_artifacts) {
+    artifacts.push_back(a.name);
+  }
   const json* result = in->result ? &*in->result : nullptr;
   KICKOFF_ASSIGN_OR_RETURN(db::TaskRow task, store_->GetTask(task_id));
   std::vector<FinishedMatch> finished;  // what the follow-ups plan from
@@ -336,19 +362,11 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
     KICKOFF_ASSIGN_OR_RETURN(db::ModelRow model, ModelOfResult(task, result, artifacts));
     c.models.push_back(std::move(model));
   }
-  // Staged uploads of this attempt become the task's artifacts.
   if (c.success) {
-    KICKOFF_ASSIGN_OR_RETURN(c.artifacts, staging_.Adopt(task_id, c.attempt_id, artifacts, now_ms));
-  }
-  const std::string rel_dir = DataDir::TaskArtifacts(task_id);
-  for (db::ShardRow& sh : c.shards) {
-    sh.path = rel_dir + "/" + sh.path;
-  }
-  for (db::ModelRow& m : c.models) {
-    m.path = rel_dir + "/" + m.path;
+    KICKOFF_RETURN_IF_ERROR(AdoptArtifacts(task, *in, c, now_ms));
   }
   KICKOFF_ASSIGN_OR_RETURN(TaskState next, store_->Complete(c));
-  staging_.Clear(task_id);
+  ArtifactsStored(task, c, next);
   CountCompletion(task, c, now_ms);
   if (next == TaskState::kDone && c.match_result && !finished.empty()) {
     KICKOFF_RETURN_IF_ERROR(
@@ -554,6 +572,7 @@ Result<int64_t> Coordinator::ReapExpired(int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(std::vector<int64_t> ids, store_->ExpireLeases(now_ms));
   for (int64_t id : ids) {
     staging_.DropStale(id);
+    DropStaleShared(id);
   }
   return static_cast<int64_t>(ids.size());
 }

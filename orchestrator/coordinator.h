@@ -10,9 +10,12 @@
 #define KICKOFF_ORCHESTRATOR_COORDINATOR_H_
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <ostream>
 #include <set>
 #include <string>
 #include <vector>
@@ -23,8 +26,10 @@
 #include "core/status.h"
 #include "db/store.h"
 #include "orchestrator/artifact_staging.h"
+#include "orchestrator/artifact_verifier.h"
 #include "orchestrator/data_dir.h"
 #include "orchestrator/sequential.h"
+#include "orchestrator/shared_root.h"
 
 namespace kickoff::orchestrator {
 
@@ -40,6 +45,12 @@ struct CoordinatorOptions {
   // long one request can keep the daemon from answering heartbeats: a few
   // seconds at 100,000. Larger studies are split into several batches.
   int64_t max_batch_matches = 100'000;
+  // The shared artifact root (core/artifact_root.h), "" for none: workers
+  // with the same root complete with the files they wrote there
+  // ("shared_artifacts") instead of uploading them.
+  std::string artifact_root;
+  // Shared artifacts queued for hashing at most (artifact_verifier.h).
+  size_t max_verify_queue = 100'000;
 };
 
 class Coordinator {
@@ -81,8 +92,26 @@ class Coordinator {
   // Uploads of live attempts (artifact_staging.h), until a completion
   // adopts them.
   ArtifactStaging& staging() { return staging_; }
-  // The stored file of an artifact.
+  // The stored file of an artifact. FailedPrecondition for a shared one
+  // whose bytes no longer have the recorded sha256, or when kickoffd has no
+  // artifact root to find it in.
   Result<std::string> ArtifactPath(int64_t task_id, const std::string& name);
+  // GET /v1/tasks/ID/artifacts/NAME?info=1: where the artifact is
+  // (msg::ArtifactInfo).
+  Result<msg::ArtifactInfo> ArtifactInfo(int64_t task_id, const std::string& name);
+
+  // The shared artifact root, null without one.
+  const SharedRoot* shared_root() const { return shared_ ? &*shared_ : nullptr; }
+  // Starts hashing shared artifacts on a thread of their own (those left
+  // unverified by an earlier run first). `post` runs a function on the
+  // thread that uses this Coordinator (the daemon's I/O thread). Without
+  // it, shared artifacts stay verified "size".
+  using Post = std::function<void(std::function<void()>)>;
+  void StartVerifier(Post post);
+  // Ends the verifier's thread; before whatever `post` posts to goes away.
+  void StopVerifier();
+  // What hashing a shared artifact found, recorded (on the I/O thread).
+  void RecordVerification(const ArtifactVerifier::Outcome& outcome);
 
   // GET /v1/datasets?team=&batch=&shards=1: samples per team and level over
   // the stored shards, and with with_shards each shard (task, artifact).
@@ -132,6 +161,26 @@ class Coordinator {
   // The test's view for ShowBatch; nullopt when the batch has none.
   Result<std::optional<msg::SequentialView>> SequentialViewOf(const db::BatchRow& b,
                                                               int64_t now_ms);
+  // A successful completion's artifacts: its staged uploads adopted, its
+  // shared ones checked, the paths of its shards and models set
+  // (coordinator_shared.cc).
+  Status AdoptArtifacts(const db::TaskRow& task, const msg::Completion& in, db::Completion& c,
+                        int64_t now_ms);
+  // After the completion is stored: the staging area and the shared root's
+  // other attempts cleared, the shared artifacts queued for hashing.
+  void ArtifactsStored(const db::TaskRow& task, const db::Completion& c, TaskState next);
+  // A completion's shared artifacts checked (shared_root.h) into rows, or
+  // why they are refused.
+  Result<std::vector<db::ArtifactRow>> CheckShared(const db::TaskRow& task,
+                                                   const msg::Completion& in, int64_t now_ms);
+  // Which attempts of a task keep their directories in the shared root.
+  SharedRoot::Keep SharedKeep();
+  // The shared directories of a task's attempts that can no longer complete go.
+  void DropStaleShared(int64_t task_id);
+  // Queues a recorded shared artifact for hashing.
+  void QueueVerification(const db::ArtifactRow& row);
+  // The metrics of the shared root (coordinator_shared.cc).
+  void SharedMetrics(std::ostream& out);
   // The metrics of a stored completion.
   void CountCompletion(const db::TaskRow& task, const db::Completion& c, int64_t now_ms);
   // The shard rows an extract task's completion reports.
@@ -146,6 +195,14 @@ class Coordinator {
   DataDir dir_;
   CoordinatorOptions options_;
   ArtifactStaging staging_;
+  std::optional<SharedRoot> shared_;
+  std::unique_ptr<ArtifactVerifier> verifier_;
+  struct SharedCounters {
+    int64_t recorded = 0;
+    int64_t digest = 0;
+    int64_t mismatch = 0;
+    int64_t unreadable = 0;
+  } shared_counters_;
   std::map<int64_t, std::shared_ptr<const BatchPlan>> plans_;       // by batch id
   std::map<int64_t, std::unique_ptr<SequentialTracker>> trackers_;  // by batch id
   // Metrics kept in memory since start.

@@ -268,6 +268,7 @@ std::string Coordinator::Metrics() {
          "that went on with them (no kept hash: a resumption, a part cut off, a restart)\n"
          "# TYPE kickoff_upload_bytes_rehashed_total counter\n"
       << "kickoff_upload_bytes_rehashed_total " << staged.bytes_reread << "\n";
+  SharedMetrics(out);
   return out.str();
 }
 

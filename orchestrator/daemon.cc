@@ -38,10 +38,16 @@ Result<std::unique_ptr<Daemon>> Daemon::Start(const DaemonOptions& options) {
     return Status::IoError(d->dir_.Address() + ": " + ec.message());
   }
   d->server_->Start();
+  Daemon* self = d.get();
+  d->coordinator_->StartVerifier(
+      [self](std::function<void()> f) { boost::asio::post(self->io_, std::move(f)); });
   return d;
 }
 
 Daemon::~Daemon() {
+  if (coordinator_) {
+    coordinator_->StopVerifier();  // it posts to io_, which goes first
+  }
   Stop();
   if (thread_.joinable()) {
     thread_.join();

@@ -310,11 +310,20 @@ asio::awaitable<HttpServer::Answer> HttpServer::Upload(
       true};
 }
 
-// GET /v1/tasks/ID/artifacts/NAME, streamed from disk.
+// GET /v1/tasks/ID/artifacts/NAME, streamed from disk; with ?info=1 where it
+// is instead (msg::ArtifactInfo).
 asio::awaitable<HttpServer::Answer> HttpServer::Download(beast::tcp_stream& stream,
                                                          const Request& req, const Target& target) {
   const auto& seg = target.segments;
   const std::optional<int64_t> task = ToInt(seg[2]);
+  if (target.Get("info") == "1") {
+    Result<msg::ArtifactInfo> info =
+        task ? coordinator_.ArtifactInfo(*task, seg[4])
+             : Result<msg::ArtifactInfo>(Status::NotFound("no task " + seg[2]));
+    co_return Answer{info.ok() ? JsonResponse(200, info->ToJson(), req.version(), req.keep_alive())
+                               : FromStatus(info.status(), req.version(), req.keep_alive()),
+                     true};
+  }
   Result<std::string> path = task ? coordinator_.ArtifactPath(*task, seg[4])
                                   : Result<std::string>(Status::NotFound("no task " + seg[2]));
   if (path.ok()) {

@@ -75,6 +75,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-batch-matches", max_batch_matches,
                  "Largest batch taken in one submission (it is stored while other requests wait)")
       ->check(CLI::Range(int64_t{1}, kickoff::kMaxBatchMatches));
+  app.add_option("--artifact-root", options.coordinator.artifact_root,
+                 "Directory shared with the workers (the cluster's shared filesystem): workers "
+                 "started with the same --artifact-root write their logs there instead of "
+                 "uploading them");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -37,6 +37,7 @@ add_executable(kickoff_unit_tests
   unit/cli/train_command_test.cc
   unit/cli/validate_command_test.cc
   unit/client/routes_test.cc
+  unit/core/artifact_root_test.cc
   unit/core/batch_spec_test.cc
   unit/core/match_spec_test.cc
   unit/core/messages_test.cc
@@ -57,6 +58,7 @@ add_executable(kickoff_unit_tests
   unit/orchestrator/follow_ups_test.cc
   unit/orchestrator/hot_path_plan_test.cc
   unit/orchestrator/sequential_test.cc
+  unit/orchestrator/shared_root_test.cc
   unit/sim/options_test.cc
   unit/sim/world_test.cc
   unit/trainer/dataset_test.cc
@@ -83,6 +85,7 @@ add_executable(kickoff_integration_tests
   integration/local_data_test.cc
   integration/report_test.cc
   integration/security_test.cc
+  integration/shared_root_e2e_test.cc
   integration/sequential_e2e_test.cc
   integration/match_runner_test.cc
   integration/minisim_faults_test.cc

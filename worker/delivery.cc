@@ -1,11 +1,17 @@
 #include "worker/delivery.h"
 
+#include <fcntl.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <thread>
 
 #include "client/routes.h"
+#include "core/artifact_root.h"
 #include "core/sha256.h"
 
 namespace kickoff::worker {
@@ -52,7 +58,167 @@ Result<std::optional<int64_t>> UploadOffset(client::CoordinatorApi& api,
   return std::optional<int64_t>(std::clamp<int64_t>(up.received, 0, d.size));
 }
 
+// Closes a descriptor at the end of a scope.
+struct Fd {
+  int fd = -1;
+  ~Fd() {
+    if (fd >= 0) {
+      ::close(fd);
+    }
+  }
+};
+
+Status Errno(const std::string& what) {
+  return Status::IoError(what + ": " + std::strerror(errno));
+}
+
+// Copies in to out, hashing the bytes; fsyncs out.
+Result<FileDigest> CopyHashed(int in, int out, const std::string& to) {
+  Sha256 hash;
+  std::vector<char> buf(1 << 20);
+  int64_t size = 0;
+  while (true) {
+    const ssize_t n = ::read(in, buf.data(), buf.size());
+    if (n < 0 && errno == EINTR) {
+      continue;
+    }
+    if (n < 0) {
+      return Errno("reading the artifact");
+    }
+    if (n == 0) {
+      break;
+    }
+    hash.Update(std::string_view(buf.data(), static_cast<size_t>(n)));
+    size += n;
+    for (ssize_t off = 0; off < n;) {
+      const ssize_t w = ::write(out, buf.data() + off, static_cast<size_t>(n - off));
+      if (w < 0 && errno == EINTR) {
+        continue;
+      }
+      if (w < 0) {
+        return Errno(to);
+      }
+      off += w;
+    }
+  }
+  if (::fsync(out) != 0) {
+    return Errno(to);
+  }
+  return FileDigest{hash.HexDigest(), size};
+}
+
+Status SyncDir(const std::string& dir) {
+  Fd d{::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)};
+  if (d.fd < 0 || ::fsync(d.fd) != 0) {
+    return Errno(dir);
+  }
+  return Status::Ok();
+}
+
 }  // namespace
+
+Result<msg::SharedArtifact> PlaceArtifact(const WorkerOptions& options, const RunningTask& task,
+                                          const std::string& name, const std::string& path) {
+  namespace fs = std::filesystem;
+  const std::string rel = artifact_root::PathOf(task.batch, task.id, task.attempt_id, name);
+  const std::string dir =
+      options.artifact_root + "/" + artifact_root::AttemptDir(task.batch, task.id, task.attempt_id);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    return Status::IoError(dir + ": " + ec.message());
+  }
+  const std::string final_path = options.artifact_root + "/" + rel;
+  const std::string part = final_path + ".part";
+  Fd in{::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
+  if (in.fd < 0) {
+    return Errno(path);
+  }
+  Fd out{::open(part.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644)};
+  if (out.fd < 0) {
+    return Errno(part);
+  }
+  KICKOFF_ASSIGN_OR_RETURN(FileDigest d, CopyHashed(in.fd, out.fd, part));
+  if (::close(out.fd) != 0) {
+    out.fd = -1;
+    return Errno(part);
+  }
+  out.fd = -1;
+  if (::rename(part.c_str(), final_path.c_str()) != 0) {
+    return Errno(final_path);
+  }
+  KICKOFF_RETURN_IF_ERROR(SyncDir(dir));
+  KICKOFF_RETURN_IF_ERROR(SyncDir(fs::path(dir).parent_path().string()));  // t<task>/ got it
+  return msg::SharedArtifact{name, rel, d.size, d.sha256};
+}
+
+Status DeliverArtifact(client::CoordinatorApi& api, const WorkerOptions& options,
+                       const RunningTask& task, const std::string& name, const std::string& path,
+                       msg::Completion& done, GrowingUpload* parts) {
+  if (options.artifact_root.empty()) {
+    KICKOFF_RETURN_IF_ERROR(UploadArtifact(api, options, task, name, path, parts));
+    done.artifacts.push_back(name);
+    return Status::Ok();
+  }
+  Result<msg::SharedArtifact> placed = PlaceArtifact(options, task, name, path);
+  if (!placed.ok()) {
+    return placed.status().WithPrefix("writing " + name + " into the artifact root");
+  }
+  done.shared_artifacts.push_back(*std::move(placed));
+  return Status::Ok();
+}
+
+Result<std::string> FetchArtifact(client::CoordinatorApi& api, const WorkerOptions& options,
+                                  int64_t task, const std::string& name,
+                                  const std::string& download_to) {
+  if (!options.artifact_root.empty()) {
+    KICKOFF_ASSIGN_OR_RETURN(msg::ArtifactInfo info, api.ArtifactInfo(task, name));
+    if (info.location == "shared") {
+      // kickoffd's answer is read like any input: only a path of the layout.
+      if (!artifact_root::Parse(info.path)) {
+        return Status::InvalidArgument("artifact " + name + " of task " + std::to_string(task) +
+                                       ": \"" + info.path +
+                                       "\" is not a path of the artifact "
+                                       "root's layout");
+      }
+      const std::string path = options.artifact_root + "/" + info.path;
+      KICKOFF_ASSIGN_OR_RETURN(FileDigest d, Sha256File(path));
+      if (d.size != info.size || d.sha256 != info.sha256) {
+        return Status::Corruption(path + " has " + std::to_string(d.size) + " bytes with sha256 " +
+                                  d.sha256 + ", kickoffd recorded " + std::to_string(info.size) +
+                                  " bytes with " + info.sha256);
+      }
+      return path;
+    }
+  }
+  KICKOFF_RETURN_IF_ERROR(api.Download(task, name, download_to));
+  return download_to;
+}
+
+Status CheckArtifactRoot(client::CoordinatorApi& api, const std::string& root,
+                         std::chrono::milliseconds wait) {
+  KICKOFF_ASSIGN_OR_RETURN(std::string mine, artifact_root::ReadId(root));
+  const auto until = std::chrono::steady_clock::now() + wait;
+  Result<msg::Health> health = api.Health();
+  while (!health.ok() && health.status().code() == StatusCode::kUnavailable &&
+         std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(500ms);
+    health = api.Health();
+  }
+  if (!health.ok()) {
+    return health.status().WithPrefix("asking kickoffd for its artifact root");
+  }
+  if (health->artifact_root.empty()) {
+    return Status::FailedPrecondition("kickoffd runs without --artifact-root; start it with " +
+                                      root + " too, or the worker without it");
+  }
+  if (health->artifact_root != mine) {
+    return Status::FailedPrecondition(root + "/" + std::string(artifact_root::kIdFile) + " is " +
+                                      mine + ", kickoffd's artifact root is " +
+                                      health->artifact_root + ": they are not the same directory");
+  }
+  return Status::Ok();
+}
 
 Status UploadArtifact(client::CoordinatorApi& api, const WorkerOptions& options,
                       const RunningTask& task, const std::string& name, const std::string& path,
@@ -114,12 +280,22 @@ void SendCompletion(client::CoordinatorApi& api, const WorkerOptions& options, R
                     const msg::Completion& done) {
   task.completing = true;
   Retry retry(task.cancel, options.retry_for);
-  while (true) {
+  for (int tries = 1;; ++tries) {
     const Status c = api.Complete(task.id, done);
     if (c.ok() || c.code() != StatusCode::kUnavailable) {
       if (!c.ok()) {
         spdlog::warn("worker {}: completion of task {} refused: {}", options.name, task.id,
                      c.message());
+      }
+      // Refused at the first try, it was never stored: what the attempt
+      // wrote into the shared root goes. (After a try that got no answer,
+      // a refusal can be kickoffd answering after it stored the completion.)
+      if (!c.ok() && tries == 1 && !done.shared_artifacts.empty()) {
+        std::error_code ec;
+        std::filesystem::remove_all(
+            options.artifact_root + "/" +
+                artifact_root::AttemptDir(task.batch, task.id, task.attempt_id),
+            ec);
       }
       return;
     }
@@ -134,7 +310,7 @@ void SendCompletion(client::CoordinatorApi& api, const WorkerOptions& options, R
 void SendFailure(client::CoordinatorApi& api, const WorkerOptions& options, RunningTask& task,
                  const std::string& what, const std::string& why) {
   spdlog::warn("worker {}: {} task {}: {}", options.name, what, task.id, why);
-  SendCompletion(api, options, task, {task.attempt_id, false, why, {}, std::nullopt});
+  SendCompletion(api, options, task, {task.attempt_id, false, why, {}, std::nullopt, {}});
 }
 
 void GiveBackOnStop(client::CoordinatorApi& api, const WorkerOptions& options, RunningTask& task) {

@@ -5,6 +5,7 @@
 #ifndef KICKOFF_WORKER_DELIVERY_H_
 #define KICKOFF_WORKER_DELIVERY_H_
 
+#include <chrono>
 #include <string>
 
 #include "client/coordinator_api.h"
@@ -22,6 +23,33 @@ namespace kickoff::worker {
 Status UploadArtifact(client::CoordinatorApi& api, const WorkerOptions& options,
                       const RunningTask& task, const std::string& name, const std::string& path,
                       GrowingUpload* parts = nullptr);
+
+// Writes one artifact of the task's attempt into the shared artifact root
+// (options.artifact_root): copied to b<batch>/t<task>/<attempt>/NAME.part,
+// hashed on the way, fsynced, renamed to NAME, its directory fsynced. What
+// the completion names in "shared_artifacts".
+Result<msg::SharedArtifact> PlaceArtifact(const WorkerOptions& options, const RunningTask& task,
+                                          const std::string& name, const std::string& path);
+
+// One artifact delivered as the worker does it: placed in the shared root
+// when it has one, else uploaded (with `parts`, see UploadArtifact); added
+// to `done` (its artifacts or shared_artifacts) when it arrived.
+Status DeliverArtifact(client::CoordinatorApi& api, const WorkerOptions& options,
+                       const RunningTask& task, const std::string& name, const std::string& path,
+                       msg::Completion& done, GrowingUpload* parts = nullptr);
+
+// An artifact of another task, to read: in place when kickoffd recorded it
+// in the shared root and the worker has that root (its size and sha256
+// checked first), else downloaded to `download_to`. The path to read.
+Result<std::string> FetchArtifact(client::CoordinatorApi& api, const WorkerOptions& options,
+                                  int64_t task, const std::string& name,
+                                  const std::string& download_to);
+
+// With --artifact-root: the root's id (DIR/.kickoff-root) must be the one
+// kickoffd reports, so that both see the same directory. Tried again while
+// kickoffd cannot be reached, for up to `wait`.
+Status CheckArtifactRoot(client::CoordinatorApi& api, const std::string& root,
+                         std::chrono::milliseconds wait);
 
 // POSTs the completion. `completing` is set first: from then on a refused
 // heartbeat can be the coordinator answering after it stored it.

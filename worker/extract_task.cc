@@ -61,10 +61,18 @@ void RunExtractTask(const TaskEnv& env, RunningTask& task, const json& payload) 
   std::error_code ec;
   fs::create_directories(task.run_dir, ec);
   // The log keeps its id as its file name, so that the shards carry it.
+  // In the shared root, the log is read in place through a link of that name.
   const std::string log = task.run_dir + "/" + job->log_id + ".rcg.gz";
-  if (Status got = api.Download(job->match_task, job->artifact, log); !got.ok()) {
+  Result<std::string> got = FetchArtifact(api, env.options, job->match_task, job->artifact, log);
+  if (!got.ok()) {
     return fail("download of " + job->artifact + " of task " + std::to_string(job->match_task) +
-                ": " + got.message());
+                ": " + got.status().message());
+  }
+  if (*got != log) {
+    fs::create_symlink(*got, log, ec);
+    if (ec) {
+      return fail(log + ": " + ec.message());
+    }
   }
   if (task.cancel) {
     return;
@@ -84,23 +92,23 @@ void RunExtractTask(const TaskEnv& env, RunningTask& task, const json& payload) 
     return fail("extraction: " + r.status().message());
   }
   json shards = json::array();
-  std::vector<std::string> names;
+  msg::Completion done{task.attempt_id, true, "", {}, std::nullopt, {}};
   for (const analysis::ShardInfo& sh : r->shards) {
     const std::string name = fs::path(sh.path).filename().string();
     if (task.cancel) {
       return;
     }
-    if (Status up = UploadArtifact(api, env.options, task, name, sh.path); !up.ok()) {
+    if (Status up = DeliverArtifact(api, env.options, task, name, sh.path, done); !up.ok()) {
       return fail("artifact upload failed: " + up.message());
     }
-    names.push_back(name);
     shards.push_back({{"team", team_of[sh.team]},
                       {"level", std::string(Name(sh.level))},
                       {"sampling", std::string(Name(sh.sampling))},
                       {"artifact", name},
                       {"samples", sh.samples}});
   }
-  SendCompletion(api, env.options, task, {task.attempt_id, true, "", names, ResultOf(*r, shards)});
+  done.result = ResultOf(*r, shards);
+  SendCompletion(api, env.options, task, done);
 }
 
 }  // namespace kickoff::worker

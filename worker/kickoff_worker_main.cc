@@ -9,10 +9,12 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <thread>
 
 #include "core/token_file.h"
+#include "worker/delivery.h"
 #include "worker/worker_host.h"
 #include "worker/worker_loop.h"
 
@@ -29,6 +31,7 @@ struct Flags {
   int port_end = kickoff::worker::kDefaultEndPort;
   int slots = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string work_dir = "./kickoff-work";
+  std::string artifact_root;
   std::string name;
   bool no_pin = false;
   bool no_sched_batch = false;
@@ -50,6 +53,10 @@ struct Flags {
     o.min_free_bytes = min_free_mb << 20;
     o.part_bytes = part_kb << 10;
     o.part_period = std::chrono::milliseconds(part_ms);
+    if (!artifact_root.empty()) {
+      std::error_code ec;
+      o.artifact_root = std::filesystem::absolute(artifact_root, ec).lexically_normal().string();
+    }
     return o;
   }
 };
@@ -88,6 +95,9 @@ void AddFlags(CLI::App& app, Flags& f) {
                  "A match's logs go to the coordinator while they grow, in parts of at least this "
                  "many KiB (0: whole, after the match)")
       ->check(CLI::Range(int64_t{0}, int64_t{1} << 30));
+  app.add_option("--artifact-root", f.artifact_root,
+                 "Directory shared with kickoffd (its --artifact-root): logs and shards are "
+                 "written there instead of uploaded, and read there in place");
   app.add_option("--upload-part-ms", f.part_ms, "How often the growing logs are looked at (ms)")
       ->check(CLI::Range(10, 3'600'000));
   app.add_option("--team-leave-ms", f.team_leave_ms,
@@ -157,6 +167,17 @@ int main(int argc, char** argv) {
   if (!endpoint.ok()) {
     std::cerr << "kickoff-worker: " << endpoint.status().message() << "\n";
     return 2;
+  }
+  if (!flags.artifact_root.empty()) {
+    // Both must see the same directory before anything is written into it.
+    kickoff::client::HttpCoordinator api(*endpoint);
+    const kickoff::Status same = kickoff::worker::CheckArtifactRoot(
+        api, flags.Options().artifact_root, std::chrono::seconds(60));
+    if (!same.ok()) {
+      std::cerr << "kickoff-worker: --artifact-root " << flags.artifact_root << ": "
+                << same.message() << "\n";
+      return 2;
+    }
   }
   auto worker_host = kickoff::worker::WorkerHost::Start(flags.port_first, flags.port_end);
   if (!worker_host.ok()) {

@@ -49,6 +49,9 @@ bool IsFailure(MatchOutcome o) {
 class LogParts {
  public:
   LogParts(const TaskEnv& env, const RunningTask& task) {
+    if (!env.options.artifact_root.empty()) {
+      return;  // the logs are written into the shared root after the match
+    }
     for (const MatchArtifact& log : StreamedLogs(task.run_dir)) {
       parts_[log.name] = std::make_unique<GrowingUpload>(
           log.path, client::routes::ArtifactPut{task.id, log.name, task.attempt_id},
@@ -114,11 +117,12 @@ Result<MatchJob> PrepareJob(client::CoordinatorApi& api, const TaskEnv& env,
   }
   for (const auto& [team, ref] : read->models) {
     const std::string path = task.run_dir + "/models/" + team + "." + ref.artifact;
-    if (Status got = api.Download(ref.task, ref.artifact, path); !got.ok()) {
+    Result<std::string> got = FetchArtifact(api, env.options, ref.task, ref.artifact, path);
+    if (!got.ok()) {
       return Status::Unavailable("download of the model " + ref.artifact + " of task " +
-                                 std::to_string(ref.task) + ": " + got.message());
+                                 std::to_string(ref.task) + ": " + got.status().message());
     }
-    (job.match.left == team ? job.left_model : job.right_model) = path;
+    (job.match.left == team ? job.left_model : job.right_model) = *got;
   }
   if (env.options.pin_cpus && job.server.pin_cpus) {
     job.cpus = SlotCpus(AllowedCpus(), env.options.slots, task.slot);
@@ -156,33 +160,39 @@ msg::MatchResult ResultOf(const MatchReport& rep, const WorkerOptions& options,
   return result;
 }
 
-// Up to three uploads at once, each on its own connection; the names of
-// those stored, in order, up to the first that failed.
-Status UploadArtifacts(const TaskEnv& env, const RunningTask& task, const MatchReport& rep,
-                       LogParts& parts, std::vector<std::string>* names) {
-  std::vector<Status> done(rep.artifacts.size());
+// Up to three deliveries at once (uploads or writes into the shared root),
+// each on its own connection; added to `done` in order, up to the first
+// that failed.
+Status DeliverArtifacts(const TaskEnv& env, const RunningTask& task, const MatchReport& rep,
+                        LogParts& parts, msg::Completion& done) {
+  std::vector<Status> status(rep.artifacts.size());
+  std::vector<msg::Completion> delivered(rep.artifacts.size());
   std::atomic<size_t> next{0};
-  auto uploader = [&] {
+  auto deliverer = [&] {
     std::unique_ptr<client::CoordinatorApi> own = env.connect();
     for (size_t i; (i = next++) < rep.artifacts.size();) {
       const MatchArtifact& a = rep.artifacts[i];
       // A log written again after the match is not the file the parts came from.
-      done[i] = UploadArtifact(*own, env.options, task, a.name, a.path, parts.Of(a));
+      status[i] =
+          DeliverArtifact(*own, env.options, task, a.name, a.path, delivered[i], parts.Of(a));
     }
   };
   std::vector<std::thread> threads;
   for (size_t t = 0; t < std::min<size_t>(3, rep.artifacts.size()); ++t) {
-    threads.emplace_back(uploader);
+    threads.emplace_back(deliverer);
   }
   for (auto& t : threads) {
     t.join();
   }
-  for (size_t i = 0; i < done.size(); ++i) {
-    if (!done[i].ok()) {
-      spdlog::warn("worker {}: task {}: {}", env.options.name, task.id, done[i].message());
-      return done[i];
+  for (size_t i = 0; i < status.size(); ++i) {
+    if (!status[i].ok()) {
+      spdlog::warn("worker {}: task {}: {}", env.options.name, task.id, status[i].message());
+      return status[i];
     }
-    names->push_back(rep.artifacts[i].name);
+    const msg::Completion& d = delivered[i];
+    done.artifacts.insert(done.artifacts.end(), d.artifacts.begin(), d.artifacts.end());
+    done.shared_artifacts.insert(done.shared_artifacts.end(), d.shared_artifacts.begin(),
+                                 d.shared_artifacts.end());
   }
   return Status::Ok();
 }
@@ -208,7 +218,7 @@ void RunMatchTask(const TaskEnv& env, RunningTask& task, const nlohmann::json& p
   Result<MatchJob> job = PrepareJob(api, env, task, payload);
   if (!job.ok()) {
     SendCompletion(api, env.options, task,
-                   {task.attempt_id, false, job.status().message(), {}, std::nullopt});
+                   {task.attempt_id, false, job.status().message(), {}, std::nullopt, {}});
     return;
   }
   MatchRunner runner(env.launcher, env.ports, env.reaper, env.options.runner);
@@ -225,11 +235,11 @@ void RunMatchTask(const TaskEnv& env, RunningTask& task, const nlohmann::json& p
   }
   rep.timings["leased_at_ms"] = leased_at;
   msg::MatchResult result = ResultOf(rep, env.options, task.run_dir);
-  std::vector<std::string> names;
+  msg::Completion delivered;
   Status uploads;
   const auto upload_start = std::chrono::steady_clock::now();
   if (!failed) {
-    uploads = UploadArtifacts(env, task, rep, parts, &names);
+    uploads = DeliverArtifacts(env, task, rep, parts, delivered);
   }
   if (task.cancel && !uploads.ok()) {
     GiveBackOnStop(api, env.options, task);  // the uploads stopped: cancelled or given back
@@ -238,13 +248,14 @@ void RunMatchTask(const TaskEnv& env, RunningTask& task, const nlohmann::json& p
   result.timings["uploads_ms"] = std::chrono::duration_cast<std::chrono::milliseconds>(
                                      std::chrono::steady_clock::now() - upload_start)
                                      .count();
-  msg::Completion done{task.attempt_id, !failed && uploads.ok(), "", {}, result.ToJson()};
+  msg::Completion done{task.attempt_id, !failed && uploads.ok(), "", {}, result.ToJson(), {}};
   if (failed) {
     done.error = std::string(Name(rep.outcome)) + ": " + ValidUtf8(rep.detail);
   } else if (!uploads.ok()) {
     done.error = "artifact upload failed: " + uploads.message();
   } else {
-    done.artifacts = names;
+    done.artifacts = std::move(delivered.artifacts);
+    done.shared_artifacts = std::move(delivered.shared_artifacts);
   }
   SendCompletion(api, env.options, task, done);
 }

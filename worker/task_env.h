@@ -39,11 +39,16 @@ struct WorkerOptions {
   // part_bytes new; at the end only the rest is left. 0 sends them whole.
   int64_t part_bytes = int64_t{512} << 10;
   std::chrono::milliseconds part_period{1'000};
+  // The shared artifact root (core/artifact_root.h), "" for none: artifacts
+  // are written there instead of uploaded (no parts then), and artifacts
+  // kickoffd recorded there are read in place.
+  std::string artifact_root;
   RunnerOptions runner;
 };
 
 struct RunningTask {
   int64_t id = 0;
+  int64_t batch = 0;
   std::string attempt_id;
   int slot = 0;  // which of the worker's slots it occupies
   std::string run_dir;

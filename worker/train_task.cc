@@ -15,10 +15,10 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // Downloads the batch's shards of the job's team and level into
-// run_dir/shards and adds them to the job (stopping early, Ok, when the
-// task is cancelled); why not when it cannot.
-Status DownloadShards(client::CoordinatorApi& api, const RunningTask& task, int64_t batch,
-                      trainer::TrainJob& job) {
+// run_dir/shards (or finds them in the shared root) and adds them to the job (stopping early, Ok,
+// when the task is cancelled); why not when it cannot.
+Status DownloadShards(client::CoordinatorApi& api, const WorkerOptions& options,
+                      const RunningTask& task, int64_t batch, trainer::TrainJob& job) {
   Result<msg::DatasetList> listed = api.Datasets({job.team, std::to_string(batch), true});
   if (!listed.ok()) {
     return listed.status().WithPrefix("listing the shards");
@@ -38,11 +38,11 @@ Status DownloadShards(client::CoordinatorApi& api, const RunningTask& task, int6
                                      "\" is not a safe file name");
     }
     const std::string path = task.run_dir + "/shards/" + name;
-    Status got = api.Download(sh.task, name, path);
+    Result<std::string> got = FetchArtifact(api, options, sh.task, name, path);
     if (!got.ok()) {
-      return got.WithPrefix("download of shard " + name);
+      return got.status().WithPrefix("download of shard " + name);
     }
-    job.shards.push_back(path);
+    job.shards.push_back(*got);
     if (task.cancel) {
       return Status::Ok();  // the caller sees the cancel
     }
@@ -91,7 +91,7 @@ void RunTrainTask(const TaskEnv& env, RunningTask& task, const json& payload) {
   }
   trainer::TrainJob job = TrainJobOf(*parsed);
   const std::string level_name(Name(job.level));
-  if (Status got = DownloadShards(api, task, parsed->batch, job); !got.ok()) {
+  if (Status got = DownloadShards(api, env.options, task, parsed->batch, job); !got.ok()) {
     return fail(got.message());
   }
   if (task.cancel) {
@@ -114,14 +114,14 @@ void RunTrainTask(const TaskEnv& env, RunningTask& task, const json& payload) {
     return fail("training: " + result.status().message());
   }
   std::ofstream(task.run_dir + "/" + metrics_name) << metrics->dump(2) << "\n";
+  msg::Completion done{task.attempt_id, true, "", {}, result->ToJson(), {}};
   for (const std::string& name : {model_name, metrics_name}) {
-    Status up = UploadArtifact(api, env.options, task, name, task.run_dir + "/" + name);
+    Status up = DeliverArtifact(api, env.options, task, name, task.run_dir + "/" + name, done);
     if (!up.ok()) {
       return fail("artifact upload failed: " + up.message());
     }
   }
-  SendCompletion(api, env.options, task,
-                 {task.attempt_id, true, "", {model_name, metrics_name}, result->ToJson()});
+  SendCompletion(api, env.options, task, done);
 }
 
 }  // namespace kickoff::worker

@@ -168,7 +168,8 @@ void Worker::ReportRefused(client::CoordinatorApi& api,
                       false,
                       "the worker cannot read this task: " + bad.reason,
                       {},
-                      std::nullopt});
+                      std::nullopt,
+                      {}});
     }
   }
 }
@@ -182,6 +183,7 @@ void Worker::Start(const msg::LeasedTask& t) {
   }
   auto a = std::make_unique<RunningTask>();
   a->id = t.id;
+  a->batch = t.batch;
   a->attempt_id = t.attempt_id;
   a->run_dir = options_.work_dir + "/" + options_.name + "/task-" + std::to_string(t.id) + "-a" +
                std::to_string(t.attempt);
@@ -344,7 +346,7 @@ void Worker::RunTask(RunningTask* task, const msg::LeasedTask& lease) {
     spdlog::error("worker {}: task {}: {}", options_.name, task->id, why);
     if (!task->completing) {
       std::unique_ptr<client::CoordinatorApi> api = connect_();
-      SendCompletion(*api, options_, *task, {task->attempt_id, false, why, {}, std::nullopt});
+      SendCompletion(*api, options_, *task, {task->attempt_id, false, why, {}, std::nullopt, {}});
     }
   }
   std::error_code ec;

@@ -24,6 +24,7 @@
 #include "core/sha256.h"
 #include "tests/support/cluster.h"
 #include "tests/support/tcp_proxy.h"
+#include "tests/support/temp_dir.h"
 
 namespace kickoff::testing {
 namespace {
@@ -66,10 +67,55 @@ int PartialUploads(Cluster& c) {
   return n;
 }
 
-TEST(FaultTest, KickoffdKilledThreeTimesMidBatchLosesNothing) {
-  Cluster c(3);
+// What a shared artifact root holds: "*.part" files, and the attempt
+// directories of each task ("b1/t3" -> attempt ids).
+struct RootContents {
+  int parts = 0;
+  std::map<std::string, std::set<std::string>> attempts;
+};
+RootContents Contents(const std::string& root) {
+  RootContents out;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(root, ec);
+       it != fs::recursive_directory_iterator(); ++it) {
+    const fs::path rel = fs::relative(it->path(), root);
+    out.parts += it->path().extension() == ".part" ? 1 : 0;
+    if (std::distance(rel.begin(), rel.end()) == 3) {
+      auto part = rel.begin();
+      const std::string b = (part++)->string();
+      const std::string t = (part++)->string();
+      out.attempts[b + "/" + t].insert(part->string());
+    }
+  }
+  return out;
+}
+
+// With a shared root: every match's logs are there under the attempt that
+// completed it (and only that one), none went through kickoffd's data
+// directory, nothing is half-written.
+void ExpectEachLogOnceInTheRoot(Cluster& c, int64_t batch, const json& results,
+                                const std::string& root) {
+  const RootContents in_root = Contents(root);
+  EXPECT_EQ(in_root.parts, 0);
+  EXPECT_EQ(in_root.attempts.size(), results["matches"].size());
+  for (const json& m : results["matches"]) {
+    const int64_t task = m["task"].get<int64_t>();
+    EXPECT_FALSE(fs::exists(c.dir().File("data/artifacts/" + std::to_string(task))));
+    const std::string key = "b" + std::to_string(batch) + "/t" + std::to_string(task);
+    auto it = in_root.attempts.find(key);
+    ASSERT_NE(it, in_root.attempts.end()) << key;
+    EXPECT_EQ(it->second.size(), 1u) << key << ": an attempt that did not complete kept files";
+  }
+}
+
+// 40 short matches on a 2-slot worker; kickoffd SIGKILLed three times at
+// random moments and restarted on the same data and port.
+void KillKickoffdThreeTimes(const std::string& root) {
+  const std::vector<std::string> shared =
+      root.empty() ? std::vector<std::string>{} : std::vector<std::string>{"--artifact-root", root};
+  Cluster c(3, {}, "127.0.0.1", shared);
   const int64_t batch = c.Submit(10, 50);  // 40 short matches
-  c.StartWorker("w1", 2);
+  c.StartWorker("w1", 2, "", shared);
   const unsigned seed = static_cast<unsigned>(std::random_device{}());
   std::mt19937 rng(seed);
   std::cout << "fault: kill points drawn with seed " << seed << std::endl;
@@ -89,8 +135,50 @@ TEST(FaultTest, KickoffdKilledThreeTimesMidBatchLosesNothing) {
   const json results = c.Results(batch);
   ExpectOneCompletedResultPerMatch(results, 40);
   ExpectArtifactsIntact(c, results);
+  if (!root.empty()) {
+    ExpectEachLogOnceInTheRoot(c, batch, results, root);
+  }
   EXPECT_EQ(kills, 3);
   EXPECT_EQ(c.MatchProcessesUnder(c.dir().File("work")), 0);
+}
+
+TEST(FaultTest, KickoffdKilledThreeTimesMidBatchLosesNothing) { KillKickoffdThreeTimes(""); }
+
+TEST(FaultTest, KickoffdKilledThreeTimesMidBatchWithASharedRootLosesNothingAndKeepsNothingTwice) {
+  TempDir shared;
+  KillKickoffdThreeTimes(shared.File("root"));
+}
+
+TEST(FaultTest, AWorkerKilledBeforeItsCompletionLeavesNoFilesOfThatAttemptInTheSharedRoot) {
+  TempDir shared;
+  const std::string root = shared.File("root");
+  Cluster c(2, {}, "127.0.0.1", {"--artifact-root", root});
+  TcpProxy proxy(client::Endpoint::Parse(c.url().substr(7))->port);
+  // The victim's first completion stops after 10 bytes: its logs are written
+  // and fsynced in the root, and kickoffd never hears of them.
+  proxy.HoldAfter("/complete", 10, 1);
+  const int64_t batch = c.Submit(1, 100, json::object(), 1);  // 2 matches
+  Subprocess& victim = c.StartWorker(
+      "victim", 1, "http://127.0.0.1:" + std::to_string(proxy.port()), {"--artifact-root", root});
+  ASSERT_TRUE(WaitFor([&] { return proxy.held() >= 1; }, 60s))
+      << "the victim never completed a match";
+  EXPECT_EQ(Contents(root).attempts.size(), 1u);  // the held attempt's files are there
+  victim.Signal(SIGKILL);
+  ASSERT_TRUE(victim.Wait(5s).has_value());
+  // The lease expires (2 s) and the attempt's directory goes with it.
+  EXPECT_TRUE(WaitFor([&] { return Contents(root).attempts.empty(); }, 15s))
+      << "the dead attempt's files outlived its lease";
+  c.StartWorker("rescuer", 2, "", {"--artifact-root", root});
+  ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
+  const json results = c.Results(batch);
+  ExpectOneCompletedResultPerMatch(results, 2);
+  int retried = 0;
+  for (const json& m : results["matches"]) {
+    retried += m["attempts"].get<int>() == 2 ? 1 : 0;
+  }
+  EXPECT_EQ(retried, 1);  // the match whose completion was cut, once more
+  ExpectArtifactsIntact(c, results);
+  ExpectEachLogOnceInTheRoot(c, batch, results, root);
 }
 
 TEST(FaultTest, WorkerKilledMidUploadLeavesNothingHalfStored) {

@@ -33,9 +33,13 @@ class Cluster {
 
   // prefix: a command the daemon runs under (e.g. prlimit), empty for none.
   // host: the address it listens on; other than loopback it gets a token file.
+  // daemon_args: more flags for kickoffd (e.g. --artifact-root DIR).
   explicit Cluster(int lease_seconds, std::vector<std::string> prefix = {},
-                   std::string host = "127.0.0.1")
-      : lease_seconds_(lease_seconds), prefix_(std::move(prefix)), host_(std::move(host)) {
+                   std::string host = "127.0.0.1", std::vector<std::string> daemon_args = {})
+      : lease_seconds_(lease_seconds),
+        prefix_(std::move(prefix)),
+        host_(std::move(host)),
+        daemon_args_(std::move(daemon_args)) {
     // Port blocks of its own (40000-59999), apart from other tests' servers.
     static int next = 0;
     port_first_ = 40000 + static_cast<int>((getpid() * 7 + next++) % 50) * 400;
@@ -186,6 +190,7 @@ class Cluster {
     if (token_file_ != dir_.File("data/token")) {
       argv.insert(argv.end(), {"--token-file", token_file_});
     }
+    argv.insert(argv.end(), daemon_args_.begin(), daemon_args_.end());
     const std::string n =
         starts_++ == 0 ? "" : "." + std::to_string(starts_);  // kickoffd.err, kickoffd.2.err, ...
     daemon_ = std::make_unique<Subprocess>(argv, "", dir_.File("kickoffd" + n + ".out"),
@@ -198,6 +203,7 @@ class Cluster {
   int lease_seconds_;
   std::vector<std::string> prefix_;
   std::string host_;
+  std::vector<std::string> daemon_args_;
   std::string token_file_;
   int starts_ = 0;
   int submitted_ = 0;

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/sha256.h"
+
 namespace kickoff::testing {
 
 class FakeCoordinator::Connection : public client::CoordinatorApi {
@@ -100,6 +102,24 @@ class FakeCoordinator::Connection : public client::CoordinatorApi {
     std::filesystem::rename(path + ".part", path);
     return Status::Ok();
   }
+  Result<msg::ArtifactInfo> ArtifactInfo(int64_t task, const std::string& name) override {
+    KICKOFF_RETURN_IF_ERROR(f_.Enter("artifact_info"));
+    std::lock_guard<std::mutex> lock(f_.mu_);
+    if (auto it = f_.shared_.find({task, name}); it != f_.shared_.end()) {
+      return it->second;
+    }
+    auto it = f_.stored_.find({task, name});
+    if (it == f_.stored_.end()) {
+      return Status::NotFound("no artifact " + name + " of task " + std::to_string(task));
+    }
+    return msg::ArtifactInfo{
+        name, static_cast<int64_t>(it->second.size()), Sha256Hex(it->second), "data", "", "digest"};
+  }
+  Result<msg::Health> Health() override {
+    KICKOFF_RETURN_IF_ERROR(f_.Enter("health"));
+    std::lock_guard<std::mutex> lock(f_.mu_);
+    return msg::Health{true, f_.artifact_root_};
+  }
   Result<msg::DatasetList> Datasets(const client::routes::DatasetQuery&) override {
     KICKOFF_RETURN_IF_ERROR(f_.Enter("datasets"));
     std::lock_guard<std::mutex> lock(f_.mu_);
@@ -152,6 +172,16 @@ void FakeCoordinator::SetDatasets(msg::DatasetList datasets) {
 void FakeCoordinator::SetLeaseMs(int64_t lease_ms) {
   std::lock_guard<std::mutex> lock(mu_);
   lease_ms_ = lease_ms;
+}
+
+void FakeCoordinator::StoreShared(int64_t task, msg::ArtifactInfo info) {
+  std::lock_guard<std::mutex> lock(mu_);
+  shared_[{task, info.name}] = std::move(info);
+}
+
+void FakeCoordinator::SetArtifactRoot(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  artifact_root_ = id;
 }
 
 void FakeCoordinator::HoldDownloads(bool hold) {

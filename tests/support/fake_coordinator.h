@@ -39,9 +39,14 @@ class FakeCoordinator {
   // fully read).
   void QueueRefused(msg::RefusedTask refused);
   void Store(int64_t task, const std::string& name, std::string bytes);
+  // An artifact in the shared artifact root, as ArtifactInfo() tells it.
+  void StoreShared(int64_t task, msg::ArtifactInfo info);
+  // The id Health() reports for kickoffd's artifact root ("" for none).
+  void SetArtifactRoot(const std::string& id);
   void SetDatasets(msg::DatasetList datasets);
   // call: "lease", "heartbeat", "heartbeat_all", "release", "complete",
-  // "upload_state", "upload", "upload_part", "download" or "datasets".
+  // "upload_state", "upload", "upload_part", "download", "artifact_info",
+  // "health" or "datasets".
   void FailNext(const std::string& call, int n, Status status);
   // The lease time of replies (60 s unless set): the worker beats every
   // quarter of it, every 200 ms at least.
@@ -76,6 +81,8 @@ class FakeCoordinator {
   std::deque<msg::LeasedTask> queued_;
   std::vector<msg::RefusedTask> refused_;
   std::map<std::pair<int64_t, std::string>, std::string> stored_;
+  std::map<std::pair<int64_t, std::string>, msg::ArtifactInfo> shared_;
+  std::string artifact_root_;
   std::map<std::pair<int64_t, std::string>, Upload> uploads_;
   std::vector<std::pair<int64_t, msg::Completion>> completions_;
   std::vector<int64_t> releases_;

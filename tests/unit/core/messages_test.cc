@@ -216,8 +216,75 @@ TEST(MessagesTest, AWorkersHeartbeatAndItsReplyAreReadStrictly) {
   EXPECT_EQ(LeaseRefusal::ErrorOf(StatusCode::kInternal), std::nullopt);
 }
 
+// j with key set to value.
+json With(json j, const std::string& key, json value) {
+  j[key] = std::move(value);
+  return j;
+}
+
+TEST(MessagesTest, SharedArtifactsOfACompletionAreReadStrictlyWithPointers) {
+  const std::string sha(64, 'a');
+  Completion c{"1-1-a",      true,
+               "",           {"game.rcl.gz"},
+               std::nullopt, {SharedArtifact{"game.rcg.gz", "b1/t1/1-1-a/game.rcg.gz", 12, sha}}};
+  Result<Completion> back = Completion::FromJson(c.ToJson(), "body");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->shared_artifacts.size(), 1u);
+  EXPECT_EQ(back->shared_artifacts[0].path, "b1/t1/1-1-a/game.rcg.gz");
+  EXPECT_EQ(back->shared_artifacts[0].size, 12);
+  EXPECT_EQ(back->ToJson(), c.ToJson());
+  auto error_of = [](json shared, const std::vector<std::string>& uploaded = {}) {
+    json body = {{"attempt_id", "a"}, {"success", true}, {"shared_artifacts", std::move(shared)}};
+    if (!uploaded.empty()) {
+      body["artifacts"] = uploaded;
+    }
+    return Completion::FromJson(body, "body").status().message();
+  };
+  const json ok = {{"name", "n"}, {"path", "b1/t1/a/n"}, {"size", 1}, {"sha256", sha}};
+  EXPECT_THAT(error_of(json::array({With(ok, "size", -1)})),
+              HasSubstr("body: /shared_artifacts/0/size: must not be negative"));
+  EXPECT_THAT(error_of(json::array({With(ok, "sha256", std::string(64, 'A'))})),
+              HasSubstr("/shared_artifacts/0/sha256: must be 64 lowercase hex digits"));
+  EXPECT_THAT(error_of(json::array({With(ok, "path", "")})),
+              HasSubstr("/shared_artifacts/0/path: must be 1 to 1024 bytes"));
+  EXPECT_THAT(error_of(json::array({ok, ok})),
+              HasSubstr("/shared_artifacts/1/name: \"n\" is named twice"));
+  EXPECT_THAT(error_of(json::array({ok}), {"n"}),
+              HasSubstr("/shared_artifacts/0/name: \"n\" is named twice"));
+  EXPECT_THAT(error_of(json::array({With(ok, "extra", 1)})),
+              HasSubstr("/shared_artifacts/0/extra"));
+  EXPECT_THAT(error_of(json::object()), HasSubstr("/shared_artifacts: must be an array"));
+  json many = json::array();
+  for (size_t i = 0; i <= Completion::kMaxSharedArtifacts; ++i) {
+    many.push_back(With(ok, "name", "n" + std::to_string(i)));
+  }
+  EXPECT_THAT(error_of(many), HasSubstr("/shared_artifacts: must be an array of at most 256"));
+}
+
+TEST(MessagesTest, WhereAnArtifactIsAndTheHealthAreReadStrictly) {
+  const std::string sha(64, 'b');
+  ArtifactInfo shared{"game.rcg.gz", 3, sha, "shared", "b1/t2/x/game.rcg.gz", "size"};
+  Result<ArtifactInfo> back = ArtifactInfo::FromJson(shared.ToJson(), "artifact info");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->path, shared.path);
+  EXPECT_EQ(back->ToJson(), shared.ToJson());
+  json no_path = shared.ToJson();
+  no_path.erase("path");
+  EXPECT_THAT(ArtifactInfo::FromJson(no_path, "artifact info").status().message(),
+              HasSubstr("missing key \"path\""));
+  EXPECT_THAT(ArtifactInfo::FromJson(With(shared.ToJson(), "location", "s3"), "artifact info")
+                  .status()
+                  .message(),
+              HasSubstr("/location: must be \"data\" or \"shared\""));
+  Result<Health> h = Health::FromJson({{"ok", true}, {"artifact_root", "abc"}}, "health");
+  ASSERT_TRUE(h.ok());
+  EXPECT_EQ(h->artifact_root, "abc");
+  EXPECT_TRUE(Health::FromJson({{"ok", true}}, "health").ok());
+  EXPECT_FALSE(Health::FromJson({{"ok", true}, {"artifact_root", 5}}, "health").ok());
+}
+
 TEST(MessagesTest, CompletionsAndSmallRepliesAreReadStrictly) {
-  Completion c{"1-1-a", false, "why", {"game.rcg.gz"}, json{{"outcome", "team_failed"}}};
+  Completion c{"1-1-a", false, "why", {"game.rcg.gz"}, json{{"outcome", "team_failed"}}, {}};
   Result<Completion> back = Completion::FromJson(c.ToJson(), "body");
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back->error, "why");

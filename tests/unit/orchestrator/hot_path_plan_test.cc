@@ -6,8 +6,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <set>
 
+#include "core/artifact_root.h"
+#include "core/sha256.h"
 #include "core/strict_json.h"
 #include "orchestrator/coordinator.h"
 #include "tests/support/temp_dir.h"
@@ -40,7 +44,9 @@ bool IsControl(const std::string& sql) {
 
 TEST(HotPathPlanTest, LeasesHeartbeatsAndCompletionsFindEveryRowThroughAnIndex) {
   kickoff::testing::TempDir dir;
-  auto opened = Coordinator::Open(dir.File("data"), {});
+  CoordinatorOptions options;
+  options.artifact_root = dir.File("shared");  // completions with logs in a shared root too
+  auto opened = Coordinator::Open(dir.File("data"), options);
   ASSERT_TRUE(opened.ok()) << opened.status().ToString();
   Coordinator& c = **opened;
   int64_t now = 1000;
@@ -65,11 +71,22 @@ TEST(HotPathPlanTest, LeasesHeartbeatsAndCompletionsFindEveryRowThroughAnIndex) 
       c.Heartbeat(tasks[0]["id"].get<int64_t>(), {{"attempt_id", tasks[0]["attempt_id"]}}, ++now)
           .ok());
   const json result = {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}};
-  ASSERT_TRUE(
-      c.Complete(tasks[0]["id"].get<int64_t>(),
-                 {{"attempt_id", tasks[0]["attempt_id"]}, {"success", true}, {"result", result}},
-                 ++now)
-          .ok());
+  const int64_t first = tasks[0]["id"].get<int64_t>();
+  const std::string rel = artifact_root::PathOf(tasks[0]["batch"].get<int64_t>(), first,
+                                                tasks[0]["attempt_id"].get<std::string>(), "log");
+  std::filesystem::create_directories(
+      std::filesystem::path(dir.File("shared/" + rel)).parent_path());
+  std::ofstream(dir.File("shared/" + rel)) << "log";
+  const json shared = {{"name", "log"}, {"path", rel}, {"size", 3}, {"sha256", Sha256Hex("log")}};
+  auto done = c.Complete(first,
+                         {{"attempt_id", tasks[0]["attempt_id"]},
+                          {"success", true},
+                          {"result", result},
+                          {"shared_artifacts", json::array({shared})}},
+                         ++now);
+  ASSERT_TRUE(done.ok()) << done.status().ToString();
+  c.RecordVerification(
+      {{first, "log", dir.File("shared/" + rel), 3, Sha256Hex("log")}, "digest", ""});
   ASSERT_TRUE(c.Complete(tasks[1]["id"].get<int64_t>(),
                          {{"attempt_id", tasks[1]["attempt_id"]},
                           {"success", false},

@@ -7,13 +7,17 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
 
+#include "core/artifact_root.h"
+#include "core/sha256.h"
 #include "tests/support/fake_coordinator.h"
 #include "tests/support/fake_launcher.h"
 #include "tests/support/temp_dir.h"
+#include "worker/delivery.h"
 
 namespace kickoff::worker {
 namespace {
@@ -65,7 +69,21 @@ class WorkerLoopTest : public ::testing::Test {
     options.poll = 10ms;
     options.min_free_bytes = 0;
     options.retry_for = 30s;
+    options.artifact_root = artifact_root_;
     return options;
+  }
+  // Puts task 1's game log into a shared artifact root instead (with the
+  // sha256 kickoffd would have recorded, or `recorded`), and gives the
+  // worker that root.
+  std::string ShareTheLog(const std::string& recorded = "") {
+    artifact_root_ = dir_.File("shared");
+    const std::string rel = "b1/t1/attempt-1/game.rcg.gz";
+    std::filesystem::create_directories(artifact_root_ + "/b1/t1/attempt-1");
+    const std::string bytes = Fixture("v5_small.rcg");
+    std::ofstream(artifact_root_ + "/" + rel, std::ios::binary) << bytes;
+    fake_.StoreShared(1, {"game.rcg.gz", static_cast<int64_t>(bytes.size()),
+                          recorded.empty() ? Sha256Hex(bytes) : recorded, "shared", rel, "digest"});
+    return artifact_root_ + "/" + rel;
   }
 
   // Runs a worker until pred holds or 10 s pass,
@@ -103,6 +121,7 @@ class WorkerLoopTest : public ::testing::Test {
   }
 
   TempDir dir_;
+  std::string artifact_root_;
   FakeCoordinator fake_;
   kickoff::testing::FakeClock clock_;
   kickoff::testing::FakeLauncher launcher_;
@@ -217,6 +236,80 @@ TEST_F(WorkerLoopTest, ACoordinatorWithoutTheWorkerHeartbeatGetsOnePerTask) {
   fake_.FailNext("heartbeat_all", 100, Status::NotFound("no route POST /v1/heartbeat"));
   RunHeld([&] { return fake_.Calls("heartbeat") >= 4; });
   EXPECT_EQ(fake_.Calls("heartbeat_all"), 1);  // asked once, then one per task
+}
+
+}  // namespace
+}  // namespace kickoff::worker
+
+namespace kickoff::worker {
+namespace {
+
+TEST_F(WorkerLoopTest, WithASharedRootTheLogIsReadInPlaceAndTheShardsAreWrittenBesideIt) {
+  ShareTheLog();
+  fake_.Queue(ExtractTask(5));
+  EXPECT_EQ(RunUntil([&] { return fake_.Calls("complete") > 0; }), 0);
+  ASSERT_TRUE(reached_);
+  EXPECT_EQ(fake_.Calls("download"), 0);  // read where it is
+  EXPECT_EQ(fake_.Calls("upload"), 0);
+  const auto done = fake_.Completions();
+  ASSERT_EQ(done.size(), 1u);
+  const msg::Completion& c = done[0].second;
+  EXPECT_TRUE(c.success) << c.error;
+  EXPECT_TRUE(c.artifacts.empty());
+  ASSERT_EQ(c.shared_artifacts.size(), 2u);  // one shard per level
+  for (const msg::SharedArtifact& a : c.shared_artifacts) {
+    EXPECT_EQ(a.path, "b1/t5/attempt-5/" + a.name);
+    Result<FileDigest> d = Sha256File(artifact_root_ + "/" + a.path);
+    ASSERT_TRUE(d.ok()) << a.path;
+    EXPECT_EQ(d->sha256, a.sha256);
+    EXPECT_EQ(d->size, a.size);
+    EXPECT_FALSE(std::filesystem::exists(artifact_root_ + "/" + a.path + ".part"));
+  }
+  ASSERT_TRUE(c.result.has_value());
+  EXPECT_EQ((*c.result)["log"]["id"], "match-1");
+}
+
+TEST_F(WorkerLoopTest, ALogInTheSharedRootWhoseBytesChangedFailsTheTaskSayingSo) {
+  ShareTheLog(std::string(64, '0'));
+  fake_.Queue(ExtractTask(5));
+  RunUntil([&] { return fake_.Calls("complete") > 0; });
+  ASSERT_TRUE(reached_);
+  const auto done = fake_.Completions();
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_FALSE(done[0].second.success);
+  EXPECT_THAT(done[0].second.error, HasSubstr("kickoffd recorded"));
+  EXPECT_THAT(done[0].second.error, HasSubstr(std::string(64, '0')));
+}
+
+TEST_F(WorkerLoopTest, APathFromKickoffdOutsideTheLayoutIsNotRead) {
+  ShareTheLog();
+  fake_.StoreShared(
+      1, {"game.rcg.gz", 5, std::string(64, '0'), "shared", "../../etc/passwd", "digest"});
+  fake_.Queue(ExtractTask(5));
+  RunUntil([&] { return fake_.Calls("complete") > 0; });
+  ASSERT_TRUE(reached_);
+  const auto done = fake_.Completions();
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_THAT(done[0].second.error,
+              HasSubstr("\"../../etc/passwd\" is not a path of the artifact root's layout"));
+}
+
+TEST_F(WorkerLoopTest, TheWorkerAndKickoffdMustSeeTheSameRoot) {
+  const std::string root = dir_.File("root");
+  client::ApiFactory connect = fake_.Factory();
+  std::unique_ptr<client::CoordinatorApi> api = connect();
+  EXPECT_THAT(CheckArtifactRoot(*api, root, 0ms).message(),
+              HasSubstr(".kickoff-root does not exist"));
+  const std::string id = artifact_root::OpenOrCreate(root).value();
+  EXPECT_THAT(CheckArtifactRoot(*api, root, 0ms).message(),
+              HasSubstr("kickoffd runs without --artifact-root"));
+  fake_.SetArtifactRoot(std::string(32, 'f'));
+  EXPECT_THAT(CheckArtifactRoot(*api, root, 0ms).message(),
+              HasSubstr("they are not the same directory"));
+  fake_.SetArtifactRoot(id);
+  fake_.FailNext("health", 2, Status::Unavailable("down"));
+  EXPECT_TRUE(CheckArtifactRoot(*api, root, 5s).ok());  // asked again while kickoffd is away
+  EXPECT_EQ(fake_.Calls("health"), 5);
 }
 
 }  // namespace
