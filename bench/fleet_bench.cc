@@ -536,7 +536,13 @@ int main() {
   shared.name = "slots_16000_shared_root";
   shared.shared = true;
   configs.push_back(shared);
+  for (double rate : {500.0, 1000.0}) {  // where it saturates without uploads
+    shared.name = "slots_16000_shared_root_asking_" + std::to_string(static_cast<int>(rate));
+    shared.asked_per_s = rate;
+    configs.push_back(shared);
+  }
   shared.name = "slots_16000_shared_root_8700kb";
+  shared.asked_per_s = 250;
   shared.artifact_bytes = 8'700'000;
   configs.push_back(shared);
   for (Config& c : configs) {

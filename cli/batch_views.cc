@@ -62,6 +62,9 @@ std::string Duration(const msg::MatchRow& m) {
 
 std::string LogOf(const msg::MatchRow& m, const std::string& root) {
   for (const msg::StoredArtifact& a : m.artifacts) {
+    if (a.name == "game.rcg.gz" && !a.shared_path.empty()) {
+      return "ROOT/" + a.shared_path;  // under the shared artifact root (--artifact-root)
+    }
     if (a.name == "game.rcg.gz") {
       // Where the coordinator keeps it, under its data directory.
       return (root.empty() ? "" : (fs::path(root) / "").string()) + "artifacts/" +

@@ -32,8 +32,20 @@ bool IsId(const std::string& s) {
 
 }  // namespace
 
+std::string NumberedName(char prefix, int64_t n) {
+  // Appended, not "b" + to_string(n): GCC 12 at -O3 warns (-Wrestrict) on that temporary.
+  std::string s(1, prefix);
+  s += std::to_string(n);
+  return s;
+}
+
 std::string AttemptDir(int64_t batch, int64_t task, std::string_view attempt_id) {
-  return "b" + std::to_string(batch) + "/t" + std::to_string(task) + "/" + std::string(attempt_id);
+  std::string dir = NumberedName('b', batch);
+  dir += '/';
+  dir += NumberedName('t', task);
+  dir += '/';
+  dir += attempt_id;
+  return dir;
 }
 
 std::string PathOf(int64_t batch, int64_t task, std::string_view attempt_id,

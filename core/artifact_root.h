@@ -41,6 +41,8 @@ struct Parsed {
   std::string name;
 };
 std::optional<Parsed> Parse(std::string_view path);
+// "b<n>" or "t<n>" (prefix 'b' or 't').
+std::string NumberedName(char prefix, int64_t n);
 // "b<n>" or "t<n>" read back; nullopt for anything else.
 std::optional<int64_t> NumberedDir(std::string_view component, char prefix);
 

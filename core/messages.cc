@@ -400,7 +400,10 @@ Result<ArtifactInfo> ArtifactInfo::FromJson(const json& j, std::string_view sour
   if (r.String("location", &a.location, true) && a.location != "data" && a.location != "shared") {
     diag.Add("/location", "must be \"data\" or \"shared\"");
   }
-  r.String("path", &a.path, a.location == "shared");
+  if (r.String("path", &a.path, a.location == "shared") && a.location == "shared" &&
+      a.path.empty()) {
+    diag.Add("/path", "must not be empty");
+  }
   r.String("verified", &a.verified, true);
   r.Finish();
   KICKOFF_RETURN_IF_ERROR(diag.ToStatus());

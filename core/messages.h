@@ -383,6 +383,9 @@ struct StoredArtifact {
   std::string name;
   int64_t size = 0;
   std::string sha256;
+  // In the shared artifact root: the path relative to it ("shared_path");
+  // "" for one kickoffd keeps under its data directory.
+  std::string shared_path;
 };
 
 // One match of a batch, with its result once there is one.

@@ -218,7 +218,11 @@ json BatchResults::RowJson(const MatchRow& m) {
   }
   json arts = json::array();
   for (const StoredArtifact& a : m.artifacts) {
-    arts.push_back({{"name", a.name}, {"size", a.size}, {"sha256", a.sha256}});
+    json art = {{"name", a.name}, {"size", a.size}, {"sha256", a.sha256}};
+    if (!a.shared_path.empty()) {
+      art["shared_path"] = a.shared_path;
+    }
+    arts.push_back(std::move(art));
   }
   row["artifacts"] = arts;
   return row;
@@ -282,6 +286,7 @@ Result<BatchResults> BatchResults::FromJson(const json& j, std::string_view sour
       ar.String("name", &a.name, true);
       NonNegative(ar, diag, "size", &a.size, false);
       ar.String("sha256", &a.sha256, false);
+      ar.String("shared_path", &a.shared_path, false);
       m.artifacts.push_back(std::move(a));
     }
     out.matches.push_back(std::move(m));

@@ -7,22 +7,7 @@
 #include "core/strict_json.h"
 
 namespace kickoff::orchestrator {
-namespace {
-
 namespace fs = std::filesystem;
-
-// The entries of a directory, listed before any is removed; none when it
-// cannot be read. Never throws.
-std::vector<fs::path> ListDir(const fs::path& dir) {
-  std::vector<fs::path> out;
-  std::error_code ec;
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    out.push_back(it->path());
-  }
-  return out;
-}
-
-}  // namespace
 
 ArtifactStaging::ArtifactStaging(DataDir dir, int64_t max_upload_bytes, LiveAttempt live)
     : dir_(std::move(dir)), max_upload_bytes_(max_upload_bytes), live_(std::move(live)) {}

@@ -146,7 +146,7 @@ Result<json> Coordinator::Results(int64_t batch_id) {
     }
     KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(t.id));
     for (const auto& a : arts) {
-      row.artifacts.push_back({a.name, a.size, a.sha256});
+      row.artifacts.push_back({a.name, a.size, a.sha256, a.location == "shared" ? a.path : ""});
     }
     view.matches.push_back(std::move(row));
   }

@@ -13,7 +13,10 @@
 #define KICKOFF_ORCHESTRATOR_DATA_DIR_H_
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
+#include <system_error>
+#include <vector>
 
 namespace kickoff::orchestrator {
 
@@ -39,6 +42,17 @@ class DataDir {
  private:
   std::string root_;
 };
+
+// The entries of a directory, listed before any is removed; none when it
+// cannot be read. Never throws.
+inline std::vector<std::filesystem::path> ListDir(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> out;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    out.push_back(it->path());
+  }
+  return out;
+}
 
 }  // namespace kickoff::orchestrator
 

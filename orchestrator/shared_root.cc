@@ -9,22 +9,12 @@
 #include "core/artifact_root.h"
 #include "core/names.h"
 #include "core/strict_json.h"
+#include "orchestrator/data_dir.h"
 
 namespace kickoff::orchestrator {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The entries of a directory, listed before any is removed; none when it
-// cannot be read. Never throws.
-std::vector<fs::path> ListDir(const fs::path& dir) {
-  std::vector<fs::path> out;
-  std::error_code ec;
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    out.push_back(it->path());
-  }
-  return out;
-}
 
 // What lstat says of path: "" when it is of the kind wanted (a directory,
 // or a regular file), else why not.
@@ -73,23 +63,24 @@ Result<db::ArtifactRow> SharedRoot::Check(const msg::SharedArtifact& a, size_t i
   }
   // Each directory on the way and the file itself, without following links:
   // nothing outside the root is recorded through a link a worker made.
-  std::string on_disk = dir_;
-  const std::string parts[] = {"b" + std::to_string(batch), "t" + std::to_string(task), attempt_id};
+  // Messages name paths in the root, never kickoffd's own.
+  std::string rel;
+  const std::string parts[] = {artifact_root::NumberedName('b', batch),
+                               artifact_root::NumberedName('t', task), attempt_id};
   for (const std::string& part : parts) {
-    on_disk += "/" + part;
-    if (std::string why = NotA(on_disk, true, nullptr); !why.empty()) {
-      return Status::InvalidArgument(at + ": " + on_disk + ": " + why +
-                                     " (is kickoffd's --artifact-root " + dir_ +
-                                     " the directory the worker wrote to?)");
+    rel += (rel.empty() ? "" : "/") + part;
+    if (std::string why = NotA(dir_ + "/" + rel, true, nullptr); !why.empty()) {
+      return Status::InvalidArgument(at + ": " + rel + " in kickoffd's artifact root: " + why +
+                                     " (is its --artifact-root the directory the worker wrote "
+                                     "to?)");
     }
   }
-  on_disk += "/" + a.name;
   int64_t size = 0;
-  if (std::string why = NotA(on_disk, false, &size); !why.empty()) {
-    return Status::InvalidArgument(at + ": " + on_disk + ": " + why);
+  if (std::string why = NotA(dir_ + "/" + want, false, &size); !why.empty()) {
+    return Status::InvalidArgument(at + ": " + want + " in kickoffd's artifact root: " + why);
   }
   if (size != a.size) {
-    return Status::InvalidArgument(at + "/size: " + on_disk + " has " + std::to_string(size) +
+    return Status::InvalidArgument(at + "/size: " + want + " has " + std::to_string(size) +
                                    " bytes, not the declared " + std::to_string(a.size));
   }
   db::ArtifactRow row{task, a.name, a.size, a.sha256, want, now_ms};
@@ -99,8 +90,8 @@ Result<db::ArtifactRow> SharedRoot::Check(const msg::SharedArtifact& a, size_t i
 }
 
 int64_t SharedRoot::DropStale(int64_t batch, int64_t task_id, const Keep& keep) {
-  const fs::path task_dir =
-      fs::path(dir_) / ("b" + std::to_string(batch)) / ("t" + std::to_string(task_id));
+  const fs::path task_dir = fs::path(dir_) / artifact_root::NumberedName('b', batch) /
+                            artifact_root::NumberedName('t', task_id);
   std::error_code ec;
   if (!fs::is_directory(fs::symlink_status(task_dir, ec))) {
     return 0;
@@ -138,7 +129,7 @@ int64_t SharedRoot::DropStaleUnder(std::optional<int64_t> batch, const Keep& kee
   }
   int64_t dropped = 0;
   for (int64_t b : batches) {
-    const fs::path batch_dir = fs::path(dir_) / ("b" + std::to_string(b));
+    const fs::path batch_dir = fs::path(dir_) / artifact_root::NumberedName('b', b);
     for (const fs::path& p : ListDir(batch_dir)) {
       if (std::optional<int64_t> t = artifact_root::NumberedDir(p.filename().string(), 't')) {
         dropped += DropStale(b, *t, keep);

@@ -16,6 +16,9 @@
 #   KICKOFF_WORK_DIR        where run directories live, on the node's own disk
 #                           (default: $TMPDIR, else /tmp)
 #   KICKOFF_WORKER_ARGS     more kickoff-worker flags, e.g. "--ports 20000 --ports-end 30000"
+#   KICKOFF_ARTIFACT_ROOT   the shared artifact root, the directory kickoffd runs with as
+#                           --artifact-root (on the cluster's shared filesystem): logs and
+#                           shards are written there instead of uploaded (default: none)
 #
 # scancel, preemption and the end of the time limit send SIGTERM, then
 # SIGKILL after the cluster's KillWait: the worker runs with
@@ -65,12 +68,16 @@ run_worker() {
   local name="slurm-${job}-${host}"
   local work="${KICKOFF_WORK_DIR:-${TMPDIR:-/tmp}}/kickoff-work-${job}"
   mkdir -p "$work"
+  local shared=()
+  if [[ -n ${KICKOFF_ARTIFACT_ROOT:-} ]]; then
+    shared=(--artifact-root "$KICKOFF_ARTIFACT_ROOT")
+  fi
   echo "kickoff-workers: ${name}: ${slots} slots (${cpus} CPUs, ${per_match} per match), coordinator ${url}"
   # exec: the worker is the step's own process, so Slurm's SIGTERM reaches it
   # directly and the step ends when it has given its leases back.
   # shellcheck disable=SC2086  # KICKOFF_WORKER_ARGS is a list of flags
   exec "$worker" --coordinator "$url" --token-file "$token" --slots "$slots" --work-dir "$work" \
-    --name "$name" --release-on-term ${KICKOFF_WORKER_ARGS:-}
+    --name "$name" --release-on-term "${shared[@]}" ${KICKOFF_WORKER_ARGS:-}
 }
 
 if [[ ${SLURM_JOB_NUM_NODES:-1} -gt 1 && -z ${SLURM_STEP_ID:-} ]]; then

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "client/api_client.h"
+#include "core/artifact_root.h"
 #include "core/sha256.h"
 #include "tests/support/cluster.h"
 #include "tests/support/tcp_proxy.h"
@@ -56,6 +57,15 @@ void ExpectArtifactsIntact(Cluster& c, const json& results) {
   EXPECT_GT(checked, 0);
 }
 
+// Matches played a second time.
+int PlayedTwice(const json& results) {
+  int n = 0;
+  for (const json& m : results["matches"]) {
+    n += m["attempts"].get<int>() == 2 ? 1 : 0;
+  }
+  return n;
+}
+
 // Files left in the upload staging area ("*.part": an upload cut off).
 int PartialUploads(Cluster& c) {
   int n = 0;
@@ -67,35 +77,12 @@ int PartialUploads(Cluster& c) {
   return n;
 }
 
-// What a shared artifact root holds: "*.part" files, and the attempt
-// directories of each task ("b1/t3" -> attempt ids).
-struct RootContents {
-  int parts = 0;
-  std::map<std::string, std::set<std::string>> attempts;
-};
-RootContents Contents(const std::string& root) {
-  RootContents out;
-  std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(root, ec);
-       it != fs::recursive_directory_iterator(); ++it) {
-    const fs::path rel = fs::relative(it->path(), root);
-    out.parts += it->path().extension() == ".part" ? 1 : 0;
-    if (std::distance(rel.begin(), rel.end()) == 3) {
-      auto part = rel.begin();
-      const std::string b = (part++)->string();
-      const std::string t = (part++)->string();
-      out.attempts[b + "/" + t].insert(part->string());
-    }
-  }
-  return out;
-}
-
 // With a shared root: every match's logs are there under the attempt that
 // completed it (and only that one), none went through kickoffd's data
 // directory, nothing is half-written.
 void ExpectEachLogOnceInTheRoot(Cluster& c, int64_t batch, const json& results,
                                 const std::string& root) {
-  const RootContents in_root = Contents(root);
+  const SharedRootFiles in_root = SharedRootContents(root);
   EXPECT_EQ(in_root.parts, 0);
   EXPECT_EQ(in_root.attempts.size(), results["matches"].size());
   for (const json& m : results["matches"]) {
@@ -162,21 +149,17 @@ TEST(FaultTest, AWorkerKilledBeforeItsCompletionLeavesNoFilesOfThatAttemptInTheS
       "victim", 1, "http://127.0.0.1:" + std::to_string(proxy.port()), {"--artifact-root", root});
   ASSERT_TRUE(WaitFor([&] { return proxy.held() >= 1; }, 60s))
       << "the victim never completed a match";
-  EXPECT_EQ(Contents(root).attempts.size(), 1u);  // the held attempt's files are there
+  EXPECT_EQ(SharedRootContents(root).attempts.size(), 1u);  // the held attempt's files are there
   victim.Signal(SIGKILL);
   ASSERT_TRUE(victim.Wait(5s).has_value());
   // The lease expires (2 s) and the attempt's directory goes with it.
-  EXPECT_TRUE(WaitFor([&] { return Contents(root).attempts.empty(); }, 15s))
+  EXPECT_TRUE(WaitFor([&] { return SharedRootContents(root).attempts.empty(); }, 15s))
       << "the dead attempt's files outlived its lease";
   c.StartWorker("rescuer", 2, "", {"--artifact-root", root});
   ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
   const json results = c.Results(batch);
   ExpectOneCompletedResultPerMatch(results, 2);
-  int retried = 0;
-  for (const json& m : results["matches"]) {
-    retried += m["attempts"].get<int>() == 2 ? 1 : 0;
-  }
-  EXPECT_EQ(retried, 1);  // the match whose completion was cut, once more
+  EXPECT_EQ(PlayedTwice(results), 1);  // the match whose completion was cut, once more
   ExpectArtifactsIntact(c, results);
   ExpectEachLogOnceInTheRoot(c, batch, results, root);
 }
@@ -208,11 +191,7 @@ TEST(FaultTest, WorkerKilledMidUploadLeavesNothingHalfStored) {
   ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
   const json results = c.Results(batch);
   ExpectOneCompletedResultPerMatch(results, 2);
-  int retried = 0;
-  for (const json& m : results["matches"]) {
-    retried += m["attempts"].get<int>() == 2 ? 1 : 0;
-  }
-  EXPECT_EQ(retried, 1);  // the match whose upload was cut, once more
+  EXPECT_EQ(PlayedTwice(results), 1);  // the match whose upload was cut, once more
   ExpectArtifactsIntact(c, results);
   EXPECT_EQ(PartialUploads(c), 0);
 }
@@ -388,6 +367,101 @@ TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
   EXPECT_EQ(with_outcome, 1) << results.dump();
   EXPECT_EQ(PartialUploads(c), 0);
   EXPECT_EQ(injected, 4);
+}
+
+// Writes `bytes` as the task's game.rcg.gz at its attempt's place in the
+// shared root (as game.rcg.gz.part with part), as a worker would; the
+// completion that names it, declaring `declared`.
+json WriteIntoRoot(const std::string& root, int64_t batch, const json& task,
+                   const std::string& bytes, const std::string& declared, bool part) {
+  const std::string rel = artifact_root::PathOf(
+      batch, task["id"].get<int64_t>(), task["attempt_id"].get<std::string>(), "game.rcg.gz");
+  fs::create_directories(fs::path(root + "/" + rel).parent_path());
+  std::ofstream(root + "/" + rel + (part ? ".part" : ""), std::ios::binary) << bytes;
+  return json{{"attempt_id", task["attempt_id"]},
+              {"success", true},
+              {"result", {{"outcome", "completed"}, {"left_score", 1}, {"right_score", 0}}},
+              {"shared_artifacts",
+               {{{"name", "game.rcg.gz"},
+                 {"path", rel},
+                 {"size", declared.size()},
+                 {"sha256", Sha256Hex(declared)}}}}};
+}
+
+TEST(FaultTest, SharedArtifactsTruncatedHalfWrittenCorruptedLateOrTwiceAreRefusedOrCaught) {
+  TempDir shared;
+  const std::string root = shared.File("root");
+  Cluster c(2, {}, "127.0.0.1", {"--artifact-root", root});
+  const int64_t batch = c.Submit(1, 50, json::object(), 1);  // 2 matches
+  client::ApiClient api = c.Api();
+  auto lease =
+      api.Call("POST", "/v1/lease", json{{"worker", "fake"}, {"kinds", {"match"}}, {"slots", 2}});
+  ASSERT_TRUE(lease.ok());
+  ASSERT_EQ((*lease)["tasks"].size(), 2u);
+  const std::string content(200000, 'k');
+  auto write = [&](const json& task, const std::string& bytes, bool part = false) {
+    return WriteIntoRoot(root, batch, task, bytes, content, part);
+  };
+  auto complete = [&](const json& task, const json& body) {
+    return api.Call("POST", "/v1/tasks/" + std::to_string(task["id"].get<int64_t>()) + "/complete",
+                    body);
+  };
+  const json a = (*lease)["tasks"][0], b = (*lease)["tasks"][1];
+  int injected = 0;
+  // Corrupted after it was written: the right size, one byte changed. The
+  // size check takes it; kickoffd's verifier finds it, and it is never served.
+  std::string corrupt = content;
+  corrupt[1000] = 'X';
+  ASSERT_TRUE(complete(b, write(b, corrupt)).ok());
+  // Truncated: half the bytes in place. Refused by size; nothing recorded.
+  auto r = complete(a, write(a, content.substr(0, content.size() / 2)));
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(r.status().message(), HasSubstr("/shared_artifacts/0/size"));
+  ++injected;
+  // Half-written: only NAME.part (a worker that died while copying).
+  fs::remove_all(
+      root + "/" +
+      artifact_root::AttemptDir(batch, a["id"].get<int64_t>(), a["attempt_id"].get<std::string>()));
+  r = complete(a, write(a, content, true));
+  EXPECT_THAT(r.status().message(), HasSubstr("No such file or directory"));
+  ++injected;
+  // Late: a's lease expires (2 s, no heartbeat); its directory goes, and
+  // the completion that comes after is refused.
+  const json late_body = write(a, content);
+  const std::string late_dir =
+      root + "/" +
+      artifact_root::AttemptDir(batch, a["id"].get<int64_t>(), a["attempt_id"].get<std::string>());
+  EXPECT_TRUE(WaitFor([&] { return !fs::exists(late_dir); }, 10s));
+  EXPECT_EQ(complete(a, late_body).status().code(), StatusCode::kFailedPrecondition);
+  ++injected;
+  const std::string info_b =
+      "/v1/tasks/" + std::to_string(b["id"].get<int64_t>()) + "/artifacts/game.rcg.gz";
+  EXPECT_TRUE(
+      WaitFor([&] { return c.Get(info_b + "?info=1").value("verified", "") == "mismatch"; }, 10s));
+  Status served = c.Download(info_b, c.dir().File("corrupt.gz"));
+  EXPECT_EQ(served.code(), StatusCode::kFailedPrecondition) << served.ToString();
+  EXPECT_THAT(served.message(), HasSubstr("no longer has its recorded sha256"));
+  ++injected;
+  // The next attempt completes once; the same completion again is refused.
+  lease =
+      api.Call("POST", "/v1/lease", json{{"worker", "fake"}, {"kinds", {"match"}}, {"slots", 1}});
+  ASSERT_TRUE(lease.ok());
+  ASSERT_EQ((*lease)["tasks"].size(), 1u);
+  const json again = (*lease)["tasks"][0];
+  ASSERT_EQ(again["id"], a["id"]);
+  const json ok = write(again, content);
+  ASSERT_TRUE(complete(again, ok).ok());
+  EXPECT_EQ(complete(again, ok).status().code(), StatusCode::kFailedPrecondition);
+  ++injected;
+  const json results = c.Results(batch);
+  ExpectOneCompletedResultPerMatch(results, 2);
+  const SharedRootFiles in_root = SharedRootContents(root);
+  EXPECT_EQ(in_root.parts, 0);
+  EXPECT_EQ(in_root.attempts.size(), 2u);  // one attempt of each task
+  for (const auto& [task, attempts] : in_root.attempts) {
+    EXPECT_EQ(attempts.size(), 1u) << task;
+  }
+  EXPECT_EQ(injected, 5);
 }
 
 int OpenDescriptors(pid_t pid) {

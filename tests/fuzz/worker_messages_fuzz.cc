@@ -84,6 +84,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
   }
   (void)msg::UploadState::FromJson(*j, "upload state");
+  if (auto c = msg::Completion::FromJson(*j, "body");
+      c.ok() && !msg::Completion::FromJson(c->ToJson(), "again").ok()) {
+    __builtin_trap();  // a completion read (shared artifacts too) must read again
+  }
+  if (auto i = msg::ArtifactInfo::FromJson(*j, "artifact info"); i.ok()) {
+    if (!msg::ArtifactInfo::FromJson(i->ToJson(), "again").ok()) {
+      __builtin_trap();
+    }
+  }
+  (void)msg::Health::FromJson(*j, "health");
   if (auto c = msg::Completion::FromJson(*j, "body"); c.ok() && c->result) {
     Diagnostics diag("body");
     (void)msg::MatchResult::FromJson(*c->result, "/result", diag);

@@ -206,6 +206,40 @@ TEST_F(HostileInputTest, AnArtifactNeverUploadedIsNamedWithoutTheServersPaths) {
   EXPECT_THAT(none->body, HasSubstr("no route GET /v1/nothing/here?x=1"));
 }
 
+TEST_F(HostileInputTest, SharedArtifactsThatCannotBeTakenAreA400NamingWhereAndTheTaskStays) {
+  auto [tid, attempt] = LeaseOne();
+  const json ok = {{"name", "game.rcg.gz"},
+                   {"path", "b1/t" + tid + "/" + attempt + "/game.rcg.gz"},
+                   {"size", 3},
+                   {"sha256", std::string(64, 'a')}};
+  json many = json::array();
+  for (int i = 0; i < 257; ++i) {
+    json a = ok;
+    a["name"] = "n" + std::to_string(i);
+    many.push_back(a);
+  }
+  json long_path = ok;
+  long_path["path"] = std::string(5000, '/');
+  json bad_sha = ok;
+  bad_sha["sha256"] = "zz";
+  const std::pair<json, std::string> cases[] = {
+      {json::array({ok}), "/shared_artifacts: this kickoffd runs without --artifact-root"},
+      {many, "/shared_artifacts: must be an array of at most 256 artifacts"},
+      {json::array({long_path}), "/shared_artifacts/0/path: must be 1 to 1024 bytes"},
+      {json::array({bad_sha}), "/shared_artifacts/0/sha256: must be 64 lowercase hex digits"},
+      {json("b1/t1/a/n"), "/shared_artifacts: must be an array"},
+  };
+  for (const auto& [shared, why] : cases) {
+    const json body = {{"attempt_id", attempt}, {"success", true}, {"shared_artifacts", shared}};
+    auto r = api_.Raw("POST", "/v1/tasks/" + tid + "/complete", body.dump());
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_EQ(r->status, 400) << r->body;
+    EXPECT_THAT(r->body, HasSubstr(why));
+  }
+  EXPECT_TRUE(
+      api_.Call("POST", "/v1/tasks/" + tid + "/heartbeat", json{{"attempt_id", attempt}}).ok());
+}
+
 TEST_F(HostileInputTest, LeaseKindsOfEveryLengthDoNotGrowTheStatementCache) {
   const pid_t pid = daemon_.proc().pid();
   ASSERT_TRUE(api_.Call("GET", "/v1/health").ok());

@@ -27,28 +27,6 @@ json InfoOf(Cluster& c, int64_t task, const std::string& name) {
   return c.Get("/v1/tasks/" + std::to_string(task) + "/artifacts/" + name + "?info=1");
 }
 
-// Files of the root by kind: "*.part" left over, attempt directories per task.
-struct RootContents {
-  int parts = 0;
-  std::map<std::string, std::set<std::string>> attempts;  // "b1/t3" -> attempt ids
-};
-RootContents Contents(const std::string& root) {
-  RootContents out;
-  std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(root, ec);
-       it != fs::recursive_directory_iterator(); ++it) {
-    const fs::path rel = fs::relative(it->path(), root);
-    out.parts += it->path().extension() == ".part" ? 1 : 0;
-    auto part = rel.begin();
-    if (std::distance(rel.begin(), rel.end()) == 3) {
-      const std::string b = (part++)->string();
-      const std::string t = (part++)->string();
-      out.attempts[b + "/" + t].insert(part->string());
-    }
-  }
-  return out;
-}
-
 TEST(SharedRootE2eTest, LogsAndShardsAreWrittenIntoTheRootAndReadThereInPlace) {
   TempDir shared;
   const std::string root = shared.File("root");
@@ -71,6 +49,8 @@ TEST(SharedRootE2eTest, LogsAndShardsAreWrittenIntoTheRootAndReadThereInPlace) {
     ASSERT_FALSE(m["artifacts"].empty()) << m.dump();
     for (const json& a : m["artifacts"]) {
       stored.emplace_back(task, a["name"].get<std::string>());
+      EXPECT_EQ(a.value("shared_path", ""),
+                InfoOf(c, task, a["name"].get<std::string>()).value("path", "-"));
     }
   }
   const json ds = c.Get("/v1/datasets?batch=" + std::to_string(batch) + "&shards=1");
@@ -101,7 +81,7 @@ TEST(SharedRootE2eTest, LogsAndShardsAreWrittenIntoTheRootAndReadThereInPlace) {
     EXPECT_EQ(Sha256File(root + "/" + info["path"].get<std::string>())->sha256, d->sha256);
   }
   // One attempt directory per task, nothing half-written.
-  const RootContents in_root = Contents(root);
+  const SharedRootFiles in_root = SharedRootContents(root);
   EXPECT_EQ(in_root.parts, 0);
   EXPECT_EQ(in_root.attempts.size(), 6u);  // 4 matches, 2 extractions
   for (const auto& [task, attempts] : in_root.attempts) {

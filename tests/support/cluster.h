@@ -214,6 +214,30 @@ class Cluster {
   std::vector<std::unique_ptr<Subprocess>> workers_;
 };
 
+// What a shared artifact root (--artifact-root) holds: "*.part" files left
+// over, and the attempt directories of each task ("b1/t3" -> attempt ids).
+struct SharedRootFiles {
+  int parts = 0;
+  std::map<std::string, std::set<std::string>> attempts;
+};
+inline SharedRootFiles SharedRootContents(const std::string& root) {
+  namespace fs = std::filesystem;
+  SharedRootFiles out;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(root, ec);
+       it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    const fs::path rel = fs::relative(it->path(), root);
+    out.parts += it->path().extension() == ".part" ? 1 : 0;
+    if (std::distance(rel.begin(), rel.end()) == 3) {
+      auto part = rel.begin();
+      const std::string b = (part++)->string();
+      const std::string t = (part++)->string();
+      out.attempts[b + "/" + t].insert(part->string());
+    }
+  }
+  return out;
+}
+
 // Exactly one result per match of the batch, every one completed.
 inline void ExpectOneCompletedResultPerMatch(const nlohmann::json& results, size_t matches) {
   ASSERT_EQ(results["matches"].size(), matches);

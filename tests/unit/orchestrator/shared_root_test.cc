@@ -124,6 +124,7 @@ TEST_F(SharedRootTest, WhatIsNotWhereTheLayoutSaysOrNotWhatWasDeclaredIsRefusedA
     ASSERT_FALSE(r.ok()) << why;
     EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
     EXPECT_THAT(r.status().message(), HasSubstr(why));
+    EXPECT_THAT(r.status().message(), ::testing::Not(HasSubstr(root_)));  // no path of kickoffd's
   };
   json other = a;
   other["path"] = "b1/t1/another-attempt/game.rcg.gz";
@@ -136,7 +137,7 @@ TEST_F(SharedRootTest, WhatIsNotWhereTheLayoutSaysOrNotWhatWasDeclaredIsRefusedA
   json missing = Write(t, "other.rcl.gz", "x");
   missing["name"] = "game.rcl.gz";  // never written
   missing["path"] = fs::path(a["path"].get<std::string>()).parent_path().string() + "/game.rcl.gz";
-  refused(missing, "game.rcl.gz: No such file or directory");
+  refused(missing, "game.rcl.gz in kickoffd's artifact root: No such file or directory");
   // A link in place of the file, or of the attempt's directory.
   const std::string file = root_ + "/" + a["path"].get<std::string>();
   fs::rename(file, file + ".real");
