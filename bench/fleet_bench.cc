@@ -3,10 +3,11 @@
 // built binary, a process of its own) on loopback. No match is played: a
 // slot leases a match, holds it for a think time drawn like a real match's
 // (52-68 s about a mean, scaled so that the fleet asks for 250 completions/s),
-// uploads an artifact and completes. Each worker of 16 slots renews its leases
-// in one heartbeat a period (POST /v1/heartbeat), or with one request per task
-// as workers did before it; the period is a match's 10 s in 65 s, scaled the
-// same way, and the lease four periods.
+// uploads an artifact (or, with a shared artifact root, links it into the
+// root and names it in the completion) and completes. Each worker of 16
+// slots renews its leases in one heartbeat a period (POST /v1/heartbeat), or
+// with one request per task as workers did before it; the period is a
+// match's 10 s in 65 s, scaled the same way, and the lease four periods.
 //
 // Per configuration it prints completions/s (and what the fleet asked),
 // leases/s, heartbeat requests/s and leases renewed/s, p50/p99/max latency per
