@@ -103,8 +103,11 @@ Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_d
   // daemon was down, or before it dropped them itself.
   c->staging_.DropStale(std::nullopt);
   if (!options.artifact_root.empty()) {
-    KICKOFF_ASSIGN_OR_RETURN(SharedRoot root, SharedRoot::Open(options.artifact_root));
-    c->shared_ = std::move(root);
+    Result<SharedRoot> root = SharedRoot::Open(options.artifact_root);
+    if (!root.ok()) {
+      return root.status().WithPrefix("--artifact-root");
+    }
+    c->shared_ = *std::move(root);
     c->shared_->DropStaleUnder(std::nullopt, c->SharedKeep());
   }
   return c;

@@ -111,7 +111,10 @@ int main(int argc, char** argv) {
     (*daemon)->Stop();
   });
   std::cout << "kickoffd listening on " << (*daemon)->address() << std::endl;
-  spdlog::info("kickoffd: data {}, lease {} s", options.data_dir, lease_seconds);
+  spdlog::info("kickoffd: data {}, lease {} s{}", options.data_dir, lease_seconds,
+               options.coordinator.artifact_root.empty()
+                   ? ""
+                   : ", shared artifact root " + options.coordinator.artifact_root);
   (*daemon)->Run();
   return 0;
 }
