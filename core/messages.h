@@ -224,7 +224,6 @@ struct TrainResult {
                                              Diagnostics& diag);
 };
 
-// What the coordinator holds of an artifact upload.
 // GET /v1/health: {"ok": true}, with the id of kickoffd's shared artifact
 // root when it has one (core/artifact_root.h).
 struct Health {
@@ -251,6 +250,7 @@ struct ArtifactInfo {
   static Result<ArtifactInfo> FromJson(const nlohmann::json& j, std::string_view source);
 };
 
+// What the coordinator holds of an artifact upload.
 struct UploadState {
   std::string name;
   int64_t received = 0;
