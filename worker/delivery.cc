@@ -126,6 +126,12 @@ Result<msg::SharedArtifact> PlaceArtifact(const WorkerOptions& options, const Ru
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) {
+    // kickoffd removes a task's directory once it is empty: it may have done
+    // so between the steps of this one. Once more.
+    ec.clear();
+    fs::create_directories(dir, ec);
+  }
+  if (ec) {
     return Status::IoError(dir + ": " + ec.message());
   }
   const std::string final_path = options.artifact_root + "/" + rel;
