@@ -329,9 +329,7 @@ void ReadSharedArtifacts(const json& list, Diagnostics& diag, std::set<std::stri
     if (r.String("path", &a.path, true) && (a.path.empty() || a.path.size() > 1024)) {
       diag.Add(r.PointerOf("path"), "must be 1 to 1024 bytes");
     }
-    if (r.Int("size", &a.size, true) && a.size < 0) {
-      diag.Add(r.PointerOf("size"), "must not be negative");
-    }
+    NonNegative(r, diag, "size", &a.size, true);
     if (r.String("sha256", &a.sha256, true) && !IsSha256Hex(a.sha256)) {
       diag.Add(r.PointerOf("sha256"), "must be 64 lowercase hex digits");
     }
@@ -391,9 +389,7 @@ Result<ArtifactInfo> ArtifactInfo::FromJson(const json& j, std::string_view sour
   ObjectReader r(j, "", diag);
   ArtifactInfo a;
   r.String("name", &a.name, true);
-  if (r.Int("size", &a.size, true) && a.size < 0) {
-    diag.Add("/size", "must not be negative");
-  }
+  NonNegative(r, diag, "size", &a.size, true);
   if (r.String("sha256", &a.sha256, true) && !IsSha256Hex(a.sha256)) {
     diag.Add("/sha256", "must be 64 lowercase hex digits");
   }
