@@ -9,7 +9,7 @@ void SummaryBuilder::OnShow(const RcgShow& show) {
   for (size_t i = 0; i < show.players.size(); ++i) {
     const RcgPlayer& p = show.players[i];
     const size_t side = i < 11 ? 0 : 1;
-    present[side] += p.present() ? 1 : 0;
+    present[side] += p.present() || p.sent_off() ? 1 : 0;
     if (have_prev_) {
       const RcgPlayer& q = prev_.players[i];
       if (p.counters[kRcgKick] > q.counters[kRcgKick]) {

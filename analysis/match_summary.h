@@ -22,7 +22,9 @@ struct MatchSummary {
   bool time_over = false;
   int shows = 0;
   int first_time = 0, last_time = 0;
-  // Index 0 left, 1 right.
+  // Index 0 left, 1 right. A player counts as present when it is on the
+  // pitch or was sent off (RcgPlayer::sent_off): a red card is football, a
+  // crashed program is not.
   std::array<int, 2> present_at_start{};  // in the first show
   std::array<int, 2> present_at_end{};    // in the last show
   std::array<int, 2> min_present{};       // fewest in any show

@@ -39,16 +39,28 @@ enum RcgCounter {
   kRcgCounters
 };
 
+// Bits of a player's state (rcssserver-reference.md §3.3).
+inline constexpr uint32_t kRcgStand = 0x1;  // enabled: on the pitch
+inline constexpr uint32_t kRcgDiscard = 0x100;
+inline constexpr uint32_t kRcgRedCard = 0x80000;
+
 struct RcgPlayer {
   char side = 0;  // 'l' or 'r'
   int unum = 0;
   int type = 0;
-  uint32_t state = 0;  // 0: disabled or never connected
+  // 0 when never connected. A player the server disabled (it crashed or
+  // left) loses kRcgStand but keeps its card bits, so a booked player that
+  // crashed shows 0x40000.
   double x = 0, y = 0, vx = 0, vy = 0;
   double body = 0, neck = 0;
   double stamina = 0, effort = 0, recovery = 0, capacity = 0;
   std::array<int, kRcgCounters> counters{};
-  bool present() const { return state != 0; }
+  uint32_t state = 0;
+  // On the pitch: enabled (kRcgStand), whatever other bits it carries.
+  bool present() const { return (state & kRcgStand) != 0; }
+  // Sent off by the referee (a red card) or discarded by the trainer: off
+  // the pitch, but not missing through a fault of the team's program.
+  bool sent_off() const { return !present() && (state & (kRcgDiscard | kRcgRedCard)) != 0; }
 };
 
 struct RcgShow {

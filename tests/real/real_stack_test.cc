@@ -160,7 +160,12 @@ TEST(RealStackTest, APlayerKilledMidMatchMakesItInvalidWithItsEvidence) {
   ASSERT_EQ(::kill(*std::max_element(players.begin(), players.end()), SIGKILL), 0);
   ASSERT_TRUE(c.WaitFinished(batch, 120s)) << c.Show(batch).dump();
   const json m = c.Results(batch)["matches"][0];
-  EXPECT_EQ(m.value("outcome", ""), "invalid") << m.dump(2);
+  // The server's own account of the disconnection, for a failure's message.
+  const std::string server_out = c.dir().File("server.stdout");
+  const std::string task = std::to_string(m["task"].get<int64_t>());
+  ASSERT_TRUE(c.Download("/v1/tasks/" + task + "/artifacts/server.stdout", server_out).ok());
+  EXPECT_EQ(m.value("outcome", ""), "invalid") << m.dump(2) << ReadFile(server_out);
+  EXPECT_THAT(ReadFile(server_out), HasSubstr("A player disconnected : (HELIOS_BASE "));
   EXPECT_EQ(m.value("detail", ""), "players present at kick-off 11+11, at the end 10+11");
   EXPECT_EQ(m["validity"]["present_at_end"], json::array({10, 11}));
   EXPECT_EQ(Cluster::MatchProcessesUnder(c.dir().File("work")), 0);

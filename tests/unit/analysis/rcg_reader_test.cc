@@ -84,6 +84,36 @@ TEST(RcgReaderTest, VersionSixWithPenalties) {
   EXPECT_EQ(s->catches[0], 1);
 }
 
+// The server clears only the STAND bit of a player it disables and keeps its
+// cards: a booked player that crashed shows 0x40000, a sent-off one 0x80100.
+TEST(RcgReaderTest, ABookedPlayerThatCrashedIsMissingAndASentOffOneIsNot) {
+  testing::TempDir dir;
+  const std::string p = " 0 0 0 0 0 0 (v h 90) (s 8000 1 1 130600) (c 0 0 0 0 1 0 0 0 0 0 0))";
+  const std::string log =
+      "ULG6\n(playmode 1 play_on)\n"
+      "(show 1 ((b) 0 0 0 0) ((l 1) 0 0x9" +
+      p + " ((l 2) 0 0x40001" + p + " ((r 1) 0 0x9" + p + " ((r 2) 0 0x1" + p +
+      ")\n"
+      "(show 2 ((b) 0 0 0 0) ((l 1) 0 0x9" +
+      p + " ((l 2) 0 0x40000" + p + " ((r 1) 0 0x9" + p + " ((r 2) 0 0x80100" + p + ")\n";
+  Recorder r;
+  ASSERT_TRUE(ReadRcg(dir.Write("cards.rcg", log), r, {.strict = true}).ok());
+  ASSERT_EQ(r.shows.size(), 2u);
+  const RcgPlayer& booked = r.shows[1].players[1];
+  EXPECT_EQ(booked.state, 0x40000u);
+  EXPECT_FALSE(booked.present());
+  EXPECT_FALSE(booked.sent_off());
+  const RcgPlayer& sent_off = r.shows[1].players[12];
+  EXPECT_FALSE(sent_off.present());
+  EXPECT_TRUE(sent_off.sent_off());
+  EXPECT_TRUE(r.shows[0].players[1].present());
+
+  Result<MatchSummary> s = SummarizeRcg(dir.File("cards.rcg"));
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->present_at_start, (std::array<int, 2>{2, 2}));
+  EXPECT_EQ(s->present_at_end, (std::array<int, 2>{1, 2}));  // the red card still counts
+}
+
 TEST(RcgReaderTest, DamageIsReportedWithLineNumbersAndReadingGoesOn) {
   Recorder r;
   ASSERT_TRUE(ReadRcg(Fixture("v4_damaged.rcg"), r).ok());
