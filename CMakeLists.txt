@@ -22,6 +22,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 
 include(cmake/KickoffFlags.cmake)
 include(cmake/EmbedMigrations.cmake)
+include(cmake/EmbedUi.cmake)
 
 find_package(Threads REQUIRED)
 find_package(SQLite3 REQUIRED)

@@ -252,6 +252,18 @@ int ChangeBatch(client::CoordinatorApi& api, const std::string& batch, const std
 
 }  // namespace
 
+int Ui(client::CoordinatorApi& api, const std::string& base_url, std::ostream& out,
+       std::ostream& err) {
+  Result<msg::UiCode> code = api.UiCode();
+  if (!code.ok()) {
+    return Fail(err, code.status());
+  }
+  out << base_url << client::routes::UiLogin(code->code) << "\n";
+  err << "Open it in a browser: it works once, within " << code->expires_in_seconds / 60
+      << " minutes, and then opens a session of the dashboard.\n";
+  return 0;
+}
+
 int Cancel(client::CoordinatorApi& api, const std::string& batch, std::ostream& out,
            std::ostream& err) {
   return ChangeBatch(api, batch, "cancel", "cancelled_tasks", "tasks cancelled", out, err);

@@ -53,6 +53,10 @@ int PrintStatus(client::CoordinatorApi& api, const std::string& batch, std::ostr
 // Polls until the batch ends; a live line on a terminal, plain lines otherwise.
 // 0 when every match completed.
 int Watch(client::CoordinatorApi& api, int64_t batch, std::ostream& out, std::ostream& err);
+// `kickoff ui`: a one-time login address of the dashboard, on stdout alone
+// (base_url: "http://HOST:PORT" as this command reaches kickoffd).
+int Ui(client::CoordinatorApi& api, const std::string& base_url, std::ostream& out,
+       std::ostream& err);
 int Cancel(client::CoordinatorApi& api, const std::string& batch, std::ostream& out,
            std::ostream& err);
 int Retry(client::CoordinatorApi& api, const std::string& batch, std::ostream& out,

@@ -3,9 +3,9 @@
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
 #include <chrono>
-#include <random>
 #include <thread>
 
+#include "core/secret.h"
 #include "orchestrator/coordinator.h"
 #include "orchestrator/http_server.h"
 
@@ -24,11 +24,7 @@ Result<std::unique_ptr<LocalData>> LocalData::Open(const std::string& dir) {
   d->impl_ = std::make_unique<Impl>();
   Impl& im = *d->impl_;
   KICKOFF_ASSIGN_OR_RETURN(im.coordinator, orchestrator::Coordinator::OpenReadOnly(dir));
-  std::random_device rd;
-  std::string token;
-  for (int i = 0; i < 4; ++i) {
-    token += std::to_string(rd());
-  }
+  const std::string token = RandomHex(16);
   auto now = [] {
     return std::chrono::duration_cast<std::chrono::milliseconds>(
                std::chrono::system_clock::now().time_since_epoch())

@@ -192,6 +192,14 @@ void AddBatchCommands(CLI::App& app, Connection& conn, std::vector<Command>& cmd
   cmds.push_back({w, nullptr, [=](CoordinatorApi& api) {
                     return cli::Watch(api, *watch_batch, std::cout, std::cerr);
                   }});
+  CLI::App* ui =
+      app.add_subcommand("ui", "Print a one-time login address of kickoffd's web dashboard (/ui/)");
+  conn.AddTo(ui);
+  cmds.push_back({ui, nullptr, [&conn](CoordinatorApi& api) {
+                    auto endpoint = cli::ResolveEndpoint(conn.flags);
+                    return cli::Ui(api, endpoint.ok() ? endpoint->ToString() : "", std::cout,
+                                   std::cerr);
+                  }});
   for (auto [name, help, action] :
        {std::tuple{"cancel", "Cancel a batch", &cli::Cancel},
         std::tuple{"retry", "Queue a batch's failed tasks again", &cli::Retry}}) {

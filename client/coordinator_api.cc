@@ -74,6 +74,11 @@ Result<msg::Health> HttpCoordinator::Health() {
   return Read<msg::Health>(http_.Call("GET", routes::Health()), "health");
 }
 
+Result<msg::UiCode> HttpCoordinator::UiCode() {
+  return Read<msg::UiCode>(http_.Call("POST", routes::UiCodes(), nlohmann::json::object()),
+                           "the login code");
+}
+
 Result<msg::DatasetList> HttpCoordinator::Datasets(const routes::DatasetQuery& q) {
   return Read<msg::DatasetList>(http_.Call("GET", routes::Datasets(q)), "the datasets");
 }

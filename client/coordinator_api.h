@@ -51,6 +51,8 @@ class CoordinatorApi {
   virtual Result<msg::ArtifactInfo> ArtifactInfo(int64_t task, const std::string& name) = 0;
   // GET /v1/health: with the id of kickoffd's shared artifact root.
   virtual Result<msg::Health> Health() = 0;
+  // A one-time code for the dashboard's login (POST /v1/ui/codes).
+  virtual Result<msg::UiCode> UiCode() = 0;
   virtual Result<msg::DatasetList> Datasets(const routes::DatasetQuery& q) = 0;
 
   // ---- The CLI's calls ----
@@ -85,6 +87,7 @@ class HttpCoordinator : public CoordinatorApi {
   Status Download(int64_t task, const std::string& name, const std::string& path) override;
   Result<msg::ArtifactInfo> ArtifactInfo(int64_t task, const std::string& name) override;
   Result<msg::Health> Health() override;
+  Result<msg::UiCode> UiCode() override;
   Result<msg::DatasetList> Datasets(const routes::DatasetQuery& q) override;
   Result<msg::Submitted> Submit(const nlohmann::json& submission) override;
   Result<msg::BatchList> Batches(int64_t last, const std::optional<std::string>& label) override;

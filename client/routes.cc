@@ -33,6 +33,8 @@ std::string Segment(std::string_view s) { return UrlEncode(std::string(s)); }
 
 std::string Health() { return "/v1/health"; }
 std::string Metrics() { return "/metrics"; }
+std::string UiCodes() { return "/v1/ui/codes"; }
+std::string UiLogin(std::string_view code) { return "/ui/login?code=" + std::string(code); }
 std::string Batches() { return "/v1/batches"; }
 
 std::string BatchList(int64_t last, const std::optional<std::string>& label) {

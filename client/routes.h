@@ -14,6 +14,7 @@
 //   GET  /v1/tasks/T/uploads/NAME?attempt_id=A
 //   PUT  /v1/tasks/T/artifacts/NAME?attempt_id=A&size=S&sha256=H[&offset=N][&partial=1]
 //   GET  /v1/tasks/T/artifacts/NAME
+//   POST /v1/ui/codes                         GET  /ui/login?code=C (the dashboard)
 #ifndef KICKOFF_CLIENT_ROUTES_H_
 #define KICKOFF_CLIENT_ROUTES_H_
 
@@ -27,6 +28,9 @@ namespace kickoff::client::routes {
 
 std::string Health();
 std::string Metrics();
+// POST: a one-time code for the dashboard; the page that redeems it.
+std::string UiCodes();
+std::string UiLogin(std::string_view code);
 
 // POST: a submission.
 std::string Batches();

@@ -8,10 +8,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
 
 #include "core/names.h"
+#include "core/secret.h"
 
 namespace kickoff::artifact_root {
 namespace {
@@ -114,14 +114,7 @@ Result<std::string> OpenOrCreate(const std::string& dir) {
   if (have.ok() || have.status().code() != StatusCode::kNotFound) {
     return have;
   }
-  std::random_device rd;
-  static const char* kHex = "0123456789abcdef";
-  std::string id;
-  for (int i = 0; i < 16; ++i) {
-    const unsigned v = rd() & 0xff;
-    id += kHex[v >> 4];
-    id += kHex[v & 0xf];
-  }
+  const std::string id = RandomHex(16);
   // Written to a file of its own, then linked into place: two kickoffds
   // starting at once on one root (a mistake) agree on the first id.
   const std::string final_path = dir + "/" + std::string(kIdFile);

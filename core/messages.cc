@@ -569,4 +569,21 @@ Result<PartReceived> PartReceived::FromJson(const json& j, std::string_view sour
   return p;
 }
 
+json UiCode::ToJson() const { return {{"code", code}, {"expires_in_seconds", expires_in_seconds}}; }
+
+Result<UiCode> UiCode::FromJson(const json& j, std::string_view source) {
+  Diagnostics diag{std::string(source)};
+  ObjectReader r(j, "", diag);
+  UiCode c;
+  r.String("code", &c.code, true);
+  NonNegative(r, diag, "expires_in_seconds", &c.expires_in_seconds, true);
+  r.Finish();
+  if (diag.empty() &&
+      (c.code.size() != 32 || c.code.find_first_not_of("0123456789abcdef") != std::string::npos)) {
+    diag.Add("/code", "must be 32 lowercase hex digits");
+  }
+  KICKOFF_RETURN_IF_ERROR(diag.ToStatus());
+  return c;
+}
+
 }  // namespace kickoff::msg

@@ -269,6 +269,16 @@ struct PartReceived {
   static Result<PartReceived> FromJson(const nlohmann::json& j, std::string_view source);
 };
 
+// POST /v1/ui/codes: a one-time code that opens the dashboard
+// (GET /ui/login?code=CODE), good for expires_in_seconds.
+struct UiCode {
+  std::string code;  // 32 lowercase hex digits
+  int64_t expires_in_seconds = 0;
+
+  nlohmann::json ToJson() const;
+  static Result<UiCode> FromJson(const nlohmann::json& j, std::string_view source);
+};
+
 // ---- The read API ----
 
 struct Submitted {
@@ -292,6 +302,8 @@ struct BatchRow {
   int64_t matches_planned = 0;  // with the matches after training
   int64_t matches_done = 0;
   int64_t matches_failed = 0;
+  // As in BatchStatus: none before a match is done.
+  std::optional<double> matches_per_hour, eta_seconds;
 
   // "cancelled", "finished" or "running".
   std::string State() const;

@@ -44,7 +44,9 @@ json BatchList::ToJson() const {
                     {"matches", b.matches},
                     {"matches_planned", b.matches_planned},
                     {"matches_done", b.matches_done},
-                    {"matches_failed", b.matches_failed}});
+                    {"matches_failed", b.matches_failed},
+                    {"matches_per_hour", OrNull(b.matches_per_hour)},
+                    {"eta_seconds", OrNull(b.eta_seconds)}});
   }
   return {{"batches", rows}};
 }
@@ -71,6 +73,8 @@ Result<BatchList> BatchList::FromJson(const json& j, std::string_view source) {
       NonNegative(br, diag, "matches_planned", &b.matches_planned, false);
       NonNegative(br, diag, "matches_done", &b.matches_done, true);
       NonNegative(br, diag, "matches_failed", &b.matches_failed, false);
+      NullableNumber(br, "matches_per_hour", &b.matches_per_hour, false);
+      NullableNumber(br, "eta_seconds", &b.eta_seconds, false);
       list.batches.push_back(std::move(b));
     }
   }

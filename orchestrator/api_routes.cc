@@ -188,7 +188,7 @@ ApiRouter::ApiRouter(Coordinator& coordinator) : c_(coordinator) {
       [this](R r) { return ApiResponse::From(c_.Submit(r.body, r.now_ms), 201); });
   Add("GET", {"v1", "batches"}, [this](R r) {
     const int64_t last = ToInt(r.target.Get("last").value_or("0")).value_or(0);
-    return ApiResponse::From(c_.ListBatches(r.target.Get("label"), last));
+    return ApiResponse::From(c_.ListBatches(r.target.Get("label"), last, r.now_ms));
   });
   Add("GET", {"v1", "batches", ":batch"},
       [this](R r) { return ApiResponse::From(c_.ShowBatch(r.id, r.now_ms)); });

@@ -69,7 +69,8 @@ class Coordinator {
   // are stored with the batch. InvalidArgument messages carry JSON pointers
   // into the body ("/spec/matchups/2/rounds: ...").
   Result<nlohmann::json> Submit(const nlohmann::json& body, int64_t now_ms);
-  Result<nlohmann::json> ListBatches(const std::optional<std::string>& label, int64_t last);
+  Result<nlohmann::json> ListBatches(const std::optional<std::string>& label, int64_t last,
+                                     int64_t now_ms);
   Result<nlohmann::json> ShowBatch(int64_t batch_id, int64_t now_ms);
   Result<nlohmann::json> Cancel(int64_t batch_id, int64_t now_ms);
   Result<nlohmann::json> Retry(int64_t batch_id, int64_t now_ms);

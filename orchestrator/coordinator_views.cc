@@ -22,9 +22,30 @@ msg::TaskCounts CountsOf(const db::Progress& p, TaskKind k) {
           p.Count(k, TaskState::kCancelled), p.Count(k, TaskState::kNotNeeded)};
 }
 
+struct Rate {
+  std::optional<double> matches_per_hour, eta_seconds;
+};
+
+// Matches per hour since the batch's first match started (to its end, or
+// now), and the time the rest would take at that rate; none before a match
+// is done. `ended` counts the matches done, failed, cancelled or not needed.
+Rate RateOf(const db::BatchRow& b, const db::Store::MatchTimes& t, int64_t done, int64_t ended,
+            int64_t planned, int64_t now_ms) {
+  Rate r;
+  if (t.first_started && done > 0) {
+    const int64_t end = b.finished_at ? *b.finished_at : now_ms;
+    const double hours = std::max<double>(1.0, static_cast<double>(end - *t.first_started)) / 3.6e6;
+    const double rate = static_cast<double>(done) / hours;
+    r.matches_per_hour = rate;
+    r.eta_seconds = b.finished_at ? 0.0 : static_cast<double>(planned - ended) / rate * 3600.0;
+  }
+  return r;
+}
+
 }  // namespace
 
-Result<json> Coordinator::ListBatches(const std::optional<std::string>& label, int64_t last) {
+Result<json> Coordinator::ListBatches(const std::optional<std::string>& label, int64_t last,
+                                      int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::BatchRow> rows, store_->ListBatches(label, last));
   msg::BatchList list;
   for (const auto& b : rows) {
@@ -40,6 +61,13 @@ Result<json> Coordinator::ListBatches(const std::optional<std::string>& label, i
     row.matches_planned = PlannedMatchesOf(b, row.matches).planned;
     row.matches_done = p.Count(TaskKind::kMatch, TaskState::kDone);
     row.matches_failed = p.Count(TaskKind::kMatch, TaskState::kFailed);
+    KICKOFF_ASSIGN_OR_RETURN(db::Store::MatchTimes t, store_->GetMatchTimes(b.id));
+    const int64_t ended = row.matches_done + row.matches_failed +
+                          p.Count(TaskKind::kMatch, TaskState::kCancelled) +
+                          p.Count(TaskKind::kMatch, TaskState::kNotNeeded);
+    const Rate rate = RateOf(b, t, row.matches_done, ended, row.matches_planned, now_ms);
+    row.matches_per_hour = rate.matches_per_hour;
+    row.eta_seconds = rate.eta_seconds;
     list.batches.push_back(std::move(row));
   }
   return list.ToJson();
@@ -71,15 +99,12 @@ Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
   s.matches.planned = later.planned;
   s.matches.waiting_for_training = later.waiting_for_training;
   s.matches.not_played = later.not_played;
-  if (t.first_started && s.matches.done > 0) {
-    const int64_t end = b.finished_at ? *b.finished_at : now_ms;
-    const double hours = std::max<double>(1.0, static_cast<double>(end - *t.first_started)) / 3.6e6;
-    const double rate = static_cast<double>(s.matches.done) / hours;
-    s.matches_per_hour = rate;
-    const int64_t remaining = s.matches.planned - s.matches.done - s.matches.failed -
-                              s.matches.cancelled - s.matches.not_needed;
-    s.eta_seconds = b.finished_at ? 0.0 : static_cast<double>(remaining) / rate * 3600.0;
-  }
+  const Rate rate =
+      RateOf(b, t, s.matches.done,
+             s.matches.done + s.matches.failed + s.matches.cancelled + s.matches.not_needed,
+             s.matches.planned, now_ms);
+  s.matches_per_hour = rate.matches_per_hour;
+  s.eta_seconds = rate.eta_seconds;
   return s.ToJson();
 }
 

@@ -62,17 +62,6 @@ StringResponse FromStatus(const Status& s, unsigned version, bool keep_alive) {
 
 }  // namespace
 
-bool ConstantTimeEquals(std::string_view a, std::string_view b) {
-  volatile unsigned char diff = static_cast<unsigned char>(a.size() != b.size());
-  const size_t n = std::max(a.size(), b.size());
-  for (size_t i = 0; i < n; ++i) {
-    unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
-    unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
-    diff = static_cast<unsigned char>(diff | (x ^ y));
-  }
-  return diff == 0;
-}
-
 HttpServer::HttpServer(asio::io_context& io, Coordinator& coordinator, std::string token,
                        Clock clock, HttpLimits limits)
     : io_(io),
@@ -172,20 +161,34 @@ bool IsArtifactRoute(const Target& t) {
 
 }  // namespace
 
+bool HttpServer::HasToken(const Request& req) const {
+  const std::string_view auth(req[http::field::authorization].data(),
+                              req[http::field::authorization].size());
+  const std::string_view prefix = "Bearer ";
+  return auth.substr(0, prefix.size()) == prefix &&
+         ConstantTimeEquals(auth.substr(prefix.size()), token_);
+}
+
 std::optional<StringResponse> HttpServer::Authenticate(const Request& req, const Target& target,
-                                                       unsigned version) const {
+                                                       unsigned version) {
   const auto& seg = target.segments;
   if (seg.size() == 2 && seg[0] == "v1" && seg[1] == "health") {
     return std::nullopt;  // the one route without the token
   }
-  const std::string_view auth(req[http::field::authorization].data(),
-                              req[http::field::authorization].size());
-  const std::string_view prefix = "Bearer ";
-  if (auth.substr(0, prefix.size()) == prefix &&
-      ConstantTimeEquals(auth.substr(prefix.size()), token_)) {
+  if (HasToken(req)) {
     return std::nullopt;
   }
-  return ErrorResponse(401, auth.empty() ? "a bearer token is required" : "wrong token", version,
+  const bool has_auth = !req[http::field::authorization].empty();
+  const std::string_view cookie(req[http::field::cookie].data(), req[http::field::cookie].size());
+  if (!has_auth && !cookie.empty()) {
+    const std::string_view csrf(req[kUiCsrfHeader].data(), req[kUiCsrfHeader].size());
+    Status st = ui_.AllowsApi(std::string_view(http::to_string(req.method())), target, cookie, csrf,
+                              clock_());
+    return st.ok()
+               ? std::nullopt
+               : std::optional<StringResponse>(ErrorResponse(401, st.message(), version, false));
+  }
+  return ErrorResponse(401, has_auth ? "wrong token" : "a bearer token is required", version,
                        false);
 }
 
@@ -347,6 +350,47 @@ asio::awaitable<HttpServer::Answer> HttpServer::Download(beast::tcp_stream& stre
   co_return Answer{FromStatus(path.status(), req.version(), req.keep_alive()), true};
 }
 
+// The dashboard's routes take no body; one that comes (at most the JSON
+// limit) is read and dropped.
+asio::awaitable<HttpServer::Answer> HttpServer::Ui(beast::tcp_stream& stream,
+                                                   beast::flat_buffer& buffer,
+                                                   http::request_parser<http::empty_body>& header,
+                                                   const Target& target) {
+  const unsigned version = header.get().version();
+  const bool bearer = HasToken(header.get());
+  if (header.content_length() && *header.content_length() > limits_.max_json_body) {
+    co_return Answer{ErrorResponse(413, "the dashboard's routes take no body", version, false),
+                     false};
+  }
+  http::request_parser<http::string_body> sp(std::move(header));
+  sp.body_limit(limits_.max_json_body);
+  auto [bec, bn] =
+      co_await http::async_read(stream, buffer, sp, asio::as_tuple(asio::use_awaitable));
+  if (bec) {
+    co_return Answer{std::nullopt, false};
+  }
+  const auto& req = sp.get();
+  auto field = [&](auto name) { return std::string_view(req[name].data(), req[name].size()); };
+  const UiRequest ui{.method = std::string_view(http::to_string(req.method())),
+                     .target = target,
+                     .cookie = field(http::field::cookie),
+                     .csrf = field(kUiCsrfHeader),
+                     .if_none_match = field(http::field::if_none_match),
+                     .bearer = bearer,
+                     .now_ms = clock_()};
+  UiResponse r = ui_.Handle(ui);
+  StringResponse res{static_cast<http::status>(r.status), version};
+  res.set(http::field::server, "kickoffd");
+  res.set(http::field::content_type, r.content_type);
+  for (const auto& [name, value] : r.headers) {
+    res.insert(name, value);
+  }
+  res.keep_alive(req.keep_alive());
+  res.body() = std::move(r.body);
+  res.prepare_payload();
+  co_return Answer{std::move(res), true};
+}
+
 // Everything else has (at most) a small JSON body.
 asio::awaitable<HttpServer::Answer> HttpServer::JsonRequest(
     beast::tcp_stream& stream, beast::flat_buffer& buffer,
@@ -391,8 +435,11 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
     const std::string target_text(req.target());  // req is moved from once the body is read
     const Target target = ParseTarget(target_text);
     const bool has_body = req.has_content_length() || req.chunked();
-    Answer answer{Authenticate(req, target, req.version()), false};
-    if (!answer.response && IsArtifactRoute(target) && req.method() == http::verb::put) {
+    const bool ui = UiRouter::Handles(target);
+    Answer answer{ui ? std::nullopt : Authenticate(req, target, req.version()), false};
+    if (ui) {
+      answer = co_await Ui(stream, buffer, header, target);
+    } else if (!answer.response && IsArtifactRoute(target) && req.method() == http::verb::put) {
       answer = co_await Upload(stream, buffer, header, target);
     } else if (!answer.response && IsArtifactRoute(target) && req.method() == http::verb::get &&
                !has_body) {
@@ -455,7 +502,7 @@ StringResponse HttpServer::Respond(http::verb method, const std::string& target_
     // the log has the id with what went wrong, and the connection stays.
     const std::string id = NextErrorId();
     spdlog::error("kickoffd: error {}: {} {}: {}", id, std::string(http::to_string(method)),
-                  ValidUtf8(target_text), ValidUtf8(e.what()));
+                  ValidUtf8(RedactTarget(target_text)), ValidUtf8(e.what()));
     return JsonResponse(500,
                         {{"error", "internal"},
                          {"error_id", id},

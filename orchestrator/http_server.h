@@ -1,6 +1,8 @@
 // HttpServer: kickoffd's HTTP/1.1 API on Boost.Beast (C++20 coroutines on
 // one io_context thread): versioned routes under /v1/, JSON bodies, bearer
-// token authentication on everything but /v1/health, errors as
+// token authentication on everything but /v1/health (or the dashboard's
+// session cookie where UiRouter::AllowsApi lets it), the dashboard's pages
+// (ui_routes.h), errors as
 // {"error": CODE, "detail": "..."}, artifact uploads streamed to disk with
 // their size and sha256 checked, downloads streamed from disk.
 //
@@ -21,9 +23,11 @@
 #include <string>
 #include <vector>
 
+#include "core/secret.h"
 #include "core/status.h"
 #include "orchestrator/api_routes.h"
 #include "orchestrator/coordinator.h"
+#include "orchestrator/ui_routes.h"
 
 namespace kickoff::orchestrator {
 
@@ -31,9 +35,6 @@ struct HttpLimits {
   size_t max_json_body = 1 << 20;  // 1 MiB
   std::chrono::seconds idle_timeout{120};
 };
-
-// Compares without leaking where the first difference is.
-bool ConstantTimeEquals(std::string_view a, std::string_view b);
 
 class HttpServer {
  public:
@@ -70,9 +71,16 @@ class HttpServer {
   // writes the answer; until the connection ends.
   boost::asio::awaitable<void> Session(boost::asio::ip::tcp::socket socket);
   boost::asio::awaitable<void> ReapLoop();
-  // 401 unless the request has the token (or is the health check).
+  // Whether the request carries kickoffd's bearer token.
+  bool HasToken(const Request& req) const;
+  // 401 unless the request has the token, is the health check, or comes
+  // from a dashboard session that may make it.
   std::optional<StringResponse> Authenticate(const Request& req, const Target& target,
-                                             unsigned version) const;
+                                             unsigned version);
+  // A dashboard route (UiRouter): its body, if any, read and dropped.
+  boost::asio::awaitable<Answer> Ui(boost::beast::tcp_stream& stream,
+                                    boost::beast::flat_buffer& buffer, HeaderParser& header,
+                                    const Target& target);
   // The staging slot an upload's query asks for; `size` is what the file
   // holds once the body is in.
   Result<ArtifactStaging::UploadSlot> BeginUpload(const Target& target,
@@ -101,6 +109,7 @@ class HttpServer {
   Clock clock_;
   HttpLimits limits_;
   ApiRouter router_;
+  UiRouter ui_;
   boost::asio::ip::tcp::acceptor acceptor_;
   boost::asio::steady_timer reap_timer_;
   uint16_t port_ = 0;

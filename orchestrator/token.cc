@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <random>
 
+#include "core/secret.h"
 #include "core/token_file.h"
 
 namespace kickoff::orchestrator {
@@ -38,14 +38,7 @@ Result<std::string> ReadOrCreateToken(const std::string& path) {
   if (::access(path.c_str(), F_OK) == 0) {
     return ReadServerToken(path);
   }
-  std::random_device rd;
-  static const char* kHex = "0123456789abcdef";
-  std::string token;
-  for (int i = 0; i < 32; ++i) {
-    unsigned v = rd() & 0xff;
-    token += kHex[v >> 4];
-    token += kHex[v & 0xf];
-  }
+  const std::string token = RandomHex(32);
   int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
   if (fd < 0) {
     return Status::IoError(path + ": " + std::strerror(errno));

@@ -23,6 +23,7 @@ packages=(
   clang-14 libclang-rt-14-dev
   clang-format universal-ctags
   slurm-wlm munge iproute2
+  chromium libjs-chart.js fonts-dejavu-core
 )
 if [[ ${1:-} == --real-stack ]]; then
   packages+=(bison flex libfl-dev)

@@ -1,6 +1,7 @@
 include(GoogleTest)
 
 add_library(kickoff_test_support STATIC
+  support/browser.cc
   support/fake_coordinator.cc
   support/fake_launcher.cc
   support/minisim_run.cc
@@ -59,6 +60,7 @@ add_executable(kickoff_unit_tests
   unit/orchestrator/hot_path_plan_test.cc
   unit/orchestrator/sequential_test.cc
   unit/orchestrator/shared_root_test.cc
+  unit/orchestrator/ui_routes_test.cc
   unit/sim/options_test.cc
   unit/sim/world_test.cc
   unit/trainer/dataset_test.cc
@@ -140,3 +142,14 @@ target_link_libraries(kickoff_real_tests PRIVATE kickoff_cli kickoff_client kick
 kickoff_set_defaults(kickoff_real_tests)
 add_dependencies(kickoff_real_tests kickoffd kickoff-worker kickoff)
 gtest_discover_tests(kickoff_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400 LABELS real)
+
+# The dashboard in a real browser (tests/browser/): headless Chromium driven
+# through the DevTools protocol against kickoffd with finished minisim batches.
+add_executable(kickoff_browser_tests
+  browser/dashboard_test.cc
+)
+target_link_libraries(kickoff_browser_tests PRIVATE kickoff_cli kickoff_client kickoff_analysis kickoff_core
+  kickoff_test_support GTest::gtest_main)
+kickoff_set_defaults(kickoff_browser_tests)
+add_dependencies(kickoff_browser_tests minisim minisim-team kickoffd kickoff-worker kickoff)
+gtest_discover_tests(kickoff_browser_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS browser)

@@ -29,7 +29,7 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 TEST(SecurityTest, TokensAreComparedWholeAndExactly) {
-  using orchestrator::ConstantTimeEquals;
+  using kickoff::ConstantTimeEquals;
   const std::string token(64, 'a');
   EXPECT_TRUE(ConstantTimeEquals(token, token));
   EXPECT_FALSE(ConstantTimeEquals(token, token.substr(0, 63)));  // a prefix

@@ -120,6 +120,10 @@ class FakeCoordinator::Connection : public client::CoordinatorApi {
     std::lock_guard<std::mutex> lock(f_.mu_);
     return msg::Health{true, f_.artifact_root_};
   }
+  Result<msg::UiCode> UiCode() override {
+    KICKOFF_RETURN_IF_ERROR(f_.Enter("ui_code"));
+    return msg::UiCode{std::string(32, 'c'), 300};
+  }
   Result<msg::DatasetList> Datasets(const client::routes::DatasetQuery&) override {
     KICKOFF_RETURN_IF_ERROR(f_.Enter("datasets"));
     std::lock_guard<std::mutex> lock(f_.mu_);

@@ -321,15 +321,18 @@ TEST(MessagesTest, CompletionsAndSmallRepliesAreReadStrictly) {
 // what it cannot read is named by pointer; keys it does not know are left.
 TEST(MessagesTest, TheReadApiViewsRoundTripAndNameWhatIsWrong) {
   BatchList list;
-  list.batches.push_back({7, "exp", "nightly", 100, std::nullopt, false, 4, 6, 2, 1});
-  list.batches.push_back({6, "old", std::nullopt, 90, 95, true, 2, 2, 1, 0});
+  list.batches.push_back({7, "exp", "nightly", 100, std::nullopt, false, 4, 6, 2, 1, 120.5, 60.0});
+  list.batches.push_back({6, "old", std::nullopt, 90, 95, true, 2, 2, 1, 0, std::nullopt, {}});
   Result<BatchList> back = BatchList::FromJson(list.ToJson(), "the batch list");
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   ASSERT_EQ(back->batches.size(), 2u);
   EXPECT_EQ(back->batches[0].label, "nightly");
   EXPECT_EQ(back->batches[0].State(), "running");
   EXPECT_EQ(back->batches[0].matches_planned, 6);
+  EXPECT_EQ(back->batches[0].matches_per_hour, 120.5);
+  EXPECT_EQ(back->batches[0].eta_seconds, 60.0);
   EXPECT_EQ(back->batches[1].label, std::nullopt);
+  EXPECT_EQ(back->batches[1].matches_per_hour, std::nullopt);
   EXPECT_EQ(back->batches[1].State(), "cancelled");
   json bad = list.ToJson();
   bad["batches"][1]["id"] = "6";

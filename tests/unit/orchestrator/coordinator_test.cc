@@ -291,7 +291,7 @@ TEST_F(CoordinatorTest, ABatchOverTheDaemonsCapIsRefusedWhole) {
   EXPECT_THAT(
       s.status().message(),
       HasSubstr("/spec/matchups: the batch has 12 matches; this kickoffd takes at most 10"));
-  auto list = (*c)->ListBatches(std::nullopt, 10);
+  auto list = (*c)->ListBatches(std::nullopt, 10, 0);
   ASSERT_TRUE(list.ok());
   EXPECT_EQ((*list)["batches"].size(), 1u);  // nothing of the refused one was stored
 }
@@ -352,7 +352,7 @@ TEST_F(CoordinatorTest, MatchesAfterAFailedTrainingAreCountedAsNotPlayed) {
   EXPECT_EQ((*show)["matches"]["planned"], 3);
   EXPECT_EQ((*show)["matches"]["waiting_for_training"], 0);
   EXPECT_EQ((*show)["matches"]["not_played"], 1);
-  auto list = c_->ListBatches(std::nullopt, 0);
+  auto list = c_->ListBatches(std::nullopt, 0, 0);
   ASSERT_TRUE(list.ok());
   EXPECT_EQ((*list)["batches"][0]["matches"], 2);
   EXPECT_EQ((*list)["batches"][0]["matches_planned"], 3);
