@@ -1,6 +1,7 @@
 # The CLI's commands live in a library so tests can run them in-process.
 add_library(kickoff_cli STATIC
   api_commands.cc
+  batch_reports.cc
   batch_views.cc
   extract_command.cc
   local_data.cc

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <thread>
 
+#include "cli/batch_reports.h"
 #include "cli/exit_code.h"
 #include "cli/report_command.h"
 #include "client/routes.h"
@@ -78,6 +79,7 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
     return Fail(err, host.status());
   }
   orchestrator::DaemonOptions dopts;
+  dopts.reporter = BatchReports;  // the dashboard of the embedded coordinator
   dopts.data_dir = flags.data;
   dopts.coordinator.lease_ms = 30'000;
   auto daemon = orchestrator::Daemon::Start(dopts);

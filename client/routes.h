@@ -7,7 +7,8 @@
 //   GET  /v1/health                           GET  /metrics
 //   POST /v1/batches                          GET  /v1/batches?last=N&label=L
 //   GET  /v1/batches/B                        POST /v1/batches/B/{cancel,retry}
-//   GET  /v1/batches/B/results
+//   GET  /v1/batches/B/results[?brief=1]      GET  /v1/batches/B/report (the dashboard's)
+//   GET  /v1/tasks/T/match (one match's row)
 //   GET  /v1/datasets?team=T&batch=B&shards=1 GET  /v1/models?team=T&batch=B1,B2&curves=1
 //   POST /v1/lease                            POST /v1/tasks/T/{heartbeat,release,complete}
 //   POST /v1/heartbeat (every lease of a worker)

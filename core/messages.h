@@ -351,6 +351,8 @@ struct SequentialView {
   std::string verdict;
   std::optional<double> decision_llr;
   std::optional<int64_t> decision_units, decision_matches;
+  // The LLR after each unit counted (llr_path[k - 1]: after k units).
+  std::vector<double> llr_path;
 
   nlohmann::json ToJson() const;
   static std::optional<SequentialView> FromJson(const nlohmann::json& j, const std::string& pointer,

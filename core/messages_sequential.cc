@@ -64,7 +64,8 @@ json SequentialView::ToJson() const {
             {"verdict", verdict},
             {"decision_llr", OrNull(decision_llr)},
             {"decision_units", OrNull(decision_units)},
-            {"decision_matches", OrNull(decision_matches)}};
+            {"decision_matches", OrNull(decision_matches)},
+            {"llr_path", llr_path}};
   if (test == "head_to_head") {
     j["elo_model"] = elo_model;
     j["counts"] = counts;
@@ -122,6 +123,19 @@ std::optional<SequentialView> SequentialView::FromJson(const json& j, const std:
   NullableNumber(r, "decision_llr", &v.decision_llr, false);
   NullableInt(r, "decision_units", &v.decision_units, false);
   NullableInt(r, "decision_matches", &v.decision_matches, false);
+  if (const json* path = r.Member("llr_path", false)) {
+    for (size_t i = 0; path->is_array() && i < path->size(); ++i) {
+      const std::optional<double> llr = AsNumber((*path)[i]);
+      if (!llr) {
+        diag.Add(JsonPointerAppend(r.PointerOf("llr_path"), i), "must be a number");
+        break;
+      }
+      v.llr_path.push_back(*llr);
+    }
+    if (!path->is_array()) {
+      diag.Add(r.PointerOf("llr_path"), "must be an array of numbers");
+    }
+  }
   return v;
 }
 

@@ -226,6 +226,8 @@ class Store {
   // GetProgress counts every task of the batch.
   Result<bool> HasTask(int64_t batch_id, TaskKind kind, bool open_only);
   Result<std::vector<MatchResultRow>> ListMatchResults(int64_t batch_id);
+  // The result of one match task; nullopt while it has none.
+  Result<std::optional<MatchResultRow>> GetMatchResult(int64_t task_id);
   Result<std::vector<ArtifactRow>> ListArtifacts(int64_t task_id);
   // Shared artifacts whose digest is still to be checked (verified "size"),
   // oldest first, at most `limit`.

@@ -111,13 +111,43 @@ Result<bool> Store::HasTask(int64_t batch_id, TaskKind kind, bool open_only) {
   return row && st->Int(0) != 0;
 }
 
+namespace {
+
+constexpr const char* kMatchResultColumns =
+    "SELECT task_id, batch_id, left_team, right_team, left_score, right_score, "
+    "left_penalty, right_penalty, outcome, validity, timings, provenance, "
+    "exit_status, created_at FROM match_results ";
+
+Result<MatchResultRow> ReadMatchResult(Statement& st) {
+  MatchResultRow r;
+  r.task_id = st.Int(0);
+  r.batch_id = st.Int(1);
+  r.left_team = st.Text(2);
+  r.right_team = st.Text(3);
+  r.left_score = st.OptInt(4);
+  r.right_score = st.OptInt(5);
+  r.left_penalty = st.OptInt(6);
+  r.right_penalty = st.OptInt(7);
+  auto outcome = ParseMatchOutcome(st.Text(8));
+  if (!outcome) {
+    return Status::Corruption("unknown outcome '" + st.Text(8) + "' for task " +
+                              std::to_string(r.task_id));
+  }
+  r.outcome = *outcome;
+  r.validity = st.Text(9);
+  r.timings = st.Text(10);
+  r.provenance = st.Text(11);
+  r.exit_status = st.Text(12);
+  r.created_at = st.Int(13);
+  return r;
+}
+
+}  // namespace
+
 Result<std::vector<MatchResultRow>> Store::ListMatchResults(int64_t batch_id) {
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement st,
-      db_->Prepared(
-          "SELECT task_id, batch_id, left_team, right_team, left_score, right_score, "
-          "left_penalty, right_penalty, outcome, validity, timings, provenance, "
-          "exit_status, created_at FROM match_results WHERE batch_id = ? ORDER BY task_id"));
+      db_->Prepared(std::string(kMatchResultColumns) + "WHERE batch_id = ? ORDER BY task_id"));
   st->Bind(1, batch_id);
   std::vector<MatchResultRow> out;
   while (true) {
@@ -125,29 +155,22 @@ Result<std::vector<MatchResultRow>> Store::ListMatchResults(int64_t batch_id) {
     if (!row) {
       break;
     }
-    MatchResultRow r;
-    r.task_id = st->Int(0);
-    r.batch_id = st->Int(1);
-    r.left_team = st->Text(2);
-    r.right_team = st->Text(3);
-    r.left_score = st->OptInt(4);
-    r.right_score = st->OptInt(5);
-    r.left_penalty = st->OptInt(6);
-    r.right_penalty = st->OptInt(7);
-    auto outcome = ParseMatchOutcome(st->Text(8));
-    if (!outcome) {
-      return Status::Corruption("unknown outcome '" + st->Text(8) + "' for task " +
-                                std::to_string(r.task_id));
-    }
-    r.outcome = *outcome;
-    r.validity = st->Text(9);
-    r.timings = st->Text(10);
-    r.provenance = st->Text(11);
-    r.exit_status = st->Text(12);
-    r.created_at = st->Int(13);
+    KICKOFF_ASSIGN_OR_RETURN(MatchResultRow r, ReadMatchResult(*st));
     out.push_back(std::move(r));
   }
   return out;
+}
+
+Result<std::optional<MatchResultRow>> Store::GetMatchResult(int64_t task_id) {
+  KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st,
+                           db_->Prepared(std::string(kMatchResultColumns) + "WHERE task_id = ?"));
+  st->Bind(1, task_id);
+  KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
+  if (!row) {
+    return std::optional<MatchResultRow>();
+  }
+  KICKOFF_ASSIGN_OR_RETURN(MatchResultRow r, ReadMatchResult(*st));
+  return std::optional<MatchResultRow>(std::move(r));
 }
 
 namespace {

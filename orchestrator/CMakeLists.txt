@@ -38,5 +38,6 @@ target_link_libraries(kickoff_orchestrator PUBLIC kickoff_db kickoff_analysis ki
 kickoff_set_defaults(kickoff_orchestrator)
 
 add_executable(kickoffd kickoffd_main.cc)
-target_link_libraries(kickoffd PRIVATE kickoff_orchestrator CLI11::CLI11 spdlog::spdlog)
+# kickoff_cli: the batch reports of the dashboard are the report commands' own.
+target_link_libraries(kickoffd PRIVATE kickoff_orchestrator kickoff_cli CLI11::CLI11 spdlog::spdlog)
 kickoff_set_defaults(kickoffd)

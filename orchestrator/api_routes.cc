@@ -197,7 +197,15 @@ ApiRouter::ApiRouter(Coordinator& coordinator) : c_(coordinator) {
   Add("POST", {"v1", "batches", ":batch", "retry"},
       [this](R r) { return ApiResponse::From(c_.Retry(r.id, r.now_ms)); });
   Add("GET", {"v1", "batches", ":batch", "results"},
-      [this](R r) { return ApiResponse::From(c_.Results(r.id)); });
+      [this](R r) { return ApiResponse::From(c_.Results(r.id, r.target.Get("brief") == "1")); });
+  Add("GET", {"v1", "batches", ":batch", "report"}, [this](R r) {
+    if (!reporter_) {
+      return ApiResponse::Error(404, "this coordinator builds no reports");
+    }
+    return ApiResponse::From(reporter_(c_, r.id, r.now_ms));
+  });
+  Add("GET", {"v1", "tasks", ":task", "match"},
+      [this](R r) { return ApiResponse::From(c_.Match(r.id)); });
   Add("GET", {"v1", "datasets"}, [this](R r) {
     const std::optional<std::string> text = r.target.Get("batch");
     const std::optional<int64_t> batch = text ? ToInt(*text) : std::nullopt;
@@ -219,6 +227,12 @@ ApiRouter::ApiRouter(Coordinator& coordinator) : c_(coordinator) {
     const bool curves = r.target.Get("curves") == "1";
     return ApiResponse::From(c_.Models(r.target.Get("team"), batches, curves));
   });
+  AddWorkerRoutes();
+}
+
+// The workers' routes: leases, heartbeats, uploads' state, completions.
+void ApiRouter::AddWorkerRoutes() {
+  using R = const Request&;
   Add("POST", {"v1", "lease"},
       [this](R r) { return ApiResponse::From(c_.Lease(r.body, r.now_ms)); });
   Add("POST", {"v1", "tasks", ":task", "heartbeat"}, [this](R r) {

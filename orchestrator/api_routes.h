@@ -59,9 +59,16 @@ struct ApiResponse {
   static ApiResponse From(const Result<nlohmann::json>& r, int ok_status = 200);
 };
 
+// The reports of a batch (GET /v1/batches/B/report): built above the
+// orchestrator (cli/batch_reports.h), handed in by whoever starts kickoffd.
+using BatchReporter =
+    std::function<Result<nlohmann::json>(Coordinator&, int64_t batch, int64_t now_ms)>;
+
 class ApiRouter {
  public:
   explicit ApiRouter(Coordinator& coordinator);
+  // Without one, the report route answers 404.
+  void SetReporter(BatchReporter reporter) { reporter_ = std::move(reporter); }
 
   // The answer to a request with at most a JSON body: 400 a body that is not
   // JSON, or a body on anything but a POST.
@@ -82,8 +89,10 @@ class ApiRouter {
     Handler handle;
   };
   void Add(std::string_view method, std::vector<std::string_view> pattern, Handler handle);
+  void AddWorkerRoutes();
 
   Coordinator& c_;
+  BatchReporter reporter_;
   std::vector<Route> routes_;
 };
 

@@ -74,7 +74,11 @@ class Coordinator {
   Result<nlohmann::json> ShowBatch(int64_t batch_id, int64_t now_ms);
   Result<nlohmann::json> Cancel(int64_t batch_id, int64_t now_ms);
   Result<nlohmann::json> Retry(int64_t batch_id, int64_t now_ms);
-  Result<nlohmann::json> Results(int64_t batch_id);
+  // brief: without each row's provenance, timings and artifacts (the
+  // dashboard's results table of a large batch).
+  Result<nlohmann::json> Results(int64_t batch_id, bool brief = false);
+  // One match task's row whole, as {"batch": B, "matches": [row]}.
+  Result<nlohmann::json> Match(int64_t task_id);
 
   // POST /v1/lease: {"worker": "host-1", "kinds": ["match"], "slots": 2}.
   Result<nlohmann::json> Lease(const nlohmann::json& body, int64_t now_ms);
@@ -134,6 +138,8 @@ class Coordinator {
   db::Store& store() { return *store_; }
 
  private:
+  // A match task's row of the results (its result, when it has one).
+  Result<msg::MatchRow> RowOf(const db::TaskRow& t, const db::MatchResultRow* result, bool brief);
   Coordinator(std::unique_ptr<db::Store> store, std::string data_dir, CoordinatorOptions options);
   // A batch's spec, registry and server profile, parsed once and kept (they
   // do not change); null when the stored spec is not one this version reads.

@@ -140,6 +140,7 @@ Result<std::optional<msg::SequentialView>> Coordinator::SequentialViewOf(const d
   v.alpha = spec.alpha;
   v.beta = spec.beta;
   v.llr = s.llr;
+  v.llr_path = s.llr_path;
   v.lower = s.bounds.lower;
   v.upper = s.bounds.upper;
   v.units = s.units;

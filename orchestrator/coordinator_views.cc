@@ -108,7 +108,68 @@ Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
   return s.ToJson();
 }
 
-Result<json> Coordinator::Results(int64_t batch_id) {
+Result<msg::MatchRow> Coordinator::RowOf(const db::TaskRow& t, const db::MatchResultRow* result,
+                                         bool brief) {
+  msg::MatchRow row;
+  row.task = t.id;
+  row.index = t.seq;
+  row.state = std::string(Name(t.state));
+  row.attempts = t.attempts;
+  {
+    // Only the match of the stored payload: a read view need not check
+    // the team entries and profile again for every row.
+    Diagnostics ignored("stored payload");
+    const json payload = json::parse(t.payload, nullptr, false);
+    ObjectReader pr(payload, "", ignored);
+    if (const json* m = pr.Object("match", false)) {
+      const MatchSpec match = ReadMatchSpec(*m, "/match", ignored);
+      row.left = match.left;
+      row.right = match.right;
+      row.seed = static_cast<int64_t>(match.seed);
+    }
+  }
+  if (t.started_at && t.finished_at) {
+    row.duration_ms = *t.finished_at - *t.started_at;
+    row.finished_at_ms = *t.finished_at;
+  }
+  row.error = t.last_error;
+  if (result != nullptr) {
+    const db::MatchResultRow& r = *result;
+    row.outcome = std::string(Name(r.outcome));
+    row.left_score = r.left_score;
+    row.right_score = r.right_score;
+    row.left_penalty = r.left_penalty;
+    row.right_penalty = r.right_penalty;
+    row.validity = json::parse(r.validity, nullptr, false);
+    const json provenance = json::parse(r.provenance, nullptr, false);
+    Diagnostics ignored("stored");  // the result's parts were checked when they were stored
+    ObjectReader vr(provenance, "", ignored);
+    int64_t port = 0;
+    std::string detail, worker;
+    if (vr.Int("port", &port, false)) {
+      row.port = port;
+    }
+    if (vr.String("detail", &detail, false)) {
+      row.detail = detail;
+    }
+    if (vr.String("worker", &worker, false)) {
+      row.worker = worker;
+    }
+    if (!brief) {
+      row.timings = json::parse(r.timings, nullptr, false);
+      row.provenance = provenance;
+    }
+  }
+  if (!brief) {
+    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(t.id));
+    for (const auto& a : arts) {
+      row.artifacts.push_back({a.name, a.size, a.sha256, a.location == "shared" ? a.path : ""});
+    }
+  }
+  return row;
+}
+
+Result<json> Coordinator::Results(int64_t batch_id, bool brief) {
   KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
   (void)b;
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> tasks,
@@ -122,59 +183,24 @@ Result<json> Coordinator::Results(int64_t batch_id) {
   msg::BatchResults view;
   view.batch = batch_id;
   for (const auto& t : tasks) {
-    msg::MatchRow row;
-    row.task = t.id;
-    row.index = t.seq;
-    row.state = std::string(Name(t.state));
-    row.attempts = t.attempts;
-    {
-      // Only the match of the stored payload: a read view need not check
-      // the team entries and profile again for every row.
-      Diagnostics ignored("stored payload");
-      const json payload = json::parse(t.payload, nullptr, false);
-      ObjectReader pr(payload, "", ignored);
-      if (const json* m = pr.Object("match", false)) {
-        const MatchSpec match = ReadMatchSpec(*m, "/match", ignored);
-        row.left = match.left;
-        row.right = match.right;
-        row.seed = static_cast<int64_t>(match.seed);
-      }
-    }
-    if (t.started_at && t.finished_at) {
-      row.duration_ms = *t.finished_at - *t.started_at;
-      row.finished_at_ms = *t.finished_at;
-    }
-    row.error = t.last_error;
-    if (auto it = by_task.find(t.id); it != by_task.end()) {
-      const db::MatchResultRow& r = *it->second;
-      row.outcome = std::string(Name(r.outcome));
-      row.left_score = r.left_score;
-      row.right_score = r.right_score;
-      row.left_penalty = r.left_penalty;
-      row.right_penalty = r.right_penalty;
-      row.validity = json::parse(r.validity, nullptr, false);
-      row.timings = json::parse(r.timings, nullptr, false);
-      row.provenance = json::parse(r.provenance, nullptr, false);
-      Diagnostics ignored("stored");  // the result's parts were checked when they were stored
-      ObjectReader vr(row.provenance, "", ignored);
-      int64_t port = 0;
-      std::string detail, worker;
-      if (vr.Int("port", &port, false)) {
-        row.port = port;
-      }
-      if (vr.String("detail", &detail, false)) {
-        row.detail = detail;
-      }
-      if (vr.String("worker", &worker, false)) {
-        row.worker = worker;
-      }
-    }
-    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(t.id));
-    for (const auto& a : arts) {
-      row.artifacts.push_back({a.name, a.size, a.sha256, a.location == "shared" ? a.path : ""});
-    }
+    auto it = by_task.find(t.id);
+    KICKOFF_ASSIGN_OR_RETURN(msg::MatchRow row,
+                             RowOf(t, it == by_task.end() ? nullptr : it->second, brief));
     view.matches.push_back(std::move(row));
   }
+  return view.ToJson();
+}
+
+Result<json> Coordinator::Match(int64_t task_id) {
+  Result<db::TaskRow> t = store_->GetTask(task_id);
+  if (!t.ok() || t->kind != TaskKind::kMatch) {
+    return Status::NotFound("no match task " + std::to_string(task_id));
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::optional<db::MatchResultRow> r, store_->GetMatchResult(task_id));
+  KICKOFF_ASSIGN_OR_RETURN(msg::MatchRow row, RowOf(*t, r ? &*r : nullptr, false));
+  msg::BatchResults view;
+  view.batch = t->batch_id;
+  view.matches.push_back(std::move(row));
   return view.ToJson();
 }
 

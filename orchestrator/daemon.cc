@@ -23,6 +23,7 @@ Result<std::unique_ptr<Daemon>> Daemon::Start(const DaemonOptions& options) {
   KICKOFF_ASSIGN_OR_RETURN(d->coordinator_,
                            Coordinator::Open(options.data_dir, options.coordinator));
   d->server_ = std::make_unique<HttpServer>(d->io_, *d->coordinator_, d->token_, NowMs);
+  d->server_->SetReporter(options.reporter);
   KICKOFF_RETURN_IF_ERROR(d->server_->Listen(options.host, options.port));
   d->address_ = options.host + ":" + std::to_string(d->server_->port());
   const std::string tmp = d->dir_.Address() + ".tmp";

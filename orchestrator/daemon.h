@@ -25,6 +25,7 @@ struct DaemonOptions {
   uint16_t port = 0;       // 0 picks one
   std::string token_file;  // "" = DIR/token, created when missing
   CoordinatorOptions coordinator;
+  BatchReporter reporter;  // GET /v1/batches/B/report; none: 404
 };
 
 class Daemon {

@@ -51,6 +51,7 @@ class HttpServer {
   void Start();
   // Stops accepting; open connections end after their current request.
   void Stop();
+  void SetReporter(BatchReporter reporter) { router_.SetReporter(std::move(reporter)); }
 
  private:
   using StringResponse = boost::beast::http::response<boost::beast::http::string_body>;

@@ -122,6 +122,7 @@ void SequentialTracker::Count(const Unit& unit) {
       (score2 == 2 ? wins_ : score2 == 1 ? draws_ : losses_) += 1;
     }
     ++counts_[static_cast<size_t>(bin)];
+    llr_path_.push_back(Llr());
     return;
   }
   // Common opponents: slots [0, half) are the candidate's, the rest the
@@ -133,6 +134,7 @@ void SequentialTracker::Count(const Unit& unit) {
     (i < half ? candidate : baseline) += gd / static_cast<double>(half);
   }
   diffs_.Add(candidate - baseline);
+  llr_path_.push_back(Llr());
 }
 
 double SequentialTracker::Llr() const {
@@ -159,6 +161,7 @@ SequentialStatus SequentialTracker::Status() const {
   s.diffs = diffs_;
   s.goals = analysis::EstimateMean(diffs_);
   s.decision = decision_;
+  s.llr_path = llr_path_;
   return s;
 }
 

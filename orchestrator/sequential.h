@@ -57,6 +57,8 @@ struct SequentialStatus {
   analysis::Moments diffs;
   analysis::MeanEstimate goals;
   std::optional<SequentialDecision> decision;
+  // The LLR after each counted unit, in the order they completed.
+  std::vector<double> llr_path;
 };
 
 class SequentialTracker {
@@ -103,6 +105,7 @@ class SequentialTracker {
   analysis::ScoreCounts counts_;
   int64_t wins_ = 0, draws_ = 0, losses_ = 0;
   analysis::Moments diffs_;
+  std::vector<double> llr_path_;
   std::optional<SequentialDecision> decision_;
 };
 

@@ -7,6 +7,7 @@ add_library(kickoff_test_support STATIC
   support/minisim_run.cc
   support/rcg_builder.cc
   support/rcg_scan.cc
+  support/stored_match.cc
   support/subprocess.cc
   support/tcp_proxy.cc
   support/temp_dir.cc

@@ -163,8 +163,19 @@ Browser::~Browser() {
       int st = 0;
       ::waitpid(pid_, &st, 0);
     }
-    for (int i = 0; i < 50 && ProcessGroupAlive(group); ++i) {
+    // Its helpers, orphaned, may have come to this process when it is a
+    // subreaper: reap those of the group too.
+    for (int i = 0; i < 50; ++i) {
+      int st = 0;
+      while (::waitpid(-group, &st, WNOHANG) > 0) {
+      }
+      if (!ProcessGroupAlive(group)) {
+        break;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    int st = 0;
+    while (::waitpid(-group, &st, WNOHANG) > 0) {
     }
   }
   if (to_browser_ >= 0) ::close(to_browser_);
@@ -345,7 +356,19 @@ Status Browser::WaitFor(const std::string& expression, std::chrono::milliseconds
 }
 
 Status Browser::Screenshot(const std::string& png_path) {
-  KICKOFF_ASSIGN_OR_RETURN(json r, Call("Page.captureScreenshot", {{"format", "png"}}));
+  // The whole page, not only what the window shows.
+  KICKOFF_ASSIGN_OR_RETURN(json metrics, Call("Page.getLayoutMetrics"));
+  const json size = metrics.value("cssContentSize", json::object());
+  json params = {{"format", "png"}};
+  if (size.contains("width") && size.contains("height")) {
+    params["captureBeyondViewport"] = true;
+    params["clip"] = {{"x", 0},
+                      {"y", 0},
+                      {"width", size["width"]},
+                      {"height", std::min(size["height"].get<double>(), 4000.0)},
+                      {"scale", 1}};
+  }
+  KICKOFF_ASSIGN_OR_RETURN(json r, Call("Page.captureScreenshot", params));
   std::ofstream f(png_path, std::ios::binary | std::ios::trunc);
   f << Base64Decode(r.value("data", ""));
   return f ? Status::Ok() : Status::IoError("cannot write " + png_path);

@@ -47,7 +47,7 @@ class Browser {
   // naming it (and its last value) when it is not within timeout.
   Status WaitFor(const std::string& expression,
                  std::chrono::milliseconds timeout = std::chrono::seconds(20));
-  // A PNG of the page as it is drawn now.
+  // A PNG of the whole page (up to 4,000 pixels down) as it is drawn now.
   Status Screenshot(const std::string& png_path);
   // Sends a key press (" ", "ArrowRight", "ArrowLeft", ...) to the page.
   Status PressKey(const std::string& key);

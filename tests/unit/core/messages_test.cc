@@ -409,19 +409,23 @@ TEST(MessagesTest, ASequentialTestInTheStatusRoundTripsAndIsReadStrictly) {
   test.decision_llr = 2.97;
   test.decision_units = 106;
   test.decision_matches = 212;
+  test.llr_path = {0.1, -0.4, 1.25};
   st.sequential = test;
   st.matches.not_needed = 788;
   Result<BatchStatus> with_test = BatchStatus::FromJson(st.ToJson(), "status");
   ASSERT_TRUE(with_test.ok()) << with_test.status().ToString();
   ASSERT_TRUE(with_test->sequential.has_value());
   EXPECT_EQ(with_test->sequential->ToJson(), test.ToJson());
+  EXPECT_EQ(with_test->sequential->llr_path, test.llr_path);
   EXPECT_EQ(with_test->matches.not_needed, 788);
   json bad_test = st.ToJson();
   bad_test["sequential"]["verdict"] = "maybe";
   bad_test["sequential"]["counts"] = {1, 2};
+  bad_test["sequential"]["llr_path"][1] = "x";
   EXPECT_EQ(BatchStatus::FromJson(bad_test, "status").status().message(),
             "status: /sequential/counts: must be an array of 3 or 5 counts\n"
-            "status: /sequential/verdict: must be H0, H1, inconclusive or empty");
+            "status: /sequential/verdict: must be H0, H1, inconclusive or empty\n"
+            "status: /sequential/llr_path/1: must be a number");
   st.sequential.reset();
   EXPECT_FALSE(BatchStatus::FromJson(st.ToJson(), "status")->sequential.has_value());
 }

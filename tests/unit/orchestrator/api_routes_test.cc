@@ -77,6 +77,47 @@ TEST_F(ApiRouterTest, AWorkerLeasesBeatsAndCompletesThroughTheTable) {
   EXPECT_EQ(Call("POST", "/v1/tasks/" + tid + "/heartbeat", attempt).status, 409);
 }
 
+// The dashboard's reads: one match's row whole, the results without what a
+// large table need not carry, and the reports of whoever builds them.
+TEST_F(ApiRouterTest, OneMatchBriefResultsAndTheReportOfAReporter) {
+  ASSERT_EQ(Call("POST", "/v1/batches", Submission()).status, 201);
+  ApiResponse lease =
+      Call("POST", "/v1/lease", {{"worker", "w"}, {"kinds", {"match"}}, {"slots", 1}});
+  ASSERT_EQ(lease.status, 200) << lease.body.dump();
+  const json task = lease.body["tasks"][0];
+  const std::string tid = std::to_string(task["id"].get<int64_t>());
+  ApiResponse done = Call("POST", "/v1/tasks/" + tid + "/complete",
+                          {{"attempt_id", task["attempt_id"]},
+                           {"success", true},
+                           {"result",
+                            {{"outcome", "completed"},
+                             {"left_score", 2},
+                             {"right_score", 1},
+                             {"provenance", {{"worker", "w"}, {"server_version", "minisim 1"}}},
+                             {"timings", {{"kick_off_ms", 5}}}}}});
+  ASSERT_EQ(done.status, 200) << done.body.dump();
+  ApiResponse one = Call("GET", "/v1/tasks/" + tid + "/match");
+  ASSERT_EQ(one.status, 200) << one.body.dump();
+  EXPECT_EQ(one.body["batch"], 1);
+  ASSERT_EQ(one.body["matches"].size(), 1u);
+  EXPECT_EQ(one.body["matches"][0]["left_score"], 2);
+  EXPECT_EQ(one.body["matches"][0]["provenance"]["server_version"], "minisim 1");
+  const json full = Call("GET", "/v1/batches/1/results").body["matches"][0];
+  EXPECT_EQ(one.body["matches"][0], full);
+  const json brief = Call("GET", "/v1/batches/1/results?brief=1").body["matches"][0];
+  EXPECT_EQ(brief["left_score"], 2);
+  EXPECT_EQ(brief["worker"], "w");
+  EXPECT_EQ(brief["provenance"], json::object());
+  EXPECT_EQ(brief["timings"], json::object());
+  EXPECT_EQ(Call("GET", "/v1/tasks/999/match").status, 404);
+
+  EXPECT_EQ(Call("GET", "/v1/batches/1/report").status, 404);  // no reporter
+  router_->SetReporter([](Coordinator&, int64_t batch, int64_t now_ms) -> Result<json> {
+    return json{{"batch", batch}, {"now", now_ms}};
+  });
+  EXPECT_EQ(Call("GET", "/v1/batches/1/report").body, (json{{"batch", 1}, {"now", 1000}}));
+}
+
 TEST_F(ApiRouterTest, QueriesAreReadAndBadOnesSaySo) {
   EXPECT_EQ(Call("GET", "/v1/datasets?team=Helios2017&shards=1").status, 200);
   ApiResponse bad = Call("GET", "/v1/datasets?batch=x");

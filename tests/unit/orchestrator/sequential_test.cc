@@ -117,6 +117,12 @@ TEST(SequentialTrackerTest, AClearlyStrongerCandidateIsAcceptedOnceAndTheDecisio
   ASSERT_TRUE(s.decision.has_value());
   EXPECT_EQ(s.decision->units, round);
   EXPECT_EQ(s.decision->llr, decision->llr);
+  // The LLR after each unit: the decision's where it was taken, the last
+  // one now; the dashboard plots it against the bounds.
+  ASSERT_EQ(s.llr_path.size(), static_cast<size_t>(round + 1));
+  EXPECT_EQ(s.llr_path[static_cast<size_t>(round - 1)], decision->llr);
+  EXPECT_EQ(s.llr_path.back(), s.llr);
+  EXPECT_LT(s.llr_path[0], decision->llr);
 }
 
 TEST(SequentialTrackerTest, EqualTeamsAreRejected) {
@@ -164,6 +170,8 @@ TEST(SequentialTrackerTest, CommonOpponentsCompareGoalDifferencesRoundByRound) {
   EXPECT_EQ(decision->verdict, analysis::Verdict::kH1);
   EXPECT_EQ(decision->matches, 4 * decision->units);
   s = t.Status();
+  EXPECT_EQ(s.llr_path.size(), static_cast<size_t>(s.units));
+  EXPECT_EQ(s.llr_path.back(), s.llr);
   EXPECT_GT(s.goals.low, 0);
   EXPECT_EQ(s.units_planned, 50);
   EXPECT_EQ(s.matches_planned, 200);
