@@ -49,3 +49,16 @@ target_compile_definitions(fleet_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOU
   KICKOFF_KICKOFFD="$<TARGET_FILE:kickoffd>")
 add_dependencies(fleet_bench kickoffd)
 kickoff_set_defaults(fleet_bench)
+
+# The dashboard in headless Chromium, with the browser helper of the tests.
+add_executable(ui_bench ui_bench.cc
+  ${PROJECT_SOURCE_DIR}/tests/support/browser.cc
+  ${PROJECT_SOURCE_DIR}/tests/support/stored_match.cc
+  ${PROJECT_SOURCE_DIR}/tests/support/subprocess.cc
+  ${PROJECT_SOURCE_DIR}/tests/support/temp_dir.cc)
+target_link_libraries(ui_bench PRIVATE kickoff_orchestrator kickoff_client kickoff_analysis kickoff_core)
+target_include_directories(ui_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(ui_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  KICKOFF_BINARY_DIR="${PROJECT_BINARY_DIR}" KICKOFF_KICKOFFD="$<TARGET_FILE:kickoffd>")
+add_dependencies(ui_bench kickoffd)
+kickoff_set_defaults(ui_bench)

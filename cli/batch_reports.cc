@@ -1,6 +1,7 @@
 #include "cli/batch_reports.h"
 
 #include <algorithm>
+#include <map>
 #include <sstream>
 
 #include "analysis/comparison.h"
@@ -16,20 +17,32 @@ namespace {
 using nlohmann::json;
 
 // The read calls of the report commands, answered by a Coordinator in this
-// process, each reply read with the same strict reader as over HTTP. The
+// process (each reply read with the same strict reader as over HTTP, the
+// results taken as the message they are), and kept: the reports of one
+// request read one batch's results once. The
 // calls that change or lease are not a report's: they fail.
 class CoordinatorReader : public client::CoordinatorApi {
  public:
   CoordinatorReader(orchestrator::Coordinator& c, int64_t now_ms) : c_(c), now_ms_(now_ms) {}
 
   Result<msg::BatchStatus> Batch(const std::string& id) override {
+    if (auto it = batches_.find(id); it != batches_.end()) {
+      return it->second;
+    }
     KICKOFF_ASSIGN_OR_RETURN(int64_t b, Id(id));
-    return Read<msg::BatchStatus>(c_.ShowBatch(b, now_ms_), "the batch");
+    KICKOFF_ASSIGN_OR_RETURN(msg::BatchStatus s,
+                             Read<msg::BatchStatus>(c_.ShowBatch(b, now_ms_), "the batch"));
+    return batches_[id] = std::move(s);
   }
   Result<msg::BatchResults> Results(const std::string& id) override {
+    if (auto it = results_.find(id); it != results_.end()) {
+      return it->second;
+    }
     KICKOFF_ASSIGN_OR_RETURN(int64_t b, Id(id));
-    // Without provenance, timings and artifacts: no report reads them.
-    return Read<msg::BatchResults>(c_.Results(b, true), "the results");
+    // Brief (no report reads validity, provenance, timings or artifacts),
+    // and the message itself: 10,000 rows are not written and read again.
+    KICKOFF_ASSIGN_OR_RETURN(msg::BatchResults r, c_.BriefResults(b));
+    return results_[id] = std::move(r);
   }
   Result<msg::ModelList> Models(const client::routes::ModelQuery& q) override {
     std::vector<int64_t> batches;
@@ -93,6 +106,8 @@ class CoordinatorReader : public client::CoordinatorApi {
 
   orchestrator::Coordinator& c_;
   int64_t now_ms_;
+  std::map<std::string, msg::BatchStatus> batches_;
+  std::map<std::string, msg::BatchResults> results_;
 };
 
 // One report command in text and in json; nullopt when it has nothing to

@@ -226,6 +226,22 @@ class Store {
   // GetProgress counts every task of the batch.
   Result<bool> HasTask(int64_t batch_id, TaskKind kind, bool open_only);
   Result<std::vector<MatchResultRow>> ListMatchResults(int64_t batch_id);
+  // A match task's row of the dashboard's results table: the task, the
+  // teams and seed of its payload, its result's outcome and scores, and
+  // the worker, port and detail of its provenance (json_extract in SQLite:
+  // nothing else of the payload or provenance is read).
+  struct BriefMatch {
+    int64_t task_id = 0, seq = 0, attempts = 0;
+    TaskState state = TaskState::kQueued;
+    std::optional<int64_t> started_at, finished_at;
+    std::optional<std::string> last_error;
+    std::string left, right;
+    int64_t seed = 0;
+    std::optional<MatchOutcome> outcome;
+    std::optional<int64_t> left_score, right_score, left_penalty, right_penalty, port;
+    std::optional<std::string> worker, detail;
+  };
+  Result<std::vector<BriefMatch>> ListBriefMatches(int64_t batch_id);
   // The result of one match task; nullopt while it has none.
   Result<std::optional<MatchResultRow>> GetMatchResult(int64_t task_id);
   Result<std::vector<ArtifactRow>> ListArtifacts(int64_t task_id);

@@ -161,6 +161,55 @@ Result<std::vector<MatchResultRow>> Store::ListMatchResults(int64_t batch_id) {
   return out;
 }
 
+Result<std::vector<Store::BriefMatch>> Store::ListBriefMatches(int64_t batch_id) {
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement st,
+      db_->Prepared(
+          "SELECT t.id, t.seq, t.state, t.attempts, t.started_at, t.finished_at, t.last_error, "
+          "json_extract(t.payload, '$.match.left'), json_extract(t.payload, '$.match.right'), "
+          "json_extract(t.payload, '$.match.seed'), r.outcome, r.left_score, r.right_score, "
+          "r.left_penalty, r.right_penalty, json_extract(r.provenance, '$.port'), "
+          "json_extract(r.provenance, '$.worker'), json_extract(r.provenance, '$.detail') "
+          "FROM tasks t LEFT JOIN match_results r ON r.task_id = t.id "
+          "WHERE t.batch_id = ? AND t.kind = 'match' ORDER BY t.id"));
+  st->Bind(1, batch_id);
+  std::vector<BriefMatch> out;
+  while (true) {
+    KICKOFF_ASSIGN_OR_RETURN(bool row, st->Step());
+    if (!row) {
+      break;
+    }
+    BriefMatch m;
+    m.task_id = st->Int(0);
+    m.seq = st->Int(1);
+    const std::optional<TaskState> state = ParseTaskState(st->Text(2));
+    const std::optional<MatchOutcome> outcome =
+        st->IsNull(10) ? std::nullopt : ParseMatchOutcome(st->Text(10));
+    if (!state || (!st->IsNull(10) && !outcome)) {
+      return Status::Corruption("task " + std::to_string(m.task_id) + " has state '" + st->Text(2) +
+                                "' and outcome '" + st->Text(10) + "'");
+    }
+    m.state = *state;
+    m.attempts = st->Int(3);
+    m.started_at = st->OptInt(4);
+    m.finished_at = st->OptInt(5);
+    m.last_error = st->OptText(6);
+    m.left = st->Text(7);
+    m.right = st->Text(8);
+    m.seed = st->Int(9);
+    m.outcome = outcome;
+    m.left_score = st->OptInt(11);
+    m.right_score = st->OptInt(12);
+    m.left_penalty = st->OptInt(13);
+    m.right_penalty = st->OptInt(14);
+    m.port = st->OptInt(15);
+    m.worker = st->OptText(16);
+    m.detail = st->OptText(17);
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
 Result<std::optional<MatchResultRow>> Store::GetMatchResult(int64_t task_id) {
   KICKOFF_ASSIGN_OR_RETURN(ScopedStatement st,
                            db_->Prepared(std::string(kMatchResultColumns) + "WHERE task_id = ?"));

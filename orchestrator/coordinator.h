@@ -74,9 +74,11 @@ class Coordinator {
   Result<nlohmann::json> ShowBatch(int64_t batch_id, int64_t now_ms);
   Result<nlohmann::json> Cancel(int64_t batch_id, int64_t now_ms);
   Result<nlohmann::json> Retry(int64_t batch_id, int64_t now_ms);
-  // brief: without each row's provenance, timings and artifacts (the
-  // dashboard's results table of a large batch).
+  // brief: without each row's validity, provenance, timings and artifacts
+  // (the dashboard's results table of a large batch, and the reports).
   Result<nlohmann::json> Results(int64_t batch_id, bool brief = false);
+  // The brief rows as the message itself (for readers in this process).
+  Result<msg::BatchResults> BriefResults(int64_t batch_id);
   // One match task's row whole, as {"batch": B, "matches": [row]}.
   Result<nlohmann::json> Match(int64_t task_id);
 
@@ -139,7 +141,7 @@ class Coordinator {
 
  private:
   // A match task's row of the results (its result, when it has one).
-  Result<msg::MatchRow> RowOf(const db::TaskRow& t, const db::MatchResultRow* result, bool brief);
+  Result<msg::MatchRow> RowOf(const db::TaskRow& t, const db::MatchResultRow* result);
   Coordinator(std::unique_ptr<db::Store> store, std::string data_dir, CoordinatorOptions options);
   // A batch's spec, registry and server profile, parsed once and kept (they
   // do not change); null when the stored spec is not one this version reads.

@@ -22,6 +22,48 @@ msg::TaskCounts CountsOf(const db::Progress& p, TaskKind k) {
           p.Count(k, TaskState::kCancelled), p.Count(k, TaskState::kNotNeeded)};
 }
 
+// A stored JSON object with only the top-level members named kept: the
+// others are scanned but never built (a results table of 10,000 rows reads
+// three members of each row's 2 KB provenance and one of its payload).
+json ParseKeeping(const std::string& text, std::initializer_list<std::string_view> keep) {
+  const auto filter = [&](int depth, json::parse_event_t event, json& parsed) {
+    if (depth == 1 && event == json::parse_event_t::key) {
+      const std::string* key = parsed.get_ptr<const std::string*>();
+      return key != nullptr && std::find(keep.begin(), keep.end(), *key) != keep.end();
+    }
+    return true;
+  };
+  return json::parse(text, filter, false);
+}
+
+// A row of the results without provenance, timings or artifacts.
+msg::MatchRow BriefRowOf(db::Store::BriefMatch& m) {
+  msg::MatchRow row;
+  row.task = m.task_id;
+  row.index = m.seq;
+  row.state = std::string(Name(m.state));
+  row.attempts = m.attempts;
+  row.left = std::move(m.left);
+  row.right = std::move(m.right);
+  row.seed = m.seed;
+  if (m.started_at && m.finished_at) {
+    row.duration_ms = *m.finished_at - *m.started_at;
+    row.finished_at_ms = *m.finished_at;
+  }
+  row.error = std::move(m.last_error);
+  if (m.outcome) {
+    row.outcome = std::string(Name(*m.outcome));
+    row.left_score = m.left_score;
+    row.right_score = m.right_score;
+    row.left_penalty = m.left_penalty;
+    row.right_penalty = m.right_penalty;
+    row.port = m.port;
+    row.worker = std::move(m.worker);
+    row.detail = std::move(m.detail);
+  }
+  return row;
+}
+
 struct Rate {
   std::optional<double> matches_per_hour, eta_seconds;
 };
@@ -108,8 +150,7 @@ Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
   return s.ToJson();
 }
 
-Result<msg::MatchRow> Coordinator::RowOf(const db::TaskRow& t, const db::MatchResultRow* result,
-                                         bool brief) {
+Result<msg::MatchRow> Coordinator::RowOf(const db::TaskRow& t, const db::MatchResultRow* result) {
   msg::MatchRow row;
   row.task = t.id;
   row.index = t.seq;
@@ -119,7 +160,7 @@ Result<msg::MatchRow> Coordinator::RowOf(const db::TaskRow& t, const db::MatchRe
     // Only the match of the stored payload: a read view need not check
     // the team entries and profile again for every row.
     Diagnostics ignored("stored payload");
-    const json payload = json::parse(t.payload, nullptr, false);
+    const json payload = ParseKeeping(t.payload, {"match"});
     ObjectReader pr(payload, "", ignored);
     if (const json* m = pr.Object("match", false)) {
       const MatchSpec match = ReadMatchSpec(*m, "/match", ignored);
@@ -155,23 +196,38 @@ Result<msg::MatchRow> Coordinator::RowOf(const db::TaskRow& t, const db::MatchRe
     if (vr.String("worker", &worker, false)) {
       row.worker = worker;
     }
-    if (!brief) {
-      row.timings = json::parse(r.timings, nullptr, false);
-      row.provenance = provenance;
-    }
+    row.timings = json::parse(r.timings, nullptr, false);
+    row.provenance = provenance;
   }
-  if (!brief) {
-    KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(t.id));
-    for (const auto& a : arts) {
-      row.artifacts.push_back({a.name, a.size, a.sha256, a.location == "shared" ? a.path : ""});
-    }
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(t.id));
+  for (const auto& a : arts) {
+    row.artifacts.push_back({a.name, a.size, a.sha256, a.location == "shared" ? a.path : ""});
   }
   return row;
 }
 
-Result<json> Coordinator::Results(int64_t batch_id, bool brief) {
+Result<msg::BatchResults> Coordinator::BriefResults(int64_t batch_id) {
   KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
   (void)b;
+  msg::BatchResults view;
+  view.batch = batch_id;
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::Store::BriefMatch> rows,
+                           store_->ListBriefMatches(batch_id));
+  for (db::Store::BriefMatch& m : rows) {
+    view.matches.push_back(BriefRowOf(m));
+  }
+  return view;
+}
+
+Result<json> Coordinator::Results(int64_t batch_id, bool brief) {
+  if (brief) {
+    KICKOFF_ASSIGN_OR_RETURN(msg::BatchResults view, BriefResults(batch_id));
+    return view.ToJson();
+  }
+  KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
+  (void)b;
+  msg::BatchResults view;
+  view.batch = batch_id;
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> tasks,
                            store_->ListTasks(batch_id, TaskKind::kMatch));
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::MatchResultRow> results,
@@ -180,12 +236,10 @@ Result<json> Coordinator::Results(int64_t batch_id, bool brief) {
   for (const auto& r : results) {
     by_task[r.task_id] = &r;
   }
-  msg::BatchResults view;
-  view.batch = batch_id;
   for (const auto& t : tasks) {
     auto it = by_task.find(t.id);
     KICKOFF_ASSIGN_OR_RETURN(msg::MatchRow row,
-                             RowOf(t, it == by_task.end() ? nullptr : it->second, brief));
+                             RowOf(t, it == by_task.end() ? nullptr : it->second));
     view.matches.push_back(std::move(row));
   }
   return view.ToJson();
@@ -197,7 +251,7 @@ Result<json> Coordinator::Match(int64_t task_id) {
     return Status::NotFound("no match task " + std::to_string(task_id));
   }
   KICKOFF_ASSIGN_OR_RETURN(std::optional<db::MatchResultRow> r, store_->GetMatchResult(task_id));
-  KICKOFF_ASSIGN_OR_RETURN(msg::MatchRow row, RowOf(*t, r ? &*r : nullptr, false));
+  KICKOFF_ASSIGN_OR_RETURN(msg::MatchRow row, RowOf(*t, r ? &*r : nullptr));
   msg::BatchResults view;
   view.batch = t->batch_id;
   view.matches.push_back(std::move(row));

@@ -124,6 +124,10 @@ export function render(main, id) {
         el('p', {class: 'muted'}, r.command), el('pre', {class: 'report'}, r.text))));
       drawPlots(plots, charts, b, rep, models);
       table.set(rs.matches);
+      // When the page first drew everything, since it was opened (the
+      // benchmark reads it).
+      const rows = rs.matches.length;
+      requestAnimationFrame(() => { window.kickoffBatch ??= {renderedMs: performance.now(), rows}; });
     }
     return b.state === 'running';
   };

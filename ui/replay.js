@@ -44,6 +44,7 @@ export function mountReplay(parent, url) {
   };
   const toggle = () => {
     st.playing = !st.playing;
+    st.fps.playingSince = st.playing ? performance.now() : 0;
     play.textContent = st.playing ? 'Pause' : 'Play';
     if (!st.playing) seek(Math.floor(st.pos));
   };
@@ -75,6 +76,7 @@ export function mountReplay(parent, url) {
         }
       }
       draw(ctx, canvas, st.log, st.pos, st.playing);
+      if (st.firstDrawMs === undefined) st.firstDrawMs = now;  // since the page was opened
       const f = frameAt(Math.floor(st.pos));
       score.textContent = `${f.left || '?'} ${f.ls} : ${f.rs} ${f.right || '?'}` +
                           (f.lpen !== null ? ` (penalties ${f.lpen} : ${f.rpen})` : '');
@@ -82,9 +84,14 @@ export function mountReplay(parent, url) {
       mode.textContent = f.mode;
       slider.max = String(st.log.frames.length - 1);
       slider.value = String(Math.floor(st.pos));
+      // Frames drawn per second, over each second of playing: the last and
+      // the fewest since play started.
       st.fps.frames++;
       if (now - st.fps.since >= 1000) {
         st.fps.value = (st.fps.frames * 1000) / (now - st.fps.since);
+        if (st.playing && st.fps.playingSince && now - st.fps.playingSince > 1000) {
+          st.fps.min = Math.min(st.fps.min ?? Infinity, st.fps.value);
+        }
         st.fps.frames = 0;
         st.fps.since = now;
       }

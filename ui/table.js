@@ -16,10 +16,19 @@ export function sortableTable(parent, columns, cells, id) {
       const x = f(a), y = f(b);
       return (x < y ? -1 : x > y ? 1 : 0) * dir || a.index - b.index;
     });
+    // One row built, then cloned: cells are filled with text or a node.
     const frag = document.createDocumentFragment();
+    const proto = el('tr', {}, columns.map((c) => el('td', {class: c.num ? 'num' : undefined})));
     for (const m of sorted) {
-      frag.append(el('tr', {dataset: {task: m.task}},
-                     cells(m).map((c, i) => el('td', {class: columns[i].num ? 'num' : undefined}, c))));
+      const tr = proto.cloneNode(true);
+      tr.dataset.task = m.task;
+      const values = cells(m);
+      for (let i = 0; i < values.length; i++) {
+        const v = values[i];
+        if (v instanceof Node) tr.children[i].append(v);
+        else tr.children[i].textContent = v;
+      }
+      frag.append(tr);
     }
     body.replaceChildren(frag);
     heads.forEach((h, i) => h.setAttribute('aria-sort', i === by ? (dir > 0 ? 'ascending' : 'descending') : 'none'));

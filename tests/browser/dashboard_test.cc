@@ -91,6 +91,13 @@ class DashboardTest : public ::testing::Test {
     ASSERT_TRUE(browser_->WaitFor("location.pathname === '/ui/'").ok());
   }
 
+  // A match of a new batch whose log is `log`.
+  Result<int64_t> StoreLoggedMatch(const std::string& log) {
+    const int64_t batch = cluster_->SubmitSpec(OneMatchSpec());
+    client::HttpCoordinator api(cluster_->endpoint());
+    return StoreLog(api, batch, log);
+  }
+
   std::string Shot(const std::string& name) {
     const std::string path = ScreenshotDir() + "/" + name + ".png";
     EXPECT_TRUE(browser_->Screenshot(path).ok());
@@ -308,7 +315,7 @@ TEST_F(DashboardTest, TheReplayOfARealMatchShowsTheLogsScoreAtACycleAndMovesWhen
   if (!std::filesystem::exists(log)) {
     GTEST_SKIP() << "no real logs at " << log;
   }
-  Result<StoredMatch> stored = StoreLoggedMatch(*cluster_, log);
+  Result<int64_t> stored = StoreLoggedMatch(log);
   ASSERT_TRUE(stored.ok()) << stored.status().ToString();
   LogIn();
   // The moment to open at, and what the C++ reader says the log has there.
@@ -322,8 +329,7 @@ TEST_F(DashboardTest, TheReplayOfARealMatchShowsTheLogsScoreAtACycleAndMovesWhen
   }
   ASSERT_NE(at, nullptr);
   ASSERT_TRUE(
-      browser_
-          ->Navigate(cluster_->url() + "/ui/matches/" + std::to_string(stored->task) + "#t=3844")
+      browser_->Navigate(cluster_->url() + "/ui/matches/" + std::to_string(*stored) + "#t=3844")
           .ok());
   ASSERT_TRUE(browser_
                   ->WaitFor("document.querySelector('#replay-cycle')?.textContent === 'cycle " +
@@ -371,11 +377,10 @@ TEST_F(DashboardTest, TheJavaScriptReaderAgreesWithTheCppReaderOnTheRealLogs) {
     if (!std::filesystem::exists(log)) {
       continue;
     }
-    Result<StoredMatch> stored = StoreLoggedMatch(*cluster_, log);
+    Result<int64_t> stored = StoreLoggedMatch(log);
     ASSERT_TRUE(stored.ok()) << stored.status().ToString();
     const json js = Eval(
-        "import('/ui/assets/rcg.js').then(m => m.readRcg('/v1/tasks/" +
-        std::to_string(stored->task) +
+        "import('/ui/assets/rcg.js').then(m => m.readRcg('/v1/tasks/" + std::to_string(*stored) +
         "/artifacts/game.rcg.gz')).then(log => log.frames.filter((f, i) => i % 25 === 0).map(f => "
         "[f.time, f.mode, f.ls, f.rs, f.ball[0], f.ball[1], [...f.states.slice(0, 11)].filter(s "
         "=> s & 1).length, [...f.states.slice(11)].filter(s => s & 1).length]))");

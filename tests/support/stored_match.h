@@ -1,26 +1,25 @@
-// StoreLoggedMatch: a match of a new batch on the Cluster's kickoffd whose
-// game log is a given file (a real rcssserver log of ../shared/data), stored
-// as a worker stores one: leased, game.rcg.gz uploaded, completed with the
-// score the C++ reader finds in it. For the dashboard's tests and benchmark.
-// No worker may be running against the Cluster (it would lease the task),
-// and no other match may be queued (it would be leased instead).
+// A match whose game log is a given file (a real rcssserver log of
+// ../shared/data), stored as a worker stores one: leased, game.rcg.gz
+// uploaded, completed with the score the C++ reader finds in it. For the
+// dashboard's tests and benchmark. No worker may be running against the
+// coordinator (it would lease the task), and no other match may be queued
+// (it would be leased instead).
 #ifndef KICKOFF_TESTS_SUPPORT_STORED_MATCH_H_
 #define KICKOFF_TESTS_SUPPORT_STORED_MATCH_H_
 
 #include <cstdint>
 #include <string>
 
+#include "client/coordinator_api.h"
 #include "core/status.h"
-#include "tests/support/cluster.h"
 
 namespace kickoff::testing {
 
-struct StoredMatch {
-  int64_t batch = 0;
-  int64_t task = 0;
-};
+// Leases batch's next match and completes it with the log: its task id.
+Result<int64_t> StoreLog(client::CoordinatorApi& api, int64_t batch, const std::string& rcg_gz);
 
-Result<StoredMatch> StoreLoggedMatch(Cluster& cluster, const std::string& rcg_gz);
+// The batch of one match (minisim's teams) for StoreLog.
+nlohmann::json OneMatchSpec();
 
 }  // namespace kickoff::testing
 
