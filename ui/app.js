@@ -54,6 +54,7 @@ export function fmtNumber(x, digits = 0) {
 
 export function fmtDuration(seconds) {
   if (seconds === null || seconds === undefined) return '—';
+  if (seconds < 10) return `${seconds.toFixed(1)}s`;
   const s = Math.round(seconds);
   const h = Math.floor(s / 3600), m = Math.floor((s % 3600) / 60), r = s % 60;
   return h > 0 ? `${h}h${String(m).padStart(2, '0')}m` : m > 0 ? `${m}m${String(r).padStart(2, '0')}s` : `${r}s`;
