@@ -138,6 +138,78 @@ double Number(kt::Browser& b, const std::string& expression) {
   return v.ok() && v->is_number() ? v->get<double>() : -1;
 }
 
+// The batch page: kickoffd's routes alone, then the page opened three times.
+void MeasureBatchPage(kt::Browser& b, kickoff::client::ApiClient& http, const std::string& url,
+                      int64_t batch, int64_t matches) {
+  for (const std::string route : {"/results?brief=1", "/results", "/report", ""}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto r = http.Call("GET", "/v1/batches/" + std::to_string(batch) + route);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("ui.batch_route_ms: GET /v1/batches/B%s %.0f ms (%zu bytes)\n", route.c_str(), ms,
+                r.ok() ? r->dump().size() : 0);
+  }
+  std::vector<double> page;
+  for (int i = 0; i < 3; ++i) {
+    (void)b.Navigate("about:blank");  // the time is the page's own, not the unloading of the last
+    (void)b.Navigate(url + "/ui/batches/" + std::to_string(batch));
+    if (b.WaitFor("window.kickoffBatch && window.kickoffBatch.rows === " + std::to_string(matches),
+                  60s)
+            .ok()) {
+      page.push_back(Number(b, "window.kickoffBatch.renderedMs"));
+    }
+  }
+  // Where the last opening's time went: each request's start and end, since the page opened.
+  auto timeline = b.Evaluate(
+      "performance.getEntriesByType('resource').filter(e => e.name.includes('/v1/') || "
+      "e.name.includes('/ui/')).map(e => "
+      "e.name.replace(/^http:[^/]*\\/\\/[^/]*/, '') + ' ' + Math.round(e.startTime) + '-' + "
+      "Math.round(e.responseEnd) + ' ms').join('; ')");
+  std::printf("ui.batch_page_timeline: %s; drawn at %.0f ms\n",
+              timeline.ok() ? timeline->get<std::string>().c_str() : "?",
+              Number(b, "window.kickoffBatch.renderedMs"));
+  std::printf("ui.batch_page_%lld_ms: %.0f ms (median of %zu, max %.0f; target 1000)\n",
+              static_cast<long long>(matches), Median(page), page.size(),
+              page.empty() ? -1.0 : *std::max_element(page.begin(), page.end()));
+}
+
+// The replay of the real log: first frame and whole log three times, then
+// 10 s of playing at 1x. False when it cannot be stored.
+bool MeasureReplay(kt::Browser& b, const kickoff::client::Endpoint& endpoint,
+                   const std::string& url, int64_t batch, const std::string& log) {
+  kickoff::client::HttpCoordinator api(endpoint);
+  auto task = kt::StoreLog(api, batch, log);
+  if (!task.ok()) {
+    std::printf("ui: error %s\n", task.status().ToString().c_str());
+    return false;
+  }
+  std::vector<double> first, loaded;
+  for (int i = 0; i < 3; ++i) {
+    (void)b.Navigate("about:blank");
+    (void)b.Navigate(url + "/ui/matches/" + std::to_string(*task));
+    if (b.WaitFor("window.kickoffReplay && window.kickoffReplay.loadedMs !== undefined && "
+                  "window.kickoffReplay.firstDrawMs !== undefined",
+                  60s)
+            .ok()) {
+      first.push_back(Number(b, "window.kickoffReplay.firstDrawMs"));
+      loaded.push_back(Number(b, "window.kickoffReplay.loadedMs"));
+    }
+  }
+  const double frames = Number(b, "window.kickoffReplay.log.frames.length");
+  std::printf(
+      "ui.first_frame_ms: %.0f ms (median of %zu, a %.1f MB log of %.0f shows; target 2000)\n",
+      Median(first), first.size(), static_cast<double>(fs::file_size(log)) / 1e6, frames);
+  std::printf("ui.replay_loaded_ms: %.0f ms (median of %zu)\n", Median(loaded), loaded.size());
+  (void)b.PressKey(" ");
+  std::this_thread::sleep_for(10s);
+  std::printf(
+      "ui.replay_fps_1x: %.1f frames/s (fewest in a second %.1f; target 60, never below 30; "
+      "%.0f shows played)\n",
+      Number(b, "window.kickoffReplay.fps.value"), Number(b, "window.kickoffReplay.fps.min ?? -1"),
+      Number(b, "window.kickoffReplay.pos"));
+  return true;
+}
+
 }  // namespace
 
 int main() {
@@ -176,76 +248,11 @@ int main() {
     std::printf("ui: error cannot log in\n");
     return 1;
   }
-
-  // What the page waits for from kickoffd.
-  for (const std::string route : {"/results?brief=1", "/results", "/report", ""}) {
-    const auto t0 = std::chrono::steady_clock::now();
-    auto r = http.Call("GET", "/v1/batches/" + std::to_string(big) + route);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("ui.batch_route_ms: GET /v1/batches/B%s %.0f ms (%zu bytes)\n", route.c_str(), ms,
-                r.ok() ? r->dump().size() : 0);
-  }
-  std::vector<double> page;
-  for (int i = 0; i < 3; ++i) {
-    (void)b.Navigate("about:blank");  // the time is the page's own, not the unloading of the last
-    (void)b.Navigate(url + "/ui/batches/" + std::to_string(big));
-    if (b.WaitFor("window.kickoffBatch && window.kickoffBatch.rows === " + std::to_string(matches),
-                  60s)
-            .ok()) {
-      page.push_back(Number(b, "window.kickoffBatch.renderedMs"));
-    }
-  }
-  // Where the last opening's time went: each request's start and end, since the page opened.
-  auto timeline = b.Evaluate(
-      "performance.getEntriesByType('resource').filter(e => e.name.includes('/v1/') || "
-      "e.name.includes('/ui/')).map(e => "
-      "e.name.replace(/^http:[^/]*\\/\\/[^/]*/, '') + ' ' + Math.round(e.startTime) + '-' + "
-      "Math.round(e.responseEnd) + ' ms').join('; ')");
-  std::printf("ui.batch_page_timeline: %s; drawn at %.0f ms\n",
-              timeline.ok() ? timeline->get<std::string>().c_str() : "?",
-              Number(b, "window.kickoffBatch.renderedMs"));
-  std::printf("ui.batch_page_%lld_ms: %.0f ms (median of %zu, max %.0f; target 1000)\n",
-              static_cast<long long>(matches), Median(page), page.size(),
-              page.empty() ? -1.0 : *std::max_element(page.begin(), page.end()));
-
+  MeasureBatchPage(b, http, url, big, matches);
   const std::string log = kt::SharedData("20261214023140-LEFT_1-vs-RIGHT_4.rcg.gz");
   if (!fs::exists(log)) {
     std::printf("ui.first_frame_ms: skipped (no real log at %s)\n", log.c_str());
     return 0;
   }
-  kickoff::client::HttpCoordinator api(*endpoint);
-  auto task = kt::StoreLog(api, one, log);
-  if (!task.ok()) {
-    std::printf("ui: error %s\n", task.status().ToString().c_str());
-    return 1;
-  }
-  std::vector<double> first, loaded;
-  for (int i = 0; i < 3; ++i) {
-    (void)b.Navigate("about:blank");
-    (void)b.Navigate(url + "/ui/matches/" + std::to_string(*task));
-    if (b.WaitFor("window.kickoffReplay && window.kickoffReplay.loadedMs !== undefined && "
-                  "window.kickoffReplay.firstDrawMs !== undefined",
-                  60s)
-            .ok()) {
-      first.push_back(Number(b, "window.kickoffReplay.firstDrawMs"));
-      loaded.push_back(Number(b, "window.kickoffReplay.loadedMs"));
-    }
-  }
-  const double frames = Number(b, "window.kickoffReplay.log.frames.length");
-  std::printf(
-      "ui.first_frame_ms: %.0f ms (median of %zu, a %.1f MB log of %.0f shows; target 2000)\n",
-      Median(first), first.size(), static_cast<double>(fs::file_size(log)) / 1e6, frames);
-  std::printf("ui.replay_loaded_ms: %.0f ms (median of %zu)\n", Median(loaded), loaded.size());
-
-  (void)b.PressKey(" ");
-  std::this_thread::sleep_for(10s);
-  const double fps = Number(b, "window.kickoffReplay.fps.value");
-  const double fewest = Number(b, "window.kickoffReplay.fps.min ?? -1");
-  const double cycles = Number(b, "window.kickoffReplay.pos");
-  std::printf(
-      "ui.replay_fps_1x: %.1f frames/s (fewest in a second %.1f; target 60, never below 30; "
-      "%.0f shows played)\n",
-      fps, fewest, cycles);
-  return 0;
+  return MeasureReplay(b, *endpoint, url, one, log) ? 0 : 1;
 }
