@@ -378,7 +378,18 @@ asio::awaitable<HttpServer::Answer> HttpServer::Ui(beast::tcp_stream& stream,
                      .if_none_match = field(http::field::if_none_match),
                      .bearer = bearer,
                      .now_ms = clock_()};
-  UiResponse r = ui_.Handle(ui);
+  UiResponse r;
+  try {
+    r = ui_.Handle(ui);
+  } catch (const std::exception& e) {
+    // As Respond does: a fault of ours, an id to quote, the connection stays.
+    const std::string id = NextErrorId();
+    spdlog::error("kickoffd: error {}: {} {}: {}", id, std::string(ui.method),
+                  ValidUtf8(RedactTarget(req.target())), ValidUtf8(e.what()));
+    r.status = 500;
+    r.content_type = "text/plain; charset=utf-8";
+    r.body = "internal error " + id + " (kickoffd's log has it)\n";
+  }
   StringResponse res{static_cast<http::status>(r.status), version};
   res.set(http::field::server, "kickoffd");
   res.set(http::field::content_type, r.content_type);
