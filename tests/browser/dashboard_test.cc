@@ -9,6 +9,8 @@
 #include <chrono>
 
 #include "analysis/rcg_reader.h"
+#include "client/coordinator_api.h"
+#include "core/messages.h"
 #include "tests/support/browser.h"
 #include "tests/support/cluster.h"
 #include "tests/support/stored_match.h"
@@ -394,6 +396,60 @@ TEST_F(DashboardTest, TheJavaScriptReaderAgreesWithTheCppReaderOnTheRealLogs) {
   if (read == 0) {
     GTEST_SKIP() << "no real logs in ../shared/data";
   }
+  EXPECT_TRUE(browser_->problems().empty()) << Problems(*browser_);
+}
+
+// A batch with a sequential test, its matches completed here as a worker
+// would (the candidate wins each 3-0): the page has the test's report as
+// `kickoff report sprt` prints it and plots its LLR against the bounds;
+// retry asks first and says what it queued.
+TEST_F(DashboardTest, ASequentialBatchShowsItsTestsReportAndLlrPlot) {
+  const json spec = {
+      {"name", "sprt-page"},
+      {"server", {{"profile", "minisim"}}},
+      {"matchups",
+       {{{"left", "Cyrus2018"}, {"right", "Cyrus2017"}, {"rounds", 30}, {"swap_sides", true}}}},
+      {"sequential",
+       {{"test", "head_to_head"},
+        {"candidate", "Cyrus2018"},
+        {"baseline", "Cyrus2017"},
+        {"elo0", 0},
+        {"elo1", 100}}}};
+  const int64_t batch = cluster_->SubmitSpec(spec);
+  client::HttpCoordinator api(cluster_->endpoint());
+  for (int i = 0; i < 60; ++i) {
+    Result<msg::LeaseReply> lease = api.Lease(msg::LeaseRequest{"fixture", {TaskKind::kMatch}, 1});
+    ASSERT_TRUE(lease.ok()) << lease.status().ToString();
+    if (lease->tasks.empty()) {
+      break;  // the test decided: the rest are not needed
+    }
+    const msg::LeasedTask& t = lease->tasks[0];
+    const bool candidate_left = t.payload["match"]["left"] == "Cyrus2018";
+    msg::MatchResult r;
+    r.left_score = candidate_left ? 3 : 0;
+    r.right_score = candidate_left ? 0 : 3;
+    ASSERT_TRUE(
+        api.Complete(t.id, msg::Completion{t.attempt_id, true, "", {}, r.ToJson(), {}}).ok());
+  }
+  const json status = cluster_->Show(batch);
+  ASSERT_EQ(status["sequential"]["verdict"], "H1") << status.dump();
+  LogIn();
+  ASSERT_TRUE(browser_->Navigate(cluster_->url() + "/ui/batches/" + std::to_string(batch)).ok());
+  ASSERT_TRUE(browser_->WaitFor("document.querySelector('[data-kind=sprt] pre')").ok())
+      << Problems(*browser_);
+  CommandOutput sprt = RunCommand(
+      {BinaryPath("kickoff"), "report", "sprt", std::to_string(batch)},
+      {{"KICKOFF_URL", cluster_->url()}, {"KICKOFF_TOKEN_FILE", cluster_->token_file()}});
+  EXPECT_EQ(sprt.code, 0) << sprt.err;  // H1
+  EXPECT_EQ(Eval("document.querySelector('[data-kind=sprt] pre').textContent"), sprt.out);
+  ASSERT_TRUE(browser_->WaitFor("document.querySelector('[data-plot=llr] canvas')").ok());
+  EXPECT_EQ(Eval("(() => { const c = document.querySelector('[data-plot=llr] canvas'); const d = "
+                 "c.getContext('2d').getImageData(0, 0, c.width, c.height).data; return d.some((v, "
+                 "i) => i % 4 === 3 && v > 0); })()"),
+            true);
+  EXPECT_EQ(Eval("document.querySelector('[data-field=not_needed]').textContent"),
+            std::to_string(status["matches"]["not_needed"].get<int64_t>()));
+  Shot("batch-sequential");
   EXPECT_TRUE(browser_->problems().empty()) << Problems(*browser_);
 }
 
