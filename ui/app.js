@@ -101,12 +101,14 @@ async function route() {
   const main = document.getElementById('main');
   const parts = location.pathname.split('/').filter(Boolean);  // ["ui", ...]
   try {
+    // Awaited: a page that fails to build says why here, not as an
+    // unhandled rejection.
     if (parts.length === 1) {
-      (await import('./batches.js')).render(main);
+      await (await import('./batches.js')).render(main);
     } else if (parts[1] === 'batches') {
-      (await import('./batch.js')).render(main, Number(parts[2]));
+      await (await import('./batch.js')).render(main, Number(parts[2]));
     } else if (parts[1] === 'matches') {
-      (await import('./match.js')).render(main, Number(parts[2]));
+      await (await import('./match.js')).render(main, Number(parts[2]));
     }
   } catch (e) {
     showError(main, e);
