@@ -21,8 +21,7 @@ set(KICKOFF_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,u
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 
 include(cmake/KickoffFlags.cmake)
-include(cmake/EmbedMigrations.cmake)
-include(cmake/EmbedUi.cmake)
+include(cmake/Embed.cmake)
 
 find_package(Threads REQUIRED)
 find_package(SQLite3 REQUIRED)

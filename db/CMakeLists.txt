@@ -1,6 +1,6 @@
 file(GLOB KICKOFF_MIGRATIONS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/migrations/*.sql")
 set(KICKOFF_MIGRATIONS_CC "${CMAKE_CURRENT_BINARY_DIR}/embedded_migrations.cc")
-kickoff_embed_migrations("${KICKOFF_MIGRATIONS_CC}" ${KICKOFF_MIGRATIONS})
+kickoff_embed("${KICKOFF_MIGRATIONS_CC}" migrations ${KICKOFF_MIGRATIONS})
 
 add_library(kickoff_db STATIC
   database.cc

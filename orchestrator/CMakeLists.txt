@@ -9,7 +9,7 @@ if(NOT KICKOFF_CHARTJS)
 endif()
 file(GLOB KICKOFF_UI_FILES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/ui/*")
 set(KICKOFF_UI_CC "${CMAKE_CURRENT_BINARY_DIR}/embedded_ui.cc")
-kickoff_embed_ui("${KICKOFF_UI_CC}" ${KICKOFF_UI_FILES} "${KICKOFF_CHARTJS}")
+kickoff_embed("${KICKOFF_UI_CC}" ui ${KICKOFF_UI_FILES} "${KICKOFF_CHARTJS}")
 # Chart.js is one string of 200 KB, past what -Wpedantic lets a literal be.
 set_source_files_properties("${KICKOFF_UI_CC}" PROPERTIES COMPILE_OPTIONS "-Wno-overlength-strings")
 

@@ -1,4 +1,4 @@
-// The dashboard's files, compiled into kickoffd (cmake/EmbedUi.cmake): the
+// The dashboard's files, compiled into kickoffd (cmake/Embed.cmake): the
 // pages, scripts and styles of ui/ and Chart.js from Debian's libjs-chart.js,
 // each under its base name. Read-only after the first call; thread-safe.
 #ifndef KICKOFF_ORCHESTRATOR_UI_ASSETS_H_

@@ -5,6 +5,7 @@ add_library(kickoff_test_support STATIC
   support/fake_coordinator.cc
   support/fake_launcher.cc
   support/minisim_run.cc
+  support/netns.cc
   support/rcg_builder.cc
   support/rcg_scan.cc
   support/stored_match.cc
@@ -147,9 +148,13 @@ gtest_discover_tests(kickoff_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 # The dashboard in a real browser (tests/browser/): headless Chromium driven
 # through the DevTools protocol against kickoffd with finished minisim batches.
 add_executable(kickoff_browser_tests
+  browser/dashboard_batch_test.cc
+  browser/dashboard_fixture.cc
+  browser/dashboard_remote_test.cc
+  browser/dashboard_replay_test.cc
   browser/dashboard_test.cc
 )
-target_link_libraries(kickoff_browser_tests PRIVATE kickoff_cli kickoff_client kickoff_analysis kickoff_core
+target_link_libraries(kickoff_browser_tests PRIVATE kickoff_cli kickoff_worker kickoff_client kickoff_analysis kickoff_core
   kickoff_test_support GTest::gtest_main)
 kickoff_set_defaults(kickoff_browser_tests)
 add_dependencies(kickoff_browser_tests minisim minisim-team kickoffd kickoff-worker kickoff)

@@ -118,7 +118,8 @@ export function mountReplay(parent, url) {
       }
     }
     status.textContent = log.done ? `${log.frames.length} shows, version ${log.version}` +
-      (log.damaged ? `, ${log.damaged} damaged lines skipped` : '') : `loading… ${log.frames.length} shows`;
+      (log.damaged ? `, ${log.damaged} damaged lines skipped` : '') +
+      (log.cutShort ? ', the log is cut short' : '') : `loading… ${log.frames.length} shows`;
     if (log.done) st.loadedMs = performance.now() - started;
   }).catch((e) => {
     status.textContent = `cannot replay: ${e.message}`;

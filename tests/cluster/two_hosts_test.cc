@@ -1,17 +1,13 @@
-// Two hosts on one machine: kickoffd in one network namespace, a worker in
-// another, joined by a veth pair (iproute2). Nothing is shared but the link
-// (the worker reaches kickoffd at 10.231.0.1 with the token; logs travel as
-// uploads). A batch runs to its end; then the link is cut in the middle of
+// Two hosts on one machine (tests/support/netns.h): kickoffd in one network
+// namespace, a worker in another, joined by a veth pair (iproute2). Nothing
+// is shared but the link (the worker reaches kickoffd at 10.231.0.1 with the
+// token; logs travel as uploads). A batch runs to its end; then the link is cut in the middle of
 // matches and restored, once for less than a lease and once for more, and
 // every batch still ends with exactly one result per match.
 //
 // Skips, saying why, where namespaces cannot be made (not root, no ip).
-#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sched.h>
-#include <sys/syscall.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <iostream>
@@ -19,6 +15,7 @@
 #include <thread>
 
 #include "tests/support/cluster.h"
+#include "tests/support/netns.h"
 #include "tests/support/subprocess.h"
 
 namespace kickoff::testing {
@@ -26,104 +23,6 @@ namespace {
 
 using nlohmann::json;
 using namespace std::chrono_literals;
-
-constexpr const char* kCoordinatorAddress = "10.231.0.1";
-constexpr const char* kWorkerAddress = "10.231.0.2";
-
-// Two network namespaces and the veth pair between them; both go (with
-// whatever still runs in them) when it dies.
-class TwoHosts {
- public:
-  TwoHosts() {
-    const std::string id = std::to_string(getpid());
-    a_ = "kickoff-a-" + id;
-    b_ = "kickoff-b-" + id;
-    veth_a_ = "kka" + id;
-    veth_b_ = "kkb" + id;
-    if (::geteuid() != 0) {
-      why_ = "network namespaces need root; this test runs as uid " + std::to_string(::geteuid());
-      return;
-    }
-    if (FindProgram("ip").empty()) {
-      why_ = "ip (iproute2) is not installed";
-      return;
-    }
-    for (const std::vector<std::string>& cmd : std::vector<std::vector<std::string>>{
-             {"ip", "netns", "add", a_},
-             {"ip", "netns", "add", b_},
-             {"ip", "link", "add", veth_a_, "type", "veth", "peer", "name", veth_b_},
-             {"ip", "link", "set", veth_a_, "netns", a_},
-             {"ip", "link", "set", veth_b_, "netns", b_},
-             {"ip", "-n", a_, "addr", "add", std::string(kCoordinatorAddress) + "/24", "dev",
-              veth_a_},
-             {"ip", "-n", b_, "addr", "add", std::string(kWorkerAddress) + "/24", "dev", veth_b_},
-             {"ip", "-n", a_, "link", "set", "lo", "up"},
-             {"ip", "-n", b_, "link", "set", "lo", "up"},
-             {"ip", "-n", a_, "link", "set", veth_a_, "up"},
-             {"ip", "-n", b_, "link", "set", veth_b_, "up"}}) {
-      made_ = true;
-      const CommandOutput r = RunCommand(cmd);
-      if (r.code != 0) {
-        why_ = "`" + json(cmd).dump() + "` failed: " + r.err;
-        return;
-      }
-    }
-    ok_ = true;
-  }
-  ~TwoHosts() {
-    if (!made_) {
-      return;
-    }
-    for (const std::string& ns : {a_, b_}) {
-      const CommandOutput pids = RunCommand({"ip", "netns", "pids", ns});
-      std::istringstream in(pids.out);
-      for (pid_t p; in >> p;) {
-        ::kill(p, SIGKILL);
-      }
-      RunCommand({"ip", "netns", "del", ns});  // the veth pair goes with them
-    }
-  }
-  bool ok() const { return ok_; }
-  const std::string& why() const { return why_; }
-  const std::string& coordinator_host() const { return a_; }
-  std::vector<std::string> OnWorkerHost() const { return {FindProgram("ip"), "netns", "exec", b_}; }
-
-  // The coordinator's end of the link goes down: its packets go nowhere, the
-  // worker's side sees silence (no carrier), as with a pulled cable.
-  void Cut() { EXPECT_EQ(RunCommand({"ip", "-n", a_, "link", "set", veth_a_, "down"}).code, 0); }
-  void Restore() { EXPECT_EQ(RunCommand({"ip", "-n", a_, "link", "set", veth_a_, "up"}).code, 0); }
-
- private:
-  std::string a_, b_, veth_a_, veth_b_;
-  bool made_ = false, ok_ = false;
-  std::string why_;
-};
-
-// This thread's network namespace while it lives (sockets this thread opens,
-// and processes it starts, are in it); the previous one afterwards.
-class InNetns {
- public:
-  explicit InNetns(const std::string& name) {
-    const std::string self = "/proc/self/task/" + std::to_string(::syscall(SYS_gettid)) + "/ns/net";
-    old_ = ::open(self.c_str(), O_RDONLY | O_CLOEXEC);
-    const int fd = ::open(("/run/netns/" + name).c_str(), O_RDONLY | O_CLOEXEC);
-    ok_ = old_ >= 0 && fd >= 0 && ::setns(fd, CLONE_NEWNET) == 0;
-    if (fd >= 0) {
-      ::close(fd);
-    }
-  }
-  ~InNetns() {
-    if (old_ >= 0) {
-      EXPECT_EQ(::setns(old_, CLONE_NEWNET), 0);
-      ::close(old_);
-    }
-  }
-  bool ok() const { return ok_; }
-
- private:
-  int old_ = -1;
-  bool ok_ = false;
-};
 
 // Cuts the link once a match of the batch is under way, for `down`.
 void CutMidMatch(TwoHosts& hosts, Cluster& c, int64_t batch, std::chrono::seconds down) {

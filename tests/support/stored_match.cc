@@ -36,4 +36,21 @@ Result<int64_t> StoreLog(client::CoordinatorApi& api, int64_t batch, const std::
   return t.id;
 }
 
+Result<int> CompleteMatches(
+    client::CoordinatorApi& api, int most,
+    const std::function<msg::Completion(const msg::LeasedTask&)>& complete) {
+  int done = 0;
+  while (done < most) {
+    KICKOFF_ASSIGN_OR_RETURN(msg::LeaseReply lease,
+                             api.Lease(msg::LeaseRequest{"fixture", {TaskKind::kMatch}, 1}));
+    if (lease.tasks.empty()) {
+      break;
+    }
+    const msg::LeasedTask& t = lease.tasks[0];
+    KICKOFF_RETURN_IF_ERROR(api.Complete(t.id, complete(t)));
+    ++done;
+  }
+  return done;
+}
+
 }  // namespace kickoff::testing

@@ -8,9 +8,11 @@
 #define KICKOFF_TESTS_SUPPORT_STORED_MATCH_H_
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "client/coordinator_api.h"
+#include "core/messages.h"
 #include "core/status.h"
 
 namespace kickoff::testing {
@@ -20,6 +22,12 @@ Result<int64_t> StoreLog(client::CoordinatorApi& api, int64_t batch, const std::
 
 // The batch of one match (minisim's teams) for StoreLog.
 nlohmann::json OneMatchSpec();
+
+// Leases match tasks one at a time, as a worker named "fixture" would, and
+// completes each with what `complete` makes of it, until none is left or
+// `most` are done: how many were completed.
+Result<int> CompleteMatches(client::CoordinatorApi& api, int most,
+                            const std::function<msg::Completion(const msg::LeasedTask&)>& complete);
 
 }  // namespace kickoff::testing
 

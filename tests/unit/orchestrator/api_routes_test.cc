@@ -35,6 +35,16 @@ class ApiRouterTest : public ::testing::Test {
             {"server", *ReadStrictJsonFile(SourcePath("configs/servers/minisim.json"))}};
   }
 
+  // A match task leased by worker "w", as the lease route answers it; null
+  // (and a failure) when none is.
+  json LeaseOne() {
+    ApiResponse lease =
+        Call("POST", "/v1/lease", {{"worker", "w"}, {"kinds", {"match"}}, {"slots", 1}});
+    EXPECT_EQ(lease.status, 200) << lease.body.dump();
+    EXPECT_EQ(lease.body["tasks"].size(), 1u) << lease.body.dump();
+    return lease.status == 200 && lease.body["tasks"].size() == 1 ? lease.body["tasks"][0] : json();
+  }
+
   kickoff::testing::TempDir dir_;
   std::unique_ptr<Coordinator> c_;
   std::unique_ptr<ApiRouter> router_;
@@ -58,10 +68,8 @@ TEST_F(ApiRouterTest, ABatchGoesInAndIsListedShownCancelledAndRetried) {
 
 TEST_F(ApiRouterTest, AWorkerLeasesBeatsAndCompletesThroughTheTable) {
   ASSERT_EQ(Call("POST", "/v1/batches", Submission()).status, 201);
-  ApiResponse lease =
-      Call("POST", "/v1/lease", {{"worker", "w"}, {"kinds", {"match"}}, {"slots", 1}});
-  ASSERT_EQ(lease.status, 200) << lease.body.dump();
-  const json task = lease.body["tasks"][0];
+  const json task = LeaseOne();
+  ASSERT_FALSE(task.is_null());
   const std::string tid = std::to_string(task["id"].get<int64_t>());
   const json attempt = {{"attempt_id", task["attempt_id"]}};
   ApiResponse beat = Call("POST", "/v1/tasks/" + tid + "/heartbeat", attempt);
@@ -81,10 +89,8 @@ TEST_F(ApiRouterTest, AWorkerLeasesBeatsAndCompletesThroughTheTable) {
 // large table need not carry, and the reports of whoever builds them.
 TEST_F(ApiRouterTest, OneMatchBriefResultsAndTheReportOfAReporter) {
   ASSERT_EQ(Call("POST", "/v1/batches", Submission()).status, 201);
-  ApiResponse lease =
-      Call("POST", "/v1/lease", {{"worker", "w"}, {"kinds", {"match"}}, {"slots", 1}});
-  ASSERT_EQ(lease.status, 200) << lease.body.dump();
-  const json task = lease.body["tasks"][0];
+  const json task = LeaseOne();
+  ASSERT_FALSE(task.is_null());
   const std::string tid = std::to_string(task["id"].get<int64_t>());
   ApiResponse done = Call("POST", "/v1/tasks/" + tid + "/complete",
                           {{"attempt_id", task["attempt_id"]},
