@@ -10,6 +10,7 @@
 // and trained models; dashboard_remote_test.cc: another host's address.
 #include <chrono>
 
+#include "cli/api_commands.h"
 #include "tests/browser/dashboard_fixture.h"
 #include "tests/support/subprocess.h"
 
@@ -87,6 +88,27 @@ TEST_F(DashboardTest, TheBatchListShowsTheApisNumbersLive) {
   EXPECT_EQ(Eval("document.querySelector('#batches tbody tr').dataset.batch"),
             std::to_string(second));
   Shot("batches");
+
+  // Filtered by label, typed in the filter: only the batch with it.
+  Result<json> body = cli::BuildSubmitBody(cli::SubmitFlags{
+      SourcePath("configs/matchups/demo.json"), SourcePath("configs/teams/minisim.json"),
+      SourcePath("configs/servers/minisim.json"), "nightly"});
+  ASSERT_TRUE(body.ok()) << body.status().ToString();
+  Result<json> labelled = cluster_->Api().Call("POST", "/v1/batches", *body);
+  ASSERT_TRUE(labelled.ok()) << labelled.status().ToString();
+  const std::string id = std::to_string((*labelled)["id"].get<int64_t>());
+  Eval(
+      "document.querySelector('#label-filter').value = 'nightly'; "
+      "document.querySelector('#label-filter').form.requestSubmit()");
+  ASSERT_TRUE(
+      browser_
+          ->WaitFor("location.search === '?label=nightly' && "
+                    "document.querySelectorAll('#batches tbody tr[data-batch]').length === 1")
+          .ok())
+      << Problems(*browser_);
+  EXPECT_EQ(Eval("document.querySelector('#batches tbody tr').dataset.batch"), id);
+  EXPECT_EQ(Eval("document.querySelector('#batch-count').textContent"), "1 batch labelled nightly");
+  Shot("batches-labelled");
   EXPECT_TRUE(browser_->problems().empty()) << Problems(*browser_);
 }
 

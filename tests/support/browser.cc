@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -57,6 +58,36 @@ std::string Base64Decode(std::string_view in) {
   return out;
 }
 
+// In the child of fork: its own process group, gone with the test (even one
+// killed by a signal), stdout and stderr to log, the DevTools pipe's ends
+// as descriptors 3 (commands in) and 4 (answers out); then chromium.
+[[noreturn]] void ExecBrowser(std::vector<std::string>& argv, const std::string& log, int commands,
+                              int answers, pid_t parent) {
+  ::setpgid(0, 0);
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) {
+    ::_exit(127);
+  }
+  const int logfd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const int devnull = ::open("/dev/null", O_RDONLY);
+  ::dup2(devnull, 0);
+  ::dup2(logfd, 1);
+  ::dup2(logfd, 2);
+  // Out of the way first: a pipe end may already be 3 or 4 (and dup2 onto
+  // itself would leave its O_CLOEXEC set).
+  const int r = ::fcntl(commands, F_DUPFD_CLOEXEC, 10);
+  const int w = ::fcntl(answers, F_DUPFD_CLOEXEC, 10);
+  ::dup2(r, 3);  // the copies do not close on exec
+  ::dup2(w, 4);
+  std::vector<char*> args;
+  for (auto& a : argv) {
+    args.push_back(a.data());
+  }
+  args.push_back(nullptr);
+  ::execv(args[0], args.data());
+  ::_exit(127);
+}
+
 }  // namespace
 
 std::string ScreenshotDir() {
@@ -99,30 +130,13 @@ Result<std::unique_ptr<Browser>> Browser::Launch(const std::string& dir, int wid
       "--window-size=" + std::to_string(width) + "," + std::to_string(height),
       "--remote-debugging-pipe",
       "about:blank"};
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
     return Status::IoError(std::string("fork: ") + std::strerror(errno));
   }
   if (pid == 0) {
-    ::setpgid(0, 0);
-    const int logfd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int devnull = ::open("/dev/null", O_RDONLY);
-    ::dup2(devnull, 0);
-    ::dup2(logfd, 1);
-    ::dup2(logfd, 2);
-    // Out of the way first: a pipe end may already be 3 or 4 (and dup2 onto
-    // itself would leave its O_CLOEXEC set).
-    const int r = ::fcntl(in[0], F_DUPFD_CLOEXEC, 10);
-    const int w = ::fcntl(out[1], F_DUPFD_CLOEXEC, 10);
-    ::dup2(r, 3);  // the copies do not close on exec
-    ::dup2(w, 4);
-    std::vector<char*> args;
-    for (auto& a : argv) {
-      args.push_back(a.data());
-    }
-    args.push_back(nullptr);
-    ::execv(exe.c_str(), args.data());
-    ::_exit(127);
+    ExecBrowser(argv, log, in[0], out[1], parent);
   }
   ::setpgid(pid, pid);
   ::close(in[0]);
