@@ -2,8 +2,10 @@
 // against kickoffd from the build tree:
 //
 //   ui.batch_page_10000_ms    opening the page of a finished 10,000-match
-//                             batch until it has drawn every row, its
-//                             reports and plots (median of 3; target 1000)
+//                             batch until the frame with its cards,
+//                             reports, plots and results table (the rows in
+//                             view: ui/table.js) is drawn (median of 3;
+//                             target 1000)
 //   ui.first_frame_ms         opening a full real match (../shared/data,
 //                             rcssserver 19, 6,000 cycles) until the replay
 //                             has drawn its first frame (median of 3;

@@ -234,10 +234,13 @@ json BatchResults::RowJson(const MatchRow& m) {
 
 json BatchResults::ToJson() const {
   json rows = json::array();
+  rows.get_ref<json::array_t&>().reserve(matches.size());
   for (const MatchRow& m : matches) {
     rows.push_back(RowJson(m));
   }
-  return {{"batch", batch}, {"matches", rows}};
+  json out = {{"batch", batch}};
+  out["matches"] = std::move(rows);  // not copied, as an initializer list would (10,000 rows)
+  return out;
 }
 
 Result<BatchResults> BatchResults::FromJson(const json& j, std::string_view source) {

@@ -24,6 +24,9 @@ Result<std::unique_ptr<Daemon>> Daemon::Start(const DaemonOptions& options) {
                            Coordinator::Open(options.data_dir, options.coordinator));
   d->server_ = std::make_unique<HttpServer>(d->io_, *d->coordinator_, d->token_, NowMs);
   d->server_->SetReporter(options.reporter);
+  // The dashboard's long reads on threads of their own, each on a read-only
+  // coordinator of the same database.
+  d->server_->SetReader([dir = options.data_dir] { return Coordinator::OpenReadOnly(dir); });
   KICKOFF_RETURN_IF_ERROR(d->server_->Listen(options.host, options.port));
   d->address_ = options.host + ":" + std::to_string(d->server_->port());
   const std::string tmp = d->dir_.Address() + ".tmp";

@@ -96,6 +96,11 @@ Status HttpServer::Listen(const std::string& address, uint16_t port) {
   return Status::Ok();
 }
 
+void HttpServer::SetReader(ReaderFactory open) {
+  open_reader_ = std::move(open);
+  readers_ = std::make_unique<asio::thread_pool>(2);
+}
+
 void HttpServer::Start() {
   asio::co_spawn(io_, AcceptLoop(), asio::detached);
   asio::co_spawn(io_, ReapLoop(), asio::detached);
@@ -423,8 +428,55 @@ asio::awaitable<HttpServer::Answer> HttpServer::JsonRequest(
   if (bec) {
     co_return Answer{std::nullopt, false};
   }
-  co_return Answer{Respond(method, target_text, sp.get().body(), version, sp.get().keep_alive()),
-                   true};
+  const bool keep = sp.get().keep_alive();
+  if (readers_ != nullptr && sp.get().body().empty() && IsLongRead(method, target_text)) {
+    // Runs on a reader thread; this coroutine goes on here once it is done.
+    asio::awaitable<StringResponse> read = ReadElsewhere(method, target_text, version, keep);
+    StringResponse res =
+        co_await asio::co_spawn(readers_->get_executor(), std::move(read), asio::use_awaitable);
+    co_return Answer{std::move(res), true};
+  }
+  co_return Answer{Respond(router_, method, target_text, sp.get().body(), version, keep), true};
+}
+
+bool HttpServer::IsLongRead(http::verb method, const std::string& target_text) const {
+  const Target t = ParseTarget(target_text);
+  const auto& s = t.segments;
+  return method == http::verb::get && s.size() == 4 && s[0] == "v1" && s[1] == "batches" &&
+         (s[3] == "results" || s[3] == "report");
+}
+
+asio::awaitable<StringResponse> HttpServer::ReadElsewhere(http::verb method,
+                                                          std::string target_text, unsigned version,
+                                                          bool keep) {
+  std::unique_ptr<Coordinator> reader;
+  {
+    std::lock_guard<std::mutex> lock(idle_readers_mu_);
+    if (!idle_readers_.empty()) {
+      reader = std::move(idle_readers_.back());
+      idle_readers_.pop_back();
+    }
+  }
+  if (reader == nullptr) {
+    Result<std::unique_ptr<Coordinator>> opened = open_reader_();
+    if (!opened.ok()) {
+      co_return FromStatus(opened.status().WithPrefix("kickoffd's reader of its database"), version,
+                           keep);
+    }
+    reader = std::move(*opened);
+  }
+  reader->ForgetBuiltState();
+  StringResponse res;
+  {
+    ApiRouter router(*reader);
+    router.SetReporter(reporter_);
+    res = Respond(router, method, target_text, "", version, keep);
+  }
+  {
+    std::lock_guard<std::mutex> lock(idle_readers_mu_);
+    idle_readers_.push_back(std::move(reader));
+  }
+  co_return res;
 }
 
 asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
@@ -503,11 +555,12 @@ asio::awaitable<bool> HttpServer::Write(beast::tcp_stream& stream, StringRespons
   co_return !wec && keep;
 }
 
-StringResponse HttpServer::Respond(http::verb method, const std::string& target_text,
-                                   const std::string& body_text, unsigned version, bool keep) {
+StringResponse HttpServer::Respond(const ApiRouter& router, http::verb method,
+                                   const std::string& target_text, const std::string& body_text,
+                                   unsigned version, bool keep) {
   try {
-    return ToHttp(router_.Handle(http::to_string(method), target_text, body_text, clock_()),
-                  version, keep);
+    return ToHttp(router.Handle(http::to_string(method), target_text, body_text, clock_()), version,
+                  keep);
   } catch (const std::exception& e) {
     // A fault of ours, not of the request: the client gets an id to quote,
     // the log has the id with what went wrong, and the connection stays.

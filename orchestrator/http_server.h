@@ -1,5 +1,6 @@
 // HttpServer: kickoffd's HTTP/1.1 API on Boost.Beast (C++20 coroutines on
-// one io_context thread): versioned routes under /v1/, JSON bodies, bearer
+// one io_context thread, the long reads of large batches on two reader
+// threads: SetReader): versioned routes under /v1/, JSON bodies, bearer
 // token authentication on everything but /v1/health (or the dashboard's
 // session cookie where UiRouter::AllowsApi lets it), the dashboard's pages
 // (ui_routes.h), errors as
@@ -13,12 +14,15 @@
 #ifndef KICKOFF_ORCHESTRATOR_HTTP_SERVER_H_
 #define KICKOFF_ORCHESTRATOR_HTTP_SERVER_H_
 
+#include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,7 +55,21 @@ class HttpServer {
   void Start();
   // Stops accepting; open connections end after their current request.
   void Stop();
-  void SetReporter(BatchReporter reporter) { router_.SetReporter(std::move(reporter)); }
+  void SetReporter(BatchReporter reporter) {
+    reporter_ = reporter;
+    router_.SetReporter(std::move(reporter));
+  }
+  // The reads that take long on a large batch (GET /v1/batches/B/results and
+  // /report: about 0.5 s and 0.15 s for 10,000 matches) then run on two
+  // threads of their own, each on a read-only coordinator that `open` gives
+  // (Coordinator::OpenReadOnly on the same database: each request reads what
+  // is committed when it starts), so that the workers' leases, heartbeats
+  // and completions do not wait behind them. The readers are kept between
+  // requests (their SQLite caches warm), at most one per thread, and forget
+  // what they built before each. Without it the long reads run on the I/O
+  // thread with the rest. Call before Start().
+  using ReaderFactory = std::function<Result<std::unique_ptr<Coordinator>>()>;
+  void SetReader(ReaderFactory open);
 
  private:
   using StringResponse = boost::beast::http::response<boost::beast::http::string_body>;
@@ -100,8 +118,16 @@ class HttpServer {
                                      bool unread_body);
   // The router's answer, with an exception that escapes it answered 500
   // with an error id that kickoffd's log line also has.
-  StringResponse Respond(boost::beast::http::verb method, const std::string& target_text,
-                         const std::string& body_text, unsigned version, bool keep);
+  StringResponse Respond(const ApiRouter& router, boost::beast::http::verb method,
+                         const std::string& target_text, const std::string& body_text,
+                         unsigned version, bool keep);
+  // Whether the request is one of the long reads that SetReader moves.
+  bool IsLongRead(boost::beast::http::verb method, const std::string& target_text) const;
+  // A long read's answer, made on a reader thread with a coordinator of its
+  // own (the coroutine runs there: see JsonRequest).
+  boost::asio::awaitable<StringResponse> ReadElsewhere(boost::beast::http::verb method,
+                                                       std::string target_text, unsigned version,
+                                                       bool keep);
   std::string NextErrorId();
 
   boost::asio::io_context& io_;
@@ -115,8 +141,14 @@ class HttpServer {
   boost::asio::steady_timer reap_timer_;
   uint16_t port_ = 0;
   bool stopping_ = false;
-  uint64_t errors_ = 0;           // requests answered 500 since start
-  uint64_t accept_failures_ = 0;  // accepts failed in a row
+  std::atomic<uint64_t> errors_ = 0;  // requests answered 500 since start (both threads)
+  uint64_t accept_failures_ = 0;      // accepts failed in a row
+  BatchReporter reporter_;
+  ReaderFactory open_reader_;
+  std::mutex idle_readers_mu_;
+  std::vector<std::unique_ptr<Coordinator>> idle_readers_;  // opened, not in use
+  // Last: it goes first, joining its threads while the rest is still here.
+  std::unique_ptr<boost::asio::thread_pool> readers_;
 };
 
 }  // namespace kickoff::orchestrator

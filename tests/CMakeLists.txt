@@ -60,6 +60,7 @@ add_executable(kickoff_unit_tests
   unit/orchestrator/coordinator_test.cc
   unit/orchestrator/follow_ups_test.cc
   unit/orchestrator/hot_path_plan_test.cc
+  unit/orchestrator/http_server_reader_test.cc
   unit/orchestrator/sequential_test.cc
   unit/orchestrator/shared_root_test.cc
   unit/orchestrator/ui_routes_test.cc

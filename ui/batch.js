@@ -53,6 +53,10 @@ function resultCells(m) {
   ];
 }
 
+function tasks(n, what = '') {
+  return `${n} ${what}task${n === 1 ? '' : 's'}`;
+}
+
 function outcomeCounts(results) {
   const counts = {};
   for (const m of results.matches) {
@@ -83,8 +87,8 @@ export function render(main, id) {
     if (!(await confirmDialog(question))) return;
     try {
       const r = await act(`/v1/batches/${id}/${what}`);
-      note.textContent = what === 'cancel' ? `${r.cancelled_tasks} tasks cancelled` :
-                                             `${r.requeued_tasks} failed tasks queued again`;
+      note.textContent = what === 'cancel' ? `${tasks(r.cancelled_tasks)} cancelled` :
+                                             `${tasks(r.requeued_tasks, 'failed ')} queued again`;
       refreshNow();
     } catch (e) {
       note.textContent = `${what}: ${e.message}`;
@@ -112,22 +116,28 @@ export function render(main, id) {
     const changed = b.state !== lastState;
     lastState = b.state;
     if (changed || slow++ % 5 === 0) {
-      const [rs, rep, models] = await Promise.all([
-        api(`/v1/batches/${id}/results?brief=1`), api(`/v1/batches/${id}/report`),
-        api(`/v1/models?batch=${id}&curves=1`)]);
+      // The reports and plots are drawn while the results (the largest
+      // read) still come.
+      const results = api(`/v1/batches/${id}/results?brief=1`);
+      results.catch(() => {});  // awaited below; not unhandled meanwhile
+      const [rep, models] = await Promise.all([
+        api(`/v1/batches/${id}/report`), api(`/v1/models?batch=${id}&curves=1`)]);
+      reports.replaceChildren(...rep.reports.map((r) => el('div', {class: 'report-block', dataset: {kind: r.kind}},
+        el('p', {class: 'muted'}, r.command), el('pre', {class: 'report'}, r.text))));
+      drawPlots(plots, charts, b, rep, models);
+      const rs = await results;
       const counts = outcomeCounts(rs);
       outcomes.replaceChildren(
         el('ul', {id: 'outcome-counts'}, Object.entries(counts).map(([k, n]) =>
           el('li', {dataset: {outcome: k}}, el('span', {class: `state ${k}`}, k), ` ${n}`))),
         rep.outcomes ? el('pre', {class: 'report', id: 'outcome-reasons'}, rep.outcomes) : '');
-      reports.replaceChildren(...rep.reports.map((r) => el('div', {class: 'report-block', dataset: {kind: r.kind}},
-        el('p', {class: 'muted'}, r.command), el('pre', {class: 'report'}, r.text))));
-      drawPlots(plots, charts, b, rep, models);
       table.set(rs.matches);
       // When the page first drew everything, since it was opened (the
-      // benchmark reads it).
+      // benchmark reads it): a task after the frame that has it all.
       const rows = rs.matches.length;
-      requestAnimationFrame(() => { window.kickoffBatch ??= {renderedMs: performance.now(), rows}; });
+      requestAnimationFrame(() => setTimeout(() => {
+        window.kickoffBatch ??= {renderedMs: performance.now(), rows};
+      }));
     }
     return b.state === 'running';
   };

@@ -93,7 +93,7 @@ TEST_F(DashboardTest, RetryingABatchAsksFirstAndQueuesItsFailedTasksAgain) {
       browser_->WaitFor("document.querySelector('#action-note').textContent.includes('queued')")
           .ok());
   EXPECT_EQ(Eval("document.querySelector('#action-note').textContent"),
-            "1 failed tasks queued again");
+            "1 failed task queued again");
   EXPECT_EQ(cluster_->Show(batch)["tasks"]["match"]["queued"], 1);
   ASSERT_TRUE(browser_
                   ->WaitFor("document.querySelector('[data-field=state]')?.textContent === "
@@ -160,6 +160,69 @@ TEST_F(DashboardTest, ABatchThatTrainedModelsShowsTable2AndTheirLearningCurves) 
     EXPECT_EQ(drawn["series"], series) << key;
   }
   Shot("batch-trained");
+  EXPECT_TRUE(browser_->problems().empty()) << Problems(*browser_);
+}
+
+// A batch of 1,200 matches: the table draws only the rows about the view
+// (ui/table.js), stands as tall as all of them, and scrolling or sorting
+// brings any row in: the last by number at the bottom, and the largest
+// score difference first once sorted descending.
+TEST_F(DashboardTest, ALargeBatchsTableDrawsTheRowsInViewAndScrollsToAnyOther) {
+  const int64_t batch = cluster_->Submit(600, 3, json::object(), 1);  // both sides: 1,200
+  client::HttpCoordinator api(cluster_->endpoint());
+  int k = 0;
+  Result<int> played = CompleteMatches(api, 1200, [&](const msg::LeasedTask& t) {
+    msg::MatchResult r;
+    r.left_score = k % 5;
+    r.right_score = (k * 7) % 4;
+    ++k;
+    return msg::Completion{t.attempt_id, true, "", {}, r.ToJson(), {}};
+  });
+  ASSERT_TRUE(played.ok()) << played.status().ToString();
+  const json results = cluster_->Results(batch);
+  const size_t n = results["matches"].size();
+  ASSERT_EQ(n, 1200u);
+  int64_t last_index = 0, best = INT64_MIN;
+  for (const json& m : results["matches"]) {
+    last_index = std::max(last_index, m["index"].get<int64_t>());
+    best = std::max(best, m["left_score"].get<int64_t>() - m["right_score"].get<int64_t>());
+  }
+  LogIn();
+  Open("/ui/batches/" + std::to_string(batch));
+  ASSERT_TRUE(
+      browser_->WaitFor("document.querySelector('#results-table tbody tr[data-task]')").ok())
+      << Problems(*browser_);
+  EXPECT_EQ(Eval("document.querySelector('#results p.muted').textContent"),
+            "1200 matches; click a column to sort");
+  const std::string drawn =
+      "document.querySelectorAll('#results-table tbody tr[data-task]').length";
+  const json rows = Eval(drawn);
+  EXPECT_GT(rows.get<int>(), 50);
+  EXPECT_LT(rows.get<int>(), 600);
+  // As tall as every row.
+  EXPECT_EQ(Eval("(() => { const b = document.querySelector('#results-table tbody'); const h = "
+                 "b.querySelector('tr[data-task]').getBoundingClientRect().height; return "
+                 "Math.abs(b.getBoundingClientRect().height - 1200 * h) < h; })()"),
+            true);
+  const std::string last_row =
+      "(() => { const r = document.querySelectorAll('#results-table tbody tr[data-task]'); return "
+      "r[r.length - 1].children[0].textContent; })()";
+  const std::string bottom = "window.scrollTo(0, document.documentElement.scrollHeight)";
+  Eval(bottom);
+  ASSERT_TRUE(browser_->WaitFor(last_row + " === '" + std::to_string(last_index) + "'").ok())
+      << Eval(last_row).dump();
+  EXPECT_LT(Eval(drawn).get<int>(), 600);
+  // Sorted by score, largest difference first: the top row has it.
+  Eval("window.scrollTo(0, 0)");
+  Eval("document.querySelector('#results-table th[data-col=\"2\"]').click()");
+  Eval("document.querySelector('#results-table th[data-col=\"2\"]').click()");
+  EXPECT_EQ(Eval("document.querySelector('#results-table th[data-col=\"2\"]').ariaSort"),
+            "descending");
+  const json first = Eval(
+      "(() => { const t = document.querySelector('#results-table tbody tr[data-task]')"
+      ".children[2].textContent.split(' : '); return Number(t[0]) - Number(t[1]); })()");
+  EXPECT_EQ(first, best);
+  Shot("batch-large");
   EXPECT_TRUE(browser_->problems().empty()) << Problems(*browser_);
 }
 

@@ -474,6 +474,17 @@ int OpenDescriptors(pid_t pid) {
   return n;
 }
 
+// kickoffd's descriptors after a results read: it runs on a reader thread
+// with a read-only connection of its own, and SQLite keeps that
+// connection's descriptor of kickoff.db open after it closes while
+// kickoffd's own connection holds a lock on the file (a POSIX lock would go
+// with it), for the next read to take again. One such descriptor per reader
+// thread at most; not a leak.
+int SettledDescriptors(Cluster& c, int64_t batch) {
+  EXPECT_TRUE(c.Results(batch).contains("matches"));
+  return OpenDescriptors(c.daemon().pid());
+}
+
 TEST(FaultTest, TwoHundredClientsForThirtySecondsAreAllAnswered) {
   Cluster c(30);
   // 5,000 tasks to lease: they run out within the 30 s, and leasing from an
@@ -481,7 +492,7 @@ TEST(FaultTest, TwoHundredClientsForThirtySecondsAreAllAnswered) {
   const int64_t batch = c.Submit(625, 50, json::object(), 4);
   const std::string status = "/v1/batches/" + std::to_string(batch);
   const pid_t daemon = c.daemon().pid();
-  const int baseline = OpenDescriptors(daemon);
+  const int baseline = SettledDescriptors(c, batch);
   std::atomic<int64_t> answered{0}, completed{0}, transport_errors{0}, unexpected{0};
   std::mutex mu;
   std::map<int, int64_t> by_code;
