@@ -36,14 +36,42 @@ int DatabaseDescriptors(const std::string& dir) {
   return n;
 }
 
+// kickoffd in this process on loopback, with `reporter` behind
+// GET /v1/batches/B/report, running until it goes out of scope.
+struct Running {
+  std::unique_ptr<Daemon> daemon;
+  client::Endpoint endpoint;
+};
+
+Running Start(const std::string& data_dir, BatchReporter reporter) {
+  DaemonOptions options;
+  options.data_dir = data_dir;
+  options.reporter = std::move(reporter);
+  Result<std::unique_ptr<Daemon>> d = Daemon::Start(options);
+  EXPECT_TRUE(d.ok()) << d.status().ToString();
+  Running r;
+  if (d.ok()) {
+    r.daemon = std::move(*d);
+    r.daemon->RunInBackground();
+    r.endpoint.port = r.daemon->port();
+    r.endpoint.token = r.daemon->token();
+  }
+  return r;
+}
+
+// The batch's id, submitted with `body`.
+std::string Submit(client::ApiClient& api, const json& body) {
+  Result<json> submitted = api.Call("POST", "/v1/batches", body);
+  EXPECT_TRUE(submitted.ok()) << submitted.status().ToString();
+  return submitted.ok() ? std::to_string((*submitted)["id"].get<int64_t>()) : "0";
+}
+
 TEST(HttpServerReaderTest, AHeldReportDoesNotHoldTheWorkersRequests) {
   kickoff::testing::TempDir dir;
   std::promise<void> release;
   std::shared_future<void> released = release.get_future().share();
   std::atomic<int> holding = 0;
-  DaemonOptions options;
-  options.data_dir = dir.File("data");
-  options.reporter = [&](Coordinator& c, int64_t batch, int64_t) -> Result<json> {
+  Running k = Start(dir.File("data"), [&](Coordinator& c, int64_t batch, int64_t) -> Result<json> {
     ++holding;
     released.wait();
     Result<json> results = c.Results(batch, true);
@@ -51,18 +79,12 @@ TEST(HttpServerReaderTest, AHeldReportDoesNotHoldTheWorkersRequests) {
       return results.status();
     }
     return json{{"read_only", c.read_only()}, {"matches", (*results)["matches"].size()}};
-  };
-  Result<std::unique_ptr<Daemon>> d = Daemon::Start(options);
-  ASSERT_TRUE(d.ok()) << d.status().ToString();
-  (*d)->RunInBackground();
-  client::Endpoint e;
-  e.port = (*d)->port();
-  e.token = (*d)->token();
+  });
+  ASSERT_NE(k.daemon, nullptr);
+  client::Endpoint e = k.endpoint;
   e.timeout = std::chrono::seconds(5);  // a request held behind the report fails, not hangs
   client::ApiClient api(e);
-  Result<json> submitted = api.Call("POST", "/v1/batches", kickoff::testing::DemoBody(1));
-  ASSERT_TRUE(submitted.ok()) << submitted.status().ToString();
-  const std::string batch = std::to_string((*submitted)["id"].get<int64_t>());
+  const std::string batch = Submit(api, kickoff::testing::DemoBody(1));
 
   Result<json> report = Status::Unavailable("not answered");
   std::thread slow([&] {
@@ -107,26 +129,18 @@ TEST(HttpServerReaderTest, AHeldReportDoesNotHoldTheWorkersRequests) {
 // thread at most, however many reads come.
 TEST(HttpServerReaderTest, ManyLongReadsKeepAtMostOneDescriptorPerReaderThread) {
   kickoff::testing::TempDir dir;
-  DaemonOptions options;
-  options.data_dir = dir.File("data");
-  options.reporter = [](Coordinator& c, int64_t batch, int64_t) -> Result<json> {
+  Running k = Start(dir.File("data"), [](Coordinator& c, int64_t batch, int64_t) -> Result<json> {
     Result<json> results = c.Results(batch, true);
     if (!results.ok()) {
       return results.status();
     }
     return json{{"matches", (*results)["matches"].size()}};
-  };
-  Result<std::unique_ptr<Daemon>> d = Daemon::Start(options);
-  ASSERT_TRUE(d.ok()) << d.status().ToString();
-  (*d)->RunInBackground();
-  client::Endpoint e;
-  e.port = (*d)->port();
-  e.token = (*d)->token();
+  });
+  ASSERT_NE(k.daemon, nullptr);
+  const client::Endpoint e = k.endpoint;
   client::ApiClient api(e);
-  Result<json> submitted = api.Call("POST", "/v1/batches", kickoff::testing::DemoBody(1));
-  ASSERT_TRUE(submitted.ok()) << submitted.status().ToString();
-  const std::string batch = std::to_string((*submitted)["id"].get<int64_t>());
-  const int before = DatabaseDescriptors(options.data_dir);
+  const std::string batch = Submit(api, kickoff::testing::DemoBody(1));
+  const int before = DatabaseDescriptors(dir.File("data"));
   ASSERT_GE(before, 1);  // kickoffd's own connection
 
   std::atomic<int> answered = 0;
@@ -142,7 +156,7 @@ TEST(HttpServerReaderTest, ManyLongReadsKeepAtMostOneDescriptorPerReaderThread) 
     for (std::thread& t : readers) {
       t.join();
     }
-    EXPECT_LE(DatabaseDescriptors(options.data_dir), before + 2) << "after round " << round;
+    EXPECT_LE(DatabaseDescriptors(dir.File("data")), before + 2) << "after round " << round;
   }
   EXPECT_EQ(answered, 40);
 }
@@ -152,21 +166,16 @@ TEST(HttpServerReaderTest, ManyLongReadsKeepAtMostOneDescriptorPerReaderThread) 
 // a completion has it, as GET /v1/batches/B on the I/O thread does.
 TEST(HttpServerReaderTest, AKeptReaderSeesTheSequentialTestMoveOn) {
   kickoff::testing::TempDir dir;
-  DaemonOptions options;
-  options.data_dir = dir.File("data");
-  options.reporter = [](Coordinator& c, int64_t batch, int64_t now) -> Result<json> {
-    Result<json> shown = c.ShowBatch(batch, now);
-    if (!shown.ok()) {
-      return shown.status();
-    }
-    return json{{"llr_path", (*shown)["sequential"]["llr_path"]}};
-  };
-  Result<std::unique_ptr<Daemon>> d = Daemon::Start(options);
-  ASSERT_TRUE(d.ok()) << d.status().ToString();
-  (*d)->RunInBackground();
-  client::Endpoint e;
-  e.port = (*d)->port();
-  e.token = (*d)->token();
+  Running k =
+      Start(dir.File("data"), [](Coordinator& c, int64_t batch, int64_t now) -> Result<json> {
+        Result<json> shown = c.ShowBatch(batch, now);
+        if (!shown.ok()) {
+          return shown.status();
+        }
+        return json{{"llr_path", (*shown)["sequential"]["llr_path"]}};
+      });
+  ASSERT_NE(k.daemon, nullptr);
+  const client::Endpoint e = k.endpoint;
   client::ApiClient api(e);
   json body = kickoff::testing::DemoBody(1);
   body["spec"].erase("report");
@@ -177,9 +186,7 @@ TEST(HttpServerReaderTest, AKeptReaderSeesTheSequentialTestMoveOn) {
                                 {"baseline", "Cyrus2017"},
                                 {"elo0", 0},
                                 {"elo1", 100}};
-  Result<json> submitted = api.Call("POST", "/v1/batches", body);
-  ASSERT_TRUE(submitted.ok()) << submitted.status().ToString();
-  const std::string batch = std::to_string((*submitted)["id"].get<int64_t>());
+  const std::string batch = Submit(api, body);
   for (int pair = 0; pair < 3; ++pair) {
     // One unit: both matches of a pair, the candidate winning each.
     for (int side = 0; side < 2; ++side) {
