@@ -1,6 +1,7 @@
 // Batch pages beyond the fixture's: a sequential test's report and LLR, a
 // failed task retried from the page, Table 2 and the learning curves of a
-// batch that trained models. Label `browser`.
+// batch that trained models, the results table of a large batch drawn about
+// the view. Label `browser`.
 #include <chrono>
 
 #include "tests/browser/dashboard_fixture.h"
