@@ -59,14 +59,13 @@ class HttpServer {
     reporter_ = reporter;
     router_.SetReporter(std::move(reporter));
   }
-  // The reads that take long on a large batch (GET /v1/batches/B/results and
-  // /report: about 0.5 s and 0.15 s for 10,000 matches) then run on two
-  // threads of their own, each on a read-only coordinator that `open` gives
-  // (Coordinator::OpenReadOnly on the same database: each request reads what
-  // is committed when it starts), so that the workers' leases, heartbeats
-  // and completions do not wait behind them. The readers are kept between
-  // requests (their SQLite caches warm), at most one per thread, and forget
-  // what they built before each. Without it the long reads run on the I/O
+  // The reads that take long on a large batch (GET /v1/batches/B/results and /report: for
+  // 10,000 matches about 0.3 s for the brief rows, 3 s for whole ones, 0.15 s for the report)
+  // then run on two threads of their own, each on a read-only coordinator that `open` gives
+  // (Coordinator::OpenReadOnly on the same database: each request reads what is committed when
+  // it starts), so that the workers' leases, heartbeats and completions do not wait behind
+  // them. The readers are kept between requests (their SQLite caches warm), at most one per
+  // thread, and forget what they built before each. Without it the long reads run on the I/O
   // thread with the rest. Call before Start().
   using ReaderFactory = std::function<Result<std::unique_ptr<Coordinator>>()>;
   void SetReader(ReaderFactory open);
