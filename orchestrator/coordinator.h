@@ -63,13 +63,11 @@ class Coordinator {
   // change something fails. NotFound when DIR holds no kickoff.db.
   static Result<std::unique_ptr<Coordinator>> OpenReadOnly(const std::string& data_dir);
   bool read_only() const { return read_only_; }
-  // Forgets what it built from the store and keeps in memory (batch plans,
-  // sequential tests), so that a reader kept between requests answers from
-  // what is committed now, not from what it saw before.
-  void ForgetBuiltState() {
-    plans_.clear();
-    trackers_.clear();
-  }
+  // Forgets the sequential tests it follows (built from the completions it
+  // has seen), so that a reader kept between requests answers from what is
+  // committed now. Its batch plans stay: they are made from a batch's stored
+  // spec, teams and server, which never change.
+  void ForgetSequentialTests() { trackers_.clear(); }
 
   // POST /v1/batches: {"spec": {...}, "teams": {...}, "server": {...}, "label": "..."}.
   // The spec is validated against the registry and profile it came with, which

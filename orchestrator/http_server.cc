@@ -440,9 +440,12 @@ asio::awaitable<HttpServer::Answer> HttpServer::JsonRequest(
 }
 
 bool HttpServer::IsLongRead(http::verb method, const std::string& target_text) const {
+  if (method != http::verb::get) {
+    return false;
+  }
   const Target t = ParseTarget(target_text);
   const auto& s = t.segments;
-  return method == http::verb::get && s.size() == 4 && s[0] == "v1" && s[1] == "batches" &&
+  return s.size() == 4 && s[0] == "v1" && s[1] == "batches" &&
          (s[3] == "results" || s[3] == "report");
 }
 
@@ -465,7 +468,7 @@ asio::awaitable<StringResponse> HttpServer::ReadElsewhere(http::verb method,
     }
     reader = std::move(*opened);
   }
-  reader->ForgetBuiltState();
+  reader->ForgetSequentialTests();
   StringResponse res;
   {
     ApiRouter router(*reader);

@@ -65,8 +65,8 @@ class HttpServer {
   // (Coordinator::OpenReadOnly on the same database: each request reads what is committed when
   // it starts), so that the workers' leases, heartbeats and completions do not wait behind
   // them. The readers are kept between requests (their SQLite caches warm), at most one per
-  // thread, and forget what they built before each. Without it the long reads run on the I/O
-  // thread with the rest. Call before Start().
+  // thread, and forget the sequential tests they followed before each. Without it the long reads
+  // run on the I/O thread with the rest. Call before Start().
   using ReaderFactory = std::function<Result<std::unique_ptr<Coordinator>>()>;
   void SetReader(ReaderFactory open);
 

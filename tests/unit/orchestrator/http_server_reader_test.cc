@@ -161,9 +161,9 @@ TEST(HttpServerReaderTest, ManyLongReadsKeepAtMostOneDescriptorPerReaderThread) 
   EXPECT_EQ(answered, 40);
 }
 
-// A reader is kept between requests; what it built from the store (here a
-// sequential test's state) is built again for each, so that a report after
-// a completion has it, as GET /v1/batches/B on the I/O thread does.
+// A reader is kept between requests; the sequential test it follows is
+// built again for each, so that a report after a completion has it, as
+// GET /v1/batches/B on the I/O thread does.
 TEST(HttpServerReaderTest, AKeptReaderSeesTheSequentialTestMoveOn) {
   kickoff::testing::TempDir dir;
   Running k =
