@@ -12,6 +12,7 @@ add_library(kickoff_core STATIC
   secret.cc
   sequential_spec.cc
   server_spec.cc
+  rooted_fs.cc
   sha256.cc
   status.cc
   strict_json.cc
