@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/names.h"
+#include "core/rooted_fs.h"
 #include "core/strict_json.h"
 
 namespace kickoff::orchestrator {
@@ -28,34 +29,42 @@ void ArtifactStaging::Forget(const std::string& prefix) {
 }
 
 int64_t ArtifactStaging::DropStale(std::optional<int64_t> task_id) {
-  const fs::path root = dir_.Staging();
-  const std::vector<fs::path> task_dirs =
-      task_id ? std::vector<fs::path>{root / std::to_string(*task_id)} : ListDir(root);
-  std::error_code ec;
+  // Through descriptors, as everything removed under kickoffd's directories
+  // (core/rooted_fs.h): a link on the way is removed or refused, never
+  // followed.
+  Result<rooted::Fd> data = rooted::OpenRoot(dir_.root(), "the data directory");
+  Result<rooted::Fd> root = data.ok() ? rooted::OpenDir(*data, DataDir::kStaging) : data.status();
+  if (!root.ok()) {
+    return 0;
+  }
+  std::vector<std::string> task_dirs;
+  if (task_id) {
+    task_dirs.push_back(std::to_string(*task_id));
+  } else if (Result<std::vector<std::string>> names = rooted::List(*root); names.ok()) {
+    task_dirs = *std::move(names);
+  }
   int64_t dropped = 0;
-  for (const fs::path& dir : task_dirs) {
+  for (const std::string& name : task_dirs) {
     int64_t id = 0;
-    const std::string name = dir.filename().string();
     const auto [end, err] = std::from_chars(name.data(), name.data() + name.size(), id);
     if (err != std::errc() || end != name.data() + name.size()) {
       continue;  // not a task's: not ours to remove
     }
+    Result<rooted::Fd> dir = rooted::OpenDir(*root, name);
     Result<std::optional<std::string>> live = live_(id);
-    if (!live.ok() && live.status().code() != StatusCode::kNotFound) {
-      continue;  // the queue could not say: keep it
+    if (!dir.ok() || (!live.ok() && live.status().code() != StatusCode::kNotFound)) {
+      continue;  // not there, or the queue could not say: keep it
     }
-    for (const fs::path& attempt_dir : ListDir(dir)) {
-      const std::string attempt = attempt_dir.filename().string();
+    Result<std::vector<std::string>> attempts = rooted::List(*dir);
+    for (const std::string& attempt : attempts.ok() ? *attempts : std::vector<std::string>{}) {
       if (live.ok() && *live == attempt) {
         continue;
       }
-      fs::remove_all(attempt_dir, ec);
-      Forget(attempt_dir.string() + "/");
+      (void)rooted::RemoveTree(*dir, attempt);
+      Forget(dir_.StagingOf(id, attempt) + "/");
       ++dropped;
     }
-    if (fs::is_empty(dir, ec)) {
-      fs::remove(dir, ec);
-    }
+    rooted::RemoveIfEmpty(*root, name);
   }
   counters_.attempts_dropped += dropped;
   return dropped;
@@ -269,10 +278,12 @@ Result<std::vector<db::ArtifactRow>> ArtifactStaging::Adopt(int64_t task_id,
 }
 
 void ArtifactStaging::Clear(int64_t task_id) {
-  const std::string task_stage = dir_.StagingOf(task_id);
-  std::error_code ec;
-  fs::remove_all(task_stage, ec);
-  Forget(task_stage + "/");
+  Result<rooted::Fd> data = rooted::OpenRoot(dir_.root(), "the data directory");
+  Result<rooted::Fd> root = data.ok() ? rooted::OpenDir(*data, DataDir::kStaging) : data.status();
+  if (root.ok()) {
+    (void)rooted::RemoveTree(*root, std::to_string(task_id));
+  }
+  Forget(dir_.StagingOf(task_id) + "/");
 }
 
 }  // namespace kickoff::orchestrator

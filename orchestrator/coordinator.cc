@@ -255,33 +255,6 @@ Status Coordinator::Release(int64_t task_id, const json& body, int64_t now_ms) {
   return Status::Ok();
 }
 
-Result<std::string> Coordinator::ArtifactPath(int64_t task_id, const std::string& name) {
-  if (!IsSafeFileName(name)) {
-    return Status::InvalidArgument("artifact name \"" + name + "\" is not allowed");
-  }
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(task_id));
-  for (const auto& a : arts) {
-    if (a.name != name) {
-      continue;
-    }
-    if (a.location == "data") {
-      return dir_.Path(a.path);
-    }
-    if (a.verified == "mismatch") {
-      return Status::FailedPrecondition(
-          "artifact " + name + " of task " + std::to_string(task_id) + " (" + a.path +
-          " in the shared artifact root) no longer has its recorded sha256 " + a.sha256);
-    }
-    if (!shared_) {
-      return Status::FailedPrecondition("artifact " + name + " of task " + std::to_string(task_id) +
-                                        " is in the shared artifact root (" + a.path +
-                                        "), and this kickoffd runs without --artifact-root");
-    }
-    return shared_->Path(a.path);
-  }
-  return Status::NotFound("task " + std::to_string(task_id) + " has no artifact " + name);
-}
-
 namespace {
 
 // The stored row of a match's result.

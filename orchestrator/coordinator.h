@@ -104,10 +104,13 @@ class Coordinator {
   // Uploads of live attempts (artifact_staging.h), until a completion
   // adopts them.
   ArtifactStaging& staging() { return staging_; }
-  // The stored file of an artifact. FailedPrecondition for a shared one
-  // whose bytes no longer have the recorded sha256, or when kickoffd has no
-  // artifact root to find it in.
-  Result<std::string> ArtifactPath(int64_t task_id, const std::string& name);
+  // The stored file of an artifact, opened for reading (core/rooted_fs.h:
+  // reached without links, a regular file of the recorded size with one
+  // link). NotFound when the task has no such artifact or its file is gone;
+  // FailedPrecondition when something else is in its place (then recorded
+  // "mismatch", and logged), for a shared one whose bytes no longer have the
+  // recorded sha256, or when kickoffd has no artifact root to find it in.
+  Result<rooted::Opened> OpenArtifact(int64_t task_id, const std::string& name);
   // GET /v1/tasks/ID/artifacts/NAME?info=1: where the artifact is
   // (msg::ArtifactInfo).
   Result<msg::ArtifactInfo> ArtifactInfo(int64_t task_id, const std::string& name);

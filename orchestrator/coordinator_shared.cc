@@ -111,7 +111,7 @@ void Coordinator::DropStaleShared(int64_t task_id) {
 void Coordinator::QueueVerification(const db::ArtifactRow& row) {
   ++shared_counters_.recorded;
   if (verifier_ && shared_) {
-    verifier_->Submit({row.task_id, row.name, shared_->Path(row.path), row.size, row.sha256});
+    verifier_->Submit({row.task_id, row.name, row.path, row.size, row.sha256});
   }
 }
 
@@ -120,6 +120,7 @@ void Coordinator::StartVerifier(Post post) {
     return;
   }
   verifier_ = std::make_unique<ArtifactVerifier>(
+      shared_->fd(),
       [this, post = std::move(post)](ArtifactVerifier::Outcome outcome) {
         post([this, outcome = std::move(outcome)] { RecordVerification(outcome); });
       },
@@ -133,7 +134,7 @@ void Coordinator::StartVerifier(Post post) {
     return;
   }
   for (const db::ArtifactRow& a : *left) {
-    verifier_->Submit({a.task_id, a.name, shared_->Path(a.path), a.size, a.sha256});
+    verifier_->Submit({a.task_id, a.name, a.path, a.size, a.sha256});
   }
 }
 
@@ -160,6 +161,52 @@ void Coordinator::RecordVerification(const ArtifactVerifier::Outcome& outcome) {
     spdlog::warn("kickoffd: the check of artifact {} of task {} cannot be recorded: {}", job.name,
                  job.task_id, st.message());
   }
+}
+
+Result<rooted::Opened> Coordinator::OpenArtifact(int64_t task_id, const std::string& name) {
+  if (!IsSafeFileName(name)) {
+    return Status::InvalidArgument("artifact name \"" + name + "\" is not allowed");
+  }
+  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> arts, store_->ListArtifacts(task_id));
+  for (const db::ArtifactRow& a : arts) {
+    if (a.name != name) {
+      continue;
+    }
+    const std::string what = "artifact " + name + " of task " + std::to_string(task_id);
+    const bool shared = a.location == "shared";
+    const std::string where = shared ? " in the shared artifact root" : " in the data directory";
+    if (a.verified == "mismatch") {
+      return Status::FailedPrecondition(what + " (" + a.path + where +
+                                        ") no longer has its recorded sha256 " + a.sha256);
+    }
+    if (shared && !shared_) {
+      return Status::FailedPrecondition(what + " is in the shared artifact root (" + a.path +
+                                        "), and this kickoffd runs without --artifact-root");
+    }
+    Result<rooted::Opened> f = Status::Internal("unopened");
+    if (shared) {
+      f = shared_->Open(a.path, a.size);
+    } else if (Result<rooted::Fd> data = rooted::OpenRoot(dir_.root(), "the data directory");
+               data.ok()) {
+      f = rooted::OpenFile(*data, a.path, a.size);
+    } else {
+      f = data.status();
+    }
+    if (f.ok()) {
+      return f;
+    }
+    if (f.status().code() == StatusCode::kNotFound) {
+      return Status::NotFound(what + " is recorded, but its file is gone: " + f.status().message() +
+                              where);
+    }
+    if (f.status().code() == StatusCode::kFailedPrecondition && !read_only_) {
+      spdlog::error("kickoffd: {} is damaged: {}{}; recorded as not matching", what,
+                    f.status().message(), where);
+      (void)store_->SetVerified(task_id, name, "mismatch");
+    }
+    return f.status().WithPrefix(what + where + " is not its recorded file");
+  }
+  return Status::NotFound("task " + std::to_string(task_id) + " has no artifact " + name);
 }
 
 Result<msg::ArtifactInfo> Coordinator::ArtifactInfo(int64_t task_id, const std::string& name) {

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <vector>
 
@@ -30,7 +31,9 @@ class DataDir {
   std::string Address() const { return root_ + "/kickoffd.addr"; }
   std::string Token() const { return root_ + "/token"; }
   std::string Artifacts() const { return root_ + "/artifacts"; }
-  std::string Staging() const { return root_ + "/artifacts/staging"; }
+  // The staging area, relative to the root and on disk.
+  static constexpr std::string_view kStaging = "artifacts/staging";
+  std::string Staging() const { return root_ + "/" + std::string(kStaging); }
   std::string StagingOf(int64_t task) const { return Staging() + "/" + std::to_string(task); }
   std::string StagingOf(int64_t task, const std::string& attempt_id) const {
     return StagingOf(task) + "/" + attempt_id;

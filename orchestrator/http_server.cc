@@ -332,12 +332,17 @@ asio::awaitable<HttpServer::Answer> HttpServer::Download(beast::tcp_stream& stre
                                : FromStatus(info.status(), req.version(), req.keep_alive()),
                      true};
   }
-  Result<std::string> path = task ? coordinator_.ArtifactPath(*task, seg[4])
-                                  : Result<std::string>(Status::NotFound("no task " + seg[2]));
-  if (path.ok()) {
+  Result<rooted::Opened> opened =
+      task ? coordinator_.OpenArtifact(*task, seg[4])
+           : Result<rooted::Opened>(Status::NotFound("no task " + seg[2]));
+  if (opened.ok()) {
+    // The descriptor that OpenArtifact checked is the one served: nothing
+    // is looked up by its path again.
     http::response<http::file_body> fres{http::status::ok, req.version()};
     beast::error_code fec;
-    fres.body().open(path->c_str(), beast::file_mode::scan, fec);
+    beast::file file;
+    file.native_handle(opened->fd.Release());
+    fres.body().reset(std::move(file), fec);
     if (!fec) {
       fres.set(http::field::content_type, "application/octet-stream");
       fres.keep_alive(req.keep_alive());
@@ -350,9 +355,9 @@ asio::awaitable<HttpServer::Answer> HttpServer::Download(beast::tcp_stream& stre
       sent.keep = !wec && keep;
       co_return sent;
     }
-    path = Status::IoError("cannot read the stored artifact: " + fec.message());
+    opened = Status::IoError("cannot read the stored artifact: " + fec.message());
   }
-  co_return Answer{FromStatus(path.status(), req.version(), req.keep_alive()), true};
+  co_return Answer{FromStatus(opened.status(), req.version(), req.keep_alive()), true};
 }
 
 // The dashboard's routes take no body; one that comes (at most the JSON

@@ -1,38 +1,26 @@
 #include "orchestrator/shared_root.h"
 
-#include <sys/stat.h>
-
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
 
 #include "core/artifact_root.h"
 #include "core/names.h"
 #include "core/strict_json.h"
-#include "orchestrator/data_dir.h"
 
 namespace kickoff::orchestrator {
 namespace {
 
 namespace fs = std::filesystem;
 
-// What lstat says of path: "" when it is of the kind wanted (a directory,
-// or a regular file), else why not.
-std::string NotA(const std::string& path, bool directory, int64_t* size) {
-  struct stat st {};
-  if (::lstat(path.c_str(), &st) != 0) {
-    return std::strerror(errno);
+// The names of the entries of dir that are "<prefix><n>", as numbers.
+std::vector<int64_t> Numbered(const rooted::Fd& dir, char prefix) {
+  std::vector<int64_t> out;
+  Result<std::vector<std::string>> names = rooted::List(dir);
+  for (const std::string& n : names.ok() ? *names : std::vector<std::string>{}) {
+    if (std::optional<int64_t> v = artifact_root::NumberedDir(n, prefix)) {
+      out.push_back(*v);
+    }
   }
-  if (S_ISLNK(st.st_mode)) {
-    return "a symbolic link";
-  }
-  if (directory ? !S_ISDIR(st.st_mode) : !S_ISREG(st.st_mode)) {
-    return directory ? "not a directory" : "not a regular file";
-  }
-  if (size != nullptr) {
-    *size = static_cast<int64_t>(st.st_size);
-  }
-  return "";
+  return out;
 }
 
 }  // namespace
@@ -45,7 +33,8 @@ Result<SharedRoot> SharedRoot::Open(const std::string& dir) {
   }
   const std::string root = absolute.lexically_normal().string();
   KICKOFF_ASSIGN_OR_RETURN(std::string id, artifact_root::OpenOrCreate(root));
-  return SharedRoot(root, std::move(id));
+  KICKOFF_ASSIGN_OR_RETURN(rooted::Fd fd, rooted::OpenRoot(root, root));
+  return SharedRoot(root, std::move(id), std::move(fd));
 }
 
 Result<db::ArtifactRow> SharedRoot::Check(const msg::SharedArtifact& a, size_t i, int64_t batch,
@@ -62,25 +51,18 @@ Result<db::ArtifactRow> SharedRoot::Check(const msg::SharedArtifact& a, size_t i
                                    "\", this attempt's place for " + a.name);
   }
   // Each directory on the way and the file itself, without following links:
-  // nothing outside the root is recorded through a link a worker made.
+  // nothing outside the root is recorded through a link a worker made, nor a
+  // file with another name (a hard link) that could change under the record.
   // Messages name paths in the root, never kickoffd's own.
-  std::string rel;
-  const std::string parts[] = {artifact_root::NumberedName('b', batch),
-                               artifact_root::NumberedName('t', task), attempt_id};
-  for (const std::string& part : parts) {
-    rel += (rel.empty() ? "" : "/") + part;
-    if (std::string why = NotA(dir_ + "/" + rel, true, nullptr); !why.empty()) {
-      return Status::InvalidArgument(at + ": " + rel + " in kickoffd's artifact root: " + why +
-                                     " (is its --artifact-root the directory the worker wrote "
-                                     "to?)");
-    }
+  Result<rooted::Found> found = rooted::CheckFile(fd_, want, std::nullopt);
+  if (!found.ok()) {
+    const bool missing = found.status().code() == StatusCode::kNotFound;
+    return Status::InvalidArgument(
+        at + ": " + found.status().message() + " in kickoffd's artifact root" +
+        (missing ? " (is its --artifact-root the directory the worker wrote to?)" : ""));
   }
-  int64_t size = 0;
-  if (std::string why = NotA(dir_ + "/" + want, false, &size); !why.empty()) {
-    return Status::InvalidArgument(at + ": " + want + " in kickoffd's artifact root: " + why);
-  }
-  if (size != a.size) {
-    return Status::InvalidArgument(at + "/size: " + want + " has " + std::to_string(size) +
+  if (found->size != a.size) {
+    return Status::InvalidArgument(at + "/size: " + want + " has " + std::to_string(found->size) +
                                    " bytes, not the declared " + std::to_string(a.size));
   }
   db::ArtifactRow row{task, a.name, a.size, a.sha256, want, now_ms};
@@ -90,50 +72,44 @@ Result<db::ArtifactRow> SharedRoot::Check(const msg::SharedArtifact& a, size_t i
 }
 
 int64_t SharedRoot::DropStale(int64_t batch, int64_t task_id, const Keep& keep) {
-  const fs::path task_dir = fs::path(dir_) / artifact_root::NumberedName('b', batch) /
-                            artifact_root::NumberedName('t', task_id);
-  std::error_code ec;
-  if (!fs::is_directory(fs::symlink_status(task_dir, ec))) {
+  // Through descriptors: a batch or task directory that is a link is not
+  // ours (never followed), and an attempt's directory is removed without
+  // following anything in it.
+  const std::string task_name = artifact_root::NumberedName('t', task_id);
+  Result<rooted::Fd> batch_dir = rooted::OpenDir(fd_, artifact_root::NumberedName('b', batch));
+  Result<rooted::Fd> task_dir =
+      batch_dir.ok() ? rooted::OpenDir(*batch_dir, task_name) : batch_dir.status();
+  if (!task_dir.ok()) {
     return 0;
   }
   const std::optional<std::set<std::string>> kept = keep(batch, task_id);
-  if (!kept) {
+  Result<std::vector<std::string>> attempts = rooted::List(*task_dir);
+  if (!kept || !attempts.ok()) {
     return 0;
   }
   int64_t dropped = 0;
-  for (const fs::path& attempt_dir : ListDir(task_dir)) {
-    std::string attempt = attempt_dir.filename().string();
+  for (const std::string& attempt : *attempts) {
     if (kept->count(attempt) != 0) {
       continue;
     }
-    fs::remove_all(attempt_dir, ec);  // a link is removed, not followed
+    (void)rooted::RemoveTree(*task_dir, attempt);  // what cannot go stays, harmless
     ++dropped;
   }
-  if (fs::is_empty(task_dir, ec)) {
-    fs::remove(task_dir, ec);
-  }
+  rooted::RemoveIfEmpty(*batch_dir, task_name);
   attempts_dropped_ += dropped;
   return dropped;
 }
 
 int64_t SharedRoot::DropStaleUnder(std::optional<int64_t> batch, const Keep& keep) {
-  std::vector<int64_t> batches;
-  if (batch) {
-    batches.push_back(*batch);
-  } else {
-    for (const fs::path& p : ListDir(dir_)) {
-      if (std::optional<int64_t> b = artifact_root::NumberedDir(p.filename().string(), 'b')) {
-        batches.push_back(*b);
-      }
-    }
-  }
+  const std::vector<int64_t> batches = batch ? std::vector<int64_t>{*batch} : Numbered(fd_, 'b');
   int64_t dropped = 0;
   for (int64_t b : batches) {
-    const fs::path batch_dir = fs::path(dir_) / artifact_root::NumberedName('b', b);
-    for (const fs::path& p : ListDir(batch_dir)) {
-      if (std::optional<int64_t> t = artifact_root::NumberedDir(p.filename().string(), 't')) {
-        dropped += DropStale(b, *t, keep);
-      }
+    Result<rooted::Fd> batch_dir = rooted::OpenDir(fd_, artifact_root::NumberedName('b', b));
+    if (!batch_dir.ok()) {
+      continue;  // gone, or a link: not ours
+    }
+    for (int64_t t : Numbered(*batch_dir, 't')) {
+      dropped += DropStale(b, t, keep);
     }
   }
   return dropped;

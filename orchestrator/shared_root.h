@@ -4,6 +4,9 @@
 // a regular file with no symbolic link on the way, of the declared size,
 // and gives the row to record (verified "size": the digest is checked off
 // the I/O thread, by ArtifactVerifier, and by whoever reads the file).
+// Everything under the root is reached through the root's descriptor,
+// component by component, never through a link (core/rooted_fs.h): the
+// checks, the downloads (Open), the verifier's reads and the removals.
 //
 // Cleanup follows the rules of staged uploads (artifact_staging.h): the
 // directory of an attempt that can no longer complete goes, that of the
@@ -22,6 +25,7 @@
 #include <string>
 
 #include "core/messages.h"
+#include "core/rooted_fs.h"
 #include "core/status.h"
 #include "db/store.h"
 
@@ -34,8 +38,15 @@ class SharedRoot {
 
   const std::string& dir() const { return dir_; }
   const std::string& id() const { return id_; }
-  // A stored path (relative to the root) on disk.
-  std::string Path(const std::string& stored) const { return dir_ + "/" + stored; }
+  // The root's descriptor, opened once at Open.
+  const rooted::Fd& fd() const { return fd_; }
+  // A stored path (relative to the root) opened for reading: a regular file
+  // of `size` bytes with one link, reached without links (rooted::OpenFile's
+  // errors: NotFound when it is gone, FailedPrecondition naming what is there
+  // instead).
+  Result<rooted::Opened> Open(const std::string& stored, int64_t size) const {
+    return rooted::OpenFile(fd_, stored, size);
+  }
 
   // The i-th shared artifact of a completion of task (of batch) under
   // attempt_id; errors name /shared_artifacts/i.
@@ -54,10 +65,12 @@ class SharedRoot {
   int64_t attempts_dropped() const { return attempts_dropped_; }
 
  private:
-  SharedRoot(std::string dir, std::string id) : dir_(std::move(dir)), id_(std::move(id)) {}
+  SharedRoot(std::string dir, std::string id, rooted::Fd fd)
+      : dir_(std::move(dir)), id_(std::move(id)), fd_(std::move(fd)) {}
 
   std::string dir_;
   std::string id_;
+  rooted::Fd fd_;
   int64_t attempts_dropped_ = 0;
 };
 

@@ -1,5 +1,6 @@
 // Daemon: a kickoffd for tests, on a data directory, listening on a free
-// loopback port (read back from DATA/kickoffd.addr), with a short lease.
+// loopback port (read back from DATA/kickoffd.addr), with a short lease;
+// `args` are more flags for it (--artifact-root DIR).
 // DemoBody: the demo Table 3 batch on minisim as a submission body.
 #ifndef KICKOFF_TESTS_SUPPORT_DAEMON_H_
 #define KICKOFF_TESTS_SUPPORT_DAEMON_H_
@@ -21,12 +22,13 @@ namespace kickoff::testing {
 class Daemon {
  public:
   explicit Daemon(const std::string& data, int lease_seconds = 2,
-                  std::vector<std::string> prefix = {})
+                  std::vector<std::string> prefix = {}, std::vector<std::string> args = {})
       : data_(data) {
     std::filesystem::remove(data + "/kickoffd.addr");
     std::vector<std::string> argv = std::move(prefix);
     argv.insert(argv.end(), {BinaryPath("kickoffd"), "--data", data, "--listen", "127.0.0.1:0",
                              "--lease-seconds", std::to_string(lease_seconds)});
+    argv.insert(argv.end(), args.begin(), args.end());
     proc_ = std::make_unique<Subprocess>(argv, "", data + ".out", data + ".err");
     WaitFor([&] { return std::filesystem::exists(data + "/kickoffd.addr") || !proc_->Running(); },
             std::chrono::seconds(10));

@@ -131,9 +131,9 @@ TEST_F(CoordinatorTest, ExtractionPerMatchThenTrainingWhenAllExtractionsEnd) {
   EXPECT_EQ((*ds)["datasets"][0]["shards"], 2);
   ASSERT_EQ((*ds)["shards"].size(), 2u);
   EXPECT_EQ((*ds)["shards"][0]["task"], ex[0]["id"]);
-  auto stored = c_->ArtifactPath(ex[0]["id"].get<int64_t>(), (*ds)["shards"][0]["artifact"]);
-  ASSERT_TRUE(stored.ok());
-  EXPECT_EQ(kickoff::testing::ReadFile(*stored), "shard bytes");
+  auto stored = c_->OpenArtifact(ex[0]["id"].get<int64_t>(), (*ds)["shards"][0]["artifact"]);
+  ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+  EXPECT_EQ(rooted::HashFile(stored->fd, nullptr, 0)->sha256, Sha256Hex("shard bytes"));
   EXPECT_EQ((*c_->Datasets(std::string("Cyrus2017"), std::nullopt, false))["datasets"].size(), 0u);
   json train = LeaseAll("train");
   ASSERT_EQ(train.size(), 1u);  // Helios2017 x low

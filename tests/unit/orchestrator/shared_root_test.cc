@@ -5,11 +5,13 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <deque>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <thread>
 
 #include "core/artifact_root.h"
 #include "core/sha256.h"
@@ -107,9 +109,9 @@ TEST_F(SharedRootTest, ACompletionRecordsTheFilesWhereTheyAreAndNothingGoesThrou
   EXPECT_EQ(info->path, a["path"]);
   EXPECT_EQ(info->verified, "size");  // no verifier running
   EXPECT_EQ(info->sha256, Sha256Hex("the game log"));
-  Result<std::string> path = c_->ArtifactPath(id, "game.rcg.gz");
-  ASSERT_TRUE(path.ok());
-  EXPECT_EQ(*path, root_ + "/" + a["path"].get<std::string>());
+  Result<rooted::Opened> f = c_->OpenArtifact(id, "game.rcg.gz");
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  EXPECT_EQ(rooted::HashFile(f->fd, nullptr, 0)->sha256, Sha256Hex("the game log"));
   EXPECT_FALSE(fs::exists(dir_.File("data/artifacts/" + std::to_string(id))));
   // The root's id is what the worker compares with its own.
   EXPECT_EQ(artifact_root::ReadId(root_).value(), c_->shared_root()->id());
@@ -137,7 +139,9 @@ TEST_F(SharedRootTest, WhatIsNotWhereTheLayoutSaysOrNotWhatWasDeclaredIsRefusedA
   json missing = Write(t, "other.rcl.gz", "x");
   missing["name"] = "game.rcl.gz";  // never written
   missing["path"] = fs::path(a["path"].get<std::string>()).parent_path().string() + "/game.rcl.gz";
-  refused(missing, "game.rcl.gz in kickoffd's artifact root: No such file or directory");
+  refused(missing,
+          "game.rcl.gz: no such file or directory in kickoffd's artifact root (is its "
+          "--artifact-root the directory the worker wrote to?)");
   // A link in place of the file, or of the attempt's directory.
   const std::string file = root_ + "/" + a["path"].get<std::string>();
   fs::rename(file, file + ".real");
@@ -275,23 +279,25 @@ TEST_F(SharedRootTest, TheVerifierChecksDigestsAndABadOneIsNeverServed) {
   c_->StopVerifier();
   EXPECT_EQ(c_->ArtifactInfo(good["id"].get<int64_t>(), "game.rcg.gz")->verified, "digest");
   EXPECT_EQ(c_->ArtifactInfo(bad["id"].get<int64_t>(), "game.rcg.gz")->verified, "mismatch");
-  Result<std::string> served = c_->ArtifactPath(bad["id"].get<int64_t>(), "game.rcg.gz");
+  Result<rooted::Opened> served = c_->OpenArtifact(bad["id"].get<int64_t>(), "game.rcg.gz");
   EXPECT_EQ(served.status().code(), StatusCode::kFailedPrecondition);
   EXPECT_THAT(served.status().message(), HasSubstr("no longer has its recorded sha256"));
-  EXPECT_TRUE(c_->ArtifactPath(good["id"].get<int64_t>(), "game.rcg.gz").ok());
+  EXPECT_TRUE(c_->OpenArtifact(good["id"].get<int64_t>(), "game.rcg.gz").ok());
   EXPECT_THAT(c_->Metrics(),
               HasSubstr("kickoff_shared_artifacts_verified_total{result=\"mismatch\"} 1"));
 }
 
 TEST(ArtifactVerifierTest, AFullQueueDropsTheJobAndCountsIt) {
   kickoff::testing::TempDir dir;
-  const std::string file = dir.Write("f", "bytes");
+  dir.Write("f", "bytes");
+  const rooted::Fd root = *rooted::OpenRoot(dir.path(), "the root");
   std::mutex mu;
   std::condition_variable cv;
   bool release = false;
   std::vector<ArtifactVerifier::Outcome> seen;
   {
     ArtifactVerifier v(
+        root,
         [&](ArtifactVerifier::Outcome o) {
           std::unique_lock<std::mutex> lock(mu);
           seen.push_back(std::move(o));
@@ -299,7 +305,7 @@ TEST(ArtifactVerifierTest, AFullQueueDropsTheJobAndCountsIt) {
           cv.wait(lock, [&] { return release; });  // holds the thread at its first job
         },
         1);
-    ArtifactVerifier::Job job{1, "f", file, 5, Sha256Hex("bytes")};
+    ArtifactVerifier::Job job{1, "f", "f", 5, Sha256Hex("bytes")};
     ASSERT_TRUE(v.Submit(job));
     {
       std::unique_lock<std::mutex> lock(mu);
@@ -317,8 +323,69 @@ TEST(ArtifactVerifierTest, AFullQueueDropsTheJobAndCountsIt) {
   }
   ASSERT_GE(seen.size(), 1u);
   EXPECT_EQ(seen[0].verified, "digest");
-  EXPECT_EQ(VerifyArtifact({1, "f", dir.File("missing"), 5, Sha256Hex("bytes")}).verified, "");
-  EXPECT_EQ(VerifyArtifact({1, "f", file, 5, Sha256Hex("other")}).verified, "mismatch");
+  EXPECT_EQ(VerifyArtifact(root, {1, "f", "missing", 5, Sha256Hex("bytes")}).verified, "");
+  EXPECT_EQ(VerifyArtifact(root, {1, "f", "f", 5, Sha256Hex("other")}).verified, "mismatch");
+}
+
+TEST(ArtifactVerifierTest, WhatIsNotARegularFileIsAMismatchAndNeverBlocksTheThread) {
+  kickoff::testing::TempDir dir;
+  dir.Write("real", "bytes");
+  ASSERT_EQ(::mkfifo(dir.File("fifo").c_str(), 0600), 0);
+  fs::create_symlink(dir.File("real"), dir.File("link"));
+  fs::create_hard_link(dir.File("real"), dir.File("hard"));
+  const rooted::Fd root = *rooted::OpenRoot(dir.path(), "the root");
+  std::mutex mu;
+  std::condition_variable cv;
+  std::vector<ArtifactVerifier::Outcome> seen;
+  ArtifactVerifier v(
+      root,
+      [&](ArtifactVerifier::Outcome o) {
+        std::lock_guard<std::mutex> lock(mu);
+        seen.push_back(std::move(o));
+        cv.notify_all();
+      },
+      10);
+  // A FIFO first: a blocking open would hold the thread for ever, and the
+  // others would never be checked.
+  for (const char* name : {"fifo", "link", "hard"}) {
+    ASSERT_TRUE(v.Submit({1, name, name, 5, Sha256Hex("bytes")}));
+  }
+  std::unique_lock<std::mutex> lock(mu);
+  ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(10), [&] { return seen.size() == 3; }));
+  EXPECT_EQ(seen[0].verified, "mismatch");
+  EXPECT_THAT(seen[0].detail, HasSubstr("fifo: a FIFO"));
+  EXPECT_THAT(seen[1].detail, HasSubstr("link: a symbolic link"));
+  EXPECT_THAT(seen[2].detail, HasSubstr("a hard link"));
+}
+
+TEST(ArtifactVerifierTest, StopReturnsInTimeEvenWhenTheThreadIsHeldAndNeverCallsBackAfter) {
+  kickoff::testing::TempDir dir;
+  dir.Write("f", "bytes");
+  const rooted::Fd root = *rooted::OpenRoot(dir.path(), "the root");
+  std::atomic<int> calls = 0;
+  std::atomic<bool> hold = true;
+  auto v = std::make_unique<ArtifactVerifier>(
+      root,
+      [&](ArtifactVerifier::Outcome) {
+        ++calls;
+        while (hold) {  // stands for a read that does not return
+          std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+      },
+      10, ArtifactVerifier::Limits{.stop_wait = std::chrono::milliseconds(200)});
+  ASSERT_TRUE(v->Submit({1, "f", "f", 5, Sha256Hex("bytes")}));
+  ASSERT_TRUE(v->Submit({1, "f", "f", 5, Sha256Hex("bytes")}));
+  while (calls == 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  std::thread release([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    hold = false;
+  });
+  v.reset();  // waits for the call under way (300 ms), then at most 200 ms more
+  release.join();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(calls, 1);  // the second job was never reported
 }
 
 }  // namespace
