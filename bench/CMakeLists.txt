@@ -62,3 +62,11 @@ target_compile_definitions(ui_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE
   KICKOFF_BINARY_DIR="${PROJECT_BINARY_DIR}" KICKOFF_KICKOFFD="$<TARGET_FILE:kickoffd>")
 add_dependencies(ui_bench kickoffd)
 kickoff_set_defaults(ui_bench)
+
+add_executable(shared_root_bench shared_root_bench.cc)
+target_link_libraries(shared_root_bench PRIVATE kickoff_client kickoff_core)
+target_include_directories(shared_root_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(shared_root_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  KICKOFF_KICKOFFD="$<TARGET_FILE:kickoffd>")
+add_dependencies(shared_root_bench kickoffd)
+kickoff_set_defaults(shared_root_bench)
