@@ -9,6 +9,7 @@ add_library(kickoff_core STATIC
   task_payloads.cc
   names.cc
   placeholders.cc
+  printable.cc
   secret.cc
   sequential_spec.cc
   server_spec.cc

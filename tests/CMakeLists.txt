@@ -45,6 +45,7 @@ add_executable(kickoff_unit_tests
   unit/core/match_spec_test.cc
   unit/core/messages_test.cc
   unit/core/names_test.cc
+  unit/core/printable_test.cc
   unit/core/sequential_spec_test.cc
   unit/core/server_spec_test.cc
   unit/core/status_test.cc
