@@ -17,6 +17,7 @@
 #include "client/routes.h"
 #include "core/batch_spec.h"
 #include "core/messages.h"
+#include "core/printable.h"
 #include "core/server_spec.h"
 #include "core/strict_json.h"
 #include "core/team_spec.h"
@@ -39,8 +40,9 @@ std::string ReadFirstLine(const std::string& path) {
   return s;
 }
 
+// A coordinator's reasons are its text, and may quote what a worker sent.
 int Fail(std::ostream& err, const kickoff::Status& s) {
-  err << "kickoff: " << s.message() << "\n";
+  err << "kickoff: " << PrintableLines(s.message()) << "\n";
   return ExitCodeFor(s);
 }
 
@@ -104,12 +106,12 @@ int Submit(client::CoordinatorApi& api, const SubmitFlags& flags, bool wait, std
   std::vector<std::string> problems;
   auto body = BuildSubmitBody(flags, &problems);
   if (!body.ok()) {
-    err << body.status().message() << "\n";
+    err << PrintableLines(body.status().message()) << "\n";
     return 2;
   }
   // The workers may be other hosts, where the programs are: warnings, unless --strict.
   for (const std::string& p : problems) {
-    err << (flags.strict ? "" : "warning: ") << p << "\n";
+    err << (flags.strict ? "" : "warning: ") << PrintableLines(p) << "\n";
   }
   if (flags.strict && !problems.empty()) {
     err << "kickoff submit: not submitted (--strict): the batch cannot start here\n";
@@ -119,8 +121,8 @@ int Submit(client::CoordinatorApi& api, const SubmitFlags& flags, bool wait, std
   if (!r.ok()) {
     return Fail(err, r.status());
   }
-  out << "submitted batch " << r->id << " (" << r->name << ", " << r->matches << " matches"
-      << (r->label ? ", label " + *r->label : "") << ")" << std::endl;
+  out << "submitted batch " << r->id << " (" << Printable(r->name) << ", " << r->matches
+      << " matches" << (r->label ? ", label " + Printable(*r->label) : "") << ")" << std::endl;
   return wait ? Watch(api, r->id, out, err) : 0;
 }
 
@@ -172,7 +174,7 @@ int PrintStatus(client::CoordinatorApi& api, const std::string& batch, std::ostr
   if (!r.ok()) {
     return Fail(err, r.status());
   }
-  out << ProgressLine(*r) << " [" << r->state << "]\n";
+  out << ProgressLine(*r) << " [" << Printable(r->state) << "]\n";
   if (r->sequential) {
     out << SequentialLine(*r->sequential) << "\n";
   }
@@ -224,7 +226,7 @@ int Watch(client::CoordinatorApi& api, int64_t batch, std::ostream& out, std::os
   // Matches after training that were never queued (their model was not
   // trained, or the batch was cancelled first) have no row but count.
   total += b.matches.not_played;
-  out << "batch " << batch << " " << b.state << ": " << completed << " of " << total
+  out << "batch " << batch << " " << Printable(b.state) << ": " << completed << " of " << total
       << " matches completed";
   if (not_needed > 0) {
     out << ", " << not_needed << " not needed (the sequential test had decided)";
@@ -258,7 +260,7 @@ int Ui(client::CoordinatorApi& api, const std::string& base_url, std::ostream& o
   if (!code.ok()) {
     return Fail(err, code.status());
   }
-  out << base_url << client::routes::UiLogin(code->code) << "\n";
+  out << Printable(base_url + client::routes::UiLogin(code->code)) << "\n";
   err << "Open it in a browser: it works once, within " << code->expires_in_seconds / 60
       << " minutes, and then opens a session of the dashboard.\n";
   return 0;
@@ -278,7 +280,7 @@ int Results(client::CoordinatorApi& api, const std::string& batch, const std::st
             std::ostream& out, std::ostream& err, const std::string& log_root) {
   const Result<Format> f = ParseFormat(format);
   if (!f.ok()) {
-    err << f.status().message() << "\n";
+    err << Printable(f.status().message()) << "\n";
     return 2;
   }
   Result<msg::BatchResults> r = api.Results(batch);
@@ -293,7 +295,7 @@ int Datasets(client::CoordinatorApi& api, const std::string& team, const std::st
              const std::string& format, std::ostream& out, std::ostream& err) {
   const Result<Format> f = ParseFormat(format);
   if (!f.ok()) {
-    err << f.status().message() << "\n";
+    err << Printable(f.status().message()) << "\n";
     return 2;
   }
   client::routes::DatasetQuery q;

@@ -20,6 +20,7 @@
 #include "client/routes.h"
 #include "core/batch_spec.h"
 #include "core/messages.h"
+#include "core/printable.h"
 #include "core/server_spec.h"
 #include "core/strict_json.h"
 #include "core/team_spec.h"
@@ -82,7 +83,7 @@ std::string ReasonOf(const msg::MatchRow& m) {
   }
   for (const std::optional<std::string>* why : {&m.detail, &m.error}) {
     if (*why && !(*why)->empty()) {
-      return **why;
+      return **why;  // a worker's text: shown through Printable
     }
   }
   return "";
@@ -140,7 +141,7 @@ std::string ProgressLine(const msg::BatchStatus& b) {
     line << ", " << b.sequential->verdict
          << (b.sequential->verdict == "inconclusive" ? "" : " accepted");
   }
-  return line.str();
+  return Printable(line.str());  // the batch's name and state are the coordinator's
 }
 
 std::string SequentialLine(const msg::SequentialView& v) {
@@ -150,7 +151,7 @@ std::string SequentialLine(const msg::SequentialView& v) {
          << v.matches_planned << " matches (LLR " << Fixed(v.decision_llr.value_or(0), 2)
          << (v.verdict == "H1" ? " >= " : " <= ") << Fixed(v.verdict == "H1" ? v.upper : v.lower, 2)
          << ")";
-    return line.str();
+    return Printable(line.str());
   }
   line << (v.verdict == "inconclusive" ? "inconclusive: no decision after " : "sequential: ")
        << v.matches_counted << " of " << v.matches_planned << " matches in " << v.units << " of "
@@ -163,7 +164,7 @@ std::string SequentialLine(const msg::SequentialView& v) {
     line << ", goal difference " << Signed(v.goals.value, 2) << " [" << Signed(v.goals.low, 2)
          << ", " << Signed(v.goals.high, 2) << "] per match";
   }
-  return line.str();
+  return Printable(line.str());
 }
 
 std::string OutcomeSummary(const msg::BatchResults& results) {
@@ -200,14 +201,14 @@ std::string OutcomeSummary(const msg::BatchResults& results) {
   out << "outcomes:";
   const char* sep = " ";
   for (const auto& [outcome, n] : counts) {
-    out << sep << n << " " << outcome;
+    out << sep << n << " " << Printable(outcome);
     sep = ", ";
   }
   out << "\n";
   for (const auto& [outcome, seen] : reasons) {
     for (const auto& [reason, n] : seen) {
-      out << "  " << outcome << " (" << n << (n == 1 ? " match" : " matches")
-          << "): " << (reason.empty() ? "no reason recorded" : reason) << "\n";
+      out << "  " << Printable(outcome) << " (" << n << (n == 1 ? " match" : " matches")
+          << "): " << (reason.empty() ? "no reason recorded" : Printable(reason)) << "\n";
     }
   }
   return out.str();

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "analysis/dataset_writer.h"
+#include "core/printable.h"
 
 namespace kickoff::cli {
 
@@ -118,7 +119,7 @@ int RunExtract(const ExtractFlags& flags, std::ostream& out, std::ostream& err) 
     }
     Result<analysis::ExtractResult> r = analysis::ExtractLog(log, o);
     if (!r.ok()) {
-      err << "kickoff extract: " << r.status().message() << "\n";
+      err << "kickoff extract: " << PrintableLines(r.status().message()) << "\n";  // quotes a log
       const bool io = r.status().code() == StatusCode::kIoError ||
                       r.status().code() == StatusCode::kResourceExhausted;
       rc = io ? 1 : (rc == 1 ? 1 : 2);

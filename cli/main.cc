@@ -17,6 +17,7 @@
 #include "cli/sprt_report.h"
 #include "cli/train_command.h"
 #include "cli/validate_command.h"
+#include "core/printable.h"
 
 namespace {
 
@@ -56,7 +57,8 @@ int Connection::Run(const std::function<int(CoordinatorApi&)>& command) const {
     }
     auto opened = cli::LocalData::Open(read_data);
     if (!opened.ok()) {
-      std::cerr << "kickoff: --data " << read_data << ": " << opened.status().message() << "\n";
+      std::cerr << "kickoff: --data " << kickoff::Printable(read_data) << ": "
+                << kickoff::PrintableLines(opened.status().message()) << "\n";
       return cli::kExitBadInput;
     }
     local = std::move(opened).value();
@@ -64,7 +66,7 @@ int Connection::Run(const std::function<int(CoordinatorApi&)>& command) const {
   auto endpoint = local ? kickoff::Result<kickoff::client::Endpoint>(local->endpoint())
                         : cli::ResolveEndpoint(flags);
   if (!endpoint.ok()) {
-    std::cerr << "kickoff: " << endpoint.status().message() << "\n";
+    std::cerr << "kickoff: " << kickoff::PrintableLines(endpoint.status().message()) << "\n";
     return cli::kExitBadInput;
   }
   kickoff::client::HttpCoordinator api(*endpoint);

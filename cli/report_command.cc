@@ -7,6 +7,7 @@
 #include "cli/sprt_report.h"
 #include "client/routes.h"
 #include "core/batch_spec.h"
+#include "core/printable.h"
 
 namespace kickoff::cli {
 
@@ -72,7 +73,7 @@ Result<FetchedBatch> FetchBatch(client::CoordinatorApi& api, const std::string& 
 }
 
 int ApiFailure(std::ostream& err, const std::string& what, const kickoff::Status& s) {
-  err << what << ": " << s.message() << "\n";
+  err << Printable(what) << ": " << PrintableLines(s.message()) << "\n";
   return ExitCodeFor(s);
 }
 
@@ -186,7 +187,7 @@ int ReportTable3(client::CoordinatorApi& api, const Table3Flags& flags, std::ost
   }
   const Result<Format> format = ParseFormat(flags.format);
   if (!format.ok()) {
-    err << "kickoff report table3: " << format.status().message() << "\n";
+    err << "kickoff report table3: " << Printable(format.status().message()) << "\n";
     return 2;
   }
   if (flags.baseline.empty() != flags.candidate.empty()) {
@@ -221,15 +222,16 @@ int ReportTable3(client::CoordinatorApi& api, const Table3Flags& flags, std::ost
     records.insert(records.end(), rs.begin(), rs.end());
   }
   if (baseline.empty() || candidate.empty()) {
-    err << "kickoff report table3: batch " << flags.batches[0]
+    err << "kickoff report table3: batch " << Printable(flags.batches[0])
         << " has no report section with a baseline and a candidate: give --baseline and "
            "--candidate\n";
     return 2;
   }
   analysis::Table3 t = analysis::BuildTable3(records, baseline, candidate);
   if (t.rows.empty()) {
-    err << "kickoff report table3: neither " << baseline << " nor " << candidate
-        << " plays in batch " << names << "\n";
+    err << Printable("kickoff report table3: neither " + baseline + " nor " + candidate +
+                     " plays in batch " + names)
+        << "\n";
     return 2;
   }
   Report report = Table3Report(t, "Table 3: " + candidate + " (candidate) against " + baseline +
@@ -325,7 +327,7 @@ int ReportCompare(client::CoordinatorApi& api, const CompareFlags& flags, std::o
   }
   const Result<Format> format = ParseFormat(flags.format);
   if (!format.ok()) {
-    err << "kickoff report compare: " << format.status().message() << "\n";
+    err << "kickoff report compare: " << Printable(format.status().message()) << "\n";
     return 2;
   }
   Result<FetchedBatch> nb = FetchBatch(api, flags.batch);
@@ -343,8 +345,9 @@ int ReportCompare(client::CoordinatorApi& api, const CompareFlags& flags, std::o
   auto rows =
       ComparePairings(pairings, RecordsOf(ob->results), RecordsOf(nb->results), flags.alpha);
   if (rows.empty()) {
-    err << "kickoff report compare: batches " << flags.batch << " and " << flags.against
-        << " have no pairing in common\n";
+    err << Printable("kickoff report compare: batches " + flags.batch + " and " + flags.against +
+                     " have no pairing in common")
+        << "\n";
     return 2;
   }
   out << Render(CompareReport(rows,
@@ -356,7 +359,7 @@ int ReportCompare(client::CoordinatorApi& api, const CompareFlags& flags, std::o
     // The new batch's own sequential test decides (its design says how big a
     // change matters, which the tests above do not).
     if (*format == Format::kText || *format == Format::kMarkdown) {
-      out << "\nsequential test of batch " << flags.batch << ": "
+      out << "\nsequential test of batch " << Printable(flags.batch) << ": "
           << SequentialLine(*nb->status.sequential) << "\n";
     }
     return ExitCodeOfVerdict(*nb->status.sequential);

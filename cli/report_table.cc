@@ -4,10 +4,29 @@
 #include <cstdio>
 #include <sstream>
 
+#include "core/printable.h"
 #include "core/utf8.h"
 
 namespace kickoff::cli {
 namespace {
+
+// Every string of a report may hold text from outside (a worker's name, an
+// error, a team's): each is shown through Printable here, once, for every
+// table the CLI prints. The view with each header and cell made printable
+// by cell().
+View Escaped(const View& v, std::string (*cell)(std::string_view)) {
+  View out;
+  for (const std::string& h : v.headers) {
+    out.headers.push_back(cell(h));
+  }
+  for (const auto& row : v.rows) {
+    std::vector<std::string>& r = out.rows.emplace_back();
+    for (const std::string& c : row) {
+      r.push_back(cell(c));
+    }
+  }
+  return out;
+}
 
 // Display columns of UTF-8 text: one per character (the en dash and the
 // arrows of the reports are one column, three bytes).
@@ -19,7 +38,8 @@ size_t Columns(const std::string& s) {
   return cols;
 }
 
-void ViewText(const View& v, std::ostream& o) {
+void ViewText(const View& view, std::ostream& o) {
+  const View v = Escaped(view, Printable);
   std::vector<size_t> width(v.headers.size());
   for (size_t c = 0; c < v.headers.size(); ++c) {
     width[c] = Columns(v.headers[c]);
@@ -43,18 +63,25 @@ void ViewText(const View& v, std::ostream& o) {
   }
 }
 
-std::string MdCell(const std::string& s) {
+// Printable, with what Markdown would act on escaped: a backslash (so that
+// a cell's backslash before '|' cannot end it), '|' (a cell's end) and '<'
+// (raw HTML).
+std::string MdCell(std::string_view s) {
   std::string out;
-  for (char c : s) {
-    out += c == '|' ? std::string("\\|") : std::string(1, c);
+  for (char c : Printable(s)) {
+    if (c == '\\' || c == '|' || c == '<') {
+      out += '\\';
+    }
+    out += c;
   }
   return out;
 }
 
-void ViewMarkdown(const View& v, std::ostream& o) {
+void ViewMarkdown(const View& view, std::ostream& o) {
+  const View v = Escaped(view, MdCell);
   auto line = [&](const std::vector<std::string>& cells) {
     for (const std::string& c : cells) {
-      o << "| " << MdCell(c) << " ";
+      o << "| " << c << " ";
     }
     o << "|\n";
   };
@@ -68,6 +95,8 @@ void ViewMarkdown(const View& v, std::ostream& o) {
   }
 }
 
+// A field quoted when it needs to be (a comma or a quote: line breaks are
+// escaped before).
 std::string CsvField(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) {
     return s;
@@ -79,20 +108,33 @@ std::string CsvField(const std::string& s) {
   return q + "\"";
 }
 
+// A string cell: printable, and with a leading ' when a spreadsheet would
+// take it for a formula (it starts with = + - @, or a tab or carriage
+// return, which Printable has escaped already).
+std::string CsvText(std::string_view s) {
+  std::string shown = Printable(s);
+  if (!shown.empty() && std::string_view("=+-@\t\r").find(shown[0]) != std::string_view::npos) {
+    shown.insert(0, 1, '\'');
+  }
+  return CsvField(shown);
+}
+
+// A string as CsvText; a number, bool, array or object as JSON writes it (a
+// number as it is: -3 stays a number).
 std::string CsvValue(const nlohmann::json& v) {
   if (v.is_null()) {
     return "";
   }
   if (v.is_string()) {
-    return CsvField(v.get<std::string>());  // json: a value the report made, not input
+    return CsvText(v.get<std::string>());  // json: a value the report made, not input
   }
-  return CsvField(DumpJson(v));
+  return CsvField(PrintableJson(DumpJson(v)));
 }
 
 std::string Csv(const Data& d) {
   std::ostringstream o;
   for (size_t c = 0; c < d.keys.size(); ++c) {
-    o << (c ? "," : "") << CsvField(d.keys[c]);
+    o << (c ? "," : "") << CsvText(d.keys[c]);
   }
   o << "\n";
   for (const auto& row : d.rows) {
@@ -106,7 +148,7 @@ std::string Csv(const Data& d) {
 
 std::string Json(const Report& r) {
   if (r.json_document) {
-    return DumpJson(*r.json_document, 2) + "\n";
+    return PrintableJson(DumpJson(*r.json_document, 2)) + "\n";
   }
   nlohmann::json doc = {{"title", r.title}};
   doc.update(r.meta);
@@ -119,7 +161,7 @@ std::string Json(const Report& r) {
     rows.push_back(std::move(o));
   }
   doc["rows"] = std::move(rows);
-  return DumpJson(doc, 2) + "\n";
+  return PrintableJson(DumpJson(doc, 2)) + "\n";
 }
 
 bool Empty(const Report& r) {
@@ -127,7 +169,7 @@ bool Empty(const Report& r) {
 }
 
 // The title as given, the views each laid out by view(), a blank line
-// between them, then the notes.
+// between them, then the notes, each made printable.
 std::string Layout(const Report& r, const std::string& title,
                    void (*view)(const View&, std::ostream&)) {
   std::ostringstream o;
@@ -137,20 +179,20 @@ std::string Layout(const Report& r, const std::string& title,
     view(r.views[i], o);
   }
   for (size_t i = 0; i < r.notes.size(); ++i) {
-    o << (i == 0 ? "\n" : "") << r.notes[i] << "\n";
+    o << (i == 0 ? "\n" : "") << Printable(r.notes[i]) << "\n";
   }
   return o.str();
 }
 
 std::string Text(const Report& r) {
   if (Empty(r) && !r.text_when_empty.empty()) {
-    return r.text_when_empty + "\n";
+    return Printable(r.text_when_empty) + "\n";
   }
-  return Layout(r, r.title.empty() ? "" : r.title + "\n", ViewText);
+  return Layout(r, r.title.empty() ? "" : Printable(r.title) + "\n", ViewText);
 }
 
 std::string Markdown(const Report& r) {
-  return Layout(r, r.title.empty() ? "" : "**" + r.title + "**\n\n", ViewMarkdown);
+  return Layout(r, r.title.empty() ? "" : "**" + Printable(r.title) + "**\n\n", ViewMarkdown);
 }
 
 }  // namespace

@@ -8,12 +8,18 @@
 //
 //   text: the title, each view with its columns aligned (display columns,
 //         UTF-8 aware), a blank line between views, the notes.
-//   md:   the title in bold, each view as a pipe table ('|' in a cell
-//         escaped), the notes.
+//   md:   the title in bold, each view as a pipe table ('\', '|' and '<'
+//         in a cell escaped), the notes.
 //   csv:  the data's keys, then its rows (strings quoted when needed, null
-//         empty, numbers as JSON writes them).
+//         empty, numbers as JSON writes them); a string that a spreadsheet
+//         would take for a formula (starting with = + - @) gets a leading '.
 //   json: {"title", the fields of `meta`, "rows": [{key: value}]}, or
 //         `json_document` when a report sets it (results: the rows whole).
+// Any string may come from outside (a worker's name, an error, a team's):
+// in text, md and csv every one is shown through Printable (core/
+// printable.h), so that no control character reaches the terminal; json
+// escapes them as JSON does (PrintableJson: DEL, C1 and the bidirectional
+// controls too).
 #ifndef KICKOFF_CLI_REPORT_TABLE_H_
 #define KICKOFF_CLI_REPORT_TABLE_H_
 

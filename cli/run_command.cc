@@ -9,6 +9,7 @@
 #include "cli/exit_code.h"
 #include "cli/report_command.h"
 #include "client/routes.h"
+#include "core/printable.h"
 #include "orchestrator/daemon.h"
 #include "worker/worker_host.h"
 
@@ -16,7 +17,7 @@ namespace kickoff::cli {
 namespace {
 
 int Fail(std::ostream& err, const Status& s) {
-  err << "kickoff run: " << s.message() << "\n";
+  err << "kickoff run: " << PrintableLines(s.message()) << "\n";
   return ExitCodeFor(s);
 }
 
@@ -63,11 +64,11 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
   BatchSpec spec;
   auto body = BuildSubmitBody(flags.submit, &problems, &spec);
   if (!body.ok()) {
-    err << body.status().message() << "\n";
+    err << PrintableLines(body.status().message()) << "\n";
     return kExitBadInput;
   }
   for (const std::string& p : problems) {
-    err << p << "\n";
+    err << PrintableLines(p) << "\n";
   }
   if (!problems.empty()) {
     err << "kickoff run: the batch cannot start here; nothing was run\n";
@@ -104,8 +105,8 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
     if (!r.ok()) {
       rc = Fail(err, r.status());
     } else {
-      out << "batch " << r->id << " (" << r->name << "): " << r->matches << " matches on "
-          << slots.slots << " local slots; data in " << flags.data << std::endl;
+      out << "batch " << r->id << " (" << Printable(r->name) << "): " << r->matches
+          << " matches on " << slots.slots << " local slots; data in " << flags.data << std::endl;
       rc = Watch(api, r->id, out, err);
       PrintReports(api, spec, r->id, out, err);
     }

@@ -2,6 +2,7 @@
 
 #include "cli/api_commands.h"
 #include "cli/exit_code.h"
+#include "core/printable.h"
 
 namespace kickoff::cli {
 namespace {
@@ -193,16 +194,17 @@ int ReportSprt(client::CoordinatorApi& api, const std::string& batch, const std:
                std::ostream& out, std::ostream& err) {
   const Result<Format> f = ParseFormat(format);
   if (!f.ok()) {
-    err << "kickoff report sprt: " << f.status().message() << "\n";
+    err << "kickoff report sprt: " << Printable(f.status().message()) << "\n";
     return kExitBadInput;
   }
   Result<msg::BatchStatus> b = api.Batch(batch);
   if (!b.ok()) {
-    err << "kickoff report sprt: batch " << batch << ": " << b.status().message() << "\n";
+    err << "kickoff report sprt: batch " << Printable(batch) << ": "
+        << PrintableLines(b.status().message()) << "\n";
     return ExitCodeFor(b.status());
   }
   if (!b->sequential) {
-    err << "kickoff report sprt: batch " << batch
+    err << "kickoff report sprt: batch " << Printable(batch)
         << " has no sequential test (no \"sequential\" section in its spec)\n";
     return kExitBadInput;
   }

@@ -7,6 +7,7 @@
 #include "cli/report_command.h"
 #include "client/routes.h"
 #include "core/batch_spec.h"
+#include "core/printable.h"
 
 namespace kickoff::cli {
 
@@ -149,7 +150,7 @@ int ReportTable2(client::CoordinatorApi& api, const std::vector<std::string>& ba
                  std::ostream& err) {
   const Result<Format> f = ParseFormat(format);
   if (!f.ok()) {
-    err << "kickoff report table2: " << f.status().message() << "\n";
+    err << "kickoff report table2: " << Printable(f.status().message()) << "\n";
     return 2;
   }
   client::routes::ModelQuery q;
@@ -159,7 +160,7 @@ int ReportTable2(client::CoordinatorApi& api, const std::vector<std::string>& ba
   }
   Result<msg::ModelList> r = api.Models(q);
   if (!r.ok()) {
-    err << "kickoff report table2: " << r.status().message() << "\n";
+    err << "kickoff report table2: " << PrintableLines(r.status().message()) << "\n";
     return ExitCodeFor(r.status());
   }
   out << Render(Table2Report(*r), *f);

@@ -6,6 +6,7 @@
 #include <initializer_list>
 
 #include "cli/extract_command.h"
+#include "core/printable.h"
 #include "core/strict_json.h"
 #include "trainer/train_job.h"
 
@@ -100,7 +101,7 @@ int RunTrain(const TrainFlags& flags, std::ostream& out, std::ostream& err) {
     Result<std::vector<std::string>> shards =
         trainer::FindShards(flags.data, flags.team, level, *sampling);
     if (!shards.ok()) {
-      err << "kickoff train: " << shards.status().message() << "\n";
+      err << "kickoff train: " << PrintableLines(shards.status().message()) << "\n";
       return 2;
     }
     if (shards->empty()) {
@@ -129,7 +130,7 @@ int RunTrain(const TrainFlags& flags, std::ostream& out, std::ostream& err) {
           << Fixed3(e.validation_top1) << ", top-2 " << Fixed3(e.validation_top2) << std::endl;
     });
     if (!m.ok()) {
-      err << "kickoff train: " << lname << ": " << m.status().message() << "\n";
+      err << "kickoff train: " << lname << ": " << PrintableLines(m.status().message()) << "\n";
       return CodeFor(m.status());
     }
     const auto& j = *m;

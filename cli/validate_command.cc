@@ -5,6 +5,7 @@
 
 #include "cli/preflight.h"
 #include "core/batch_spec.h"
+#include "core/printable.h"
 #include "core/server_spec.h"
 #include "core/team_spec.h"
 
@@ -13,7 +14,7 @@ namespace kickoff::cli {
 int RunValidate(const ValidateOptions& opts, std::ostream& out, std::ostream& err) {
   bool all_ok = true;
   auto report = [&](const std::string& message) {
-    err << message << "\n";
+    err << PrintableLines(message) << "\n";  // may quote a spec's values
     all_ok = false;
   };
 

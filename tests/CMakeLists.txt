@@ -34,6 +34,7 @@ add_executable(kickoff_unit_tests
   unit/analysis/sprt_test.cc
   unit/analysis/stats_test.cc
   unit/cli/extract_command_test.cc
+  unit/cli/hostile_strings_test.cc
   unit/cli/report_command_test.cc
   unit/cli/report_table_test.cc
   unit/cli/results_format_test.cc

@@ -65,6 +65,66 @@ TEST(ReportTableTest, AnEmptyReportCanSaySoInText) {
   EXPECT_EQ(Render(r, Format::kMarkdown), "| a |\n|---|\n");  // md and the data stay tables
 }
 
+// Strings from outside in every cell: the one renderer shows each through
+// Printable (issue 37): nothing a terminal acts on, in text, md and csv.
+Report Hostile() {
+  Report r;
+  r.title = "batch \x1b]0;title\a";
+  r.views.push_back({{"worker", "n"},
+                     {{"w\x1b[2J\r", "1"},
+                      {"a|b\\|c<script>", "2"},
+                      {"\xC2\x9B"
+                       "1m",
+                       "3"}}});
+  r.notes = {"note\x1b[31m\nsecond"};
+  r.data.keys = {"worker", "n", "x"};
+  r.data.rows = {{"=1+2", -3, "+0.5"},
+                 {"@SUM(A1)", 0.5, "-2+3"},
+                 {"\tTAB", nullptr, "\rCR"},
+                 {"ok=1", json::array({"\xC2\x9B"}), "a,\x1b[2J"}};
+  return r;
+}
+
+TEST(ReportTableTest, TextShowsControlCharactersAsEscapesAndAlignsOnThem) {
+  EXPECT_EQ(Render(Hostile(), Format::kText),
+            "batch \\x1b]0;title\\x07\n"
+            "worker           n\n"
+            "w\\x1b[2J\\r       1\n"
+            "a|b\\|c<script>   2\n"
+            "\\u009b1m         3\n"
+            "\n"
+            "note\\x1b[31m\\nsecond\n");
+}
+
+TEST(ReportTableTest, MarkdownEscapesControlsBackslashesPipesAndHtml) {
+  EXPECT_EQ(Render(Hostile(), Format::kMarkdown),
+            "**batch \\x1b]0;title\\x07**\n\n"
+            "| worker | n |\n|---|---|\n"
+            "| w\\\\x1b[2J\\\\r | 1 |\n"
+            "| a\\|b\\\\\\|c\\<script> | 2 |\n"
+            "| \\\\u009b1m | 3 |\n"
+            "\nnote\\x1b[31m\\nsecond\n");
+}
+
+TEST(ReportTableTest, CsvNeutralisesFormulaStringsAndKeepsNumbers) {
+  EXPECT_EQ(Render(Hostile(), Format::kCsv),
+            "worker,n,x\n"
+            "'=1+2,-3,'+0.5\n"
+            "'@SUM(A1),0.5,'-2+3\n"
+            "\\tTAB,,\\rCR\n"
+            "ok=1,\"[\"\"\\u009b\"\"]\",\"a,\\x1b[2J\"\n");
+}
+
+TEST(ReportTableTest, JsonEscapesWhatTerminalsActOnAndKeepsTheValues) {
+  const std::string text = Render(Hostile(), Format::kJson);
+  EXPECT_EQ(text.find("\xC2\x9B"), std::string::npos) << text;  // raw CSI
+  EXPECT_EQ(text.find('\x1b'), std::string::npos);
+  const json j = json::parse(text);
+  EXPECT_EQ(j["rows"][3]["n"], json::array({"\xC2\x9B"}));
+  EXPECT_EQ(j["rows"][0]["n"], -3);
+  EXPECT_EQ(j["title"], "batch \x1b]0;title\a");
+}
+
 TEST(ReportTableTest, FormatsAreNamedAndOthersRefused) {
   EXPECT_EQ(*ParseFormat("md"), Format::kMarkdown);
   EXPECT_EQ(*ParseFormat("csv"), Format::kCsv);
