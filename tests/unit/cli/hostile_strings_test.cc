@@ -5,10 +5,12 @@
 // elsewhere would have them) do too, read back with `--data` as the CLI
 // reads any data directory. results (text, md, csv, json), batches, status,
 // watch (which `kickoff run` ends with) and the reports print none of their
-// control characters, and csv neutralises the formulas.
+// control characters, and csv neutralises the formulas. And `kickoff run`
+// itself, of a server whose stderr holds escapes.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/stat.h>
 
 #include <memory>
 #include <set>
@@ -18,6 +20,7 @@
 #include "cli/exit_code.h"
 #include "cli/local_data.h"
 #include "cli/report_command.h"
+#include "cli/run_command.h"
 #include "orchestrator/daemon.h"
 #include "tests/support/daemon.h"
 #include "tests/support/temp_dir.h"
@@ -270,6 +273,46 @@ TEST_F(HostileStringsTest, AnErrorQuotingTheCoordinatorPrintsNoControlCharacter)
     EXPECT_FALSE(p.err.empty());
     EXPECT_PRINTABLE(p, "status of a batch id with escapes");
   }
+}
+
+// `kickoff run` of a server that writes escapes on its stderr and exits: the
+// match's reason (that stderr's first line) in run's outcome summary.
+TEST(HostileRunTest, RunsSummaryShowsWhatTheServerWroteAsEscapes) {
+  kickoff::testing::TempDir dir;
+  const std::string server =
+      dir.Write("evil-server",
+                "#!/bin/sh\nprintf '\\033]0;owned\\007\\033[2J\\r=cmd|calc \\302\\233 "
+                "\\342\\200\\256txt\\n' >&2\nexit 3\n");
+  ASSERT_EQ(::chmod(server.c_str(), 0755), 0);
+  RunFlags flags;
+  flags.submit.server = dir.Write(
+      "evil.json",
+      json{{"name", "evil"}, {"binary", server}, {"options", {{"server::synch_mode", true}}}}
+          .dump());
+  json teams = json::array();
+  for (const char* name : {"A", "B"}) {  // never started: the server does not listen
+    teams.push_back({{"name", name},
+                     {"team_name", name},
+                     {"argv", {"/bin/sleep", "30"}},
+                     {"synch_mode", true}});
+  }
+  flags.submit.teams = dir.Write("teams.json", json{{"teams", teams}}.dump());
+  flags.submit.spec = dir.Write(
+      "spec.json", json{{"name", "hostile"},
+                        {"seed", 1},
+                        {"server", {{"profile", "evil"}}},
+                        {"matchups", {{{"left", "A"}, {"right", "B"}, {"rounds", 1}}}},
+                        {"limits", {{"attempts", 1}, {"match_seconds", 0}, {"stall_seconds", 60}}}}
+                       .dump());
+  flags.workers = 1;
+  flags.data = dir.File("data");
+  const Printed run =
+      Capture([&](std::ostream& o, std::ostream& e) { return cli::Run(flags, o, e); });
+  EXPECT_EQ(run.code, kExitFailed) << run.out << run.err;
+  EXPECT_PRINTABLE(run, "run");
+  EXPECT_THAT(run.out, HasSubstr("server_failed (1 match): the server exited before it listened "
+                                 "(exit 3): \\x1b]0;owned\\x07\\x1b[2J\\r=cmd|calc \\u009b "
+                                 "\\u202etxt\n"));
 }
 
 }  // namespace
