@@ -54,6 +54,12 @@ class StrictDomBuilder {
     if (auto pos = what.find("] "); !what.empty() && what[0] == '[' && pos != std::string::npos) {
       what = what.substr(pos + 2);
     }
+    // A number past a double's range is no syntax error and has no
+    // position in the library's message: it is named by where it stands.
+    if (ex.id == kNumberOverflow) {
+      const std::string pointer = PendingPointer();
+      what = (pointer.empty() ? "/" : pointer) + ": " + what + " (beyond the range of a double)";
+    }
     error_ = what;
     return false;
   }
@@ -61,6 +67,9 @@ class StrictDomBuilder {
   const std::string& error() const { return error_; }
 
  private:
+  // nlohmann's out_of_range.406, "number overflow parsing '1e400'".
+  static constexpr int kNumberOverflow = 406;
+
   struct Frame {
     json* value;
     std::string pointer;

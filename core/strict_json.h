@@ -29,8 +29,9 @@ namespace kickoff {
 inline constexpr size_t kMaxJsonDepth = 64;
 
 // Parses text as JSON. On error the Status message is "<source>: ..." with the
-// line and column of a syntax error, the JSON pointer of a duplicate key, or
-// the pointer where kMaxJsonDepth was passed.
+// line and column of a syntax error, the JSON pointer of a duplicate key or
+// of a number beyond a double's range (1e400), or the pointer where
+// kMaxJsonDepth was passed.
 Result<nlohmann::json> ParseStrictJson(std::string_view text, std::string_view source);
 
 // Reads a whole file and parses it with ParseStrictJson; errors name the path.

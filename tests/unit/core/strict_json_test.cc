@@ -48,6 +48,23 @@ TEST(StrictJsonTest, NestingIsBoundedAndTheErrorNamesWhereItWasPassed) {
   EXPECT_EQ(r.status().message(), "body: " + pointer + ": nested deeper than 64 levels");
 }
 
+TEST(StrictJsonTest, ANumberBeyondADoubleNamesItsPointer) {
+  // Issue 37: "number overflow parsing '1e400'" said neither where nor which file.
+  Result<json> r = ParseStrictJson(R"({"sequential": {"elo0": 0, "elo1": 1e400}})", "spec.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(),
+            "spec.json: /sequential/elo1: number overflow parsing '1e400' (beyond the range of a "
+            "double)");
+  r = ParseStrictJson(R"({"a": [1, -2e308, 3]})", "t.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.status().message(), HasSubstr("t.json: /a/1: number overflow parsing '-2e308'"));
+  r = ParseStrictJson("1e999", "body");
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.status().message(), HasSubstr("body: /: number overflow"));
+  // The largest doubles and the smallest still read.
+  EXPECT_TRUE(ParseStrictJson(R"([1.7976931348623157e308, 4.9e-324, 1e-400])", "t").ok());
+}
+
 TEST(StrictJsonTest, PointerEscaping) {
   EXPECT_EQ(JsonPointerAppend("/a", "b~c/d"), "/a/b~0c~1d");
   EXPECT_EQ(JsonPointerAppend("", size_t{3}), "/3");
