@@ -24,8 +24,26 @@
 //
 // Zero counts are replaced by 0.001 before an LLR is computed (fishtest's
 // regularisation), and before an estimate when the sample has no spread, so
-// that one-sided samples give finite figures. Pure
-// functions, no state; distributions and root finding from Boost.Math.
+// that one-sided samples give finite figures; past a million units every
+// bin counts at least 1e-9 of the units (no probability below what the
+// root finding separates in doubles). Pure functions, no state;
+// distributions and root finding from Boost.Math.
+//
+// Nothing here throws, and every figure is finite, for any counts (zeros,
+// up to INT64_MAX), any bounds and any moments (tests/fuzz/
+// sequential_fuzz.cc): Boost.Math reports through its ignore_error
+// policies and every bracket is checked before a root is sought. The
+// normalised model's maximum likelihood under a t-value constraint (see
+// core/sequential_spec.h for why it exists for every bound the spec takes)
+// is fishtest's fixed-point iteration ("normalized_elo_practical" 4.1)
+// where that converges, as it does for the narrow intervals fishtest runs;
+// from about t = 0.9 (normalised Elo 300 per match, 230 per pair) the
+// iteration's first step has no solution, and the maximum is then the best
+// stationary point of the likelihood on the constraint, found by a scan of
+// the mean (ScanWithTValue in sprt.cc, checked against a brute-force
+// search in tests/unit/analysis/sprt_test.cc). Should neither find one
+// (never seen in the fuzzing), EloLlr() answers 0: no evidence, so the test
+// continues rather than decide on a figure it could not compute.
 #ifndef KICKOFF_ANALYSIS_SPRT_H_
 #define KICKOFF_ANALYSIS_SPRT_H_
 
@@ -58,7 +76,9 @@ std::string_view Name(Verdict v);
 Verdict VerdictOf(double llr, const LlrBounds& bounds);
 
 // The GSPRT log-likelihood ratio of elo1 against elo0 for counts of 3 or 5
-// bins (0 when there are none).
+// bins (0 when there are none, or a count is negative). Bounds are taken
+// within +-kMaxSequentialElo (core/sequential_spec.h), the spec's limit;
+// non-finite bounds give 0.
 double EloLlr(const ScoreCounts& counts, double elo0, double elo1, EloModel model);
 
 // The Elo difference the counts show, with 95% intervals from the normal

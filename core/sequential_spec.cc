@@ -16,10 +16,6 @@ using nlohmann::json;
 
 constexpr const char* kAt = "/sequential";
 
-// Bounds far outside any two teams' difference are typing errors.
-constexpr double kMaxElo = 2000;
-constexpr double kMaxGoals = 50;
-
 void ReadErrorRate(ObjectReader& r, const char* key, double* out, Diagnostics& diag) {
   if (r.Number(key, out, false) && !(*out > 0 && *out < 0.5)) {
     diag.Add(r.PointerOf(key), "must be a probability above 0 and below 0.5");
@@ -181,7 +177,7 @@ SequentialSpec ReadSequential(const json& section, Diagnostics& diag) {
   ReadErrorRate(r, "alpha", &s.alpha, diag);
   ReadErrorRate(r, "beta", &s.beta, diag);
   if (s.test == SequentialTest::kHeadToHead) {
-    ReadBoundPair(r, "elo0", "elo1", kMaxElo, &s.elo0, &s.elo1, diag);
+    ReadBoundPair(r, "elo0", "elo1", kMaxSequentialElo, &s.elo0, &s.elo1, diag);
     std::string model;
     if (r.String("elo_model", &model, false)) {
       if (std::optional<EloModel> m = ParseEloModel(model)) {
@@ -192,7 +188,7 @@ SequentialSpec ReadSequential(const json& section, Diagnostics& diag) {
       }
     }
   } else {
-    ReadBoundPair(r, "goals0", "goals1", kMaxGoals, &s.goals0, &s.goals1, diag);
+    ReadBoundPair(r, "goals0", "goals1", kMaxSequentialGoals, &s.goals0, &s.goals1, diag);
   }
   r.Finish();
   return s;

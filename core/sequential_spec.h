@@ -21,6 +21,19 @@
 //
 // A test covers matches queued at submission: its matchups cannot play after
 // training. Its maximum is the matches of its matchups.
+//
+// Limits: elo0 < elo1 within +-kMaxSequentialElo, goals0 < goals1 within
+// +-kMaxSequentialGoals; bounds far outside any two teams' difference are
+// typing errors. Both Elo models take the same range, because both can
+// represent every bound in it: a logistic bound is a mean score strictly
+// inside (0, 1) (1 - 1e-5 at 2000); a normalised one is a t-value,
+// (mean - 1/2) / sigma = nelo ln 10 / 800 per match (5.76 at 2000, and
+// sqrt(2) times that for a pair), and every finite t-value is the t-value
+// of a distribution with every bin above 0 (mass 1 - e on the top score
+// and e / k on each other bin gives t -> infinity as e -> 0, and t is
+// continuous), so the likelihood has its maximum under every hypothesis
+// and analysis/sprt.h finds it (the wide intervals that used to stop
+// fishtest's iteration included, as [0, 300] normalised on pairs).
 #ifndef KICKOFF_CORE_SEQUENTIAL_SPEC_H_
 #define KICKOFF_CORE_SEQUENTIAL_SPEC_H_
 
@@ -37,6 +50,9 @@ namespace kickoff {
 
 struct MatchupSpec;
 struct BatchSpec;
+
+inline constexpr double kMaxSequentialElo = 2000;
+inline constexpr double kMaxSequentialGoals = 50;
 
 enum class SequentialTest { kHeadToHead, kCommonOpponents };
 std::string_view Name(SequentialTest t);

@@ -32,6 +32,7 @@ add_executable(kickoff_unit_tests
   unit/analysis/rcg_reader_test.cc
   unit/analysis/rcl_reader_test.cc
   unit/analysis/sprt_test.cc
+  unit/analysis/sprt_bounds_test.cc
   unit/analysis/stats_test.cc
   unit/cli/extract_command_test.cc
   unit/cli/report_command_test.cc

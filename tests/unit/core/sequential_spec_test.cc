@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include "core/batch_spec.h"
 
 namespace kickoff {
@@ -88,6 +90,25 @@ TEST(SequentialSpecTest, CommonOpponentsPairTheMatchupsOfEachOpponent) {
   EXPECT_EQ(layout.matches, 140);  // the head-to-head matchup is not in it
   EXPECT_EQ(layout.matches_per_unit, 4);
   EXPECT_EQ(layout.PartOf(4), -1);
+}
+
+TEST(SequentialSpecTest, BothEloModelsTakeTheWholeRange) {
+  // The normalised model represents every bound within the limit (the
+  // header says why), so [0, 300] to [-2000, 2000] are valid specs, and the
+  // statistics handle them (tests/unit/analysis/sprt_bounds_test.cc).
+  for (const char* model : {"logistic", "normalized"}) {
+    for (auto [elo0, elo1] : {std::pair{0, 300}, {0, 400}, {0, 1000}, {0, 2000}, {-2000, 2000}}) {
+      json doc = HeadToHead();
+      doc["sequential"]["elo_model"] = model;
+      doc["sequential"]["elo0"] = elo0;
+      doc["sequential"]["elo1"] = elo1;
+      EXPECT_EQ(Error(doc), "") << model << " " << elo0 << " " << elo1;
+    }
+  }
+  json doc = HeadToHead();
+  doc["sequential"]["elo_model"] = "normalized";
+  doc["sequential"]["elo1"] = kMaxSequentialElo + 1;
+  EXPECT_EQ(Error(doc), "x.json: /sequential/elo1: must be between -2000 and 2000");
 }
 
 TEST(SequentialSpecTest, ToJsonRoundTrips) {
