@@ -18,6 +18,7 @@ add_library(kickoff_orchestrator STATIC
   artifact_staging.cc
   coordinator.cc
   coordinator_views.cc
+  coordinator_follow_ups.cc
   coordinator_sequential.cc
   coordinator_shared.cc
   artifact_verifier.cc

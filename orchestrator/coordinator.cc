@@ -316,6 +316,9 @@ void Coordinator::CountCompletion(const db::TaskRow& task, const db::Completion&
 }
 
 Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t now_ms) {
+  if (!pending_follow_ups_.empty()) {
+    RetryPendingFollowUps(now_ms);  // before this completion, in the order they came
+  }
   Result<msg::Completion> in = msg::Completion::FromJson(body, "body");
   if (!in.ok()) {
     return Rebase(in.status(), "body");
@@ -369,13 +372,11 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
     KICKOFF_RETURN_IF_ERROR(AdoptArtifacts(task, *in, c, now_ms));
   }
   KICKOFF_ASSIGN_OR_RETURN(TaskState next, store_->Complete(c));
+  // Committed: from here the answer is what the commit did (coordinator.h,
+  // pending_follow_ups).
   ArtifactsStored(task, c, next);
   CountCompletion(task, c, now_ms);
-  if (next == TaskState::kDone && c.match_result && !finished.empty()) {
-    KICKOFF_RETURN_IF_ERROR(
-        TrackSequential(task.batch_id, finished.front().payload.match, *c.match_result, now_ms));
-  }
-  KICKOFF_RETURN_IF_ERROR(PlanFollowUps(task.batch_id, finished, now_ms));
+  AfterCommit(task, c, next, finished, now_ms);
   return json{{"task", task_id}, {"state", std::string(Name(next))}};
 }
 
@@ -473,109 +474,14 @@ PlannedMatches Coordinator::PlannedMatchesOf(const db::BatchRow& b, int64_t queu
   return Planned(plan.ok() ? plan->get() : nullptr, ended, queued);
 }
 
-Result<bool> Coordinator::TrainingMayBeDue(int64_t batch_id) {
-  // Training waits for every match and extract task; the matches after it
-  // wait for training to have been queued. While a match or extract task is
-  // open and no train task exists (a completion in the middle of phase 1,
-  // nearly all of them), neither is due: two or three indexed lookups then,
-  // not a count of every task of the batch.
-  for (TaskKind kind : {TaskKind::kMatch, TaskKind::kExtract}) {
-    KICKOFF_ASSIGN_OR_RETURN(bool open, store_->HasTask(batch_id, kind, true));
-    if (open) {
-      KICKOFF_ASSIGN_OR_RETURN(bool trained, store_->HasTask(batch_id, TaskKind::kTrain, false));
-      return trained;
-    }
-  }
-  return true;
-}
-
-Status Coordinator::PlanFollowUps(int64_t batch_id, const std::vector<FinishedMatch>& finished,
-                                  int64_t now_ms) {
-  KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
-  KICKOFF_ASSIGN_OR_RETURN(std::shared_ptr<const BatchPlan> plan, PlanOf(b));
-  if (b.cancelled_at || plan == nullptr || (!plan->spec.extract && !plan->spec.train)) {
-    return Status::Ok();
-  }
-  std::vector<db::NewTask> add;
-  for (const FinishedMatch& m : finished) {
-    if (std::optional<db::NewTask> t = ExtractTaskFor(*plan, m)) {
-      add.push_back(*std::move(t));
-    }
-  }
-  if (!add.empty()) {
-    KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, add, now_ms).status());
-  }
-  if (!plan->spec.train) {
-    return Status::Ok();
-  }
-  KICKOFF_ASSIGN_OR_RETURN(bool may_be_due, TrainingMayBeDue(batch_id));
-  if (!may_be_due) {
-    return Status::Ok();
-  }
-  KICKOFF_ASSIGN_OR_RETURN(db::Progress p, store_->GetProgress(batch_id));
-  const PhaseState state = PhaseState::Of(p);
-  if (std::vector<db::NewTask> train = TrainingTasks(*plan, state); !train.empty()) {
-    KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, train, now_ms).status());
-  }
-  if (!AfterTrainingIsDue(*plan, state)) {
-    return Status::Ok();
-  }
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ModelRow> rows, store_->ListModels(std::nullopt));
-  std::vector<TrainedModel> models;
-  for (const db::ModelRow& row : rows) {
-    if (row.batch_id == batch_id) {
-      models.push_back({row.task_id, row.team, row.level, row.path.substr(row.path.rfind('/') + 1),
-                        row.sampling});
-    }
-  }
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::NewTask> later, AfterTrainingTasks(*plan, models));
-  if (!later.empty()) {
-    KICKOFF_RETURN_IF_ERROR(store_->EnqueueTasks(batch_id, later, now_ms).status());
-  }
-  return Status::Ok();
-}
-
-Status Coordinator::RecoverFollowUps(int64_t batch_id, int64_t now_ms) {
-  // A decision of the batch's sequential test that was not recorded.
-  KICKOFF_ASSIGN_OR_RETURN(db::BatchRow b, store_->GetBatch(batch_id));
-  if (!b.finished_at && !b.cancelled_at) {
-    KICKOFF_RETURN_IF_ERROR(TrackerOf(b, now_ms).status());
-  }
-  // Every completed match without its extract task, then the phases.
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> extracts,
-                           store_->ListTasks(batch_id, TaskKind::kExtract));
-  std::set<int64_t> have;
-  for (const db::TaskRow& t : extracts) {
-    have.insert(t.seq);
-  }
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::MatchResultRow> results,
-                           store_->ListMatchResults(batch_id));
-  KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> matches,
-                           store_->ListTasks(batch_id, TaskKind::kMatch));
-  std::map<int64_t, const db::TaskRow*> match_of;
-  for (const db::TaskRow& m : matches) {
-    match_of[m.id] = &m;
-  }
-  std::vector<FinishedMatch> finished;
-  for (const db::MatchResultRow& r : results) {
-    auto it = match_of.find(r.task_id);
-    if (r.outcome != MatchOutcome::kCompleted || it == match_of.end() ||
-        have.count(it->second->seq) != 0) {
-      continue;
-    }
-    Result<msg::MatchPayload> payload = StoredPayload<msg::MatchPayload>(*it->second);
-    if (payload.ok()) {  // else not a match this version wrote: nothing to extract from it
-      finished.push_back({r.task_id, it->second->seq, r.outcome, *std::move(payload)});
-    }
-  }
-  return PlanFollowUps(batch_id, finished, now_ms);
-}
-
 Result<int64_t> Coordinator::ReapExpired(int64_t now_ms) {
   KICKOFF_ASSIGN_OR_RETURN(std::vector<int64_t> ids, store_->ExpireLeases(now_ms));
   for (int64_t id : ids) {
     staging_.DropStale(id);
     DropStaleShared(id);
+  }
+  if (!pending_follow_ups_.empty()) {
+    RetryPendingFollowUps(now_ms);
   }
   return static_cast<int64_t>(ids.size());
 }

@@ -136,8 +136,23 @@ class Coordinator {
   Result<nlohmann::json> Models(const std::optional<std::string>& team,
                                 const std::vector<int64_t>& batches, bool with_curves);
 
-  // Requeues expired leases; returns how many.
+  // Requeues expired leases; returns how many. Also the tick that plans
+  // what failed after an earlier completion (pending_follow_ups()).
   Result<int64_t> ReapExpired(int64_t now_ms);
+
+  // Batches whose sequential count or follow-ups failed after a completion
+  // of theirs was committed, not yet planned again. A completion is answered
+  // by what its commit did (the worker must not retry or undo a stored
+  // completion, worker/delivery.cc), so such a failure is kept here instead
+  // and planned again, with the test rebuilt from the store
+  // (RecoverFollowUps), at the next completion of any task, at each
+  // ReapExpired and at the next start; planning twice adds nothing.
+  const std::set<int64_t>& pending_follow_ups() const { return pending_follow_ups_; }
+  // Tests: called with the batch where a completion's sequential count and
+  // follow-ups are planned (and planned again); an error it returns, or an
+  // exception it throws, is a failure there. Empty: none.
+  using FollowUpFault = std::function<Status(int64_t batch_id)>;
+  void InjectFollowUpFault(FollowUpFault fault) { follow_up_fault_ = std::move(fault); }
   // Prometheus text exposition.
   std::string Metrics();
 
@@ -160,6 +175,13 @@ class Coordinator {
   Result<bool> TrainingMayBeDue(int64_t batch_id);
   Status PlanFollowUps(int64_t batch_id, const std::vector<FinishedMatch>& finished,
                        int64_t now_ms);
+  // After a completion is committed: the sequential count (when the task
+  // is done) and the follow-ups; never fails (pending_follow_ups()).
+  void AfterCommit(const db::TaskRow& task, const db::Completion& c, TaskState next,
+                   const std::vector<FinishedMatch>& finished, int64_t now_ms);
+  // RecoverFollowUps for each pending batch, the test rebuilt from the
+  // store; those that fail again stay pending.
+  void RetryPendingFollowUps(int64_t now_ms);
   // At start: the follow-ups of every completed match of the batch that has
   // none, in case kickoffd stopped between a completion and its follow-ups.
   Status RecoverFollowUps(int64_t batch_id, int64_t now_ms);
@@ -219,6 +241,8 @@ class Coordinator {
   } shared_counters_;
   std::map<int64_t, std::shared_ptr<const BatchPlan>> plans_;       // by batch id
   std::map<int64_t, std::unique_ptr<SequentialTracker>> trackers_;  // by batch id
+  std::set<int64_t> pending_follow_ups_;
+  FollowUpFault follow_up_fault_;
   // Metrics kept in memory since start.
   std::map<std::string, int64_t> matches_by_outcome_;
   std::map<std::string, std::pair<double, int64_t>> durations_;  // kind -> (sum s, count)

@@ -57,6 +57,7 @@ add_executable(kickoff_unit_tests
   unit/db/store_test.cc
   unit/orchestrator/api_routes_test.cc
   unit/orchestrator/artifact_staging_test.cc
+  unit/orchestrator/coordinator_follow_ups_test.cc
   unit/orchestrator/coordinator_sequential_test.cc
   unit/orchestrator/coordinator_test.cc
   unit/orchestrator/follow_ups_test.cc
