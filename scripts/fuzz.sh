@@ -35,9 +35,10 @@ seed config configs/matchups/*.json configs/teams/*.json configs/servers/*.json
 seed http_request tests/fuzz/seeds/http/*
 seed api_json tests/fuzz/seeds/api/*
 seed worker_messages tests/fuzz/seeds/worker/*
+seed sequential tests/fuzz/seeds/sequential/*
 
 status=0
-for target in rcg_reader rcl_reader config http_request api_json worker_messages; do
+for target in rcg_reader rcl_reader config http_request api_json worker_messages sequential; do
   dict=()
   if [[ -f tests/fuzz/${target%_json}.dict ]]; then
     dict=(-dict="tests/fuzz/${target%_json}.dict")
