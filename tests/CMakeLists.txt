@@ -32,6 +32,7 @@ add_executable(kickoff_unit_tests
   unit/analysis/rcg_reader_test.cc
   unit/analysis/rcl_reader_test.cc
   unit/analysis/sprt_test.cc
+  unit/analysis/sprt_bounds_test.cc
   unit/analysis/stats_test.cc
   unit/cli/extract_command_test.cc
   unit/cli/hostile_strings_test.cc
@@ -59,6 +60,7 @@ add_executable(kickoff_unit_tests
   unit/db/store_test.cc
   unit/orchestrator/api_routes_test.cc
   unit/orchestrator/artifact_staging_test.cc
+  unit/orchestrator/coordinator_follow_ups_test.cc
   unit/orchestrator/coordinator_sequential_test.cc
   unit/orchestrator/coordinator_test.cc
   unit/orchestrator/follow_ups_test.cc
