@@ -10,6 +10,7 @@ kickoff_set_defaults(minisim_common)
 add_library(minisim_server_lib STATIC
   server/log_writer.cc
   server/options.cc
+  server/protocol.cc
   server/server.cc
   server/world.cc
 )
@@ -30,3 +31,11 @@ kickoff_set_defaults(minisim_team_lib)
 add_executable(minisim-team team/main.cc)
 target_link_libraries(minisim-team PRIVATE minisim_team_lib)
 kickoff_set_defaults(minisim-team)
+
+# A whole match in one process (World and two TeamBrains), for studies that
+# need many matches (bench/null_bench.cc).
+add_library(minisim_local STATIC
+  local/local_match.cc
+)
+target_link_libraries(minisim_local PUBLIC minisim_server_lib minisim_team_lib)
+kickoff_set_defaults(minisim_local)

@@ -98,10 +98,11 @@ add_executable(kickoff_integration_tests
   integration/model_marking_test.cc
   integration/nightly_test.cc
   integration/minisim_test.cc
+  integration/local_match_test.cc
   integration/pipeline_e2e_test.cc
   integration/worker_e2e_test.cc
 )
-target_link_libraries(kickoff_integration_tests PRIVATE kickoff_cli kickoff_client kickoff_worker kickoff_trainer kickoff_analysis kickoff_core minisim_team_lib kickoff_test_support
+target_link_libraries(kickoff_integration_tests PRIVATE kickoff_cli kickoff_client kickoff_worker kickoff_trainer kickoff_analysis kickoff_core minisim_team_lib minisim_local kickoff_test_support
   GTest::gtest_main SQLite::SQLite3 ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_integration_tests)
 add_dependencies(kickoff_integration_tests minisim minisim-team noisy-team kickoffd kickoff-worker kickoff)

@@ -16,6 +16,7 @@
 #include <iostream>
 
 #include "core/sexp.h"
+#include "sim/server/protocol.h"
 
 namespace kickoff::sim {
 namespace {
@@ -448,101 +449,27 @@ void Server::HandleClient(Client& c) {
 }
 
 void Server::ParseCommands(Client& c, const std::string& msg) {
-  SexpCursor cur(msg);
-  while (cur.Open()) {
-    std::string_view name;
-    if (!cur.Atom(&name)) {
-      std::cerr << "Error parsing >" << msg << "<" << std::endl;
-      return;
-    }
-    Command cmd;
-    double a = 0;
-    double b = 0;
-    bool ok = true;
-    if (name == "dash") {
-      ok = cur.Number(&a);
-      if (!cur.Number(&b)) {
-        b = 0;
-      }
-      cmd.body = BodyCommand::kDash;
-    } else if (name == "turn") {
-      ok = cur.Number(&a);
-      cmd.body = BodyCommand::kTurn;
-    } else if (name == "kick") {
-      ok = cur.Number(&a) && cur.Number(&b);
-      cmd.body = BodyCommand::kKick;
-    } else if (name == "catch") {
-      ok = cur.Number(&a);
-      cmd.body = BodyCommand::kCatch;
-    } else if (name == "move") {
-      ok = cur.Number(&a) && cur.Number(&b);
-      cmd.body = BodyCommand::kMove;
-      if (c.side == 'r') {  // move takes the team's own frame, as in rcssserver
-        a = -a;
-        b = -b;
-      }
-    } else if (name == "turn_neck") {
-      ok = cur.Number(&cmd.neck);
-      cmd.turn_neck = true;
-    } else if (name == "done") {
-      c.awaiting_done = false;
-    } else if (name == "bye") {
-      std::cout << "A player disconnected : (" << TeamName(c.side) << " " << c.unum << ")"
-                << std::endl;
-      world_->Disable(c.side, c.unum);
-      c.awaiting_done = false;
-      return;
-    }
-    // Unknown commands (say, change_view, ...) are ignored, as minisim models none of them.
-    while (!cur.PeekClose() && !cur.AtEnd()) {
-      cur.Skip();
-    }
-    if (!ok || !cur.Close()) {
-      std::cerr << "Error parsing >" << msg << "<" << std::endl;
-      return;
-    }
-    cmd.a = a;
-    cmd.b = b;
-    if (cmd.body != BodyCommand::kNone || cmd.turn_neck) {
-      world_->Queue(c.side, c.unum, cmd);
-    }
+  const PlayerDatagram d = ParsePlayerDatagram(msg, c.side);
+  for (const Command& cmd : d.commands) {
+    world_->Queue(c.side, c.unum, cmd);
+  }
+  if (d.done) {
+    c.awaiting_done = false;
+  }
+  if (d.error) {
+    std::cerr << "Error parsing >" << msg << "<" << std::endl;
+  }
+  if (d.bye) {
+    std::cout << "A player disconnected : (" << TeamName(c.side) << " " << c.unum << ")"
+              << std::endl;
+    world_->Disable(c.side, c.unum);
+    c.awaiting_done = false;
   }
 }
 
 void Server::SendState() {
-  const World& w = *world_;
-  std::string& s = state_msg_;
-  s.clear();
-  s += "(fullstate ";
-  s += std::to_string(w.time());
-  s += " (pmode ";
-  s += PlayModeName(w.mode());
-  s += ") (score ";
-  s += std::to_string(w.score('l'));
-  s += ' ';
-  s += std::to_string(w.score('r'));
-  s += ") ((b) ";
-  AppendNumbers(s, {w.ball().pos.x, w.ball().pos.y, w.ball().vel.x, w.ball().vel.y}, 4);
-  s += ')';
-  for (const Player& p : w.players()) {
-    if (!p.enabled) {
-      continue;
-    }
-    s += " ((p ";
-    s += p.side;
-    s += ' ';
-    s += std::to_string(p.unum);
-    s += p.goalie ? " g " : " ";
-    s += std::to_string(p.type);
-    s += ") ";
-    AppendNumbers(s, {p.pos.x, p.pos.y, p.vel.x, p.vel.y}, 4);
-    s += ' ';
-    AppendNumbers(s, {p.body, p.neck}, 3);
-    s += ' ';
-    AppendNumber(s, p.stamina, 1);
-    s += ')';
-  }
-  s += ')';
+  WriteFullState(*world_, &state_msg_);
+  const std::string& s = state_msg_;
   for (Client& c : clients_) {
     if (!world_->player(c.side, c.unum).enabled) {
       c.awaiting_done = false;
