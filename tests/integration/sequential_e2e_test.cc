@@ -3,10 +3,15 @@
 // stronger candidate stops with H1 well before the maximum; two identical
 // teams stop with H0 or play to the maximum; no queued match of a decided
 // test is played after the decision; `kickoff report sprt` says so in its
-// exit code.
+// exit code. An A/A test (one program under two names, the shipped twins of
+// configs/teams/minisim.json) at [0, 50] does not accept H1, and every match
+// it played scored what sim/local/local_match.h plays from the match's seed:
+// the pipeline plays the pure function of the seed that the null study
+// (bench/null_bench.cc) measures.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "sim/local/local_match.h"
 #include "tests/support/cluster.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/temp_dir.h"
@@ -18,10 +23,10 @@ using nlohmann::json;
 using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 
-json HeadToHead(const std::string& candidate, const std::string& baseline, int rounds,
-                double elo1) {
+json HeadToHead(const std::string& candidate, const std::string& baseline, int rounds, double elo1,
+                int half_time = 300) {
   return {{"name", "sprt-" + candidate},
-          {"server", {{"options", {{"server::half_time", 300}}}}},
+          {"server", {{"options", {{"server::half_time", half_time}}}}},
           {"matchups",
            {{{"left", candidate}, {"right", baseline}, {"rounds", rounds}, {"swap_sides", true}}}},
           {"sequential",
@@ -108,6 +113,39 @@ TEST(SequentialE2eTest, IdenticalTeamsStopWithH0OrPlayToTheMaximum) {
     EXPECT_EQ(rc, 4) << out;
     EXPECT_THAT(out, HasSubstr("inconclusive: no decision after 24 of 24 matches"));
   }
+}
+
+TEST(SequentialE2eTest, AnAaTestDoesNotAcceptH1AndPlaysTheSeedsPureFunction) {
+  Cluster c(10);
+  json spec = HeadToHead("Cyrus2017", "Cyrus2017.twin", 40, 50, 30);
+  spec["seed"] = 41;
+  const int64_t batch = c.SubmitSpec(spec);
+  ASSERT_GT(batch, 0);
+  c.StartWorker("w1", 2);
+  ASSERT_TRUE(c.WaitFinished(batch, 400s)) << c.Show(batch).dump();
+  const json show = c.Show(batch);
+  const std::string verdict = show["sequential"]["verdict"];
+  EXPECT_NE(verdict, "H1") << show.dump();
+  const auto [rc, out] = ReportSprt(c, batch);
+  EXPECT_EQ(rc, verdict == "H0" ? 3 : 4) << out;
+  // Each played match against the same seeds played in one process.
+  const sim::Style cyrus = *sim::FindStyle("cyrus2017");
+  int compared = 0;
+  const json results = c.Results(batch);
+  for (const json& m : results["matches"]) {
+    if (m["state"] != "done") {
+      continue;
+    }
+    sim::LocalMatchConfig local;
+    local.left = local.right = cyrus;
+    local.server_seed = local.left_seed = local.right_seed = m["seed"].get<uint64_t>();
+    local.world = sim::MinisimProfileWorld(30);
+    const sim::LocalMatchResult r = sim::PlayLocalMatch(local);
+    EXPECT_EQ(m["left_score"], r.score_l) << m.dump();
+    EXPECT_EQ(m["right_score"], r.score_r) << m.dump();
+    ++compared;
+  }
+  EXPECT_GE(compared, 10);
 }
 
 }  // namespace

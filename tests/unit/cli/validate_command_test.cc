@@ -32,14 +32,26 @@ TEST(ValidateCommandTest, EveryShippedBatchIsValidOnBothRegistries) {
        {std::pair{"configs/teams/minisim.json", "configs/servers/minisim.json"},
         std::pair{"configs/teams/example-real.json", "configs/servers/rcssserver.json"}}) {
     std::ostringstream out, err;
-    ValidateOptions opts{ShippedBatches(false), SourcePath(teams), SourcePath(server)};
+    const bool minisim = std::string(teams).find("minisim") != std::string::npos;
+    std::vector<std::string> batches = ShippedBatches(false);
+    if (!minisim) {
+      // The null tests of minisim's styles (aa-*.json) play twins that only
+      // minisim's registry has: a real Oxsy2017 cannot take a second name.
+      std::erase_if(batches, [](const std::string& f) {
+        return std::filesystem::path(f).filename().string().rfind("aa-", 0) == 0;
+      });
+    }
+    ValidateOptions opts{batches, SourcePath(teams), SourcePath(server)};
     // The example registry's teams are not installed here.
-    opts.local_checks = std::string(teams).find("minisim") != std::string::npos;
+    opts.local_checks = minisim;
     EXPECT_EQ(RunValidate(opts, out, err), 0) << err.str();
     EXPECT_EQ(err.str(), "");
     EXPECT_THAT(out.str(), HasSubstr("dataset-helios2017.json: 200 matches\n"));
     EXPECT_THAT(out.str(), HasSubstr("table3-cyrus2017-vs-cyrus2018.json: 600 matches\n"));
     EXPECT_THAT(out.str(), HasSubstr("ok: " + SourcePath("configs/matchups/demo.json")));
+    if (minisim) {
+      EXPECT_THAT(out.str(), HasSubstr("aa-oxsy2017.json: 200 matches\n"));
+    }
   }
   std::ostringstream out, err;
   ValidateOptions real{ShippedBatches(true), SourcePath("configs/teams/rcss-prefix.json"), ""};
