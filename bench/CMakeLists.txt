@@ -62,3 +62,11 @@ target_compile_definitions(ui_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE
   KICKOFF_BINARY_DIR="${PROJECT_BINARY_DIR}" KICKOFF_KICKOFFD="$<TARGET_FILE:kickoffd>")
 add_dependencies(ui_bench kickoffd)
 kickoff_set_defaults(ui_bench)
+
+# The null study: A/A batches on minisim played in process (sim/local), their
+# bias and dispersion, and the shipped sequential example's false-H1 rate.
+add_executable(null_bench null_bench.cc)
+target_link_libraries(null_bench PRIVATE kickoff_orchestrator minisim_local benchmark::benchmark)
+target_include_directories(null_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(null_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+kickoff_set_defaults(null_bench)
