@@ -119,6 +119,10 @@ TEST(SequentialE2eTest, AnAaTestDoesNotAcceptH1AndPlaysTheSeedsPureFunction) {
   Cluster c(10);
   json spec = HeadToHead("Cyrus2017", "Cyrus2017.twin", 40, 50, 30);
   spec["seed"] = 41;
+  // Every answer in time however loaded the machine (sim/README.md), so that
+  // the processes play the seed's game.
+  spec["server"]["options"]["server::kick_off_wait"] = 50;
+  spec["server"]["options"]["minisim::synch_timeout_ms"] = 60000;
   const int64_t batch = c.SubmitSpec(spec);
   ASSERT_GT(batch, 0);
   c.StartWorker("w1", 2);
