@@ -54,6 +54,8 @@ add_executable(kickoff_unit_tests
   unit/core/utf8_test.cc
   unit/db/migrator_test.cc
   unit/db/store_test.cc
+  unit/integrations/librcsc_features_test.cc
+  unit/integrations/receiver_test.cc
   unit/orchestrator/api_routes_test.cc
   unit/orchestrator/artifact_staging_test.cc
   unit/orchestrator/coordinator_sequential_test.cc
@@ -78,6 +80,12 @@ target_link_libraries(kickoff_unit_tests PRIVATE
   kickoff_cli kickoff_orchestrator kickoff_worker kickoff_db kickoff_trainer kickoff_analysis kickoff_core minisim_server_lib kickoff_test_support GTest::gtest_main
   SQLite::SQLite3 ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_unit_tests)
+# The librcsc kit's headers as a team compiles them: C++17.
+add_library(kickoff_kit_cxx17_check OBJECT unit/integrations/cxx17_check.cc)
+set_target_properties(kickoff_kit_cxx17_check PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
+target_include_directories(kickoff_kit_cxx17_check PRIVATE ${PROJECT_SOURCE_DIR})
+kickoff_set_defaults(kickoff_kit_cxx17_check)
+add_dependencies(kickoff_unit_tests kickoff_kit_cxx17_check)
 gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # Tests that run the real programs (minisim, minisim-team, later kickoffd and
