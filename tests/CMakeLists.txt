@@ -146,9 +146,10 @@ gtest_discover_tests(kickoff_cluster_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEO
 # KICKOFF_RCSS_PREFIX (.ci/run prepares it from ../shared/rcss); each test
 # skips, saying why, when it is unset.
 add_executable(kickoff_real_tests
+  real/kit_world_model_test.cc
   real/real_stack_test.cc
 )
-target_link_libraries(kickoff_real_tests PRIVATE kickoff_cli kickoff_client kickoff_analysis kickoff_core
+target_link_libraries(kickoff_real_tests PRIVATE kickoff_cli kickoff_client kickoff_trainer kickoff_analysis kickoff_core
   kickoff_test_support GTest::gtest_main ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_real_tests)
 add_dependencies(kickoff_real_tests kickoffd kickoff-worker kickoff)
