@@ -62,3 +62,10 @@ target_compile_definitions(ui_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE
   KICKOFF_BINARY_DIR="${PROJECT_BINARY_DIR}" KICKOFF_KICKOFFD="$<TARGET_FILE:kickoffd>")
 add_dependencies(ui_bench kickoffd)
 kickoff_set_defaults(ui_bench)
+
+# The librcsc kit's cost per call (integrations/librcsc/).
+add_executable(kit_bench kit_bench.cc)
+target_link_libraries(kit_bench PRIVATE kickoff_trainer kickoff_analysis)
+target_include_directories(kit_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(kit_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+kickoff_set_defaults(kit_bench)
