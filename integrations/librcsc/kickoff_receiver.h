@@ -80,8 +80,8 @@ class ReceiverPredictor {
 
   // The probabilities that each teammate of a holder of team `passing`
   // receives, from the world w (kickoff_features.h for the frame rules);
-  // nullopt when off, or when the model's output is not finite (counted
-  // as a failure).
+  // nullopt when off, or when the model's output is not finite or its
+  // evaluation failed (counted as a failure).
   std::optional<Probabilities> Predict(const WorldSnapshot& w, Team passing) {
     if (!on_) {
       return std::nullopt;
@@ -92,7 +92,12 @@ class ReceiverPredictor {
     for (size_t i = 0; i < n; ++i) {
       input_[i] = static_cast<float>(features_[i]);
     }
-    const Probabilities p = model_.Predict(input_.data());
+    Probabilities p{};
+    try {
+      p = model_.Predict(input_.data());  // allocates its layers' vectors
+    } catch (...) {
+      p[0] = std::nan("");  // counted as a failure below
+    }
     total_seconds_ +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     for (double x : p) {
