@@ -55,6 +55,7 @@ add_executable(kickoff_unit_tests
   unit/db/migrator_test.cc
   unit/db/store_test.cc
   unit/integrations/librcsc_features_test.cc
+  unit/integrations/marking_test.cc
   unit/integrations/receiver_test.cc
   unit/orchestrator/api_routes_test.cc
   unit/orchestrator/artifact_staging_test.cc

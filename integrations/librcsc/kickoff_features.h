@@ -91,6 +91,9 @@ struct Holder {
 };
 
 using Features = std::array<double, kHighFeatureCount>;
+// A receiver model's answer: [u - 1] is the probability that the holder's
+// teammate u receives.
+using Probabilities = std::array<double, kTeamSize>;
 
 namespace detail {
 

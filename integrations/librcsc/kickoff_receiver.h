@@ -42,8 +42,6 @@
 
 namespace kickoff_librcsc {
 
-using Probabilities = std::array<double, kTeamSize>;  // [u - 1]: teammate u
-
 class ReceiverPredictor {
  public:
   // Larger files are refused unread (a model of the default size is 1.4 MB).

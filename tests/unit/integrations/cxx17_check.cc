@@ -5,7 +5,9 @@
 #error "this file must be compiled as C++17"
 #endif
 
+#include "integrations/librcsc/kickoff_dump.h"
 #include "integrations/librcsc/kickoff_features.h"
+#include "integrations/librcsc/kickoff_marking.h"
 #include "integrations/librcsc/kickoff_receiver.h"
 
 namespace {
@@ -15,7 +17,10 @@ namespace {
   kickoff_librcsc::Features f{};
   kickoff_librcsc::ComputeFeatures(w, kickoff_librcsc::Team::kTheirs, &f);
   kickoff_librcsc::ReceiverPredictor off;
-  return f[0] + (off.Predict(w, kickoff_librcsc::Team::kOurs) ? 1.0 : 0.0);
+  const auto marks = kickoff_librcsc::AssignMarks(
+      w, kickoff_librcsc::RankOpponents(w, 0, std::nullopt), {}, kickoff_librcsc::MarkingOptions());
+  return f[0] + (off.Predict(w, kickoff_librcsc::Team::kOurs) ? 1.0 : 0.0) +
+         static_cast<double>(marks.size() + kickoff_librcsc::DumpHeader().size());
 }
 
 }  // namespace
