@@ -147,6 +147,7 @@ gtest_discover_tests(kickoff_cluster_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEO
 # KICKOFF_RCSS_PREFIX (.ci/run prepares it from ../shared/rcss); each test
 # skips, saying why, when it is unset.
 add_executable(kickoff_real_tests
+  real/cyrus2dbase_kickoff_test.cc
   real/kit_world_model_test.cc
   real/real_stack_test.cc
 )

@@ -1,0 +1,165 @@
+// The Cyrus2DBase variant that marks with the receiver model
+// (integrations/cyrus2dbase, ctest label `real`): built into the prefix of
+// KICKOFF_RCSS_PREFIX by integrations/cyrus2dbase/build.sh (at once when it
+// is built already), then short real matches of `cyrus2018-real`
+// (configs/teams/rcss-kickoff.json) against helios-base through kickoffd and
+// a worker. The team's stderr goes to a file of the test (its registry entry
+// wrapped in `sh -c`), where each player's summary line is read. Skips,
+// saying why, when the prefix is unset.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/support/cluster.h"
+#include "tests/support/subprocess.h"
+#include "tests/support/temp_dir.h"
+#include "trainer/mlp.h"
+
+namespace kickoff::testing {
+namespace {
+
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+std::string RealPrefix() {
+  const char* p = std::getenv("KICKOFF_RCSS_PREFIX");
+  return p == nullptr ? "" : p;
+}
+
+json ReadJson(const std::string& path) { return json::parse(ReadFile(path)); }
+
+json EntryNamed(const json& registry, const std::string& name) {
+  for (const json& t : registry["teams"]) {
+    if (t["name"] == name) {
+      return t;
+    }
+  }
+  ADD_FAILURE() << name << " is not in the registry";
+  return json::object();
+}
+
+// The shipped entry of cyrus2018-real playing with `model` (its model_argv,
+// {model} filled) under `name`, its stderr appended to `err`.
+json Cyrus2018With(const json& shipped, const std::string& name, const std::string& model,
+                   const std::string& err) {
+  json t = shipped;
+  t["name"] = name;
+  json argv = json::array({"sh", "-c", "exec \"$0\" \"$@\" 2>>" + err});
+  for (const json& a : shipped["argv"]) {
+    argv.push_back(a);
+  }
+  for (const json& a : shipped["model_argv"]) {
+    argv.push_back(a == "{model}" ? json(model) : a);
+  }
+  t["argv"] = argv;
+  t.erase("model_argv");
+  return t;
+}
+
+std::vector<std::string> LinesWith(const std::string& path, const std::string& what) {
+  std::vector<std::string> out;
+  std::istringstream in(ReadFile(path));
+  for (std::string line; std::getline(in, line);) {
+    if (line.find(what) != std::string::npos) {
+      out.push_back(line);
+    }
+  }
+  return out;
+}
+
+class Cyrus2dbaseKickoffTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (RealPrefix().empty()) {
+      return;
+    }
+    build_ = RunCommand({"sh", SourcePath("integrations/cyrus2dbase/build.sh"), RealPrefix(), "2"},
+                        {}, 1800s);
+  }
+  void SetUp() override {
+    if (RealPrefix().empty()) {
+      GTEST_SKIP() << "KICKOFF_RCSS_PREFIX is not set: these tests build the Cyrus2DBase "
+                      "variant against the librcsc there and play it (../shared/rcss/build.sh)";
+    }
+    ASSERT_EQ(build_.code, 0) << build_.out << build_.err;
+  }
+  static inline CommandOutput build_;
+};
+
+TEST_F(Cyrus2dbaseKickoffTest, WithAModelEveryPlayerPredictsAndWithADamagedOneSaysWhyItIsOff) {
+  Cluster c(30);
+  const std::string good = c.dir().File("opponent.high.model");
+  ASSERT_TRUE(trainer::Mlp({385, 256, 64, 11}, 5).Save(good, "high", "HELIOS_BASE").ok());
+  const std::string text = ReadFile(good);
+  const std::string bad = c.dir().Write("damaged.model", text.substr(0, text.size() / 2));
+  const std::string good_err = c.dir().File("cyrus-good.stderr");
+  const std::string bad_err = c.dir().File("cyrus-bad.stderr");
+
+  const json shipped = ReadJson(SourcePath("configs/teams/rcss-kickoff.json"));
+  const json cyrus = EntryNamed(shipped, "cyrus2018-real");
+  ASSERT_EQ(cyrus["model_argv"], json::array({"--kickoff-model", "{model}"}));
+  const json registry = {
+      {"teams", json::array({Cyrus2018With(cyrus, "cyrus2018-good", good, good_err),
+                             Cyrus2018With(cyrus, "cyrus2018-damaged", bad, bad_err),
+                             EntryNamed(shipped, "HeliosBase")})}};
+  const std::string teams = c.dir().Write("teams.json", registry.dump(2));
+  const json batch = {
+      {"name", "cyrus2018-real-short"},
+      {"server", {{"profile", "rcssserver19"}, {"options", {{"server::half_time", 20}}}}},
+      {"matchups",
+       json::array({{{"left", "cyrus2018-good"}, {"right", "HeliosBase"}, {"rounds", 1}},
+                    {{"left", "HeliosBase"}, {"right", "cyrus2018-damaged"}, {"rounds", 1}}})},
+      {"limits", {{"attempts", 1}, {"stall_seconds", 30}}}};
+  const int64_t id = c.SubmitWith(batch, teams, SourcePath("configs/servers/rcssserver19.json"));
+  c.StartWorker("real", 1);
+  ASSERT_TRUE(c.WaitFinished(id, 360s)) << c.Show(id).dump();
+  const json results = c.Results(id);
+  ASSERT_EQ(results["matches"].size(), 2u);
+  for (const json& m : results["matches"]) {
+    EXPECT_EQ(m.value("outcome", ""), "completed") << m.dump(2);
+    EXPECT_EQ(m["validity"]["present_at_end"], json::array({11, 11})) << m.dump();
+  }
+  EXPECT_EQ(Cluster::MatchProcessesUnder(c.dir().File("work")), 0);
+
+  // With the model: 11 players, each with the model on, predictions made,
+  // none failed, marking by Eq. 2.
+  const std::regex on("kickoff: receiver model on \\(" + good +
+                      ", team HELIOS_BASE, level high\\): ([0-9]+) predictions, 0 failed, "
+                      "[0-9.]+ us mean; player CYRUS2018 ([0-9]+) \\(l\\): marking Eq\\. 2, "
+                      "[0-9]+ marking cycles, ([0-9]+) with the model, [0-9]+ marks");
+  const std::vector<std::string> good_lines = LinesWith(good_err, "kickoff: receiver model");
+  ASSERT_EQ(good_lines.size(), 11u) << ReadFile(good_err);
+  std::set<int> players;
+  for (const std::string& line : good_lines) {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(line, m, on)) << line;
+    EXPECT_GT(std::stoi(m[1]), 0) << line;
+    EXPECT_EQ(m[1], m[3]) << line;  // every prediction was used for marking
+    players.insert(std::stoi(m[2]));
+    std::printf("[cyrus2018-real] %s\n", line.c_str());
+  }
+  EXPECT_EQ(players.size(), 11u);
+
+  // With the damaged file: one line each saying why, then a summary saying
+  // it was off, marking by Eq. 1.
+  EXPECT_EQ(LinesWith(bad_err, "kickoff: receiver model off: " + bad + ": ").size(), 11u)
+      << ReadFile(bad_err);
+  const std::vector<std::string> bad_lines =
+      LinesWith(bad_err, "kickoff: receiver model off (" + bad + ": ");
+  ASSERT_EQ(bad_lines.size(), 11u) << ReadFile(bad_err);
+  for (const std::string& line : bad_lines) {
+    EXPECT_THAT(line, ::testing::HasSubstr(" (r): marking Eq. 1, ")) << line;
+    EXPECT_THAT(line, ::testing::HasSubstr(", 0 with the model, ")) << line;
+  }
+  std::printf("[cyrus2018-real, damaged model] %s\n", bad_lines[0].c_str());
+}
+
+}  // namespace
+}  // namespace kickoff::testing
