@@ -63,7 +63,8 @@ class ReceiverPredictor {
       why_off_ = path + ": unknown error";
     }
     if (!on_) {
-      log << "kickoff: receiver model off: " << why_off_ << std::endl;
+      // One write: the players of a team often share one stderr.
+      log << ("kickoff: receiver model off: " + why_off_ + "\n") << std::flush;
     }
   }
 

@@ -95,19 +95,24 @@ void ExpectModelOn(const std::string& err, const std::string& model) {
   const std::regex on("kickoff: receiver model on \\(" + model +
                       ", team HELIOS_BASE, level high\\): ([0-9]+) predictions, 0 failed, "
                       "[0-9.]+ us mean; player CYRUS2018 ([0-9]+) \\(l\\): marking Eq\\. 2, "
-                      "[0-9]+ marking cycles, ([0-9]+) with the model, [0-9]+ marks");
+                      "[0-9]+ marking cycles, ([0-9]+) with the model \\(([0-9]+) changed the "
+                      "marks\\), [0-9]+ marks");
   const std::vector<std::string> good_lines = LinesWith(err, "kickoff: receiver model");
   ASSERT_EQ(good_lines.size(), 11u) << ReadFile(err);
   std::set<int> players;
+  int changed = 0;  // cycles whose marks the model changed, over the team
   for (const std::string& line : good_lines) {
     std::smatch m;
     ASSERT_TRUE(std::regex_search(line, m, on)) << line;
     EXPECT_GT(std::stoi(m[1]), 0) << line;
     EXPECT_EQ(m[1], m[3]) << line;  // every prediction was used for marking
+    EXPECT_LE(std::stoi(m[4]), std::stoi(m[3])) << line;
+    changed += std::stoi(m[4]);
     players.insert(std::stoi(m[2]));
     std::printf("[cyrus2018-real] %s\n", line.c_str());
   }
   EXPECT_EQ(players.size(), 11u);
+  std::printf("[cyrus2018-real] the model changed the marks in %d cycles over the team\n", changed);
 }
 
 // With the damaged file: one line each saying why, then a summary saying
@@ -120,7 +125,7 @@ void ExpectModelOff(const std::string& err, const std::string& model) {
   ASSERT_EQ(bad_lines.size(), 11u) << ReadFile(err);
   for (const std::string& line : bad_lines) {
     EXPECT_THAT(line, ::testing::HasSubstr(" (r): marking Eq. 1, ")) << line;
-    EXPECT_THAT(line, ::testing::HasSubstr(", 0 with the model, ")) << line;
+    EXPECT_THAT(line, ::testing::HasSubstr(", 0 with the model (0 changed the marks), ")) << line;
   }
   std::printf("[cyrus2018-real, damaged model] %s\n", bad_lines[0].c_str());
 }
