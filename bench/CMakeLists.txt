@@ -78,3 +78,10 @@ target_link_libraries(null_bench PRIVATE kickoff_orchestrator minisim_local benc
 target_include_directories(null_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(null_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 kickoff_set_defaults(null_bench)
+
+# The librcsc kit's cost per call (integrations/librcsc/).
+add_executable(kit_bench kit_bench.cc)
+target_link_libraries(kit_bench PRIVATE kickoff_trainer kickoff_analysis)
+target_include_directories(kit_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(kit_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+kickoff_set_defaults(kit_bench)

@@ -58,6 +58,9 @@ add_executable(kickoff_unit_tests
   unit/core/utf8_test.cc
   unit/db/migrator_test.cc
   unit/db/store_test.cc
+  unit/integrations/librcsc_features_test.cc
+  unit/integrations/marking_test.cc
+  unit/integrations/receiver_test.cc
   unit/orchestrator/api_routes_test.cc
   unit/orchestrator/artifact_staging_test.cc
   unit/orchestrator/coordinator_follow_ups_test.cc
@@ -83,6 +86,12 @@ target_link_libraries(kickoff_unit_tests PRIVATE
   kickoff_cli kickoff_orchestrator kickoff_worker kickoff_db kickoff_trainer kickoff_analysis kickoff_core minisim_server_lib kickoff_test_support GTest::gtest_main
   SQLite::SQLite3 ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_unit_tests)
+# The librcsc kit's headers as a team compiles them: C++17.
+add_library(kickoff_kit_cxx17_check OBJECT unit/integrations/cxx17_check.cc)
+set_target_properties(kickoff_kit_cxx17_check PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
+target_include_directories(kickoff_kit_cxx17_check PRIVATE ${PROJECT_SOURCE_DIR})
+kickoff_set_defaults(kickoff_kit_cxx17_check)
+add_dependencies(kickoff_unit_tests kickoff_kit_cxx17_check)
 gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # Tests that run the real programs (minisim, minisim-team, later kickoffd and
@@ -145,9 +154,11 @@ gtest_discover_tests(kickoff_cluster_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEO
 # KICKOFF_RCSS_PREFIX (.ci/run prepares it from ../shared/rcss); each test
 # skips, saying why, when it is unset.
 add_executable(kickoff_real_tests
+  real/cyrus2dbase_kickoff_test.cc
+  real/kit_world_model_test.cc
   real/real_stack_test.cc
 )
-target_link_libraries(kickoff_real_tests PRIVATE kickoff_cli kickoff_client kickoff_analysis kickoff_core
+target_link_libraries(kickoff_real_tests PRIVATE kickoff_cli kickoff_client kickoff_trainer kickoff_analysis kickoff_core
   kickoff_test_support GTest::gtest_main ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_real_tests)
 add_dependencies(kickoff_real_tests kickoffd kickoff-worker kickoff)
