@@ -26,6 +26,7 @@ add_library(kickoff_orchestrator STATIC
   data_lock.cc
   follow_ups.cc
   sequential.cc
+  http_answer.cc
   http_server.cc
   token.cc
   ui_access.cc

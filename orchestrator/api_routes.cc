@@ -269,36 +269,65 @@ ApiResponse ApiRouter::Handle(std::string_view method, std::string_view target_t
     body = *std::move(j);
   }
   const Target target = ParseTarget(target_text);
-  const std::vector<std::string>& seg = target.segments;
+  int64_t id = 0;
   std::optional<ApiResponse> bad_id;  // the path names an id that is not one
-  for (const Route& route : routes_) {
-    if (route.pattern.size() != seg.size()) {
-      continue;
-    }
-    int64_t id = 0;
-    bool match = true;
-    for (size_t i = 0; i < seg.size() && match; ++i) {
-      const std::string_view p = route.pattern[i];
-      if (p == ":batch" || p == ":task") {
-        std::optional<int64_t> n = ToInt(seg[i]);
-        if (!n) {
-          bad_id = ApiResponse::Error(404, "no " + std::string(p.substr(1)) + " " + seg[i]);
-          match = false;
-        }
-        id = n.value_or(0);
-      } else if (p != ":name" && p != seg[i]) {
-        match = false;
-      }
-    }
-    if (match && route.method == method) {
-      return route.handle({target, body, now_ms, id});
-    }
+  if (const Route* route = Find(method, target.segments, &id, &bad_id)) {
+    return route->handle({target, body, now_ms, id});
   }
   if (bad_id) {
     return *bad_id;
   }
   return ApiResponse::Error(404,
                             "no route " + std::string(method) + " " + std::string(target_text));
+}
+
+const ApiRouter::Route* ApiRouter::Find(std::string_view method,
+                                        const std::vector<std::string>& seg, int64_t* id,
+                                        std::optional<ApiResponse>* bad_id) const {
+  for (const Route& route : routes_) {
+    if (route.pattern.size() != seg.size()) {
+      continue;
+    }
+    bool match = true;
+    for (size_t i = 0; i < seg.size() && match; ++i) {
+      const std::string_view p = route.pattern[i];
+      if (p == ":batch" || p == ":task") {
+        std::optional<int64_t> n = ToInt(seg[i]);
+        if (!n) {
+          *bad_id = ApiResponse::Error(404, "no " + std::string(p.substr(1)) + " " + seg[i]);
+          match = false;
+        }
+        *id = n.value_or(0);
+      } else if (p != ":name" && p != seg[i]) {
+        match = false;
+      }
+    }
+    if (match && route.method == method) {
+      return &route;
+    }
+  }
+  return nullptr;
+}
+
+std::optional<bool> ApiRouter::TakesBody(std::string_view method, const Target& target) const {
+  int64_t id = 0;
+  std::optional<ApiResponse> bad_id;
+  const Route* route = Find(method, target.segments, &id, &bad_id);
+  return route == nullptr ? std::nullopt : std::optional<bool>(route->method == "POST");
+}
+
+std::vector<std::string> ApiRouter::Routes() const {
+  std::vector<std::string> out;
+  for (const Route& route : routes_) {
+    std::string line(route.method);
+    line += " ";
+    for (std::string_view p : route.pattern) {
+      line += "/";
+      line += p;
+    }
+    out.push_back(std::move(line));
+  }
+  return out;
 }
 
 }  // namespace kickoff::orchestrator

@@ -6,9 +6,11 @@
 //
 // A pattern's ":batch" and ":task" segments are ids (an id that is not a
 // number is 404 "no batch X"); a request whose method and path match no
-// route is 404 "no route METHOD TARGET". To add a route: a row in
-// ApiRouter's constructor, a Coordinator method behind it, and its target
-// in client/routes.h.
+// route is 404 "no route METHOD TARGET". A POST route takes a JSON body; a
+// GET route takes none (HttpServer refuses one unread, and answers HEAD of
+// every GET route itself). To add a route: a row in ApiRouter's
+// constructor, a Coordinator method behind it, and its target in
+// client/routes.h.
 #ifndef KICKOFF_ORCHESTRATOR_API_ROUTES_H_
 #define KICKOFF_ORCHESTRATOR_API_ROUTES_H_
 
@@ -74,6 +76,12 @@ class ApiRouter {
   // JSON, or a body on anything but a POST.
   ApiResponse Handle(std::string_view method, std::string_view target_text,
                      std::string_view body_text, int64_t now_ms) const;
+  // Before a body is read: nullopt when no route has this method and path
+  // (Handle answers 404 without looking at a body), else whether the route
+  // takes a body.
+  std::optional<bool> TakesBody(std::string_view method, const Target& target) const;
+  // Every route as "METHOD /pattern/:with/:ids", in the table's order.
+  std::vector<std::string> Routes() const;
 
  private:
   struct Request {
@@ -89,6 +97,10 @@ class ApiRouter {
     Handler handle;
   };
   void Add(std::string_view method, std::vector<std::string_view> pattern, Handler handle);
+  // The route of this method and path with its id; nullptr when there is
+  // none, with `bad_id` set when the path names an id that is not one.
+  const Route* Find(std::string_view method, const std::vector<std::string>& seg, int64_t* id,
+                    std::optional<ApiResponse>* bad_id) const;
   void AddWorkerRoutes();
 
   Coordinator& c_;

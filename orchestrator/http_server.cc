@@ -13,6 +13,7 @@
 #include "core/messages.h"
 #include "core/strict_json.h"
 #include "core/utf8.h"
+#include "orchestrator/http_answer.h"
 #include "orchestrator/upload_body.h"
 
 namespace kickoff::orchestrator {
@@ -24,41 +25,8 @@ namespace http = beast::http;
 using asio::ip::tcp;
 using nlohmann::json;
 
-using StringResponse = http::response<http::string_body>;
-
 // What a connection's read buffer may keep between requests.
 constexpr size_t kIdleBufferBytes = 16 * 1024;
-
-StringResponse JsonResponse(int status, const json& body, unsigned version, bool keep_alive) {
-  StringResponse res{static_cast<http::status>(status), version};
-  res.set(http::field::content_type, "application/json");
-  res.set(http::field::server, "kickoffd");
-  res.keep_alive(keep_alive);
-  res.body() = DumpJson(body);  // a detail may quote bytes of the request that are not UTF-8
-  res.prepare_payload();
-  return res;
-}
-
-StringResponse ToHttp(const ApiResponse& r, unsigned version, bool keep_alive) {
-  if (!r.text) {
-    return JsonResponse(r.status, r.body, version, keep_alive);
-  }
-  StringResponse res{static_cast<http::status>(r.status), version};
-  res.set(http::field::content_type, r.content_type);
-  res.keep_alive(keep_alive);
-  res.body() = *r.text;
-  res.prepare_payload();
-  return res;
-}
-
-StringResponse ErrorResponse(int status, const std::string& detail, unsigned version,
-                             bool keep_alive) {
-  return ToHttp(ApiResponse::Error(status, detail), version, keep_alive);
-}
-
-StringResponse FromStatus(const Status& s, unsigned version, bool keep_alive) {
-  return ErrorResponse(HttpStatusFor(s.code()), s.message(), version, keep_alive);
-}
 
 }  // namespace
 
@@ -174,8 +142,8 @@ bool HttpServer::HasToken(const Request& req) const {
          ConstantTimeEquals(auth.substr(prefix.size()), token_);
 }
 
-std::optional<StringResponse> HttpServer::Authenticate(const Request& req, const Target& target,
-                                                       unsigned version) {
+std::optional<StringResponse> HttpServer::Authenticate(const Request& req, http::verb method,
+                                                       const Target& target, unsigned version) {
   const auto& seg = target.segments;
   if (seg.size() == 2 && seg[0] == "v1" && seg[1] == "health") {
     return std::nullopt;  // the one route without the token
@@ -187,8 +155,8 @@ std::optional<StringResponse> HttpServer::Authenticate(const Request& req, const
   const std::string_view cookie(req[http::field::cookie].data(), req[http::field::cookie].size());
   if (!has_auth && !cookie.empty()) {
     const std::string_view csrf(req[kUiCsrfHeader].data(), req[kUiCsrfHeader].size());
-    Status st = ui_.AllowsApi(std::string_view(http::to_string(req.method())), target, cookie, csrf,
-                              clock_());
+    Status st =
+        ui_.AllowsApi(std::string_view(http::to_string(method)), target, cookie, csrf, clock_());
     return st.ok()
                ? std::nullopt
                : std::optional<StringResponse>(ErrorResponse(401, st.message(), version, false));
@@ -344,7 +312,8 @@ asio::awaitable<HttpServer::Answer> HttpServer::Download(beast::tcp_stream& stre
       fres.prepare_payload();
       const bool keep = fres.keep_alive();
       stream.expires_after(std::chrono::minutes(30));
-      auto [wec, n] = co_await http::async_write(stream, fres, asio::as_tuple(asio::use_awaitable));
+      const beast::error_code wec =
+          co_await WriteResponse(stream, fres, req.method() == http::verb::head);
       Answer sent;
       sent.sent = true;
       sent.keep = !wec && keep;
@@ -355,33 +324,19 @@ asio::awaitable<HttpServer::Answer> HttpServer::Download(beast::tcp_stream& stre
   co_return Answer{FromStatus(path.status(), req.version(), req.keep_alive()), true};
 }
 
-// The dashboard's routes take no body; one that comes (at most the JSON
-// limit) is read and dropped.
-asio::awaitable<HttpServer::Answer> HttpServer::Ui(beast::tcp_stream& stream,
-                                                   beast::flat_buffer& buffer,
-                                                   http::request_parser<http::empty_body>& header,
-                                                   const Target& target) {
-  const unsigned version = header.get().version();
-  const bool bearer = HasToken(header.get());
-  if (header.content_length() && *header.content_length() > limits_.max_json_body) {
-    co_return Answer{ErrorResponse(413, "the dashboard's routes take no body", version, false),
-                     false};
+HttpServer::Answer HttpServer::Ui(const Request& req, const Target& target, http::verb method,
+                                  bool announced) {
+  const unsigned version = req.version();
+  if (announced) {
+    return Answer{ErrorResponse(413, "the dashboard's routes take no body", version, false), false};
   }
-  http::request_parser<http::string_body> sp(std::move(header));
-  sp.body_limit(limits_.max_json_body);
-  auto [bec, bn] =
-      co_await http::async_read(stream, buffer, sp, asio::as_tuple(asio::use_awaitable));
-  if (bec) {
-    co_return Answer{std::nullopt, false};
-  }
-  const auto& req = sp.get();
   auto field = [&](auto name) { return std::string_view(req[name].data(), req[name].size()); };
-  const UiRequest ui{.method = std::string_view(http::to_string(req.method())),
+  const UiRequest ui{.method = std::string_view(http::to_string(method)),
                      .target = target,
                      .cookie = field(http::field::cookie),
                      .csrf = field(kUiCsrfHeader),
                      .if_none_match = field(http::field::if_none_match),
-                     .bearer = bearer,
+                     .bearer = HasToken(req),
                      .now_ms = clock_()};
   UiResponse r;
   try {
@@ -395,24 +350,32 @@ asio::awaitable<HttpServer::Answer> HttpServer::Ui(beast::tcp_stream& stream,
     r.content_type = "text/plain; charset=utf-8";
     r.body = "internal error " + id + " (kickoffd's log has it)\n";
   }
-  StringResponse res{static_cast<http::status>(r.status), version};
-  res.set(http::field::server, "kickoffd");
-  res.set(http::field::content_type, r.content_type);
-  for (const auto& [name, value] : r.headers) {
-    res.insert(name, value);
-  }
-  res.keep_alive(req.keep_alive());
-  res.body() = std::move(r.body);
-  res.prepare_payload();
-  co_return Answer{std::move(res), true};
+  return Answer{FromUi(std::move(r), version, req.keep_alive()), true};
 }
 
-// Everything else has (at most) a small JSON body.
+// Everything else: a route of the table, with at most a small JSON body.
 asio::awaitable<HttpServer::Answer> HttpServer::JsonRequest(
     beast::tcp_stream& stream, beast::flat_buffer& buffer,
-    http::request_parser<http::empty_body>& header, const std::string& target_text) {
+    http::request_parser<http::empty_body>& header, const Target& target,
+    const std::string& target_text, http::verb method, bool announced) {
   const unsigned version = header.get().version();
-  const auto method = header.get().method();
+  const bool keep = header.get().keep_alive();
+  const std::optional<bool> takes_body = router_.TakesBody(http::to_string(method), target);
+  if (!takes_body) {
+    // No such route: the router's 404 says why, the body stays unread.
+    co_return Answer{Respond(router_, method, target_text, "", version, keep), !announced};
+  }
+  if (!*takes_body) {
+    // A GET (one with a body was refused before).
+    if (readers_ != nullptr && IsLongRead(method, target_text)) {
+      // Runs on a reader thread; this coroutine goes on here once it is done.
+      asio::awaitable<StringResponse> read = ReadElsewhere(method, target_text, version, keep);
+      StringResponse res =
+          co_await asio::co_spawn(readers_->get_executor(), std::move(read), asio::use_awaitable);
+      co_return Answer{std::move(res), true};
+    }
+    co_return Answer{Respond(router_, method, target_text, "", version, keep), true};
+  }
   const std::string too_large =
       "the body is larger than " + std::to_string(limits_.max_json_body) + " bytes";
   if (header.content_length() && *header.content_length() > limits_.max_json_body) {
@@ -427,14 +390,6 @@ asio::awaitable<HttpServer::Answer> HttpServer::JsonRequest(
   }
   if (bec) {
     co_return Answer{std::nullopt, false};
-  }
-  const bool keep = sp.get().keep_alive();
-  if (readers_ != nullptr && sp.get().body().empty() && IsLongRead(method, target_text)) {
-    // Runs on a reader thread; this coroutine goes on here once it is done.
-    asio::awaitable<StringResponse> read = ReadElsewhere(method, target_text, version, keep);
-    StringResponse res =
-        co_await asio::co_spawn(readers_->get_executor(), std::move(read), asio::use_awaitable);
-    co_return Answer{std::move(res), true};
   }
   co_return Answer{Respond(router_, method, target_text, sp.get().body(), version, keep), true};
 }
@@ -482,6 +437,36 @@ asio::awaitable<StringResponse> HttpServer::ReadElsewhere(http::verb method,
   co_return res;
 }
 
+asio::awaitable<HttpServer::Answer> HttpServer::Dispatch(beast::tcp_stream& stream,
+                                                         beast::flat_buffer& buffer,
+                                                         HeaderParser& header,
+                                                         const std::string& target_text) {
+  const Request& req = header.get();
+  const unsigned version = req.version();
+  const Target target = ParseTarget(target_text);
+  // HEAD is GET without the body: routed and authenticated as GET.
+  const http::verb method = req.method() == http::verb::head ? http::verb::get : req.method();
+  const bool announced = req.chunked() || header.content_length().value_or(0) > 0;
+  if (UiRouter::Handles(target)) {
+    co_return Ui(req, target, method, announced);
+  }
+  if (std::optional<StringResponse> refused = Authenticate(req, method, target, version)) {
+    co_return Answer{std::move(refused), !announced};
+  }
+  if (IsArtifactRoute(target) && method == http::verb::put) {
+    co_return co_await Upload(stream, buffer, header, target);
+  }
+  if (method == http::verb::get && announced) {
+    co_return Answer{ErrorResponse(400, std::string(req.method_string()) + " requests take no body",
+                                   version, false),
+                     false};
+  }
+  if (IsArtifactRoute(target) && method == http::verb::get) {
+    co_return co_await Download(stream, req, target);
+  }
+  co_return co_await JsonRequest(stream, buffer, header, target, target_text, method, announced);
+}
+
 asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
   beast::error_code nec;
   socket.set_option(tcp::no_delay(true), nec);  // answers leave at once, not after a delayed ACK
@@ -497,22 +482,11 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
     if (rec) {
       break;  // closed, timed out, or not HTTP
     }
-    const Request& req = header.get();
-    const std::string target_text(req.target());  // req is moved from once the body is read
-    const Target target = ParseTarget(target_text);
-    const bool has_body = req.has_content_length() || req.chunked();
-    const bool ui = UiRouter::Handles(target);
-    Answer answer{ui ? std::nullopt : Authenticate(req, target, req.version()), false};
-    if (ui) {
-      answer = co_await Ui(stream, buffer, header, target);
-    } else if (!answer.response && IsArtifactRoute(target) && req.method() == http::verb::put) {
-      answer = co_await Upload(stream, buffer, header, target);
-    } else if (!answer.response && IsArtifactRoute(target) && req.method() == http::verb::get &&
-               !has_body) {
-      answer = co_await Download(stream, req, target);
-    } else if (!answer.response) {
-      answer = co_await JsonRequest(stream, buffer, header, target_text);
-    }
+    // The request is moved from once a body is read: what the answer needs, first.
+    const std::string target_text(header.get().target());
+    const bool head = header.get().method() == http::verb::head;
+    const bool announced = header.get().chunked() || header.content_length().value_or(0) > 0;
+    Answer answer = co_await Dispatch(stream, buffer, header, target_text);
     // The buffer stays with the connection between requests. One that an
     // upload (reads of 64 KiB) or a large body grew is given back: 16,000
     // idle worker connections kept 64 KiB each (790 MB, bench/fleet_bench).
@@ -525,7 +499,11 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
     if (!answer.response) {
       break;  // the client went away, or the answer went and the connection ends
     }
-    if (!co_await Write(stream, *answer.response, has_body && !answer.body_read)) {
+    const bool unread = announced && !answer.body_read;
+    if (unread) {
+      answer.response->keep_alive(false);  // the rest of the stream is that body
+    }
+    if (!co_await Write(stream, *answer.response, unread, head)) {
       break;
     }
   }
@@ -534,20 +512,20 @@ asio::awaitable<void> HttpServer::Session(tcp::socket socket) {
 }
 
 asio::awaitable<bool> HttpServer::Write(beast::tcp_stream& stream, StringResponse& res,
-                                        bool unread_body) {
+                                        bool unread_body, bool head) {
   const bool keep = res.keep_alive();
   auto tuple = asio::as_tuple(asio::use_awaitable);
-  auto [wec, n] = co_await http::async_write(stream, res, tuple);
+  beast::error_code wec = co_await WriteResponse(stream, res, head);
   if (!wec && !keep && unread_body) {
     // The client may still be sending the body it was refused: read and
     // drop up to 64 MiB of it (for at most 5 s) so that it gets to read
-    // the answer instead of a reset connection.
+    // the answer instead of a reset connection. Into the one buffer of all
+    // connections: a thousand refused at once hold nothing each.
     stream.socket().shutdown(tcp::socket::shutdown_send, wec);
     stream.expires_after(std::chrono::seconds(5));
-    std::vector<char> scratch(1 << 16);
     size_t drained = 0;
     while (drained < (size_t{64} << 20)) {
-      auto [dec, got] = co_await stream.async_read_some(asio::buffer(scratch), tuple);
+      auto [dec, got] = co_await stream.async_read_some(asio::buffer(discard_), tuple);
       if (dec) {
         break;
       }

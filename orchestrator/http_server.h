@@ -7,6 +7,17 @@
 // {"error": CODE, "detail": "..."}, artifact uploads streamed to disk with
 // their size and sha256 checked, downloads streamed from disk.
 //
+// A request goes: its head read; authenticated (token, or the dashboard's
+// session); routed; only then its body read, up to its route's limit (a
+// POST's JSON: max_json_body; an upload: its declared size). A route that
+// takes no body (every GET, every dashboard route) refuses one unread, as
+// do a failed authentication and a route that does not exist: the answer
+// goes at once and the connection ends after it (what the client still
+// sends is drained into one buffer shared by all connections, not kept).
+// HEAD is answered here for every GET route, dashboard page, asset and
+// download: the GET answer's status and headers (Content-Length of its
+// body) without the body.
+//
 // Status codes: 400 bad input (the detail names the JSON pointer), 401 no or
 // wrong token, 404 unknown route or object, 409 stale attempt, 410 a task of a
 // cancelled batch, 413 body too large, 500 anything else (with an error_id that
@@ -85,20 +96,25 @@ class HttpServer {
   };
 
   boost::asio::awaitable<void> AcceptLoop();
-  // Reads a request's header, hands it to Upload, Download or JsonRequest,
-  // writes the answer; until the connection ends.
+  // Reads a request's head, hands it to Dispatch, writes the answer (of a
+  // HEAD only its head); until the connection ends.
   boost::asio::awaitable<void> Session(boost::asio::ip::tcp::socket socket);
   boost::asio::awaitable<void> ReapLoop();
+  // A request whose head is read: to Ui, or authenticated and then to
+  // Upload, Download or JsonRequest; refused unread where no body is taken.
+  boost::asio::awaitable<Answer> Dispatch(boost::beast::tcp_stream& stream,
+                                          boost::beast::flat_buffer& buffer, HeaderParser& header,
+                                          const std::string& target_text);
   // Whether the request carries kickoffd's bearer token.
   bool HasToken(const Request& req) const;
   // 401 unless the request has the token, is the health check, or comes
-  // from a dashboard session that may make it.
-  std::optional<StringResponse> Authenticate(const Request& req, const Target& target,
-                                             unsigned version);
-  // A dashboard route (UiRouter): its body, if any, read and dropped.
-  boost::asio::awaitable<Answer> Ui(boost::beast::tcp_stream& stream,
-                                    boost::beast::flat_buffer& buffer, HeaderParser& header,
-                                    const Target& target);
+  // from a dashboard session that may make it (`method`: HEAD as GET).
+  std::optional<StringResponse> Authenticate(const Request& req, boost::beast::http::verb method,
+                                             const Target& target, unsigned version);
+  // A dashboard route (UiRouter), which takes no body: one announced is
+  // refused (413) unread.
+  Answer Ui(const Request& req, const Target& target, boost::beast::http::verb method,
+            bool announced);
   // The staging slot an upload's query asks for; `size` is what the file
   // holds once the body is in.
   Result<ArtifactStaging::UploadSlot> BeginUpload(const Target& target,
@@ -106,15 +122,21 @@ class HttpServer {
   boost::asio::awaitable<Answer> Upload(boost::beast::tcp_stream& stream,
                                         boost::beast::flat_buffer& buffer, HeaderParser& header,
                                         const Target& target);
+  // GET (or HEAD) of an artifact.
   boost::asio::awaitable<Answer> Download(boost::beast::tcp_stream& stream, const Request& req,
                                           const Target& target);
+  // An ApiRouter route: 404 for none, unread; a POST's body read up to
+  // max_json_body.
   boost::asio::awaitable<Answer> JsonRequest(boost::beast::tcp_stream& stream,
                                              boost::beast::flat_buffer& buffer,
-                                             HeaderParser& header, const std::string& target_text);
-  // Writes the answer; with the body unread and the connection ending,
-  // drains what the client still sends. Whether the connection goes on.
+                                             HeaderParser& header, const Target& target,
+                                             const std::string& target_text,
+                                             boost::beast::http::verb method, bool announced);
+  // Writes the answer (with `head` only its head); with the body unread
+  // and the connection ending, drains what the client still sends. Whether
+  // the connection goes on.
   boost::asio::awaitable<bool> Write(boost::beast::tcp_stream& stream, StringResponse& res,
-                                     bool unread_body);
+                                     bool unread_body, bool head);
   // The router's answer, with an exception that escapes it answered 500
   // with an error id that kickoffd's log line also has.
   StringResponse Respond(const ApiRouter& router, boost::beast::http::verb method,
@@ -142,6 +164,9 @@ class HttpServer {
   bool stopping_ = false;
   std::atomic<uint64_t> errors_ = 0;  // requests answered 500 since start (both threads)
   uint64_t accept_failures_ = 0;      // accepts failed in a row
+  // Where refused bodies are drained, for every connection (the I/O thread's
+  // alone; what it holds is never read).
+  std::vector<char> discard_ = std::vector<char>(1 << 16);
   BatchReporter reporter_;
   ReaderFactory open_reader_;
   std::mutex idle_readers_mu_;

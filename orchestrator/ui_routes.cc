@@ -80,15 +80,41 @@ UiResponse Redirect(std::string_view location) {
   return WithPolicy(std::move(r));
 }
 
-bool IsPagePath(const std::vector<std::string>& seg) {
-  if (seg.size() == 1) {
-    return true;  // /ui/
+// Whether a path's segments fit a pattern's: ":id" a positive number,
+// ":name" anything.
+bool Fits(const std::vector<std::string_view>& pattern, const std::vector<std::string>& seg) {
+  if (pattern.size() != seg.size()) {
+    return false;
   }
-  return seg.size() == 3 && (seg[1] == "batches" || seg[1] == "matches") && ToInt(seg[2]) &&
-         *ToInt(seg[2]) > 0;
+  for (size_t i = 0; i < seg.size(); ++i) {
+    const std::optional<int64_t> id = pattern[i] == ":id" ? ToInt(seg[i]) : std::nullopt;
+    if (pattern[i] == ":id" ? !id || *id <= 0 : pattern[i] != ":name" && pattern[i] != seg[i]) {
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace
+
+struct UiRouter::Route {
+  std::string_view method;
+  std::vector<std::string_view> pattern;
+  UiResponse (UiRouter::*handle)(const UiRequest&);
+};
+
+const std::vector<UiRouter::Route>& UiRouter::Table() {
+  static const std::vector<Route> table = {
+      {"POST", {"v1", "ui", "codes"}, &UiRouter::Code},
+      {"GET", {"ui", "login"}, &UiRouter::Login},
+      {"POST", {"ui", "logout"}, &UiRouter::Logout},
+      {"GET", {"ui", "assets", ":name"}, &UiRouter::Asset},
+      {"GET", {"ui"}, &UiRouter::Page},
+      {"GET", {"ui", "batches", ":id"}, &UiRouter::Page},
+      {"GET", {"ui", "matches", ":id"}, &UiRouter::Page},
+  };
+  return table;
+}
 
 bool UiRouter::Handles(const Target& t) {
   const auto& seg = t.segments;
@@ -96,39 +122,46 @@ bool UiRouter::Handles(const Target& t) {
          (seg.size() == 3 && seg[0] == "v1" && seg[1] == "ui" && seg[2] == "codes");
 }
 
+std::vector<std::string> UiRouter::Routes() {
+  std::vector<std::string> out;
+  for (const Route& route : Table()) {
+    std::string line(route.method);
+    line += " ";
+    for (std::string_view p : route.pattern) {
+      line += "/";
+      line += p;
+    }
+    out.push_back(std::move(line));
+  }
+  return out;
+}
+
 UiResponse UiRouter::Handle(const UiRequest& r) {
-  const auto& seg = r.target.segments;
-  if (seg[0] == "v1") {
-    if (r.method != "POST") {
-      return MessagePage(405, "Method not allowed", "<p>POST /v1/ui/codes</p>");
+  for (const Route& route : Table()) {
+    if (route.method == r.method && Fits(route.pattern, r.target.segments)) {
+      return (this->*route.handle)(r);
     }
-    if (!r.bearer) {
-      UiResponse no;
-      no.status = 401;
-      no.content_type = "application/json";
-      no.body = DumpJson(ApiResponse::Error(401, "a bearer token is required").body);
-      return no;
-    }
-    UiResponse ok;
-    ok.status = 201;
-    ok.content_type = "application/json";
-    ok.body = DumpJson(msg::UiCode{access_.IssueCode(r.now_ms), access_.code_seconds()}.ToJson());
-    return WithPolicy(std::move(ok));
   }
-  if (seg.size() == 2 && seg[1] == "login" && r.method == "GET") {
-    return Login(r);
-  }
-  if (seg.size() == 2 && seg[1] == "logout" && r.method == "POST") {
-    return Logout(r);
-  }
-  if (seg.size() == 3 && seg[1] == "assets" && r.method == "GET") {
-    return Asset(r);
-  }
-  if (IsPagePath(seg) && r.method == "GET") {
-    return Page(r);
+  if (r.target.segments[0] == "v1") {
+    return MessagePage(405, "Method not allowed", "<p>POST /v1/ui/codes</p>");
   }
   return MessagePage(404, "Not found",
                      "<p>There is no such page. <a href=\"/ui/\">Batches</a></p>");
+}
+
+UiResponse UiRouter::Code(const UiRequest& r) {
+  if (!r.bearer) {
+    UiResponse no;
+    no.status = 401;
+    no.content_type = "application/json";
+    no.body = DumpJson(ApiResponse::Error(401, "a bearer token is required").body);
+    return WithPolicy(std::move(no));
+  }
+  UiResponse ok;
+  ok.status = 201;
+  ok.content_type = "application/json";
+  ok.body = DumpJson(msg::UiCode{access_.IssueCode(r.now_ms), access_.code_seconds()}.ToJson());
+  return WithPolicy(std::move(ok));
 }
 
 UiResponse UiRouter::Login(const UiRequest& r) {
@@ -170,7 +203,7 @@ UiResponse UiRouter::Page(const UiRequest& r) {
   return WithPolicy(std::move(page));
 }
 
-UiResponse UiRouter::Asset(const UiRequest& r) const {
+UiResponse UiRouter::Asset(const UiRequest& r) {
   const UiAsset* a = FindUiAsset(r.target.segments[2]);
   if (a == nullptr || r.target.segments[2] == "index.html") {
     return MessagePage(404, "Not found", "<p>No such file.</p>");

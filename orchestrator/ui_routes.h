@@ -17,7 +17,8 @@
 //                              needed: they hold no data), with an ETag
 //
 // Every answer carries a Content-Security-Policy that lets pages load only
-// kickoffd's own scripts, styles and API.
+// kickoffd's own scripts, styles and API. No route takes a body (HttpServer
+// refuses one unread); HEAD of a GET route is answered by HttpServer.
 #ifndef KICKOFF_ORCHESTRATOR_UI_ROUTES_H_
 #define KICKOFF_ORCHESTRATOR_UI_ROUTES_H_
 
@@ -56,6 +57,9 @@ class UiRouter {
 
   // Whether the target is one of the routes above.
   static bool Handles(const Target& t);
+  // Every route above as "METHOD /pattern" (":id" a positive number,
+  // ":name" a file's name), in the order Handle tries them.
+  static std::vector<std::string> Routes();
   UiResponse Handle(const UiRequest& r);
 
   // For an API request without the token: Ok when the session's cookie
@@ -67,10 +71,13 @@ class UiRouter {
   UiAccess& access() { return access_; }
 
  private:
+  struct Route;
+  static const std::vector<Route>& Table();
+  UiResponse Code(const UiRequest& r);
   UiResponse Login(const UiRequest& r);
   UiResponse Logout(const UiRequest& r);
   UiResponse Page(const UiRequest& r);
-  UiResponse Asset(const UiRequest& r) const;
+  UiResponse Asset(const UiRequest& r);
   const UiSession* SessionOf(std::string_view cookie, int64_t now_ms);
 
   UiAccess access_;

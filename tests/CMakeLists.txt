@@ -85,6 +85,7 @@ gtest_discover_tests(kickoff_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 add_executable(kickoff_integration_tests
   integration/extract_test.cc
   integration/hostile_input_test.cc
+  integration/hostile_http_test.cc
   integration/kickoffd_test.cc
   integration/worker_heartbeat_test.cc
   integration/local_data_test.cc

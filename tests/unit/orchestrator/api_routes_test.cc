@@ -160,5 +160,28 @@ TEST_F(ApiRouterTest, HealthAndMetrics) {
   EXPECT_THAT(*m.text, HasSubstr("kickoff_tasks{kind=\"match\",state=\"queued\"}"));
 }
 
+TEST_F(ApiRouterTest, TheTableSaysBeforeAnyBodyWhetherARouteExistsAndTakesOne) {
+  EXPECT_EQ(router_->TakesBody("POST", ParseTarget("/v1/lease")), true);
+  EXPECT_EQ(router_->TakesBody("POST", ParseTarget("/v1/batches/3/cancel")), true);
+  EXPECT_EQ(router_->TakesBody("GET", ParseTarget("/v1/batches/3?x=1")), false);
+  EXPECT_EQ(router_->TakesBody("GET", ParseTarget("/v1/lease")), std::nullopt);
+  EXPECT_EQ(router_->TakesBody("POST", ParseTarget("/v1/batches/x/cancel")), std::nullopt);
+  EXPECT_EQ(router_->TakesBody("DELETE", ParseTarget("/v1/batches")), std::nullopt);
+  const std::vector<std::string> routes = router_->Routes();
+  EXPECT_THAT(routes, ::testing::Contains("GET /v1/batches/:batch/results"));
+  EXPECT_THAT(routes, ::testing::Contains("POST /v1/heartbeat"));
+  for (const std::string& route : routes) {
+    const std::string method = route.substr(0, route.find(' '));
+    std::string path = route.substr(route.find(' ') + 1);
+    for (const char* from : {":batch", ":task", ":name"}) {
+      if (size_t at = path.find(from); at != std::string::npos) {
+        path.replace(at, std::string(from).size(), "1");
+      }
+    }
+    EXPECT_TRUE(method == "GET" || method == "POST") << route;
+    EXPECT_EQ(router_->TakesBody(method, ParseTarget(path)), method == "POST") << route;
+  }
+}
+
 }  // namespace
 }  // namespace kickoff::orchestrator

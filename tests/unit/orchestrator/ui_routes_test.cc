@@ -174,5 +174,32 @@ TEST_F(UiRouterTest, ASessionReadsTheApiAndActsOnlyWithItsCsrfToken) {
   EXPECT_FALSE(router_.AllowsApi("GET", list, cookie, "", now_).ok());
 }
 
+TEST(UiRouterTableTest, EveryRouteIsInTheTableAndAnswersByIt) {
+  const std::vector<std::string> routes = UiRouter::Routes();
+  EXPECT_THAT(routes, ::testing::Contains("GET /ui/batches/:id"));
+  EXPECT_THAT(routes, ::testing::Contains("POST /ui/logout"));
+  UiRouter router;
+  for (const std::string& route : routes) {
+    const std::string method = route.substr(0, route.find(' '));
+    std::string path = route.substr(route.find(' ') + 1);
+    for (const auto& [from, to] : {std::pair{":id", "7"}, std::pair{":name", "app.js"}}) {
+      if (size_t at = path.find(from); at != std::string::npos) {
+        path.replace(at, std::string(from).size(), to);
+      }
+    }
+    const Target t = ParseTarget(path);
+    EXPECT_TRUE(UiRouter::Handles(t)) << route;
+    const UiResponse r = router.Handle(UiRequest{.method = method,
+                                                 .target = t,
+                                                 .cookie = "",
+                                                 .csrf = "",
+                                                 .if_none_match = "",
+                                                 .bearer = true,
+                                                 .now_ms = 0});
+    EXPECT_NE(r.status, 404) << route;
+    EXPECT_NE(r.status, 405) << route;
+  }
+}
+
 }  // namespace
 }  // namespace kickoff::orchestrator
