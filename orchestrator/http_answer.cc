@@ -11,6 +11,7 @@ StringResponse JsonResponse(int status, const nlohmann::json& body, unsigned ver
   StringResponse res{static_cast<http::status>(status), version};
   res.set(http::field::content_type, "application/json");
   res.set(http::field::server, "kickoffd");
+  res.set(kNoSniffHeader, "nosniff");
   res.keep_alive(keep_alive);
   res.body() = DumpJson(body);  // a detail may quote bytes of the request that are not UTF-8
   res.prepare_payload();
@@ -23,6 +24,7 @@ StringResponse ToHttp(const ApiResponse& r, unsigned version, bool keep_alive) {
   }
   StringResponse res{static_cast<http::status>(r.status), version};
   res.set(http::field::content_type, r.content_type);
+  res.set(kNoSniffHeader, "nosniff");
   res.keep_alive(keep_alive);
   res.body() = *r.text;
   res.prepare_payload();

@@ -1,8 +1,8 @@
 // What kickoffd's answers are on the wire: an ApiResponse, a dashboard's
 // UiResponse or a Status made a Beast response with the headers every
-// answer carries (Server, and the dashboard's own on its pages), and the
-// writing of one, whole or (for a HEAD) its header alone. Pure but for
-// WriteResponse; HttpServer's helpers.
+// answer carries (Server; X-Content-Type-Options: nosniff on the API's, the
+// dashboard's own on its pages), and the writing of one, whole or (for a
+// HEAD) its header alone. Pure but for WriteResponse; HttpServer's helpers.
 #ifndef KICKOFF_ORCHESTRATOR_HTTP_ANSWER_H_
 #define KICKOFF_ORCHESTRATOR_HTTP_ANSWER_H_
 
@@ -20,6 +20,10 @@
 namespace kickoff::orchestrator {
 
 using StringResponse = boost::beast::http::response<boost::beast::http::string_body>;
+
+// Browsers take an answer as the type it says, never as what its bytes look
+// like (a stored log served as a page): every API and download answer says so.
+inline constexpr std::string_view kNoSniffHeader = "X-Content-Type-Options";
 
 StringResponse JsonResponse(int status, const nlohmann::json& body, unsigned version,
                             bool keep_alive);

@@ -308,6 +308,7 @@ asio::awaitable<HttpServer::Answer> HttpServer::Download(beast::tcp_stream& stre
     fres.body().open(path->c_str(), beast::file_mode::scan, fec);
     if (!fec) {
       fres.set(http::field::content_type, "application/octet-stream");
+      fres.set(kNoSniffHeader, "nosniff");
       fres.keep_alive(req.keep_alive());
       fres.prepare_payload();
       const bool keep = fres.keep_alive();

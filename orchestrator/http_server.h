@@ -16,7 +16,8 @@
 // sends is drained into one buffer shared by all connections, not kept).
 // HEAD is answered here for every GET route, dashboard page, asset and
 // download: the GET answer's status and headers (Content-Length of its
-// body) without the body.
+// body) without the body. API and download answers carry
+// X-Content-Type-Options: nosniff.
 //
 // Status codes: 400 bad input (the detail names the JSON pointer), 401 no or
 // wrong token, 404 unknown route or object, 409 stale attempt, 410 a task of a

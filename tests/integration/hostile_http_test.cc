@@ -4,7 +4,8 @@
 // answered before a byte of them is sent (and cost kickoffd no memory), a
 // chunked body too large for a dashboard route gets its 413, HEAD of every
 // GET route of the tables (ApiRouter's, UiRouter's, every asset and a
-// download) is its GET without the body on a connection that goes on.
+// download) is its GET without the body on a connection that goes on, API
+// and download answers say nosniff.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <poll.h>
@@ -380,6 +381,29 @@ TEST_F(HostileHttpTest, AChunkedBodyOnADashboardRouteIsA413NotADroppedConnection
   ASSERT_TRUE(r.has_value());
   EXPECT_EQ(r->status, 413);
   EXPECT_TRUE(Healthy());
+}
+
+TEST_F(HostileHttpTest, ApiAndDownloadAnswersSayNosniff) {
+  PlayOneMatch();
+  const std::string auth = "Authorization: Bearer " + daemon_.Endpoint().token + "\r\n";
+  for (const std::string& target :
+       std::vector<std::string>{"/v1/health", "/v1/batches", "/v1/batches/" + batch_, "/metrics",
+                                "/v1/batches/999", "/v1/tasks/" + task_ + "/artifacts/game.rcg.gz",
+                                "/v1/tasks/" + task_ + "/artifacts/game.rcg.gz?info=1",
+                                "/v1/tasks/" + task_ + "/artifacts/none"}) {
+    SCOPED_TRACE(target);
+    RawConnection c(port());
+    ASSERT_TRUE(c.Send(RequestHead("GET", target, auth)));
+    std::optional<RawReply> r = c.Read();
+    ASSERT_TRUE(r.has_value());
+    EXPECT_EQ(r->Header("x-content-type-options"), "nosniff") << r->status;
+  }
+  RawConnection anonymous(port());  // a refusal too
+  ASSERT_TRUE(anonymous.Send(RequestHead("GET", "/v1/batches")));
+  std::optional<RawReply> r = anonymous.Read();
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->status, 401);
+  EXPECT_EQ(r->Header("x-content-type-options"), "nosniff");
 }
 
 }  // namespace
