@@ -22,7 +22,10 @@ Result<std::unique_ptr<Daemon>> Daemon::Start(const DaemonOptions& options) {
                                           : ReadServerToken(options.token_file));
   KICKOFF_ASSIGN_OR_RETURN(d->coordinator_,
                            Coordinator::Open(options.data_dir, options.coordinator));
-  d->server_ = std::make_unique<HttpServer>(d->io_, *d->coordinator_, d->token_, NowMs);
+  UiAccessOptions ui;
+  ui.secure_cookie = options.behind_tls;
+  d->server_ =
+      std::make_unique<HttpServer>(d->io_, *d->coordinator_, d->token_, NowMs, HttpLimits{}, ui);
   d->server_->SetReporter(options.reporter);
   // The dashboard's long reads on threads of their own, each on a read-only
   // coordinator of the same database.

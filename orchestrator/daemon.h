@@ -26,6 +26,9 @@ struct DaemonOptions {
   std::string token_file;  // "" = DIR/token, created when missing
   CoordinatorOptions coordinator;
   BatchReporter reporter;  // GET /v1/batches/B/report; none: 404
+  // Browsers reach it through a TLS proxy: the dashboard's session cookie
+  // is Secure (UiAccessOptions::secure_cookie).
+  bool behind_tls = false;
 };
 
 class Daemon {

@@ -31,13 +31,14 @@ constexpr size_t kIdleBufferBytes = 16 * 1024;
 }  // namespace
 
 HttpServer::HttpServer(asio::io_context& io, Coordinator& coordinator, std::string token,
-                       Clock clock, HttpLimits limits)
+                       Clock clock, HttpLimits limits, UiAccessOptions ui)
     : io_(io),
       coordinator_(coordinator),
       token_(std::move(token)),
       clock_(std::move(clock)),
       limits_(limits),
       router_(coordinator),
+      ui_(ui),
       acceptor_(io),
       reap_timer_(io) {}
 

@@ -43,6 +43,7 @@
 #include "core/status.h"
 #include "orchestrator/api_routes.h"
 #include "orchestrator/coordinator.h"
+#include "orchestrator/ui_access.h"
 #include "orchestrator/ui_routes.h"
 
 namespace kickoff::orchestrator {
@@ -56,8 +57,10 @@ class HttpServer {
  public:
   using Clock = std::function<int64_t()>;  // Unix milliseconds
 
+  // `ui` for the dashboard's logins (UiAccessOptions::secure_cookie behind
+  // a TLS proxy).
   HttpServer(boost::asio::io_context& io, Coordinator& coordinator, std::string token, Clock clock,
-             HttpLimits limits = {});
+             HttpLimits limits = {}, UiAccessOptions ui = {});
 
   // Binds address:port (port 0 picks one). InvalidArgument for a bad address,
   // Unavailable when the port is taken.

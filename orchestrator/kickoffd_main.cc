@@ -80,6 +80,9 @@ int main(int argc, char** argv) {
                  "Directory shared with the workers (the cluster's shared filesystem): workers "
                  "started with the same --artifact-root write their logs there instead of "
                  "uploading them");
+  app.add_flag("--behind-tls", options.behind_tls,
+               "Browsers reach kickoffd through a TLS proxy: the dashboard's session cookie is "
+               "Secure (sent over https only)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -113,10 +116,11 @@ int main(int argc, char** argv) {
     (*daemon)->Stop();
   });
   std::cout << "kickoffd listening on " << (*daemon)->address() << std::endl;
-  spdlog::info("kickoffd: data {}, lease {} s{}", options.data_dir, lease_seconds,
+  spdlog::info("kickoffd: data {}, lease {} s{}{}", options.data_dir, lease_seconds,
                options.coordinator.artifact_root.empty()
                    ? ""
-                   : ", shared artifact root " + options.coordinator.artifact_root);
+                   : ", shared artifact root " + options.coordinator.artifact_root,
+               options.behind_tls ? ", behind TLS (Secure session cookie)" : "");
   (*daemon)->Run();
   return 0;
 }

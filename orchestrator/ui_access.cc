@@ -80,12 +80,14 @@ std::optional<std::string> CookieValue(std::string_view header, std::string_view
   return std::nullopt;
 }
 
-std::string SessionCookie(const UiSession& s) {
-  return std::string(kUiSessionCookie) + "=" + s.id + "; Path=/; HttpOnly; SameSite=Strict";
+std::string UiAccess::SessionCookie(const UiSession& s) const {
+  return std::string(kUiSessionCookie) + "=" + s.id + "; Path=/; HttpOnly; SameSite=Strict" +
+         (options_.secure_cookie ? "; Secure" : "");
 }
 
-std::string ExpiredSessionCookie() {
-  return std::string(kUiSessionCookie) + "=; Path=/; HttpOnly; SameSite=Strict; Max-Age=0";
+std::string UiAccess::ExpiredSessionCookie() const {
+  return std::string(kUiSessionCookie) + "=; Path=/; HttpOnly; SameSite=Strict; Max-Age=0" +
+         (options_.secure_cookie ? "; Secure" : "");
 }
 
 std::string RedactTarget(std::string_view target) {

@@ -5,7 +5,8 @@
 //   1. A holder of the bearer token asks for a one-time code
 //      (POST /v1/ui/codes, `kickoff ui`). A code lives 5 minutes.
 //   2. GET /ui/login?code=C redeems it once: the code is forgotten and a
-//      session begins. Its id goes in an HttpOnly, SameSite=Strict cookie;
+//      session begins. Its id goes in an HttpOnly, SameSite=Strict cookie
+//      (Secure when kickoffd is behind a TLS proxy: secure_cookie);
 //      its CSRF token is written into each page the session loads.
 //   3. The cookie then authenticates the dashboard's pages and its reading
 //      of the API; a state-changing request (cancel, retry, logout) also
@@ -35,6 +36,9 @@ struct UiAccessOptions {
   int64_t session_idle_ms = 12 * 3600 * 1000;
   size_t max_codes = 64;      // the oldest goes when a new one would pass it
   size_t max_sessions = 256;  // the least recently used goes
+  // The browser reaches kickoffd through a TLS proxy (kickoffd
+  // --behind-tls): the session cookie is Secure, sent over https only.
+  bool secure_cookie = false;
 };
 
 struct UiSession {
@@ -58,6 +62,11 @@ class UiAccess {
   void End(std::string_view session_id);
 
   size_t sessions() const { return sessions_.size(); }
+  // The Set-Cookie value that starts session s, and the one that ends a
+  // session: HttpOnly, SameSite=Strict, Path=/, and Secure with
+  // secure_cookie.
+  std::string SessionCookie(const UiSession& s) const;
+  std::string ExpiredSessionCookie() const;
 
  private:
   void DropExpired(int64_t now_ms);
@@ -70,10 +79,6 @@ class UiAccess {
 // The value of cookie `name` in a Cookie header ("a=1; b=2"); nullopt when
 // it is not there.
 std::optional<std::string> CookieValue(std::string_view header, std::string_view name);
-
-// The Set-Cookie value that starts a session, and the one that ends it.
-std::string SessionCookie(const UiSession& s);
-std::string ExpiredSessionCookie();
 
 // A request target as it may be logged: the value of a `code` parameter
 // replaced by "REDACTED".

@@ -173,7 +173,7 @@ UiResponse UiRouter::Login(const UiRequest& r) {
                            std::string(kHowToLogIn));
   }
   UiResponse to = Redirect("/ui/");
-  to.headers.emplace_back("Set-Cookie", SessionCookie(*s));
+  to.headers.emplace_back("Set-Cookie", access_.SessionCookie(*s));
   return to;
 }
 
@@ -184,7 +184,7 @@ UiResponse UiRouter::Logout(const UiRequest& r) {
   }
   access_.End(s->id);
   UiResponse to = Redirect("/ui/");
-  to.headers.emplace_back("Set-Cookie", ExpiredSessionCookie());
+  to.headers.emplace_back("Set-Cookie", access_.ExpiredSessionCookie());
   return to;
 }
 

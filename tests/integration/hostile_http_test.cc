@@ -5,7 +5,8 @@
 // chunked body too large for a dashboard route gets its 413, HEAD of every
 // GET route of the tables (ApiRouter's, UiRouter's, every asset and a
 // download) is its GET without the body on a connection that goes on, API
-// and download answers say nosniff.
+// and download answers say nosniff, and kickoffd --behind-tls makes the
+// session cookie Secure.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <poll.h>
@@ -404,6 +405,44 @@ TEST_F(HostileHttpTest, ApiAndDownloadAnswersSayNosniff) {
   ASSERT_TRUE(r.has_value());
   EXPECT_EQ(r->status, 401);
   EXPECT_EQ(r->Header("x-content-type-options"), "nosniff");
+}
+
+TEST_F(HostileHttpTest, TheSessionCookieIsSecureOnlyBehindTls) {
+  EXPECT_THAT(LogIn(), HasSubstr("kickoff_session="));
+  auto code = api_.Call("POST", "/v1/ui/codes");
+  ASSERT_TRUE(code.ok());
+  RawConnection plain(port());
+  ASSERT_TRUE(
+      plain.Send(RequestHead("GET", "/ui/login?code=" + (*code)["code"].get<std::string>())));
+  std::optional<RawReply> r = plain.Read();
+  ASSERT_TRUE(r.has_value());
+  EXPECT_THAT(r->Header("set-cookie"), Not(HasSubstr("Secure")));
+
+  const std::string data = dir_.File("tls");
+  Subprocess tls(
+      {BinaryPath("kickoffd"), "--data", data, "--listen", "127.0.0.1:0", "--behind-tls"}, "",
+      data + ".out", data + ".err");
+  ASSERT_TRUE(WaitFor([&] { return std::filesystem::exists(data + "/kickoffd.addr"); }, 10s))
+      << ReadFile(data + ".err");
+  std::string addr, token;
+  std::ifstream(data + "/kickoffd.addr") >> addr;
+  std::ifstream(data + "/token") >> token;
+  client::Endpoint e = *client::Endpoint::Parse(addr);
+  e.token = token;
+  client::ApiClient api(e);
+  auto tls_code = api.Call("POST", "/v1/ui/codes");
+  ASSERT_TRUE(tls_code.ok()) << tls_code.status().ToString();
+  RawConnection c(e.port);
+  ASSERT_TRUE(
+      c.Send(RequestHead("GET", "/ui/login?code=" + (*tls_code)["code"].get<std::string>())));
+  r = c.Read();
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->status, 303);
+  const std::string set = r->Header("set-cookie");
+  EXPECT_THAT(set, HasSubstr("; Secure"));
+  EXPECT_THAT(set, HasSubstr("HttpOnly"));
+  tls.Signal(SIGTERM);
+  EXPECT_TRUE(tls.Wait(10s).has_value());
 }
 
 }  // namespace

@@ -11,6 +11,7 @@ namespace kickoff::orchestrator {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 std::string HeaderOf(const UiResponse& r, const std::string& name) {
   for (const auto& [k, v] : r.headers) {
@@ -172,6 +173,15 @@ TEST_F(UiRouterTest, ASessionReadsTheApiAndActsOnlyWithItsCsrfToken) {
   EXPECT_EQ(out.status, 303);
   EXPECT_THAT(HeaderOf(out, "Set-Cookie"), HasSubstr("Max-Age=0"));
   EXPECT_FALSE(router_.AllowsApi("GET", list, cookie, "", now_).ok());
+}
+
+TEST(UiAccessTest, TheSessionCookieIsSecureWhenKickoffdIsBehindTls) {
+  const UiSession s{"id", "csrf", 0};
+  EXPECT_THAT(UiAccess().SessionCookie(s), Not(HasSubstr("Secure")));
+  EXPECT_THAT(UiAccess().ExpiredSessionCookie(), Not(HasSubstr("Secure")));
+  const UiAccess tls({.secure_cookie = true});
+  EXPECT_EQ(tls.SessionCookie(s), "kickoff_session=id; Path=/; HttpOnly; SameSite=Strict; Secure");
+  EXPECT_THAT(tls.ExpiredSessionCookie(), HasSubstr("Max-Age=0; Secure"));
 }
 
 TEST(UiRouterTableTest, EveryRouteIsInTheTableAndAnswersByIt) {
