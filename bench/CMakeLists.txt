@@ -62,3 +62,11 @@ target_compile_definitions(ui_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE
   KICKOFF_BINARY_DIR="${PROJECT_BINARY_DIR}" KICKOFF_KICKOFFD="$<TARGET_FILE:kickoffd>")
 add_dependencies(ui_bench kickoffd)
 kickoff_set_defaults(ui_bench)
+
+# kickoffd's memory under 1,000 unauthenticated connections announcing 1 MiB bodies.
+add_executable(http_bench http_bench.cc)
+target_link_libraries(http_bench PRIVATE benchmark::benchmark)
+target_include_directories(http_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(http_bench PRIVATE KICKOFF_KICKOFFD="$<TARGET_FILE:kickoffd>")
+add_dependencies(http_bench kickoffd)
+kickoff_set_defaults(http_bench)
