@@ -135,7 +135,7 @@ bool IsArtifactRoute(const Target& t) {
 
 }  // namespace
 
-bool HttpServer::HasToken(const Request& req) const {
+bool HttpServer::HasToken(const http::fields& req) const {
   const std::string_view auth(req[http::field::authorization].data(),
                               req[http::field::authorization].size());
   const std::string_view prefix = "Bearer ";
@@ -326,8 +326,34 @@ asio::awaitable<HttpServer::Answer> HttpServer::Download(beast::tcp_stream& stre
   co_return Answer{FromStatus(path.status(), req.version(), req.keep_alive()), true};
 }
 
-HttpServer::Answer HttpServer::Ui(const Request& req, const Target& target, http::verb method,
-                                  bool announced) {
+asio::awaitable<HttpServer::Answer> HttpServer::UiWithBody(beast::tcp_stream& stream,
+                                                           beast::flat_buffer& buffer,
+                                                           HeaderParser& header,
+                                                           const Target& target) {
+  const unsigned version = header.get().version();
+  if (!HasToken(header.get())) {
+    co_return Answer{ErrorResponse(401, "a bearer token is required", version, false), false};
+  }
+  const std::string too_large =
+      "the body is larger than " + std::to_string(UiRouter::kMaxBody) + " bytes";
+  if (header.content_length() && *header.content_length() > UiRouter::kMaxBody) {
+    co_return Answer{ErrorResponse(413, too_large, version, false), false};
+  }
+  http::request_parser<http::string_body> sp(std::move(header));
+  sp.body_limit(UiRouter::kMaxBody);
+  auto [bec, bn] =
+      co_await http::async_read(stream, buffer, sp, asio::as_tuple(asio::use_awaitable));
+  if (bec == http::error::body_limit) {
+    co_return Answer{ErrorResponse(413, too_large, version, false), false};
+  }
+  if (bec) {
+    co_return Answer{std::nullopt, false};
+  }
+  co_return Ui(sp.get(), sp.get().keep_alive(), target, http::verb::post, false);
+}
+
+HttpServer::Answer HttpServer::Ui(const http::request_header<>& req, bool keep_alive,
+                                  const Target& target, http::verb method, bool announced) {
   const unsigned version = req.version();
   if (announced) {
     return Answer{ErrorResponse(413, "the dashboard's routes take no body", version, false), false};
@@ -352,7 +378,7 @@ HttpServer::Answer HttpServer::Ui(const Request& req, const Target& target, http
     r.content_type = "text/plain; charset=utf-8";
     r.body = "internal error " + id + " (kickoffd's log has it)\n";
   }
-  return Answer{FromUi(std::move(r), version, req.keep_alive()), true};
+  return Answer{FromUi(std::move(r), version, keep_alive), true};
 }
 
 // Everything else: a route of the table, with at most a small JSON body.
@@ -450,7 +476,10 @@ asio::awaitable<HttpServer::Answer> HttpServer::Dispatch(beast::tcp_stream& stre
   const http::verb method = req.method() == http::verb::head ? http::verb::get : req.method();
   const bool announced = req.chunked() || header.content_length().value_or(0) > 0;
   if (UiRouter::Handles(target)) {
-    co_return Ui(req, target, method, announced);
+    if (announced && UiRouter::TakesBody(http::to_string(method), target)) {
+      co_return co_await UiWithBody(stream, buffer, header, target);
+    }
+    co_return Ui(req, req.keep_alive(), target, method, announced);
   }
   if (std::optional<StringResponse> refused = Authenticate(req, method, target, version)) {
     co_return Answer{std::move(refused), !announced};

@@ -9,8 +9,9 @@
 //
 // A request goes: its head read; authenticated (token, or the dashboard's
 // session); routed; only then its body read, up to its route's limit (a
-// POST's JSON: max_json_body; an upload: its declared size). A route that
-// takes no body (every GET, every dashboard route) refuses one unread, as
+// POST's JSON: max_json_body; an upload: its declared size; POST
+// /v1/ui/codes: UiRouter::kMaxBody). A route that takes no body (every GET,
+// every other dashboard route) refuses one unread, as
 // do a failed authentication and a route that does not exist: the answer
 // goes at once and the connection ends after it (what the client still
 // sends is drained into one buffer shared by all connections, not kept).
@@ -110,15 +111,19 @@ class HttpServer {
                                           boost::beast::flat_buffer& buffer, HeaderParser& header,
                                           const std::string& target_text);
   // Whether the request carries kickoffd's bearer token.
-  bool HasToken(const Request& req) const;
+  bool HasToken(const boost::beast::http::fields& req) const;
   // 401 unless the request has the token, is the health check, or comes
   // from a dashboard session that may make it (`method`: HEAD as GET).
   std::optional<StringResponse> Authenticate(const Request& req, boost::beast::http::verb method,
                                              const Target& target, unsigned version);
   // A dashboard route (UiRouter), which takes no body: one announced is
-  // refused (413) unread.
-  Answer Ui(const Request& req, const Target& target, boost::beast::http::verb method,
-            bool announced);
+  // refused (413) unread. POST /v1/ui/codes's is read (UiRouter::kMaxBody)
+  // and dropped when the token comes with it, else refused (401) unread.
+  boost::asio::awaitable<Answer> UiWithBody(boost::beast::tcp_stream& stream,
+                                            boost::beast::flat_buffer& buffer, HeaderParser& header,
+                                            const Target& target);
+  Answer Ui(const boost::beast::http::request_header<>& req, bool keep_alive, const Target& target,
+            boost::beast::http::verb method, bool announced);
   // The staging slot an upload's query asks for; `size` is what the file
   // holds once the body is in.
   Result<ArtifactStaging::UploadSlot> BeginUpload(const Target& target,

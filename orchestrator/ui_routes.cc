@@ -122,6 +122,10 @@ bool UiRouter::Handles(const Target& t) {
          (seg.size() == 3 && seg[0] == "v1" && seg[1] == "ui" && seg[2] == "codes");
 }
 
+bool UiRouter::TakesBody(std::string_view method, const Target& t) {
+  return method == "POST" && t.segments.size() == 3 && t.segments[0] == "v1";
+}
+
 std::vector<std::string> UiRouter::Routes() {
   std::vector<std::string> out;
   for (const Route& route : Table()) {

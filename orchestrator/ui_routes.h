@@ -18,7 +18,9 @@
 //
 // Every answer carries a Content-Security-Policy that lets pages load only
 // kickoffd's own scripts, styles and API. No route takes a body (HttpServer
-// refuses one unread); HEAD of a GET route is answered by HttpServer.
+// refuses one unread) but POST /v1/ui/codes, which `kickoff ui` sends {}
+// and whose body is read only with the token and then ignored; HEAD of a
+// GET route is answered by HttpServer.
 #ifndef KICKOFF_ORCHESTRATOR_UI_ROUTES_H_
 #define KICKOFF_ORCHESTRATOR_UI_ROUTES_H_
 
@@ -60,6 +62,10 @@ class UiRouter {
   // Every route above as "METHOD /pattern" (":id" a positive number,
   // ":name" a file's name), in the order Handle tries them.
   static std::vector<std::string> Routes();
+  // Whether the route may come with a body (POST /v1/ui/codes), and the
+  // most of one that is read.
+  static bool TakesBody(std::string_view method, const Target& t);
+  static constexpr size_t kMaxBody = 1024;
   UiResponse Handle(const UiRequest& r);
 
   // For an API request without the token: Ok when the session's cookie

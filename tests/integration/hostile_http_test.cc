@@ -357,21 +357,32 @@ TEST_F(HostileHttpTest, AHundredBodiesWithoutCredentialsHeldOpenCostKickoffdNoMe
 }
 
 TEST_F(HostileHttpTest, AChunkedBodyOnADashboardRouteIsA413NotADroppedConnection) {
-  const std::string cookie = LogIn();
-  for (const std::string target : {"/ui/logout", "/v1/ui/codes"}) {
+  const std::string token = "Authorization: Bearer " + daemon_.Endpoint().token + "\r\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {"/ui/logout", "Cookie: " + LogIn() + "\r\n"},
+      {"/v1/ui/codes", token},  // its body is read with the token, up to 1 KiB
+  };
+  for (const auto& [target, credentials] : cases) {
     SCOPED_TRACE(target);
     RawConnection c(port());
     const std::string chunk(1 << 20, 'x');
     char size[32];
     std::snprintf(size, sizeof size, "%zx\r\n", chunk.size() + 1);
-    ASSERT_TRUE(c.Send(
-        RequestHead("POST", target, "Cookie: " + cookie + "\r\nTransfer-Encoding: chunked\r\n")));
+    ASSERT_TRUE(
+        c.Send(RequestHead("POST", target, credentials + "Transfer-Encoding: chunked\r\n")));
     c.Send(std::string(size) + chunk + "x\r\n0\r\n\r\n");
     std::optional<RawReply> r = c.Read();
     ASSERT_TRUE(r.has_value()) << "the connection was dropped without an answer";
     EXPECT_EQ(r->status, 413);
-    EXPECT_THAT(r->body, HasSubstr("the dashboard's routes take no body"));
+    EXPECT_THAT(r->body, AnyOf(HasSubstr("the dashboard's routes take no body"),
+                               HasSubstr("the body is larger than 1024 bytes")));
   }
+  // kickoff ui's {} still gets its code.
+  RawConnection ui(port());
+  ASSERT_TRUE(ui.Send(RequestHead("POST", "/v1/ui/codes", token + "Content-Length: 2\r\n") + "{}"));
+  std::optional<RawReply> code = ui.Read();
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(code->status, 201) << code->body;
   // Past the JSON limit on an API route, with the token: 413 too.
   RawConnection c(port());
   ASSERT_TRUE(c.Send(RequestHead(
