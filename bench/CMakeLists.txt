@@ -85,3 +85,11 @@ target_link_libraries(kit_bench PRIVATE kickoff_trainer kickoff_analysis)
 target_include_directories(kit_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(kit_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 kickoff_set_defaults(kit_bench)
+
+# kickoffd's memory under 1,000 unauthenticated connections announcing 1 MiB bodies.
+add_executable(http_bench http_bench.cc)
+target_link_libraries(http_bench PRIVATE benchmark::benchmark)
+target_include_directories(http_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(http_bench PRIVATE KICKOFF_KICKOFFD="$<TARGET_FILE:kickoffd>")
+add_dependencies(http_bench kickoffd)
+kickoff_set_defaults(http_bench)

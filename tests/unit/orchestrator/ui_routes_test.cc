@@ -11,6 +11,7 @@ namespace kickoff::orchestrator {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 std::string HeaderOf(const UiResponse& r, const std::string& name) {
   for (const auto& [k, v] : r.headers) {
@@ -172,6 +173,42 @@ TEST_F(UiRouterTest, ASessionReadsTheApiAndActsOnlyWithItsCsrfToken) {
   EXPECT_EQ(out.status, 303);
   EXPECT_THAT(HeaderOf(out, "Set-Cookie"), HasSubstr("Max-Age=0"));
   EXPECT_FALSE(router_.AllowsApi("GET", list, cookie, "", now_).ok());
+}
+
+TEST(UiAccessTest, TheSessionCookieIsSecureWhenKickoffdIsBehindTls) {
+  const UiSession s{"id", "csrf", 0};
+  EXPECT_THAT(UiAccess().SessionCookie(s), Not(HasSubstr("Secure")));
+  EXPECT_THAT(UiAccess().ExpiredSessionCookie(), Not(HasSubstr("Secure")));
+  const UiAccess tls({.secure_cookie = true});
+  EXPECT_EQ(tls.SessionCookie(s), "kickoff_session=id; Path=/; HttpOnly; SameSite=Strict; Secure");
+  EXPECT_THAT(tls.ExpiredSessionCookie(), HasSubstr("Max-Age=0; Secure"));
+}
+
+TEST(UiRouterTableTest, EveryRouteIsInTheTableAndAnswersByIt) {
+  const std::vector<std::string> routes = UiRouter::Routes();
+  EXPECT_THAT(routes, ::testing::Contains("GET /ui/batches/:id"));
+  EXPECT_THAT(routes, ::testing::Contains("POST /ui/logout"));
+  UiRouter router;
+  for (const std::string& route : routes) {
+    const std::string method = route.substr(0, route.find(' '));
+    std::string path = route.substr(route.find(' ') + 1);
+    for (const auto& [from, to] : {std::pair{":id", "7"}, std::pair{":name", "app.js"}}) {
+      if (size_t at = path.find(from); at != std::string::npos) {
+        path.replace(at, std::string(from).size(), to);
+      }
+    }
+    const Target t = ParseTarget(path);
+    EXPECT_TRUE(UiRouter::Handles(t)) << route;
+    const UiResponse r = router.Handle(UiRequest{.method = method,
+                                                 .target = t,
+                                                 .cookie = "",
+                                                 .csrf = "",
+                                                 .if_none_match = "",
+                                                 .bearer = true,
+                                                 .now_ms = 0});
+    EXPECT_NE(r.status, 404) << route;
+    EXPECT_NE(r.status, 405) << route;
+  }
 }
 
 }  // namespace
