@@ -423,7 +423,8 @@ TEST(FaultTest, SharedArtifactsTruncatedHalfWrittenCorruptedLateOrTwiceAreRefuse
       root + "/" +
       artifact_root::AttemptDir(batch, a["id"].get<int64_t>(), a["attempt_id"].get<std::string>()));
   r = complete(a, write(a, content, true));
-  EXPECT_THAT(r.status().message(), HasSubstr("No such file or directory"));
+  EXPECT_THAT(r.status().message(),
+              HasSubstr("game.rcg.gz: no such file or directory in kickoffd's artifact root"));
   ++injected;
   // Late: a's lease expires (2 s, no heartbeat); its directory goes, and
   // the completion that comes after is refused.
