@@ -2,10 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
-#include <boost/asio/experimental/awaitable_operators.hpp>
 #include <boost/beast/core.hpp>
 #include <cerrno>
-#include <charconv>
 #include <cstdio>
 #include <limits>
 #include <optional>
@@ -305,8 +303,7 @@ asio::awaitable<HttpServer::Answer> HttpServer::Download(beast::tcp_stream& stre
       task ? coordinator_.OpenArtifact(*task, seg[4])
            : Result<rooted::Opened>(Status::NotFound("no task " + seg[2]));
   if (opened.ok()) {
-    // The descriptor that OpenArtifact checked is the one served: nothing
-    // is looked up by its path again.
+    // The descriptor OpenArtifact checked is served; the path is not used again.
     http::response<http::file_body> fres{http::status::ok, req.version()};
     beast::error_code fec;
     beast::file file;
