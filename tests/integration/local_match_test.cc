@@ -29,10 +29,9 @@ Played PlayProcesses(int seed, int half) {
   // A kick-off wait and a synch timeout long enough that no player's answer
   // misses its step on a loaded machine (sim/README.md: the processes play
   // the seed's game only while every answer is in time).
-  const std::vector<std::string> extra = {"server::half_time=" + std::to_string(half),
-                                          "player::random_seed=" + std::to_string(seed),
-                                          "server::kick_off_wait=300",
-                                          "minisim::synch_timeout_ms=60000"};
+  const std::vector<std::string> extra = {
+      "server::half_time=" + std::to_string(half), "player::random_seed=" + std::to_string(seed),
+      "server::kick_off_wait=300", "minisim::synch_timeout_ms=60000"};
   EXPECT_TRUE(sim.StartServer(extra, &why)) << why;
   sim.StartTeam("CYRUS2017", "cyrus2017", seed);
   WaitFor([&] { return sim.ServerOut().find("(CYRUS2017 1) connected") != std::string::npos; }, 5s);
