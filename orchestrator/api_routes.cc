@@ -316,16 +316,20 @@ std::optional<bool> ApiRouter::TakesBody(std::string_view method, const Target& 
   return route == nullptr ? std::nullopt : std::optional<bool>(route->method == "POST");
 }
 
+std::string RouteLine(std::string_view method, const std::vector<std::string_view>& pattern) {
+  std::string line(method);
+  line += " ";
+  for (std::string_view p : pattern) {
+    line += "/";
+    line += p;
+  }
+  return line;
+}
+
 std::vector<std::string> ApiRouter::Routes() const {
   std::vector<std::string> out;
   for (const Route& route : routes_) {
-    std::string line(route.method);
-    line += " ";
-    for (std::string_view p : route.pattern) {
-      line += "/";
-      line += p;
-    }
-    out.push_back(std::move(line));
+    out.push_back(RouteLine(route.method, route.pattern));
   }
   return out;
 }

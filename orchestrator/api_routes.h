@@ -47,6 +47,9 @@ std::optional<int64_t> ToInt(std::string_view s);
 // The HTTP status for a Status code.
 int HttpStatusFor(StatusCode code);
 
+// "METHOD /seg/:id/...": a route of a route table, as Routes() lists them.
+std::string RouteLine(std::string_view method, const std::vector<std::string_view>& pattern);
+
 // An answer: JSON, or text of a content type (the metrics).
 struct ApiResponse {
   int status = 200;

@@ -129,13 +129,7 @@ bool UiRouter::TakesBody(std::string_view method, const Target& t) {
 std::vector<std::string> UiRouter::Routes() {
   std::vector<std::string> out;
   for (const Route& route : Table()) {
-    std::string line(route.method);
-    line += " ";
-    for (std::string_view p : route.pattern) {
-      line += "/";
-      line += p;
-    }
-    out.push_back(std::move(line));
+    out.push_back(RouteLine(route.method, route.pattern));
   }
   return out;
 }
