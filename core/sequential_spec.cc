@@ -45,19 +45,23 @@ const std::string& OtherTeam(const MatchupSpec& m, const std::string& team) {
   return m.left == team ? m.right : m.left;
 }
 
-void CheckBeforeTraining(const BatchSpec& spec, int64_t i, Diagnostics& diag) {
-  if (spec.matchups[static_cast<size_t>(i)].after_training) {
-    diag.Add(JsonPointerAppend("/matchups", static_cast<size_t>(i)),
-             "is in the sequential test, which covers the matches queued at submission, but "
-             "plays after training");
-  }
+// Whether matchup m is in the phase the test covers.
+bool InPhase(const SequentialSpec& s, const MatchupSpec& m) {
+  return m.after_training == s.after_training;
+}
+
+// What a "not played" error adds when the other phase has the matchups.
+std::string PhaseHint(const SequentialSpec& s) {
+  return s.after_training ? " after training (the test has \"after_training\": true)"
+                          : " before training (matchups after training are in the test only "
+                            "with \"after_training\": true)";
 }
 
 void LayoutHeadToHead(const BatchSpec& spec, Diagnostics& diag, SequentialLayout& out) {
   const SequentialSpec& s = *spec.sequential;
   for (size_t i = 0; i < spec.matchups.size(); ++i) {
     const MatchupSpec& m = spec.matchups[i];
-    if (!Involves(m, s.candidate) || !Involves(m, s.baseline)) {
+    if (!InPhase(s, m) || !Involves(m, s.candidate) || !Involves(m, s.baseline)) {
       continue;
     }
     const int64_t index = static_cast<int64_t>(i);
@@ -69,14 +73,13 @@ void LayoutHeadToHead(const BatchSpec& spec, Diagnostics& diag, SequentialLayout
     if (out.parts.empty()) {
       out.pairs = m.swap_sides;
     }
-    CheckBeforeTraining(spec, index, diag);
     out.parts.push_back({s.baseline, index, -1});
     out.units += m.rounds;
     out.matches += m.MatchCount();
   }
   out.matches_per_unit = out.pairs ? 2 : 1;
   if (out.parts.empty()) {
-    diag.Add(kAt, "no matchup plays " + s.candidate + " against " + s.baseline);
+    diag.Add(kAt, "no matchup plays " + s.candidate + " against " + s.baseline + PhaseHint(s));
   }
 }
 
@@ -88,8 +91,8 @@ void LayoutCommonOpponents(const BatchSpec& spec, Diagnostics& diag, SequentialL
     const MatchupSpec& m = spec.matchups[i];
     const bool cand = Involves(m, s.candidate);
     const bool base = Involves(m, s.baseline);
-    if (cand == base) {
-      continue;  // neither, or the two against each other
+    if (cand == base || !InPhase(s, m)) {
+      continue;  // neither, the two against each other, or the other phase
     }
     auto& entry = by_opponent[OtherTeam(m, cand ? s.candidate : s.baseline)];
     (cand ? entry.first : entry.second).push_back(static_cast<int64_t>(i));
@@ -116,8 +119,6 @@ void LayoutCommonOpponents(const BatchSpec& spec, Diagnostics& diag, SequentialL
                "number of matches against every opponent");
       continue;
     }
-    CheckBeforeTraining(spec, cand[0], diag);
-    CheckBeforeTraining(spec, base[0], diag);
     out.parts.push_back({opponent, cand[0], base[0]});
     out.units += mc.rounds;
     out.matches += mc.MatchCount() + mb.MatchCount();
@@ -125,7 +126,7 @@ void LayoutCommonOpponents(const BatchSpec& spec, Diagnostics& diag, SequentialL
     out.pairs = mc.swap_sides;
   }
   if (out.parts.empty()) {
-    diag.Add(kAt, "no opponent plays both " + s.candidate + " and " + s.baseline);
+    diag.Add(kAt, "no opponent plays both " + s.candidate + " and " + s.baseline + PhaseHint(s));
   }
 }
 
@@ -148,6 +149,9 @@ json SequentialSpec::ToJson() const {
   } else {
     j["goals0"] = goals0;
     j["goals1"] = goals1;
+  }
+  if (after_training) {
+    j["after_training"] = true;  // absent when false: older batches' stored specs read the same
   }
   return j;
 }
@@ -176,6 +180,7 @@ SequentialSpec ReadSequential(const json& section, Diagnostics& diag) {
   }
   ReadErrorRate(r, "alpha", &s.alpha, diag);
   ReadErrorRate(r, "beta", &s.beta, diag);
+  r.Bool("after_training", &s.after_training, false);
   if (s.test == SequentialTest::kHeadToHead) {
     ReadBoundPair(r, "elo0", "elo1", kMaxSequentialElo, &s.elo0, &s.elo1, diag);
     std::string model;

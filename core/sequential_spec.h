@@ -7,6 +7,7 @@
 //                  "alpha": 0.05, "beta": 0.05}                       // optional (0.05 each)
 //   "sequential": {"test": "common_opponents", "candidate": "Cyrus2018",
 //                  "baseline": "Cyrus2017", "goals0": 0, "goals1": 0.5, "alpha": ..., "beta": ...}
+//   ... "after_training": true}   // optional (false): the phase the test covers
 //
 // Head to head, the test plays the matchups between the candidate and the
 // baseline; its unit is one round of one of them: a pair of matches with the
@@ -19,8 +20,11 @@
 // difference against O minus the baseline's (per match). Matchups between
 // the candidate and the baseline themselves are not in this test.
 //
-// A test covers matches queued at submission: its matchups cannot play after
-// training. Its maximum is the matches of its matchups.
+// A test covers the matchups of one phase: those queued at submission, or
+// with "after_training": true those played after training (with the fresh
+// models, the Table 3 of a study: the phase-1 matchups that built the
+// datasets are then outside the test, whoever plays in them). Its maximum
+// is the matches of its matchups.
 //
 // Limits: elo0 < elo1 within +-kMaxSequentialElo, goals0 < goals1 within
 // +-kMaxSequentialGoals; bounds far outside any two teams' difference are
@@ -70,6 +74,8 @@ struct SequentialSpec {
   // Common opponents: the change in goal difference per match under H0, H1.
   double goals0 = 0;
   double goals1 = 0;
+  // The test covers the matchups played after training, not those before.
+  bool after_training = false;
 
   nlohmann::json ToJson() const;
 };

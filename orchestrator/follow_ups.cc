@@ -147,6 +147,8 @@ bool AfterTrainingIsDue(const BatchPlan& plan, const PhaseState& state) {
 
 Result<std::vector<db::NewTask>> AfterTrainingTasks(const BatchPlan& plan,
                                                     const std::vector<TrainedModel>& models) {
+  Diagnostics ignored("spec");  // validated at submission
+  const SequentialLayout test = LayoutSequential(plan.spec, ignored);
   std::vector<db::NewTask> tasks;
   for (const MatchSpec& m : ExpandBatch(plan.spec)) {
     const MatchupSpec& mu = plan.spec.matchups[static_cast<size_t>(m.matchup)];
@@ -165,6 +167,7 @@ Result<std::vector<db::NewTask>> AfterTrainingTasks(const BatchPlan& plan,
     }
     if (complete) {
       tasks.push_back(TaskOf(plan, TaskKind::kMatch, m.index, payload.ToJson()));
+      tasks.back().in_test = test.PartOf(m.matchup) >= 0;
     }
   }
   return tasks;

@@ -6,6 +6,8 @@
 #include <utility>
 
 #include "core/batch_spec.h"
+#include "core/strict_json.h"
+#include "tests/support/temp_dir.h"
 
 namespace kickoff {
 namespace {
@@ -122,6 +124,30 @@ TEST(SequentialSpecTest, ToJsonRoundTrips) {
   }
 }
 
+// The shipped real study: the test covers phase 2 only, where cyrus2017-real
+// plays helios-base and Cyrus2DBase a second time.
+TEST(SequentialSpecTest, TheRealExperimentsTestCoversThePhaseAfterTraining) {
+  auto doc = ReadStrictJsonFile(
+      kickoff::testing::SourcePath("configs/matchups/real-experiment-2018.json"));
+  ASSERT_TRUE(doc.ok()) << doc.status().message();
+  Result<BatchSpec> spec = ParseBatchSpec(*doc, "real-experiment-2018.json");
+  ASSERT_TRUE(spec.ok()) << spec.status().message();
+  Diagnostics diag("x");
+  const SequentialLayout layout = LayoutSequential(*spec, diag);
+  EXPECT_TRUE(diag.empty());
+  ASSERT_EQ(layout.parts.size(), 2u);
+  EXPECT_EQ(layout.parts[0].opponent, "Cyrus2DBase");
+  EXPECT_EQ(layout.parts[0].candidate, 5);
+  EXPECT_EQ(layout.parts[0].baseline, 4);
+  EXPECT_EQ(layout.parts[1].opponent, "HeliosBase");
+  EXPECT_EQ(layout.parts[1].candidate, 3);
+  EXPECT_EQ(layout.parts[1].baseline, 2);
+  EXPECT_EQ(layout.units, 100);
+  EXPECT_EQ(layout.matches, 400);
+  EXPECT_EQ(spec->sequential->ToJson()["after_training"], true);
+  EXPECT_EQ(ParseBatchSpec(spec->ToJson(), "again")->ToJson(), spec->ToJson());
+}
+
 struct BadCase {
   const char* name;
   json (*base)();
@@ -179,8 +205,14 @@ const BadCase kBadCases[] = {
        j["extract"] = {{"teams", {"Cyrus2017"}}, {"levels", {"low"}}};
        j["train"] = {{"teams", {"Cyrus2017"}}, {"levels", {"low"}}};
      },
-     "x.json: /matchups/0: is in the sequential test, which covers the matches queued at "
-     "submission, but plays after training"},
+     "x.json: /sequential: no matchup plays Cyrus2018 against Cyrus2017 before training "
+     "(matchups after training are in the test only with \"after_training\": true)"},
+    {"BeforeTrainingOnlyButTheTestIsAfter", HeadToHead,
+     [](json& j) { j["sequential"]["after_training"] = true; },
+     "x.json: /sequential: no matchup plays Cyrus2018 against Cyrus2017 after training (the test "
+     "has \"after_training\": true)"},
+    {"AfterTrainingNotABool", HeadToHead, [](json& j) { j["sequential"]["after_training"] = 1; },
+     "x.json: /sequential/after_training: must be true or false, not integer"},
     {"OpponentOfOneSideOnly", CommonOpponents, [](json& j) { j["matchups"].erase(1); },
      "x.json: /sequential: opponent Gliders2016 must play the candidate in one matchup and the "
      "baseline in one (it plays them in 1 and 0)"},

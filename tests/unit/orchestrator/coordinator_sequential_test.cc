@@ -5,7 +5,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "core/messages.h"
+#include "core/sha256.h"
 #include "core/strict_json.h"
 #include "orchestrator/coordinator.h"
 #include "tests/support/temp_dir.h"
@@ -56,10 +59,10 @@ class CoordinatorSequentialTest : public ::testing::Test {
     return (*r)["tasks"];
   }
 
-  void Complete(const json& task, const json& result) {
+  void Complete(const json& task, const json& result, const json& artifacts = json::array()) {
     json body = {{"attempt_id", task["attempt_id"]},
                  {"success", true},
-                 {"artifacts", json::array()},
+                 {"artifacts", artifacts},
                  {"result", result}};
     auto r = c_->Complete(task["id"].get<int64_t>(), body, ++now_);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
@@ -192,6 +195,107 @@ TEST_F(CoordinatorSequentialTest, ADecisionLostInACrashIsTakenAtRestartOnce) {
   Reopen();
   EXPECT_EQ(**c_->store().GetSequentialDecision(batch), first);
   EXPECT_EQ(Status(batch).sequential->ToJson(), b.sequential->ToJson());
+}
+
+// A study's Table 3 under a test: phase 1 builds Helios2017's dataset, the
+// test covers only the matchups after training (Cyrus2018 with the fresh
+// model against Cyrus2017), decides there and stops what is left of them.
+json StudyBody() {
+  json spec = {{"name", "study"},
+               {"matchups",
+                {{{"left", "Cyrus2017"}, {"right", "Helios2017"}, {"rounds", 1}},
+                 {{"left", "Cyrus2017"},
+                  {"right", "Helios2017"},
+                  {"rounds", 20},
+                  {"swap_sides", true},
+                  {"after_training", true}},
+                 {{"left", "Cyrus2018"},
+                  {"right", "Helios2017"},
+                  {"rounds", 20},
+                  {"swap_sides", true},
+                  {"models", {{"Cyrus2018", {{"team", "Helios2017"}, {"level", "low"}}}}}}}},
+               {"extract", {{"teams", {"Helios2017"}}, {"levels", {"low"}}}},
+               {"train", {{"teams", {"Helios2017"}}, {"levels", {"low"}}}},
+               {"sequential",
+                {{"test", "common_opponents"},
+                 {"candidate", "Cyrus2018"},
+                 {"baseline", "Cyrus2017"},
+                 {"goals0", 0},
+                 {"goals1", 0.5},
+                 {"after_training", true}}}};
+  return {{"spec", spec},
+          {"teams", *ReadStrictJsonFile(SourcePath("configs/teams/minisim.json"))},
+          {"server", *ReadStrictJsonFile(SourcePath("configs/servers/minisim.json"))}};
+}
+
+TEST_F(CoordinatorSequentialTest, ATestAfterTrainingCoversOnlyThatPhase) {
+  auto s = c_->Submit(StudyBody(), now_);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  const int64_t batch = (*s)["id"];
+  msg::BatchStatus b = Status(batch);
+  ASSERT_TRUE(b.sequential.has_value());
+  EXPECT_EQ(b.sequential->units_planned, 20);
+  EXPECT_EQ(b.sequential->matches_planned, 80);
+  // Phase 1: one match, its extraction, the training. The dataset match is
+  // outside the test whoever plays in it.
+  json first = Lease(10);
+  ASSERT_EQ(first.size(), 1u);
+  Complete(first[0], {{"outcome", "completed"}, {"left_score", 0}, {"right_score", 4}});
+  EXPECT_EQ(Status(batch).sequential->matches_counted, 0);
+  auto lease = [&](const char* kind) {
+    auto r = c_->Lease(json{{"worker", "w"}, {"kinds", {kind}}, {"slots", 1}}, now_);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return (*r)["tasks"];
+  };
+  auto stage = [&](const json& task, const std::string& name) {
+    auto slot = c_->staging().BeginUpload(task["id"].get<int64_t>(), task["attempt_id"], name, 5);
+    ASSERT_TRUE(slot.ok()) << slot.status().ToString();
+    std::ofstream(slot->path, std::ios::binary) << "bytes";
+    auto d = Sha256File(slot->path);
+    ASSERT_TRUE(d.ok());
+    ASSERT_TRUE(c_->staging().FinishUpload(*slot, *d, d->size, d->sha256).ok());
+  };
+  json ex = lease("extract");
+  ASSERT_EQ(ex.size(), 1u);
+  const std::string shard =
+      ex[0]["payload"]["log_id"].get<std::string>() + ".HELIOS2017.low.csv.gz";
+  stage(ex[0], shard);
+  Complete(ex[0],
+           {{"shards",
+             {{{"team", "Helios2017"}, {"level", "low"}, {"artifact", shard}, {"samples", 9}}}}},
+           json::array({shard}));
+  json train = lease("train");
+  ASSERT_EQ(train.size(), 1u);
+  stage(train[0], "Helios2017.low.model");
+  Complete(train[0],
+           {{"model",
+             {{"artifact", "Helios2017.low.model"},
+              {"samples", 9},
+              {"metrics", {{"top1", 0.5}, {"top2", 0.75}}}}}},
+           json::array({"Helios2017.low.model"}));
+  // Phase 2: Cyrus2018 wins 3-0 or 2-0, Cyrus2017 draws; the test decides H1
+  // after its tenth unit at the earliest and stops the rest.
+  for (int i = 0; i < 100 && Status(batch).sequential->verdict.empty(); ++i) {
+    json running = Lease(4);
+    ASSERT_FALSE(running.empty());
+    for (const json& t : running) {
+      const json& m = t["payload"]["match"];
+      const bool cand_left = m["left"] == "Cyrus2018";
+      const bool cand = cand_left || m["right"] == "Cyrus2018";
+      EXPECT_EQ(t["payload"]["models"].contains("Cyrus2018"), cand) << t.dump();
+      const int64_t goals = cand ? 2 + t["id"].get<int64_t>() % 2 : 0;
+      Complete(t, {{"outcome", "completed"},
+                   {"left_score", cand_left ? goals : 0},
+                   {"right_score", cand_left ? 0 : goals}});
+    }
+  }
+  b = Status(batch);
+  ASSERT_EQ(b.sequential->verdict, "H1");
+  EXPECT_GE(*b.sequential->decision_units, 10);
+  EXPECT_LT(*b.sequential->decision_units, 20);
+  EXPECT_GT(b.matches.not_needed, 0);
+  EXPECT_TRUE(Lease(100).empty());  // the rest of phase 2 was in the test
+  EXPECT_EQ(Status(batch).state, "finished");
 }
 
 }  // namespace
