@@ -49,7 +49,7 @@ View DesignView(const msg::BatchStatus& b, const msg::SequentialView& v) {
   row("LLR", Fixed(v.llr, 2) + " in [" + Fixed(v.lower, 2) + ", " + Fixed(v.upper, 2) + "]");
   row("units", std::to_string(v.units) + " of " + std::to_string(v.units_planned));
   row("matches", std::to_string(v.matches_counted) + " in units, " +
-                     std::to_string(b.matches.done) + " played of " +
+                     std::to_string(v.matches_completed.value_or(b.matches.done)) + " played of " +
                      std::to_string(v.matches_planned) + " planned");
   row("decision", Decision(v));
   row("matches saved", std::to_string(b.matches.not_needed) + " of " +
@@ -133,7 +133,7 @@ Data DataOf(const msg::BatchStatus& b, const msg::SequentialView& v) {
                     v.units_planned,
                     v.matches_counted,
                     v.matches_planned,
-                    b.matches.done,
+                    v.matches_completed.value_or(b.matches.done),
                     b.matches.not_needed,
                     v.verdict.empty() ? json(nullptr) : json(v.verdict),
                     opt(v.decision_llr),

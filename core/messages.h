@@ -338,6 +338,9 @@ struct SequentialView {
   double llr = 0, lower = 0, upper = 0;
   int64_t units = 0, units_planned = 0;
   int64_t matches_counted = 0, matches_planned = 0;
+  // The test's matches played to a result (completed), in units or not;
+  // nullopt from a kickoffd that does not send it.
+  std::optional<int64_t> matches_completed;
   // Head to head: the units' scores (3 or 5 bins, lowest first), the
   // matches' results from the candidate's side, Elo and normalised Elo.
   std::vector<int64_t> counts;

@@ -61,6 +61,7 @@ json SequentialView::ToJson() const {
             {"units_planned", units_planned},
             {"matches_counted", matches_counted},
             {"matches_planned", matches_planned},
+            {"matches_completed", OrNull(matches_completed)},
             {"verdict", verdict},
             {"decision_llr", OrNull(decision_llr)},
             {"decision_units", OrNull(decision_units)},
@@ -106,6 +107,11 @@ std::optional<SequentialView> SequentialView::FromJson(const json& j, const std:
         std::pair{"matches_counted", &v.matches_counted},
         std::pair{"matches_planned", &v.matches_planned}}) {
     NonNegative(r, diag, key, out, true);
+  }
+  if (const json* m = r.Member("matches_completed", false); m != nullptr && !m->is_null()) {
+    int64_t n = 0;
+    NonNegative(r, diag, "matches_completed", &n, true);
+    v.matches_completed = n;
   }
   ReadCounts(r, diag, &v.counts);
   for (auto [key, out] :

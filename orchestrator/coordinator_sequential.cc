@@ -147,6 +147,7 @@ Result<std::optional<msg::SequentialView>> Coordinator::SequentialViewOf(const d
   v.units_planned = s.units_planned;
   v.matches_counted = s.matches_counted;
   v.matches_planned = s.matches_planned;
+  v.matches_completed = s.matches_completed;
   v.counts = s.counts;
   v.wins = s.wins;
   v.draws = s.draws;

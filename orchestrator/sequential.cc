@@ -91,6 +91,7 @@ std::optional<SequentialDecision> SequentialTracker::Add(const MatchSpec& match,
   const std::string& own_team = match.matchup == p.baseline ? spec_.baseline : spec_.candidate;
   const bool own_left = match.left == own_team;
   slot = {true, own_left ? left_goals : right_goals, own_left ? right_goals : left_goals};
+  ++matches_completed_;
   for (const Slot& s : unit.slots) {
     if (!s.filled) {
       return std::nullopt;
@@ -153,6 +154,7 @@ SequentialStatus SequentialTracker::Status() const {
   s.units_planned = layout_.units;
   s.matches_counted = units_ * layout_.matches_per_unit;
   s.matches_planned = layout_.matches;
+  s.matches_completed = matches_completed_;
   s.counts = counts_;
   s.wins = wins_;
   s.draws = draws_;

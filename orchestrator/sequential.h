@@ -49,6 +49,7 @@ struct SequentialStatus {
   int64_t units_planned = 0;  // at most
   int64_t matches_counted = 0;
   int64_t matches_planned = 0;
+  int64_t matches_completed = 0;  // the test's matches added, in units or not
   // Head to head: counts of unit scores (3 or 5 bins) and match results.
   analysis::ScoreCounts counts;
   int64_t wins = 0, draws = 0, losses = 0;
@@ -102,6 +103,7 @@ class SequentialTracker {
   analysis::LlrBounds bounds_;
   std::map<std::pair<int64_t, int64_t>, Unit> pending_;  // by (part, round)
   int64_t units_ = 0;
+  int64_t matches_completed_ = 0;
   analysis::ScoreCounts counts_;
   int64_t wins_ = 0, draws_ = 0, losses_ = 0;
   analysis::Moments diffs_;

@@ -242,6 +242,7 @@ TEST_F(CoordinatorSequentialTest, ATestAfterTrainingCoversOnlyThatPhase) {
   ASSERT_EQ(first.size(), 1u);
   Complete(first[0], {{"outcome", "completed"}, {"left_score", 0}, {"right_score", 4}});
   EXPECT_EQ(Status(batch).sequential->matches_counted, 0);
+  EXPECT_EQ(Status(batch).sequential->matches_completed, 0);
   auto lease = [&](const char* kind) {
     auto r = c_->Lease(json{{"worker", "w"}, {"kinds", {kind}}, {"slots", 1}}, now_);
     EXPECT_TRUE(r.ok()) << r.status().ToString();
@@ -295,7 +296,9 @@ TEST_F(CoordinatorSequentialTest, ATestAfterTrainingCoversOnlyThatPhase) {
   EXPECT_LT(*b.sequential->decision_units, 20);
   EXPECT_GT(b.matches.not_needed, 0);
   EXPECT_TRUE(Lease(100).empty());  // the rest of phase 2 was in the test
-  EXPECT_EQ(Status(batch).state, "finished");
+  b = Status(batch);
+  EXPECT_EQ(b.state, "finished");
+  EXPECT_EQ(b.sequential->matches_completed, b.matches.done - 1);  // all but the dataset match
 }
 
 }  // namespace
