@@ -23,6 +23,7 @@ packages=(
   clang-14 libclang-rt-14-dev
   clang-format universal-ctags
   slurm-wlm munge iproute2
+  jq
   chromium libjs-chart.js fonts-dejavu-core
 )
 if [[ ${1:-} == --real-stack ]]; then

@@ -158,12 +158,13 @@ add_executable(kickoff_real_tests
   real/cyrus2dbase_kickoff_test.cc
   real/kit_world_model_test.cc
   real/real_stack_test.cc
+  real/study_scripts_test.cc
 )
 target_link_libraries(kickoff_real_tests PRIVATE kickoff_cli kickoff_client kickoff_trainer kickoff_analysis kickoff_core
   kickoff_test_support GTest::gtest_main ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_real_tests)
 add_dependencies(kickoff_real_tests kickoffd kickoff-worker kickoff)
-gtest_discover_tests(kickoff_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400 LABELS real)
+gtest_discover_tests(kickoff_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS real)
 
 # The dashboard in a real browser (tests/browser/): headless Chromium driven
 # through the DevTools protocol against kickoffd with finished minisim batches.
