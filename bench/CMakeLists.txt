@@ -33,7 +33,7 @@ target_compile_definitions(trainer_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_S
 kickoff_set_defaults(trainer_bench)
 
 add_executable(real_bench real_bench.cc)
-target_link_libraries(real_bench PRIVATE kickoff_orchestrator kickoff_worker kickoff_client benchmark::benchmark)
+target_link_libraries(real_bench PRIVATE kickoff_orchestrator kickoff_worker kickoff_client kickoff_trainer benchmark::benchmark)
 target_compile_definitions(real_bench PRIVATE KICKOFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 kickoff_set_defaults(real_bench)
 

@@ -11,6 +11,15 @@
 // stored, and of that the runner's part and the uploads; medians). Without
 // KICKOFF_RCSS_PREFIX it prints one line saying why.
 // KICKOFF_REAL_BENCH_MATCHES sets the matches per batch (default 8; even).
+//
+// `real.model_cost` (issue 38) plays cyrus2018-real, marking with a
+// receiver model (Eq. 2: the kit's features and a high-level prediction for
+// each cycle an opponent holds the ball), against cyrus2017-real (Eq. 1, no
+// model) in one batch with both sides (configs/teams/rcss-kickoff.json and
+// PREFIX/teams/cyrus2dbase-kickoff from integrations/cyrus2dbase/build.sh),
+// 2 slots bound, and prints each team's CPU-seconds per match: what the model
+// costs a team's cycle budget. The model is a 385-256-64-11 network of
+// untrained weights, as costly as a trained one.
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -20,6 +29,7 @@
 #include "bench/headline.h"
 #include "bench/in_process_daemon.h"
 #include "client/routes.h"
+#include "trainer/mlp.h"
 #include "worker/worker_loop.h"
 
 namespace {
@@ -35,7 +45,8 @@ struct BatchRun {
   // Of exit to stored: the runner's part (teams gone, logs summarised and
   // packed: timings.after_exit.packed_ms) and the uploads (timings.uploads_ms).
   std::vector<double> packed_ms, uploads_ms;
-  std::vector<double> teams_left_ms;  // of the runner's part: until the teams were gone or stopped
+  std::vector<double> teams_left_ms;   // of the runner's part: until the teams were gone or stopped
+  std::vector<std::string> left_team;  // of each completed match, as cpu_seconds.left
 };
 
 int Matches() {
@@ -44,23 +55,26 @@ int Matches() {
   return std::max(2, v - v % 2);
 }
 
-BatchRun RunBatch(int slots, bool pin_cpus) {
-  kickoff::bench::InProcessDaemon daemon("real-bench");
-  const fs::path dir = daemon.dir();
-  json spec = {{"name", "real-bench"},
-               {"server", {{"profile", "rcssserver19"}}},
-               {"matchups", json::array({{{"left", "HeliosBase"},
-                                          {"right", "HeliosBaseOpponent"},
-                                          {"rounds", Matches() / 2},
-                                          {"swap_sides", true}}})},
-               {"limits", {{"attempts", 1}}}};
-  // The shipped profile leaves its matches unbound (pin_cpus false, from
-  // these figures); the bound mode overrides it.
+// A batch of Matches() matches, left against right with both sides, of the
+// teams in `teams`.
+json BatchBody(const std::string& left, const std::string& right, const json& teams,
+               bool pin_cpus) {
+  json spec = {
+      {"name", "real-bench"},
+      {"server", {{"profile", "rcssserver19"}}},
+      {"matchups",
+       json::array(
+           {{{"left", left}, {"right", right}, {"rounds", Matches() / 2}, {"swap_sides", true}}})},
+      {"limits", {{"attempts", 1}}}};
+  // The bound and unbound modes set pin_cpus over the shipped profile's.
   json server = kickoff::bench::SourceJson("configs/servers/rcssserver19.json");
   server["pin_cpus"] = pin_cpus;
-  json body = {{"spec", spec},
-               {"teams", kickoff::bench::SourceJson("configs/teams/rcss-prefix.json")},
-               {"server", server}};
+  return {{"spec", spec}, {"teams", teams}, {"server", server}};
+}
+
+BatchRun RunBatch(int slots, bool pin_cpus, const json& body) {
+  kickoff::bench::InProcessDaemon daemon("real-bench");
+  const fs::path dir = daemon.dir();
   kickoff::worker::PosixLauncher launcher(kickoff::worker::SelfDirectory());
   kickoff::worker::PortAllocator ports(46000, 47000, (dir / "locks").string());
   kickoff::worker::WorkerOptions wo;
@@ -89,6 +103,7 @@ BatchRun RunBatch(int slots, bool pin_cpus) {
         continue;
       }
       ++out.completed;
+      out.left_team.push_back(m.value("left", ""));
       const json& cpu = m["provenance"]["cpu_seconds"];
       out.server_cpu.push_back(cpu.value("server", 0.0));
       out.left_cpu.push_back(cpu.value("left", 0.0));
@@ -131,11 +146,12 @@ void RealBatch(benchmark::State& state) {
     return;
   }
   const int n = Matches();
+  const json teams = kickoff::bench::SourceJson("configs/teams/rcss-prefix.json");
   BatchRun one, two, unbound;
   for (auto _ : state) {
-    one = RunBatch(1, true);
-    two = RunBatch(2, true);
-    unbound = RunBatch(2, false);
+    one = RunBatch(1, true, BatchBody("HeliosBase", "HeliosBaseOpponent", teams, true));
+    two = RunBatch(2, true, BatchBody("HeliosBase", "HeliosBaseOpponent", teams, true));
+    unbound = RunBatch(2, false, BatchBody("HeliosBase", "HeliosBaseOpponent", teams, false));
   }
   for (const BatchRun* run : {&one, &two, &unbound}) {
     if (run->completed != n) {
@@ -178,6 +194,59 @@ void RealBatch(benchmark::State& state) {
   state.counters["ms of it uploading the artifacts (median)"] = Median(uploads);
 }
 BENCHMARK(RealBatch)->Name("real.batch")->Iterations(1)->UseRealTime();
+
+// cyrus2018-real with a model file of its own (its model_argv filled here,
+// as a batch's worker fills it) against cyrus2017-real.
+void ModelCost(benchmark::State& state) {
+  const char* prefix = std::getenv("KICKOFF_RCSS_PREFIX");
+  if (prefix == nullptr) {
+    state.SkipWithError("KICKOFF_RCSS_PREFIX is not set: no real stack to measure");
+    return;
+  }
+  if (!fs::exists(fs::path(prefix) / "teams/cyrus2dbase-kickoff/start.sh")) {
+    state.SkipWithError(
+        "no PREFIX/teams/cyrus2dbase-kickoff: run integrations/cyrus2dbase/build.sh");
+    return;
+  }
+  const fs::path model =
+      fs::temp_directory_path() / ("kickoff-model-cost-" + std::to_string(::getpid()) + ".model");
+  if (!kickoff::trainer::Mlp({385, 256, 64, 11}, 1)
+           .Save(model.string(), "high", "CYRUS2017")
+           .ok()) {
+    state.SkipWithError("cannot write the model file");
+    return;
+  }
+  json teams = kickoff::bench::SourceJson("configs/teams/rcss-kickoff.json");
+  for (json& t : teams["teams"]) {
+    if (t["name"] == "cyrus2018-real") {
+      for (const json& a : t["model_argv"]) {
+        t["argv"].push_back(a == "{model}" ? json(model.string()) : a);
+      }
+      t.erase("model_argv");
+    }
+  }
+  BatchRun run;
+  for (auto _ : state) {
+    run = RunBatch(2, true, BatchBody("cyrus2018-real", "cyrus2017-real", teams, true));
+  }
+  fs::remove(model);
+  if (run.completed != Matches()) {
+    state.SkipWithError("not every match completed");
+    return;
+  }
+  std::vector<double> with_model, without, server;
+  for (size_t i = 0; i < run.left_team.size(); ++i) {
+    const bool model_left = run.left_team[i] == "cyrus2018-real";
+    (model_left ? with_model : without).push_back(run.left_cpu[i]);
+    (model_left ? without : with_model).push_back(run.right_cpu[i]);
+  }
+  state.counters["matches"] = run.completed;
+  state.counters["CPU-s per match of cyrus2018-real (model, Eq. 2; mean)"] = Mean(with_model);
+  state.counters["CPU-s per match of cyrus2017-real (no model, Eq. 1; mean)"] = Mean(without);
+  state.counters["x cyrus2018-real / cyrus2017-real"] = Mean(with_model) / Mean(without);
+  state.counters["CPU-s of the server per match (mean)"] = Mean(run.server_cpu);
+}
+BENCHMARK(ModelCost)->Name("real.model_cost")->Iterations(1)->UseRealTime();
 
 }  // namespace
 
