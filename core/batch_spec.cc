@@ -281,6 +281,9 @@ json BatchSpec::ToJson() const {
   if (sequential) {
     j["sequential"] = sequential->ToJson();
   }
+  if (null_test) {
+    j["null_test"] = true;
+  }
   return j;
 }
 
@@ -445,6 +448,24 @@ void CheckReport(const BatchSpec& spec, const std::set<std::string>& playing, Di
   }
 }
 
+// A null test plays pairs, and no team of it plays with a model (which
+// would make it another program than its twin).
+void CheckNullTest(const BatchSpec& spec, Diagnostics& diag) {
+  for (size_t i = 0; spec.null_test && i < spec.matchups.size(); ++i) {
+    const MatchupSpec& m = spec.matchups[i];
+    const std::string p = JsonPointerAppend("/matchups", i);
+    if (!m.swap_sides) {
+      diag.Add(p + "/swap_sides",
+               "a null test plays pairs with the sides swapped: set \"swap_sides\": true");
+    }
+    if (!m.models.empty()) {
+      diag.Add(p + "/models",
+               "a null test's teams play without models (a team with a model is not the program "
+               "its twin is)");
+    }
+  }
+}
+
 // The checks across sections, only on what parsed.
 void CheckAcrossSections(const BatchSpec& spec, Diagnostics& diag) {
   int64_t total = 0;
@@ -465,6 +486,7 @@ void CheckAcrossSections(const BatchSpec& spec, Diagnostics& diag) {
   }
   CheckMatchupsAfterTraining(spec, diag);
   CheckReport(spec, playing, diag);
+  CheckNullTest(spec, diag);
   LayoutSequential(spec, diag);
 }
 
@@ -507,6 +529,7 @@ Result<BatchSpec> ParseBatchSpec(const json& doc, const std::string& source) {
   if (const json* sequential = top.Member("sequential", false)) {
     spec.sequential = ReadSequential(*sequential, diag);
   }
+  top.Bool("null_test", &spec.null_test, false);
   top.Finish();
   CheckAcrossSections(spec, diag);
   if (!diag.empty()) {
@@ -547,6 +570,13 @@ Status ValidateBatch(const BatchSpec& spec, const std::string& source, const Tea
     if (left != nullptr && right != nullptr && left->team_name == right->team_name) {
       diag.Add(p, "both teams use the rcssserver name \"" + left->team_name +
                       "\": the server would put them on one side (give one a different team_name)");
+    }
+    if (spec.null_test && left != nullptr && right != nullptr) {
+      if (const std::string d = ProgramDifference(*left, *right); !d.empty()) {
+        diag.Add(p, "a null test puts a team against itself, but \"" + m.left + "\" and \"" +
+                        m.right + "\" run different programs (their " + d + " differ in " +
+                        teams.source() + ")");
+      }
     }
   }
   return diag.ToStatus();

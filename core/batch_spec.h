@@ -18,12 +18,18 @@
 //     "train": {"teams": ["Helios2017"], "levels": ["low"],                  // optional
 //               "hidden": [256, 64], "epochs": 60, "seed": 1, "max_samples": 50000},
 //     "report": {"kind": "table3", "baseline": "Cyrus2017", "candidate": "Cyrus2018"},  // optional
-//     "sequential": {"test": "head_to_head", ...}   // optional: see core/sequential_spec.h
+//     "sequential": {"test": "head_to_head", ...},  // optional: see core/sequential_spec.h
+//     "null_test": true                              // optional (false): see below
 //   }
 //
 // A matchup plays `rounds` matches, or 2 x `rounds` with swap_sides (one with
 // each team on the left per round). Parsing checks the file on its own;
 // ValidateBatch() checks it against a team registry.
+//
+// A null test ("null_test": true) puts a team against itself under another
+// name, to check a setup (`kickoff report null`): every matchup plays pairs
+// (swap_sides) and gives no team a model, and ValidateBatch requires its
+// two teams to run the same program (core/team_spec.h, ProgramOf).
 #ifndef KICKOFF_CORE_BATCH_SPEC_H_
 #define KICKOFF_CORE_BATCH_SPEC_H_
 
@@ -113,6 +119,7 @@ struct BatchSpec {
   std::optional<TrainSpec> train;
   ReportSpec report;
   std::optional<SequentialSpec> sequential;
+  bool null_test = false;
 
   int64_t MatchCount() const;
   // The matches queued at submission: those of the matchups that do not
@@ -128,7 +135,8 @@ Result<BatchSpec> ParseBatchSpec(const nlohmann::json& doc, const std::string& s
 Result<BatchSpec> LoadBatchSpec(const std::string& path);
 
 // Checks team names against the registry: every matchup team exists, and the
-// two teams of a matchup have different rcssserver names. Errors name the
+// two teams of a matchup have different rcssserver names (and, in a null
+// test, run the same program). Errors name the
 // batch source and the JSON pointer. (A batch names its server profile only
 // as a default: the same batch runs on minisim and on rcssserver.)
 Status ValidateBatch(const BatchSpec& spec, const std::string& source, const TeamRegistry& teams);

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "core/names.h"
+#include "core/sha256.h"
 #include "core/strict_json.h"
 
 namespace kickoff {
@@ -32,6 +33,33 @@ json TeamSpec::ToJson() const {
   }
   return j;
 }
+
+json ProgramOf(const TeamSpec& team) {
+  json j = team.ToJson();
+  j.erase("name");
+  j.erase("team_name");
+  return j;
+}
+
+std::string ProgramDifference(const TeamSpec& a, const TeamSpec& b) {
+  const json pa = ProgramOf(a), pb = ProgramOf(b);
+  std::set<std::string> keys;
+  for (const json* p : {&pa, &pb}) {
+    for (const auto& [k, v] : p->items()) {
+      keys.insert(k);
+    }
+  }
+  std::string out;
+  for (const std::string& k : keys) {
+    const auto ia = pa.find(k), ib = pb.find(k);
+    if (ia == pa.end() || ib == pb.end() || *ia != *ib) {
+      out += (out.empty() ? "" : ", ") + k;
+    }
+  }
+  return out;
+}
+
+std::string ProgramDigest(const TeamSpec& team) { return Sha256Hex(ProgramOf(team).dump()); }
 
 const TeamSpec* TeamRegistry::Find(const std::string& name) const {
   for (const auto& t : teams_) {

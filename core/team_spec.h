@@ -63,6 +63,19 @@ struct TeamSpec {
 TeamSpec ReadTeamSpec(const nlohmann::json& entry, const std::string& pointer,
                       const std::string& base_dir, Diagnostics& diag);
 
+// What makes a team the program it is: its registry entry without its two
+// names (argv, model_argv, working_dir, synch_mode, detaches,
+// server_options, env, as ToJson() writes them). Two entries that differ
+// only in name and team_name run the same program; the two teams of a null
+// test (core/batch_spec.h, "null_test") must.
+nlohmann::json ProgramOf(const TeamSpec& team);
+// The keys of ProgramOf in which a and b differ, comma-separated ("" when
+// they run the same program).
+std::string ProgramDifference(const TeamSpec& a, const TeamSpec& b);
+// SHA-256 (hex) of ProgramOf(team) as JSON text: equal for the same program,
+// whatever the team is called (BatchStatus's setup carries it).
+std::string ProgramDigest(const TeamSpec& team);
+
 class TeamRegistry {
  public:
   const TeamSpec* Find(const std::string& name) const;

@@ -5,6 +5,7 @@
 
 #include "core/strict_json.h"
 #include "core/team_spec.h"
+#include "tests/support/temp_dir.h"
 
 namespace kickoff {
 namespace {
@@ -317,6 +318,94 @@ TEST(BatchSpecTest, LoadNamesMissingFile) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
   EXPECT_THAT(r.status().message(), HasSubstr("/nonexistent/b.json: cannot open file"));
+}
+
+// A null test: a team against itself under another name.
+constexpr const char* kTwins = R"({
+  "teams": [
+    {"name": "A", "team_name": "A", "argv": ["minisim-team", "--style", "cyrus2017"]},
+    {"name": "A.twin", "team_name": "A-B", "argv": ["minisim-team", "--style", "cyrus2017"]},
+    {"name": "B", "team_name": "B", "argv": ["minisim-team", "--style", "helios2017"]},
+    {"name": "A.env", "team_name": "A-E", "argv": ["minisim-team", "--style", "cyrus2017"],
+     "env": {"X": "1"}, "synch_mode": false}
+  ]
+})";
+
+json NullBatch(const std::string& left, const std::string& right) {
+  return {{"name", "aa"},
+          {"null_test", true},
+          {"matchups", {{{"left", left}, {"right", right}, {"rounds", 2}, {"swap_sides", true}}}}};
+}
+
+std::string ValidateNull(const json& doc) {
+  Result<BatchSpec> spec = ParseBatchSpec(doc, "aa.json");
+  if (!spec.ok()) {
+    return spec.status().message();
+  }
+  Result<TeamRegistry> reg = TeamRegistry::Parse(json::parse(kTwins), "twins.json", "/");
+  EXPECT_TRUE(reg.ok()) << reg.status().ToString();
+  Status v = ValidateBatch(*spec, "aa.json", *reg);
+  return v.ok() ? "" : v.message();
+}
+
+TEST(BatchSpecNullTest, ATeamAgainstItsTwinInPairsIsANullTest) {
+  EXPECT_EQ(ValidateNull(NullBatch("A", "A.twin")), "");
+  Result<BatchSpec> spec = ParseBatchSpec(NullBatch("A", "A.twin"), "aa.json");
+  ASSERT_TRUE(spec.ok());
+  EXPECT_TRUE(spec->null_test);
+  Result<BatchSpec> again = ParseBatchSpec(spec->ToJson(), "again");
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->null_test);
+  EXPECT_FALSE(ParseBatchSpec(BaseBatch(), "x.json")->null_test);
+  EXPECT_FALSE(ParseBatchSpec(BaseBatch(), "x.json")->ToJson().contains("null_test"));
+}
+
+TEST(BatchSpecNullTest, TwoProgramsAreRefusedNamingWhatDiffers) {
+  EXPECT_EQ(ValidateNull(NullBatch("A", "B")),
+            "aa.json: /matchups/0: a null test puts a team against itself, but \"A\" and \"B\" "
+            "run different programs (their argv differ in twins.json)");
+  EXPECT_THAT(ValidateNull(NullBatch("A", "A.env")),
+              HasSubstr("/matchups/0: a null test puts a team against itself, but \"A\" and "
+                        "\"A.env\" run different programs (their env, synch_mode differ"));
+  // Without "null_test" the same matchup is an ordinary one.
+  json plain = NullBatch("A", "B");
+  plain.erase("null_test");
+  EXPECT_EQ(ValidateNull(plain), "");
+}
+
+TEST(BatchSpecNullTest, ANullTestPlaysPairsWithoutModels) {
+  json single = NullBatch("A", "A.twin");
+  single["matchups"][0]["swap_sides"] = false;
+  EXPECT_EQ(ValidateNull(single),
+            "aa.json: /matchups/0/swap_sides: a null test plays pairs with the sides swapped: set "
+            "\"swap_sides\": true");
+  json model = NullBatch("A", "A.twin");
+  model["matchups"][0]["models"] = {{"A", {{"team", "A"}}}};
+  model["extract"] = {{"teams", {"A"}}, {"levels", {"high"}}};
+  model["train"] = {{"teams", {"A"}}, {"levels", {"high"}}};
+  EXPECT_THAT(ValidateNull(model), HasSubstr("aa.json: /matchups/0/models: a null test's teams "
+                                             "play without models"));
+  json bad = NullBatch("A", "A.twin");
+  bad["null_test"] = "yes";
+  EXPECT_THAT(ValidateNull(bad), HasSubstr("aa.json: /null_test: must be true or false"));
+}
+
+TEST(BatchSpecNullTest, TheShippedNullTestsAreNullTestsOfTheirRegistries) {
+  const std::pair<const char*, const char*> shipped[] = {
+      {"configs/matchups/aa-cyrus2017.json", "configs/teams/minisim.json"},
+      {"configs/matchups/aa-helios2017.json", "configs/teams/minisim.json"},
+      {"configs/matchups/aa-gliders2016.json", "configs/teams/minisim.json"},
+      {"configs/matchups/aa-oxsy2017.json", "configs/teams/minisim.json"},
+      {"configs/matchups/real-aa-helios-base.json", "configs/teams/rcss-prefix.json"},
+      {"configs/matchups/real-aa-cyrus2dbase.json", "configs/teams/rcss-prefix.json"}};
+  for (const auto& [batch, teams] : shipped) {
+    Result<BatchSpec> spec = LoadBatchSpec(testing::SourcePath(batch));
+    ASSERT_TRUE(spec.ok()) << spec.status().ToString();
+    EXPECT_TRUE(spec->null_test) << batch;
+    Result<TeamRegistry> reg = TeamRegistry::Load(testing::SourcePath(teams));
+    ASSERT_TRUE(reg.ok()) << reg.status().ToString();
+    EXPECT_TRUE(ValidateBatch(*spec, batch, *reg).ok()) << batch;
+  }
 }
 
 }  // namespace
