@@ -8,6 +8,7 @@ add_library(kickoff_analysis STATIC
   possession_detector.cc
   rcg_reader.cc
   rcl_reader.cc
+  null_test.cc
   sprt.cc
   stats.cc
 )

@@ -17,12 +17,12 @@
 // styles take about 8 minutes and the 1000 tests about 30 (76 matches a test).
 //
 // Figures per style: the first-listed team's and the left side's points
-// with 99% intervals; the overdispersion test: the batches' z-scores of the
-// first-listed team's points, squared and summed, against chi-square with
-// B degrees of freedom (z from the spread of independent matches, and from
-// that of independent pairs); the correlation of the first-listed team's
-// two results within a pair, and of neighbouring rounds' pair scores; for
-// short and full matches: draws, goals and the left side's points. Then the
+// with 99% intervals, from all the batches' pairs as `kickoff report null`
+// takes them from one batch's (analysis/null_test.h); the overdispersion test: the batches'
+// z-scores of the first-listed team's points, squared and summed, against chi-square with B degrees
+// of freedom (z from the spread of independent matches, and from that of independent pairs); the
+// correlation of the first-listed team's two results within a pair, and of neighbouring rounds'
+// pair scores; for short and full matches: draws, goals and the left side's points. Then the
 // false-H1 rate of the shipped sequential example, an A/A test (configs/
 // matchups/sprt-cyrus2018-vs-cyrus2017.json: Cyrus2018 without a model is
 // Cyrus2017; head to head, [0, 50] logistic, alpha = beta = 0.05),
@@ -36,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/null_test.h"
 #include "analysis/stats.h"
 #include "bench/headline.h"
 #include "core/batch_spec.h"
@@ -50,7 +51,6 @@ using kickoff::MatchSpec;
 using kickoff::MatchupSpec;
 
 constexpr int kShortHalf = 30;  // seconds: 300 cycles a half, a tenth of a match
-constexpr double kZ99 = 2.5758293035489004;
 
 int EnvInt(const char* name, int fallback) {
   const char* v = std::getenv(name);
@@ -109,32 +109,16 @@ std::vector<AaMatch> PlayAaBatch(const kickoff::sim::Style& style, uint64_t seed
   return out;
 }
 
-struct MeanVar {
-  double n = 0, sum = 0, sq = 0;
-  void Add(double x) { n += 1, sum += x, sq += x * x; }
-  double Mean() const { return sum / n; }
-  double Var() const { return sq / n - Mean() * Mean(); }
-  double Half99() const { return kZ99 * std::sqrt(Var() / n); }  // the 99% interval's half
-};
-
-struct Corr {
-  double n = 0, sx = 0, sy = 0, sxy = 0, sxx = 0, syy = 0;
-  void Add(double x, double y) {
-    n += 1, sx += x, sy += y, sxy += x * y, sxx += x * x, syy += y * y;
-  }
-  double R() const {
-    const double c = sxy / n - sx / n * sy / n;
-    return c / std::sqrt((sxx / n - sx / n * sx / n) * (syy / n - sy / n * sy / n));
-  }
-  // Two-sided p of r under no correlation (r sqrt(n) about normal).
-  double P() const { return std::erfc(std::abs(R()) * std::sqrt(n) / std::sqrt(2.0)); }
-};
+using kickoff::analysis::Correlation;
+using kickoff::analysis::Moments;
+using kickoff::analysis::PairPoints;
 
 double ChiSquareP(double x, double dof) {
   return boost::math::cdf(boost::math::complement(boost::math::chi_squared(dof), x));
 }
 
-// A/A batches of one style: the bias and dispersion figures.
+// A/A batches of one style: the bias and dispersion figures, those of
+// `kickoff report null` (analysis/null_test.h) over all the batches' pairs.
 void AaStudy(benchmark::State& state, const std::string& style_name) {
   const kickoff::sim::Style style = *kickoff::sim::FindStyle(style_name);
   const int batches = EnvInt("NULL_BENCH_BATCHES", 60);
@@ -145,23 +129,24 @@ void AaStudy(benchmark::State& state, const std::string& style_name) {
       all.push_back(PlayAaBatch(style, static_cast<uint64_t>(b), rounds, kShortHalf));
     }
   }
-  MeanVar first, left, pair;  // per match, per match, per pair
-  Corr within, neighbours;
+  std::vector<PairPoints> pairs;
+  Moments match, pair;  // the first-listed team's points per match, and per pair
+  Correlation neighbours;
   std::vector<double> batch_first;
   for (const auto& batch : all) {
-    MeanVar bf;
+    Moments bf;
     double previous_pair = -1;
     for (size_t i = 0; i + 1 < batch.size(); i += 2) {
-      const AaMatch& a = batch[i];
-      const AaMatch& b = batch[i + 1];
+      // ExpandBatch puts the two matches of a round next to each other.
+      const AaMatch& a = batch[i].first_left ? batch[i] : batch[i + 1];
+      const AaMatch& b = batch[i].first_left ? batch[i + 1] : batch[i];
+      pairs.push_back({a.first_points, b.first_points});
       for (const AaMatch* m : {&a, &b}) {
-        first.Add(m->first_points);
-        left.Add(m->left_points);
+        match.Add(m->first_points);
         bf.Add(m->first_points);
       }
       const double p = (a.first_points + b.first_points) / 2;
       pair.Add(p);
-      within.Add(a.first_points, b.first_points);
       if (previous_pair >= 0) {
         neighbours.Add(previous_pair, p);
       }
@@ -174,23 +159,24 @@ void AaStudy(benchmark::State& state, const std::string& style_name) {
   const double matches = 2.0 * static_cast<double>(rounds);
   double chi_tri = 0, chi_pent = 0;
   for (double f : batch_first) {
-    chi_tri += (f - 0.5) * (f - 0.5) / (first.Var() / matches);
-    chi_pent += (f - 0.5) * (f - 0.5) / (pair.Var() / static_cast<double>(rounds));
+    chi_tri += (f - 0.5) * (f - 0.5) / (match.Variance() / matches);
+    chi_pent += (f - 0.5) * (f - 0.5) / (pair.Variance() / static_cast<double>(rounds));
   }
+  const kickoff::analysis::NullTestFigures f = kickoff::analysis::NullTestOf(pairs);
   const double dof = static_cast<double>(batch_first.size());
   auto& c = state.counters;
   c["batches"] = dof;
   c["matches a batch"] = matches;
-  c["% first-listed points"] = 100 * first.Mean();
-  c["% first-listed 99% half-interval (pairs)"] = 100 * kZ99 * std::sqrt(pair.Var() / pair.n);
-  c["% left-side points"] = 100 * left.Mean();
-  c["% left-side 99% half-interval"] = 100 * left.Half99();
+  c["% first-listed points"] = 100 * f.first.mean;
+  c["% first-listed 99% half-interval (pairs)"] = 100 * (f.first.high - f.first.mean);
+  c["% left-side points"] = 100 * f.left.mean;
+  c["% left-side 99% half-interval (pairs)"] = 100 * (f.left.high - f.left.mean);
   c["chi2/dof, z of independent matches"] = chi_tri / dof;
   c["p of chi2, independent matches"] = ChiSquareP(chi_tri, dof);
   c["chi2/dof, z of independent pairs"] = chi_pent / dof;
   c["p of chi2, independent pairs"] = ChiSquareP(chi_pent, dof);
-  c["correlation within a pair"] = within.R();
-  c["p of correlation within a pair"] = within.P();
+  c["correlation within a pair"] = f.within_pair.R();
+  c["p of correlation within a pair"] = f.within_pair.P();
   c["correlation of neighbouring rounds"] = neighbours.R();
   c["p of correlation of neighbouring rounds"] = neighbours.P();
 }
@@ -208,7 +194,7 @@ BENCHMARK(AaOxsy2017)->Name("null.aa_oxsy2017")->Iterations(1)->UseRealTime();
 // statistics that the tests see change with the length.
 void MatchLength(benchmark::State& state, int half_time, int pairs) {
   const kickoff::sim::Style style = *kickoff::sim::FindStyle("cyrus2017");
-  MeanVar draws, goals, left;
+  Moments draws, goals, left;
   for (auto _ : state) {
     for (const AaMatch& m : PlayAaBatch(style, 7, pairs, half_time)) {
       draws.Add(m.goals_l == m.goals_r ? 1 : 0);
@@ -217,11 +203,12 @@ void MatchLength(benchmark::State& state, int half_time, int pairs) {
     }
   }
   auto& c = state.counters;
-  c["matches"] = draws.n;
+  c["matches"] = static_cast<double>(draws.n);
   c["% draws"] = 100 * draws.Mean();
   c["goals a match"] = goals.Mean();
   c["% left-side points"] = 100 * left.Mean();
-  c["% left-side 99% half-interval"] = 100 * left.Half99();
+  const kickoff::analysis::MeanInterval l = NormalMeanInterval(left, 0.99);
+  c["% left-side 99% half-interval"] = 100 * (l.high - l.mean);
 }
 
 void ShortMatches(benchmark::State& s) { MatchLength(s, kShortHalf, 1000); }

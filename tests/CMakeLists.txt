@@ -26,6 +26,7 @@ kickoff_set_defaults(noisy-team)
 
 # Unit tests mirror the tree: tests/unit/<folder>/<file>_test.cc.
 add_executable(kickoff_unit_tests
+  unit/analysis/null_test_test.cc
   unit/analysis/pass_detector_test.cc
   unit/analysis/pass_features_test.cc
   unit/analysis/possession_detector_test.cc
