@@ -304,6 +304,7 @@ struct BatchRow {
   int64_t matches_failed = 0;
   // As in BatchStatus: none before a match is done.
   std::optional<double> matches_per_hour, eta_seconds;
+  bool null_test = false;  // its spec says "null_test" (core/batch_spec.h)
 
   // "cancelled", "finished" or "running".
   std::string State() const;
@@ -359,6 +360,16 @@ struct SequentialView {
                                                 Diagnostics& diag);
 };
 
+// What a batch plays on, as stored with it, for telling setups apart
+// (`kickoff report sprt` names the last null test of the same one): the
+// server profile's name and ServerDigest, and the ProgramDigest of each
+// team that plays (core/server_spec.h, core/team_spec.h).
+struct BatchSetup {
+  std::string server_profile;
+  std::string server_digest;
+  std::map<std::string, std::string> programs;  // by registry name
+};
+
 struct BatchStatus {
   int64_t id = 0;
   std::string name;
@@ -377,6 +388,7 @@ struct BatchStatus {
   } matches;
   std::optional<double> matches_per_hour, eta_seconds;
   std::optional<SequentialView> sequential;
+  std::optional<BatchSetup> setup;                 // none from a kickoffd older than it
   nlohmann::json spec = nlohmann::json::object();  // as stored; ParseBatchSpec reads it
 
   nlohmann::json ToJson() const;

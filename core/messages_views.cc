@@ -46,7 +46,8 @@ json BatchList::ToJson() const {
                     {"matches_done", b.matches_done},
                     {"matches_failed", b.matches_failed},
                     {"matches_per_hour", OrNull(b.matches_per_hour)},
-                    {"eta_seconds", OrNull(b.eta_seconds)}});
+                    {"eta_seconds", OrNull(b.eta_seconds)},
+                    {"null_test", b.null_test}});
   }
   return {{"batches", rows}};
 }
@@ -75,6 +76,7 @@ Result<BatchList> BatchList::FromJson(const json& j, std::string_view source) {
       NonNegative(br, diag, "matches_failed", &b.matches_failed, false);
       NullableNumber(br, "matches_per_hour", &b.matches_per_hour, false);
       NullableNumber(br, "eta_seconds", &b.eta_seconds, false);
+      br.Bool("null_test", &b.null_test, false);
       list.batches.push_back(std::move(b));
     }
   }
@@ -103,6 +105,29 @@ void ReadCounts(ObjectReader& tasks, Diagnostics& diag, std::string_view kind, T
   }
 }
 
+json SetupJson(const std::optional<BatchSetup>& setup) {
+  if (!setup) {
+    return nullptr;
+  }
+  return {{"server_profile", setup->server_profile},
+          {"server_digest", setup->server_digest},
+          {"programs", setup->programs}};
+}
+
+BatchSetup ReadSetup(const json& j, Diagnostics& diag) {
+  ObjectReader r(j, "/setup", diag);
+  BatchSetup s;
+  r.String("server_profile", &s.server_profile, true);
+  r.String("server_digest", &s.server_digest, true);
+  if (const json* programs = r.Object("programs", true); programs != nullptr) {
+    ObjectReader pr(*programs, "/setup/programs", diag);
+    for (const auto& [team, digest] : programs->items()) {
+      pr.String(team, &s.programs[team], true);
+    }
+  }
+  return s;
+}
+
 }  // namespace
 
 json BatchStatus::ToJson() const {
@@ -129,6 +154,7 @@ json BatchStatus::ToJson() const {
           {"matches_per_hour", OrNull(matches_per_hour)},
           {"eta_seconds", OrNull(eta_seconds)},
           {"sequential", sequential ? sequential->ToJson() : json(nullptr)},
+          {"setup", SetupJson(setup)},
           {"spec", spec}};
 }
 
@@ -168,6 +194,9 @@ Result<BatchStatus> BatchStatus::FromJson(const json& j, std::string_view source
   NullableNumber(r, "eta_seconds", &b.eta_seconds, false);
   if (const json* seq = r.Member("sequential", false); seq != nullptr && !seq->is_null()) {
     b.sequential = SequentialView::FromJson(*seq, "/sequential", diag);
+  }
+  if (const json* setup = r.Member("setup", false); setup != nullptr && !setup->is_null()) {
+    b.setup = ReadSetup(*setup, diag);
   }
   ReadObject(r, "spec", &b.spec);
   KICKOFF_RETURN_IF_ERROR(diag.ToStatus());

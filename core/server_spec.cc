@@ -5,6 +5,7 @@
 #include <cctype>
 
 #include "core/names.h"
+#include "core/sha256.h"
 
 namespace kickoff {
 namespace {
@@ -120,6 +121,13 @@ json ServerSpec::ToJson() const {
     j["pin_cpus"] = false;
   }
   return j;
+}
+
+std::string ServerDigest(const ServerSpec& spec) {
+  json j = spec.ToJson();
+  j.erase("name");
+  j.erase("description");
+  return Sha256Hex(j.dump());
 }
 
 ServerSpec ReadServerSpec(const json& doc, const std::string& pointer, Diagnostics& diag) {

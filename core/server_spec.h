@@ -59,6 +59,10 @@ struct ServerSpec {
   nlohmann::json ToJson() const;
 };
 
+// SHA-256 (hex) of the profile without its name and description (binary,
+// options, env, pin_cpus): equal for profiles that start the same server.
+std::string ServerDigest(const ServerSpec& spec);
+
 // Reads a profile at pointer, reporting to diag.
 ServerSpec ReadServerSpec(const nlohmann::json& doc, const std::string& pointer, Diagnostics& diag);
 // Parses a profile; errors are "<source>: <pointer>: <message>" lines.

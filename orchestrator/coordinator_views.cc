@@ -36,6 +36,25 @@ json ParseKeeping(const std::string& text, std::initializer_list<std::string_vie
   return json::parse(text, filter, false);
 }
 
+// What the batch plays on (msg::BatchSetup); none for a spec this version
+// did not write.
+std::optional<msg::BatchSetup> SetupOf(const BatchPlan* plan) {
+  if (plan == nullptr) {
+    return std::nullopt;
+  }
+  msg::BatchSetup s;
+  s.server_profile = plan->server.name;
+  s.server_digest = ServerDigest(plan->server);
+  for (const MatchupSpec& m : plan->spec.matchups) {
+    for (const std::string* team : {&m.left, &m.right}) {
+      if (const TeamSpec* t = plan->teams.Find(*team)) {
+        s.programs[*team] = ProgramDigest(*t);
+      }
+    }
+  }
+  return s;
+}
+
 // A row of the results without provenance, timings or artifacts.
 msg::MatchRow BriefRowOf(db::Store::BriefMatch& m) {
   msg::MatchRow row;
@@ -110,6 +129,9 @@ Result<json> Coordinator::ListBatches(const std::optional<std::string>& label, i
     const Rate rate = RateOf(b, t, row.matches_done, ended, row.matches_planned, now_ms);
     row.matches_per_hour = rate.matches_per_hour;
     row.eta_seconds = rate.eta_seconds;
+    if (Result<std::shared_ptr<const BatchPlan>> plan = PlanOf(b); plan.ok() && *plan) {
+      row.null_test = (*plan)->spec.null_test;
+    }
     list.batches.push_back(std::move(row));
   }
   return list.ToJson();
@@ -137,6 +159,9 @@ Result<json> Coordinator::ShowBatch(int64_t batch_id, int64_t now_ms) {
   s.matches.not_needed = p.Count(TaskKind::kMatch, TaskState::kNotNeeded);
   s.spec = json::parse(b.spec);
   KICKOFF_ASSIGN_OR_RETURN(s.sequential, SequentialViewOf(b, now_ms));
+  if (Result<std::shared_ptr<const BatchPlan>> plan = PlanOf(b); plan.ok()) {
+    s.setup = SetupOf(plan->get());
+  }
   const PlannedMatches later = PlannedMatchesOf(b, s.matches.total);
   s.matches.planned = later.planned;
   s.matches.waiting_for_training = later.waiting_for_training;

@@ -430,5 +430,37 @@ TEST(MessagesTest, ASequentialTestInTheStatusRoundTripsAndIsReadStrictly) {
   EXPECT_FALSE(BatchStatus::FromJson(st.ToJson(), "status")->sequential.has_value());
 }
 
+TEST(MessagesTest, TheSetupAndTheNullTestFlagRoundTripAndAreReadStrictly) {
+  BatchList list;
+  list.batches.push_back({3, "aa", std::nullopt, 90, 95, false, 2, 2, 2, 0, {}, {}, true});
+  Result<BatchList> back = BatchList::FromJson(list.ToJson(), "the batch list");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_TRUE(back->batches[0].null_test);
+  json old = list.ToJson();
+  old["batches"][0].erase("null_test");  // from a kickoffd without it
+  EXPECT_FALSE(BatchList::FromJson(old, "the batch list")->batches[0].null_test);
+
+  BatchStatus st;
+  st.id = 3;
+  st.name = "aa";
+  st.state = "finished";
+  st.setup = BatchSetup{"minisim", "ab12", {{"A", "cd34"}, {"A.twin", "cd34"}}};
+  Result<BatchStatus> sb = BatchStatus::FromJson(st.ToJson(), "status");
+  ASSERT_TRUE(sb.ok()) << sb.status().ToString();
+  ASSERT_TRUE(sb->setup.has_value());
+  EXPECT_EQ(sb->setup->server_profile, "minisim");
+  EXPECT_EQ(sb->setup->server_digest, "ab12");
+  EXPECT_EQ(sb->setup->programs, st.setup->programs);
+  json bad = st.ToJson();
+  bad["setup"]["programs"]["A"] = 7;
+  bad["setup"].erase("server_digest");
+  EXPECT_EQ(BatchStatus::FromJson(bad, "status").status().message(),
+            "status: /setup: missing key \"server_digest\"\n"
+            "status: /setup/programs/A: must be a string, not integer");
+  st.setup.reset();
+  EXPECT_EQ(st.ToJson()["setup"], nullptr);
+  EXPECT_FALSE(BatchStatus::FromJson(st.ToJson(), "status")->setup.has_value());
+}
+
 }  // namespace
 }  // namespace kickoff::msg
