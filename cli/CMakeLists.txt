@@ -5,6 +5,7 @@ add_library(kickoff_cli STATIC
   batch_views.cc
   extract_command.cc
   local_data.cc
+  null_report.cc
   preflight.cc
   report_command.cc
   sprt_report.cc

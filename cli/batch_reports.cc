@@ -6,6 +6,7 @@
 
 #include "analysis/comparison.h"
 #include "cli/api_commands.h"
+#include "cli/null_report.h"
 #include "cli/report_command.h"
 #include "cli/sprt_report.h"
 #include "core/batch_spec.h"
@@ -195,6 +196,13 @@ Result<json> BatchReports(orchestrator::Coordinator& coordinator, int64_t batch,
       return code == 2 || code == 1 ? code : 0;  // a verdict (0, 3, 4) is not a failure
     });
   }
+  if (spec.null_test) {
+    commands.emplace_back("null", [&](client::CoordinatorApi& a, const std::string& f,
+                                      std::ostream& out, std::ostream& err) {
+      const int code = ReportNull(a, id, f, out, err);
+      return code == 2 || code == 1 ? code : 0;  // a verdict (0, 4, 5) is not a failure
+    });
+  }
   if (status.train_tasks.done > 0) {
     commands.emplace_back(
         "table2", [&](client::CoordinatorApi& a, const std::string& f, std::ostream& out,
@@ -204,7 +212,9 @@ Result<json> BatchReports(orchestrator::Coordinator& coordinator, int64_t batch,
     const std::string line = "kickoff report " + kind + " --batch " + id;
     KICKOFF_ASSIGN_OR_RETURN(
         std::optional<json> r,
-        RunReport(api, kind, kind == "sprt" ? "kickoff report sprt " + id : line, command));
+        RunReport(api, kind,
+                  kind == "sprt" || kind == "null" ? "kickoff report " + kind + " " + id : line,
+                  command));
     if (r) {
       reports.push_back(std::move(*r));
     }

@@ -12,6 +12,7 @@
 #include "cli/exit_code.h"
 #include "cli/extract_command.h"
 #include "cli/local_data.h"
+#include "cli/null_report.h"
 #include "cli/report_command.h"
 #include "cli/run_command.h"
 #include "cli/sprt_report.h"
@@ -278,6 +279,17 @@ void AddReports(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
   conn.AddReadTo(sp);
   cmds.push_back({sp, nullptr, [=](CoordinatorApi& api) {
                     return cli::ReportSprt(api, *sprt_batch, *sprt_format, std::cout, std::cerr);
+                  }});
+
+  auto null_batch = std::make_shared<std::string>();
+  auto null_format = std::make_shared<std::string>("text");
+  CLI::App* nt = report->add_subcommand(
+      "null", "A null test (a team against itself): exit 0 no bias, 5 biased, 4 no verdict");
+  nt->add_option("batch", *null_batch, "Batch id")->required();
+  nt->add_option("--format", *null_format, "text, md, csv or json");
+  conn.AddReadTo(nt);
+  cmds.push_back({nt, nullptr, [=](CoordinatorApi& api) {
+                    return cli::ReportNull(api, *null_batch, *null_format, std::cout, std::cerr);
                   }});
 
   auto compare = std::make_shared<cli::CompareFlags>();

@@ -7,6 +7,7 @@
 
 #include "cli/batch_reports.h"
 #include "cli/exit_code.h"
+#include "cli/null_report.h"
 #include "cli/report_command.h"
 #include "client/routes.h"
 #include "core/printable.h"
@@ -21,11 +22,16 @@ int Fail(std::ostream& err, const Status& s) {
   return ExitCodeFor(s);
 }
 
-// The report the batch asks for, then its datasets.
-void PrintReports(client::CoordinatorApi& api, const BatchSpec& spec, int64_t id, std::ostream& out,
-                  std::ostream& err) {
+// The report the batch asks for, then its datasets. A null test's verdict
+// is the exit code (cli/null_report.h), else 0.
+int PrintReports(client::CoordinatorApi& api, const BatchSpec& spec, int64_t id, std::ostream& out,
+                 std::ostream& err) {
   const std::string batch = std::to_string(id);
-  if (spec.report.kind == ReportKind::kTable3) {
+  int verdict = kExitOk;
+  if (spec.null_test) {
+    out << "\n";
+    verdict = ReportNull(api, batch, "text", out, err);
+  } else if (spec.report.kind == ReportKind::kTable3) {
     Table3Flags t3;
     t3.batches = {batch};
     out << "\n";
@@ -43,6 +49,7 @@ void PrintReports(client::CoordinatorApi& api, const BatchSpec& spec, int64_t id
       out << "\ndatasets of batch " << id << ":\n" << Render(DatasetsReport(*ds), Format::kText);
     }
   }
+  return verdict;
 }
 
 worker::WorkerOptions LocalSlots(const RunFlags& flags) {
@@ -108,7 +115,8 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
       out << "batch " << r->id << " (" << Printable(r->name) << "): " << r->matches
           << " matches on " << slots.slots << " local slots; data in " << flags.data << std::endl;
       rc = Watch(api, r->id, out, err);
-      PrintReports(api, spec, r->id, out, err);
+      const int verdict = PrintReports(api, spec, r->id, out, err);
+      rc = rc == kExitOk ? verdict : rc;  // matches that did not complete come first
     }
   }
   worker->Stop();

@@ -2,6 +2,7 @@
 
 #include "cli/api_commands.h"
 #include "cli/exit_code.h"
+#include "cli/null_report.h"
 #include "core/printable.h"
 
 namespace kickoff::cli {
@@ -208,7 +209,19 @@ int ReportSprt(client::CoordinatorApi& api, const std::string& batch, const std:
         << " has no sequential test (no \"sequential\" section in its spec)\n";
     return kExitBadInput;
   }
-  out << Render(SprtReport(*b), *f);
+  Report report = SprtReport(*b);
+  // The setup's last null test: how far its figures can be trusted.
+  const Result<std::optional<NullTestMention>> null_test = LastNullTest(
+      api, *b, {{"candidate", b->sequential->candidate}, {"baseline", b->sequential->baseline}});
+  if (null_test.ok()) {
+    report.notes.push_back(NullTestMentionLine(*b, *null_test));
+    report.meta["null_test"] = NullTestMentionJson(*null_test);
+  } else {
+    report.notes.push_back("Null test of this setup: not looked up (" +
+                           null_test.status().message() + ").");
+    report.meta["null_test"] = nullptr;
+  }
+  out << Render(report, *f);
   return ExitCodeOfVerdict(*b->sequential);
 }
 

@@ -37,6 +37,7 @@ add_executable(kickoff_unit_tests
   unit/analysis/stats_test.cc
   unit/cli/extract_command_test.cc
   unit/cli/hostile_strings_test.cc
+  unit/cli/null_report_test.cc
   unit/cli/report_command_test.cc
   unit/cli/report_table_test.cc
   unit/cli/results_format_test.cc
@@ -108,6 +109,7 @@ add_executable(kickoff_integration_tests
   integration/report_test.cc
   integration/security_test.cc
   integration/shared_root_e2e_test.cc
+  integration/null_test_e2e_test.cc
   integration/sequential_e2e_test.cc
   integration/match_runner_test.cc
   integration/minisim_faults_test.cc
