@@ -14,6 +14,15 @@
 // elo1. The pentanomial test counts pairs with the sides swapped; the
 // trinomial one the same matches one at a time.
 //
+// Dependence within a pair (the null study's measured correlation of a
+// team's two results in a pair, README "Null tests", put into the model):
+// a latent shared by the two matches of a pair, the candidate's strength
+// d + e in both, e ~ N(0, sd^2) drawn once a pair. sd is set so that the
+// correlation of the candidate's two scores in a pair between equal teams
+// is rho (computed exactly, by quadrature over e), and d so that its
+// expected score over e is that of elo0 or elo1; rho = 0 is the
+// independent model above, with the same random stream.
+//
 // Common opponents (goals0 0, goals1 0.5, at most 250 units = 1,000
 // matches): three opponents in turn; the baseline scores Poisson goals at
 // the rates of minisim's Cyrus2017 against Helios2017, Gliders2016 and
@@ -67,28 +76,90 @@ std::array<double, 2> Rates(double d, bool left) {
   return {kGoals * std::exp(d / 2) * side, kGoals * std::exp(-d / 2) * (2 - side)};
 }
 
-// The candidate's expected score over a pair of matches with strength d.
-double PairScore(double d) {
-  double s = 0;
-  for (bool left : {true, false}) {
-    const auto [mine, theirs] = Rates(d, left);
-    const std::vector<double> a = PoissonPmf(mine, 40), b = PoissonPmf(theirs, 40);
-    for (size_t i = 0; i < a.size(); ++i) {
-      for (size_t j = 0; j < b.size(); ++j) {
-        s += a[i] * b[j] * (i > j ? 1.0 : i == j ? 0.5 : 0.0);
-      }
+// The mean and second moment of the candidate's score in one match
+// (win 1, draw 0.5, loss 0) with strength d on one side.
+std::array<double, 2> ScoreMoments(double d, bool left) {
+  const auto [mine, theirs] = Rates(d, left);
+  const std::vector<double> a = PoissonPmf(mine, 40), b = PoissonPmf(theirs, 40);
+  double m = 0, m2 = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    for (size_t j = 0; j < b.size(); ++j) {
+      const double x = i > j ? 1.0 : i == j ? 0.5 : 0.0;
+      m += a[i] * b[j] * x;
+      m2 += a[i] * b[j] * x * x;
     }
   }
-  return s / 2;
+  return {m, m2};
 }
 
-// The strength whose expected score is that of `elo`.
-double StrengthOf(double elo) {
+// A pair's shared latent e ~ N(0, sd^2) as quadrature nodes and weights.
+struct Latent {
+  double sd = 0;
+  std::vector<double> e, w;
+};
+Latent LatentOf(double sd) {
+  Latent l;
+  l.sd = sd;
+  if (sd == 0) {
+    l.e = {0};
+    l.w = {1};
+    return l;
+  }
+  constexpr int kNodes = 81;  // z from -5 to 5
+  double total = 0;
+  for (int i = 0; i < kNodes; ++i) {
+    const double z = -5 + 10.0 * i / (kNodes - 1);
+    l.e.push_back(sd * z);
+    l.w.push_back(std::exp(-z * z / 2));
+    total += l.w.back();
+  }
+  for (double& w : l.w) {
+    w /= total;
+  }
+  return l;
+}
+
+// The candidate's expected score over a pair of matches with strength d.
+double PairScore(double d, const Latent& l) {
+  double s = 0;
+  for (size_t i = 0; i < l.e.size(); ++i) {
+    s += l.w[i] * (ScoreMoments(d + l.e[i], true)[0] + ScoreMoments(d + l.e[i], false)[0]) / 2;
+  }
+  return s;
+}
+
+// The correlation of the candidate's two scores in a pair.
+double PairCorrelation(double d, const Latent& l) {
+  double ex = 0, ey = 0, exx = 0, eyy = 0, exy = 0;
+  for (size_t i = 0; i < l.e.size(); ++i) {
+    const auto x = ScoreMoments(d + l.e[i], true), y = ScoreMoments(d + l.e[i], false);
+    ex += l.w[i] * x[0], ey += l.w[i] * y[0];
+    exx += l.w[i] * x[1], eyy += l.w[i] * y[1];
+    exy += l.w[i] * x[0] * y[0];  // independent given e
+  }
+  return (exy - ex * ey) / std::sqrt((exx - ex * ex) * (eyy - ey * ey));
+}
+
+// The latent's sd that gives equal teams a pair correlation of rho.
+double SdForCorrelation(double rho) {
+  if (rho == 0) {
+    return 0;
+  }
+  double lo = 0, hi = 3;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = (lo + hi) / 2;
+    (PairCorrelation(0, LatentOf(mid)) < rho ? lo : hi) = mid;
+  }
+  return (lo + hi) / 2;
+}
+
+// The strength whose expected score (over the latent) is that of `elo`.
+double StrengthOf(double elo, const Latent& l) {
   const double target = ScoreOfElo(elo);
   double lo = -5, hi = 5;
   for (int i = 0; i < 100; ++i) {
     const double mid = (lo + hi) / 2;
-    (PairScore(mid) < target ? lo : hi) = mid;
+    (PairScore(mid, l) < target ? lo : hi) = mid;
   }
   return (lo + hi) / 2;
 }
@@ -130,10 +201,17 @@ int PlayMatch(std::mt19937_64& rng, double d, bool left) {
   return a > b ? 2 : a == b ? 1 : 0;
 }
 
-Outcome HeadToHead(std::mt19937_64& rng, double d, bool pairs, const LlrBounds& bounds) {
+// A pair's latent (none at sd 0: the independent model's stream is kept).
+double DrawLatent(std::mt19937_64& rng, double sd) {
+  return sd > 0 ? std::normal_distribution<double>(0, sd)(rng) : 0;
+}
+
+Outcome HeadToHead(std::mt19937_64& rng, double strength, double sd, bool pairs,
+                   const LlrBounds& bounds) {
   ScoreCounts counts(pairs ? 5 : 3, 0);
   Outcome o;
   while (o.matches < kMaxMatches && o.verdict == Verdict::kContinue) {
+    const double d = strength + DrawLatent(rng, sd);
     const int first = PlayMatch(rng, d, true);
     if (pairs) {
       ++counts[static_cast<size_t>(first + PlayMatch(rng, d, false))];
@@ -167,25 +245,27 @@ void ReportRates(benchmark::State& state, const Tally& at0, const Tally& at1) {
   state.counters["matches at H1 (95th percentile)"] = at1.P95Matches();
 }
 
-void EloTest(benchmark::State& state, bool pairs) {
+void EloTest(benchmark::State& state, bool pairs, double rho = 0) {
   const LlrBounds bounds = WaldBounds(kAlpha, kBeta);
-  const double d0 = StrengthOf(0), d1 = StrengthOf(50);
+  const Latent latent = LatentOf(SdForCorrelation(rho));
+  const double d0 = StrengthOf(0, latent), d1 = StrengthOf(50, latent);
   Tally at0, at1;
   for (auto _ : state) {
     std::mt19937_64 rng(pairs ? 2018 : 2017);
     for (int i = 0; i < kTests; ++i) {
-      at0.runs.push_back(HeadToHead(rng, d0, pairs, bounds));
-      at1.runs.push_back(HeadToHead(rng, d1, pairs, bounds));
+      at0.runs.push_back(HeadToHead(rng, d0, latent.sd, pairs, bounds));
+      at1.runs.push_back(HeadToHead(rng, d1, latent.sd, pairs, bounds));
     }
   }
   ReportRates(state, at0, at1);
   // The match model's draw rate, and the correlation of a pair's two
-  // scores, between equal teams.
+  // scores, between equal teams, as drawn.
   std::mt19937_64 rng(7);
   double draws = 0, sx = 0, sy = 0, sxy = 0, sxx = 0, syy = 0;
   const int n = 200'000;
   for (int i = 0; i < n; ++i) {
-    const double x = PlayMatch(rng, d0, true) / 2.0, y = PlayMatch(rng, d0, false) / 2.0;
+    const double d = d0 + DrawLatent(rng, latent.sd);
+    const double x = PlayMatch(rng, d, true) / 2.0, y = PlayMatch(rng, d, false) / 2.0;
     draws += (x == 0.5) + (y == 0.5);
     sx += x, sy += y, sxy += x * y, sxx += x * x, syy += y * y;
   }
@@ -193,12 +273,41 @@ void EloTest(benchmark::State& state, bool pairs) {
   const double vx = sxx / n - (sx / n) * (sx / n), vy = syy / n - (sy / n) * (sy / n);
   state.counters["% draws in the match model"] = 100 * draws / (2.0 * n);
   state.counters["correlation of a pair's two scores"] = cov / std::sqrt(vx * vy);
+  state.counters["sd of the pair's latent"] = latent.sd;
 }
 
 void Pentanomial(benchmark::State& state) { EloTest(state, true); }
 void Trinomial(benchmark::State& state) { EloTest(state, false); }
 BENCHMARK(Pentanomial)->Name("sprt.pentanomial_elo_0_50")->Iterations(1)->UseRealTime();
 BENCHMARK(Trinomial)->Name("sprt.trinomial_elo_0_50")->Iterations(1)->UseRealTime();
+
+// The null study's correlation within a pair (cyrus2017: +0.03), the upper
+// end of its 95% interval (3,000 pairs: +0.03 + 1.96 / sqrt(3000) = +0.066),
+// and a pessimistic +0.1; each for both models.
+BENCHMARK_CAPTURE(EloTest, pentanomial_rho_0_03, true, 0.03)
+    ->Name("sprt.pentanomial_elo_0_50_pair_correlation_0.03")
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(EloTest, trinomial_rho_0_03, false, 0.03)
+    ->Name("sprt.trinomial_elo_0_50_pair_correlation_0.03")
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(EloTest, pentanomial_rho_0_066, true, 0.066)
+    ->Name("sprt.pentanomial_elo_0_50_pair_correlation_0.066")
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(EloTest, trinomial_rho_0_066, false, 0.066)
+    ->Name("sprt.trinomial_elo_0_50_pair_correlation_0.066")
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(EloTest, pentanomial_rho_0_1, true, 0.1)
+    ->Name("sprt.pentanomial_elo_0_50_pair_correlation_0.1")
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(EloTest, trinomial_rho_0_1, false, 0.1)
+    ->Name("sprt.trinomial_elo_0_50_pair_correlation_0.1")
+    ->Iterations(1)
+    ->UseRealTime();
 
 struct Opponent {
   double for_rate, against_rate;  // the baseline's goals for and against a match
