@@ -92,9 +92,13 @@ fi
 "$bin/kickoff" validate "$spec" --teams "$teams" --server "$server" >&2 || exit 2
 
 pids=()
+# Newest first: the watch, then the worker (which gives its leases back to
+# kickoffd), then kickoffd.
 cleanup() {
-  for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
-  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+  for ((i = ${#pids[@]} - 1; i >= 0; --i)); do
+    kill -TERM "${pids[i]}" 2>/dev/null || true
+    wait "${pids[i]}" 2>/dev/null || true
+  done
 }
 trap cleanup EXIT
 trap 'exit 130' INT TERM
@@ -122,8 +126,13 @@ if [ -z "$batch" ]; then
 else
   echo "table3-real: resuming batch $batch in $data" >&2
 fi
+# In the background, so that SIGTERM or Ctrl-C stops the study at once (a
+# trap runs only once the foreground command has returned; `wait` returns
+# at the signal): the worker gives its leases back, and a later run resumes.
+"$bin/kickoff" watch "$batch" &
+pids+=($!)
 set +e
-"$bin/kickoff" watch "$batch"
+wait $!
 rc=$?
 set -e
 echo
