@@ -169,6 +169,10 @@ TEST_F(HostileSharedRootTest, AFifoASocketADeviceOrADirectoryIsRefusedAtOnceAndN
   }
   for (const auto& [what, make] : cases) {
     const Leased t = CompleteOne();
+    // Swapped once the verifier has hashed the file: what is refused is the
+    // download's own check (a swap the verifier meets first is recorded
+    // `mismatch` and answered as such, also right, but not this case).
+    ASSERT_TRUE(WaitFor([&] { return Info(t)["verified"] == "digest"; }, 10s)) << Info(t).dump();
     fs::remove(File(t));
     make(File(t));
     ExpectRefused(t, 409, what);
