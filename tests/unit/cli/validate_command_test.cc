@@ -53,11 +53,21 @@ TEST(ValidateCommandTest, EveryShippedBatchIsValidOnBothRegistries) {
       EXPECT_THAT(out.str(), HasSubstr("aa-oxsy2017.json: 200 matches\n"));
     }
   }
+  // The real stack's: the study of the Cyrus2DBase variant needs its
+  // registry (configs/teams/rcss-kickoff.json), the others rcss-prefix.json.
+  std::vector<std::string> real_batches = ShippedBatches(true);
+  const std::string study = SourcePath("configs/matchups/real-experiment-2018.json");
+  ASSERT_EQ(std::erase(real_batches, study), 1u);
   std::ostringstream out, err;
-  ValidateOptions real{ShippedBatches(true), SourcePath("configs/teams/rcss-prefix.json"), ""};
+  ValidateOptions real{real_batches, SourcePath("configs/teams/rcss-prefix.json"), ""};
   real.local_checks = false;
   EXPECT_EQ(RunValidate(real, out, err), 0) << err.str();
   EXPECT_THAT(out.str(), HasSubstr("real-cyrus2dbase-vs-helios-base.json: 40 matches\n"));
+  std::ostringstream study_out, study_err;
+  ValidateOptions kit{{study}, SourcePath("configs/teams/rcss-kickoff.json"), ""};
+  kit.local_checks = false;
+  EXPECT_EQ(RunValidate(kit, study_out, study_err), 0) << study_err.str();
+  EXPECT_THAT(study_out.str(), HasSubstr("real-experiment-2018.json: 420 matches at most"));
 }
 
 TEST(ValidateCommandTest, WhatCannotStartHereIsAnErrorNamingFileAndPointer) {
