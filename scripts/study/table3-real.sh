@@ -24,9 +24,10 @@
 # Needs KICKOFF_RCSS_PREFIX: a prefix of ../shared/rcss/build.sh with
 # integrations/cyrus2dbase/build.sh PREFIX run on it (teams/cyrus2dbase-kickoff).
 #
-# Time (defaults, 2 cores): 72 full matches of about 190 CPU-s each (every
-# process of both teams' trees) at about 36 an hour, the extraction (seconds a
-# match) and two trainings (about a minute each): about 2 hours 10 minutes.
+# Time (defaults, 2 cores): 72 full matches of about 92 CPU-s each (the server
+# and every process of both teams' trees), about 40 an hour with 2 slots (the
+# helios-base null test reached 55% of the CPU limit), the extraction (seconds
+# a match) and two trainings (about a minute each): about 1 hour 50 minutes.
 #
 # Exit: 0 when the study ended (whatever its verdict), 1 when matches failed,
 # 2 on bad input; the sequential verdict is printed, and `kickoff report sprt 1
