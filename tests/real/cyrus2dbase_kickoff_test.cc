@@ -22,6 +22,7 @@
 
 #include "analysis/dataset_writer.h"
 #include "tests/support/cluster.h"
+#include "tests/support/real_stack.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/temp_dir.h"
 #include "trainer/mlp.h"
@@ -31,11 +32,6 @@ namespace {
 
 using nlohmann::json;
 using namespace std::chrono_literals;
-
-std::string RealPrefix() {
-  const char* p = std::getenv("KICKOFF_RCSS_PREFIX");
-  return p == nullptr ? "" : p;
-}
 
 json ReadJson(const std::string& path) { return json::parse(ReadFile(path)); }
 
@@ -166,24 +162,7 @@ void ExpectEq1AndDumps(const std::string& err, const std::string& dump) {
               static_cast<long long>(rows));
 }
 
-class Cyrus2dbaseKickoffTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    if (RealPrefix().empty()) {
-      return;
-    }
-    build_ = RunCommand({"sh", SourcePath("integrations/cyrus2dbase/build.sh"), RealPrefix(), "2"},
-                        {}, 1800s);
-  }
-  void SetUp() override {
-    if (RealPrefix().empty()) {
-      GTEST_SKIP() << "KICKOFF_RCSS_PREFIX is not set: these tests build the Cyrus2DBase "
-                      "variant against the librcsc there and play it (../shared/rcss/build.sh)";
-    }
-    ASSERT_EQ(build_.code, 0) << build_.out << build_.err;
-  }
-  static inline CommandOutput build_;
-};
+using Cyrus2dbaseKickoffTest = CyrusVariantTest;
 
 TEST_F(Cyrus2dbaseKickoffTest, WithAModelItPredictsWithADamagedOneSaysWhyAndWithoutOneDumps) {
   Cluster c(30);

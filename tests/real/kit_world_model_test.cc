@@ -24,6 +24,7 @@
 #include "analysis/possession_detector.h"
 #include "analysis/rcg_reader.h"
 #include "tests/real/kit_probe_input.h"
+#include "tests/support/real_stack.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/temp_dir.h"
 #include "trainer/mlp.h"
@@ -35,11 +36,6 @@ using analysis::LogContext;
 using analysis::RcgShow;
 
 constexpr size_t kMaxCycles = 2500;  // the log's first play_on records
-
-std::string RealPrefix() {
-  const char* p = std::getenv("KICKOFF_RCSS_PREFIX");
-  return p == nullptr ? "" : p;
-}
 
 struct Groups {
   static constexpr std::array<std::pair<const char*, size_t>, 9> kEnds = {{{"L ball", 4},

@@ -4,6 +4,8 @@
 // shipped configs/servers/rcssserver19.json and configs/teams/rcss-prefix.json.
 // Matches are short (the halves cut through server::half_time). Each test
 // skips, saying why, when the variable is unset.
+#include "tests/support/real_stack.h"
+
 #include <arpa/inet.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -36,11 +38,6 @@ namespace fs = std::filesystem;
     GTEST_SKIP() << "KICKOFF_RCSS_PREFIX is not set: the real-stack tests need rcssserver " \
                     "19 and helios-base installed there (../shared/rcss/build.sh PREFIX)";  \
   }
-
-std::string RealPrefix() {
-  const char* p = std::getenv("KICKOFF_RCSS_PREFIX");
-  return p == nullptr ? "" : p;
-}
 
 std::string Teams() { return SourcePath("configs/teams/rcss-prefix.json"); }
 std::string Server() { return SourcePath("configs/servers/rcssserver19.json"); }

@@ -12,6 +12,7 @@
 #include <regex>
 #include <string>
 
+#include "tests/support/real_stack.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/temp_dir.h"
 
@@ -21,33 +22,13 @@ namespace {
 using namespace std::chrono_literals;
 using ::testing::HasSubstr;
 
-std::string RealPrefix() {
-  const char* p = std::getenv("KICKOFF_RCSS_PREFIX");
-  return p == nullptr ? "" : p;
-}
-
 std::map<std::string, std::string> Env() {
   return {{"KICKOFF_BIN", BinaryPath("kickoff").substr(0, BinaryPath("kickoff").rfind('/'))},
           {"KICKOFF_RCSS_PREFIX", RealPrefix()}};
 }
 
-class StudyScriptsTest : public ::testing::Test {
+class StudyScriptsTest : public CyrusVariantTest {
  protected:
-  static void SetUpTestSuite() {
-    if (RealPrefix().empty()) {
-      return;
-    }
-    build_ = RunCommand({"sh", SourcePath("integrations/cyrus2dbase/build.sh"), RealPrefix(), "2"},
-                        {}, 1800s);
-  }
-  void SetUp() override {
-    if (RealPrefix().empty()) {
-      GTEST_SKIP() << "KICKOFF_RCSS_PREFIX is not set: these tests play the Cyrus2DBase variant "
-                      "built against the prefix's librcsc (../shared/rcss/build.sh)";
-    }
-    ASSERT_EQ(build_.code, 0) << build_.out << build_.err;
-  }
-  static inline CommandOutput build_;
   TempDir dir_;
 };
 
