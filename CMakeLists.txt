@@ -15,6 +15,9 @@ option(KICKOFF_BUILD_TESTS "Build the unit and integration tests" ON)
 option(KICKOFF_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(KICKOFF_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see scripts/fuzz.sh)" OFF)
 set(KICKOFF_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
+# Failpoints (core/failpoint.h) armable in the programs, for the crash
+# matrix; without, every failpoint is a branch never taken.
+option(KICKOFF_FAILPOINTS "Failpoints armable (on with the tests)" ${KICKOFF_BUILD_TESTS})
 
 # Every program lands in build/bin, so that a worker finds minisim and
 # minisim-team next to its own binary.

@@ -1,7 +1,9 @@
 add_library(kickoff_core STATIC
   artifact_root.cc
   batch_spec.cc
+  durable.cc
   enums.cc
+  failpoint.cc
   match_spec.cc
   messages.cc
   messages_views.cc
@@ -24,3 +26,6 @@ add_library(kickoff_core STATIC
 target_include_directories(kickoff_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kickoff_core PUBLIC nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto)
 kickoff_set_defaults(kickoff_core)
+if(KICKOFF_FAILPOINTS)
+  set_source_files_properties(failpoint.cc PROPERTIES COMPILE_DEFINITIONS KICKOFF_FAILPOINTS=1)
+endif()

@@ -45,6 +45,7 @@ add_executable(kickoff_unit_tests
   unit/cli/validate_command_test.cc
   unit/client/routes_test.cc
   unit/core/artifact_root_test.cc
+  unit/core/failpoint_test.cc
   unit/core/batch_spec_test.cc
   unit/core/match_spec_test.cc
   unit/core/messages_test.cc
