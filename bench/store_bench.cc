@@ -66,8 +66,11 @@ BENCHMARK(BulkEnqueue)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 
-void LeaseComplete(benchmark::State& state) {
-  auto store = db::Store::Open(FreshPath("lease.db"));
+// full: synchronous = FULL (kickoffd's setting), else NORMAL, measured in
+// the same run (the README's Reliability section).
+void LeaseComplete(benchmark::State& state, bool full) {
+  auto store = db::Store::Open(FreshPath(full ? "lease-full.db" : "lease-normal.db"),
+                               full ? db::Database::Sync::kFull : db::Database::Sync::kNormal);
   if (!store.ok()) {
     state.SkipWithError(store.status().ToString().c_str());
     return;
@@ -105,7 +108,10 @@ void LeaseComplete(benchmark::State& state) {
   state.counters["cycles/s"] =
       benchmark::Counter(static_cast<double>(cycles), benchmark::Counter::kIsRate);
 }
-BENCHMARK(LeaseComplete)->Name("store.lease_complete")->Iterations(10'000);
+BENCHMARK_CAPTURE(LeaseComplete, full, true)->Name("store.lease_complete")->Iterations(10'000);
+BENCHMARK_CAPTURE(LeaseComplete, normal, false)
+    ->Name("store.lease_complete_sync_normal")
+    ->Iterations(10'000);
 
 }  // namespace
 

@@ -152,7 +152,7 @@ Database::~Database() {
   sqlite3_close_v2(db_);
 }
 
-Result<std::unique_ptr<Database>> Database::Open(const std::string& path) {
+Result<std::unique_ptr<Database>> Database::Open(const std::string& path, Sync sync) {
   if (path != ":memory:") {
     // A new database is the owner's alone (SQLite gives its -wal and -shm
     // files the database file's mode); an existing one keeps its mode.
@@ -173,7 +173,7 @@ Result<std::unique_ptr<Database>> Database::Open(const std::string& path) {
   std::unique_ptr<Database> db(new Database(raw, path));
   sqlite3_extended_result_codes(raw, 1);
   sqlite3_busy_timeout(raw, 5000);
-  Status s = db->Configure();
+  Status s = db->Configure(sync);
   if (!s.ok()) {
     return s.WithPrefix(path);
   }
@@ -198,7 +198,7 @@ Result<std::unique_ptr<Database>> Database::OpenReadOnly(const std::string& path
   return db;
 }
 
-Status Database::Configure() {
+Status Database::Configure(Sync sync) {
   KICKOFF_RETURN_IF_ERROR(Exec("PRAGMA foreign_keys = ON"));
   if (path_ != ":memory:") {
     KICKOFF_ASSIGN_OR_RETURN(Statement wal, Prepare("PRAGMA journal_mode = WAL"));
@@ -207,7 +207,8 @@ Status Database::Configure() {
       return Status::IoError("cannot switch to WAL mode");
     }
   }
-  KICKOFF_RETURN_IF_ERROR(Exec("PRAGMA synchronous = NORMAL"));
+  KICKOFF_RETURN_IF_ERROR(
+      Exec(sync == Sync::kFull ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL"));
   // Fails on a file that is not a database.
   return Exec("SELECT count(*) FROM sqlite_schema");
 }

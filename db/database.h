@@ -3,9 +3,12 @@
 // Owns the sqlite3 handle (not copyable). Every SQLite error is converted to
 // a Status here, with the SQL's own message. A Database is used by one thread
 // at a time; the coordinator gives the store its own thread or a strand.
-// Open() sets WAL mode, foreign keys, synchronous=NORMAL and a busy timeout:
-// a committed transaction survives a crash of the process (SIGKILL); a power
-// failure may lose the last transactions but never corrupts the file.
+// Open() sets WAL mode, foreign keys, a busy timeout and the synchronous
+// setting (Sync): with kFull (the default) a transaction is on stable
+// storage when its commit returns, so a committed completion survives a
+// power cut; with kNormal it survives a crash of the process (SIGKILL), and
+// a power cut may lose the last transactions but never corrupts the file.
+// The README's Reliability section has the cost of each (store_bench).
 #ifndef KICKOFF_DB_DATABASE_H_
 #define KICKOFF_DB_DATABASE_H_
 
@@ -100,8 +103,9 @@ class Database {
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
 
+  enum class Sync { kFull, kNormal };  // PRAGMA synchronous
   // Opens (creating if missing) the database at path; ":memory:" works.
-  static Result<std::unique_ptr<Database>> Open(const std::string& path);
+  static Result<std::unique_ptr<Database>> Open(const std::string& path, Sync sync = Sync::kFull);
   // Opens an existing database for reading only (SQLITE_OPEN_READONLY; a
   // write is an error). NotFound when path does not exist.
   static Result<std::unique_ptr<Database>> OpenReadOnly(const std::string& path);
@@ -129,7 +133,7 @@ class Database {
  private:
   Database(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
   // The pragmas Open() promises.
-  Status Configure();
+  Status Configure(Sync sync);
   sqlite3* db_;
   std::string path_;
   // Declared after db_ so statements are finalized before the handle closes.

@@ -1,6 +1,7 @@
 #include <string>
 #include <string_view>
 
+#include "core/failpoint.h"
 #include "db/migrations.h"
 
 namespace kickoff::db {
@@ -36,6 +37,7 @@ Status ApplyInTransaction(Database& db, const Migration& m, int version, bool re
     }
   }
   KICKOFF_RETURN_IF_ERROR(db.Exec("PRAGMA user_version = " + std::to_string(version)));
+  KICKOFF_FAILPOINT("kickoffd.migrate.before_commit");
   return tx.Commit();
 }
 

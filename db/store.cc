@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "core/failpoint.h"
 #include "db/migrations.h"
 #include "db/store_rows.h"
 
@@ -36,8 +37,8 @@ int64_t Progress::Total() const {
   return Total(TaskKind::kMatch) + Total(TaskKind::kExtract) + Total(TaskKind::kTrain);
 }
 
-Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
-  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<Database> db, Database::Open(path));
+Result<std::unique_ptr<Store>> Store::Open(const std::string& path, Database::Sync sync) {
+  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<Database> db, Database::Open(path, sync));
   KICKOFF_RETURN_IF_ERROR(MigrateToLatest(*db));
   return std::make_unique<Store>(std::move(db));
 }
@@ -108,6 +109,7 @@ Result<int64_t> Store::CreateBatch(const NewBatch& batch, int64_t now) {
   if (batch.tasks.empty()) {
     KICKOFF_RETURN_IF_ERROR(MaybeFinishBatch(id, now));
   }
+  KICKOFF_FAILPOINT("kickoffd.store.submit.before_commit");
   KICKOFF_RETURN_IF_ERROR(tx.Commit());
   return id;
 }
@@ -196,6 +198,7 @@ Result<std::vector<TaskRow>> Store::LeaseTasks(const LeaseRequest& req) {
     upd->Bind(5, req.now).Bind(6, req.now).Bind(7, t.id);
     KICKOFF_RETURN_IF_ERROR(upd->Run());
   }
+  KICKOFF_FAILPOINT("kickoffd.store.lease.before_commit");
   KICKOFF_RETURN_IF_ERROR(tx.Commit());
   return leased;
 }
@@ -249,8 +252,44 @@ Result<std::vector<Status>> Store::RenewLeases(
     }
     out.push_back(t.status());
   }
+  KICKOFF_FAILPOINT("kickoffd.store.heartbeat.before_commit");
   KICKOFF_RETURN_IF_ERROR(tx.Commit());
   return out;
+}
+
+Status Store::InsertOutputs(const Completion& c, int64_t batch_id) {
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement art,
+      db_->Prepared("INSERT INTO artifacts (task_id, name, size, sha256, path, "
+                    "created_at, location, verified) VALUES (?, ?, ?, ?, ?, ?, ?, ?)"));
+  for (const ArtifactRow& a : c.artifacts) {
+    art->Reset();
+    art->Bind(1, c.task_id).Bind(2, a.name).Bind(3, a.size).Bind(4, a.sha256).Bind(5, a.path);
+    art->Bind(6, c.now).Bind(7, a.location).Bind(8, a.verified);
+    KICKOFF_RETURN_IF_ERROR(art->Run().WithPrefix("artifact " + a.name));
+  }
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement sh,
+      db_->Prepared("INSERT INTO dataset_shards (task_id, batch_id, team, level, "
+                    "samples, path, created_at, sampling) VALUES (?, ?, ?, ?, ?, ?, ?, ?)"));
+  for (const ShardRow& s : c.shards) {
+    sh->Reset();
+    sh->Bind(1, c.task_id).Bind(2, batch_id).Bind(3, s.team).Bind(4, Name(s.level));
+    sh->Bind(5, s.samples).Bind(6, s.path).Bind(7, c.now).Bind(8, Name(s.sampling));
+    KICKOFF_RETURN_IF_ERROR(sh->Run().WithPrefix("shard " + s.team));
+  }
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement mo,
+      db_->Prepared("INSERT INTO models (task_id, batch_id, team, level, samples, "
+                    "metrics, path, created_at, sampling) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+  for (const ModelRow& m : c.models) {
+    mo->Reset();
+    mo->Bind(1, c.task_id).Bind(2, batch_id).Bind(3, m.team).Bind(4, Name(m.level));
+    mo->Bind(5, m.samples).Bind(6, m.metrics).Bind(7, m.path).Bind(8, c.now);
+    mo->Bind(9, Name(m.sampling));
+    KICKOFF_RETURN_IF_ERROR(mo->Run().WithPrefix("model " + m.team));
+  }
+  return Status::Ok();
 }
 
 Result<TaskState> Store::Complete(const Completion& c) {
@@ -295,41 +334,17 @@ Result<TaskState> Store::Complete(const Completion& c) {
     KICKOFF_RETURN_IF_ERROR(st->Run());
   }
   if (next == TaskState::kDone) {
-    KICKOFF_ASSIGN_OR_RETURN(
-        ScopedStatement art,
-        db_->Prepared("INSERT INTO artifacts (task_id, name, size, sha256, path, "
-                      "created_at, location, verified) VALUES (?, ?, ?, ?, ?, ?, ?, ?)"));
-    for (const ArtifactRow& a : c.artifacts) {
-      art->Reset();
-      art->Bind(1, c.task_id).Bind(2, a.name).Bind(3, a.size).Bind(4, a.sha256).Bind(5, a.path);
-      art->Bind(6, c.now).Bind(7, a.location).Bind(8, a.verified);
-      KICKOFF_RETURN_IF_ERROR(art->Run().WithPrefix("artifact " + a.name));
-    }
-    KICKOFF_ASSIGN_OR_RETURN(
-        ScopedStatement sh,
-        db_->Prepared("INSERT INTO dataset_shards (task_id, batch_id, team, level, "
-                      "samples, path, created_at, sampling) VALUES (?, ?, ?, ?, ?, ?, ?, ?)"));
-    for (const ShardRow& s : c.shards) {
-      sh->Reset();
-      sh->Bind(1, c.task_id).Bind(2, t.batch_id).Bind(3, s.team).Bind(4, Name(s.level));
-      sh->Bind(5, s.samples).Bind(6, s.path).Bind(7, c.now).Bind(8, Name(s.sampling));
-      KICKOFF_RETURN_IF_ERROR(sh->Run().WithPrefix("shard " + s.team));
-    }
-    KICKOFF_ASSIGN_OR_RETURN(
-        ScopedStatement mo,
-        db_->Prepared("INSERT INTO models (task_id, batch_id, team, level, samples, "
-                      "metrics, path, created_at, sampling) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"));
-    for (const ModelRow& m : c.models) {
-      mo->Reset();
-      mo->Bind(1, c.task_id).Bind(2, t.batch_id).Bind(3, m.team).Bind(4, Name(m.level));
-      mo->Bind(5, m.samples).Bind(6, m.metrics).Bind(7, m.path).Bind(8, c.now);
-      mo->Bind(9, Name(m.sampling));
-      KICKOFF_RETURN_IF_ERROR(mo->Run().WithPrefix("model " + m.team));
-    }
+    KICKOFF_RETURN_IF_ERROR(InsertOutputs(c, t.batch_id));
   }
   if (IsTerminal(next)) {
     KICKOFF_RETURN_IF_ERROR(MaybeFinishBatch(t.batch_id, c.now));
   }
+  KICKOFF_ASSIGN_OR_RETURN(
+      ScopedStatement done,
+      db_->Prepared("UPDATE tasks SET completed_attempt = ?, completed_state = ? WHERE id = ?"));
+  done->Bind(1, c.attempt_id).Bind(2, Name(next)).Bind(3, c.task_id);
+  KICKOFF_RETURN_IF_ERROR(done->Run());
+  KICKOFF_FAILPOINT("kickoffd.store.complete.before_commit");
   KICKOFF_RETURN_IF_ERROR(tx.Commit());
   return next;
 }

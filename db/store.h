@@ -73,6 +73,10 @@ struct TaskRow {
   std::optional<int64_t> started_at;
   std::optional<int64_t> finished_at;
   bool in_test = false;
+  // The attempt whose completion was stored last, and the state it left the
+  // task in (0008_completed_attempt.sql).
+  std::optional<std::string> completed_attempt;
+  std::optional<std::string> completed_state;
 };
 
 // Task counts of one batch, by kind and state.
@@ -163,7 +167,8 @@ struct Completion {
 class Store {
  public:
   // Opens path (":memory:" for tests) and migrates it to the latest schema.
-  static Result<std::unique_ptr<Store>> Open(const std::string& path);
+  static Result<std::unique_ptr<Store>> Open(const std::string& path,
+                                             Database::Sync sync = Database::Sync::kFull);
   // Opens an existing database for reading only; FailedPrecondition when its
   // schema is not the latest (a kickoffd of this version migrates it).
   static Result<std::unique_ptr<Store>> OpenReadOnly(const std::string& path);
@@ -278,6 +283,9 @@ class Store {
   // Queued test tasks of a batch whose test is decided become not_needed
   // (only task_id's, when given).
   Status StopNotNeeded(int64_t batch_id, std::optional<int64_t> task_id, int64_t now);
+  // A successful completion's artifact, shard and model rows, in the
+  // completion's transaction.
+  Status InsertOutputs(const Completion& c, int64_t batch_id);
   // The task if it is leased under attempt_id; FailedPrecondition otherwise.
   Result<TaskRow> CheckAttempt(int64_t task_id, const std::string& attempt_id);
   std::string NewAttemptId(int64_t task_id, int64_t attempt);

@@ -11,7 +11,7 @@ namespace kickoff::db::rows {
 constexpr const char* kTaskColumns =
     "id, batch_id, seq, kind, state, priority, payload, attempts, max_attempts, lease_owner, "
     "attempt_id, lease_expires_at, last_error, created_at, updated_at, started_at, finished_at, "
-    "in_test";
+    "in_test, completed_attempt, completed_state";
 
 constexpr const char* kBatchColumns =
     "id, name, label, spec, teams, server, created_at, finished_at, cancelled_at";
@@ -42,6 +42,8 @@ inline Result<TaskRow> ReadTask(const Statement& row) {
   t.started_at = row.OptInt(15);
   t.finished_at = row.OptInt(16);
   t.in_test = row.Int(17) != 0;
+  t.completed_attempt = row.OptText(18);
+  t.completed_state = row.OptText(19);
   return t;
 }
 

@@ -3,6 +3,8 @@
 #include <charconv>
 #include <filesystem>
 
+#include "core/durable.h"
+#include "core/failpoint.h"
 #include "core/names.h"
 #include "core/rooted_fs.h"
 #include "core/strict_json.h"
@@ -190,6 +192,7 @@ Status ArtifactStaging::ReleaseUpload(const UploadSlot& slot, int64_t reread) {
 Status ArtifactStaging::EndPartialUpload(const UploadSlot& slot, std::shared_ptr<Sha256> hash,
                                          int64_t bytes, int64_t reread) {
   KICKOFF_RETURN_IF_ERROR(ReleaseUpload(slot, reread));
+  KICKOFF_FAILPOINT("kickoffd.upload.part");
   if (part_hashes_.size() >= kMaxPartHashes) {
     part_hashes_.erase(part_hashes_.begin());  // its final upload reads the part again
   }
@@ -211,12 +214,21 @@ Status ArtifactStaging::FinishUpload(const UploadSlot& slot, const FileDigest& r
                                    std::to_string(declared_size) + " bytes with " +
                                    declared_sha256);
   }
+  KICKOFF_FAILPOINT("kickoffd.upload.received");
+  // Durable before it is acknowledged: the completion that names it may be
+  // committed on the strength of the answer (ArtifactStaging::Ready).
   std::string final_path = slot.path.substr(0, slot.path.size() - 5);  // drop ".part"
+  if (Status st = SyncFile(slot.path); !st.ok()) {
+    fs::remove(slot.path, ec);
+    return st;
+  }
   fs::rename(slot.path, final_path, ec);
   if (ec) {
     return Status::IoError("cannot store the upload of " +
                            fs::path(final_path).filename().string() + ": " + ec.message());
   }
+  KICKOFF_RETURN_IF_ERROR(SyncDir(fs::path(final_path).parent_path().string()));
+  KICKOFF_FAILPOINT("kickoffd.upload.stored");
   staged_digests_[final_path] = received;           // the completion need not read the file again
   if (slot.offset > 0 && slot.prefix == nullptr) {  // not the end of a file sent in parts
     ++counters_.uploads_resumed;
@@ -242,39 +254,87 @@ Result<msg::UploadState> ArtifactStaging::UploadState(int64_t task_id,
   return msg::UploadState{name, ec ? 0 : static_cast<int64_t>(have), false, ""};
 }
 
-Result<std::vector<db::ArtifactRow>> ArtifactStaging::Adopt(int64_t task_id,
+Result<std::vector<db::ArtifactRow>> ArtifactStaging::Ready(int64_t task_id,
                                                             const std::string& attempt_id,
                                                             const std::vector<std::string>& names,
                                                             int64_t now_ms) {
   const std::string stage = dir_.StagingOf(task_id, attempt_id);
   const std::string rel_dir = DataDir::TaskArtifacts(task_id);
-  // Every named artifact must have arrived before any is moved.
-  std::vector<FileDigest> digests;
+  std::vector<db::ArtifactRow> rows;
   std::error_code ec;
   for (size_t i = 0; i < names.size(); ++i) {
     const std::string staged = stage + "/" + names[i];
-    if (!IsSafeFileName(names[i]) || !fs::exists(staged, ec)) {
+    if (!IsSafeFileName(names[i]) || !fs::is_regular_file(fs::symlink_status(staged, ec))) {
       return Status::InvalidArgument(JsonPointerAppend("/artifacts", i) + ": \"" + names[i] +
                                      "\" was not uploaded by this attempt");
     }
     KICKOFF_ASSIGN_OR_RETURN(FileDigest d, DigestOf(task_id, staged, names[i]));
-    digests.push_back(d);
+    KICKOFF_FAILPOINT("kickoffd.complete.upload_ready");
+    rows.push_back({task_id, names[i], d.size, d.sha256, rel_dir + "/" + names[i], now_ms});
   }
-  std::vector<db::ArtifactRow> rows;
-  if (!names.empty()) {
-    fs::create_directories(dir_.Path(rel_dir), ec);
+  return rows;
+}
+
+Status ArtifactStaging::Adopt(int64_t task_id, const std::string& attempt_id,
+                              const std::vector<std::string>& names) {
+  if (names.empty()) {
+    return Status::Ok();
   }
-  for (size_t i = 0; i < names.size(); ++i) {
-    const std::string staged = stage + "/" + names[i];
-    const std::string stored = rel_dir + "/" + names[i];
+  const std::string stage = dir_.StagingOf(task_id, attempt_id);
+  const std::string rel_dir = DataDir::TaskArtifacts(task_id);
+  std::error_code ec;
+  if (!fs::is_directory(fs::symlink_status(dir_.Path(rel_dir), ec))) {
+    fs::create_directory(dir_.Path(rel_dir), ec);
+    if (ec) {
+      return Status::IoError(rel_dir + ": " + ec.message());
+    }
+    KICKOFF_RETURN_IF_ERROR(SyncDir(dir_.Artifacts()));
+  }
+  for (const std::string& name : names) {
+    const std::string staged = stage + "/" + name;
+    const std::string stored = rel_dir + "/" + name;
+    if (!fs::exists(fs::symlink_status(staged, ec)) &&
+        fs::exists(fs::symlink_status(dir_.Path(stored), ec))) {
+      continue;  // moved before a crash
+    }
     staged_digests_.erase(staged);
     fs::rename(staged, dir_.Path(stored), ec);
     if (ec) {
       return Status::IoError(stored + ": " + ec.message());
     }
-    rows.push_back({task_id, names[i], digests[i].size, digests[i].sha256, stored, now_ms});
+    KICKOFF_FAILPOINT("kickoffd.complete.adopted");
   }
-  return rows;
+  return SyncDir(dir_.Path(rel_dir));
+}
+
+int64_t ArtifactStaging::RollForward(const StoredUploads& stored) {
+  int64_t moved = 0;
+  for (const fs::path& task_dir : ListDir(dir_.Staging())) {
+    int64_t id = 0;
+    const std::string name = task_dir.filename().string();
+    const auto [end, err] = std::from_chars(name.data(), name.data() + name.size(), id);
+    if (err != std::errc() || end != name.data() + name.size()) {
+      continue;  // not a task's
+    }
+    for (const fs::path& attempt_dir : ListDir(task_dir)) {
+      const std::string attempt = attempt_dir.filename().string();
+      std::optional<std::vector<std::string>> names = stored(id, attempt);
+      if (!names) {
+        continue;
+      }
+      std::vector<std::string> left;
+      std::error_code ec;
+      for (const std::string& n : *names) {
+        if (fs::exists(fs::symlink_status(attempt_dir / n, ec))) {
+          left.push_back(n);
+        }
+      }
+      if (!left.empty() && Adopt(id, attempt, left).ok()) {
+        moved += static_cast<int64_t>(left.size());
+      }
+    }
+  }
+  return moved;
 }
 
 void ArtifactStaging::Clear(int64_t task_id) {

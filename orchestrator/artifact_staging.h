@@ -2,8 +2,9 @@
 // artifacts. The HTTP layer streams an upload's body to the slot
 // BeginUpload() gives, hashing it on arrival; FinishUpload() then compares
 // what was received with the declared size and sha256, and keeps the file
-// for the completion (or removes it). At the completion, Adopt() moves the
-// attempt's named uploads to the task's artifacts (DataDir).
+// for the completion (or removes it), fsynced. At the completion, Ready()
+// and Adopt() make the attempt's named uploads the task's artifacts
+// (DataDir), on either side of the commit.
 //
 // An upload cut off halfway keeps its NAME.part under the attempt's staging
 // directory: UploadState() tells how many bytes arrived, and a BeginUpload()
@@ -81,12 +82,29 @@ class ArtifactStaging {
   Result<msg::UploadState> UploadState(int64_t task_id, const std::string& attempt_id,
                                        const std::string& name);
 
-  // At the attempt's completion: its named uploads (each must have arrived
-  // whole) moved to the task's artifacts, as the rows to store. Checked
-  // before anything moves.
-  Result<std::vector<db::ArtifactRow>> Adopt(int64_t task_id, const std::string& attempt_id,
+  // A completion in three steps (the order is what makes a crash at any
+  // step safe, coordinator.cc Complete):
+  //  1. Ready: before the commit, the attempt's named uploads (each must have
+  //     arrived whole; each was fsynced when it did) as the rows to store,
+  //     naming the files they will be (DIR/artifacts/TASK/NAME). Nothing moves.
+  //  2. the rows are committed;
+  //  3. Adopt: the staged files renamed to those names, the directory
+  //     fsynced. Repeatable: a file already moved is skipped, so that start-up
+  //     finishes a move a crash cut short (RollForward) before the staging
+  //     area of finished tasks is cleaned.
+  Result<std::vector<db::ArtifactRow>> Ready(int64_t task_id, const std::string& attempt_id,
                                              const std::vector<std::string>& names, int64_t now_ms);
-  // The task's completion is stored: what is left of its uploads goes.
+  Status Adopt(int64_t task_id, const std::string& attempt_id,
+               const std::vector<std::string>& names);
+  // The attempts whose completion is stored, as the queue says.
+  // (task, attempt) -> the names of its uploaded artifacts; nullopt when the
+  // task's completion stored is not that attempt's.
+  using StoredUploads = std::function<std::optional<std::vector<std::string>>(
+      int64_t task_id, const std::string& attempt_id)>;
+  // At start: Adopt for every attempt in the staging area whose completion
+  // was committed; returns how many files moved.
+  int64_t RollForward(const StoredUploads& stored);
+  // The task's completion is stored and adopted: what is left of its uploads goes.
   void Clear(int64_t task_id);
   // Removes what the staging area holds for attempts that can no longer
   // complete (every attempt of a task that is not leased, the earlier ones

@@ -1,5 +1,7 @@
 #include "orchestrator/coordinator.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <charconv>
 #include <chrono>
@@ -10,6 +12,7 @@
 
 #include "core/batch_spec.h"
 #include "core/clock.h"
+#include "core/failpoint.h"
 #include "core/match_spec.h"
 #include "core/messages.h"
 #include "core/names.h"
@@ -89,7 +92,8 @@ Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_d
   if (ec) {
     return Status::IoError(dir.Artifacts() + ": " + ec.message());
   }
-  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<db::Store> store, db::Store::Open(dir.Database()));
+  KICKOFF_ASSIGN_OR_RETURN(std::unique_ptr<db::Store> store,
+                           db::Store::Open(dir.Database(), options.sync));
   std::unique_ptr<Coordinator> c(new Coordinator(std::move(store), data_dir, options));
   // A completion is committed before its follow-ups are queued: a daemon that
   // died in between queues them now (the store keeps the tasks a batch has).
@@ -99,8 +103,31 @@ Result<std::unique_ptr<Coordinator>> Coordinator::Open(const std::string& data_d
     KICKOFF_RETURN_IF_ERROR(c->RecoverFollowUps(b.id, NowMs())
                                 .WithPrefix("follow-ups of batch " + std::to_string(b.id)));
   }
-  // Parts of attempts that expired, were given back or cancelled while the
-  // daemon was down, or before it dropped them itself.
+  // Uploads of completions committed before a crash let them move into
+  // place go there now (step 4 of Complete); then the parts of attempts that
+  // expired, were given back or cancelled while the daemon was down, or
+  // before it dropped them itself.
+  const int64_t moved = c->staging_.RollForward(
+      [&c](int64_t task_id, const std::string& attempt) -> std::optional<std::vector<std::string>> {
+        Result<db::TaskRow> t = c->store_->GetTask(task_id);
+        if (!t.ok() || t->completed_attempt != attempt || t->state != TaskState::kDone) {
+          return std::nullopt;
+        }
+        Result<std::vector<db::ArtifactRow>> arts = c->store_->ListArtifacts(task_id);
+        if (!arts.ok()) {
+          return std::nullopt;
+        }
+        std::vector<std::string> names;
+        for (const db::ArtifactRow& a : *arts) {
+          if (a.location == "data") {
+            names.push_back(a.name);
+          }
+        }
+        return names;
+      });
+  if (moved > 0) {
+    spdlog::info("moved {} stored artifacts into place that a stop had left staged", moved);
+  }
   c->staging_.DropStale(std::nullopt);
   if (!options.artifact_root.empty()) {
     Result<SharedRoot> root = SharedRoot::Open(options.artifact_root);
@@ -175,6 +202,7 @@ Result<json> Coordinator::Submit(const json& body, int64_t now_ms) {
   nb.server = plan->server.ToJson().dump();
   KICKOFF_ASSIGN_OR_RETURN(nb.tasks, FirstPhaseTasks(*plan));
   KICKOFF_ASSIGN_OR_RETURN(plan->id, store_->CreateBatch(nb, now_ms));
+  KICKOFF_FAILPOINT("kickoffd.submit.committed");
   plans_[plan->id] = plan;
   return msg::Submitted{plan->id, plan->spec.name, plan->spec.MatchCount(), nb.label}.ToJson();
 }
@@ -207,6 +235,7 @@ Result<json> Coordinator::Lease(const json& body, int64_t now_ms) {
   lease.kinds = req->kinds;
   lease.slots = req->slots;
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::TaskRow> leased, store_->LeaseTasks(lease));
+  KICKOFF_FAILPOINT("kickoffd.lease.committed");
   msg::LeaseReply reply;
   reply.lease_ms = options_.lease_ms;
   for (const auto& t : leased) {
@@ -233,6 +262,7 @@ Result<json> Coordinator::HeartbeatAll(const json& body, int64_t now_ms) {
   }
   KICKOFF_ASSIGN_OR_RETURN(std::vector<Status> renewed,
                            store_->RenewLeases(leases, now_ms, options_.lease_ms));
+  KICKOFF_FAILPOINT("kickoffd.heartbeat.committed");
   msg::WorkerHeartbeatReply reply;
   reply.lease_ms = options_.lease_ms;
   for (size_t i = 0; i < renewed.size(); ++i) {
@@ -288,6 +318,32 @@ void Coordinator::CountCompletion(const db::TaskRow& task, const db::Completion&
   }
 }
 
+// A completion, step by step; a crash between any two steps leaves the
+// data directory, the shared root and the database consistent, and the
+// failpoints (core/failpoint.h) are where the crash matrix
+// (tests/fault/crash_matrix_test.cc) stops the process to show it:
+//  1. the body is read and checked against the task and its attempt; nothing
+//     has changed yet (kickoffd.complete.validated);
+//  2. the shared artifacts are checked where they are, in the shared root
+//     (kickoffd.complete.shared_checked), and the uploads are found staged
+//     whole, each fsynced when its upload was acknowledged
+//     (kickoffd.complete.upload_ready); still nothing has changed;
+//  3. one transaction stores the outcome, the result, and the rows of the
+//     artifacts, shards and models, naming the uploads where they will be
+//     (kickoffd.store.complete.before_commit, then
+//     kickoffd.complete.committed). With synchronous = FULL the commit is
+//     durable when it returns (db/database.cc);
+//  4. the uploads are renamed into place and their directory fsynced
+//     (kickoffd.complete.adopted, .adopted_all); a crash here leaves rows
+//     whose files are still staged, and the next start finishes the move
+//     before it cleans the staging area (ArtifactStaging::RollForward);
+//  5. the follow-ups and the sequential decision (kickoffd.follow_ups.planned,
+//     kickoffd.sequential.counted): replayed from the store at the next start
+//     when a crash comes first (RecoverFollowUps, TrackerOf).
+// A crash before step 3 loses nothing: the task is still leased and the
+// worker repeats the completion (or the lease expires and the match is
+// played again). A crash after it is answered, when the worker repeats the
+// completion, by the stored answer (tasks.completed_attempt).
 Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t now_ms) {
   if (!pending_follow_ups_.empty()) {
     RetryPendingFollowUps(now_ms);  // before this completion, in the order they came
@@ -318,6 +374,10 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
   const json* result = in->result ? &*in->result : nullptr;
   KICKOFF_ASSIGN_OR_RETURN(db::TaskRow task, store_->GetTask(task_id));
   std::vector<FinishedMatch> finished;  // what the follow-ups plan from
+  const bool leased_to_it = task.state == TaskState::kLeased && task.attempt_id == c.attempt_id;
+  if (!leased_to_it && task.completed_attempt == c.attempt_id && task.completed_state) {
+    return json{{"task", task_id}, {"state", *task.completed_state}};  // stored already
+  }
   if (task.state == TaskState::kCancelled && task.attempt_id == c.attempt_id) {
     return Status::Cancelled("task " + std::to_string(task_id) + " was cancelled");
   }
@@ -341,13 +401,15 @@ Result<json> Coordinator::Complete(int64_t task_id, const json& body, int64_t no
     KICKOFF_ASSIGN_OR_RETURN(db::ModelRow model, ModelOfResult(task, result, artifacts));
     c.models.push_back(std::move(model));
   }
+  KICKOFF_FAILPOINT("kickoffd.complete.validated");
   if (c.success) {
     KICKOFF_RETURN_IF_ERROR(AdoptArtifacts(task, *in, c, now_ms));
   }
   KICKOFF_ASSIGN_OR_RETURN(TaskState next, store_->Complete(c));
   // Committed: from here the answer is what the commit did (coordinator.h,
   // pending_follow_ups).
-  ArtifactsStored(task, c, next);
+  KICKOFF_FAILPOINT("kickoffd.complete.committed");
+  ArtifactsStored(task, *in, c, next);
   CountCompletion(task, c, now_ms);
   AfterCommit(task, c, next, finished, now_ms);
   return json{{"task", task_id}, {"state", std::string(Name(next))}};

@@ -51,6 +51,9 @@ struct CoordinatorOptions {
   std::string artifact_root;
   // Shared artifacts queued for hashing at most (artifact_verifier.h).
   size_t max_verify_queue = 100'000;
+  // PRAGMA synchronous of the database (db/database.h): kFull makes a
+  // completion durable against power loss before it is answered.
+  db::Database::Sync sync = db::Database::Sync::kFull;
 };
 
 class Coordinator {
@@ -98,7 +101,11 @@ class Coordinator {
   // POST /v1/tasks/ID/release: {"attempt_id": "..."}.
   Status Release(int64_t task_id, const nlohmann::json& body, int64_t now_ms);
   // POST /v1/tasks/ID/complete: {"attempt_id", "success", "error", "result", "artifacts": [names]}.
-  // The named artifacts must have been uploaded under this attempt.
+  // The named artifacts must have been uploaded under this attempt. The
+  // order of its steps, and what a crash between two of them leaves, is
+  // written at its definition (coordinator.cc). A completion repeated by an
+  // attempt whose completion is stored (its worker never saw the answer)
+  // gets the answer the first one got, and changes nothing.
   Result<nlohmann::json> Complete(int64_t task_id, const nlohmann::json& body, int64_t now_ms);
 
   // Uploads of live attempts (artifact_staging.h), until a completion
@@ -205,9 +212,11 @@ class Coordinator {
   // (coordinator_shared.cc).
   Status AdoptArtifacts(const db::TaskRow& task, const msg::Completion& in, db::Completion& c,
                         int64_t now_ms);
-  // After the completion is stored: the staging area and the shared root's
-  // other attempts cleared, the shared artifacts queued for hashing.
-  void ArtifactsStored(const db::TaskRow& task, const db::Completion& c, TaskState next);
+  // After the completion is stored: its uploads moved into place
+  // (ArtifactStaging::Adopt), the staging area and the shared root's other
+  // attempts cleared, the shared artifacts queued for hashing.
+  void ArtifactsStored(const db::TaskRow& task, const msg::Completion& in, const db::Completion& c,
+                       TaskState next);
   // A completion's shared artifacts checked (shared_root.h) into rows, or
   // why they are refused.
   Result<std::vector<db::ArtifactRow>> CheckShared(const db::TaskRow& task,

@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 
+#include "core/failpoint.h"
 #include "orchestrator/coordinator.h"
 #include "orchestrator/follow_ups.h"
 #include "orchestrator/stored_payload.h"
@@ -36,9 +37,11 @@ void Coordinator::AfterCommit(const db::TaskRow& task, const db::Completion& c, 
       KICKOFF_RETURN_IF_ERROR(follow_up_fault_(task.batch_id));
     }
     if (next == TaskState::kDone && c.match_result && !finished.empty()) {
+      KICKOFF_FAILPOINT("kickoffd.sequential.before_count");
       KICKOFF_RETURN_IF_ERROR(
           TrackSequential(task.batch_id, finished.front().payload.match, *c.match_result, now_ms));
     }
+    KICKOFF_FAILPOINT("kickoffd.follow_ups.before_plan");
     return PlanFollowUps(task.batch_id, finished, now_ms);
   });
   if (!s.ok()) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <tuple>
 
+#include "core/failpoint.h"
 #include "orchestrator/coordinator.h"
 #include "orchestrator/follow_ups.h"
 
@@ -113,6 +114,7 @@ Status Coordinator::TrackSequential(int64_t batch_id, const MatchSpec& match,
     return Status::Ok();  // the batch has no test
   }
   if (std::optional<SequentialDecision> d = tracker->Add(match, *r.left_score, *r.right_score)) {
+    KICKOFF_FAILPOINT("kickoffd.sequential.before_decision");
     KICKOFF_RETURN_IF_ERROR(
         store_->DecideSequential(batch_id, d->ToJson().dump(), now_ms).status());
   }

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include "core/artifact_root.h"
+#include "core/failpoint.h"
 #include "core/names.h"
 #include "orchestrator/coordinator.h"
 
@@ -15,8 +16,9 @@ Status Coordinator::AdoptArtifacts(const db::TaskRow& task, const msg::Completio
   // The files the attempt wrote into the shared root are checked first, so
   // that a refusal leaves its uploads staged for another try.
   KICKOFF_ASSIGN_OR_RETURN(std::vector<db::ArtifactRow> shared, CheckShared(task, in, now_ms));
+  KICKOFF_FAILPOINT("kickoffd.complete.shared_checked");
   KICKOFF_ASSIGN_OR_RETURN(c.artifacts,
-                           staging_.Adopt(task.id, c.attempt_id, in.artifacts, now_ms));
+                           staging_.Ready(task.id, c.attempt_id, in.artifacts, now_ms));
   c.artifacts.insert(c.artifacts.end(), shared.begin(), shared.end());
   // Shards and models name their artifact; they are stored with its path.
   auto stored_path = [&c](const std::string& name) {
@@ -36,8 +38,18 @@ Status Coordinator::AdoptArtifacts(const db::TaskRow& task, const msg::Completio
   return Status::Ok();
 }
 
-void Coordinator::ArtifactsStored(const db::TaskRow& task, const db::Completion& c,
-                                  TaskState next) {
+void Coordinator::ArtifactsStored(const db::TaskRow& task, const msg::Completion& in,
+                                  const db::Completion& c, TaskState next) {
+  if (next == TaskState::kDone) {
+    if (Status st = staging_.Adopt(task.id, c.attempt_id, in.artifacts); !st.ok()) {
+      // The rows are committed and name the files: the staged ones stay, and
+      // the next start finishes the move (ArtifactStaging::RollForward).
+      spdlog::error("task {}: the stored artifacts could not be moved into place: {}", task.id,
+                    st.ToString());
+      return;
+    }
+  }
+  KICKOFF_FAILPOINT_VOID("kickoffd.complete.adopted_all");
   staging_.Clear(task.id);
   if (!shared_) {
     return;
@@ -157,6 +169,7 @@ void Coordinator::RecordVerification(const ArtifactVerifier::Outcome& outcome) {
     spdlog::error("kickoffd: artifact {} of task {} does not have its recorded sha256: {}",
                   job.name, job.task_id, outcome.detail);
   }
+  KICKOFF_FAILPOINT_VOID("kickoffd.verifier.before_record");
   if (Status st = store_->SetVerified(job.task_id, job.name, outcome.verified); !st.ok()) {
     spdlog::warn("kickoffd: the check of artifact {} of task {} cannot be recorded: {}", job.name,
                  job.task_id, st.message());

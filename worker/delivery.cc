@@ -12,6 +12,7 @@
 
 #include "client/routes.h"
 #include "core/artifact_root.h"
+#include "core/failpoint.h"
 #include "core/sha256.h"
 
 namespace kickoff::worker {
@@ -161,8 +162,10 @@ Result<msg::SharedArtifact> PlaceArtifact(const WorkerOptions& options, const Ru
 Status DeliverArtifact(client::CoordinatorApi& api, const WorkerOptions& options,
                        const RunningTask& task, const std::string& name, const std::string& path,
                        msg::Completion& done, GrowingUpload* parts) {
+  KICKOFF_FAILPOINT("worker.deliver.before_artifact");
   if (options.artifact_root.empty()) {
     KICKOFF_RETURN_IF_ERROR(UploadArtifact(api, options, task, name, path, parts));
+    KICKOFF_FAILPOINT("worker.deliver.uploaded");
     done.artifacts.push_back(name);
     return Status::Ok();
   }
@@ -170,6 +173,7 @@ Status DeliverArtifact(client::CoordinatorApi& api, const WorkerOptions& options
   if (!placed.ok()) {
     return placed.status().WithPrefix("writing " + name + " into the artifact root");
   }
+  KICKOFF_FAILPOINT("worker.deliver.placed");
   done.shared_artifacts.push_back(*std::move(placed));
   return Status::Ok();
 }
@@ -285,9 +289,13 @@ Status UploadArtifact(client::CoordinatorApi& api, const WorkerOptions& options,
 void SendCompletion(client::CoordinatorApi& api, const WorkerOptions& options, RunningTask& task,
                     const msg::Completion& done) {
   task.completing = true;
+  KICKOFF_FAILPOINT_HIT("worker.deliver.before_complete");
   Retry retry(task.cancel, options.retry_for);
   for (int tries = 1;; ++tries) {
     const Status c = api.Complete(task.id, done);
+    if (c.ok()) {
+      KICKOFF_FAILPOINT_HIT("worker.deliver.completed");
+    }
     if (c.ok() || c.code() != StatusCode::kUnavailable) {
       if (!c.ok()) {
         spdlog::warn("worker {}: completion of task {} refused: {}", options.name, task.id,

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "client/routes.h"
+#include "core/failpoint.h"
 #include "core/names.h"
 #include "core/utf8.h"
 #include "worker/delivery.h"
@@ -349,6 +350,7 @@ void Worker::RunTask(RunningTask* task, const msg::LeasedTask& lease) {
       SendCompletion(*api, options_, *task, {task->attempt_id, false, why, {}, std::nullopt, {}});
     }
   }
+  KICKOFF_FAILPOINT_HIT("worker.task.before_cleanup");
   std::error_code ec;
   fs::remove_all(task->run_dir, ec);
   task->done = true;

@@ -131,23 +131,55 @@ TEST_F(ArtifactStagingTest, APartKeepsItsHashForTheUploadThatEndsTheFile) {
 TEST_F(ArtifactStagingTest, ACompletionAdoptsItsUploadsOnlyWhenEveryOneArrived) {
   ASSERT_TRUE(Upload(1, "1-1-a", "game.rcg.gz", "game").ok());
   Result<std::vector<db::ArtifactRow>> missing =
-      staging_.Adopt(1, "1-1-a", {"game.rcg.gz", "text.rcl.gz"}, 500);
+      staging_.Ready(1, "1-1-a", {"game.rcg.gz", "text.rcl.gz"}, 500);
   EXPECT_EQ(missing.status().code(), StatusCode::kInvalidArgument);
   EXPECT_THAT(missing.status().message(),
               HasSubstr("/artifacts/1: \"text.rcl.gz\" was not uploaded"));
-  EXPECT_TRUE(fs::exists(dir_.File("artifacts/staging/1/1-1-a/game.rcg.gz")));  // nothing moved
   ASSERT_TRUE(Upload(1, "1-1-a", "text.rcl.gz", "text").ok());
   Result<std::vector<db::ArtifactRow>> rows =
-      staging_.Adopt(1, "1-1-a", {"game.rcg.gz", "text.rcl.gz"}, 500);
+      staging_.Ready(1, "1-1-a", {"game.rcg.gz", "text.rcl.gz"}, 500);
   ASSERT_TRUE(rows.ok()) << rows.status().ToString();
   ASSERT_EQ(rows->size(), 2u);
   EXPECT_EQ(rows->at(0).path, "artifacts/1/game.rcg.gz");
   EXPECT_EQ(rows->at(0).sha256, Sha256Of("game").sha256);
   EXPECT_EQ(rows->at(1).size, 4);
   EXPECT_EQ(rows->at(1).created_at, 500);
+  // Ready moves nothing: the rows are committed first, then Adopt moves.
+  EXPECT_TRUE(fs::exists(dir_.File("artifacts/staging/1/1-1-a/game.rcg.gz")));
+  EXPECT_FALSE(fs::exists(dir_.File("artifacts/1")));
+  ASSERT_TRUE(staging_.Adopt(1, "1-1-a", {"game.rcg.gz", "text.rcl.gz"}).ok());
   EXPECT_TRUE(fs::exists(dir_.File("artifacts/1/text.rcl.gz")));
+  EXPECT_FALSE(fs::exists(dir_.File("artifacts/staging/1/1-1-a/text.rcl.gz")));
+  // Again (a start after a crash that came after the moves): nothing to do.
+  EXPECT_TRUE(staging_.Adopt(1, "1-1-a", {"game.rcg.gz", "text.rcl.gz"}).ok());
   staging_.Clear(1);
   EXPECT_FALSE(fs::exists(dir_.File("artifacts/staging/1")));
+}
+
+TEST_F(ArtifactStagingTest, StartUpFinishesTheMovesOfStoredCompletionsOnly) {
+  ASSERT_TRUE(Upload(1, "1-1-a", "game.rcg.gz", "game").ok());
+  ASSERT_TRUE(Upload(1, "1-1-a", "text.rcl.gz", "text").ok());
+  ASSERT_TRUE(Upload(2, "2-1-b", "game.rcg.gz", "other").ok());
+  // Task 1's completion was committed and one of its two files moved before
+  // a crash; task 2's was not committed.
+  ASSERT_TRUE(staging_.Adopt(1, "1-1-a", {"game.rcg.gz"}).ok());
+  ArtifactStaging after(DataDir(dir_.path()), 1 << 20,
+                        [](int64_t) { return Result<std::optional<std::string>>(std::nullopt); });
+  std::vector<std::pair<int64_t, std::string>> asked;
+  const int64_t moved = after.RollForward(
+      [&](int64_t task, const std::string& attempt) -> std::optional<std::vector<std::string>> {
+        asked.emplace_back(task, attempt);
+        if (task == 1 && attempt == "1-1-a") {
+          return std::vector<std::string>{"game.rcg.gz", "text.rcl.gz"};
+        }
+        return std::nullopt;
+      });
+  EXPECT_EQ(moved, 1);
+  EXPECT_EQ(asked.size(), 2u);
+  EXPECT_EQ(kickoff::testing::ReadFile(dir_.File("artifacts/1/text.rcl.gz")), "text");
+  EXPECT_EQ(kickoff::testing::ReadFile(dir_.File("artifacts/1/game.rcg.gz")), "game");
+  EXPECT_FALSE(fs::exists(dir_.File("artifacts/2")));
+  EXPECT_TRUE(fs::exists(dir_.File("artifacts/staging/2/2-1-b/game.rcg.gz")));
 }
 
 TEST_F(ArtifactStagingTest, StaleAttemptsAreDroppedAndWhatTheQueueCannotJudgeIsKept) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/failpoint.h"
 #include "core/sha256.h"
 #include "core/strict_json.h"
 #include "tests/support/temp_dir.h"
@@ -432,6 +433,75 @@ TEST_F(CoordinatorTest, StagedUploadsOfAttemptsThatCanNoLongerCompleteAreDropped
   ASSERT_TRUE(c_->Cancel(batch, ++now_).ok());
   EXPECT_EQ(staged_files(), 1);  // the notes
   EXPECT_THAT(c_->Metrics(), HasSubstr("kickoff_staged_attempts_dropped_total 3\n"));
+}
+
+// The worker never saw the answer (kickoffd or the connection went away after
+// the commit) and sends the completion again: the same answer, nothing
+// stored twice; another attempt's late completion is still stale.
+TEST_F(CoordinatorTest, ACompletionRepeatedAfterItsCommitGetsTheSameAnswer) {
+  auto s = c_->Submit(Body(false), now_);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  json tasks = LeaseAll("match");
+  ASSERT_EQ(tasks.size(), 2u);
+  const json result = {{"outcome", "completed"}, {"left_score", 2}, {"right_score", 1}};
+  Stage(tasks[0], "game.rcg.gz", "a game");
+  auto first = Complete(tasks[0], result, {"game.rcg.gz"});
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  auto again = Complete(tasks[0], result, {"game.rcg.gz"});  // its upload is no longer staged
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(*again, *first);
+  auto arts = c_->store().ListArtifacts(tasks[0]["id"].get<int64_t>());
+  ASSERT_TRUE(arts.ok());
+  EXPECT_EQ(arts->size(), 1u);
+  // A failed completion that requeued the task: repeated, still "queued",
+  // even once another attempt holds the task.
+  auto failed = c_->Complete(tasks[1]["id"].get<int64_t>(),
+                             json{{"attempt_id", tasks[1]["attempt_id"]},
+                                  {"success", false},
+                                  {"error", "the server did not start"}},
+                             ++now_);
+  ASSERT_TRUE(failed.ok()) << failed.status().ToString();
+  EXPECT_EQ((*failed)["state"], "queued");
+  json next = LeaseAll("match");
+  ASSERT_EQ(next.size(), 1u);
+  auto repeated = c_->Complete(tasks[1]["id"].get<int64_t>(),
+                               json{{"attempt_id", tasks[1]["attempt_id"]},
+                                    {"success", false},
+                                    {"error", "the server did not start"}},
+                               ++now_);
+  ASSERT_TRUE(repeated.ok()) << repeated.status().ToString();
+  EXPECT_EQ(*repeated, *failed);
+  json stale = next[0];
+  stale["attempt_id"] = "2-9-0000000000000000";
+  EXPECT_THAT(Complete(stale, result).status().message(), HasSubstr("stale attempt"));
+}
+
+// The move after the commit fails (an I/O error there): the rows stand, the
+// upload stays staged, and the next start moves it into place.
+TEST_F(CoordinatorTest, AMoveThatFailsAfterTheCommitIsFinishedAtTheNextStart) {
+  if (!failpoint::Armable()) {
+    GTEST_SKIP() << "failpoints are not armable in this build (-DKICKOFF_FAILPOINTS=OFF)";
+  }
+  auto s = c_->Submit(Body(false), now_);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  json tasks = LeaseAll("match");
+  Stage(tasks[0], "game.rcg.gz", "a game");
+  Stage(tasks[0], "game.rcl.gz", "its text");
+  ASSERT_TRUE(failpoint::Arm("kickoffd.complete.adopted", {failpoint::Action::kError, 1, 0}).ok());
+  const json result = {{"outcome", "completed"}, {"left_score", 0}, {"right_score", 0}};
+  auto r = Complete(tasks[0], result, {"game.rcg.gz", "game.rcl.gz"});
+  failpoint::DisarmAll();
+  ASSERT_TRUE(r.ok()) << r.status().ToString();  // committed: the answer stands
+  const int64_t id = tasks[0]["id"].get<int64_t>();
+  const std::string stored = dir_.File("data/artifacts/" + std::to_string(id));
+  EXPECT_FALSE(std::filesystem::exists(stored + "/game.rcl.gz"));
+  EXPECT_FALSE(c_->OpenArtifact(id, "game.rcl.gz").ok());
+  c_.reset();
+  c_ = std::move(Coordinator::Open(dir_.File("data"), {})).value();
+  EXPECT_EQ(kickoff::testing::ReadFile(stored + "/game.rcg.gz"), "a game");
+  EXPECT_EQ(kickoff::testing::ReadFile(stored + "/game.rcl.gz"), "its text");
+  EXPECT_TRUE(c_->OpenArtifact(id, "game.rcl.gz").ok());
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("data/artifacts/staging/" + std::to_string(id))));
 }
 
 }  // namespace
