@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The house rules of the sources, checked (README, "House rules"):
+# The house rules of the sources, checked (docs/building.md, "House rules"):
 #   - every C++ file as the repository's .clang-format writes it
 #     (clang-format --dry-run --Werror);
 #   - no function over 120 lines, and fewer than 10 over 80 (measured by

@@ -18,7 +18,7 @@
 # (configs/teams/study-table2-real.json): the teams of 2017-2018 are not
 # available, so the Helios row is helios-base's passes against these.
 #
-# Time: a real match in synch mode takes about 190 CPU-s (README, real.batch):
+# Time: a real match in synch mode takes about 190 CPU-s (docs/figures.md, real.batch):
 # about 1.7 minutes a match with 1 slot on 2 cores, and about 38 matches an
 # hour at most on 2 cores with more slots; then about 2 s of extraction a
 # match and a few minutes of training (6 trainings: 3 levels x 2 samplings).

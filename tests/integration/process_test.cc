@@ -1,7 +1,7 @@
 // PosixLauncher with real processes: the contract of worker/process.h (exit
 // and signal, the whole tree's CPU time, its own group, stdin from
 // /dev/null, no inherited descriptor, failures named with their stage), and
-// what Boost.Process v2 in Boost 1.81 does not do by itself (README,
+// what Boost.Process v2 in Boost 1.81 does not do by itself (docs/reliability.md,
 // "Processes").
 #include "worker/process.h"
 

@@ -1,4 +1,4 @@
-// Security: one test for each rule of the README's reliability section that
+// Security: one test for each rule of docs/reliability.md's security section that
 // is not already shown elsewhere (token file 0600, 401 without the token and
 // 413 on a large body are in kickoffd_test; the refusal to listen beyond
 // loopback without a token file too).

@@ -64,7 +64,7 @@ std::pair<int64_t, int64_t> PlayedAndStopped(Cluster& c, int64_t batch) {
 
 TEST(SequentialE2eTest, AClearlyStrongerCandidateIsAcceptedWellBeforeTheMaximum) {
   Cluster c(10);
-  // minisim's Helios2017 beats its Cyrus2017 most of the time (README, Table 3).
+  // minisim's Helios2017 beats its Cyrus2017 most of the time (docs/reports.md).
   const int64_t batch = c.SubmitSpec(HeadToHead("Helios2017", "Cyrus2017", 30, 100));
   ASSERT_GT(batch, 0);
   c.StartWorker("w1", 2);
