@@ -183,3 +183,13 @@ target_link_libraries(kickoff_browser_tests PRIVATE kickoff_cli kickoff_worker k
 kickoff_set_defaults(kickoff_browser_tests)
 add_dependencies(kickoff_browser_tests minisim minisim-team kickoffd kickoff-worker kickoff)
 gtest_discover_tests(kickoff_browser_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS browser)
+
+# Every code block of README.md and docs/*.md run, validated or checked
+# (tests/docs/docs_blocks_test.sh): docs_blocks all but the real stack's,
+# docs_blocks_real those (skipped, exit 77, without KICKOFF_RCSS_PREFIX).
+set(kickoff_docs_test ${CMAKE_CURRENT_SOURCE_DIR}/docs/docs_blocks_test.sh
+  --source ${PROJECT_SOURCE_DIR} --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+add_test(NAME docs_blocks COMMAND bash ${kickoff_docs_test})
+set_tests_properties(docs_blocks PROPERTIES LABELS docs TIMEOUT 600)
+add_test(NAME docs_blocks_real COMMAND bash ${kickoff_docs_test} --real)
+set_tests_properties(docs_blocks_real PROPERTIES LABELS "real;docs" TIMEOUT 900 SKIP_RETURN_CODE 77)
