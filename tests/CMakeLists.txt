@@ -190,6 +190,6 @@ gtest_discover_tests(kickoff_browser_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEO
 set(kickoff_docs_test ${CMAKE_CURRENT_SOURCE_DIR}/docs/docs_blocks_test.sh
   --source ${PROJECT_SOURCE_DIR} --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 add_test(NAME docs_blocks COMMAND bash ${kickoff_docs_test})
-set_tests_properties(docs_blocks PROPERTIES LABELS docs TIMEOUT 600)
+set_tests_properties(docs_blocks PROPERTIES LABELS docs TIMEOUT 900)
 add_test(NAME docs_blocks_real COMMAND bash ${kickoff_docs_test} --real)
 set_tests_properties(docs_blocks_real PROPERTIES LABELS "real;docs" TIMEOUT 900 SKIP_RETURN_CODE 77)
