@@ -19,7 +19,7 @@ cmake --build "$build_dir" -j "$(nproc)" >/dev/null
 # commit; value and unit are its first two words when the first is a number
 # (bench/README.md says what the columns hold).
 history=${BENCH_HISTORY:-bench/history.csv}
-machine=${BENCH_MACHINE:-"$(hostname) ($(nproc) CPUs)"}
+machine=${BENCH_MACHINE:-"$(uname -n) ($(nproc) CPUs)"}
 commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
 if [[ $commit != unknown ]] && ! git diff --quiet HEAD 2>/dev/null; then
   commit="$commit-dirty"
