@@ -142,6 +142,15 @@ kickoff_set_defaults(kickoff_fault_tests)
 add_dependencies(kickoff_fault_tests minisim minisim-team kickoffd kickoff-worker)
 gtest_discover_tests(kickoff_fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS fault)
 
+# The crash matrix (fault/crash_matrix_test.cc): one test per failpoint and
+# artifact mode, each a small real batch with a crash in it.
+add_executable(kickoff_crash_tests fault/crash_matrix_test.cc)
+target_link_libraries(kickoff_crash_tests PRIVATE kickoff_cli kickoff_client kickoff_db kickoff_core
+                      kickoff_test_support GTest::gtest_main)
+kickoff_set_defaults(kickoff_crash_tests)
+add_dependencies(kickoff_crash_tests minisim minisim-team kickoffd kickoff-worker)
+gtest_discover_tests(kickoff_crash_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS crash)
+
 # Beyond one machine (tests/cluster/): workers started by Slurm on a one-node
 # cluster on loopback, and a worker on another host in a network namespace.
 # Each skips, saying why, where its tools cannot run (they need root).

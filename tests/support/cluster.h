@@ -49,19 +49,20 @@ class Cluster {
       ::chmod(token_file_.c_str(), 0600);  // kickoffd refuses a token file others can read
     }
     StartDaemon(host_ + ":0");
-    std::string addr;
-    std::ifstream(dir_.File("data/kickoffd.addr")) >> addr;
-    url_ = "http://" + addr;
-    endpoint_ = *client::Endpoint::Parse(addr);
-    std::ifstream(token_file_) >> endpoint_.token;
   }
 
-  // SIGKILL of the daemon, then (Restart) a new one on the same data and port.
+  // SIGKILL of the daemon, then (Restart) a new one on the same data and port
+  // (any port when none started listening: the first start died).
   void KillDaemon() {
     daemon_->Signal(SIGKILL);
     daemon_->Wait(std::chrono::seconds(10));
   }
   void RestartDaemon() { StartDaemon(host_ + ":" + std::to_string(endpoint_.port)); }
+  // Whether the daemon last started is listening (false: it died starting).
+  bool DaemonListening() const { return !url_.empty(); }
+  // Environment entries for the processes started from now on (e.g.
+  // KICKOFF_FAILPOINTS, "" to disarm what the test's own environment arms).
+  void SetEnv(std::map<std::string, std::string> env) { env_ = std::move(env); }
   Subprocess& daemon() { return *daemon_; }
   // A worker against the daemon, or against `url` (a proxy in front of it),
   // with `extra` flags after the usual ones, under `prefix` (a command such as
@@ -79,9 +80,13 @@ class Cluster {
       argv.insert(argv.end(), {"--min-free-mb", "64"});  // tests need little disk
     }
     argv.insert(argv.end(), extra.begin(), extra.end());
+    std::map<std::string, std::string> env = env_;
+    env["TMPDIR"] = dir_.path();
+    const std::string n = name + (worker_starts_[name]++ == 0
+                                      ? ""
+                                      : "." + std::to_string(worker_starts_[name]));  // w1.2.err
     workers_.push_back(
-        std::make_unique<Subprocess>(argv, "", dir_.File(name + ".out"), dir_.File(name + ".err"),
-                                     std::map<std::string, std::string>{{"TMPDIR", dir_.path()}}));
+        std::make_unique<Subprocess>(argv, "", dir_.File(n + ".out"), dir_.File(n + ".err"), env));
     return *workers_.back();
   }
   // The port blocks this cluster's workers use: [first, first + 400).
@@ -194,9 +199,21 @@ class Cluster {
     const std::string n =
         starts_++ == 0 ? "" : "." + std::to_string(starts_);  // kickoffd.err, kickoffd.2.err, ...
     daemon_ = std::make_unique<Subprocess>(argv, "", dir_.File("kickoffd" + n + ".out"),
-                                           dir_.File("kickoffd" + n + ".err"));
-    WaitFor([&] { return std::filesystem::exists(dir_.File("data/kickoffd.addr")); },
-            std::chrono::seconds(10));
+                                           dir_.File("kickoffd" + n + ".err"), env_);
+    WaitFor(
+        [&] {
+          return std::filesystem::exists(dir_.File("data/kickoffd.addr")) || !daemon_->Running();
+        },
+        std::chrono::seconds(30));
+    std::string addr;
+    std::ifstream(dir_.File("data/kickoffd.addr")) >> addr;
+    if (addr.empty()) {
+      url_.clear();  // it died before it listened
+      return;
+    }
+    url_ = "http://" + addr;
+    endpoint_ = *client::Endpoint::Parse(addr);
+    std::ifstream(token_file_) >> endpoint_.token;
   }
 
   TempDir dir_;
@@ -206,6 +223,8 @@ class Cluster {
   std::vector<std::string> daemon_args_;
   std::string token_file_;
   int starts_ = 0;
+  std::map<std::string, int> worker_starts_;
+  std::map<std::string, std::string> env_;
   int submitted_ = 0;
   int port_first_ = 40000;
   std::string url_;

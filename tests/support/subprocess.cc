@@ -221,9 +221,15 @@ std::string FindProgram(const std::string& name) {
 }
 
 std::vector<pid_t> ProcessesMentioning(const std::string& marker) {
-  auto slurp = [](const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // A process that exits while it is read makes read(2) fail with ESRCH,
+  // which libstdc++'s filebuf throws: such a process mentions nothing.
+  auto slurp = [](const std::filesystem::path& path) -> std::string {
+    try {
+      std::ifstream in(path, std::ios::binary);
+      return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    } catch (const std::exception&) {
+      return "";
+    }
   };
   std::vector<pid_t> pids;
   std::error_code ec;

@@ -55,6 +55,18 @@ TEST(MigratorTest, FreshDatabaseGetsLatestSchemaInWalMode) {
   ASSERT_TRUE(st.ok());
   ASSERT_TRUE(*st->Step());
   EXPECT_EQ(st->Text(0), "wal");
+  // A commit is on stable storage when it returns (2: FULL), unless asked
+  // otherwise (1: NORMAL).
+  Result<Statement> sync = db->Prepare("PRAGMA synchronous");
+  ASSERT_TRUE(sync.ok());
+  ASSERT_TRUE(*sync->Step());
+  EXPECT_EQ(sync->Int(0), 2);
+  auto normal = Database::Open(dir.File("n.db"), Database::Sync::kNormal);
+  ASSERT_TRUE(normal.ok());
+  Result<Statement> n = (*normal)->Prepare("PRAGMA synchronous");
+  ASSERT_TRUE(n.ok());
+  ASSERT_TRUE(*n->Step());
+  EXPECT_EQ(n->Int(0), 1);
   // Running again is a no-op.
   EXPECT_TRUE(MigrateToLatest(*db).ok());
 }
