@@ -99,6 +99,14 @@ Result<LeaseReply> LeaseReply::FromJson(const json& j, std::string_view source) 
     if (repeated) {
       td.Add(at, "repeats the id or attempt_id of an earlier task of this reply");
     }
+    // Recorded before `t` is moved into the reply: a moved-from attempt_id
+    // is empty, and a later task repeating it would go unnoticed.
+    if (have_id) {
+      ids.insert(t.id);
+    }
+    if (have_attempt) {
+      attempts.insert(t.attempt_id);
+    }
     if (!td.empty()) {
       RefusedTask bad;
       if (have_id) {
@@ -114,12 +122,6 @@ Result<LeaseReply> LeaseReply::FromJson(const json& j, std::string_view source) 
       t.kind = *ParseTaskKind(kind);
       t.payload = *payload;
       reply.tasks.push_back(std::move(t));
-    }
-    if (have_id) {
-      ids.insert(t.id);
-    }
-    if (have_attempt) {
-      attempts.insert(t.attempt_id);
     }
   }
   return reply;

@@ -112,6 +112,21 @@ TEST(MessagesTest, ATaskRepeatedInOneReplyRunsOnce) {
   }
 }
 
+// Two accepted tasks of one attempt (review of issue 39): the first was moved
+// into the reply before its attempt_id was recorded, so the second ran too.
+TEST(MessagesTest, ASecondTaskWithTheAttemptIdOfAnAcceptedOneIsRefused) {
+  json reply = {{"tasks", {GoodTask(1, "1-1-a"), GoodTask(2, "1-1-a")}}, {"lease_ms", 1000}};
+  Result<LeaseReply> r = LeaseReply::FromJson(reply, "lease reply");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->tasks.size(), 1u);
+  EXPECT_EQ(r->tasks[0].id, 1);
+  ASSERT_EQ(r->refused.size(), 1u);
+  EXPECT_EQ(r->refused[0].id, 2);
+  EXPECT_FALSE(r->refused[0].reportable);
+  EXPECT_THAT(r->refused[0].reason,
+              HasSubstr("lease reply: /tasks/1: repeats the id or attempt_id of an earlier task"));
+}
+
 TEST(MessagesTest, MatchResultOutcomesThatAreNotOneAreRefused) {
   for (const json& outcome : {json(5), json(nullptr), json("exploded"), json::array()}) {
     Diagnostics diag("body");
