@@ -1,4 +1,4 @@
-find_package(Boost 1.81 REQUIRED CONFIG)
+find_package(Boost 1.81 REQUIRED CONFIG COMPONENTS url)  # Boost.URL is compiled
 
 # The dashboard's files, compiled in: ui/* and Chart.js 3.9 from Debian's
 # libjs-chart.js (scripts/install-deps.sh installs it).
@@ -36,7 +36,7 @@ add_library(kickoff_orchestrator STATIC
   ${KICKOFF_UI_CC}
 )
 target_link_libraries(kickoff_orchestrator PUBLIC kickoff_db kickoff_analysis kickoff_core Boost::headers Threads::Threads
-                      PRIVATE spdlog::spdlog)
+                      PRIVATE spdlog::spdlog Boost::url)
 kickoff_set_defaults(kickoff_orchestrator)
 
 add_executable(kickoffd kickoffd_main.cc)

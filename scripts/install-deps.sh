@@ -10,7 +10,7 @@ set -euo pipefail
 
 packages=(
   g++ cmake ninja-build pkg-config
-  libboost1.81-all-dev
+  libboost1.81-all-dev libboost-url1.81-dev  # all-dev leaves Boost.URL out
   libsqlite3-dev sqlite3
   nlohmann-json3-dev
   libspdlog-dev libfmt-dev
