@@ -5,12 +5,17 @@
 #include <boost/asio/write.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/url/encode.hpp>
+#include <boost/url/parse.hpp>
+#include <boost/url/rfc/unreserved_chars.hpp>
 #include <cerrno>
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <vector>
 
+#include "core/printable.h"
 #include "core/strict_json.h"
 #include "core/utf8.h"
 
@@ -59,53 +64,73 @@ StatusCode StatusForHttp(int status) {
 }
 
 std::string UrlEncode(const std::string& s) {
-  static const char* kHex = "0123456789ABCDEF";
-  std::string out;
-  for (unsigned char c : s) {
-    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
-      out += static_cast<char>(c);
-    } else {
-      out += '%';
-      out += kHex[c >> 4];
-      out += kHex[c & 0xf];
-    }
-  }
-  return out;
+  return boost::urls::encode(s, boost::urls::unreserved_chars);
 }
 
 Result<Endpoint> Endpoint::Parse(const std::string& url) {
-  std::string rest = url;
-  if (rest.rfind("http://", 0) == 0) {
-    rest = rest.substr(7);
-  } else if (rest.find("://") != std::string::npos) {
-    return Status::InvalidArgument("'" + url + "': only http:// coordinators are supported");
+  namespace urls = boost::urls;
+  auto bad = [&](const std::string& why) {
+    return Status::InvalidArgument("coordinator URL '" + Printable(url) + "': " + why);
+  };
+  // "HOST:PORT" is read as "http://HOST:PORT" (else "localhost:7700" would
+  // be a URL of scheme "localhost").
+  const std::string text = url.find("://") == std::string::npos ? "http://" + url : url;
+  const urls::result<urls::url_view> u = urls::parse_uri(text);
+  if (!u) {
+    return bad("not a URL (" + u.error().message() + ")");
   }
-  while (!rest.empty() && rest.back() == '/') {
-    rest.pop_back();
+  if (u->scheme_id() != urls::scheme::http) {
+    return bad("only http:// coordinators are supported (this client has no TLS)");
   }
-  auto colon = rest.rfind(':');
+  if (u->has_userinfo()) {
+    return bad("a user or password in the URL is not supported (the token is given apart)");
+  }
+  const urls::string_view path = u->encoded_path();
+  if (!path.empty() && path.front() != '/') {
+    // Boost.URL 1.81 reads "host:80x" as port "80" and a path "x".
+    return bad("bad port '" + std::string(u->port()) + std::string(path) + "' (1 to 65535)");
+  }
+  if (path != "" && path != "/") {
+    return bad("a path is not supported: the API is at the root of the coordinator");
+  }
+  if (u->has_query() || u->has_fragment()) {
+    return bad("a query or fragment is not supported");
+  }
   Endpoint e;
-  if (colon == std::string::npos) {
-    e.host = rest;
-    return e;
-  }
-  e.host = rest.substr(0, colon);
-  try {
-    int p = std::stoi(rest.substr(colon + 1));
-    if (p <= 0 || p > 65535) {
-      throw std::out_of_range("port");
-    }
-    e.port = static_cast<uint16_t>(p);
-  } catch (...) {
-    return Status::InvalidArgument("'" + url + "': bad port");
+  switch (u->host_type()) {
+    case urls::host_type::ipv4:
+    case urls::host_type::ipv6:
+      e.host = u->host_address();  // an IPv6 address without its brackets
+      break;
+    case urls::host_type::name:
+      if (u->encoded_host().find('%') != urls::string_view::npos) {
+        return bad("a percent escape in the host name is not supported");
+      }
+      e.host = u->encoded_host();
+      break;
+    default:
+      break;
   }
   if (e.host.empty()) {
-    return Status::InvalidArgument("'" + url + "': no host");
+    return bad("no host");
+  }
+  if (u->has_port()) {
+    const urls::string_view digits = u->port();
+    int p = 0;
+    const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), p);
+    if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size() || p <= 0 ||
+        p > 65535) {
+      return bad("bad port '" + std::string(digits) + "' (1 to 65535)");
+    }
+    e.port = static_cast<uint16_t>(p);
   }
   return e;
 }
 
-std::string Endpoint::ToString() const { return "http://" + host + ":" + std::to_string(port); }
+std::string Endpoint::ToString() const {
+  const bool ipv6 = host.find(':') != std::string::npos;
+  return "http://" + (ipv6 ? "[" + host + "]" : host) + ":" + std::to_string(port);
+}
 
 // Every operation runs asynchronously on the client's own io_context, so
 // that the stream's timeout applies to it (Beast's timeouts do not apply to

@@ -27,7 +27,14 @@ struct Endpoint {
   // of an upload, reading the reply or a chunk of a download) may take.
   std::chrono::seconds timeout{60};
 
-  // "http://HOST:PORT" or "HOST:PORT".
+  // "http://HOST:PORT", "HOST:PORT", "http://HOST" or "HOST" (port 7700),
+  // read with Boost.URL; HOST a name, an IPv4 address or a bracketed IPv6
+  // one, and a trailing "/" allowed. InvalidArgument, naming the URL and
+  // what is wrong, for anything this client cannot honour rather than
+  // dropping it: another scheme (https too: the client has no TLS; put a
+  // proxy's plain side in front), a user or password, a path (the API is at
+  // the coordinator's root: no base path), a query or fragment, a percent
+  // escape in the host, a port that is not 1 to 65535.
   static Result<Endpoint> Parse(const std::string& url);
   std::string ToString() const;
 };
@@ -68,7 +75,9 @@ class ApiClient {
 // StatusCode for an HTTP status (2xx: kOk).
 StatusCode StatusForHttp(int status);
 
-// "%XX"-escapes everything but unreserved characters, for query values.
+// "%XX"-escapes everything but RFC 3986's unreserved characters (Boost.URL's
+// encode), for a path segment or a query value alike: a '+' goes as "%2B",
+// a space as "%20", never '+'.
 std::string UrlEncode(const std::string& s);
 
 }  // namespace kickoff::client

@@ -43,6 +43,7 @@ add_executable(kickoff_unit_tests
   unit/cli/results_format_test.cc
   unit/cli/train_command_test.cc
   unit/cli/validate_command_test.cc
+  unit/client/api_client_test.cc
   unit/client/routes_test.cc
   unit/core/artifact_root_test.cc
   unit/core/batch_spec_test.cc
