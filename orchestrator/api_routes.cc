@@ -1,7 +1,10 @@
 #include "orchestrator/api_routes.h"
 
+#include <boost/url/parse.hpp>
+#include <cctype>
 #include <charconv>
 
+#include "core/printable.h"
 #include "core/strict_json.h"
 
 namespace kickoff::orchestrator {
@@ -9,26 +12,16 @@ namespace {
 
 using nlohmann::json;
 
-int FromHex(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
-
-std::string PercentDecode(std::string_view s) {
-  std::string out;
+// Where a '%' of the target is not followed by two hex digits, for the
+// error of a target Boost.URL refused; npos when every escape is whole.
+size_t BrokenEscape(std::string_view s) {
   for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size() && FromHex(s[i + 1]) >= 0 && FromHex(s[i + 2]) >= 0) {
-      out += static_cast<char>(FromHex(s[i + 1]) * 16 + FromHex(s[i + 2]));
-      i += 2;
-    } else if (s[i] == '+') {
-      out += ' ';
-    } else {
-      out += s[i];
+    if (s[i] == '%' && (i + 2 >= s.size() || !std::isxdigit(static_cast<unsigned char>(s[i + 1])) ||
+                        !std::isxdigit(static_cast<unsigned char>(s[i + 2])))) {
+      return i;
     }
   }
-  return out;
+  return std::string_view::npos;
 }
 
 std::string_view ErrorCode(int status) {
@@ -82,38 +75,37 @@ std::optional<int64_t> ToInt(std::string_view s) {
   return v;
 }
 
-Target ParseTarget(std::string_view target) {
-  Target t;
-  std::string_view path = target.substr(0, target.find('?'));
-  size_t start = 0;
-  while (start < path.size()) {
-    size_t end = path.find('/', start);
-    std::string_view seg =
-        path.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
-    if (!seg.empty()) {
-      t.segments.push_back(PercentDecode(seg));
-    }
-    if (end == std::string_view::npos) {
-      break;
-    }
-    start = end + 1;
+Result<Target> ParseTarget(std::string_view target) {
+  namespace urls = boost::urls;
+  auto bad = [&](const std::string& why) {
+    return Status::InvalidArgument("request target \"" + Printable(target) + "\": " + why);
+  };
+  const urls::result<urls::url_view> u = urls::parse_origin_form(target);
+  if (!u) {
+    const size_t at = BrokenEscape(target);
+    return bad(at != std::string_view::npos
+                   ? "a '%' not followed by two hex digits at byte " + std::to_string(at)
+                   : "not a path with an optional query (" + u.error().message() + ")");
   }
-  if (auto q = target.find('?'); q != std::string_view::npos) {
-    std::string_view query = target.substr(q + 1);
-    size_t s = 0;
-    while (s <= query.size()) {
-      size_t e = query.find('&', s);
-      std::string_view kv =
-          query.substr(s, e == std::string_view::npos ? std::string_view::npos : e - s);
-      if (!kv.empty()) {
-        size_t eq = kv.find('=');
-        t.query[PercentDecode(kv.substr(0, eq))] =
-            eq == std::string_view::npos ? "" : PercentDecode(kv.substr(eq + 1));
-      }
-      if (e == std::string_view::npos) {
-        break;
-      }
-      s = e + 1;
+  Target t;
+  for (std::string seg : u->segments()) {  // decoded; '+' is a plus
+    if (seg.find('\0') != std::string::npos) {
+      return bad("an encoded NUL in a path segment");
+    }
+    if (!seg.empty()) {
+      t.segments.push_back(std::move(seg));
+    }
+  }
+  // The query as a form sends it: '+' is a space there.
+  for (const urls::param& p : u->params(urls::encoding_opts(/*space_as_plus=*/true))) {
+    if (p.key.find('\0') != std::string::npos || p.value.find('\0') != std::string::npos) {
+      return bad("an encoded NUL in the query");
+    }
+    if (p.key.empty() && !p.has_value) {
+      continue;  // "?&a=1": nothing between the separators
+    }
+    if (!t.query.emplace(p.key, p.value).second) {
+      return bad("query parameter \"" + Printable(p.key) + "\" given twice");
     }
   }
   return t;
@@ -268,11 +260,14 @@ ApiResponse ApiRouter::Handle(std::string_view method, std::string_view target_t
     }
     body = *std::move(j);
   }
-  const Target target = ParseTarget(target_text);
+  const Result<Target> target = ParseTarget(target_text);
+  if (!target.ok()) {
+    return ApiResponse::From(target.status());
+  }
   int64_t id = 0;
   std::optional<ApiResponse> bad_id;  // the path names an id that is not one
-  if (const Route* route = Find(method, target.segments, &id, &bad_id)) {
-    return route->handle({target, body, now_ms, id});
+  if (const Route* route = Find(method, target->segments, &id, &bad_id)) {
+    return route->handle({*target, body, now_ms, id});
   }
   if (bad_id) {
     return *bad_id;

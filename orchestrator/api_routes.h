@@ -39,7 +39,15 @@ struct Target {
     return it == query.end() ? std::nullopt : std::optional<std::string>(it->second);
   }
 };
-Target ParseTarget(std::string_view target);
+// An origin-form target ("/a/b?k=v", RFC 9112), read with Boost.URL: the
+// path's segments percent-decoded, empty ones dropped ("/v1//batches/" is
+// /v1/batches), a '+' kept as a plus; the query's parameters decoded as a
+// form sends them ('+' a space). An encoded '/' stays inside its segment,
+// for the route to refuse (artifact names do). InvalidArgument, naming the
+// target and what is wrong, for anything else: a '%' without two hex
+// digits after it, a byte a target may not hold, an absolute URL or "*",
+// an encoded NUL anywhere, a query parameter given twice.
+Result<Target> ParseTarget(std::string_view target);
 
 // A decimal int64, the whole of s.
 std::optional<int64_t> ToInt(std::string_view s);

@@ -397,7 +397,7 @@ asio::awaitable<HttpServer::Answer> HttpServer::JsonRequest(
   }
   if (!*takes_body) {
     // A GET (one with a body was refused before).
-    if (readers_ != nullptr && IsLongRead(method, target_text)) {
+    if (readers_ != nullptr && IsLongRead(method, target)) {
       // Runs on a reader thread; this coroutine goes on here once it is done.
       asio::awaitable<StringResponse> read = ReadElsewhere(method, target_text, version, keep);
       StringResponse res =
@@ -424,12 +424,11 @@ asio::awaitable<HttpServer::Answer> HttpServer::JsonRequest(
   co_return Answer{Respond(router_, method, target_text, sp.get().body(), version, keep), true};
 }
 
-bool HttpServer::IsLongRead(http::verb method, const std::string& target_text) const {
+bool HttpServer::IsLongRead(http::verb method, const Target& target) const {
   if (method != http::verb::get) {
     return false;
   }
-  const Target t = ParseTarget(target_text);
-  const auto& s = t.segments;
+  const auto& s = target.segments;
   return s.size() == 4 && s[0] == "v1" && s[1] == "batches" &&
          (s[3] == "results" || s[3] == "report");
 }
@@ -473,7 +472,9 @@ asio::awaitable<HttpServer::Answer> HttpServer::Dispatch(beast::tcp_stream& stre
                                                          const std::string& target_text) {
   const Request& req = header.get();
   const unsigned version = req.version();
-  const Target target = ParseTarget(target_text);
+  // A target that cannot be read routes nowhere, and the router's 400 says why.
+  Result<Target> parsed = ParseTarget(target_text);
+  const Target target = parsed.ok() ? *std::move(parsed) : Target{};
   // HEAD is GET without the body: routed and authenticated as GET.
   const http::verb method = req.method() == http::verb::head ? http::verb::get : req.method();
   const bool announced = req.chunked() || header.content_length().value_or(0) > 0;

@@ -152,7 +152,7 @@ class HttpServer {
                          const std::string& target_text, const std::string& body_text,
                          unsigned version, bool keep);
   // Whether the request is one of the long reads that SetReader moves.
-  bool IsLongRead(boost::beast::http::verb method, const std::string& target_text) const;
+  bool IsLongRead(boost::beast::http::verb method, const Target& target) const;
   // A long read's answer, made on a reader thread with a coordinator of its
   // own (the coroutine runs there: see JsonRequest).
   boost::asio::awaitable<StringResponse> ReadElsewhere(boost::beast::http::verb method,

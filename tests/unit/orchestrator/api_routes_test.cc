@@ -151,6 +151,56 @@ TEST_F(ApiRouterTest, UnknownRoutesIdsAndBodiesAreRefusedWithWhy) {
   EXPECT_THAT(not_json.body["detail"].get<std::string>(), HasSubstr("body"));
 }
 
+// In a path '+' is a plus (RFC 3986); only a form's query makes it a space.
+// The hand-written decoder made "/v1/batches/1+2" batch "1 2", and let a
+// broken escape through as it was.
+TEST_F(ApiRouterTest, APlusInAPathIsAPlusAndABrokenEscapeIsA400) {
+  EXPECT_EQ(Call("GET", "/v1/batches/1+2").body["detail"], "no batch 1+2");
+  ApiResponse broken = Call("GET", "/v1/batches/%zz");
+  EXPECT_EQ(broken.status, 400);
+  EXPECT_EQ(broken.body["detail"],
+            "request target \"/v1/batches/%zz\": a '%' not followed by two hex digits at byte 12");
+  ApiResponse twice = Call("GET", "/v1/batches?last=1&last=2");
+  EXPECT_EQ(twice.status, 400);
+  EXPECT_THAT(twice.body["detail"].get<std::string>(), HasSubstr("\"last\" given twice"));
+}
+
+TEST(ParseTargetTest, SegmentsAndQueryAreDecodedPlusesAsTheyMean) {
+  Result<Target> t = ParseTarget("/v1//tasks/7/artifacts/a+b%20c%2Bd%2Fe/?x=c+d&y=e%2Bf&&z");
+  ASSERT_TRUE(t.ok()) << t.status().ToString();
+  EXPECT_EQ(t->segments, (std::vector<std::string>{"v1", "tasks", "7", "artifacts", "a+b c+d/e"}));
+  EXPECT_EQ(t->Get("x"), "c d");
+  EXPECT_EQ(t->Get("y"), "e+f");
+  EXPECT_EQ(t->Get("z"), "");
+  EXPECT_EQ(t->query.size(), 3u);
+  EXPECT_TRUE(ParseTarget("/")->segments.empty());
+}
+
+TEST(ParseTargetTest, TargetsThatCannotBeReadAreRefusedSayingWhy) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"/v1/%zz", "a '%' not followed by two hex digits at byte 4"},
+      {"/v1/a%4", "a '%' not followed by two hex digits at byte 5"},
+      {"/v1?x=%g0", "a '%' not followed by two hex digits at byte 6"},
+      {"/v1/a%00b", "an encoded NUL in a path segment"},
+      {"/v1?x=a%00", "an encoded NUL in the query"},
+      {"/v1?a=1&a=2", "query parameter \"a\" given twice"},
+      {"http://host/v1", "not a path with an optional query"},
+      {"*", "not a path with an optional query"},
+      {"v1/batches", "not a path with an optional query"},
+      {"/v1 x", "not a path with an optional query"},
+      {"/v1#x", "not a path with an optional query"},
+      {"", "not a path with an optional query"},
+  };
+  for (const auto& [target, why] : cases) {
+    Result<Target> t = ParseTarget(target);
+    ASSERT_FALSE(t.ok()) << target;
+    EXPECT_EQ(t.status().code(), StatusCode::kInvalidArgument) << target;
+    EXPECT_THAT(t.status().message(), HasSubstr("request target \"" + target + "\": " + why));
+  }
+  // Shown safely: a control byte of the target is escaped in the message.
+  EXPECT_THAT(ParseTarget("/v1/\x1b[2J").status().message(), HasSubstr("\\x1b"));
+}
+
 TEST_F(ApiRouterTest, HealthAndMetrics) {
   EXPECT_EQ(Call("GET", "/v1/health").body, json({{"ok", true}}));
   ApiResponse m = Call("GET", "/metrics");
@@ -161,12 +211,12 @@ TEST_F(ApiRouterTest, HealthAndMetrics) {
 }
 
 TEST_F(ApiRouterTest, TheTableSaysBeforeAnyBodyWhetherARouteExistsAndTakesOne) {
-  EXPECT_EQ(router_->TakesBody("POST", ParseTarget("/v1/lease")), true);
-  EXPECT_EQ(router_->TakesBody("POST", ParseTarget("/v1/batches/3/cancel")), true);
-  EXPECT_EQ(router_->TakesBody("GET", ParseTarget("/v1/batches/3?x=1")), false);
-  EXPECT_EQ(router_->TakesBody("GET", ParseTarget("/v1/lease")), std::nullopt);
-  EXPECT_EQ(router_->TakesBody("POST", ParseTarget("/v1/batches/x/cancel")), std::nullopt);
-  EXPECT_EQ(router_->TakesBody("DELETE", ParseTarget("/v1/batches")), std::nullopt);
+  EXPECT_EQ(router_->TakesBody("POST", *ParseTarget("/v1/lease")), true);
+  EXPECT_EQ(router_->TakesBody("POST", *ParseTarget("/v1/batches/3/cancel")), true);
+  EXPECT_EQ(router_->TakesBody("GET", *ParseTarget("/v1/batches/3?x=1")), false);
+  EXPECT_EQ(router_->TakesBody("GET", *ParseTarget("/v1/lease")), std::nullopt);
+  EXPECT_EQ(router_->TakesBody("POST", *ParseTarget("/v1/batches/x/cancel")), std::nullopt);
+  EXPECT_EQ(router_->TakesBody("DELETE", *ParseTarget("/v1/batches")), std::nullopt);
   const std::vector<std::string> routes = router_->Routes();
   EXPECT_THAT(routes, ::testing::Contains("GET /v1/batches/:batch/results"));
   EXPECT_THAT(routes, ::testing::Contains("POST /v1/heartbeat"));
@@ -179,7 +229,7 @@ TEST_F(ApiRouterTest, TheTableSaysBeforeAnyBodyWhetherARouteExistsAndTakesOne) {
       }
     }
     EXPECT_TRUE(method == "GET" || method == "POST") << route;
-    EXPECT_EQ(router_->TakesBody(method, ParseTarget(path)), method == "POST") << route;
+    EXPECT_EQ(router_->TakesBody(method, *ParseTarget(path)), method == "POST") << route;
   }
 }
 

@@ -76,7 +76,7 @@ class UiRouterTest : public ::testing::Test {
   UiResponse Get(const std::string& target, const std::string& cookie = "",
                  const std::string& method = "GET", bool bearer = false,
                  const std::string& csrf = "") {
-    const Target t = ParseTarget(target);
+    const Target t = *ParseTarget(target);
     return router_.Handle(UiRequest{.method = method,
                                     .target = t,
                                     .cookie = cookie,
@@ -132,7 +132,7 @@ TEST_F(UiRouterTest, AssetsAreServedWithAnETagAndChartJsIsAmongThem) {
   EXPECT_EQ(js.content_type, "text/javascript; charset=utf-8");
   const std::string etag = HeaderOf(js, "ETag");
   ASSERT_FALSE(etag.empty());
-  const Target t = ParseTarget("/ui/assets/app.js");
+  const Target t = *ParseTarget("/ui/assets/app.js");
   UiResponse again = router_.Handle(UiRequest{.method = "GET",
                                               .target = t,
                                               .cookie = "",
@@ -150,9 +150,9 @@ TEST_F(UiRouterTest, AssetsAreServedWithAnETagAndChartJsIsAmongThem) {
 }
 
 TEST_F(UiRouterTest, ASessionReadsTheApiAndActsOnlyWithItsCsrfToken) {
-  const Target list = ParseTarget("/v1/batches");
-  const Target cancel = ParseTarget("/v1/batches/4/cancel");
-  const Target lease = ParseTarget("/v1/lease");
+  const Target list = *ParseTarget("/v1/batches");
+  const Target cancel = *ParseTarget("/v1/batches/4/cancel");
+  const Target lease = *ParseTarget("/v1/lease");
   EXPECT_EQ(router_.AllowsApi("GET", list, "", "", now_).code(), StatusCode::kPermissionDenied);
   EXPECT_EQ(router_.AllowsApi("GET", list, "kickoff_session=nope", "", now_).code(),
             StatusCode::kPermissionDenied);
@@ -165,7 +165,7 @@ TEST_F(UiRouterTest, ASessionReadsTheApiAndActsOnlyWithItsCsrfToken) {
   EXPECT_TRUE(router_.AllowsApi("POST", cancel, cookie, csrf, now_).ok());
   EXPECT_FALSE(router_.AllowsApi("POST", lease, cookie, csrf, now_).ok());
   EXPECT_FALSE(
-      router_.AllowsApi("PUT", ParseTarget("/v1/tasks/1/artifacts/x"), cookie, csrf, now_).ok());
+      router_.AllowsApi("PUT", *ParseTarget("/v1/tasks/1/artifacts/x"), cookie, csrf, now_).ok());
 
   // Logging out needs the token too, and ends the session.
   EXPECT_EQ(Get("/ui/logout", cookie, "POST").status, 401);
@@ -197,7 +197,7 @@ TEST(UiRouterTableTest, EveryRouteIsInTheTableAndAnswersByIt) {
         path.replace(at, std::string(from).size(), to);
       }
     }
-    const Target t = ParseTarget(path);
+    const Target t = *ParseTarget(path);
     EXPECT_TRUE(UiRouter::Handles(t)) << route;
     const UiResponse r = router.Handle(UiRequest{.method = method,
                                                  .target = t,
