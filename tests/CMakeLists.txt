@@ -79,6 +79,7 @@ add_executable(kickoff_unit_tests
   unit/sim/world_test.cc
   unit/trainer/dataset_test.cc
   unit/trainer/mlp_test.cc
+  unit/worker/delivery_test.cc
   unit/worker/log_stream_test.cc
   unit/worker/match_outcome_test.cc
   unit/worker/match_runner_test.cc

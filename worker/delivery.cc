@@ -8,7 +8,6 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <thread>
 
 #include "client/routes.h"
 #include "core/artifact_root.h"
@@ -21,19 +20,21 @@ using namespace std::chrono_literals;
 
 // Retries of a delivery while the coordinator cannot be reached: backoff
 // from 200 ms doubling up to 5 s, until the task is cancelled (its lease is
-// gone, or the worker is told to give its leases back) or `retry_for` passes.
+// gone, or the worker is told to give its leases back) or `retry_for` passes,
+// both measured on the worker's clock. The wait is slept in steps of at most
+// 50 ms, so that a cancellation ends it within one.
 class Retry {
  public:
-  Retry(const std::atomic<bool>& cancel, std::chrono::seconds retry_for)
-      : cancel_(cancel), deadline_(std::chrono::steady_clock::now() + retry_for) {}
+  Retry(const std::atomic<bool>& cancel, const WorkerOptions& options)
+      : cancel_(cancel), clock_(*options.clock), deadline_(clock_.Now() + options.retry_for) {}
   // Waits before the next try; false when there is none.
   bool Wait() {
-    const auto until = std::chrono::steady_clock::now() + backoff_;
-    while (std::chrono::steady_clock::now() < until) {
-      if (cancel_ || std::chrono::steady_clock::now() >= deadline_) {
+    const auto until = clock_.Now() + backoff_;
+    while (clock_.Now() < until) {
+      if (cancel_ || clock_.Now() >= deadline_) {
         return false;
       }
-      std::this_thread::sleep_for(std::min<std::chrono::milliseconds>(backoff_, 50ms));
+      clock_.SleepFor(std::min<std::chrono::milliseconds>(backoff_, 50ms));
     }
     backoff_ = std::min<std::chrono::milliseconds>(backoff_ * 2, 5s);
     return !cancel_;
@@ -41,7 +42,8 @@ class Retry {
 
  private:
   const std::atomic<bool>& cancel_;
-  std::chrono::steady_clock::time_point deadline_;
+  SteadyClock& clock_;
+  SteadyClock::time_point deadline_;
   std::chrono::milliseconds backoff_{200};
 };
 
@@ -202,13 +204,13 @@ Result<std::string> FetchArtifact(client::CoordinatorApi& api, const WorkerOptio
 }
 
 Status CheckArtifactRoot(client::CoordinatorApi& api, const std::string& root,
-                         std::chrono::milliseconds wait) {
+                         std::chrono::milliseconds wait, SteadyClock& clock) {
   KICKOFF_ASSIGN_OR_RETURN(std::string mine, artifact_root::ReadId(root));
-  const auto until = std::chrono::steady_clock::now() + wait;
+  const auto until = clock.Now() + wait;
   Result<msg::Health> health = api.Health();
   while (!health.ok() && health.status().code() == StatusCode::kUnavailable &&
-         std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(500ms);
+         clock.Now() < until) {
+    clock.SleepFor(500ms);
     health = api.Health();
   }
   if (!health.ok()) {
@@ -241,7 +243,7 @@ Status UploadArtifact(client::CoordinatorApi& api, const WorkerOptions& options,
     KICKOFF_ASSIGN_OR_RETURN(d, Sha256File(path));
   }
   client::routes::ArtifactPut put{task.id, name, task.attempt_id, d.size, d.sha256};
-  Retry retry(task.cancel, options.retry_for);
+  Retry retry(task.cancel, options);
   bool resume = true;  // false once kickoffd refused to resume
   Status last;
   for (int attempt = 0;; ++attempt) {
@@ -285,7 +287,7 @@ Status UploadArtifact(client::CoordinatorApi& api, const WorkerOptions& options,
 void SendCompletion(client::CoordinatorApi& api, const WorkerOptions& options, RunningTask& task,
                     const msg::Completion& done) {
   task.completing = true;
-  Retry retry(task.cancel, options.retry_for);
+  Retry retry(task.cancel, options);
   for (int tries = 1;; ++tries) {
     const Status c = api.Complete(task.id, done);
     if (c.ok() || c.code() != StatusCode::kUnavailable) {

@@ -16,6 +16,8 @@
 
 namespace kickoff::worker {
 
+// Every wait here is on options.clock.
+//
 // PUTs one artifact of the task's attempt. Before each new try it asks how
 // much of the file arrived and sends only the rest (nothing when it was
 // stored whole). With `parts` (the file went in parts while it was
@@ -47,9 +49,9 @@ Result<std::string> FetchArtifact(client::CoordinatorApi& api, const WorkerOptio
 
 // With --artifact-root: the root's id (DIR/.kickoff-root) must be the one
 // kickoffd reports, so that both see the same directory. Tried again while
-// kickoffd cannot be reached, for up to `wait`.
+// kickoffd cannot be reached, for up to `wait` on `clock` (every 500 ms).
 Status CheckArtifactRoot(client::CoordinatorApi& api, const std::string& root,
-                         std::chrono::milliseconds wait);
+                         std::chrono::milliseconds wait, SteadyClock& clock = SteadyClock::Real());
 
 // POSTs the completion. `completing` is set first: from then on a refused
 // heartbeat can be the coordinator answering after it stored it.

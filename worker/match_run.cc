@@ -48,7 +48,7 @@ std::vector<Process*> MatchRun::Started() const {
 }
 
 void MatchRun::StopProcesses() {
-  TerminateGroups(Started(), options_.kill_grace);
+  TerminateGroups(Started(), options_.kill_grace, clock_);
   if (reaper_ != nullptr) {
     for (Process* p : Started()) {
       reaper_->Remove(p->pid());

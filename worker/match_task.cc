@@ -221,7 +221,7 @@ void RunMatchTask(const TaskEnv& env, RunningTask& task, const nlohmann::json& p
                    {task.attempt_id, false, job.status().message(), {}, std::nullopt, {}});
     return;
   }
-  MatchRunner runner(env.launcher, env.ports, env.reaper, env.options.runner);
+  MatchRunner runner(env.launcher, env.ports, env.reaper, env.options.runner, *env.options.clock);
   LogParts parts(env, task);
   MatchReport rep = runner.Run(*job, task.cancel);
   parts.Stop();

@@ -16,7 +16,6 @@
 #include <filesystem>
 #include <map>
 #include <set>
-#include <thread>
 
 extern char** environ;
 
@@ -206,7 +205,8 @@ std::vector<pid_t> GroupMembers(pid_t pgid) {
 
 bool ProcessGroupHasMembers(pid_t pgid) { return !GroupMembers(pgid).empty(); }
 
-void TerminateGroups(const std::vector<Process*>& processes, std::chrono::milliseconds grace) {
+void TerminateGroups(const std::vector<Process*>& processes, std::chrono::milliseconds grace,
+                     SteadyClock& clock) {
   auto any_alive = [&] {
     bool alive = false;
     for (Process* p : processes) {
@@ -220,17 +220,17 @@ void TerminateGroups(const std::vector<Process*>& processes, std::chrono::millis
   }
   // Most groups are gone within milliseconds of the TERM: look again soon,
   // then less often.
-  auto deadline = std::chrono::steady_clock::now() + grace;
+  const auto deadline = clock.Now() + grace;
   std::chrono::milliseconds pause{1};
-  while (any_alive() && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(pause);
+  while (any_alive() && clock.Now() < deadline) {
+    clock.SleepFor(pause);
     pause = std::min(pause * 2, std::chrono::milliseconds(20));
   }
   for (int i = 0; i < 250 && any_alive(); ++i) {
     for (Process* p : processes) {
       p->SignalGroup(SIGKILL);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    clock.SleepFor(std::chrono::milliseconds(20));
   }
 }
 

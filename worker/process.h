@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "core/clock.h"
 #include "core/status.h"
 
 namespace kickoff::worker {
@@ -127,8 +128,10 @@ std::set<std::string> GroupExecutables(pid_t pgid);
 bool ProcessGroupHasMembers(pid_t pgid);
 
 // TERM to every group, up to `grace` for them to go, then KILL; waits until
-// no member of any group is left (at most a few seconds more).
-void TerminateGroups(const std::vector<Process*>& processes, std::chrono::milliseconds grace);
+// no member of any group is left (at most a few seconds more). Waits on
+// `clock` (the match runner's: a fake one with fake processes).
+void TerminateGroups(const std::vector<Process*>& processes, std::chrono::milliseconds grace,
+                     SteadyClock& clock = SteadyClock::Real());
 
 }  // namespace kickoff::worker
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "client/coordinator_api.h"
+#include "core/clock.h"
 #include "worker/match_runner.h"
 #include "worker/port_allocator.h"
 #include "worker/process.h"
@@ -44,6 +45,11 @@ struct WorkerOptions {
   // kickoffd recorded there are read in place.
   std::string artifact_root;
   RunnerOptions runner;
+  // What every wait and deadline of the worker is measured on: its loop,
+  // heartbeats, delivery retries, and the matches it runs. The real steady
+  // clock, or a test's (tests/support/fake_launcher.h's FakeClock,
+  // tests/support/fast_clock.h); not owned, it outlives the worker.
+  SteadyClock* clock = &SteadyClock::Real();
 };
 
 struct RunningTask {

@@ -91,14 +91,14 @@ int Worker::Run() {
       if (running == 0) {
         break;
       }
-      std::this_thread::sleep_for(50ms);
+      options_.clock->SleepFor(50ms);
       continue;
     }
     const int free = options_.slots - static_cast<int>(running);
     if (free <= 0) {
-      std::this_thread::sleep_for(50ms);
+      options_.clock->SleepFor(50ms);
     } else if (!EnoughDisk(base)) {
-      std::this_thread::sleep_for(options_.poll);
+      options_.clock->SleepFor(options_.poll);
     } else {
       switch (LeaseAndStart(*api, free)) {
         case Leased::kSome:
@@ -106,10 +106,10 @@ int Worker::Run() {
           break;
         case Leased::kNone:
           backoff = options_.poll;
-          std::this_thread::sleep_for(options_.poll);
+          options_.clock->SleepFor(options_.poll);
           break;
         case Leased::kFailed:
-          std::this_thread::sleep_for(backoff);
+          options_.clock->SleepFor(backoff);
           backoff = std::min(backoff * 2, std::chrono::milliseconds(5000));
           break;
         case Leased::kRefused:
@@ -205,7 +205,7 @@ bool Worker::EnoughDisk(const std::string& dir) {
   }
   const int64_t free = FreeBytes(dir);
   const bool enough = free < 0 || free >= options_.min_free_bytes;  // unknown: do not stop on it
-  const auto now = std::chrono::steady_clock::now();
+  const auto now = options_.clock->Now();
   if (!enough && (!low_disk_ || now - last_disk_warning_ >= std::chrono::seconds(60))) {
     spdlog::warn(
         "worker {}: only {} MB free in {}, less than the {} MB a match needs (--min-free-mb): "
@@ -222,18 +222,17 @@ bool Worker::EnoughDisk(const std::string& dir) {
 
 void Worker::Heartbeats() {
   std::unique_ptr<client::CoordinatorApi> api = connect_();
-  auto next = std::chrono::steady_clock::now();
+  auto next = options_.clock->Now();
   while (stop_ < StopLevel::kStopped) {
-    std::this_thread::sleep_for(50ms);
-    if (std::chrono::steady_clock::now() < next) {
+    options_.clock->SleepFor(50ms);
+    if (options_.clock->Now() < next) {
       continue;
     }
-    next = std::chrono::steady_clock::now() +
-           std::chrono::milliseconds(std::max<int64_t>(200, lease_ms_ / 4));
+    next = options_.clock->Now() + std::chrono::milliseconds(std::max<int64_t>(200, lease_ms_ / 4));
     if (!BeatOnce(*api)) {
       // Not reachable now: the other tasks' beats would each wait out the
       // timeout too. All of them again in a second.
-      next = std::min(next, std::chrono::steady_clock::now() + 1s);
+      next = std::min(next, options_.clock->Now() + 1s);
     }
   }
 }

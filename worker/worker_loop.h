@@ -102,7 +102,7 @@ class Worker {
   // Whether the coordinator takes every lease in one heartbeat (heartbeat
   // thread only).
   bool batched_heartbeats_ = true;
-  std::chrono::steady_clock::time_point last_disk_warning_;
+  SteadyClock::time_point last_disk_warning_;
   std::mutex mu_;
   // By attempt id: a task whose lease expired can come back to this worker
   // (a new attempt) while its old attempt is still winding down.

@@ -116,7 +116,7 @@ class FakeMatchRunnerTest : public ::testing::Test {
 
   MatchReport Run(const MatchJob& job, bool cancelled = false) {
     RunnerOptions options;
-    options.kill_grace = 50ms;  // on the real clock
+    options.kill_grace = 5s;  // on the fake clock, as everything the runner waits for
     MatchRunner runner(launcher_, ports_, nullptr, options, clock_);
     std::atomic<bool> cancel{cancelled};
     MatchReport r = runner.Run(job, cancel);
