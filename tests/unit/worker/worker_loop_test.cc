@@ -1,7 +1,9 @@
 // The worker's loop and delivery against FakeCoordinator: leasing, running
 // an extract task in the process, uploads, completions and their retries, a
 // refused token, an unreadable task. No sockets, no database; the real
-// kickoffd runs in tests/integration/worker_e2e_test.cc.
+// kickoffd runs in tests/integration/worker_e2e_test.cc. The worker waits on
+// a FastClock (25 times the real one): its backoffs, polls and heartbeats
+// take a 25th of their time.
 #include "worker/worker_loop.h"
 
 #include <gmock/gmock.h>
@@ -16,6 +18,7 @@
 #include "core/sha256.h"
 #include "tests/support/fake_coordinator.h"
 #include "tests/support/fake_launcher.h"
+#include "tests/support/fast_clock.h"
 #include "tests/support/temp_dir.h"
 #include "worker/delivery.h"
 
@@ -68,8 +71,9 @@ class WorkerLoopTest : public ::testing::Test {
     options.work_dir = dir_.File("work");
     options.poll = 10ms;
     options.min_free_bytes = 0;
-    options.retry_for = 30s;
+    options.retry_for = 300s;  // 12 s of real time
     options.artifact_root = artifact_root_;
+    options.clock = &fast_clock_;
     return options;
   }
   // Puts task 1's game log into a shared artifact root instead (with the
@@ -124,6 +128,7 @@ class WorkerLoopTest : public ::testing::Test {
   std::string artifact_root_;
   FakeCoordinator fake_;
   kickoff::testing::FakeClock clock_;
+  kickoff::testing::FastClock fast_clock_{25};
   kickoff::testing::FakeLauncher launcher_;
   PortAllocator ports_;
   bool reached_ = false;
@@ -212,9 +217,15 @@ TEST_F(WorkerLoopTest, ATaskOfALeaseReplyThatCannotBeReadIsReportedFailed) {
 }
 
 TEST_F(WorkerLoopTest, EveryLeaseIsRenewedInOneHeartbeat) {
-  RunHeld([&] { return fake_.Calls("heartbeat_all") >= 3; });
+  // The third beat, while both tasks are held (a later one may come after
+  // the first of them completed).
+  msg::WorkerHeartbeat beat;
+  RunHeld([&] {
+    const bool third = fake_.Calls("heartbeat_all") >= 3;
+    beat = fake_.LastBeat();
+    return third;
+  });
   EXPECT_EQ(fake_.Calls("heartbeat"), 0);
-  const msg::WorkerHeartbeat beat = fake_.LastBeat();
   EXPECT_EQ(beat.worker, "w1");
   ASSERT_EQ(beat.leases.size(), 2u);
   EXPECT_EQ(beat.leases[0].task + beat.leases[1].task, 11);  // tasks 5 and 6
@@ -308,7 +319,8 @@ TEST_F(WorkerLoopTest, TheWorkerAndKickoffdMustSeeTheSameRoot) {
               HasSubstr("they are not the same directory"));
   fake_.SetArtifactRoot(id);
   fake_.FailNext("health", 2, Status::Unavailable("down"));
-  EXPECT_TRUE(CheckArtifactRoot(*api, root, 5s).ok());  // asked again while kickoffd is away
+  // Asked again while kickoffd is away, every 500 ms of the (fake) clock.
+  EXPECT_TRUE(CheckArtifactRoot(*api, root, 5s, clock_).ok());
   EXPECT_EQ(fake_.Calls("health"), 5);
 }
 
