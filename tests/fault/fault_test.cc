@@ -11,6 +11,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
@@ -296,6 +297,30 @@ int RawExchange(int port, const std::string& bytes, bool close_early) {
   return n > 12 ? std::atoi(buf + 9) : -1;
 }
 
+// A counter of kickoffd's /metrics (-1 when it is not there).
+int64_t Counter(Cluster& c, const std::string& name) {
+  auto m = c.Api().Raw("GET", "/metrics");
+  const std::string key = "\n" + name + " ";
+  const size_t at = m.ok() ? m->body.find(key) : std::string::npos;
+  return at == std::string::npos ? -1 : std::stoll(m->body.substr(at + key.size()));
+}
+
+// What kickoffd holds of an attempt's upload of game.rcg.gz (-1: unknown).
+int64_t Received(client::ApiClient& api, const std::string& tid, const std::string& attempt) {
+  auto up = api.Call(
+      "GET", "/v1/tasks/" + tid + "/uploads/game.rcg.gz?attempt_id=" + client::UrlEncode(attempt));
+  return up.ok() ? (*up)["received"].get<int64_t>() : -1;
+}
+
+// Whether a lease reply gives task tid as its attempt n.
+bool LeasedAs(const json& lease, const std::string& tid, int n) {
+  return std::any_of(lease["tasks"].begin(), lease["tasks"].end(), [&](const json& t) {
+    return std::to_string(t["id"].get<int64_t>()) == tid && t["attempt"] == n;
+  });
+}
+
+// Each test below counts a fault as injected once kickoffd shows that it
+// met it (what it holds, its answer, its counters), not when the test sent it.
 TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
   Cluster c(2);
   const int64_t batch = c.Submit(1, 50, json::object(), 1);
@@ -320,15 +345,16 @@ TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
   // Truncated: half the body, then the connection closes. The half stays as
   // a part, for a resumption; it is no artifact.
   RawExchange(port, head + content.substr(0, content.size() / 2), true);
-  ++injected;
   EXPECT_TRUE(WaitFor([&] { return PartialUploads(c) == 1; }, 5s));
+  injected += Received(api, tid, attempt) == static_cast<int64_t>(content.size() / 2);
   // Corrupted: the right length, one byte changed. It starts over (no
   // offset), and what does not match is removed, the old half with it.
   std::string corrupt = content;
   corrupt[1000] = 'X';
-  EXPECT_EQ(RawExchange(port, head + corrupt, false), 400);
+  const int corrupt_status = RawExchange(port, head + corrupt, false);
+  EXPECT_EQ(corrupt_status, 400);
   EXPECT_EQ(PartialUploads(c), 0);
-  ++injected;
+  injected += corrupt_status == 400 && Received(api, tid, attempt) == 0;
   // Neither left an artifact to complete with.
   json done = {{"attempt_id", attempt},
                {"success", true},
@@ -340,7 +366,6 @@ TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
   done["artifacts"] = json::array();
   auto late = api.Call("POST", "/v1/tasks/" + tid + "/complete", done);
   EXPECT_EQ(late.status().code(), StatusCode::kFailedPrecondition) << late.status().ToString();
-  ++injected;
   json rows = c.Results(batch)["matches"];
   for (const json& m : rows) {
     EXPECT_FALSE(m.contains("outcome")) << m.dump();
@@ -352,13 +377,17 @@ TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
   ASSERT_TRUE(lease.ok());
   ASSERT_FALSE((*lease)["tasks"].empty());
   const json again = (*lease)["tasks"][0];
+  // Expired: kickoffd refused it, and leases the task again as attempt 2.
+  injected += late.status().code() == StatusCode::kFailedPrecondition && LeasedAs(*lease, tid, 2);
   json ok = done;
   ok["attempt_id"] = again["attempt_id"];
   const std::string again_id = std::to_string(again["id"].get<int64_t>());
   ASSERT_TRUE(api.Call("POST", "/v1/tasks/" + again_id + "/complete", ok).ok());
-  EXPECT_EQ(api.Call("POST", "/v1/tasks/" + again_id + "/complete", ok).status().code(),
-            StatusCode::kFailedPrecondition);
-  ++injected;
+  const StatusCode twice =
+      api.Call("POST", "/v1/tasks/" + again_id + "/complete", ok).status().code();
+  EXPECT_EQ(twice, StatusCode::kFailedPrecondition);  // refused, and reported once:
+  injected += twice == StatusCode::kFailedPrecondition &&
+              Counter(c, "kickoff_matches_reported_total{outcome=\"completed\"}") == 1;
   int with_outcome = 0;
   const json results = c.Results(batch);
   for (const json& m : results["matches"]) {
@@ -417,7 +446,8 @@ TEST(FaultTest, SharedArtifactsTruncatedHalfWrittenCorruptedLateOrTwiceAreRefuse
   auto r = complete(a, write(a, content.substr(0, content.size() / 2)));
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
   EXPECT_THAT(r.status().message(), HasSubstr("/shared_artifacts/0/size"));
-  ++injected;
+  auto recorded = [&] { return Counter(c, "kickoff_shared_artifacts_recorded_total"); };
+  injected += r.status().code() == StatusCode::kInvalidArgument && recorded() == 1;  // b's only
   // Half-written: only NAME.part (a worker that died while copying).
   fs::remove_all(
       root + "/" +
@@ -425,7 +455,7 @@ TEST(FaultTest, SharedArtifactsTruncatedHalfWrittenCorruptedLateOrTwiceAreRefuse
   r = complete(a, write(a, content, true));
   EXPECT_THAT(r.status().message(),
               HasSubstr("game.rcg.gz: no such file or directory in kickoffd's artifact root"));
-  ++injected;
+  injected += r.status().code() == StatusCode::kInvalidArgument && recorded() == 1;
   // Late: a's lease expires (2 s, no heartbeat); its directory goes, and
   // the completion that comes after is refused.
   const json late_body = write(a, content);
@@ -433,8 +463,10 @@ TEST(FaultTest, SharedArtifactsTruncatedHalfWrittenCorruptedLateOrTwiceAreRefuse
       root + "/" +
       artifact_root::AttemptDir(batch, a["id"].get<int64_t>(), a["attempt_id"].get<std::string>());
   EXPECT_TRUE(WaitFor([&] { return !fs::exists(late_dir); }, 10s));
-  EXPECT_EQ(complete(a, late_body).status().code(), StatusCode::kFailedPrecondition);
-  ++injected;
+  const StatusCode late = complete(a, late_body).status().code();
+  EXPECT_EQ(late, StatusCode::kFailedPrecondition);
+  injected += late == StatusCode::kFailedPrecondition &&
+              Counter(c, "kickoff_shared_attempts_dropped_total") == 1;
   const std::string info_b =
       "/v1/tasks/" + std::to_string(b["id"].get<int64_t>()) + "/artifacts/game.rcg.gz";
   EXPECT_TRUE(
@@ -442,7 +474,7 @@ TEST(FaultTest, SharedArtifactsTruncatedHalfWrittenCorruptedLateOrTwiceAreRefuse
   Status served = c.Download(info_b, c.dir().File("corrupt.gz"));
   EXPECT_EQ(served.code(), StatusCode::kFailedPrecondition) << served.ToString();
   EXPECT_THAT(served.message(), HasSubstr("no longer has its recorded sha256"));
-  ++injected;
+  injected += Counter(c, "kickoff_shared_artifacts_verified_total{result=\"mismatch\"}") == 1;
   // The next attempt completes once; the same completion again is refused.
   lease =
       api.Call("POST", "/v1/lease", json{{"worker", "fake"}, {"kinds", {"match"}}, {"slots", 1}});
@@ -452,8 +484,9 @@ TEST(FaultTest, SharedArtifactsTruncatedHalfWrittenCorruptedLateOrTwiceAreRefuse
   ASSERT_EQ(again["id"], a["id"]);
   const json ok = write(again, content);
   ASSERT_TRUE(complete(again, ok).ok());
-  EXPECT_EQ(complete(again, ok).status().code(), StatusCode::kFailedPrecondition);
-  ++injected;
+  const StatusCode twice = complete(again, ok).status().code();
+  EXPECT_EQ(twice, StatusCode::kFailedPrecondition);
+  injected += twice == StatusCode::kFailedPrecondition && recorded() == 2;
   const json results = c.Results(batch);
   ExpectOneCompletedResultPerMatch(results, 2);
   const SharedRootFiles in_root = SharedRootContents(root);
