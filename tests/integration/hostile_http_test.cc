@@ -21,6 +21,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "client/api_client.h"
@@ -392,6 +393,35 @@ TEST_F(HostileHttpTest, AChunkedBodyOnADashboardRouteIsA413NotADroppedConnection
   std::optional<RawReply> r = c.Read();
   ASSERT_TRUE(r.has_value());
   EXPECT_EQ(r->status, 413);
+  EXPECT_TRUE(Healthy());
+}
+
+// A target kickoffd cannot read is a 400 that says why, on every route,
+// the streaming ones too, once the request is authenticated; in a path a
+// '+' is a plus.
+TEST_F(HostileHttpTest, ATargetThatCannotBeReadIsA400SayingWhy) {
+  PlayOneMatch();
+  const std::string auth = "Authorization: Bearer " + daemon_.Endpoint().token + "\r\n";
+  const std::string artifacts = "/v1/tasks/" + task_ + "/artifacts/";
+  const std::vector<std::tuple<std::string, std::string, std::string, int, std::string>> cases = {
+      {"GET", "/v1/batches/%zz", auth, 400, "a '%' not followed by two hex digits at byte 12"},
+      {"GET", artifacts + "game.rcg.gz%0", auth, 400, "a '%' not followed by two hex digits"},
+      {"GET", artifacts + "a%00b", auth, 400, "an encoded NUL in a path segment"},
+      {"PUT", artifacts + "x.gz?attempt_id=" + attempt_ + "&size=4&offset=%G1",
+       auth + "Content-Length: 4\r\n", 400, "a '%' not followed by two hex digits at byte"},
+      {"GET", "/v1/batches?last=1&last=2", auth, 400, "query parameter \\\"last\\\" given twice"},
+      {"GET", "/v1/batches/1+2", auth, 404, "no batch 1+2"},
+      {"GET", "/v1/batches/%zz", "", 401, "a bearer token is required"},
+  };
+  for (const auto& [method, target, headers, status, why] : cases) {
+    SCOPED_TRACE(method + " " + target);
+    RawConnection c(port());
+    ASSERT_TRUE(c.Send(RequestHead(method, target, headers) + (method == "PUT" ? "evil" : "")));
+    std::optional<RawReply> r = c.Read();
+    ASSERT_TRUE(r.has_value());
+    EXPECT_EQ(r->status, status) << r->body;
+    EXPECT_THAT(r->body, HasSubstr(why));
+  }
   EXPECT_TRUE(Healthy());
 }
 
