@@ -43,6 +43,7 @@ add_executable(kickoff_unit_tests
   unit/cli/results_format_test.cc
   unit/cli/train_command_test.cc
   unit/cli/validate_command_test.cc
+  unit/client/api_client_test.cc
   unit/client/routes_test.cc
   unit/core/artifact_root_test.cc
   unit/core/failpoint_test.cc
@@ -79,6 +80,7 @@ add_executable(kickoff_unit_tests
   unit/sim/world_test.cc
   unit/trainer/dataset_test.cc
   unit/trainer/mlp_test.cc
+  unit/worker/delivery_test.cc
   unit/worker/log_stream_test.cc
   unit/worker/match_outcome_test.cc
   unit/worker/match_runner_test.cc
