@@ -12,10 +12,10 @@
 #include <sstream>
 #include <thread>
 
-#include "cli/exit_code.h"
 #include "cli/preflight.h"
 #include "client/routes.h"
 #include "core/batch_spec.h"
+#include "core/exit_code.h"
 #include "core/messages.h"
 #include "core/printable.h"
 #include "core/server_spec.h"
@@ -128,7 +128,8 @@ int Submit(client::CoordinatorApi& api, const SubmitFlags& flags, bool wait, std
 
 int Batches(client::CoordinatorApi& api, const std::string& label, int64_t last,
             const std::string& format, std::ostream& out, std::ostream& err) {
-  const Result<Format> f = format == "ids" ? Format::kText : ParseFormat(format);
+  const Result<reports::Format> f =
+      format == "ids" ? reports::Format::kText : reports::ParseFormat(format);
   if (!f.ok()) {
     err << "--format: \"" << format << "\" is not one of text, md, csv, json, ids\n";
     return 2;
@@ -148,8 +149,8 @@ int Batches(client::CoordinatorApi& api, const std::string& label, int64_t last,
     }
     return 0;
   }
-  Report report;
-  View view{{"id", "name", "label", "matches", "state"}, {}};
+  reports::Report report;
+  reports::View view{{"id", "name", "label", "matches", "state"}, {}};
   report.data.keys = {"id", "name", "label", "matches_done", "matches_planned", "state"};
   for (const msg::BatchRow& b : list->batches) {
     view.rows.push_back({std::to_string(b.id), b.name, b.label.value_or("-"),
@@ -161,7 +162,7 @@ int Batches(client::CoordinatorApi& api, const std::string& label, int64_t last,
   }
   report.views.push_back(std::move(view));
   report.json_document = list->ToJson();  // the coordinator's rows whole
-  out << Render(report, *f);
+  out << reports::Render(report, *f);
   return 0;
 }
 
@@ -174,9 +175,9 @@ int PrintStatus(client::CoordinatorApi& api, const std::string& batch, std::ostr
   if (!r.ok()) {
     return Fail(err, r.status());
   }
-  out << ProgressLine(*r) << " [" << Printable(r->state) << "]\n";
+  out << reports::ProgressLine(*r) << " [" << Printable(r->state) << "]\n";
   if (r->sequential) {
-    out << SequentialLine(*r->sequential) << "\n";
+    out << reports::SequentialLine(*r->sequential) << "\n";
   }
   return 0;
 }
@@ -192,7 +193,7 @@ int Watch(client::CoordinatorApi& api, int64_t batch, std::ostream& out, std::os
       return Fail(err, r.status());
     }
     b = std::move(*r);
-    std::string line = ProgressLine(b);
+    std::string line = reports::ProgressLine(b);
     const bool over = b.state != "running";
     auto now = std::chrono::steady_clock::now();
     if (tty) {
@@ -232,9 +233,9 @@ int Watch(client::CoordinatorApi& api, int64_t batch, std::ostream& out, std::os
     out << ", " << not_needed << " not needed (the sequential test had decided)";
   }
   out << "\n";
-  out << OutcomeSummary(*res);
+  out << reports::OutcomeSummary(*res);
   if (b.sequential) {
-    out << SequentialLine(*b.sequential) << "\n";
+    out << reports::SequentialLine(*b.sequential) << "\n";
   }
   return completed == total ? 0 : 1;
 }
@@ -278,7 +279,7 @@ int Retry(client::CoordinatorApi& api, const std::string& batch, std::ostream& o
 
 int Results(client::CoordinatorApi& api, const std::string& batch, const std::string& format,
             std::ostream& out, std::ostream& err, const std::string& log_root) {
-  const Result<Format> f = ParseFormat(format);
+  const Result<reports::Format> f = reports::ParseFormat(format);
   if (!f.ok()) {
     err << Printable(f.status().message()) << "\n";
     return 2;
@@ -287,13 +288,13 @@ int Results(client::CoordinatorApi& api, const std::string& batch, const std::st
   if (!r.ok()) {
     return Fail(err, r.status());
   }
-  out << Render(ResultsReport(*r, log_root), *f);
+  out << reports::Render(reports::ResultsReport(*r, log_root), *f);
   return 0;
 }
 
 int Datasets(client::CoordinatorApi& api, const std::string& team, const std::string& batch,
              const std::string& format, std::ostream& out, std::ostream& err) {
-  const Result<Format> f = ParseFormat(format);
+  const Result<reports::Format> f = reports::ParseFormat(format);
   if (!f.ok()) {
     err << Printable(f.status().message()) << "\n";
     return 2;
@@ -309,7 +310,7 @@ int Datasets(client::CoordinatorApi& api, const std::string& team, const std::st
   if (!r.ok()) {
     return Fail(err, r.status());
   }
-  out << Render(DatasetsReport(*r), *f);
+  out << reports::Render(reports::DatasetsReport(*r), *f);
   return 0;
 }
 

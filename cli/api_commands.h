@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "cli/report_table.h"
 #include "client/coordinator_api.h"
 #include "core/batch_spec.h"
 #include "core/messages.h"
 #include "core/status.h"
+#include "reports/batch_views.h"
 
 namespace kickoff::cli {
 
@@ -66,32 +66,10 @@ int Retry(client::CoordinatorApi& api, const std::string& batch, std::ostream& o
 int Results(client::CoordinatorApi& api, const std::string& batch, const std::string& format,
             std::ostream& out, std::ostream& err, const std::string& log_root = "");
 
-// Per pairing, the first team's view folded over both sides
-// (analysis::ViewOf): matches, mean score for-against, wins/draws/losses
-// (completed matches only). Text.
-std::string SummaryTable(const msg::BatchResults& results);
-
 // `kickoff datasets [--team NAME] [--batch B] [--format text|md|csv|json]`:
 // samples per team and level over the stored shards.
 int Datasets(client::CoordinatorApi& api, const std::string& team, const std::string& batch,
              const std::string& format, std::ostream& out, std::ostream& err);
-Report DatasetsReport(const msg::DatasetList& datasets);
-// The end of `watch` and `run`: the count per outcome ("outcomes: 3 completed,
-// 1 invalid"), then per outcome the first line of each distinct reason with
-// the number of matches that gave it. "" when no match has ended.
-std::string OutcomeSummary(const msg::BatchResults& results);
-// One row per match; text and md have a short reason column, csv the
-// reason's first line, json each row whole (with its provenance).
-Report ResultsReport(const msg::BatchResults& results, const std::string& log_root = "");
-// The one-line progress of `status` and `watch` from GET /v1/batches/ID:
-// done/planned, failures, running, matches not needed, rate, ETA, matches
-// waiting for training or never played, follow-up tasks; and a sequential
-// test's LLR in its bounds, units and estimate (its verdict once decided).
-std::string ProgressLine(const msg::BatchStatus& batch);
-// A sequential test in a line: "H1 accepted after 212 of 1000 matches (LLR
-// 2.97 >= 2.94)" once decided, else the LLR in its bounds, the units and the
-// estimate so far ("inconclusive: ..." when the batch ended without one).
-std::string SequentialLine(const msg::SequentialView& test);
 
 }  // namespace kickoff::cli
 

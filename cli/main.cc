@@ -9,20 +9,21 @@
 #include <vector>
 
 #include "cli/api_commands.h"
-#include "cli/exit_code.h"
 #include "cli/extract_command.h"
 #include "cli/local_data.h"
-#include "cli/null_report.h"
-#include "cli/report_command.h"
 #include "cli/run_command.h"
-#include "cli/sprt_report.h"
 #include "cli/train_command.h"
 #include "cli/validate_command.h"
+#include "core/exit_code.h"
 #include "core/printable.h"
+#include "reports/null_report.h"
+#include "reports/report_command.h"
+#include "reports/sprt_report.h"
 
 namespace {
 
 namespace cli = kickoff::cli;
+namespace reports = kickoff::reports;
 using kickoff::client::CoordinatorApi;
 
 struct Command {
@@ -54,13 +55,13 @@ int Connection::Run(const std::function<int(CoordinatorApi&)>& command) const {
   if (!read_data.empty()) {
     if (!flags.url.empty()) {
       std::cerr << "kickoff: give --coordinator or --data, not both\n";
-      return cli::kExitBadInput;
+      return kickoff::kExitBadInput;
     }
     auto opened = cli::LocalData::Open(read_data);
     if (!opened.ok()) {
       std::cerr << "kickoff: --data " << kickoff::Printable(read_data) << ": "
                 << kickoff::PrintableLines(opened.status().message()) << "\n";
-      return cli::kExitBadInput;
+      return kickoff::kExitBadInput;
     }
     local = std::move(opened).value();
   }
@@ -68,7 +69,7 @@ int Connection::Run(const std::function<int(CoordinatorApi&)>& command) const {
                         : cli::ResolveEndpoint(flags);
   if (!endpoint.ok()) {
     std::cerr << "kickoff: " << kickoff::PrintableLines(endpoint.status().message()) << "\n";
-    return cli::kExitBadInput;
+    return kickoff::kExitBadInput;
   }
   kickoff::client::HttpCoordinator api(*endpoint);
   return command(api);
@@ -253,10 +254,11 @@ void AddReports(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
   t2->add_option("--format", *format, "text, md, csv or json");
   conn.AddReadTo(t2);
   cmds.push_back({t2, nullptr, [=](CoordinatorApi& api) {
-                    return cli::ReportTable2(api, *batches, *team, *format, std::cout, std::cerr);
+                    return reports::ReportTable2(api, *batches, *team, *format, std::cout,
+                                                 std::cerr);
                   }});
 
-  auto table3 = std::make_shared<cli::Table3Flags>();
+  auto table3 = std::make_shared<reports::Table3Flags>();
   CLI::App* t3 =
       report->add_subcommand("table3", "Candidate against baseline per opponent, with statistics");
   t3->add_option("--batch", table3->batches, "Batch (repeatable: results are pooled)")->required();
@@ -267,7 +269,7 @@ void AddReports(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
   t3->add_option("--format", table3->format, "text, md, csv or json");
   conn.AddReadTo(t3);
   cmds.push_back({t3, nullptr, [=](CoordinatorApi& api) {
-                    return cli::ReportTable3(api, *table3, std::cout, std::cerr);
+                    return reports::ReportTable3(api, *table3, std::cout, std::cerr);
                   }});
 
   auto sprt_batch = std::make_shared<std::string>();
@@ -278,7 +280,8 @@ void AddReports(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
   sp->add_option("--format", *sprt_format, "text, md, csv or json");
   conn.AddReadTo(sp);
   cmds.push_back({sp, nullptr, [=](CoordinatorApi& api) {
-                    return cli::ReportSprt(api, *sprt_batch, *sprt_format, std::cout, std::cerr);
+                    return reports::ReportSprt(api, *sprt_batch, *sprt_format, std::cout,
+                                               std::cerr);
                   }});
 
   auto null_batch = std::make_shared<std::string>();
@@ -289,10 +292,11 @@ void AddReports(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
   nt->add_option("--format", *null_format, "text, md, csv or json");
   conn.AddReadTo(nt);
   cmds.push_back({nt, nullptr, [=](CoordinatorApi& api) {
-                    return cli::ReportNull(api, *null_batch, *null_format, std::cout, std::cerr);
+                    return reports::ReportNull(api, *null_batch, *null_format, std::cout,
+                                               std::cerr);
                   }});
 
-  auto compare = std::make_shared<cli::CompareFlags>();
+  auto compare = std::make_shared<reports::CompareFlags>();
   CLI::App* c =
       report->add_subcommand("compare", "A batch against an earlier one: exit 3 on a regression");
   c->add_option("--batch", compare->batch, "The new batch")->required();
@@ -301,7 +305,7 @@ void AddReports(CLI::App& app, Connection& conn, std::vector<Command>& cmds) {
   c->add_option("--format", compare->format, "text, md, csv or json");
   conn.AddReadTo(c);
   cmds.push_back({c, nullptr, [=](CoordinatorApi& api) {
-                    return cli::ReportCompare(api, *compare, std::cout, std::cerr);
+                    return reports::ReportCompare(api, *compare, std::cout, std::cerr);
                   }});
 }
 
@@ -322,12 +326,12 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
-    return rc == 0 ? cli::kExitOk : cli::kExitBadInput;
+    return rc == 0 ? kickoff::kExitOk : kickoff::kExitBadInput;
   }
   for (const Command& c : cmds) {
     if (*c.app) {
       return c.here ? c.here() : conn.Run(c.remote);
     }
   }
-  return cli::kExitBadInput;
+  return kickoff::kExitBadInput;
 }

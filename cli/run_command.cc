@@ -5,13 +5,13 @@
 #include <algorithm>
 #include <thread>
 
-#include "cli/batch_reports.h"
-#include "cli/exit_code.h"
-#include "cli/null_report.h"
-#include "cli/report_command.h"
 #include "client/routes.h"
+#include "core/exit_code.h"
 #include "core/printable.h"
 #include "orchestrator/daemon.h"
+#include "orchestrator/report_source.h"
+#include "reports/null_report.h"
+#include "reports/report_command.h"
 #include "worker/worker_host.h"
 
 namespace kickoff::cli {
@@ -30,23 +30,24 @@ int PrintReports(client::CoordinatorApi& api, const BatchSpec& spec, int64_t id,
   int verdict = kExitOk;
   if (spec.null_test) {
     out << "\n";
-    verdict = ReportNull(api, batch, "text", out, err);
+    verdict = reports::ReportNull(api, batch, "text", out, err);
   } else if (spec.report.kind == ReportKind::kTable3) {
-    Table3Flags t3;
+    reports::Table3Flags t3;
     t3.batches = {batch};
     out << "\n";
-    ReportTable3(api, t3, out, err);
+    reports::ReportTable3(api, t3, out, err);
   } else if (auto res = api.Results(batch); res.ok()) {
-    out << "\n" << SummaryTable(*res);
+    out << "\n" << reports::SummaryTable(*res);
   }
   if (spec.report.kind == ReportKind::kTable2) {
     out << "\n";
-    ReportTable2(api, {batch}, "", "text", out, err);
+    reports::ReportTable2(api, {batch}, "", "text", out, err);
   }
   if (spec.extract) {
     auto ds = api.Datasets({std::nullopt, batch, false});
     if (ds.ok()) {
-      out << "\ndatasets of batch " << id << ":\n" << Render(DatasetsReport(*ds), Format::kText);
+      out << "\ndatasets of batch " << id << ":\n"
+          << reports::Render(reports::DatasetsReport(*ds), reports::Format::kText);
     }
   }
   return verdict;
@@ -87,7 +88,7 @@ int Run(const RunFlags& flags, std::ostream& out, std::ostream& err) {
     return Fail(err, host.status());
   }
   orchestrator::DaemonOptions dopts;
-  dopts.reporter = BatchReports;  // the dashboard of the embedded coordinator
+  dopts.reporter = orchestrator::ReportBatch;  // the dashboard of the embedded coordinator
   dopts.data_dir = flags.data;
   dopts.coordinator.lease_ms = 30'000;
   auto daemon = orchestrator::Daemon::Start(dopts);

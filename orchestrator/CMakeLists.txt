@@ -26,6 +26,7 @@ add_library(kickoff_orchestrator STATIC
   daemon.cc
   data_lock.cc
   follow_ups.cc
+  report_source.cc
   sequential.cc
   http_answer.cc
   http_server.cc
@@ -36,10 +37,9 @@ add_library(kickoff_orchestrator STATIC
   ${KICKOFF_UI_CC}
 )
 target_link_libraries(kickoff_orchestrator PUBLIC kickoff_db kickoff_analysis kickoff_core Boost::headers Threads::Threads
-                      PRIVATE spdlog::spdlog)
+                      PRIVATE kickoff_reports spdlog::spdlog)
 kickoff_set_defaults(kickoff_orchestrator)
 
 add_executable(kickoffd kickoffd_main.cc)
-# kickoff_cli: the batch reports of the dashboard are the report commands' own.
-target_link_libraries(kickoffd PRIVATE kickoff_orchestrator kickoff_cli CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(kickoffd PRIVATE kickoff_orchestrator CLI11::CLI11 spdlog::spdlog)
 kickoff_set_defaults(kickoffd)

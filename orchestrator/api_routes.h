@@ -64,8 +64,9 @@ struct ApiResponse {
   static ApiResponse From(const Result<nlohmann::json>& r, int ok_status = 200);
 };
 
-// The reports of a batch (GET /v1/batches/B/report): built above the
-// orchestrator (cli/batch_reports.h), handed in by whoever starts kickoffd.
+// The reports of a batch (GET /v1/batches/B/report): built below the
+// orchestrator (reports/batch_reports.h), handed in by whoever starts kickoffd
+// (report_source.h: ReportBatch).
 using BatchReporter =
     std::function<Result<nlohmann::json>(Coordinator&, int64_t batch, int64_t now_ms)>;
 

@@ -13,10 +13,10 @@
 #include <iostream>
 #include <optional>
 
-#include "cli/batch_reports.h"
 #include "core/batch_spec.h"
 #include "orchestrator/api_routes.h"
 #include "orchestrator/daemon.h"
+#include "orchestrator/report_source.h"
 
 namespace {
 
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   options.coordinator.lease_ms = lease_seconds * 1000;
-  options.reporter = kickoff::cli::BatchReports;
+  options.reporter = kickoff::orchestrator::ReportBatch;
   if (kickoff::Status s = ReadListen(listen, options); !s.ok()) {
     std::cerr << "kickoffd: " << s.message() << "\n";
     return 2;

@@ -37,10 +37,6 @@ add_executable(kickoff_unit_tests
   unit/analysis/stats_test.cc
   unit/cli/extract_command_test.cc
   unit/cli/hostile_strings_test.cc
-  unit/cli/null_report_test.cc
-  unit/cli/report_command_test.cc
-  unit/cli/report_table_test.cc
-  unit/cli/results_format_test.cc
   unit/cli/train_command_test.cc
   unit/cli/validate_command_test.cc
   unit/client/routes_test.cc
@@ -74,6 +70,10 @@ add_executable(kickoff_unit_tests
   unit/orchestrator/sequential_test.cc
   unit/orchestrator/shared_root_test.cc
   unit/orchestrator/ui_routes_test.cc
+  unit/reports/null_report_test.cc
+  unit/reports/report_command_test.cc
+  unit/reports/report_table_test.cc
+  unit/reports/results_format_test.cc
   unit/sim/options_test.cc
   unit/sim/world_test.cc
   unit/trainer/dataset_test.cc
@@ -85,7 +85,7 @@ add_executable(kickoff_unit_tests
   unit/source_rules_test.cc
 )
 target_link_libraries(kickoff_unit_tests PRIVATE
-  kickoff_cli kickoff_orchestrator kickoff_worker kickoff_db kickoff_trainer kickoff_analysis kickoff_core minisim_server_lib kickoff_test_support GTest::gtest_main
+  kickoff_cli kickoff_orchestrator kickoff_reports kickoff_worker kickoff_db kickoff_trainer kickoff_analysis kickoff_core minisim_server_lib kickoff_test_support GTest::gtest_main
   SQLite::SQLite3 ZLIB::ZLIB)
 kickoff_set_defaults(kickoff_unit_tests)
 # The librcsc kit's headers as a team compiles them: C++17.

@@ -110,8 +110,8 @@ TEST(SourceRulesTest, TheRuleSeesLooseReadsAndNotWrites) {
 }
 
 TEST(SourceRulesTest, JsonIsReadWithTheStrictReaderEverywhere) {
-  const std::vector<std::string> dirs = {"analysis",     "cli", "client",  "core",  "db",
-                                         "orchestrator", "sim", "trainer", "worker"};
+  const std::vector<std::string> dirs = {"analysis",     "cli",     "client", "core",    "db",
+                                         "orchestrator", "reports", "sim",    "trainer", "worker"};
   const std::vector<std::string> readers = {"core/strict_json.cc", "core/messages.cc",
                                             "core/messages_views.cc", "core/message_fields.h"};
   int files = 0;

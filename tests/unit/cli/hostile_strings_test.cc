@@ -17,11 +17,11 @@
 #include <sstream>
 
 #include "cli/api_commands.h"
-#include "cli/exit_code.h"
 #include "cli/local_data.h"
-#include "cli/report_command.h"
 #include "cli/run_command.h"
+#include "core/exit_code.h"
 #include "orchestrator/daemon.h"
+#include "reports/report_command.h"
 #include "tests/support/daemon.h"
 #include "tests/support/temp_dir.h"
 
@@ -250,15 +250,17 @@ TEST_F(HostileStringsTest, BatchesStatusWatchAndTheReportsPrintNoControlCharacte
   // And its reports: the summary per pairing, Table 3 in every format.
   auto results = api_->Results("1");
   ASSERT_TRUE(results.ok()) << results.status().ToString();
-  EXPECT_EQ(FirstControl(SummaryTable(*results)), std::string::npos) << SummaryTable(*results);
+  EXPECT_EQ(FirstControl(reports::SummaryTable(*results)), std::string::npos)
+      << reports::SummaryTable(*results);
   for (const char* format : {"text", "md", "csv", "json"}) {
-    Table3Flags flags;
+    reports::Table3Flags flags;
     flags.batches = {"1"};
     flags.format = format;
     flags.baseline = "Cyrus2017";
     flags.candidate = kTeam;
-    const Printed t3 =
-        Capture([&](std::ostream& o, std::ostream& e) { return ReportTable3(*api_, flags, o, e); });
+    const Printed t3 = Capture([&](std::ostream& o, std::ostream& e) {
+      return reports::ReportTable3(*api_, flags, o, e);
+    });
     EXPECT_EQ(t3.code, 0) << t3.err;
     EXPECT_PRINTABLE(t3, std::string("table3 ") + format);
   }

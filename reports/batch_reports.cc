@@ -1,115 +1,20 @@
-#include "cli/batch_reports.h"
+#include "reports/batch_reports.h"
 
 #include <algorithm>
 #include <map>
 #include <sstream>
 
 #include "analysis/comparison.h"
-#include "cli/api_commands.h"
-#include "cli/null_report.h"
-#include "cli/report_command.h"
-#include "cli/sprt_report.h"
 #include "core/batch_spec.h"
-#include "orchestrator/api_routes.h"
+#include "reports/batch_views.h"
+#include "reports/null_report.h"
+#include "reports/report_command.h"
+#include "reports/sprt_report.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 namespace {
 
 using nlohmann::json;
-
-// The read calls of the report commands, answered by a Coordinator in this
-// process (each reply read with the same strict reader as over HTTP, the
-// results taken as the message they are), and kept: the reports of one
-// request read one batch's results once. The
-// calls that change or lease are not a report's: they fail.
-class CoordinatorReader : public client::CoordinatorApi {
- public:
-  CoordinatorReader(orchestrator::Coordinator& c, int64_t now_ms) : c_(c), now_ms_(now_ms) {}
-
-  Result<msg::BatchStatus> Batch(const std::string& id) override {
-    if (auto it = batches_.find(id); it != batches_.end()) {
-      return it->second;
-    }
-    KICKOFF_ASSIGN_OR_RETURN(int64_t b, Id(id));
-    KICKOFF_ASSIGN_OR_RETURN(msg::BatchStatus s,
-                             Read<msg::BatchStatus>(c_.ShowBatch(b, now_ms_), "the batch"));
-    return batches_[id] = std::move(s);
-  }
-  Result<msg::BatchResults> Results(const std::string& id) override {
-    if (auto it = results_.find(id); it != results_.end()) {
-      return it->second;
-    }
-    KICKOFF_ASSIGN_OR_RETURN(int64_t b, Id(id));
-    // Brief (no report reads validity, provenance, timings or artifacts),
-    // and the message itself: 10,000 rows are not written and read again.
-    KICKOFF_ASSIGN_OR_RETURN(msg::BatchResults r, c_.BriefResults(b));
-    return results_[id] = std::move(r);
-  }
-  Result<msg::ModelList> Models(const client::routes::ModelQuery& q) override {
-    std::vector<int64_t> batches;
-    for (const std::string& id : q.batches) {
-      KICKOFF_ASSIGN_OR_RETURN(int64_t b, Id(id));
-      batches.push_back(b);
-    }
-    return Read<msg::ModelList>(c_.Models(q.team, batches, q.curves), "the models");
-  }
-  Result<msg::BatchList> Batches(int64_t last, const std::optional<std::string>& label) override {
-    return Read<msg::BatchList>(c_.ListBatches(label, last, now_ms_), "the batch list");
-  }
-  Result<msg::DatasetList> Datasets(const client::routes::DatasetQuery&) override {
-    return NotHere();
-  }
-  Result<msg::LeaseReply> Lease(const msg::LeaseRequest&) override { return NotHere(); }
-  Result<msg::HeartbeatReply> Heartbeat(int64_t, const std::string&) override { return NotHere(); }
-  Result<msg::WorkerHeartbeatReply> HeartbeatAll(const msg::WorkerHeartbeat&) override {
-    return NotHere();
-  }
-  Status Release(int64_t, const std::string&) override { return NotHere(); }
-  Status Complete(int64_t, const msg::Completion&) override { return NotHere(); }
-  Result<msg::UploadState> UploadState(int64_t, const std::string&, const std::string&) override {
-    return NotHere();
-  }
-  Status Upload(const client::routes::ArtifactPut&, const std::string&) override {
-    return NotHere();
-  }
-  Result<msg::PartReceived> UploadPart(const client::routes::ArtifactPut&, const std::string&,
-                                       uint64_t) override {
-    return NotHere();
-  }
-  Status Download(int64_t, const std::string&, const std::string&) override { return NotHere(); }
-  Result<msg::ArtifactInfo> ArtifactInfo(int64_t, const std::string&) override { return NotHere(); }
-  Result<msg::Health> Health() override { return NotHere(); }
-  Result<msg::UiCode> UiCode() override { return NotHere(); }
-  Result<msg::Submitted> Submit(const json&) override { return NotHere(); }
-  Result<msg::BatchChanged> ChangeBatch(const std::string&, const std::string&,
-                                        const std::string&) override {
-    return NotHere();
-  }
-
- private:
-  static Status NotHere() {
-    return Status::FailedPrecondition("a batch's reports only read the coordinator");
-  }
-  static Result<int64_t> Id(const std::string& id) {
-    const std::optional<int64_t> b = orchestrator::ToInt(id);
-    if (!b) {
-      return Status::NotFound("no batch " + id);
-    }
-    return *b;
-  }
-  template <typename T>
-  static Result<T> Read(const Result<json>& j, std::string_view what) {
-    if (!j.ok()) {
-      return j.status();
-    }
-    return T::FromJson(*j, what);
-  }
-
-  orchestrator::Coordinator& c_;
-  int64_t now_ms_;
-  std::map<std::string, msg::BatchStatus> batches_;
-  std::map<std::string, msg::BatchResults> results_;
-};
 
 // One report command in text and in json; nullopt when it has nothing to
 // say of this batch (its exit code 2: no such section).
@@ -167,8 +72,7 @@ json PairingViews(const msg::BatchResults& results) {
 
 }  // namespace
 
-Result<json> BatchReports(orchestrator::Coordinator& coordinator, int64_t batch, int64_t now_ms) {
-  CoordinatorReader api(coordinator, now_ms);
+Result<json> BatchReports(client::CoordinatorApi& api, int64_t batch) {
   const std::string id = std::to_string(batch);
   KICKOFF_ASSIGN_OR_RETURN(msg::BatchStatus status, api.Batch(id));
   KICKOFF_ASSIGN_OR_RETURN(msg::BatchResults results, api.Results(id));
@@ -225,4 +129,4 @@ Result<json> BatchReports(orchestrator::Coordinator& coordinator, int64_t batch,
               {"reports", reports}};
 }
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports

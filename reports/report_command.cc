@@ -1,15 +1,15 @@
-#include "cli/report_command.h"
+#include "reports/report_command.h"
 
 #include <map>
 
-#include "cli/api_commands.h"
-#include "cli/exit_code.h"
-#include "cli/sprt_report.h"
 #include "client/routes.h"
 #include "core/batch_spec.h"
+#include "core/exit_code.h"
 #include "core/printable.h"
+#include "reports/batch_views.h"
+#include "reports/sprt_report.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 
 namespace {
 
@@ -372,4 +372,4 @@ int ReportCompare(client::CoordinatorApi& api, const CompareFlags& flags, std::o
   return 0;
 }
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports

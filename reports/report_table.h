@@ -20,8 +20,8 @@
 // printable.h), so that no control character reaches the terminal; json
 // escapes them as JSON does (PrintableJson: DEL, C1 and the bidirectional
 // controls too).
-#ifndef KICKOFF_CLI_REPORT_TABLE_H_
-#define KICKOFF_CLI_REPORT_TABLE_H_
+#ifndef KICKOFF_REPORTS_REPORT_TABLE_H_
+#define KICKOFF_REPORTS_REPORT_TABLE_H_
 
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -30,7 +30,7 @@
 
 #include "core/status.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 
 enum class Format { kText, kMarkdown, kCsv, kJson };
 
@@ -64,6 +64,6 @@ std::string Render(const Report& report, Format format);
 std::string Fixed(double v, int decimals);
 std::string Signed(double v, int decimals);
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports
 
-#endif  // KICKOFF_CLI_REPORT_TABLE_H_
+#endif  // KICKOFF_REPORTS_REPORT_TABLE_H_

@@ -4,12 +4,12 @@
 //      (a match that did not complete, a stale batch, a wrong token)
 //   2  bad input: a file or flag that does not read, a batch or team that
 //      does not exist
-#ifndef KICKOFF_CLI_EXIT_CODE_H_
-#define KICKOFF_CLI_EXIT_CODE_H_
+#ifndef KICKOFF_CORE_EXIT_CODE_H_
+#define KICKOFF_CORE_EXIT_CODE_H_
 
 #include "core/status.h"
 
-namespace kickoff::cli {
+namespace kickoff {
 
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailed = 1;
@@ -27,6 +27,6 @@ inline int ExitCodeFor(const Status& s) {
   }
 }
 
-}  // namespace kickoff::cli
+}  // namespace kickoff
 
-#endif  // KICKOFF_CLI_EXIT_CODE_H_
+#endif  // KICKOFF_CORE_EXIT_CODE_H_

@@ -1,4 +1,4 @@
-#include "cli/report_table.h"
+#include "reports/report_table.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -7,7 +7,7 @@
 #include "core/printable.h"
 #include "core/utf8.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 namespace {
 
 // Every string of a report may hold text from outside (a worker's name, an
@@ -239,4 +239,4 @@ std::string Signed(double v, int decimals) {
   return buf;
 }
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports

@@ -15,8 +15,8 @@
 //
 // `kickoff report sprt` names the last null test of the same setup
 // (LastNullTest below).
-#ifndef KICKOFF_CLI_NULL_REPORT_H_
-#define KICKOFF_CLI_NULL_REPORT_H_
+#ifndef KICKOFF_REPORTS_NULL_REPORT_H_
+#define KICKOFF_REPORTS_NULL_REPORT_H_
 
 #include <optional>
 #include <ostream>
@@ -24,12 +24,12 @@
 #include <vector>
 
 #include "analysis/null_test.h"
-#include "cli/report_table.h"
 #include "client/coordinator_api.h"
 #include "core/batch_spec.h"
 #include "core/messages.h"
+#include "reports/report_table.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 
 inline constexpr int kExitBiased = 5;
 inline constexpr int kExitNoVerdict = 4;
@@ -82,6 +82,6 @@ std::string NullTestMentionLine(const msg::BatchStatus& of,
                                 const std::optional<NullTestMention>& found);
 nlohmann::json NullTestMentionJson(const std::optional<NullTestMention>& found);
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports
 
-#endif  // KICKOFF_CLI_NULL_REPORT_H_
+#endif  // KICKOFF_REPORTS_NULL_REPORT_H_

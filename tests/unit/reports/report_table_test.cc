@@ -1,9 +1,9 @@
-#include "cli/report_table.h"
+#include "reports/report_table.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 namespace {
 
 using nlohmann::json;
@@ -132,4 +132,4 @@ TEST(ReportTableTest, FormatsAreNamedAndOthersRefused) {
 }
 
 }  // namespace
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports

@@ -1,33 +1,21 @@
-// The CLI's views of a batch (cli/api_commands.h): the progress line, the
+// The views of a batch (reports/batch_views.h): the progress line, the
 // outcome summary, the results and datasets in their formats, the summary
 // per pairing.
-#include <unistd.h>
+#include "reports/batch_views.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iostream>
+#include <iomanip>
 #include <map>
 #include <sstream>
-#include <thread>
 
-#include "cli/api_commands.h"
-#include "cli/exit_code.h"
-#include "cli/preflight.h"
-#include "cli/report_command.h"
-#include "client/routes.h"
-#include "core/batch_spec.h"
 #include "core/messages.h"
 #include "core/printable.h"
-#include "core/server_spec.h"
-#include "core/strict_json.h"
-#include "core/team_spec.h"
-#include "core/token_file.h"
 #include "core/utf8.h"
+#include "reports/report_command.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 namespace {
 
 namespace fs = std::filesystem;
@@ -296,4 +284,4 @@ std::string SummaryTable(const msg::BatchResults& results) {
   return Render(r, Format::kText);
 }
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports

@@ -1,11 +1,11 @@
-#include "cli/sprt_report.h"
+#include "reports/sprt_report.h"
 
-#include "cli/api_commands.h"
-#include "cli/exit_code.h"
-#include "cli/null_report.h"
+#include "core/exit_code.h"
 #include "core/printable.h"
+#include "reports/batch_views.h"
+#include "reports/null_report.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 namespace {
 
 using nlohmann::json;
@@ -225,4 +225,4 @@ int ReportSprt(client::CoordinatorApi& api, const std::string& batch, const std:
   return ExitCodeOfVerdict(*b->sequential);
 }
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports

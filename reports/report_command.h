@@ -3,8 +3,8 @@
 // the feature levels low, mid and high; each cell the test set's top-1 and
 // top-2 with the number of samples. When a team and level were trained more
 // than once (several batches), the newest model counts.
-#ifndef KICKOFF_CLI_REPORT_COMMAND_H_
-#define KICKOFF_CLI_REPORT_COMMAND_H_
+#ifndef KICKOFF_REPORTS_REPORT_COMMAND_H_
+#define KICKOFF_REPORTS_REPORT_COMMAND_H_
 
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -12,12 +12,12 @@
 #include <vector>
 
 #include "analysis/comparison.h"
-#include "cli/report_table.h"
 #include "client/coordinator_api.h"
 #include "core/messages.h"
 #include "core/status.h"
+#include "reports/report_table.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 
 // The report of a GET /v1/models answer.
 Report Table2Report(const msg::ModelList& models);
@@ -68,6 +68,6 @@ struct CompareFlags {
 int ReportCompare(client::CoordinatorApi& api, const CompareFlags& flags, std::ostream& out,
                   std::ostream& err);
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports
 
-#endif  // KICKOFF_CLI_REPORT_COMMAND_H_
+#endif  // KICKOFF_REPORTS_REPORT_COMMAND_H_

@@ -2,9 +2,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "cli/api_commands.h"
+#include "reports/batch_views.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 namespace {
 
 using nlohmann::json;
@@ -193,4 +193,4 @@ TEST(ResultsFormatTest, TheProgressLineShowsTheSequentialTest) {
 }
 
 }  // namespace
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports

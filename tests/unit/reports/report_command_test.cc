@@ -1,11 +1,11 @@
-#include "cli/report_command.h"
+#include "reports/report_command.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "analysis/comparison.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 namespace {
 
 using nlohmann::json;
@@ -104,9 +104,9 @@ TEST(ReportTable2Test, AModelWithoutTop1OrWithAnUnknownLevelIsNamed) {
 }
 
 }  // namespace
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 namespace {
 
 std::vector<analysis::MatchRecord> FixedResults() {
@@ -192,4 +192,4 @@ TEST(ReportCompareTest, RegressionsNeedASignificantDrop) {
 }
 
 }  // namespace
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports

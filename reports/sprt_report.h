@@ -12,17 +12,17 @@
 // (failed: with bounds such as [-3, 1], a regression), 4 no decision (the
 // batch stopped at its maximum, or still runs), 2 when the batch has no
 // sequential test, 1 when the coordinator cannot be reached.
-#ifndef KICKOFF_CLI_SPRT_REPORT_H_
-#define KICKOFF_CLI_SPRT_REPORT_H_
+#ifndef KICKOFF_REPORTS_SPRT_REPORT_H_
+#define KICKOFF_REPORTS_SPRT_REPORT_H_
 
 #include <ostream>
 #include <string>
 
-#include "cli/report_table.h"
 #include "client/coordinator_api.h"
 #include "core/messages.h"
+#include "reports/report_table.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 
 inline constexpr int kExitH0 = 3;
 inline constexpr int kExitNoDecision = 4;
@@ -36,6 +36,6 @@ Report SprtReport(const msg::BatchStatus& batch);
 int ReportSprt(client::CoordinatorApi& api, const std::string& batch, const std::string& format,
                std::ostream& out, std::ostream& err);
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports
 
-#endif  // KICKOFF_CLI_SPRT_REPORT_H_
+#endif  // KICKOFF_REPORTS_SPRT_REPORT_H_

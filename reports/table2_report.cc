@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <map>
 
-#include "cli/exit_code.h"
-#include "cli/report_command.h"
 #include "client/routes.h"
 #include "core/batch_spec.h"
+#include "core/exit_code.h"
 #include "core/printable.h"
+#include "reports/report_command.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 
 namespace {
 
@@ -167,4 +167,4 @@ int ReportTable2(client::CoordinatorApi& api, const std::vector<std::string>& ba
   return 0;
 }
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports

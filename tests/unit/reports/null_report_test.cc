@@ -1,11 +1,11 @@
-#include "cli/null_report.h"
+#include "reports/null_report.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "core/match_spec.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 namespace {
 
 using ::testing::HasSubstr;
@@ -127,4 +127,4 @@ TEST(NullReportTest, SeveralMatchupsGetARowOverAll) {
 }
 
 }  // namespace
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports

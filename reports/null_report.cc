@@ -1,4 +1,4 @@
-#include "cli/null_report.h"
+#include "reports/null_report.h"
 
 #include <time.h>
 
@@ -6,11 +6,11 @@
 #include <cmath>
 #include <map>
 
-#include "cli/exit_code.h"
+#include "core/exit_code.h"
 #include "core/match_spec.h"
 #include "core/printable.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 namespace {
 
 using analysis::NullTestFigures;
@@ -373,4 +373,4 @@ json NullTestMentionJson(const std::optional<NullTestMention>& found) {
           {"left_high", f.left.high}};
 }
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports
