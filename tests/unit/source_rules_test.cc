@@ -1,4 +1,12 @@
-// Rules over the product's sources that no compiler checks.
+// Rules over the product's sources that no compiler checks: the layers
+// (below), and how JSON is read.
+//
+// The layers: the one list of them is Layers() below (docs/ARCHITECTURE.md
+// shows it). A folder's code includes,
+// and its CMakeLists.txt links, only its own folder and the folders of lower
+// layers; the folders of one layer do not use each other. sim/ and
+// integrations/ stand apart (Apart()): they use the folders they list, and
+// no layer uses them. tests/ and bench/ may use everything.
 //
 // JSON is read with the strict reader (core/strict_json.h: ObjectReader) or
 // through the message types of core/messages.h, never with nlohmann's loose
@@ -14,10 +22,12 @@
 // not assigned to (`x["k"] = v`, `x["a"]["b"] = v`) or appended to
 // (`x["k"].push_back(...)`), which is how JSON is written. String literals
 // and comments are ignored.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <string>
 #include <vector>
@@ -28,6 +38,184 @@ namespace kickoff::testing {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The layers, lowest first.
+const std::vector<std::vector<std::string>>& Layers() {
+  static const std::vector<std::vector<std::string>> layers = {
+      {"core"},    {"db", "analysis"},         {"trainer", "client"},
+      {"reports"}, {"worker", "orchestrator"}, {"cli"}};
+  return layers;
+}
+
+// The folders outside the layers, with what each may use.
+const std::map<std::string, std::vector<std::string>>& Apart() {
+  static const std::map<std::string, std::vector<std::string>> apart = {
+      {"sim", {"core", "analysis", "trainer"}},  // minisim-team's brain predicts as a team does
+      {"integrations", {"trainer"}}};            // the librcsc kit: trainer/predict.h
+  return apart;
+}
+
+// The folders under a rule: the layers' and the ones apart.
+std::vector<std::string> RuledFolders() {
+  std::vector<std::string> folders;
+  for (const auto& layer : Layers()) {
+    folders.insert(folders.end(), layer.begin(), layer.end());
+  }
+  for (const auto& [folder, uses] : Apart()) {
+    folders.push_back(folder);
+  }
+  return folders;
+}
+
+int LayerOf(const std::string& folder) {
+  for (size_t i = 0; i < Layers().size(); ++i) {
+    const auto& layer = Layers()[i];
+    if (std::find(layer.begin(), layer.end(), folder) != layer.end()) {
+      return static_cast<int>(i);
+    }
+  }
+  return -1;
+}
+
+// Why `from` may not use `to` ("" when it may). A folder the rules do not
+// know (a system library's, in quotes) is not their business.
+std::string Forbidden(const std::string& from, const std::string& to) {
+  const bool apart_to = Apart().count(to) > 0;
+  if (from == to || (LayerOf(to) < 0 && !apart_to && to != "tests" && to != "bench")) {
+    return "";
+  }
+  if (const auto apart = Apart().find(from); apart != Apart().end()) {
+    const std::vector<std::string>& uses = apart->second;
+    if (std::find(uses.begin(), uses.end(), to) != uses.end()) {
+      return "";
+    }
+    std::string list;
+    for (const std::string& u : uses) {
+      list += (list.empty() ? "" : ", ") + u + "/";
+    }
+    return from + "/ stands apart and uses only " + list;
+  }
+  if (LayerOf(from) < 0) {
+    return "";  // tests/, bench/: everything
+  }
+  if (LayerOf(to) < 0) {
+    return to + "/ is outside the layers, and no layer uses it";
+  }
+  if (LayerOf(to) == LayerOf(from)) {
+    return to + "/ is in the same layer as " + from + "/";
+  }
+  return LayerOf(to) < LayerOf(from) ? "" : to + "/ is in a layer above " + from + "/";
+}
+
+// Every quoted include of a folder's code that the layers forbid, as
+// "FILE:LINE: includes PATH: WHY" (FILE from root).
+std::vector<std::string> IncludeViolations(const fs::path& root) {
+  static const std::regex include(R"re(^\s*#\s*include\s*"([^"/]+)/([^"]*)")re");
+  std::vector<std::string> found;
+  for (const std::string& folder : RuledFolders()) {
+    if (!fs::is_directory(root / folder)) {
+      continue;
+    }
+    for (const auto& e : fs::recursive_directory_iterator(root / folder)) {
+      const std::string ext = e.path().extension().string();
+      if (!e.is_regular_file() || (ext != ".cc" && ext != ".h" && ext != ".cpp")) {
+        continue;
+      }
+      std::ifstream in(e.path());
+      int n = 0;
+      for (std::string line; std::getline(in, line);) {
+        ++n;
+        std::smatch m;
+        if (!std::regex_search(line, m, include)) {
+          continue;
+        }
+        if (const std::string why = Forbidden(folder, m[1]); !why.empty()) {
+          found.push_back(fs::relative(e.path(), root).string() + ":" + std::to_string(n) +
+                          ": includes " + m[1].str() + "/" + m[2].str() + ": " + why);
+        }
+      }
+    }
+  }
+  return found;
+}
+
+// The CMakeLists.txt files of the ruled folders, and of tests/ and bench/.
+std::vector<std::pair<std::string, fs::path>> CMakeFiles(const fs::path& root) {
+  std::vector<std::string> folders = RuledFolders();
+  folders.insert(folders.end(), {"tests", "bench"});
+  std::vector<std::pair<std::string, fs::path>> files;
+  for (const std::string& folder : folders) {
+    if (!fs::is_directory(root / folder)) {
+      continue;
+    }
+    for (const auto& e : fs::recursive_directory_iterator(root / folder)) {
+      if (e.is_regular_file() && e.path().filename() == "CMakeLists.txt") {
+        files.emplace_back(folder, e.path());
+      }
+    }
+  }
+  return files;
+}
+
+// Every link of a folder's CMakeLists.txt to a target of another folder that
+// the layers forbid, as "FILE:LINE: TARGET links DEP: WHY".
+std::vector<std::string> LinkViolations(const fs::path& root) {
+  static const std::regex defined(R"re(add_(library|executable)\(\s*([\w-]+))re");
+  const auto files = CMakeFiles(root);
+  std::map<std::string, std::string> owner;  // target -> the folder that defines it
+  for (const auto& [folder, path] : files) {
+    const std::string text = ReadFile(path.string());
+    for (std::sregex_iterator it(text.begin(), text.end(), defined), end; it != end; ++it) {
+      owner[(*it)[2]] = folder;
+    }
+  }
+  std::vector<std::string> found;
+  static const std::regex token(R"re([\w:-]+)re");
+  for (const auto& [folder, path] : files) {
+    std::ifstream in(path);
+    int n = 0;
+    std::string target;  // inside target_link_libraries( when not empty
+    for (std::string line; std::getline(in, line);) {
+      ++n;
+      line = line.substr(0, line.find('#'));
+      if (const size_t at = line.find("target_link_libraries("); at != std::string::npos) {
+        line = line.substr(at + std::string("target_link_libraries(").size());
+        target = "?";
+      } else if (target.empty()) {
+        continue;
+      }
+      const bool closes = line.find(')') != std::string::npos;
+      line = line.substr(0, line.find(')'));
+      for (std::sregex_iterator it(line.begin(), line.end(), token), end; it != end; ++it) {
+        const std::string t = (*it)[0];
+        if (target == "?") {
+          target = t;
+          continue;
+        }
+        const auto o = owner.find(t);
+        if (o == owner.end()) {
+          continue;
+        }
+        if (const std::string why = Forbidden(folder, o->second); !why.empty()) {
+          found.push_back(fs::relative(path, root).string() + ":" + std::to_string(n) + ": " +
+                          target + " links " + t + ": " + why);
+        }
+      }
+      if (closes) {
+        target.clear();
+      }
+    }
+  }
+  return found;
+}
+
+std::string Lines(const std::vector<std::string>& v) {
+  std::string all;
+  for (const std::string& s : v) {
+    all += s + "\n";
+  }
+  return all;
+}
 
 // The line without its string and character literals (their contents
 // blanked) and without a // comment.
@@ -110,8 +298,7 @@ TEST(SourceRulesTest, TheRuleSeesLooseReadsAndNotWrites) {
 }
 
 TEST(SourceRulesTest, JsonIsReadWithTheStrictReaderEverywhere) {
-  const std::vector<std::string> dirs = {"analysis",     "cli",     "client", "core",    "db",
-                                         "orchestrator", "reports", "sim",    "trainer", "worker"};
+  const std::vector<std::string> dirs = RuledFolders();
   const std::vector<std::string> readers = {"core/strict_json.cc", "core/messages.cc",
                                             "core/messages_views.cc", "core/message_fields.h"};
   int files = 0;
@@ -148,6 +335,67 @@ TEST(SourceRulesTest, JsonIsReadWithTheStrictReaderEverywhere) {
                              << " loose JSON reads (use ObjectReader or a type of core/messages.h, "
                                 "or say why with // json: ...):\n"
                              << all;
+}
+
+TEST(SourceRulesTest, NoFolderUsesALayerAboveItOrBesideIt) {
+  const fs::path root = SourcePath("");
+  for (const std::string& folder : RuledFolders()) {
+    ASSERT_TRUE(fs::is_directory(root / folder)) << folder << "/ is in the rules but not the tree";
+  }
+  const std::vector<std::string> includes = IncludeViolations(root);
+  EXPECT_TRUE(includes.empty()) << "includes the layers forbid (tests/unit/source_rules_test.cc, "
+                                   "Layers()):\n"
+                                << Lines(includes);
+  const std::vector<std::string> links = LinkViolations(root);
+  EXPECT_TRUE(links.empty()) << "links the layers forbid:\n" << Lines(links);
+}
+
+TEST(SourceRulesTest, TheLayerCheckNamesTheFileAndLineOfEveryIncludeItForbids) {
+  TempDir tree;
+  tree.Write(
+      "core/status.h",
+      "// status\n#include \"core/names.h\"\n#include \"worker/loop.h\"\n#include <vector>\n");
+  tree.Write("orchestrator/daemon.cc",
+             "#include \"reports/batch_reports.h\"\n"
+             "  #  include \"worker/process.h\"\n");
+  tree.Write("sim/world.cc", "#include \"trainer/predict.h\"\n#include \"db/store.h\"\n");
+  tree.Write("db/store.cc", "#include \"tests/support/temp_dir.h\"\n");
+  tree.Write("reports/sprt_report.cc",
+             "// #include \"cli/main.h\" in a comment\n"
+             "#include \"client/routes.h\"\n#include \"gtest/gtest.h\"\n");
+  tree.Write("cli/main.cc", "#include \"orchestrator/daemon.h\"\n#include \"worker/loop.h\"\n");
+  tree.Write("tests/unit/a_test.cc", "#include \"cli/main.h\"\n#include \"sim/world.h\"\n");
+  tree.Write("bench/a_bench.cc", "#include \"cli/main.h\"\n");
+  EXPECT_THAT(
+      IncludeViolations(tree.path()),
+      ::testing::UnorderedElementsAre(
+          "core/status.h:3: includes worker/loop.h: worker/ is in a layer above core/",
+          "orchestrator/daemon.cc:2: includes worker/process.h: worker/ is in the same layer as "
+          "orchestrator/",
+          "sim/world.cc:2: includes db/store.h: sim/ stands apart and uses only core/, "
+          "analysis/, trainer/",
+          "db/store.cc:1: includes tests/support/temp_dir.h: tests/ is outside the layers, and "
+          "no layer uses it"));
+}
+
+TEST(SourceRulesTest, TheLayerCheckNamesTheLineOfEveryLinkItForbids) {
+  TempDir tree;
+  tree.Write("worker/CMakeLists.txt", "add_library(kickoff_worker STATIC a.cc)\n");
+  tree.Write("cli/CMakeLists.txt",
+             "add_library(kickoff_cli STATIC a.cc)\n"
+             "target_link_libraries(kickoff_cli PUBLIC kickoff_worker kickoff_orchestrator)\n");
+  tree.Write("orchestrator/CMakeLists.txt",
+             "add_library(kickoff_orchestrator STATIC a.cc)\n"
+             "add_executable(kickoffd main.cc)\n"
+             "# target_link_libraries(kickoffd kickoff_worker) in a comment\n"
+             "target_link_libraries(kickoffd PRIVATE kickoff_orchestrator\n"
+             "  kickoff_cli CLI11::CLI11)\n");
+  tree.Write("tests/CMakeLists.txt",
+             "add_executable(all_tests a.cc)\n"
+             "target_link_libraries(all_tests kickoff_cli kickoff_worker)\n");
+  EXPECT_THAT(LinkViolations(tree.path()),
+              ::testing::ElementsAre("orchestrator/CMakeLists.txt:5: kickoffd links kickoff_cli: "
+                                     "cli/ is in a layer above orchestrator/"));
 }
 
 }  // namespace
