@@ -1,8 +1,9 @@
 // Rules over the product's sources that no compiler checks: the layers
-// (below), and how JSON is read.
+// (below), how JSON is read, and that docs/ARCHITECTURE.md tells the truth
+// about the tree (it shows Layers(), and every path it names exists).
 //
 // The layers: the one list of them is Layers() below (docs/ARCHITECTURE.md
-// shows it). A folder's code includes,
+// shows it, and a test here checks that it does). A folder's code includes,
 // and its CMakeLists.txt links, only its own folder and the folders of lower
 // layers; the folders of one layer do not use each other. sim/ and
 // integrations/ stand apart (Apart()): they use the folders they list, and
@@ -29,6 +30,7 @@
 #include <fstream>
 #include <map>
 #include <regex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -53,6 +55,18 @@ const std::map<std::string, std::vector<std::string>>& Apart() {
       {"sim", {"core", "analysis", "trainer"}},  // minisim-team's brain predicts as a team does
       {"integrations", {"trainer"}}};            // the librcsc kit: trainer/predict.h
   return apart;
+}
+
+// The layers as docs/ARCHITECTURE.md writes them: `core` < `db`, `analysis` < ...
+std::string LayerLine() {
+  std::string line;
+  for (const auto& layer : Layers()) {
+    line += line.empty() ? "" : " < ";
+    for (size_t i = 0; i < layer.size(); ++i) {
+      line += (i == 0 ? "`" : ", `") + layer[i] + "`";
+    }
+  }
+  return line;
 }
 
 // The folders under a rule: the layers' and the ones apart.
@@ -396,6 +410,48 @@ TEST(SourceRulesTest, TheLayerCheckNamesTheLineOfEveryLinkItForbids) {
   EXPECT_THAT(LinkViolations(tree.path()),
               ::testing::ElementsAre("orchestrator/CMakeLists.txt:5: kickoffd links kickoff_cli: "
                                      "cli/ is in a layer above orchestrator/"));
+}
+
+// docs/ARCHITECTURE.md shows the layers as Layers() has them, and every path
+// it names in backquotes is a file or folder of the tree (a name without a
+// folder, `x_test.cc`, a file of that name somewhere in it).
+TEST(SourceRulesTest, TheArchitecturePageShowsTheLayersAndNamesOnlyWhatExists) {
+  const fs::path root = SourcePath("");
+  const std::string page = ReadFile(SourcePath("docs/ARCHITECTURE.md"));
+  ASSERT_FALSE(page.empty());
+  EXPECT_NE(page.find(LayerLine()), std::string::npos) << "the page does not show " << LayerLine();
+  std::set<std::string> names;  // the file names of the tree
+  for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator();
+       ++it) {
+    const std::string name = it->path().filename().string();
+    if (it.depth() == 0 && (name == ".git" || name.rfind("build", 0) == 0)) {
+      it.disable_recursion_pending();  // not the sources
+      continue;
+    }
+    names.insert(name);
+  }
+  static const std::regex quoted(R"re(`([^`\s]+)`)re");
+  static const std::regex file(R"re(^[\w.-]+\.(h|cc|js|sh|md|txt|json)$)re");
+  static const std::regex path(R"re(^[\w.-]+(/[\w.-]+)*/?$)re");
+  int paths = 0;
+  std::vector<std::string> missing;
+  for (std::sregex_iterator it(page.begin(), page.end(), quoted), end; it != end; ++it) {
+    const std::string t = (*it)[1];
+    if (t.find('/') != std::string::npos && std::regex_match(t, path)) {
+      ++paths;
+      if (!fs::exists(root / t) || (t.back() == '/' && !fs::is_directory(root / t))) {
+        missing.push_back(t);
+      }
+    } else if (std::regex_match(t, file)) {
+      ++paths;
+      if (names.count(t) == 0) {
+        missing.push_back(t);
+      }
+    }
+  }
+  EXPECT_GT(paths, 50);  // the page was read
+  EXPECT_TRUE(missing.empty()) << "docs/ARCHITECTURE.md names what the tree does not have:\n"
+                               << Lines(missing);
 }
 
 }  // namespace
