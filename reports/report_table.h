@@ -1,4 +1,4 @@
-// Report: the one layout of every table the CLI prints (results, table2,
+// Report: the one layout of every table kickoff prints (results, table2,
 // table3, compare). A report has what people read, views (tables of text
 // cells, for text and Markdown) and notes under them, and what programs
 // read, data (one row per record, of JSON values, for CSV and JSON). The two

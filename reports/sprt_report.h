@@ -5,7 +5,7 @@
 // pentanomial (or trinomial) counts, Elo and normalised Elo with 95%
 // intervals (head to head) or the change in goal difference (common
 // opponents), the decision and the matches it saved, and the last null test
-// of the same setup (cli/null_report.h, LastNullTest: for the candidate's
+// of the same setup (reports/null_report.h, LastNullTest: for the candidate's
 // or the baseline's program) with its verdict, or that there is none.
 //
 // Exit codes say what the test found: 0 H1 accepted (passed), 3 H0 accepted

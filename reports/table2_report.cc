@@ -1,5 +1,5 @@
 // `kickoff report table2`: the receiver network's accuracy per team and
-// level (cli/report_command.h).
+// level (reports/report_command.h).
 #include <algorithm>
 #include <map>
 
