@@ -412,14 +412,19 @@ TEST(SourceRulesTest, TheLayerCheckNamesTheLineOfEveryLinkItForbids) {
                                      "cli/ is in a layer above orchestrator/"));
 }
 
-// docs/ARCHITECTURE.md shows the layers as Layers() has them, and every path
-// it names in backquotes is a file or folder of the tree (a name without a
-// folder, `x_test.cc`, a file of that name somewhere in it).
+// docs/ARCHITECTURE.md shows the layers as Layers() has them, with a row
+// for each folder under the rules in its table, and every path it names in
+// backquotes is a file or folder of the tree (a name without a folder,
+// `x_test.cc`, a file of that name somewhere in it).
 TEST(SourceRulesTest, TheArchitecturePageShowsTheLayersAndNamesOnlyWhatExists) {
   const fs::path root = SourcePath("");
   const std::string page = ReadFile(SourcePath("docs/ARCHITECTURE.md"));
   ASSERT_FALSE(page.empty());
   EXPECT_NE(page.find(LayerLine()), std::string::npos) << "the page does not show " << LayerLine();
+  for (const std::string& folder : RuledFolders()) {
+    EXPECT_NE(page.find("| `" + folder + "/` |"), std::string::npos)
+        << "the page's table of the layers has no row for " << folder << "/";
+  }
   std::set<std::string> names;  // the file names of the tree
   for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator();
        ++it) {
