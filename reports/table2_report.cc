@@ -1,15 +1,15 @@
 // `kickoff report table2`: the receiver network's accuracy per team and
-// level (cli/report_command.h).
+// level (reports/report_command.h).
 #include <algorithm>
 #include <map>
 
-#include "cli/exit_code.h"
-#include "cli/report_command.h"
 #include "client/routes.h"
 #include "core/batch_spec.h"
+#include "core/exit_code.h"
 #include "core/printable.h"
+#include "reports/report_command.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 
 namespace {
 
@@ -167,4 +167,4 @@ int ReportTable2(client::CoordinatorApi& api, const std::vector<std::string>& ba
   return 0;
 }
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports

@@ -1,4 +1,4 @@
-// Report: the one layout of every table the CLI prints (results, table2,
+// Report: the one layout of every table kickoff prints (results, table2,
 // table3, compare). A report has what people read, views (tables of text
 // cells, for text and Markdown) and notes under them, and what programs
 // read, data (one row per record, of JSON values, for CSV and JSON). The two
@@ -20,8 +20,8 @@
 // printable.h), so that no control character reaches the terminal; json
 // escapes them as JSON does (PrintableJson: DEL, C1 and the bidirectional
 // controls too).
-#ifndef KICKOFF_CLI_REPORT_TABLE_H_
-#define KICKOFF_CLI_REPORT_TABLE_H_
+#ifndef KICKOFF_REPORTS_REPORT_TABLE_H_
+#define KICKOFF_REPORTS_REPORT_TABLE_H_
 
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -30,7 +30,7 @@
 
 #include "core/status.h"
 
-namespace kickoff::cli {
+namespace kickoff::reports {
 
 enum class Format { kText, kMarkdown, kCsv, kJson };
 
@@ -64,6 +64,6 @@ std::string Render(const Report& report, Format format);
 std::string Fixed(double v, int decimals);
 std::string Signed(double v, int decimals);
 
-}  // namespace kickoff::cli
+}  // namespace kickoff::reports
 
-#endif  // KICKOFF_CLI_REPORT_TABLE_H_
+#endif  // KICKOFF_REPORTS_REPORT_TABLE_H_
