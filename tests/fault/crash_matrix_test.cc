@@ -266,7 +266,8 @@ void ExpectStoredConsistent(Cluster& c, int64_t batch, const std::string& root,
 
 // Plays the matrix batch; with `failpoint`, its process crashes there once
 // and is started again. `arm_all`: every failpoint armed to report when it
-// is first reached, without effect (the baseline).
+// is first reached, without effect (the baseline). Long on purpose: one
+// run's steps (arm, start, submit, restart what crashed, check) in order.
 Played PlayBatch(Mode mode, const std::string& failpoint, bool arm_all) {
   const std::vector<std::string> names = FailpointsInSources();
   std::string arming;

@@ -371,7 +371,7 @@ TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
     EXPECT_FALSE(m.contains("outcome")) << m.dump();
     EXPECT_TRUE(m["artifacts"].empty());
   }
-  // The next attempt completes once; the same completion again is refused.
+  // The next attempt completes once; sent again, it gets the same answer.
   lease =
       api.Call("POST", "/v1/lease", json{{"worker", "fake"}, {"kinds", {"match"}}, {"slots", 2}});
   ASSERT_TRUE(lease.ok());
@@ -382,12 +382,12 @@ TEST(FaultTest, TruncatedCorruptedLateAndDuplicateDeliveriesAreRefused) {
   json ok = done;
   ok["attempt_id"] = again["attempt_id"];
   const std::string again_id = std::to_string(again["id"].get<int64_t>());
-  ASSERT_TRUE(api.Call("POST", "/v1/tasks/" + again_id + "/complete", ok).ok());
-  const StatusCode twice =
-      api.Call("POST", "/v1/tasks/" + again_id + "/complete", ok).status().code();
-  EXPECT_EQ(twice, StatusCode::kFailedPrecondition);  // refused, and reported once:
-  injected += twice == StatusCode::kFailedPrecondition &&
-              Counter(c, "kickoff_matches_reported_total{outcome=\"completed\"}") == 1;
+  auto first = api.Call("POST", "/v1/tasks/" + again_id + "/complete", ok);
+  auto twice = api.Call("POST", "/v1/tasks/" + again_id + "/complete", ok);  // no answer seen
+  ASSERT_TRUE(first.ok() && twice.ok()) << twice.status().ToString();
+  EXPECT_EQ(*twice, *first);  // the same answer, reported once:
+  injected +=
+      *twice == *first && Counter(c, "kickoff_matches_reported_total{outcome=\"completed\"}") == 1;
   int with_outcome = 0;
   const json results = c.Results(batch);
   for (const json& m : results["matches"]) {
@@ -475,7 +475,7 @@ TEST(FaultTest, SharedArtifactsTruncatedHalfWrittenCorruptedLateOrTwiceAreRefuse
   EXPECT_EQ(served.code(), StatusCode::kFailedPrecondition) << served.ToString();
   EXPECT_THAT(served.message(), HasSubstr("no longer has its recorded sha256"));
   injected += Counter(c, "kickoff_shared_artifacts_verified_total{result=\"mismatch\"}") == 1;
-  // The next attempt completes once; the same completion again is refused.
+  // The next attempt completes once; sent again, it gets the same answer.
   lease =
       api.Call("POST", "/v1/lease", json{{"worker", "fake"}, {"kinds", {"match"}}, {"slots", 1}});
   ASSERT_TRUE(lease.ok());
@@ -483,10 +483,9 @@ TEST(FaultTest, SharedArtifactsTruncatedHalfWrittenCorruptedLateOrTwiceAreRefuse
   const json again = (*lease)["tasks"][0];
   ASSERT_EQ(again["id"], a["id"]);
   const json ok = write(again, content);
-  ASSERT_TRUE(complete(again, ok).ok());
-  const StatusCode twice = complete(again, ok).status().code();
-  EXPECT_EQ(twice, StatusCode::kFailedPrecondition);
-  injected += twice == StatusCode::kFailedPrecondition && recorded() == 2;
+  auto first = complete(again, ok), twice = complete(again, ok);  // the same answer, once
+  ASSERT_TRUE(first.ok() && twice.ok()) << twice.status().ToString();
+  injected += *twice == *first && recorded() == 2;
   const json results = c.Results(batch);
   ExpectOneCompletedResultPerMatch(results, 2);
   const SharedRootFiles in_root = SharedRootContents(root);

@@ -111,9 +111,10 @@ TEST_F(KickoffdTest, LeaseHeartbeatUploadCompleteAndStaleAttempts) {
   auto ok = api_.Call("POST", "/v1/tasks/" + tid + "/complete", done);
   ASSERT_TRUE(ok.ok()) << ok.status().ToString();
   EXPECT_EQ((*ok)["state"], "done");
-  // Duplicate completion: refused.
-  EXPECT_EQ(api_.Call("POST", "/v1/tasks/" + tid + "/complete", done).status().code(),
-            StatusCode::kFailedPrecondition);
+  // Sent again (the worker never saw the answer): the same answer, stored once.
+  auto again = api_.Call("POST", "/v1/tasks/" + tid + "/complete", done);
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(*again, *ok);
   results = api_.Call("GET", "/v1/batches/" + std::to_string(batch) + "/results");
   const json& row = results->at("matches")[0];
   EXPECT_EQ(row["outcome"], "completed");
