@@ -301,19 +301,29 @@ Result<TaskState> Store::Complete(const Completion& c) {
   if (!c.success) {
     next = t.attempts < t.max_attempts ? TaskState::kQueued : TaskState::kFailed;
   }
+  // completed_attempt and completed_state (?1, the state set here): the
+  // answer a repeat of this completion gets (0008_completed_attempt.sql).
   KICKOFF_ASSIGN_OR_RETURN(
       ScopedStatement upd,
       db_->Prepared("UPDATE tasks SET state = ?, lease_owner = NULL, lease_expires_at = NULL, "
-                    "last_error = ?, updated_at = ?, finished_at = ? WHERE id = ?"));
+                    "last_error = ?, updated_at = ?, finished_at = ?, completed_attempt = ?, "
+                    "completed_state = ?1 WHERE id = ?"));
   upd->Bind(1, Name(next));
   upd->Bind(2, c.success ? std::optional<std::string>() : std::optional<std::string>(c.error));
   upd->Bind(3, c.now);
   upd->Bind(4, IsTerminal(next) ? std::optional<int64_t>(c.now) : std::nullopt);
-  upd->Bind(5, c.task_id);
+  upd->Bind(5, c.attempt_id);
+  upd->Bind(6, c.task_id);
   KICKOFF_RETURN_IF_ERROR(upd->Run());
   if (next == TaskState::kQueued && t.in_test) {
     KICKOFF_RETURN_IF_ERROR(StopNotNeeded(t.batch_id, t.id, c.now));
-    next = db_->Changes() > 0 ? TaskState::kNotNeeded : next;
+    if (db_->Changes() > 0) {
+      next = TaskState::kNotNeeded;
+      KICKOFF_ASSIGN_OR_RETURN(ScopedStatement answer,
+                               db_->Prepared("UPDATE tasks SET completed_state = ? WHERE id = ?"));
+      answer->Bind(1, Name(next)).Bind(2, c.task_id);
+      KICKOFF_RETURN_IF_ERROR(answer->Run());
+    }
   }
 
   if (c.match_result && IsTerminal(next)) {
@@ -339,11 +349,6 @@ Result<TaskState> Store::Complete(const Completion& c) {
   if (IsTerminal(next)) {
     KICKOFF_RETURN_IF_ERROR(MaybeFinishBatch(t.batch_id, c.now));
   }
-  KICKOFF_ASSIGN_OR_RETURN(
-      ScopedStatement done,
-      db_->Prepared("UPDATE tasks SET completed_attempt = ?, completed_state = ? WHERE id = ?"));
-  done->Bind(1, c.attempt_id).Bind(2, Name(next)).Bind(3, c.task_id);
-  KICKOFF_RETURN_IF_ERROR(done->Run());
   KICKOFF_FAILPOINT("kickoffd.store.complete.before_commit");
   KICKOFF_RETURN_IF_ERROR(tx.Commit());
   return next;

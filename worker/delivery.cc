@@ -11,6 +11,7 @@
 
 #include "client/routes.h"
 #include "core/artifact_root.h"
+#include "core/durable.h"
 #include "core/failpoint.h"
 #include "core/sha256.h"
 
@@ -108,14 +109,6 @@ Result<FileDigest> CopyHashed(int in, int out, const std::string& to) {
     return Errno(to);
   }
   return FileDigest{hash.HexDigest(), size};
-}
-
-Status SyncDir(const std::string& dir) {
-  Fd d{::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)};
-  if (d.fd < 0 || ::fsync(d.fd) != 0) {
-    return Errno(dir);
-  }
-  return Status::Ok();
 }
 
 }  // namespace
