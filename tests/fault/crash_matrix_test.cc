@@ -374,7 +374,6 @@ Played PlayBatch(Mode mode, const std::string& failpoint, bool arm_all) {
   if (::testing::Test::HasFailure()) {
     DumpLogs(c);
   }
-  run.reached.insert(crashed ? failpoint : "");
   return run;
 }
 
@@ -455,8 +454,9 @@ TEST(CrashMatrix, EveryFailpointIsReached) {
 // What a power cut leaves is the files as they are on disk: kickoffd stalls
 // just after a completion's commit (before it answers), the test copies the
 // database with its WAL then, and the copy has the completion and its
-// artifact rows. With synchronous = FULL (db/database.h) the commit is on
-// stable storage before kickoffd goes on, so that answering is safe.
+// artifact rows. The copy reads through the page cache, so it shows that
+// the files alone hold the commit, not that they are on the disk: that is
+// synchronous = FULL (db/database.h), checked by MigratorTest.
 TEST(CrashMatrix, ACopyOfTheFilesTakenAtTheCommitHasTheCompletion) {
   if (!failpoint::Armable()) {
     GTEST_SKIP() << "failpoints are not armable in this build (-DKICKOFF_FAILPOINTS=OFF)";

@@ -57,7 +57,7 @@ class Cluster {
     daemon_->Signal(SIGKILL);
     daemon_->Wait(std::chrono::seconds(10));
   }
-  void RestartDaemon() { StartDaemon(host_ + ":" + std::to_string(endpoint_.port)); }
+  void RestartDaemon() { StartDaemon(host_ + ":" + std::to_string(port_)); }
   // Whether the daemon last started is listening (false: it died starting).
   bool DaemonListening() const { return !url_.empty(); }
   // Environment entries for the processes started from now on (e.g.
@@ -213,6 +213,7 @@ class Cluster {
     }
     url_ = "http://" + addr;
     endpoint_ = *client::Endpoint::Parse(addr);
+    port_ = endpoint_.port;
     std::ifstream(token_file_) >> endpoint_.token;
   }
 
@@ -223,6 +224,7 @@ class Cluster {
   std::vector<std::string> daemon_args_;
   std::string token_file_;
   int starts_ = 0;
+  int port_ = 0;  // the port it listened on, 0 (any) until it did
   std::map<std::string, int> worker_starts_;
   std::map<std::string, std::string> env_;
   int submitted_ = 0;
